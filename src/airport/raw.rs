@@ -1,0 +1,141 @@
+//! The airport file exactly as written (TOML), before validation. Unknown keys are refused
+//! so that a typo cannot silently fall back to a default.
+
+use serde::Deserialize;
+use std::collections::BTreeMap;
+
+/// Per-class rows keyed by leader class name.
+pub type ClassRows = BTreeMap<String, Vec<f64>>;
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawAirport {
+    pub airport: RawIdentity,
+    pub wake: RawWake,
+    pub separation: RawSeparation,
+    pub rot: BTreeMap<String, RawRot>,
+    pub speeds: RawSpeeds,
+    pub geometry: RawGeometry,
+    #[serde(default)]
+    pub runway: Vec<RawRunway>,
+    #[serde(default)]
+    pub runway_pair: Vec<RawRunwayPair>,
+    #[serde(default)]
+    pub scenario: Vec<RawScenario>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawIdentity {
+    pub icao: String,
+    pub name: String,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawWake {
+    pub classes: Vec<String>,
+    #[serde(default)]
+    pub descriptions: Vec<String>,
+    pub default_class: String,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawSeparation {
+    pub same_runway: RawSameRunway,
+    #[serde(default)]
+    pub parallel: Vec<RawParallelBand>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawSameRunway {
+    pub arrival_arrival: ClassRows,
+    pub arrival_departure: ClassRows,
+    pub departure_arrival: ClassRows,
+    pub departure_departure: ClassRows,
+}
+
+/// A parallel-runway rule: a keyword or a number of seconds.
+#[derive(Debug, Deserialize, Clone)]
+#[serde(untagged)]
+pub enum RawRule {
+    Seconds(f64),
+    Keyword(String),
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawParallelBand {
+    pub below_spacing_ft: Option<f64>,
+    pub arrival_arrival: RawRule,
+    pub arrival_departure: RawRule,
+    pub departure_arrival: RawRule,
+    pub departure_departure: RawRule,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawRot {
+    pub arrival_mean_s: f64,
+    pub departure_mean_s: f64,
+    pub beta_alpha: f64,
+    pub beta_beta: f64,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawSpeeds {
+    pub final_approach_kts: RawFinalApproach,
+    pub transit_kts: BTreeMap<String, Vec<f64>>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawFinalApproach {
+    pub arrival: Vec<f64>,
+    pub departure: Vec<f64>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawGeometry {
+    pub segment_nm: BTreeMap<String, f64>,
+    pub departure: RawDepartureGeometry,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawDepartureGeometry {
+    pub holding_to_roll_nm: f64,
+    pub taxi_speed_kts: f64,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawRunway {
+    pub id: String,
+    pub ends: Vec<String>,
+    pub operations: Vec<Vec<String>>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawRunwayPair {
+    pub runways: Vec<String>,
+    pub relation: String,
+    pub spacing_ft: Option<f64>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawScenario {
+    pub id: u32,
+    pub name: String,
+    pub arrival_runways: Vec<String>,
+    pub departure_runways: Vec<String>,
+    pub arrivals_per_hour: f64,
+    pub departures_per_hour: f64,
+    pub fleet_mix_percent: Vec<f64>,
+}

@@ -1,0 +1,205 @@
+//! rosa's own settings (`config/rosa.toml`): scheduling limits, the greedy rule's parameters
+//! and the synthetic-traffic generator. Unknown keys are errors; missing keys take defaults.
+
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+
+use crate::airport::{Airport, ConfigError};
+
+/// The defaults shipped in `config/rosa.toml`, compiled in so the binary works anywhere.
+pub const DEFAULT_ROSA_TOML: &str = include_str!("../config/rosa.toml");
+/// The shipped IAD airport file, compiled in as the fallback for `airport = "iad"`.
+pub const DEFAULT_IAD_TOML: &str = include_str!("../config/airports/iad.toml");
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SchedulingConfig {
+    pub max_delay_s: f64,
+}
+
+impl Default for SchedulingConfig {
+    fn default() -> Self {
+        SchedulingConfig { max_delay_s: 600.0 }
+    }
+}
+
+/// Which time plays d_j in the greedy rule's due-date term.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum DueTerm {
+    Target,
+    Due,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct GreedyConfig {
+    pub k1: f64,
+    pub k2: f64,
+    pub k3: f64,
+    pub due_term: DueTerm,
+}
+
+impl Default for GreedyConfig {
+    fn default() -> Self {
+        GreedyConfig {
+            k1: 2.0,
+            k2: 0.75,
+            k3: 1.7,
+            due_term: DueTerm::Target,
+        }
+    }
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct TrafficConfig {
+    pub airport: String,
+    pub period_s: f64,
+    pub margin_s: f64,
+    pub window_s: f64,
+    pub arrival_max_speedup: f64,
+    pub departure_ready_margin_s: f64,
+}
+
+impl Default for TrafficConfig {
+    fn default() -> Self {
+        TrafficConfig {
+            airport: "iad".into(),
+            period_s: 3600.0,
+            margin_s: 1800.0,
+            window_s: 1200.0,
+            arrival_max_speedup: 0.10,
+            departure_ready_margin_s: 120.0,
+        }
+    }
+}
+
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RosaConfig {
+    pub scheduling: SchedulingConfig,
+    pub greedy: GreedyConfig,
+    pub traffic: TrafficConfig,
+    /// Directory holding `airports/`; None = the shipped defaults compiled into the binary.
+    #[serde(skip)]
+    pub dir: Option<PathBuf>,
+}
+
+impl RosaConfig {
+    /// Reads and validates a rosa.toml.
+    pub fn load(path: &Path) -> Result<RosaConfig, ConfigError> {
+        let file = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|source| ConfigError::Io {
+            file: file.clone(),
+            source,
+        })?;
+        let mut config = RosaConfig::from_toml(&text, &file)?;
+        config.dir = path.parent().map(Path::to_path_buf);
+        Ok(config)
+    }
+
+    pub fn from_toml(text: &str, file: &str) -> Result<RosaConfig, ConfigError> {
+        let config: RosaConfig = toml::from_str(text).map_err(|e| ConfigError::Parse {
+            file: file.to_owned(),
+            message: e.to_string().trim_end().to_owned(),
+        })?;
+        config.validate(file)?;
+        Ok(config)
+    }
+
+    /// The configuration to use when none is named: `config/rosa.toml` under the current
+    /// directory if present, else the compiled-in defaults.
+    pub fn discover() -> Result<RosaConfig, ConfigError> {
+        let local = Path::new("config/rosa.toml");
+        if local.is_file() {
+            RosaConfig::load(local)
+        } else {
+            RosaConfig::from_toml(DEFAULT_ROSA_TOML, "<built-in rosa.toml>")
+        }
+    }
+
+    fn validate(&self, file: &str) -> Result<(), ConfigError> {
+        let fail = |key: &str, expected: &str, value: f64| {
+            Err(ConfigError::Invalid {
+                file: file.to_owned(),
+                key: key.to_owned(),
+                expected: format!("{expected}, found {value}"),
+            })
+        };
+        let checks: [(&str, f64, bool); 9] = [
+            (
+                "scheduling.max_delay_s",
+                self.scheduling.max_delay_s,
+                self.scheduling.max_delay_s >= 0.0,
+            ),
+            ("greedy.k1", self.greedy.k1, self.greedy.k1 > 0.0),
+            ("greedy.k2", self.greedy.k2, self.greedy.k2 > 0.0),
+            ("greedy.k3", self.greedy.k3, self.greedy.k3 > 0.0),
+            (
+                "traffic.period_s",
+                self.traffic.period_s,
+                self.traffic.period_s > 0.0,
+            ),
+            (
+                "traffic.margin_s",
+                self.traffic.margin_s,
+                self.traffic.margin_s >= 0.0,
+            ),
+            (
+                "traffic.window_s",
+                self.traffic.window_s,
+                self.traffic.window_s > 0.0,
+            ),
+            (
+                "traffic.arrival_max_speedup",
+                self.traffic.arrival_max_speedup,
+                self.traffic.arrival_max_speedup >= 0.0,
+            ),
+            (
+                "traffic.departure_ready_margin_s",
+                self.traffic.departure_ready_margin_s,
+                self.traffic.departure_ready_margin_s >= 0.0,
+            ),
+        ];
+        for (key, value, ok) in checks {
+            if !value.is_finite() || !ok {
+                let expected = if key.starts_with("greedy")
+                    || key.ends_with("period_s")
+                    || key.ends_with("window_s")
+                {
+                    "a finite number > 0"
+                } else {
+                    "a finite number ≥ 0"
+                };
+                return fail(key, expected, value);
+            }
+        }
+        Ok(())
+    }
+
+    /// Loads an airport by name (`airports/<name>.toml` beside this config) or by path
+    /// (anything ending in `.toml`, relative to `relative_to` when given).
+    pub fn airport(&self, name: &str, relative_to: Option<&Path>) -> Result<Airport, ConfigError> {
+        if name.ends_with(".toml") {
+            let path = match relative_to {
+                Some(dir) => dir.join(name),
+                None => PathBuf::from(name),
+            };
+            return Airport::load(&path);
+        }
+        match &self.dir {
+            Some(dir) => Airport::load(&dir.join("airports").join(format!("{name}.toml"))),
+            None if name == "iad" => {
+                Airport::from_toml(DEFAULT_IAD_TOML, "<built-in airports/iad.toml>")
+            }
+            None => Err(ConfigError::Invalid {
+                file: "<built-in rosa.toml>".into(),
+                key: "airport".into(),
+                expected: format!(
+                    "a shipped airport (iad) or a path to a .toml file, found \"{name}\""
+                ),
+            }),
+        }
+    }
+}

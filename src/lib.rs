@@ -1,0 +1,19 @@
+//! rosa — Runway Operations Scheduling Advisor.
+//!
+//! The library behind the `rosa` binary: the domain model, airport configuration,
+//! timetabling with its independent safety checker, the constructive schedulers, the
+//! objectives, instance formats and the traffic generator. `ARCHITECTURE.md` (in the shared
+//! project documents) draws the whole system; the modules below are its foundation.
+
+pub mod airport;
+pub mod bench;
+pub mod checker;
+pub mod config;
+pub mod heuristics;
+pub mod io;
+pub mod model;
+pub mod objectives;
+pub mod report;
+pub mod solve;
+pub mod timetable;
+pub mod traffic;

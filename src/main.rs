@@ -1,0 +1,299 @@
+//! The `rosa` command line: parses arguments, loads configuration and calls the library.
+//! Exit codes: 0 success, 1 internal error, 2 bad input (reason on stderr),
+//! 3 no feasible schedule (the result is still printed).
+
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+use anyhow::Context;
+use clap::{Args, Parser, Subcommand, ValueEnum};
+
+use rosa::checker::check;
+use rosa::config::RosaConfig;
+use rosa::io::{Format, InputError, LoadError, load_instance, rosa_json, schedule_file};
+use rosa::solve::{Method, Objective, solve};
+use rosa::{bench, report, traffic};
+
+#[derive(Parser)]
+#[command(name = "rosa", version, about = "Runway Operations Scheduling Advisor")]
+struct Cli {
+    /// rosa.toml to use (default: ./config/rosa.toml if present, else the built-in defaults).
+    #[arg(long, global = true)]
+    config: Option<PathBuf>,
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Schedule an instance and print the schedule.
+    Optimize(OptimizeArgs),
+    /// Check a schedule file against an instance with the independent separation checker.
+    Check(CheckArgs),
+    /// Generate synthetic traffic.
+    #[command(subcommand)]
+    Generate(GenerateCommand),
+    /// Benchmarks.
+    #[command(subcommand)]
+    Bench(BenchCommand),
+}
+
+#[derive(Args)]
+struct InstanceArgs {
+    /// Instance file (rosa JSON or OR-Library airland text).
+    #[arg(long)]
+    instance: PathBuf,
+    #[arg(long, value_enum, default_value_t = FormatArg::Auto)]
+    format: FormatArg,
+    /// Number of identical runways (airland instances only; default 1).
+    #[arg(long)]
+    runways: Option<usize>,
+}
+
+#[derive(Args)]
+struct OptimizeArgs {
+    #[command(flatten)]
+    instance: InstanceArgs,
+    #[arg(long, value_enum)]
+    method: MethodArg,
+    /// Default: et-cost when every flight has cost weights, else makespan.
+    #[arg(long, value_enum)]
+    objective: Option<ObjectiveArg>,
+    /// Seed for randomised methods (recorded in the output).
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Print one JSON object instead of a table.
+    #[arg(long)]
+    json: bool,
+    /// Also write the JSON result to this file (a schedule file `rosa check` reads).
+    #[arg(long)]
+    out: Option<PathBuf>,
+}
+
+#[derive(Args)]
+struct CheckArgs {
+    #[command(flatten)]
+    instance: InstanceArgs,
+    /// Schedule file: a JSON object with `slots` (e.g. the output of `rosa optimize --json`).
+    #[arg(long)]
+    schedule: PathBuf,
+    #[arg(long)]
+    json: bool,
+}
+
+#[derive(Subcommand)]
+enum GenerateCommand {
+    /// Poisson traffic for one of the airport's scenarios (SPEC §2.5).
+    Scenario {
+        #[arg(long)]
+        scenario: u32,
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Keep only the flights whose target lies in window K (0-based) of the period.
+        #[arg(long)]
+        window: Option<u32>,
+        /// Airport name or .toml path (default: `traffic.airport` of the config).
+        #[arg(long)]
+        airport: Option<String>,
+        #[arg(long)]
+        out: PathBuf,
+    },
+}
+
+#[derive(Subcommand)]
+enum BenchCommand {
+    /// FCFS and greedy et-cost on OR-Library airland1–8 against the published optima.
+    Airland {
+        /// Directory with airlandN.txt and the README.md optima table.
+        #[arg(long, default_value = "../shared/data/airland")]
+        data: PathBuf,
+        /// Timed repeats per run (the median is reported).
+        #[arg(long, default_value_t = 5)]
+        repeat: usize,
+        #[arg(long)]
+        json: bool,
+    },
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum FormatArg {
+    Auto,
+    Rosa,
+    Airland,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum MethodArg {
+    Fcfs,
+    Greedy,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum ObjectiveArg {
+    Makespan,
+    EtCost,
+    Deviation,
+}
+
+/// An error that is the user's input, not rosa's fault (exit 2).
+#[derive(Debug, thiserror::Error)]
+#[error("{0}")]
+struct BadInput(String);
+
+fn bad(e: impl std::fmt::Display) -> anyhow::Error {
+    BadInput(e.to_string()).into()
+}
+
+fn main() -> ExitCode {
+    tracing_subscriber::fmt()
+        .with_writer(std::io::stderr)
+        .with_env_filter(
+            tracing_subscriber::EnvFilter::try_from_default_env().unwrap_or_else(|_| "warn".into()),
+        )
+        .init();
+    let cli = Cli::parse();
+    match run(cli) {
+        Ok(code) => code,
+        Err(e) if e.downcast_ref::<BadInput>().is_some() => {
+            eprintln!("rosa: error: {e}");
+            ExitCode::from(2)
+        }
+        Err(e) => {
+            eprintln!("rosa: internal error: {e:#}");
+            ExitCode::from(1)
+        }
+    }
+}
+
+fn load_config(path: Option<&Path>) -> anyhow::Result<RosaConfig> {
+    match path {
+        Some(p) => RosaConfig::load(p).map_err(bad),
+        None => RosaConfig::discover().map_err(bad),
+    }
+}
+
+fn load(args: &InstanceArgs, config: &RosaConfig) -> anyhow::Result<rosa::model::Instance> {
+    let format = match args.format {
+        FormatArg::Auto => Format::Auto,
+        FormatArg::Rosa => Format::Rosa,
+        FormatArg::Airland => Format::Airland,
+    };
+    load_instance(&args.instance, format, args.runways, config).map_err(|e: LoadError| bad(e))
+}
+
+fn run(cli: Cli) -> anyhow::Result<ExitCode> {
+    let config = load_config(cli.config.as_deref())?;
+    match cli.command {
+        Command::Optimize(args) => optimize(args, &config),
+        Command::Check(args) => check_schedule(args, &config),
+        Command::Generate(GenerateCommand::Scenario {
+            scenario,
+            seed,
+            window,
+            airport,
+            out,
+        }) => {
+            let name = airport.unwrap_or_else(|| config.traffic.airport.clone());
+            let airport = config.airport(&name, None).map_err(bad)?;
+            let Some(spec) = airport.scenario(scenario) else {
+                let known: Vec<String> =
+                    airport.scenarios.iter().map(|s| s.id.to_string()).collect();
+                return Err(bad(format!(
+                    "--scenario {scenario}: {} has scenarios {}",
+                    airport.icao,
+                    known.join(", ")
+                )));
+            };
+            let instance = traffic::generate(&airport, spec, &config, seed, window).map_err(bad)?;
+            let raw = rosa_json::to_raw(&instance, &name, Some(scenario), Some(seed));
+            let text = serde_json::to_string_pretty(&raw)?;
+            std::fs::write(&out, text + "\n")
+                .with_context(|| format!("writing {}", out.display()))?;
+            eprintln!(
+                "wrote {} flights ({}) to {}",
+                instance.flights.len(),
+                instance.name,
+                out.display()
+            );
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Bench(BenchCommand::Airland { data, repeat, json }) => {
+            let rows = bench::airland(&data, &config, repeat).map_err(|e| match e {
+                bench::BenchError::Unsafe(u) => anyhow::Error::from(u),
+                other => bad(other),
+            })?;
+            if json {
+                println!("{}", serde_json::to_string_pretty(&rows)?);
+            } else {
+                print!("{}", report::airland_table(&rows));
+            }
+            Ok(ExitCode::SUCCESS)
+        }
+    }
+}
+
+fn optimize(args: OptimizeArgs, config: &RosaConfig) -> anyhow::Result<ExitCode> {
+    let instance = load(&args.instance, config)?;
+    let method = match args.method {
+        MethodArg::Fcfs => Method::Fcfs,
+        MethodArg::Greedy => Method::Greedy,
+    };
+    let objective = match args.objective {
+        None => Objective::default_for(&instance),
+        Some(ObjectiveArg::Makespan) => Objective::Makespan,
+        Some(ObjectiveArg::Deviation) => Objective::Deviation,
+        Some(ObjectiveArg::EtCost) if instance.has_cost_weights() => Objective::EtCost,
+        Some(ObjectiveArg::EtCost) => {
+            return Err(bad(format!(
+                "--objective et-cost: instance {} has flights without cost weights",
+                instance.name
+            )));
+        }
+    };
+    let outcome = solve(&instance, method, objective, config)?;
+    let json = report::outcome_json(&instance, &outcome, args.seed);
+    if let Some(path) = &args.out {
+        std::fs::write(path, serde_json::to_string_pretty(&json)? + "\n")
+            .with_context(|| format!("writing {}", path.display()))?;
+    }
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&json)?);
+    } else {
+        print!("{}", report::outcome_table(&instance, &outcome));
+    }
+    if outcome.feasible() {
+        Ok(ExitCode::SUCCESS)
+    } else {
+        for late in &outcome.timetable.late {
+            eprintln!("rosa: infeasible: {}", late.describe(&instance));
+        }
+        Ok(ExitCode::from(3))
+    }
+}
+
+fn check_schedule(args: CheckArgs, config: &RosaConfig) -> anyhow::Result<ExitCode> {
+    let instance = load(&args.instance, config)?;
+    let file = args.schedule.display().to_string();
+    let text = std::fs::read_to_string(&args.schedule).map_err(|e| {
+        bad(InputError::new(
+            &file,
+            None,
+            None,
+            format!("cannot read the file: {e}"),
+        ))
+    })?;
+    let schedule = schedule_file::parse(&text, &file, &instance).map_err(bad)?;
+    let violations = check(&instance, &schedule);
+    if args.json {
+        let list: Vec<String> = violations.iter().map(ToString::to_string).collect();
+        let value = serde_json::json!({ "instance": instance.name, "passed": violations.is_empty(), "violations": list });
+        println!("{}", serde_json::to_string_pretty(&value)?);
+    } else {
+        print!("{}", report::violations_text(&violations));
+    }
+    Ok(if violations.is_empty() {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(4)
+    })
+}

@@ -1,0 +1,326 @@
+//! An instance: the flights to schedule, the active runways, operations frozen by earlier
+//! windows, and the separation model. Constructing one validates it, so every scheduler can
+//! rely on consistent indices and finite, ordered time windows.
+
+use std::collections::HashSet;
+use std::fmt;
+
+use super::{ClassSet, Flight, OpRef, Operation, Seconds, SeparationModel, WakeClass};
+
+/// An active runway (a runway end in use) and the operations it takes.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Runway {
+    pub id: String,
+    pub arrivals: bool,
+    pub departures: bool,
+}
+
+impl Runway {
+    pub fn takes(&self, operation: Operation) -> bool {
+        match operation {
+            Operation::Arrival => self.arrivals,
+            Operation::Departure => self.departures,
+        }
+    }
+}
+
+/// An operation committed in an earlier window: fixed runway and time, constrains new ones.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FrozenOp {
+    pub id: String,
+    pub operation: Operation,
+    pub wake_class: WakeClass,
+    pub runway: usize,
+    pub time_s: Seconds,
+    /// Runway occupancy time the operation holds after its start.
+    pub occupancy_s: Seconds,
+}
+
+/// What is wrong with an instance: the flight (if one), the field and the reason.
+#[derive(Debug, Clone, PartialEq)]
+pub struct InstanceError {
+    pub flight: Option<String>,
+    pub field: String,
+    pub reason: String,
+}
+
+impl fmt::Display for InstanceError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match &self.flight {
+            Some(id) => write!(f, "flight {id}, field `{}`: {}", self.field, self.reason),
+            None => write!(f, "field `{}`: {}", self.field, self.reason),
+        }
+    }
+}
+
+impl std::error::Error for InstanceError {}
+
+#[derive(Debug, Clone)]
+pub struct Instance {
+    pub name: String,
+    pub classes: ClassSet,
+    pub runways: Vec<Runway>,
+    pub flights: Vec<Flight>,
+    pub frozen: Vec<FrozenOp>,
+    pub separation: SeparationModel,
+    /// Mean runway occupancy time per flight (0 where the instance has none, e.g. OR-Library).
+    pub occupancy_s: Vec<Seconds>,
+    /// Wall-clock time of the origin, where the instance is anchored to a real day.
+    pub origin_utc_ms: Option<i64>,
+}
+
+fn err(flight: Option<&str>, field: &str, reason: impl Into<String>) -> InstanceError {
+    InstanceError {
+        flight: flight.map(str::to_owned),
+        field: field.to_owned(),
+        reason: reason.into(),
+    }
+}
+
+impl Instance {
+    /// Validates and builds an instance.
+    #[allow(clippy::too_many_arguments)]
+    pub fn new(
+        name: String,
+        classes: ClassSet,
+        runways: Vec<Runway>,
+        flights: Vec<Flight>,
+        frozen: Vec<FrozenOp>,
+        separation: SeparationModel,
+        occupancy_s: Vec<Seconds>,
+        origin_utc_ms: Option<i64>,
+    ) -> Result<Instance, InstanceError> {
+        if runways.is_empty() {
+            return Err(err(None, "runways", "at least one runway"));
+        }
+        let mut runway_ids = HashSet::new();
+        for runway in &runways {
+            if !runway_ids.insert(runway.id.as_str()) {
+                return Err(err(
+                    None,
+                    "runways",
+                    format!("runway `{}` listed twice", runway.id),
+                ));
+            }
+        }
+        if occupancy_s.len() != flights.len() {
+            return Err(err(
+                None,
+                "occupancy",
+                format!("{} values for {} flights", occupancy_s.len(), flights.len()),
+            ));
+        }
+        let mut ids = HashSet::new();
+        for (flight, rot) in flights.iter().zip(&occupancy_s) {
+            let id = Some(flight.id.as_str());
+            if flight.id.is_empty() {
+                return Err(err(None, "id", "every flight needs a non-empty id"));
+            }
+            if !ids.insert(flight.id.as_str()) {
+                return Err(err(id, "id", "duplicated flight id"));
+            }
+            if flight.wake_class.index() >= classes.len() {
+                return Err(err(id, "wake_class", "class index outside the class set"));
+            }
+            for (field, value) in [
+                ("system_arrival_s", flight.system_arrival_s),
+                ("ready_s", flight.ready_s),
+                ("target_s", flight.target_s),
+                ("due_s", flight.due_s),
+            ] {
+                if !value.is_finite() {
+                    return Err(err(
+                        id,
+                        field,
+                        format!("expected a finite time, found {value}"),
+                    ));
+                }
+            }
+            if flight.ready_s > flight.due_s {
+                return Err(err(
+                    id,
+                    "ready_s",
+                    format!(
+                        "ready time {} is after due time {}",
+                        flight.ready_s, flight.due_s
+                    ),
+                ));
+            }
+            if let Some(cost) = flight.cost {
+                for (field, value) in [("cost.early", cost.early), ("cost.late", cost.late)] {
+                    if !value.is_finite() || value < 0.0 {
+                        return Err(err(
+                            id,
+                            field,
+                            format!("expected a weight ≥ 0, found {value}"),
+                        ));
+                    }
+                }
+            }
+            if !rot.is_finite() || *rot < 0.0 {
+                return Err(err(
+                    id,
+                    "occupancy_s",
+                    format!("expected seconds ≥ 0, found {rot}"),
+                ));
+            }
+            if !runways.iter().any(|r| r.takes(flight.operation)) {
+                return Err(err(
+                    id,
+                    "operation",
+                    format!("no runway takes {}s", flight.operation),
+                ));
+            }
+        }
+        for op in &frozen {
+            let id = Some(op.id.as_str());
+            if op.runway >= runways.len() {
+                return Err(err(id, "frozen.runway", "unknown runway"));
+            }
+            if !op.time_s.is_finite() || !op.occupancy_s.is_finite() || op.occupancy_s < 0.0 {
+                return Err(err(id, "frozen.time_s", "expected finite times"));
+            }
+            if op.wake_class.index() >= classes.len() {
+                return Err(err(
+                    id,
+                    "frozen.wake_class",
+                    "class index outside the class set",
+                ));
+            }
+            if ids.contains(op.id.as_str()) {
+                return Err(err(
+                    id,
+                    "frozen.id",
+                    "a frozen operation shares its id with a flight",
+                ));
+            }
+        }
+        match &separation {
+            SeparationModel::Wake {
+                tables,
+                runways: n,
+                cross,
+            } => {
+                if tables.classes() != classes.len() {
+                    return Err(err(None, "separation", "tables do not match the class set"));
+                }
+                if *n != runways.len() || cross.len() != n * n {
+                    return Err(err(
+                        None,
+                        "separation",
+                        "runway rules do not match the runways",
+                    ));
+                }
+            }
+            SeparationModel::PerPair { flights: n, gaps } => {
+                if *n != flights.len() || gaps.len() != n * n {
+                    return Err(err(
+                        None,
+                        "separation",
+                        format!("a {0}×{0} separation matrix for {0} flights", flights.len()),
+                    ));
+                }
+                if let Some(v) = gaps.iter().find(|v| !v.is_finite() || **v < 0.0) {
+                    return Err(err(None, "separation", format!("gap {v}, expected ≥ 0")));
+                }
+                if !frozen.is_empty() {
+                    return Err(err(
+                        None,
+                        "frozen",
+                        "frozen operations need class-based (wake) separations",
+                    ));
+                }
+            }
+        }
+        Ok(Instance {
+            name,
+            classes,
+            runways,
+            flights,
+            frozen,
+            separation,
+            occupancy_s,
+            origin_utc_ms,
+        })
+    }
+
+    /// The separation-lookup view of flight `index` on `runway`.
+    #[inline]
+    pub fn op_ref(&self, index: usize, runway: usize) -> OpRef {
+        let flight = &self.flights[index];
+        OpRef {
+            index,
+            operation: flight.operation,
+            class: flight.wake_class,
+            runway,
+        }
+    }
+
+    /// The separation-lookup view of a frozen operation.
+    pub fn frozen_ref(&self, op: &FrozenOp) -> OpRef {
+        OpRef {
+            index: usize::MAX,
+            operation: op.operation,
+            class: op.wake_class,
+            runway: op.runway,
+        }
+    }
+
+    /// Runways that take the flight's operation.
+    pub fn runways_for(&self, flight: usize) -> impl Iterator<Item = usize> + '_ {
+        let operation = self.flights[flight].operation;
+        (0..self.runways.len()).filter(move |&r| self.runways[r].takes(operation))
+    }
+
+    pub fn flight_index(&self, id: &str) -> Option<usize> {
+        self.flights.iter().position(|f| f.id == id)
+    }
+
+    pub fn runway_index(&self, id: &str) -> Option<usize> {
+        self.runways.iter().position(|r| r.id == id)
+    }
+
+    /// The first-come-first-served order (SPEC §1): arrivals by terminal-area entry,
+    /// departures by reaching the holding area, the two queues merged by target time.
+    /// Ties break by flight index, so the order is total and reproducible.
+    pub fn fcfs_order(&self) -> Vec<usize> {
+        let queue = |operation: Operation| {
+            let mut q: Vec<usize> = (0..self.flights.len())
+                .filter(|&i| self.flights[i].operation == operation)
+                .collect();
+            q.sort_by(|&a, &b| {
+                self.flights[a]
+                    .system_arrival_s
+                    .total_cmp(&self.flights[b].system_arrival_s)
+                    .then(a.cmp(&b))
+            });
+            q
+        };
+        let (arrivals, departures) = (queue(Operation::Arrival), queue(Operation::Departure));
+        let (mut a, mut d) = (0, 0);
+        let mut order = Vec::with_capacity(self.flights.len());
+        while a < arrivals.len() || d < departures.len() {
+            let take_arrival = match (arrivals.get(a), departures.get(d)) {
+                (Some(&x), Some(&y)) => {
+                    let (fx, fy) = (&self.flights[x], &self.flights[y]);
+                    fx.target_s.total_cmp(&fy.target_s).then(x.cmp(&y)).is_le()
+                }
+                (Some(_), None) => true,
+                _ => false,
+            };
+            if take_arrival {
+                order.push(arrivals[a]);
+                a += 1;
+            } else {
+                order.push(departures[d]);
+                d += 1;
+            }
+        }
+        order
+    }
+
+    /// True when every flight has earliness/tardiness weights (OR-Library instances).
+    pub fn has_cost_weights(&self) -> bool {
+        !self.flights.is_empty() && self.flights.iter().all(|f| f.cost.is_some())
+    }
+}

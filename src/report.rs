@@ -1,0 +1,138 @@
+//! Renders results for people (aligned tables) and tools (JSON). The JSON shapes are the
+//! command line's contract; README.md documents their keys.
+
+use serde_json::{Value, json};
+
+use crate::bench::AirlandRow;
+use crate::checker::Violation;
+use crate::io::schedule_file::records;
+use crate::model::Instance;
+use crate::solve::Outcome;
+
+/// `rosa optimize --json`.
+pub fn outcome_json(instance: &Instance, outcome: &Outcome, seed: u64) -> Value {
+    json!({
+        "instance": instance.name,
+        "method": outcome.method.name(),
+        "objective": outcome.objective.name(),
+        "seed": seed,
+        "flights": instance.flights.len(),
+        "runways": instance.runways.iter().map(|r| r.id.clone()).collect::<Vec<_>>(),
+        "feasible": outcome.feasible(),
+        "objectives": outcome.objectives,
+        "slots": records(instance, &outcome.timetable.schedule),
+        "late": outcome.timetable.late.iter().map(|l| l.describe(instance)).collect::<Vec<_>>(),
+        "violations": outcome.violations.iter().map(ToString::to_string).collect::<Vec<_>>(),
+        "elapsed_ms": outcome.elapsed_ms,
+    })
+}
+
+/// `rosa optimize` without `--json`.
+pub fn outcome_table(instance: &Instance, outcome: &Outcome) -> String {
+    let o = &outcome.objectives;
+    let mut out = format!(
+        "instance {} · {} flights · runways {} · method {} · objective {}\n",
+        instance.name,
+        instance.flights.len(),
+        instance
+            .runways
+            .iter()
+            .map(|r| r.id.as_str())
+            .collect::<Vec<_>>()
+            .join(", "),
+        outcome.method.name(),
+        outcome.objective.name()
+    );
+    out += &format!(
+        "feasible: {}   makespan {:.1} s   unfairness {:.0}   total deviation {:.1} s",
+        if outcome.feasible() { "yes" } else { "NO" },
+        o.makespan_s,
+        o.unfairness,
+        o.total_deviation_s
+    );
+    if let Some(cost) = o.et_cost {
+        out += &format!("   et-cost {cost:.2}");
+    }
+    out += &format!("   ({:.2} ms)\n\n", outcome.elapsed_ms);
+    out += &format!(
+        "{:>4}  {:<10} {:<7} {:>4}  {:<9} {:<5} {:>10} {:>10} {:>9}\n",
+        "#", "flight", "runway", "pos", "operation", "class", "target_s", "time_s", "delay_s"
+    );
+    for (n, r) in records(instance, &outcome.timetable.schedule)
+        .iter()
+        .enumerate()
+    {
+        out += &format!(
+            "{:>4}  {:<10} {:<7} {:>4}  {:<9} {:<5} {:>10.1} {:>10.1} {:>+9.1}\n",
+            n + 1,
+            r.flight,
+            r.runway,
+            r.position,
+            r.operation,
+            r.wake_class,
+            r.target_s,
+            r.time_s,
+            r.delay_s
+        );
+    }
+    for late in &outcome.timetable.late {
+        out += &format!("late: {}\n", late.describe(instance));
+    }
+    out
+}
+
+/// `rosa check` output.
+pub fn violations_text(violations: &[Violation]) -> String {
+    if violations.is_empty() {
+        return "schedule passes the separation checker: no violations\n".into();
+    }
+    let mut out = format!("{} violation(s):\n", violations.len());
+    for v in violations {
+        out += &format!("  {v}\n");
+    }
+    out
+}
+
+/// `rosa bench airland` table.
+pub fn airland_table(rows: &[AirlandRow]) -> String {
+    let mut out = format!(
+        "{:<9} {:>6} {:>3} {:>8} | {:>10} {:>8} {:>9} | {:>10} {:>8} {:>9}\n",
+        "instance",
+        "planes",
+        "R",
+        "optimum",
+        "fcfs",
+        "gap %",
+        "fcfs ms",
+        "greedy",
+        "gap %",
+        "greedy ms"
+    );
+    let gap = |g: Option<f64>| g.map_or("-".to_string(), |g| format!("{g:.1}"));
+    let cost = |c: f64, feasible: bool| {
+        if feasible {
+            format!("{c:.0}")
+        } else {
+            format!("{c:.0}*")
+        }
+    };
+    for r in rows {
+        out += &format!(
+            "{:<9} {:>6} {:>3} {:>8.0} | {:>10} {:>8} {:>9.3} | {:>10} {:>8} {:>9.3}\n",
+            r.instance,
+            r.planes,
+            r.runways,
+            r.optimum,
+            cost(r.fcfs.et_cost, r.fcfs.feasible),
+            gap(r.fcfs.gap_percent),
+            r.fcfs.median_ms,
+            cost(r.greedy.et_cost, r.greedy.feasible),
+            gap(r.greedy.gap_percent),
+            r.greedy.median_ms
+        );
+    }
+    if rows.iter().any(|r| !r.fcfs.feasible || !r.greedy.feasible) {
+        out += "* = infeasible (a flight past its latest time)\n";
+    }
+    out
+}

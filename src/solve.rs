@@ -1,0 +1,130 @@
+//! One entry point for "schedule this instance with that method": runs the scheduler, scores
+//! the result and passes it through the independent checker. A schedule whose only
+//! violations are the due times the scheduler already reported is *infeasible*; any other
+//! violation is a scheduler bug and is returned as an error, never as a schedule.
+
+use std::time::Instant;
+
+use crate::checker::{Violation, check};
+use crate::config::RosaConfig;
+use crate::heuristics::{fcfs, greedy};
+use crate::model::Instance;
+use crate::objectives::{Objectives, evaluate};
+use crate::timetable::{Timetable, TimingPolicy};
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Method {
+    Fcfs,
+    Greedy,
+}
+
+impl Method {
+    pub fn name(self) -> &'static str {
+        match self {
+            Method::Fcfs => "fcfs",
+            Method::Greedy => "greedy",
+        }
+    }
+}
+
+/// What the schedule is optimised for; for the constructive methods it sets the timing.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Objective {
+    /// Throughput: every operation as early as it can go.
+    Makespan,
+    /// OR-Library weighted earliness/tardiness cost: never before target.
+    EtCost,
+    /// Total |t − δ|: never before target.
+    Deviation,
+}
+
+impl Objective {
+    pub fn name(self) -> &'static str {
+        match self {
+            Objective::Makespan => "makespan",
+            Objective::EtCost => "et-cost",
+            Objective::Deviation => "deviation",
+        }
+    }
+
+    /// et-cost where every flight has cost weights, else makespan.
+    pub fn default_for(instance: &Instance) -> Objective {
+        if instance.has_cost_weights() {
+            Objective::EtCost
+        } else {
+            Objective::Makespan
+        }
+    }
+
+    pub fn timing(self) -> TimingPolicy {
+        match self {
+            Objective::Makespan => TimingPolicy::Earliest,
+            Objective::EtCost | Objective::Deviation => TimingPolicy::NotBeforeTarget,
+        }
+    }
+}
+
+#[derive(Debug, Clone)]
+pub struct Outcome {
+    pub method: Method,
+    pub objective: Objective,
+    pub timetable: Timetable,
+    pub objectives: Objectives,
+    /// Checker findings; only due-time violations of flights in `timetable.late` remain here.
+    pub violations: Vec<Violation>,
+    pub elapsed_ms: f64,
+}
+
+impl Outcome {
+    pub fn feasible(&self) -> bool {
+        self.timetable.is_feasible() && self.violations.is_empty()
+    }
+}
+
+/// The checker found something the scheduler did not account for.
+#[derive(Debug, thiserror::Error)]
+#[error("the {method} schedule failed the separation checker ({} violations; first: {})", violations.len(), violations[0])]
+pub struct UnsafeSchedule {
+    pub method: &'static str,
+    pub violations: Vec<Violation>,
+}
+
+pub fn solve(
+    instance: &Instance,
+    method: Method,
+    objective: Objective,
+    config: &RosaConfig,
+) -> Result<Outcome, UnsafeSchedule> {
+    let started = Instant::now();
+    let timetable = match method {
+        Method::Fcfs => fcfs(instance, objective.timing()),
+        Method::Greedy => greedy(instance, &config.greedy, objective.timing()),
+    };
+    let elapsed_ms = started.elapsed().as_secs_f64() * 1e3;
+    let violations = check(instance, &timetable.schedule);
+    let late_ids: Vec<&str> = timetable
+        .late
+        .iter()
+        .map(|l| instance.flights[l.flight].id.as_str())
+        .collect();
+    let unexplained: Vec<Violation> = violations
+        .iter()
+        .filter(|v| !matches!(v, Violation::AfterDue { flight, .. } if late_ids.contains(&flight.as_str())))
+        .cloned()
+        .collect();
+    if !unexplained.is_empty() {
+        return Err(UnsafeSchedule {
+            method: method.name(),
+            violations: unexplained,
+        });
+    }
+    let objectives = evaluate(instance, &timetable.schedule);
+    Ok(Outcome {
+        method,
+        objective,
+        timetable,
+        objectives,
+        violations,
+        elapsed_ms,
+    })
+}

@@ -1,0 +1,412 @@
+//! Timetabling: turns runway sequences into the earliest feasible start times.
+//!
+//! A flight's start must respect its ready time (or its target, under
+//! [`TimingPolicy::NotBeforeTarget`]), the runway occupancy of the operation before it on its
+//! runway, and the separation from *every* operation that constrains it on the same or a
+//! dependent runway — separations are not triangular, so the one directly before is not
+//! enough. Operations on dependent runways may interleave in either order: each placed
+//! operation forbids the open interval `(t_k − gap(new→k), t_k + gap(k→new))` for the new
+//! one, and the new start is the earliest time outside all of them.
+//!
+//! The builder is incremental so that FCFS and the greedy rule place one flight at a time
+//! with the same rules. A start after the due time is placed all the same and reported as
+//! [`Lateness`], naming the constraint that pushed it there. The independent check of any
+//! schedule lives in [`crate::checker`].
+
+use std::fmt;
+
+use crate::model::{Instance, OpRef, Schedule, Seconds, Slot};
+
+/// Slack for floating-point comparisons of times (seconds).
+pub const TIME_EPS: Seconds = 1e-6;
+
+/// When a flight may start at the earliest.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum TimingPolicy {
+    /// From its ready time (throughput: makespan objective).
+    Earliest,
+    /// Never before its target (earliness costs: deviation and et-cost objectives).
+    NotBeforeTarget,
+}
+
+/// An operation already on the timetable.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum OpId {
+    Flight(usize),
+    Frozen(usize),
+}
+
+/// What fixed a start time.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Cause {
+    Ready,
+    Target,
+    Separation { leader: OpId, required_s: Seconds },
+    Occupancy { leader: OpId, required_s: Seconds },
+}
+
+/// Where a flight can start on a runway, and why not earlier.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Placement {
+    pub runway: usize,
+    pub time_s: Seconds,
+    pub cause: Cause,
+    /// Start time of the binding leader, when the cause is one.
+    pub leader_time_s: Option<Seconds>,
+}
+
+/// A flight that cannot start by its due time.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Lateness {
+    pub flight: usize,
+    pub placement: Placement,
+    pub due_s: Seconds,
+}
+
+impl Lateness {
+    /// A sentence naming the flight, the binding pair, the required and the available gap.
+    pub fn describe(&self, instance: &Instance) -> String {
+        let flight = &instance.flights[self.flight];
+        let p = &self.placement;
+        let runway = &instance.runways[p.runway].id;
+        let head = format!(
+            "flight {} ({}) cannot start on runway {runway} by its due time {:.1} s: the earliest is {:.1} s",
+            flight.id, flight.operation, self.due_s, p.time_s
+        );
+        let leader_name = |leader: OpId| match leader {
+            OpId::Flight(i) => format!("flight {}", instance.flights[i].id),
+            OpId::Frozen(i) => format!("frozen operation {}", instance.frozen[i].id),
+        };
+        match (p.cause, p.leader_time_s) {
+            (Cause::Separation { leader, required_s }, Some(t)) => format!(
+                "{head}; separation after {} requires {required_s:.1} s but only {:.1} s remain before the due time",
+                leader_name(leader),
+                self.due_s - t
+            ),
+            (Cause::Occupancy { leader, required_s }, Some(t)) => format!(
+                "{head}; {} occupies the runway for {required_s:.1} s but only {:.1} s remain before the due time",
+                leader_name(leader),
+                self.due_s - t
+            ),
+            (Cause::Target, _) => format!("{head}; its target time is after its due time"),
+            _ => format!("{head}; its ready time is after its due time"),
+        }
+    }
+}
+
+/// A complete timetable: one slot per flight, in flight order, and any late flights.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Timetable {
+    pub schedule: Schedule,
+    pub late: Vec<Lateness>,
+}
+
+impl Timetable {
+    pub fn is_feasible(&self) -> bool {
+        self.late.is_empty()
+    }
+}
+
+/// Runway sequences that cannot be timetabled because they are malformed.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SequenceError {
+    #[error("{given} runway sequences for {expected} runways")]
+    RunwayCount { given: usize, expected: usize },
+    #[error("flight index {0} does not exist")]
+    UnknownFlight(usize),
+    #[error("flight {0} appears more than once")]
+    Duplicate(String),
+    #[error("flight {0} is in no sequence")]
+    Missing(String),
+    #[error("runway {runway} does not take flight {flight}'s operation")]
+    RunwayRule { flight: String, runway: String },
+}
+
+#[derive(Debug, Clone, Copy)]
+struct Placed {
+    op: OpRef,
+    id: OpId,
+    time_s: Seconds,
+    occupancy_s: Seconds,
+}
+
+/// Places flights one at a time at their earliest feasible start.
+#[derive(Debug, Clone)]
+pub struct TimetableBuilder<'a> {
+    instance: &'a Instance,
+    policy: TimingPolicy,
+    /// Operations on each runway, in sequence (and so time) order.
+    placed: Vec<Vec<Placed>>,
+    /// For each runway, the other runways whose operations can constrain it.
+    dependent: Vec<Vec<usize>>,
+    slots: Vec<Option<Slot>>,
+    late: Vec<Lateness>,
+    /// Bounds how far back an earlier operation can still constrain a new one.
+    reach_s: Seconds,
+}
+
+impl<'a> TimetableBuilder<'a> {
+    /// Starts an empty timetable holding the instance's frozen operations.
+    pub fn new(instance: &'a Instance, policy: TimingPolicy) -> TimetableBuilder<'a> {
+        let runways = instance.runways.len();
+        let dependent = (0..runways)
+            .map(|a| {
+                (0..runways)
+                    .filter(|&b| b != a && instance.separation.runways_interact(a, b))
+                    .collect()
+            })
+            .collect();
+        let mut frozen: Vec<(usize, &crate::model::FrozenOp)> =
+            instance.frozen.iter().enumerate().collect();
+        frozen.sort_by(|a, b| a.1.time_s.total_cmp(&b.1.time_s));
+        let mut placed = vec![Vec::new(); runways];
+        let mut max_rot: Seconds = 0.0;
+        for (i, op) in frozen {
+            max_rot = max_rot.max(op.occupancy_s);
+            placed[op.runway].push(Placed {
+                op: instance.frozen_ref(op),
+                id: OpId::Frozen(i),
+                time_s: op.time_s,
+                occupancy_s: op.occupancy_s,
+            });
+        }
+        max_rot = instance.occupancy_s.iter().copied().fold(max_rot, f64::max);
+        TimetableBuilder {
+            instance,
+            policy,
+            placed,
+            dependent,
+            slots: vec![None; instance.flights.len()],
+            late: Vec::new(),
+            reach_s: instance.separation.max_gap().max(max_rot),
+        }
+    }
+
+    pub fn instance(&self) -> &'a Instance {
+        self.instance
+    }
+
+    /// Whether a flight has been placed.
+    pub fn is_placed(&self, flight: usize) -> bool {
+        self.slots[flight].is_some()
+    }
+
+    /// The last operation on a runway: its separation view, start and occupancy.
+    pub fn last_on(&self, runway: usize) -> Option<(OpRef, Seconds, Seconds)> {
+        self.placed[runway]
+            .last()
+            .map(|p| (p.op, p.time_s, p.occupancy_s))
+    }
+
+    /// The earliest start of `flight` appended to `runway`'s sequence (no state change).
+    pub fn earliest(&self, flight: usize, runway: usize) -> Placement {
+        let inst = self.instance;
+        let f = &inst.flights[flight];
+        let me = inst.op_ref(flight, runway);
+        let mut best = Placement {
+            runway,
+            time_s: f.ready_s,
+            cause: Cause::Ready,
+            leader_time_s: None,
+        };
+        if self.policy == TimingPolicy::NotBeforeTarget && f.target_s > best.time_s {
+            best.time_s = f.target_s;
+            best.cause = Cause::Target;
+        }
+        let sep = &inst.separation;
+        // Same runway: everything placed is a leader; scan back until nothing can bind.
+        for k in self.placed[runway].iter().rev() {
+            if k.time_s + self.reach_s <= best.time_s {
+                break;
+            }
+            if let Some(gap) = sep.required_gap(&k.op, &me)
+                && k.time_s + gap > best.time_s
+            {
+                best = Placement {
+                    runway,
+                    time_s: k.time_s + gap,
+                    cause: Cause::Separation {
+                        leader: k.id,
+                        required_s: gap,
+                    },
+                    leader_time_s: Some(k.time_s),
+                };
+            }
+            if k.time_s + k.occupancy_s > best.time_s {
+                best = Placement {
+                    runway,
+                    time_s: k.time_s + k.occupancy_s,
+                    cause: Cause::Occupancy {
+                        leader: k.id,
+                        required_s: k.occupancy_s,
+                    },
+                    leader_time_s: Some(k.time_s),
+                };
+            }
+        }
+        // Dependent runways: step past every forbidden interval until none holds the time.
+        loop {
+            let mut moved = false;
+            for &other in &self.dependent[runway] {
+                let ops = &self.placed[other];
+                let first = ops.partition_point(|k| k.time_s + self.reach_s <= best.time_s);
+                for k in &ops[first..] {
+                    if k.time_s >= best.time_s + self.reach_s {
+                        break;
+                    }
+                    let ahead = sep.required_gap(&k.op, &me);
+                    let behind = sep.required_gap(&me, &k.op);
+                    if ahead.is_none() && behind.is_none() {
+                        continue;
+                    }
+                    let lo = k.time_s - behind.unwrap_or(0.0);
+                    let hi = k.time_s + ahead.unwrap_or(0.0);
+                    if best.time_s > lo + TIME_EPS && best.time_s < hi - TIME_EPS {
+                        best = Placement {
+                            runway,
+                            time_s: hi,
+                            cause: Cause::Separation {
+                                leader: k.id,
+                                required_s: ahead.unwrap_or(0.0),
+                            },
+                            leader_time_s: Some(k.time_s),
+                        };
+                        moved = true;
+                    }
+                }
+            }
+            if !moved {
+                return best;
+            }
+        }
+    }
+
+    /// The runway (among those taking the flight) with the earliest start; ties go to the
+    /// lower runway index.
+    pub fn best_runway(&self, flight: usize) -> Placement {
+        self.instance
+            .runways_for(flight)
+            .map(|r| self.earliest(flight, r))
+            .reduce(|a, b| if b.time_s < a.time_s - TIME_EPS { b } else { a })
+            .expect("instances guarantee a runway for every flight")
+    }
+
+    /// Appends a flight to a runway at its earliest start and returns the placement.
+    pub fn place(&mut self, flight: usize, runway: usize) -> Placement {
+        let placement = self.earliest(flight, runway);
+        self.commit(flight, placement);
+        placement
+    }
+
+    /// Commits a placement computed by [`Self::earliest`] or [`Self::best_runway`] with no
+    /// placement in between.
+    pub fn commit(&mut self, flight: usize, placement: Placement) {
+        let inst = self.instance;
+        let runway = placement.runway;
+        let due_s = inst.flights[flight].due_s;
+        if placement.time_s > due_s + TIME_EPS {
+            self.late.push(Lateness {
+                flight,
+                placement,
+                due_s,
+            });
+        }
+        self.slots[flight] = Some(Slot {
+            flight,
+            runway,
+            position: self.placed[runway]
+                .iter()
+                .filter(|p| matches!(p.id, OpId::Flight(_)))
+                .count(),
+            time_s: placement.time_s,
+        });
+        self.placed[runway].push(Placed {
+            op: inst.op_ref(flight, runway),
+            id: OpId::Flight(flight),
+            time_s: placement.time_s,
+            occupancy_s: inst.occupancy_s[flight],
+        });
+    }
+
+    /// The timetable so far. Panics if a flight was never placed (a scheduler bug).
+    pub fn finish(self) -> Timetable {
+        let slots = self
+            .slots
+            .into_iter()
+            .enumerate()
+            .map(|(i, s)| s.unwrap_or_else(|| panic!("flight index {i} was never placed")))
+            .collect();
+        Timetable {
+            schedule: Schedule { slots },
+            late: self.late,
+        }
+    }
+}
+
+/// Times given runway sequences. Operations on dependent runways are merged by taking, at
+/// each step, the runway head that can start first (ties to the lower runway index).
+pub fn timetable_sequences(
+    instance: &Instance,
+    sequences: &[Vec<usize>],
+    policy: TimingPolicy,
+) -> Result<Timetable, SequenceError> {
+    validate_sequences(instance, sequences)?;
+    let mut builder = TimetableBuilder::new(instance, policy);
+    let mut next = vec![0usize; sequences.len()];
+    loop {
+        let mut best: Option<Placement> = None;
+        let mut best_flight = 0;
+        for (runway, sequence) in sequences.iter().enumerate() {
+            if let Some(&flight) = sequence.get(next[runway]) {
+                let p = builder.earliest(flight, runway);
+                if best.is_none_or(|b| p.time_s < b.time_s - TIME_EPS) {
+                    best = Some(p);
+                    best_flight = flight;
+                }
+            }
+        }
+        let Some(placement) = best else { break };
+        builder.commit(best_flight, placement);
+        next[placement.runway] += 1;
+    }
+    Ok(builder.finish())
+}
+
+fn validate_sequences(instance: &Instance, sequences: &[Vec<usize>]) -> Result<(), SequenceError> {
+    if sequences.len() != instance.runways.len() {
+        return Err(SequenceError::RunwayCount {
+            given: sequences.len(),
+            expected: instance.runways.len(),
+        });
+    }
+    let mut seen = vec![false; instance.flights.len()];
+    for (runway, sequence) in sequences.iter().enumerate() {
+        for &flight in sequence {
+            let Some(f) = instance.flights.get(flight) else {
+                return Err(SequenceError::UnknownFlight(flight));
+            };
+            if std::mem::replace(&mut seen[flight], true) {
+                return Err(SequenceError::Duplicate(f.id.clone()));
+            }
+            if !instance.runways[runway].takes(f.operation) {
+                return Err(SequenceError::RunwayRule {
+                    flight: f.id.clone(),
+                    runway: instance.runways[runway].id.clone(),
+                });
+            }
+        }
+    }
+    if let Some(missing) = seen.iter().position(|s| !s) {
+        return Err(SequenceError::Missing(instance.flights[missing].id.clone()));
+    }
+    Ok(())
+}
+
+impl fmt::Display for TimingPolicy {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            TimingPolicy::Earliest => "earliest",
+            TimingPolicy::NotBeforeTarget => "not-before-target",
+        })
+    }
+}

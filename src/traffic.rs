@@ -1,0 +1,146 @@
+//! Synthetic traffic for an airport scenario (SPEC §2.5): the studied period plus margins
+//! before and after, arrivals and departures as independent Poisson processes of runway
+//! target times at the scenario's hourly rates, classes drawn from its fleet mix.
+//!
+//! From each target δ: an arrival entered the terminal area the nominal approach time
+//! earlier and can be ready when flying the approach `arrival_max_speedup` faster; a
+//! departure reached the holding area the nominal taxi time earlier and can be ready
+//! `departure_ready_margin_s` before δ. Due = δ + `max_delay_s`. Times are rounded to 0.1 s.
+//! Everything is a pure function of (airport, scenario, config, seed).
+
+use rand::SeedableRng;
+use rand::rngs::StdRng;
+use rand_distr::{Distribution, Exp, weighted::WeightedIndex};
+
+use crate::airport::{Airport, Scenario};
+use crate::config::RosaConfig;
+use crate::model::{Flight, Instance, Operation, WakeClass, Window};
+
+/// An independent stream per purpose, derived from the user's seed (SplitMix64 finaliser).
+pub fn stream_seed(seed: u64, stream: u64) -> u64 {
+    let mut z = seed ^ stream.wrapping_mul(0x9E37_79B9_7F4A_7C15);
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^ (z >> 31)
+}
+
+fn round_tenth(t: f64) -> f64 {
+    (t * 10.0).round() / 10.0
+}
+
+/// Generates the scenario's traffic. `window` keeps only the flights whose target lies in
+/// that window of the period.
+pub fn generate(
+    airport: &Airport,
+    scenario: &Scenario,
+    config: &RosaConfig,
+    seed: u64,
+    window: Option<u32>,
+) -> Result<Instance, String> {
+    let traffic = &config.traffic;
+    let window = match window {
+        Some(k) => {
+            let w = Window::nth(0.0, traffic.window_s, k);
+            if w.start_s >= traffic.period_s {
+                let count = (traffic.period_s / traffic.window_s).ceil();
+                return Err(format!(
+                    "window {k} is outside the {} s period ({count} windows: 0..{})",
+                    traffic.period_s,
+                    count - 1.0
+                ));
+            }
+            Some(w)
+        }
+        None => None,
+    };
+    let runways = airport.scenario_runways(scenario);
+    let separation = airport.separation_for(&runways)?;
+    let mix = WeightedIndex::new(&scenario.fleet_mix)
+        .map_err(|e| format!("scenario {} fleet mix: {e}", scenario.id))?;
+    let (start, end) = (-traffic.margin_s, traffic.period_s + traffic.margin_s);
+
+    let mut flights = Vec::new();
+    for (operation, rate, stream, prefix) in [
+        (Operation::Arrival, scenario.arrivals_per_hour, 1, "A"),
+        (Operation::Departure, scenario.departures_per_hour, 2, "D"),
+    ] {
+        if rate <= 0.0 {
+            continue;
+        }
+        let mut rng = StdRng::seed_from_u64(stream_seed(seed, stream));
+        let gaps = Exp::new(rate / 3600.0).map_err(|e| e.to_string())?;
+        let mut t = start;
+        let mut number = 0;
+        loop {
+            t += gaps.sample(&mut rng);
+            if t >= end {
+                break;
+            }
+            let class = WakeClass(mix.sample(&mut rng) as u8);
+            number += 1;
+            let target = round_tenth(t);
+            let (system_arrival, ready) = match operation {
+                Operation::Arrival => {
+                    let approach = airport.approach_s(class);
+                    let entry = target - approach;
+                    (
+                        entry,
+                        entry + approach / (1.0 + traffic.arrival_max_speedup),
+                    )
+                }
+                Operation::Departure => (
+                    target - airport.holding_to_roll_s(),
+                    target - traffic.departure_ready_margin_s,
+                ),
+            };
+            if window.is_some_and(|w| !w.contains(target)) {
+                continue;
+            }
+            flights.push(Flight {
+                id: format!("{prefix}{number:03}"),
+                callsign: None,
+                icao_type: None,
+                operation,
+                wake_class: class,
+                system_arrival_s: round_tenth(system_arrival),
+                ready_s: round_tenth(ready),
+                target_s: target,
+                due_s: round_tenth(target + config.scheduling.max_delay_s),
+                cost: None,
+            });
+        }
+    }
+    flights.sort_by(|a, b| {
+        a.target_s
+            .total_cmp(&b.target_s)
+            .then_with(|| a.id.cmp(&b.id))
+    });
+    let occupancy = flights
+        .iter()
+        .map(|f| airport.rot_mean_s(f.operation, f.wake_class))
+        .collect();
+    let name = match window {
+        Some(w) => format!(
+            "{}-s{}-seed{seed}-w{}",
+            airport.icao.to_lowercase(),
+            scenario.id,
+            w.index
+        ),
+        None => format!(
+            "{}-s{}-seed{seed}",
+            airport.icao.to_lowercase(),
+            scenario.id
+        ),
+    };
+    Instance::new(
+        name,
+        airport.classes.clone(),
+        runways,
+        flights,
+        Vec::new(),
+        separation,
+        occupancy,
+        None,
+    )
+    .map_err(|e| e.to_string())
+}
