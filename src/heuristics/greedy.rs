@@ -9,11 +9,12 @@
 //! same-runway separation of the instance, so the exponents are dimensionless; d_j is the
 //! target or the due time (config `greedy.due_term`); w_j is the late-cost weight where the
 //! instance has one, else 1. Scores are compared as logarithms so that no term underflows;
-//! ties go to the earlier FCFS rank.
+//! ties go to the earlier FCFS rank. A deadline guard (below) keeps the rule from pushing
+//! another flight past a due time it could still meet.
 
 use crate::config::{DueTerm, GreedyConfig};
 use crate::model::{Instance, OpRef};
-use crate::timetable::{Timetable, TimetableBuilder, TimingPolicy};
+use crate::timetable::{TIME_EPS, Timetable, TimetableBuilder, TimingPolicy};
 
 /// Mean separation over all ordered pairs of distinct flights as if on one runway (1 s when
 /// there are fewer than two flights or every gap is zero).
@@ -101,9 +102,36 @@ pub fn greedy(instance: &Instance, config: &GreedyConfig, policy: TimingPolicy) 
             }
         }
         let (_, _, k) = best.expect("the chosen runway takes an unscheduled flight");
+        let k = deadline_guard(&builder, &left, k, &fcfs_rank);
         let flight = left.swap_remove(k);
         let placement = builder.best_runway(flight);
         builder.commit(flight, placement);
     }
     builder.finish()
+}
+
+/// The rule alone ignores hard due times. If placing the chosen flight would push another
+/// unscheduled flight past a due time it could still meet, place that flight instead (the one
+/// with the earliest due time, ties by FCFS rank). Returns an index into `left`.
+fn deadline_guard(
+    builder: &TimetableBuilder,
+    left: &[usize],
+    chosen: usize,
+    fcfs_rank: &[usize],
+) -> usize {
+    let flights = &builder.instance().flights;
+    let mut trial = builder.clone();
+    trial.commit(left[chosen], builder.best_runway(left[chosen]));
+    let meets =
+        |b: &TimetableBuilder, f: usize| b.best_runway(f).time_s <= flights[f].due_s + TIME_EPS;
+    left.iter()
+        .enumerate()
+        .filter(|&(k, &f)| k != chosen && meets(builder, f) && !meets(&trial, f))
+        .min_by(|a, b| {
+            flights[*a.1]
+                .due_s
+                .total_cmp(&flights[*b.1].due_s)
+                .then(fcfs_rank[*a.1].cmp(&fcfs_rank[*b.1]))
+        })
+        .map_or(chosen, |(k, _)| k)
 }

@@ -1,0 +1,268 @@
+//! Property tests: the timetabler and every scheduler produce schedules the independent
+//! checker passes, the checker catches any broken gap, and timetabled starts are earliest.
+
+use proptest::prelude::*;
+use rosa::checker::{Violation, check};
+use rosa::config::GreedyConfig;
+use rosa::heuristics::{fcfs, greedy};
+use rosa::model::*;
+use rosa::timetable::{TIME_EPS, Timetable, TimingPolicy, timetable_sequences};
+
+/// A random instance: wake tables (not triangular) with random cross-runway rules, or a
+/// per-pair matrix; random windows, occupancy and frozen operations.
+fn instance_strategy() -> impl Strategy<Value = Instance> {
+    (
+        1usize..=3,
+        1usize..=4,
+        1usize..=22,
+        any::<bool>(),
+        any::<u64>(),
+    )
+        .prop_map(|(runways, classes, n, per_pair, seed)| {
+            let mut rng = Lcg(seed | 1);
+            let runway_list: Vec<Runway> = (0..runways)
+                .map(|r| {
+                    let mode = rng.below(3);
+                    Runway {
+                        id: format!("R{r}"),
+                        arrivals: mode != 1 || r == 0,
+                        departures: mode != 0 || r == 0,
+                    }
+                })
+                .collect();
+            let class_count = if per_pair { 1 } else { classes };
+            let separation = if per_pair {
+                let gaps = (0..n * n).map(|_| rng.below(120) as f64).collect();
+                SeparationModel::PerPair { flights: n, gaps }
+            } else {
+                let mut table = || {
+                    (0..class_count * class_count)
+                        .map(|_| rng.below(200) as f64)
+                        .collect::<Vec<_>>()
+                };
+                let tables =
+                    WakeTables::new(class_count, [[table(), table()], [table(), table()]]).unwrap();
+                let mut cross = vec![CrossRule::INDEPENDENT; runways * runways];
+                for a in 0..runways {
+                    for b in 0..runways {
+                        if a < b {
+                            let mut rules = [[PairRule::Independent; 2]; 2];
+                            for rule in rules.iter_mut().flatten() {
+                                *rule = match rng.below(3) {
+                                    0 => PairRule::SameRunway,
+                                    1 => PairRule::Independent,
+                                    _ => PairRule::Fixed(rng.below(60) as f64),
+                                };
+                            }
+                            cross[a * runways + b] = CrossRule { rules };
+                            cross[b * runways + a] = CrossRule { rules };
+                        }
+                    }
+                }
+                SeparationModel::Wake {
+                    tables,
+                    runways,
+                    cross,
+                }
+            };
+            let flights: Vec<Flight> = (0..n)
+                .map(|i| {
+                    let operation = if rng.below(2) == 0 {
+                        Operation::Arrival
+                    } else {
+                        Operation::Departure
+                    };
+                    let ready = rng.below(1500) as f64;
+                    let target = ready + rng.below(300) as f64;
+                    let due = target + 300.0 + rng.below(3000) as f64;
+                    Flight {
+                        id: format!("F{i}"),
+                        callsign: None,
+                        icao_type: None,
+                        operation,
+                        wake_class: WakeClass(rng.below(class_count as u64) as u8),
+                        system_arrival_s: ready - rng.below(600) as f64,
+                        ready_s: ready,
+                        target_s: target,
+                        due_s: due,
+                        cost: Some(CostWeights {
+                            early: rng.below(10) as f64,
+                            late: 1.0 + rng.below(10) as f64,
+                        }),
+                    }
+                })
+                .collect();
+            let occupancy = (0..n).map(|_| rng.below(70) as f64).collect();
+            let frozen = if per_pair {
+                Vec::new()
+            } else {
+                (0..rng.below(4))
+                    .map(|k| FrozenOp {
+                        id: format!("Z{k}"),
+                        operation: if rng.below(2) == 0 {
+                            Operation::Arrival
+                        } else {
+                            Operation::Departure
+                        },
+                        wake_class: WakeClass(rng.below(class_count as u64) as u8),
+                        runway: rng.below(runways as u64) as usize,
+                        time_s: -(rng.below(200) as f64) - 200.0 * k as f64,
+                        occupancy_s: rng.below(60) as f64,
+                    })
+                    .collect()
+            };
+            let classes = if per_pair {
+                ClassSet::unclassified()
+            } else {
+                ClassSet::new((0..class_count).map(|c| format!("C{c}")).collect()).unwrap()
+            };
+            Instance::new(
+                "prop".into(),
+                classes,
+                runway_list,
+                flights,
+                frozen,
+                separation,
+                occupancy,
+                None,
+            )
+            .unwrap()
+        })
+}
+
+/// A tiny deterministic generator so each proptest case is one seed.
+struct Lcg(u64);
+impl Lcg {
+    fn below(&mut self, n: u64) -> u64 {
+        self.0 = self
+            .0
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (self.0 >> 33) % n.max(1)
+    }
+}
+
+/// Random runway sequences: every flight on a random runway that takes it, in random order.
+fn random_sequences(instance: &Instance, seed: u64) -> Vec<Vec<usize>> {
+    let mut rng = Lcg(seed | 1);
+    let mut sequences = vec![Vec::new(); instance.runways.len()];
+    let mut order: Vec<usize> = (0..instance.flights.len()).collect();
+    for i in (1..order.len()).rev() {
+        order.swap(i, rng.below(i as u64 + 1) as usize);
+    }
+    for f in order {
+        let options: Vec<usize> = instance.runways_for(f).collect();
+        sequences[options[rng.below(options.len() as u64) as usize]].push(f);
+    }
+    sequences
+}
+
+/// Passes the checker, apart from the due times the timetable itself reported late.
+fn assert_clean(instance: &Instance, timetable: &Timetable) {
+    let late: Vec<&str> = timetable
+        .late
+        .iter()
+        .map(|l| instance.flights[l.flight].id.as_str())
+        .collect();
+    let mut after_due = Vec::new();
+    for v in check(instance, &timetable.schedule) {
+        match v {
+            Violation::AfterDue { flight, .. } => after_due.push(flight),
+            other => panic!("checker found {other} in a timetabled schedule"),
+        }
+    }
+    after_due.sort();
+    let mut late_sorted: Vec<String> = late.iter().map(|s| s.to_string()).collect();
+    late_sorted.sort();
+    assert_eq!(
+        after_due, late_sorted,
+        "late flights and due-time violations differ"
+    );
+}
+
+fn policy(b: bool) -> TimingPolicy {
+    if b {
+        TimingPolicy::Earliest
+    } else {
+        TimingPolicy::NotBeforeTarget
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(256))]
+
+    #[test]
+    fn timetabled_sequences_pass_the_checker(instance in instance_strategy(), seed in any::<u64>(), earliest in any::<bool>()) {
+        let sequences = random_sequences(&instance, seed);
+        let timetable = timetable_sequences(&instance, &sequences, policy(earliest)).unwrap();
+        assert_clean(&instance, &timetable);
+        // The sequences are kept.
+        prop_assert_eq!(timetable.schedule.sequences(instance.runways.len()), sequences);
+    }
+
+    #[test]
+    fn schedulers_pass_the_checker(instance in instance_strategy(), earliest in any::<bool>()) {
+        assert_clean(&instance, &fcfs(&instance, policy(earliest)));
+        assert_clean(&instance, &greedy(&instance, &GreedyConfig::default(), policy(earliest)));
+    }
+
+    #[test]
+    fn every_start_is_as_early_as_the_rules_allow(instance in instance_strategy(), seed in any::<u64>(), earliest in any::<bool>()) {
+        let timetable = timetable_sequences(&instance, &random_sequences(&instance, seed), policy(earliest)).unwrap();
+        let slots = &timetable.schedule.slots;
+        for slot in slots {
+            let f = &instance.flights[slot.flight];
+            let base = if earliest { f.ready_s } else { f.ready_s.max(f.target_s) };
+            if (slot.time_s - base).abs() <= TIME_EPS {
+                continue;
+            }
+            // Otherwise some earlier operation holds it exactly at its start.
+            let me = instance.op_ref(slot.flight, slot.runway);
+            let held_by_flight = slots.iter().any(|k| {
+                let lead = instance.op_ref(k.flight, k.runway);
+                let before = if k.runway == slot.runway { k.position < slot.position } else { k.time_s <= slot.time_s };
+                let gap = instance.separation.required_gap(&lead, &me);
+                before && ((gap.is_some() || k.runway == slot.runway)
+                    && ((k.time_s + gap.unwrap_or(0.0) - slot.time_s).abs() <= TIME_EPS
+                        || (k.runway == slot.runway && (k.time_s + instance.occupancy_s[k.flight] - slot.time_s).abs() <= TIME_EPS)))
+            });
+            let held_by_frozen = instance.frozen.iter().any(|z| {
+                let gap = instance.separation.required_gap(&instance.frozen_ref(z), &me);
+                (gap.is_some() && (z.time_s + gap.unwrap_or(0.0) - slot.time_s).abs() <= TIME_EPS)
+                    || (z.runway == slot.runway && (z.time_s + z.occupancy_s - slot.time_s).abs() <= TIME_EPS)
+            });
+            prop_assert!(held_by_flight || held_by_frozen, "flight {} starts at {} with nothing holding it", f.id, slot.time_s);
+        }
+    }
+
+    #[test]
+    fn a_broken_gap_is_always_caught(instance in instance_strategy(), seed in any::<u64>(), fraction in 0.01f64..0.99) {
+        let timetable = timetable_sequences(&instance, &random_sequences(&instance, seed), TimingPolicy::Earliest).unwrap();
+        let slots = &timetable.schedule.slots;
+        // Every ordered pair with a positive requirement: pull the follower inside the gap.
+        for a in slots {
+            for b in slots {
+                if a.flight == b.flight {
+                    continue;
+                }
+                let same = a.runway == b.runway;
+                let ordered = if same { a.position < b.position } else { a.time_s < b.time_s };
+                let gap = instance.separation.required_gap(&instance.op_ref(a.flight, a.runway), &instance.op_ref(b.flight, b.runway));
+                let occupancy = if same { instance.occupancy_s[a.flight] } else { 0.0 };
+                let required = gap.unwrap_or(0.0).max(occupancy);
+                if !ordered || required <= 0.0 {
+                    continue;
+                }
+                let mut broken = timetable.schedule.clone();
+                broken.slots[b.flight].time_s = a.time_s + required * fraction;
+                let violations = check(&instance, &broken);
+                let (lead, follow) = (&instance.flights[a.flight].id, &instance.flights[b.flight].id);
+                prop_assert!(
+                    violations.iter().any(|v| v.pair() == Some((lead.as_str(), follow.as_str()))),
+                    "moving {follow} to {:.1} s inside the {required} s gap after {lead} went unnoticed: {:?}",
+                    broken.slots[b.flight].time_s, violations
+                );
+            }
+        }
+    }
+}
