@@ -1,0 +1,517 @@
+//! The `rosa` binary end to end: real files in, JSON and tables out, exit codes.
+
+use serde_json::Value;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn rosa(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_rosa"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .expect("the rosa binary runs")
+}
+
+fn stdout(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+fn airland(n: u32) -> String {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join(format!("../shared/data/airland/airland{n}.txt"))
+        .display()
+        .to_string()
+}
+
+fn json(o: &Output) -> Value {
+    assert!(o.status.success(), "rosa failed: {}", stderr(o));
+    serde_json::from_str(&stdout(o)).unwrap_or_else(|e| panic!("not JSON ({e}): {}", stdout(o)))
+}
+
+fn tmp(dir: &tempfile::TempDir, name: &str) -> PathBuf {
+    dir.path().join(name)
+}
+
+#[test]
+fn optimize_prints_the_schedule_as_json() {
+    let out = json(&rosa(&[
+        "optimize",
+        "--instance",
+        &airland(1),
+        "--method",
+        "greedy",
+        "--json",
+    ]));
+    assert_eq!(out["method"], "greedy");
+    assert_eq!(out["objective"], "et-cost");
+    assert_eq!(out["feasible"], true);
+    for key in ["makespan_s", "unfairness", "total_deviation_s", "et_cost"] {
+        assert!(
+            out["objectives"][key].is_number(),
+            "objectives.{key} missing: {out}"
+        );
+    }
+    assert!(out["elapsed_ms"].is_number());
+    let slots = out["slots"].as_array().unwrap();
+    let mut ids: Vec<&str> = slots
+        .iter()
+        .map(|s| s["flight"].as_str().unwrap())
+        .collect();
+    ids.sort_by_key(|id| id.parse::<u32>().unwrap());
+    assert_eq!(ids, (1..=10).map(|i| i.to_string()).collect::<Vec<_>>());
+    // The et-cost is the weighted earliness/tardiness of the printed times (airland1: g = h).
+    let text = std::fs::read_to_string(airland(1)).unwrap();
+    let numbers: Vec<f64> = text
+        .split_whitespace()
+        .map(|t| t.parse().unwrap())
+        .collect();
+    let cost: f64 = slots
+        .iter()
+        .map(|s| {
+            let i: usize = s["flight"].as_str().unwrap().parse::<usize>().unwrap() - 1;
+            let plane = &numbers[2 + i * 16..];
+            let (target, early, late) = (plane[2], plane[4], plane[5]);
+            let t = s["time_s"].as_f64().unwrap();
+            early * (target - t).max(0.0) + late * (t - target).max(0.0)
+        })
+        .sum();
+    assert!((cost - out["objectives"]["et_cost"].as_f64().unwrap()).abs() < 1e-6);
+    assert!(cost >= 700.0, "below the known optimum");
+}
+
+#[test]
+fn optimize_prints_a_table_by_default() {
+    let o = rosa(&[
+        "optimize",
+        "--instance",
+        &airland(2),
+        "--runways",
+        "2",
+        "--method",
+        "fcfs",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = stdout(&o);
+    assert!(
+        text.contains("method fcfs") && text.contains("feasible: yes") && text.contains("et-cost"),
+        "{text}"
+    );
+    assert_eq!(
+        text.lines()
+            .filter(|l| l
+                .trim_start()
+                .chars()
+                .next()
+                .is_some_and(|c| c.is_ascii_digit()))
+            .count(),
+        15
+    );
+}
+
+#[test]
+fn a_schedule_written_by_optimize_passes_check_and_a_tampered_one_fails() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = tmp(&dir, "schedule.json");
+    let o = rosa(&[
+        "optimize",
+        "--instance",
+        &airland(4),
+        "--runways",
+        "2",
+        "--method",
+        "greedy",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let checked = rosa(&[
+        "check",
+        "--instance",
+        &airland(4),
+        "--runways",
+        "2",
+        "--schedule",
+        out.to_str().unwrap(),
+    ]);
+    assert!(
+        checked.status.success() && stdout(&checked).contains("no violations"),
+        "{}",
+        stdout(&checked)
+    );
+
+    // Put the second landing on the first one's runway right behind it.
+    let mut schedule: Value =
+        serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+    let slots = schedule["slots"].as_array_mut().unwrap();
+    let (first, runway, t) = (
+        slots[0]["flight"].clone(),
+        slots[0]["runway"].clone(),
+        slots[0]["time_s"].as_f64().unwrap(),
+    );
+    let second = slots
+        .iter()
+        .position(|s| s["runway"] == runway && s["flight"] != first)
+        .unwrap();
+    slots[second]["time_s"] = Value::from(t + 0.5);
+    let tampered = tmp(&dir, "tampered.json");
+    std::fs::write(&tampered, schedule.to_string()).unwrap();
+    let checked = rosa(&[
+        "check",
+        "--instance",
+        &airland(4),
+        "--runways",
+        "2",
+        "--schedule",
+        tampered.to_str().unwrap(),
+        "--json",
+    ]);
+    assert_eq!(checked.status.code(), Some(4));
+    let report: Value = serde_json::from_str(&stdout(&checked)).unwrap();
+    assert_eq!(report["passed"], false);
+    let first = first.as_str().unwrap();
+    assert!(
+        report["violations"].as_array().unwrap().iter().any(|v| v
+            .as_str()
+            .unwrap()
+            .contains(&format!("{first} → "))
+            || v.as_str().unwrap().contains(&format!("→ {first}"))),
+        "{report}"
+    );
+}
+
+#[test]
+fn bad_input_exits_2_with_file_line_and_reason() {
+    let dir = tempfile::tempdir().unwrap();
+    let bad = tmp(&dir, "broken.txt");
+    std::fs::write(
+        &bad,
+        "2 0\n1 10 20 30 1 1\n99999 5\n2 15 oops 35 1 1\n5 99999\n",
+    )
+    .unwrap();
+    let o = rosa(&[
+        "optimize",
+        "--instance",
+        bad.to_str().unwrap(),
+        "--method",
+        "fcfs",
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    let e = stderr(&o);
+    assert!(
+        e.contains("broken.txt:4") && e.contains("plane 2, target") && e.contains("`oops`"),
+        "{e}"
+    );
+    assert!(stdout(&o).is_empty());
+
+    let o = rosa(&[
+        "optimize",
+        "--instance",
+        "/no/such/file.txt",
+        "--method",
+        "fcfs",
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("/no/such/file.txt"));
+
+    let o = rosa(&[
+        "optimize",
+        "--instance",
+        &airland(1),
+        "--method",
+        "simulated-annealing",
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+
+    let config = tmp(&dir, "rosa.toml");
+    std::fs::write(&config, "[greedy]\nk1 = -2\n").unwrap();
+    let o = rosa(&[
+        "--config",
+        config.to_str().unwrap(),
+        "optimize",
+        "--instance",
+        &airland(1),
+        "--method",
+        "greedy",
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("rosa.toml") && stderr(&o).contains("greedy.k1"),
+        "{}",
+        stderr(&o)
+    );
+
+    let json_bad = tmp(&dir, "bad.json");
+    std::fs::write(&json_bad, "{\"rosa_instance\": 1, \"airport\": \"iad\", \"runways\": [{\"id\": \"30\", \"operations\": [\"departure\"]}],\n \"flights\": [{\"id\": \"A1\", \"operation\": \"arrival\", \"wake_class\": \"L\", \"target_s\": 5}]}").unwrap();
+    let o = rosa(&[
+        "optimize",
+        "--instance",
+        json_bad.to_str().unwrap(),
+        "--method",
+        "fcfs",
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("bad.json:2")
+            && stderr(&o).contains("flight A1")
+            && stderr(&o).contains("no runway takes arrivals"),
+        "{}",
+        stderr(&o)
+    );
+
+    let o = rosa(&[
+        "optimize",
+        "--instance",
+        json_bad.to_str().unwrap(),
+        "--method",
+        "fcfs",
+        "--objective",
+        "et-cost",
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+}
+
+#[test]
+fn an_infeasible_instance_exits_3_and_says_why() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = tmp(&dir, "tight.json");
+    std::fs::write(
+        &path,
+        r#"{"rosa_instance": 1, "runways": [{"id": "1", "operations": ["arrival"]}], "separation_s": [[0, 100], [100, 0]],
+  "flights": [{"id": "a", "operation": "arrival", "target_s": 0, "due_s": 50},
+              {"id": "b", "operation": "arrival", "target_s": 0, "due_s": 50}]}"#,
+    )
+    .unwrap();
+    let o = rosa(&[
+        "optimize",
+        "--instance",
+        path.to_str().unwrap(),
+        "--method",
+        "greedy",
+        "--json",
+    ]);
+    assert_eq!(o.status.code(), Some(3));
+    let out: Value = serde_json::from_str(&stdout(&o)).unwrap();
+    assert_eq!(out["feasible"], false);
+    let late = out["late"][0].as_str().unwrap();
+    assert!(
+        late.contains("due time 50.0") && late.contains("requires 100.0 s"),
+        "{late}"
+    );
+    assert!(stderr(&o).contains("infeasible"));
+}
+
+#[test]
+fn generated_scenarios_are_reproducible_and_schedulable() {
+    let dir = tempfile::tempdir().unwrap();
+    for scenario in ["1", "2", "3"] {
+        let a = tmp(&dir, &format!("s{scenario}a.json"));
+        let b = tmp(&dir, &format!("s{scenario}b.json"));
+        let c = tmp(&dir, &format!("s{scenario}c.json"));
+        for (path, seed) in [(&a, "11"), (&b, "11"), (&c, "12")] {
+            let o = rosa(&[
+                "generate",
+                "scenario",
+                "--scenario",
+                scenario,
+                "--seed",
+                seed,
+                "--out",
+                path.to_str().unwrap(),
+            ]);
+            assert!(o.status.success(), "{}", stderr(&o));
+        }
+        let (ta, tb, tc) = (
+            std::fs::read(&a).unwrap(),
+            std::fs::read(&b).unwrap(),
+            std::fs::read(&c).unwrap(),
+        );
+        assert_eq!(ta, tb, "same seed, same traffic");
+        assert_ne!(ta, tc, "another seed, other traffic");
+        for method in ["fcfs", "greedy"] {
+            // Dense traffic can push a flight past its due time (scenario 1 runs its single
+            // departure runway near capacity): then exit 3 with the reasons, never a violation
+            // of separation, and `rosa check` agrees.
+            let schedule = tmp(&dir, "schedule.json");
+            let o = rosa(&[
+                "optimize",
+                "--instance",
+                a.to_str().unwrap(),
+                "--method",
+                method,
+                "--json",
+                "--out",
+                schedule.to_str().unwrap(),
+            ]);
+            let out: Value = serde_json::from_str(&stdout(&o)).unwrap();
+            assert_eq!(out["objective"], "makespan");
+            let late = out["late"].as_array().unwrap().len();
+            assert_eq!(
+                o.status.code(),
+                Some(if late == 0 { 0 } else { 3 }),
+                "scenario {scenario} {method}: {}",
+                stderr(&o)
+            );
+            assert_eq!(out["feasible"], late == 0);
+            let checked = rosa(&[
+                "check",
+                "--instance",
+                a.to_str().unwrap(),
+                "--schedule",
+                schedule.to_str().unwrap(),
+                "--json",
+            ]);
+            let report: Value = serde_json::from_str(&stdout(&checked)).unwrap();
+            let violations = report["violations"].as_array().unwrap();
+            assert_eq!(violations.len(), late, "{report}");
+            assert!(
+                violations
+                    .iter()
+                    .all(|v| v.as_str().unwrap().contains("after its due time")),
+                "{report}"
+            );
+        }
+    }
+}
+
+#[test]
+fn generated_traffic_follows_the_scenario() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = tmp(&dir, "s3.json");
+    let mut arrivals_in_hour = 0;
+    let mut departures_in_hour = 0;
+    let seeds = 20;
+    for seed in 0..seeds {
+        let o = rosa(&[
+            "generate",
+            "scenario",
+            "--scenario",
+            "3",
+            "--seed",
+            &seed.to_string(),
+            "--out",
+            path.to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let inst: Value = serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+        let ids: Vec<&str> = inst["runways"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|r| r["id"].as_str().unwrap())
+            .collect();
+        assert_eq!(ids, ["19C", "19L", "19R", "30"]);
+        for f in inst["flights"].as_array().unwrap() {
+            let t = f["target_s"].as_f64().unwrap();
+            assert!(
+                (-1800.0..5400.0).contains(&t),
+                "target {t} outside the hour ± 30 min"
+            );
+            let (ready, due, entry) = (
+                f["ready_s"].as_f64().unwrap(),
+                f["due_s"].as_f64().unwrap(),
+                f["system_arrival_s"].as_f64().unwrap(),
+            );
+            assert!(
+                ready < t && (due - t - 600.0).abs() < 0.11 && entry < t,
+                "{f}"
+            );
+            if (0.0..3600.0).contains(&t) {
+                match f["operation"].as_str().unwrap() {
+                    "arrival" => arrivals_in_hour += 1,
+                    _ => departures_in_hour += 1,
+                }
+            }
+        }
+    }
+    // Poisson counts: mean 88 and 80 per hour; over 20 hours the mean is within 4 sd (√(λ/20)).
+    let mean_a = arrivals_in_hour as f64 / seeds as f64;
+    let mean_d = departures_in_hour as f64 / seeds as f64;
+    assert!(
+        (mean_a - 88.0).abs() < 4.0 * (88.0f64 / 20.0).sqrt(),
+        "arrivals/h {mean_a}"
+    );
+    assert!(
+        (mean_d - 80.0).abs() < 4.0 * (80.0f64 / 20.0).sqrt(),
+        "departures/h {mean_d}"
+    );
+}
+
+#[test]
+fn a_window_keeps_only_its_flights() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = tmp(&dir, "w1.json");
+    let o = rosa(&[
+        "generate",
+        "scenario",
+        "--scenario",
+        "2",
+        "--seed",
+        "3",
+        "--window",
+        "1",
+        "--out",
+        path.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let inst: Value = serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    let flights = inst["flights"].as_array().unwrap();
+    assert!(flights.len() > 10);
+    assert!(
+        flights
+            .iter()
+            .all(|f| (1200.0..2400.0).contains(&f["target_s"].as_f64().unwrap()))
+    );
+    let o = rosa(&[
+        "generate",
+        "scenario",
+        "--scenario",
+        "2",
+        "--seed",
+        "3",
+        "--window",
+        "3",
+        "--out",
+        path.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("window 3"), "{}", stderr(&o));
+    let o = rosa(&[
+        "generate",
+        "scenario",
+        "--scenario",
+        "9",
+        "--out",
+        path.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("--scenario 9"), "{}", stderr(&o));
+}
+
+#[test]
+fn bench_airland_compares_with_the_optima() {
+    let data = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data/airland");
+    let rows = json(&rosa(&[
+        "bench",
+        "airland",
+        "--data",
+        data.to_str().unwrap(),
+        "--repeat",
+        "1",
+        "--json",
+    ]));
+    let rows = rows.as_array().unwrap();
+    assert_eq!(rows.len(), 25);
+    for row in rows {
+        let optimum = row["optimum"].as_f64().unwrap();
+        for method in ["fcfs", "greedy"] {
+            assert!(
+                row[method]["et_cost"].as_f64().unwrap() >= optimum - 1e-6,
+                "{row}"
+            );
+        }
+    }
+}
