@@ -158,6 +158,12 @@ fn malformed_airland_files_are_refused() {
     assert!(e.contains("bad.txt:3") && e.contains("≥ 0"), "{e}");
     let e = airland_error("");
     assert!(e.contains("number of planes"), "{e}");
+    // A header announcing far more planes than the file holds: an error, not an allocation.
+    let e = airland_error("100000 0\n1 10 20 30 1 1\n");
+    assert!(
+        e.contains("bad.txt:2") && e.contains("plane 1, separation before plane 1"),
+        "{e}"
+    );
 }
 
 fn rosa_error(text: &str) -> String {

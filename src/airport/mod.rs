@@ -12,11 +12,12 @@ use std::path::{Path, PathBuf};
 
 use crate::model::{
     ClassSet, CrossRule, Operation, PairRule, Runway, Seconds, SeparationModel, WakeClass,
-    WakeTables,
+    WakeTables, parse_operations,
 };
 use raw::{ClassRows, RawAirport, RawRule};
 
 const KNOTS_TO_NM_PER_S: f64 = 1.0 / 3600.0;
+const MAX_RATE_PER_HOUR: f64 = 1000.0;
 
 /// A configuration file that cannot be used, and why.
 #[derive(Debug, thiserror::Error)]
@@ -280,20 +281,7 @@ impl Checker<'_> {
     }
 
     fn operations(&self, key: &str, names: &[String]) -> Result<(bool, bool), ConfigError> {
-        let mut ops = (false, false);
-        for name in names {
-            match Operation::parse(name) {
-                Some(Operation::Arrival) => ops.0 = true,
-                Some(Operation::Departure) => ops.1 = true,
-                None => {
-                    return self.fail(
-                        key,
-                        format!("\"arrival\" or \"departure\", found \"{name}\""),
-                    );
-                }
-            }
-        }
-        Ok(ops)
+        parse_operations(names).or_else(|e| self.fail(key, e))
     }
 }
 
@@ -599,6 +587,19 @@ impl Airport {
             }
             let rate_a = c.non_negative(&key("arrivals_per_hour"), s.arrivals_per_hour)?;
             let rate_d = c.non_negative(&key("departures_per_hour"), s.departures_per_hour)?;
+            // No runway system moves more than a few hundred operations an hour; a larger
+            // number is a typo that would make the generator run out of memory.
+            for (field, rate) in [
+                ("arrivals_per_hour", rate_a),
+                ("departures_per_hour", rate_d),
+            ] {
+                if rate > MAX_RATE_PER_HOUR {
+                    return c.fail(
+                        key(field),
+                        format!("at most {MAX_RATE_PER_HOUR} per hour, found {rate}"),
+                    );
+                }
+            }
             if (rate_a > 0.0 && s.arrival_runways.is_empty())
                 || (rate_d > 0.0 && s.departure_runways.is_empty())
             {

@@ -98,7 +98,8 @@ pub fn parse(text: &str, file: &str, name: &str, runways: usize) -> Result<Insta
     let _freeze = tokens.number(|| "header: freeze time".into())?;
 
     let mut flights = Vec::with_capacity(p);
-    let mut gaps = vec![0.0; p * p];
+    // Grows with the numbers actually read, so a header announcing a huge p cannot exhaust memory.
+    let mut gaps = Vec::new();
     for i in 0..p {
         let plane = i + 1;
         let line = tokens.items.get(tokens.next).map(|t| t.1);
@@ -136,18 +137,16 @@ pub fn parse(text: &str, file: &str, name: &str, runways: usize) -> Result<Insta
         for j in 0..p {
             let s =
                 tokens.number(|| format!("plane {plane}, separation before plane {}", j + 1))?;
-            if i != j {
-                if s < 0.0 {
-                    let at = tokens.items[tokens.next - 1].1;
-                    return Err(InputError::new(
-                        file,
-                        Some(at),
-                        Some(format!("plane {plane}, separation before plane {}", j + 1)),
-                        format!("expected seconds ≥ 0, found {s}"),
-                    ));
-                }
-                gaps[i * p + j] = s;
+            if i != j && s < 0.0 {
+                let at = tokens.items[tokens.next - 1].1;
+                return Err(InputError::new(
+                    file,
+                    Some(at),
+                    Some(format!("plane {plane}, separation before plane {}", j + 1)),
+                    format!("expected seconds ≥ 0, found {s}"),
+                ));
             }
+            gaps.push(if i == j { 0.0 } else { s });
         }
         flights.push(Flight {
             id: plane.to_string(),

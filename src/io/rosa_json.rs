@@ -24,7 +24,7 @@ use crate::airport::Airport;
 use crate::config::RosaConfig;
 use crate::model::{
     ClassSet, CostWeights, Flight, FrozenOp, Instance, Operation, Runway, SeparationModel,
-    WakeClass,
+    WakeClass, parse_operations,
 };
 
 pub const FORMAT_VERSION: u32 = 1;
@@ -114,22 +114,11 @@ fn line_of_id(text: &str, id: &str) -> Option<usize> {
 }
 
 fn operations(list: &[String]) -> Result<(bool, bool), String> {
-    let mut ops = (false, false);
-    for name in list {
-        match Operation::parse(name) {
-            Some(Operation::Arrival) => ops.0 = true,
-            Some(Operation::Departure) => ops.1 = true,
-            None => {
-                return Err(format!(
-                    "expected \"arrival\" or \"departure\", found \"{name}\""
-                ));
-            }
-        }
+    match parse_operations(list) {
+        Ok((false, false)) => Err("expected at least one operation".into()),
+        Ok(ops) => Ok(ops),
+        Err(e) => Err(format!("expected {e}")),
     }
-    if !ops.0 && !ops.1 {
-        return Err("expected at least one operation".into());
-    }
-    Ok(ops)
 }
 
 /// Parses rosa JSON text. `dir` resolves relative airport paths.

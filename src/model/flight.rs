@@ -41,6 +41,19 @@ impl Operation {
     }
 }
 
+/// Parses a list of operation names into (takes arrivals, takes departures).
+pub fn parse_operations(names: &[String]) -> Result<(bool, bool), String> {
+    let mut ops = (false, false);
+    for name in names {
+        match Operation::parse(name) {
+            Some(Operation::Arrival) => ops.0 = true,
+            Some(Operation::Departure) => ops.1 = true,
+            None => return Err(format!("\"arrival\" or \"departure\", found \"{name}\"")),
+        }
+    }
+    Ok(ops)
+}
+
 impl fmt::Display for Operation {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         f.write_str(self.name())

@@ -10,7 +10,7 @@ mod instance;
 mod schedule;
 mod separation;
 
-pub use flight::{ClassSet, CostWeights, Flight, Operation, WakeClass};
+pub use flight::{ClassSet, CostWeights, Flight, Operation, WakeClass, parse_operations};
 pub use instance::{FrozenOp, Instance, InstanceError, Runway};
 pub use schedule::{Schedule, Slot, Window};
 pub use separation::{CrossRule, OpRef, PairRule, SeparationModel, WakeTables};
