@@ -137,32 +137,19 @@ pub struct TimetableBuilder<'a> {
     policy: TimingPolicy,
     /// Operations on each runway, in sequence (and so time) order.
     placed: Vec<Vec<Placed>>,
-    /// For each runway, the other runways whose operations can constrain it.
-    dependent: Vec<Vec<usize>>,
     slots: Vec<Option<Slot>>,
     late: Vec<Lateness>,
-    /// Bounds how far back an earlier operation can still constrain a new one.
-    reach_s: Seconds,
 }
 
 impl<'a> TimetableBuilder<'a> {
     /// Starts an empty timetable holding the instance's frozen operations.
     pub fn new(instance: &'a Instance, policy: TimingPolicy) -> TimetableBuilder<'a> {
         let runways = instance.runways.len();
-        let dependent = (0..runways)
-            .map(|a| {
-                (0..runways)
-                    .filter(|&b| b != a && instance.separation.runways_interact(a, b))
-                    .collect()
-            })
-            .collect();
         let mut frozen: Vec<(usize, &crate::model::FrozenOp)> =
             instance.frozen.iter().enumerate().collect();
         frozen.sort_by(|a, b| a.1.time_s.total_cmp(&b.1.time_s));
         let mut placed = vec![Vec::new(); runways];
-        let mut max_rot: Seconds = 0.0;
         for (i, op) in frozen {
-            max_rot = max_rot.max(op.occupancy_s);
             placed[op.runway].push(Placed {
                 op: instance.frozen_ref(op),
                 id: OpId::Frozen(i),
@@ -170,15 +157,12 @@ impl<'a> TimetableBuilder<'a> {
                 occupancy_s: op.occupancy_s,
             });
         }
-        max_rot = instance.occupancy_s.iter().copied().fold(max_rot, f64::max);
         TimetableBuilder {
             instance,
             policy,
             placed,
-            dependent,
             slots: vec![None; instance.flights.len()],
             late: Vec::new(),
-            reach_s: instance.separation.max_gap().max(max_rot),
         }
     }
 
@@ -214,9 +198,10 @@ impl<'a> TimetableBuilder<'a> {
             best.cause = Cause::Target;
         }
         let sep = &inst.separation;
+        let reach_s = inst.reach_s();
         // Same runway: everything placed is a leader; scan back until nothing can bind.
         for k in self.placed[runway].iter().rev() {
-            if k.time_s + self.reach_s <= best.time_s {
+            if k.time_s + reach_s <= best.time_s {
                 break;
             }
             if let Some(gap) = sep.required_gap(&k.op, &me)
@@ -247,11 +232,11 @@ impl<'a> TimetableBuilder<'a> {
         // Dependent runways: step past every forbidden interval until none holds the time.
         loop {
             let mut moved = false;
-            for &other in &self.dependent[runway] {
+            for &other in inst.dependent_runways(runway) {
                 let ops = &self.placed[other];
-                let first = ops.partition_point(|k| k.time_s + self.reach_s <= best.time_s);
+                let first = ops.partition_point(|k| k.time_s + reach_s <= best.time_s);
                 for k in &ops[first..] {
-                    if k.time_s >= best.time_s + self.reach_s {
+                    if k.time_s >= best.time_s + reach_s {
                         break;
                     }
                     let ahead = sep.required_gap(&k.op, &me);

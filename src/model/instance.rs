@@ -67,6 +67,11 @@ pub struct Instance {
     pub occupancy_s: Vec<Seconds>,
     /// Wall-clock time of the origin, where the instance is anchored to a real day.
     pub origin_utc_ms: Option<i64>,
+    /// For each runway, the other runways whose operations can constrain it.
+    dependent: Vec<Vec<usize>>,
+    /// How long after its start an operation can still constrain another (largest
+    /// separation or occupancy): lets the timetabler stop scanning back.
+    reach_s: Seconds,
 }
 
 fn err(flight: Option<&str>, field: &str, reason: impl Into<String>) -> InstanceError {
@@ -232,6 +237,18 @@ impl Instance {
                 }
             }
         }
+        let dependent = (0..runways.len())
+            .map(|a| {
+                (0..runways.len())
+                    .filter(|&b| b != a && separation.runways_interact(a, b))
+                    .collect()
+            })
+            .collect();
+        let reach_s = frozen
+            .iter()
+            .map(|op| op.occupancy_s)
+            .chain(occupancy_s.iter().copied())
+            .fold(separation.max_gap(), f64::max);
         Ok(Instance {
             name,
             classes,
@@ -241,7 +258,19 @@ impl Instance {
             separation,
             occupancy_s,
             origin_utc_ms,
+            dependent,
+            reach_s,
         })
+    }
+
+    /// The other runways whose operations can constrain those on `runway`.
+    pub fn dependent_runways(&self, runway: usize) -> &[usize] {
+        &self.dependent[runway]
+    }
+
+    /// The longest time after its start that an operation can constrain another.
+    pub fn reach_s(&self) -> Seconds {
+        self.reach_s
     }
 
     /// The separation-lookup view of flight `index` on `runway`.
