@@ -120,3 +120,103 @@ pub fn airland(
     }
     Ok(rows)
 }
+
+/// `rosa bench sim`: replication throughput for a generated IAD window.
+#[derive(Debug, Clone, Serialize)]
+pub struct SimBench {
+    pub aircraft: usize,
+    pub replications: u64,
+    pub threads: usize,
+    pub reps_per_s_per_core: f64,
+    pub reps_per_s_all_threads: f64,
+    pub aircraft_reps_per_s_per_core: f64,
+    pub events_per_rep: f64,
+    pub ns_per_event: f64,
+}
+
+/// The first `aircraft` flights from the start of the hour of a generated scenario-3 day
+/// (the densest: 168 movements an hour, so 50 flights ≈ one 20-minute window), scheduled
+/// by the greedy rule.
+pub fn sim_window(
+    config: &RosaConfig,
+    aircraft: usize,
+    seed: u64,
+) -> Result<
+    (
+        crate::model::Instance,
+        crate::airport::Airport,
+        crate::model::Schedule,
+    ),
+    String,
+> {
+    let airport = config
+        .airport(&config.traffic.airport, None)
+        .map_err(|e| e.to_string())?;
+    let scenario = airport
+        .scenario(3)
+        .or_else(|| airport.scenarios.last())
+        .ok_or("the airport has no scenario")?
+        .clone();
+    let day = crate::traffic::generate(&airport, &scenario, config, seed, None)?;
+    let mut order: Vec<usize> = (0..day.flights.len())
+        .filter(|&i| day.flights[i].target_s >= 0.0)
+        .collect();
+    order.sort_by(|&a, &b| day.flights[a].target_s.total_cmp(&day.flights[b].target_s));
+    if order.len() < aircraft {
+        return Err(format!(
+            "the generated day has only {} flights after its start; ask for fewer",
+            order.len()
+        ));
+    }
+    order.truncate(aircraft);
+    let mut window = day
+        .subset(&order, format!("{}-bench-{aircraft}", day.name))
+        .map_err(|e| e.to_string())?;
+    window.airport = Some(config.traffic.airport.clone());
+    let schedule = crate::heuristics::greedy(
+        &window,
+        &config.greedy,
+        crate::timetable::TimingPolicy::Earliest,
+    )
+    .schedule;
+    Ok((window, airport, schedule))
+}
+
+pub fn sim(
+    config: &RosaConfig,
+    aircraft: usize,
+    replications: u64,
+    seed: u64,
+) -> Result<SimBench, String> {
+    use crate::sim::{SimModel, Simulator, replicate};
+    let (window, airport, schedule) = sim_window(config, aircraft, seed)?;
+    let model = SimModel::new(&window, &schedule, &airport).map_err(|e| e.to_string())?;
+    let simulator = Simulator::new(&window, &model);
+    let time = |threads: Option<usize>| -> Result<(f64, f64), String> {
+        let mut builder = rayon::ThreadPoolBuilder::new();
+        if let Some(t) = threads {
+            builder = builder.num_threads(t);
+        }
+        let pool = builder.build().map_err(|e| e.to_string())?;
+        // A short warm-up, then the timed run.
+        pool.install(|| replicate(&simulator, seed, true, replications.min(1000)));
+        let started = std::time::Instant::now();
+        let reps = pool.install(|| replicate(&simulator, seed, true, replications));
+        let secs = started.elapsed().as_secs_f64();
+        let events = reps.iter().map(|r| r.events as f64).sum::<f64>() / replications as f64;
+        Ok((replications as f64 / secs, events))
+    };
+    let (one, events) = time(Some(1))?;
+    let threads = rayon::current_num_threads();
+    let (all, _) = time(None)?;
+    Ok(SimBench {
+        aircraft,
+        replications,
+        threads,
+        reps_per_s_per_core: one,
+        reps_per_s_all_threads: all,
+        aircraft_reps_per_s_per_core: one * aircraft as f64,
+        events_per_rep: events,
+        ns_per_event: 1e9 / (one * events),
+    })
+}

@@ -75,12 +75,50 @@ impl Default for TrafficConfig {
     }
 }
 
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SimulationConfig {
+    pub replications: u64,
+    pub seed: u64,
+    pub antithetic: bool,
+}
+
+impl Default for SimulationConfig {
+    fn default() -> Self {
+        SimulationConfig {
+            replications: 50,
+            seed: 1,
+            antithetic: true,
+        }
+    }
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SedrConfig {
+    pub t_min: u64,
+    pub cap: u64,
+    pub threshold: f64,
+}
+
+impl Default for SedrConfig {
+    fn default() -> Self {
+        SedrConfig {
+            t_min: 10,
+            cap: 50,
+            threshold: 0.05,
+        }
+    }
+}
+
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct RosaConfig {
     pub scheduling: SchedulingConfig,
     pub greedy: GreedyConfig,
     pub traffic: TrafficConfig,
+    pub simulation: SimulationConfig,
+    pub sedr: SedrConfig,
     /// Directory holding `airports/`; None = the shipped defaults compiled into the binary.
     #[serde(skip)]
     pub dir: Option<PathBuf>,
@@ -162,6 +200,19 @@ impl RosaConfig {
                 self.traffic.departure_ready_margin_s >= 0.0,
             ),
         ];
+        if self.simulation.replications == 0 {
+            return fail("simulation.replications", "at least 1", 0.0);
+        }
+        if self.sedr.t_min == 0 || self.sedr.cap < self.sedr.t_min {
+            return fail(
+                "sedr.cap",
+                &format!("t_min ≥ 1 and cap ≥ t_min ({})", self.sedr.t_min),
+                self.sedr.cap as f64,
+            );
+        }
+        if !(self.sedr.threshold.is_finite() && self.sedr.threshold > 0.0) {
+            return fail("sedr.threshold", "a finite number > 0", self.sedr.threshold);
+        }
         for (key, value, ok) in checks {
             if !value.is_finite() || !ok {
                 let expected = if key.starts_with("greedy")

@@ -14,6 +14,7 @@ pub mod io;
 pub mod model;
 pub mod objectives;
 pub mod report;
+pub mod sim;
 pub mod solve;
 pub mod timetable;
 pub mod traffic;

@@ -11,6 +11,8 @@ use clap::{Args, Parser, Subcommand, ValueEnum};
 use rosa::checker::check;
 use rosa::config::RosaConfig;
 use rosa::io::{Format, InputError, LoadError, load_instance, rosa_json, schedule_file};
+use rosa::model::{Instance, Schedule};
+use rosa::sim::{SimModel, Simulator, evaluate};
 use rosa::solve::{Method, Objective, solve};
 use rosa::{bench, report, traffic};
 
@@ -30,6 +32,8 @@ enum Command {
     Optimize(OptimizeArgs),
     /// Check a schedule file against an instance with the independent separation checker.
     Check(CheckArgs),
+    /// Simulate a method's schedule (or a schedule file) under uncertainty and summarise it.
+    Simulate(SimulateArgs),
     /// Generate synthetic traffic.
     #[command(subcommand)]
     Generate(GenerateCommand),
@@ -71,6 +75,41 @@ struct OptimizeArgs {
 }
 
 #[derive(Args)]
+struct SimulateArgs {
+    #[command(flatten)]
+    instance: InstanceArgs,
+    /// Method whose schedule is simulated (ignored with --schedule).
+    #[arg(long, value_enum, default_value_t = MethodArg::Fcfs)]
+    method: MethodArg,
+    /// Simulate this schedule file instead of running a method.
+    #[arg(long)]
+    schedule: Option<PathBuf>,
+    /// Timing of the method's schedule (default as for `optimize`).
+    #[arg(long, value_enum)]
+    objective: Option<ObjectiveArg>,
+    /// Replications (default: `simulation.replications` of the config).
+    #[arg(long)]
+    reps: Option<u64>,
+    /// Seed of the random streams (default: `simulation.seed`).
+    #[arg(long)]
+    seed: Option<u64>,
+    /// Independent replications instead of antithetic pairs.
+    #[arg(long)]
+    no_antithetic: bool,
+    /// Every random variable at its mean: reproduces the timetable.
+    #[arg(long)]
+    deterministic: bool,
+    /// Airport whose uncertainty model applies (default: the instance's, else `traffic.airport`).
+    #[arg(long)]
+    airport: Option<String>,
+    /// Worker threads (default: all cores). Results do not depend on it.
+    #[arg(long)]
+    threads: Option<usize>,
+    #[arg(long)]
+    json: bool,
+}
+
+#[derive(Args)]
 struct CheckArgs {
     #[command(flatten)]
     instance: InstanceArgs,
@@ -102,6 +141,17 @@ enum GenerateCommand {
 
 #[derive(Subcommand)]
 enum BenchCommand {
+    /// Replications per second of the simulation for a generated IAD window.
+    Sim {
+        #[arg(long, default_value_t = 50)]
+        aircraft: usize,
+        #[arg(long, default_value_t = 20000)]
+        reps: u64,
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        #[arg(long)]
+        json: bool,
+    },
     /// FCFS and greedy et-cost on OR-Library airland1–8 against the published optima.
     Airland {
         /// Directory with airlandN.txt and the README.md optima table.
@@ -172,7 +222,7 @@ fn load_config(path: Option<&Path>) -> anyhow::Result<RosaConfig> {
     }
 }
 
-fn load(args: &InstanceArgs, config: &RosaConfig) -> anyhow::Result<rosa::model::Instance> {
+fn load(args: &InstanceArgs, config: &RosaConfig) -> anyhow::Result<Instance> {
     let format = match args.format {
         FormatArg::Auto => Format::Auto,
         FormatArg::Rosa => Format::Rosa,
@@ -186,6 +236,24 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
     match cli.command {
         Command::Optimize(args) => optimize(args, &config),
         Command::Check(args) => check_schedule(args, &config),
+        Command::Simulate(args) => simulate(args, &config),
+        Command::Bench(BenchCommand::Sim {
+            aircraft,
+            reps,
+            seed,
+            json,
+        }) => {
+            if reps == 0 || aircraft == 0 {
+                return Err(bad("--reps and --aircraft must be at least 1"));
+            }
+            let result = bench::sim(&config, aircraft, reps, seed).map_err(bad)?;
+            if json {
+                println!("{}", serde_json::to_string_pretty(&result)?);
+            } else {
+                print!("{}", report::sim_bench_text(&result));
+            }
+            Ok(ExitCode::SUCCESS)
+        }
         Command::Generate(GenerateCommand::Scenario {
             scenario,
             seed,
@@ -232,14 +300,16 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
     }
 }
 
-fn optimize(args: OptimizeArgs, config: &RosaConfig) -> anyhow::Result<ExitCode> {
-    let instance = load(&args.instance, config)?;
-    let method = match args.method {
+fn method_of(arg: MethodArg) -> Method {
+    match arg {
         MethodArg::Fcfs => Method::Fcfs,
         MethodArg::Greedy => Method::Greedy,
-    };
-    let objective = match args.objective {
-        None => Objective::default_for(&instance),
+    }
+}
+
+fn objective_of(arg: Option<ObjectiveArg>, instance: &Instance) -> anyhow::Result<Objective> {
+    Ok(match arg {
+        None => Objective::default_for(instance),
         Some(ObjectiveArg::Makespan) => Objective::Makespan,
         Some(ObjectiveArg::Deviation) => Objective::Deviation,
         Some(ObjectiveArg::EtCost) if instance.has_cost_weights() => Objective::EtCost,
@@ -249,7 +319,13 @@ fn optimize(args: OptimizeArgs, config: &RosaConfig) -> anyhow::Result<ExitCode>
                 instance.name
             )));
         }
-    };
+    })
+}
+
+fn optimize(args: OptimizeArgs, config: &RosaConfig) -> anyhow::Result<ExitCode> {
+    let instance = load(&args.instance, config)?;
+    let method = method_of(args.method);
+    let objective = objective_of(args.objective, &instance)?;
     let outcome = solve(&instance, method, objective, config)?;
     let json = report::outcome_json(&instance, &outcome, args.seed);
     if let Some(path) = &args.out {
@@ -271,10 +347,9 @@ fn optimize(args: OptimizeArgs, config: &RosaConfig) -> anyhow::Result<ExitCode>
     }
 }
 
-fn check_schedule(args: CheckArgs, config: &RosaConfig) -> anyhow::Result<ExitCode> {
-    let instance = load(&args.instance, config)?;
-    let file = args.schedule.display().to_string();
-    let text = std::fs::read_to_string(&args.schedule).map_err(|e| {
+fn read_schedule(path: &Path, instance: &Instance) -> anyhow::Result<Schedule> {
+    let file = path.display().to_string();
+    let text = std::fs::read_to_string(path).map_err(|e| {
         bad(InputError::new(
             &file,
             None,
@@ -282,7 +357,83 @@ fn check_schedule(args: CheckArgs, config: &RosaConfig) -> anyhow::Result<ExitCo
             format!("cannot read the file: {e}"),
         ))
     })?;
-    let schedule = schedule_file::parse(&text, &file, &instance).map_err(bad)?;
+    schedule_file::parse(&text, &file, instance).map_err(bad)
+}
+
+fn simulate(args: SimulateArgs, config: &RosaConfig) -> anyhow::Result<ExitCode> {
+    let instance = load(&args.instance, config)?;
+    let (schedule, source) = match &args.schedule {
+        Some(path) => {
+            let schedule = read_schedule(path, &instance)?;
+            let violations = check(&instance, &schedule);
+            if !violations.is_empty() {
+                eprintln!(
+                    "rosa: warning: the schedule breaks {} rule(s) (first: {}); the simulation still keeps every separation",
+                    violations.len(),
+                    violations[0]
+                );
+            }
+            (schedule, path.display().to_string())
+        }
+        None => {
+            let method = method_of(args.method);
+            let outcome = solve(
+                &instance,
+                method,
+                objective_of(args.objective, &instance)?,
+                config,
+            )?;
+            (outcome.timetable.schedule, method.name().to_string())
+        }
+    };
+    let airport_name = args
+        .airport
+        .clone()
+        .or_else(|| instance.airport.clone())
+        .unwrap_or_else(|| config.traffic.airport.clone());
+    let airport = config
+        .airport(&airport_name, args.instance.instance.parent())
+        .map_err(bad)?;
+    let mut model = SimModel::new(&instance, &schedule, &airport).map_err(bad)?;
+    if args.deterministic {
+        model = model.deterministic();
+    }
+    let reps = args.reps.unwrap_or(config.simulation.replications);
+    if reps == 0 {
+        return Err(bad("--reps must be at least 1"));
+    }
+    let seed = args.seed.unwrap_or(config.simulation.seed);
+    let antithetic = config.simulation.antithetic && !args.no_antithetic;
+    let simulator = Simulator::new(&instance, &model);
+    let mut pool = rayon::ThreadPoolBuilder::new();
+    if let Some(t) = args.threads {
+        pool = pool.num_threads(t.max(1));
+    }
+    let pool = pool.build()?;
+    let evaluation = pool.install(|| evaluate(&simulator, seed, antithetic, reps));
+    let threads = pool.current_num_threads();
+    if args.json {
+        let value = report::evaluation_json(
+            &instance,
+            &source,
+            &airport_name,
+            &evaluation,
+            args.deterministic,
+            threads,
+        );
+        println!("{}", serde_json::to_string_pretty(&value)?);
+    } else {
+        print!(
+            "{}",
+            report::evaluation_table(&instance, &source, &evaluation, args.deterministic)
+        );
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+fn check_schedule(args: CheckArgs, config: &RosaConfig) -> anyhow::Result<ExitCode> {
+    let instance = load(&args.instance, config)?;
+    let schedule = read_schedule(&args.schedule, &instance)?;
     let violations = check(&instance, &schedule);
     if args.json {
         let list: Vec<String> = violations.iter().map(ToString::to_string).collect();

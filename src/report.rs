@@ -136,3 +136,97 @@ pub fn airland_table(rows: &[AirlandRow]) -> String {
     }
     out
 }
+
+/// `rosa simulate --json`.
+pub fn evaluation_json(
+    instance: &Instance,
+    source: &str,
+    airport: &str,
+    evaluation: &crate::sim::Evaluation,
+    deterministic: bool,
+    threads: usize,
+) -> Value {
+    let metrics: serde_json::Map<String, Value> = evaluation
+        .summaries
+        .iter()
+        .map(|(name, s)| {
+            (
+                name.to_string(),
+                json!({ "mean": s.mean, "sd": s.sd, "ci95": s.ci95, "min": s.min, "max": s.max }),
+            )
+        })
+        .collect();
+    json!({
+        "instance": instance.name,
+        "schedule": source,
+        "airport": airport,
+        "flights": instance.flights.len(),
+        "reps": evaluation.replications,
+        "seed": evaluation.seed,
+        "antithetic": evaluation.antithetic,
+        "deterministic": deterministic,
+        "threads": threads,
+        "metrics": metrics,
+        "events_per_rep": evaluation.events_per_replication,
+        "elapsed_ms": evaluation.elapsed_ms,
+    })
+}
+
+/// `rosa simulate` without `--json`.
+pub fn evaluation_table(
+    instance: &Instance,
+    source: &str,
+    evaluation: &crate::sim::Evaluation,
+    deterministic: bool,
+) -> String {
+    let mut out = format!(
+        "instance {} · {} flights · schedule {} · {} replications{}{} · seed {}\n\n",
+        instance.name,
+        instance.flights.len(),
+        source,
+        evaluation.replications,
+        if evaluation.antithetic {
+            " (antithetic pairs)"
+        } else {
+            ""
+        },
+        if deterministic {
+            " · deterministic"
+        } else {
+            ""
+        },
+        evaluation.seed
+    );
+    out += &format!(
+        "{:<22} {:>14} {:>12} {:>12} {:>14} {:>14}\n",
+        "metric", "mean", "± ci95", "sd", "min", "max"
+    );
+    for (name, s) in &evaluation.summaries {
+        out += &format!(
+            "{:<22} {:>14.2} {:>12.2} {:>12.2} {:>14.2} {:>14.2}\n",
+            name, s.mean, s.ci95, s.sd, s.min, s.max
+        );
+    }
+    out += &format!(
+        "\n{:.0} events per replication, {:.1} ms in all\n",
+        evaluation.events_per_replication, evaluation.elapsed_ms
+    );
+    out
+}
+
+/// `rosa bench sim` without `--json`.
+pub fn sim_bench_text(b: &crate::bench::SimBench) -> String {
+    format!(
+        "simulation of a {}-aircraft IAD window, {} replications (antithetic pairs)\n\
+         one thread:   {:>10.0} replications/s  ({:.0} aircraft-replications/s, {:.0} events/replication, {:.1} ns/event)\n\
+         {} threads:    {:>10.0} replications/s\n",
+        b.aircraft,
+        b.replications,
+        b.reps_per_s_per_core,
+        b.aircraft_reps_per_s_per_core,
+        b.events_per_rep,
+        b.ns_per_event,
+        b.threads,
+        b.reps_per_s_all_threads
+    )
+}

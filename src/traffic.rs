@@ -4,8 +4,8 @@
 //!
 //! From each target δ: an arrival entered the terminal area the nominal approach time
 //! earlier and can be ready when flying the approach `arrival_max_speedup` faster; a
-//! departure reached the holding area the nominal taxi time earlier and can be ready
-//! `departure_ready_margin_s` before δ. Due = δ + `max_delay_s`. Times are rounded to 0.1 s.
+//! departure can be ready `departure_ready_margin_s` before δ and reached the holding area
+//! the nominal taxi time before that. Due = δ + `max_delay_s`. Times are rounded to 0.1 s.
 //! Everything is a pure function of (airport, scenario, config, seed).
 
 use rand::SeedableRng;
@@ -88,10 +88,10 @@ pub fn generate(
                         entry + approach / (1.0 + traffic.arrival_max_speedup),
                     )
                 }
-                Operation::Departure => (
-                    target - airport.holding_to_roll_s(),
-                    target - traffic.departure_ready_margin_s,
-                ),
+                Operation::Departure => {
+                    let ready = target - traffic.departure_ready_margin_s;
+                    (ready - airport.holding_to_roll_s(), ready)
+                }
             };
             if window.is_some_and(|w| !w.contains(target)) {
                 continue;

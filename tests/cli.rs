@@ -515,3 +515,172 @@ fn bench_airland_compares_with_the_optima() {
         }
     }
 }
+
+const SIM_KEYS: [&str; 8] = [
+    "makespan_s",
+    "unfairness",
+    "avg_landing_delay_s",
+    "max_landing_delay_s",
+    "avg_takeoff_delay_s",
+    "max_takeoff_delay_s",
+    "avg_sequence_change",
+    "infeasible_fraction",
+];
+
+#[test]
+fn simulate_summarises_replications() {
+    let out = json(&rosa(&[
+        "simulate",
+        "--instance",
+        "replay/iad-scenario2-seed1.json",
+        "--method",
+        "greedy",
+        "--reps",
+        "40",
+        "--seed",
+        "3",
+        "--json",
+    ]));
+    assert_eq!(out["reps"], 40);
+    assert_eq!(out["antithetic"], true);
+    for key in SIM_KEYS {
+        let m = &out["metrics"][key];
+        assert!(
+            m["mean"].is_number() && m["ci95"].is_number() && m["sd"].is_number(),
+            "metrics.{key}: {m}"
+        );
+        assert!(
+            m["min"].as_f64().unwrap() <= m["mean"].as_f64().unwrap()
+                && m["mean"].as_f64().unwrap() <= m["max"].as_f64().unwrap()
+        );
+    }
+    // Noise spreads the makespan; the interval is positive and finite.
+    let ci = out["metrics"]["makespan_s"]["ci95"].as_f64().unwrap();
+    assert!(ci > 0.0 && ci.is_finite());
+    // The same run on one thread gives the same numbers.
+    let one = json(&rosa(&[
+        "simulate",
+        "--instance",
+        "replay/iad-scenario2-seed1.json",
+        "--method",
+        "greedy",
+        "--reps",
+        "40",
+        "--seed",
+        "3",
+        "--threads",
+        "1",
+        "--json",
+    ]));
+    assert_eq!(one["metrics"], out["metrics"]);
+    assert_eq!(one["threads"], 1);
+    // Another seed, other numbers.
+    let other = json(&rosa(&[
+        "simulate",
+        "--instance",
+        "replay/iad-scenario2-seed1.json",
+        "--method",
+        "greedy",
+        "--reps",
+        "40",
+        "--seed",
+        "4",
+        "--json",
+    ]));
+    assert_ne!(other["metrics"], out["metrics"]);
+}
+
+#[test]
+fn deterministic_simulation_of_a_schedule_file_reproduces_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let schedule = tmp(&dir, "greedy.json");
+    let planned = json(&rosa(&[
+        "optimize",
+        "--instance",
+        "replay/iad-scenario2-seed1.json",
+        "--method",
+        "greedy",
+        "--json",
+        "--out",
+        schedule.to_str().unwrap(),
+    ]));
+    let sim = json(&rosa(&[
+        "simulate",
+        "--instance",
+        "replay/iad-scenario2-seed1.json",
+        "--schedule",
+        schedule.to_str().unwrap(),
+        "--deterministic",
+        "--reps",
+        "2",
+        "--json",
+    ]));
+    assert_eq!(sim["schedule"], schedule.to_str().unwrap());
+    assert_eq!(
+        sim["metrics"]["makespan_s"]["mean"],
+        planned["objectives"]["makespan_s"]
+    );
+    assert_eq!(sim["metrics"]["makespan_s"]["sd"], 0.0);
+    let (a, b) = (
+        sim["metrics"]["unfairness"]["mean"].as_f64().unwrap(),
+        planned["objectives"]["unfairness"].as_f64().unwrap(),
+    );
+    assert!((a - b).abs() <= 1e-9 * b.max(1.0), "{a} vs {b}");
+}
+
+#[test]
+fn simulate_runs_airland_instances_with_the_default_airport_noise() {
+    let out = json(&rosa(&[
+        "simulate",
+        "--instance",
+        &airland(3),
+        "--runways",
+        "2",
+        "--method",
+        "greedy",
+        "--reps",
+        "10",
+        "--json",
+    ]));
+    assert_eq!(out["airport"], "iad");
+    assert_eq!(out["flights"], 20);
+    assert!(out["metrics"]["makespan_s"]["sd"].as_f64().unwrap() > 0.0);
+    let o = rosa(&[
+        "simulate",
+        "--instance",
+        &airland(3),
+        "--method",
+        "greedy",
+        "--reps",
+        "0",
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    let o = rosa(&[
+        "simulate",
+        "--instance",
+        &airland(3),
+        "--method",
+        "greedy",
+        "--airport",
+        "nowhere",
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("nowhere"), "{}", stderr(&o));
+}
+
+#[test]
+fn bench_sim_reports_throughput() {
+    let out = json(&rosa(&[
+        "bench",
+        "sim",
+        "--aircraft",
+        "20",
+        "--reps",
+        "200",
+        "--json",
+    ]));
+    assert_eq!(out["aircraft"], 20);
+    for key in ["reps_per_s_per_core", "reps_per_s_all_threads", "threads"] {
+        assert!(out[key].as_f64().unwrap() > 0.0, "{key}: {out}");
+    }
+}

@@ -137,6 +137,38 @@ pub struct PhysicalRunway {
     pub ends: Vec<RunwayEnd>,
 }
 
+/// A truncated-normal perturbation, seconds.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Perturbation {
+    pub mean_s: Seconds,
+    pub sd_s: Seconds,
+    /// Truncation half-width in standard deviations.
+    pub truncate_sd: f64,
+}
+
+/// Where the transit perturbation applies.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum TransitMode {
+    /// One draw per flight for its whole path, spread over the segments.
+    WholePath,
+    /// An independent draw on every segment.
+    PerSegment,
+}
+
+/// The simulation's random variables (SPEC §3) and feasibility limits.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Uncertainty {
+    /// Release (system-arrival) perturbation, indexed by `Operation::index`.
+    pub release: [Perturbation; 2],
+    pub transit: Perturbation,
+    pub transit_mode: TransitMode,
+    /// Which operations' paths the transit perturbation applies to.
+    pub transit_applies: [bool; 2],
+    pub max_simultaneous_holding: u32,
+    pub max_hold_s: Seconds,
+    pub due_is_hard: bool,
+}
+
 /// One of the airport's traffic configurations.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Scenario {
@@ -172,6 +204,7 @@ pub struct Airport {
     pub runways: Vec<PhysicalRunway>,
     relations: HashMap<(usize, usize), RunwayRelation>,
     pub scenarios: Vec<Scenario>,
+    pub uncertainty: Uncertainty,
     /// The file it came from.
     pub source: PathBuf,
 }
@@ -633,7 +666,55 @@ impl Airport {
             });
         }
 
+        let perturbation =
+            |key: &str, p: &raw::RawPerturbation| -> Result<Perturbation, ConfigError> {
+                if !p.mean_s.is_finite() {
+                    return c.fail(
+                        format!("{key}.mean_s"),
+                        format!("a finite number, found {}", p.mean_s),
+                    );
+                }
+                Ok(Perturbation {
+                    mean_s: p.mean_s,
+                    sd_s: c.non_negative(&format!("{key}.sd_s"), p.sd_s)?,
+                    truncate_sd: c.positive(&format!("{key}.truncate_sd"), p.truncate_sd)?,
+                })
+            };
+        let u = &raw.uncertainty;
+        let transit_mode = match u.transit.applies_to.as_str() {
+            "whole-path" => TransitMode::WholePath,
+            "per-segment" => TransitMode::PerSegment,
+            other => {
+                return c.fail(
+                    "uncertainty.transit.applies_to",
+                    format!("\"whole-path\" or \"per-segment\", found \"{other}\""),
+                );
+            }
+        };
+        let (transit_arrivals, transit_departures) =
+            c.operations("uncertainty.transit.operations", &u.transit.operations)?;
+        let uncertainty = Uncertainty {
+            release: [
+                perturbation("uncertainty.arrival_release", &u.arrival_release)?,
+                perturbation("uncertainty.departure_release", &u.departure_release)?,
+            ],
+            transit: perturbation(
+                "uncertainty.transit",
+                &raw::RawPerturbation {
+                    mean_s: 0.0,
+                    sd_s: u.transit.sd_s,
+                    truncate_sd: u.transit.truncate_sd,
+                },
+            )?,
+            transit_mode,
+            transit_applies: [transit_arrivals, transit_departures],
+            max_simultaneous_holding: raw.holding.max_simultaneous,
+            max_hold_s: c.positive("holding.max_hold_s", raw.holding.max_hold_s)?,
+            due_is_hard: raw.holding.due_is_hard,
+        };
+
         Ok(Airport {
+            uncertainty,
             icao: raw.airport.icao,
             name: raw.airport.name,
             class_descriptions: raw.wake.descriptions,

@@ -16,6 +16,8 @@ pub struct RawAirport {
     pub rot: BTreeMap<String, RawRot>,
     pub speeds: RawSpeeds,
     pub geometry: RawGeometry,
+    pub uncertainty: RawUncertainty,
+    pub holding: RawHolding,
     #[serde(default)]
     pub runway: Vec<RawRunway>,
     #[serde(default)]
@@ -138,4 +140,37 @@ pub struct RawScenario {
     pub arrivals_per_hour: f64,
     pub departures_per_hour: f64,
     pub fleet_mix_percent: Vec<f64>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawPerturbation {
+    pub mean_s: f64,
+    pub sd_s: f64,
+    pub truncate_sd: f64,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawTransit {
+    pub sd_s: f64,
+    pub truncate_sd: f64,
+    pub applies_to: String,
+    pub operations: Vec<String>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawUncertainty {
+    pub arrival_release: RawPerturbation,
+    pub departure_release: RawPerturbation,
+    pub transit: RawTransit,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawHolding {
+    pub max_simultaneous: u32,
+    pub max_hold_s: f64,
+    pub due_is_hard: bool,
 }

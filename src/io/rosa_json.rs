@@ -331,7 +331,7 @@ pub fn parse(
             .map(|s| s.to_string_lossy().into_owned())
             .unwrap_or_default()
     });
-    Instance::new(
+    let mut instance = Instance::new(
         name,
         classes,
         runways,
@@ -341,10 +341,12 @@ pub fn parse(
         occupancy,
         raw.origin_utc_ms,
     )
-    .map_err(|e| {
+    .map_err(|e| -> LoadError {
         let line = e.flight.as_deref().and_then(at);
         InputError::new(file, line, Some(e.field.clone()), e.to_string()).into()
-    })
+    })?;
+    instance.airport = raw.airport.clone();
+    Ok(instance)
 }
 
 /// The JSON form of an airport-based instance (what `rosa generate` writes).

@@ -67,6 +67,8 @@ pub struct Instance {
     pub occupancy_s: Vec<Seconds>,
     /// Wall-clock time of the origin, where the instance is anchored to a real day.
     pub origin_utc_ms: Option<i64>,
+    /// The airport configuration the instance refers to (name or path), where it has one.
+    pub airport: Option<String>,
     /// For each runway, the other runways whose operations can constrain it.
     dependent: Vec<Vec<usize>>,
     /// How long after its start an operation can still constrain another (largest
@@ -258,6 +260,7 @@ impl Instance {
             separation,
             occupancy_s,
             origin_utc_ms,
+            airport: None,
             dependent,
             reach_s,
         })
@@ -346,6 +349,33 @@ impl Instance {
             }
         }
         order
+    }
+
+    /// The instance restricted to some of its flights (in the order given), with the same
+    /// runways, frozen operations and rules.
+    pub fn subset(&self, flights: &[usize], name: String) -> Result<Instance, InstanceError> {
+        let separation = match &self.separation {
+            SeparationModel::PerPair { flights: n, gaps } => SeparationModel::PerPair {
+                flights: flights.len(),
+                gaps: flights
+                    .iter()
+                    .flat_map(|&i| flights.iter().map(move |&j| gaps[i * n + j]))
+                    .collect(),
+            },
+            wake => wake.clone(),
+        };
+        let mut sub = Instance::new(
+            name,
+            self.classes.clone(),
+            self.runways.clone(),
+            flights.iter().map(|&i| self.flights[i].clone()).collect(),
+            self.frozen.clone(),
+            separation,
+            flights.iter().map(|&i| self.occupancy_s[i]).collect(),
+            self.origin_utc_ms,
+        )?;
+        sub.airport = self.airport.clone();
+        Ok(sub)
     }
 
     /// True when every flight has earliness/tardiness weights (OR-Library instances).
