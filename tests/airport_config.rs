@@ -303,3 +303,41 @@ fn malformed_files_are_refused_without_panicking() {
         "{err}"
     );
 }
+
+#[test]
+fn the_uncertainty_model_is_validated() {
+    let a = iad();
+    let u = &a.uncertainty;
+    assert_eq!((u.release[0].mean_s, u.release[0].sd_s), (0.0, 30.0));
+    assert_eq!((u.release[1].mean_s, u.release[1].sd_s), (-30.0, 90.0));
+    assert_eq!(u.transit.sd_s, 108.0);
+    assert_eq!(u.transit_applies, [true, false]);
+    refused(
+        |t| {
+            t.replacen(
+                "applies_to = \"whole-path\"",
+                "applies_to = \"everywhere\"",
+                1,
+            )
+        },
+        &["uncertainty.transit.applies_to", "everywhere"],
+    );
+    refused(
+        |t| t.replacen("sd_s = 90.0", "sd_s = -90.0", 1),
+        &["uncertainty.departure_release.sd_s", "≥ 0"],
+    );
+    refused(
+        |t| t.replacen("max_hold_s = 900.0", "max_hold_s = 0.0", 1),
+        &["holding.max_hold_s", "> 0"],
+    );
+    refused(
+        |t| {
+            t.replacen(
+                "operations = [\"arrival\"]\n\n# A replication",
+                "operations = [\"landing-ish\"]\n\n# A replication",
+                1,
+            )
+        },
+        &["uncertainty.transit.operations"],
+    );
+}

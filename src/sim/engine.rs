@@ -138,6 +138,8 @@ impl<'a> Simulator<'a> {
     /// Draws and runs one replication; the realised times stay in `scratch.trace()`.
     pub fn run(&self, stream: &Stream, s: &mut Scratch) -> RepMetrics {
         let m = self.model;
+        let laws = &*m.laws;
+        let det = m.deterministic;
         let n = m.flights.len();
         let runways = m.sequences.len();
         s.heap.clear();
@@ -168,24 +170,29 @@ impl<'a> Simulator<'a> {
         // Draws, path and runway-arrival time of every flight.
         for (j, f) in m.flights.iter().enumerate() {
             let op = f.operation.index();
-            let release_noise = m.release[op].quantile(stream.uniform(f.key, Variable::Release));
+            let release_noise = if det {
+                0.0
+            } else {
+                laws.release[op].quantile(stream.uniform(f.key, Variable::Release))
+            };
             let release = f.release_s + release_noise;
             let first = s.segment_s.len();
             s.path_start.push(first as u32);
             let mut transit_noise = 0.0;
             for (k, frac) in f.path_fractions.iter().enumerate() {
-                let noise = match (m.transit_applies[op], m.transit_mode) {
+                let noise = match (laws.transit_applies[op] && !det, laws.transit_mode) {
                     (false, _) => 0.0,
                     (true, TransitMode::WholePath) => {
                         // One draw for the whole path, spread in proportion to nominal times.
                         if k == 0 {
-                            transit_noise =
-                                m.transit.quantile(stream.uniform(f.key, Variable::Transit));
+                            transit_noise = laws
+                                .transit
+                                .quantile(stream.uniform(f.key, Variable::Transit));
                         }
                         transit_noise * frac
                     }
                     (true, TransitMode::PerSegment) => {
-                        let d = m.transit.quantile(
+                        let d = laws.transit.quantile(
                             stream.uniform(f.key.wrapping_add(k as u64 + 1), Variable::Transit),
                         );
                         transit_noise += d;
@@ -209,9 +216,9 @@ impl<'a> Simulator<'a> {
             for seg in &mut s.segment_s[first..] {
                 *seg = (*seg * scale).max(0.0);
             }
-            let rot = match f.rot_law {
+            let rot = match f.rot_law.filter(|_| !det) {
                 Some(c) => {
-                    let law = &m.rot_laws[c];
+                    let law = &laws.rot_laws[c];
                     f.rot_mean_s * law.quantile(stream.uniform(f.key, Variable::Rot)) / law.mean()
                 }
                 None => f.rot_mean_s,
@@ -319,7 +326,7 @@ impl<'a> Simulator<'a> {
         out.makespan_s = f64::NEG_INFINITY;
         s.order.clear();
         s.order.extend(0..n);
-        s.order.sort_by(|&a, &b| {
+        s.order.sort_unstable_by(|&a, &b| {
             t.start_s[a]
                 .total_cmp(&t.start_s[b])
                 .then(m.flights[a].runway.cmp(&m.flights[b].runway))
@@ -339,7 +346,7 @@ impl<'a> Simulator<'a> {
             shift_sum += shift;
             out.unfairness += shift as f64 * delay * delay;
             out.makespan_s = out.makespan_s.max(start);
-            if m.due_is_hard && start > f.due_s + TIME_EPS {
+            if m.laws.due_is_hard && start > f.due_s + TIME_EPS {
                 out.late_count += 1;
             }
             let wait = start - t.at_runway_s[j];
@@ -366,7 +373,7 @@ impl<'a> Simulator<'a> {
             }
         }
         s.sweep
-            .sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+            .sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
         let mut holding = 0i32;
         for (_, d) in &s.sweep {
             holding += d;
@@ -383,8 +390,8 @@ impl<'a> Simulator<'a> {
         out.max_hold_s = max_hold;
         out.avg_departure_wait_s = mean(dep_wait_sum, takeoffs);
         out.max_departure_wait_s = max_dep_wait;
-        out.infeasible = out.max_holding_at_once > m.max_simultaneous_holding
-            || max_hold > m.max_hold_s + TIME_EPS
+        out.infeasible = out.max_holding_at_once > m.laws.max_simultaneous_holding
+            || max_hold > m.laws.max_hold_s + TIME_EPS
             || out.late_count > 0;
         out
     }

@@ -1,6 +1,8 @@
 //! The simulation model of one instance and schedule: each flight's release, path, planned
 //! time and runway-occupancy law, prepared once so that a replication only draws and runs.
 
+use std::sync::Arc;
+
 use crate::airport::{Airport, Segment, TransitMode, Uncertainty};
 use crate::model::{Instance, Operation, Schedule, Seconds};
 use crate::sim::random::{BetaQuantiles, TruncatedNormal, flight_key};
@@ -38,20 +40,91 @@ pub struct SimFlight {
     pub fcfs_rank: usize,
 }
 
-/// Everything fixed across replications.
+/// The airport's random laws and path shapes, built once and shared by every model
+/// (tabulating the Beta quantiles is the expensive part).
+#[derive(Debug, Clone)]
+pub struct SimLaws {
+    pub classes: crate::model::ClassSet,
+    pub release: [TruncatedNormal; 2],
+    pub transit: TruncatedNormal,
+    pub transit_mode: TransitMode,
+    pub transit_applies: [bool; 2],
+    /// Beta law of the ROT per class.
+    pub rot_laws: Vec<BetaQuantiles>,
+    /// Per class: fractions of the arrival path per segment, and the climb segment times.
+    pub approach_fractions: Vec<Vec<f64>>,
+    pub climb_s: Vec<Vec<Seconds>>,
+    pub max_simultaneous_holding: u32,
+    pub max_hold_s: Seconds,
+    pub due_is_hard: bool,
+}
+
+impl SimLaws {
+    pub fn new(airport: &Airport) -> SimLaws {
+        let u: &Uncertainty = &airport.uncertainty;
+        let law = |p: &crate::airport::Perturbation| {
+            TruncatedNormal::new(p.mean_s, p.sd_s, p.truncate_sd)
+        };
+        let approach_fractions = airport
+            .classes
+            .iter()
+            .map(|c| {
+                let times: Vec<f64> = ARRIVAL_PATH
+                    .iter()
+                    .map(|s| airport.segment_s(*s, c))
+                    .collect();
+                let total: f64 = times.iter().sum();
+                times
+                    .iter()
+                    .map(|t| {
+                        if total > 0.0 {
+                            t / total
+                        } else {
+                            1.0 / times.len() as f64
+                        }
+                    })
+                    .collect()
+            })
+            .collect();
+        let climb_s = airport
+            .classes
+            .iter()
+            .map(|c| {
+                DEPARTURE_CLIMB
+                    .iter()
+                    .map(|s| airport.segment_s(*s, c))
+                    .collect()
+            })
+            .collect();
+        SimLaws {
+            classes: airport.classes.clone(),
+            release: [law(&u.release[0]), law(&u.release[1])],
+            transit: law(&u.transit),
+            transit_mode: u.transit_mode,
+            transit_applies: u.transit_applies,
+            rot_laws: airport
+                .rot
+                .iter()
+                .map(|r| BetaQuantiles::new(r.beta_alpha, r.beta_beta))
+                .collect(),
+            approach_fractions,
+            climb_s,
+            max_simultaneous_holding: u.max_simultaneous_holding,
+            max_hold_s: u.max_hold_s,
+            due_is_hard: u.due_is_hard,
+        }
+    }
+}
+
+/// Everything fixed across replications of one schedule.
 #[derive(Debug, Clone)]
 pub struct SimModel {
     pub flights: Vec<SimFlight>,
     /// Flight indices per runway in sequence order.
     pub sequences: Vec<Vec<usize>>,
-    pub release: [TruncatedNormal; 2],
-    pub transit: TruncatedNormal,
-    pub transit_mode: TransitMode,
-    pub transit_applies: [bool; 2],
-    pub rot_laws: Vec<BetaQuantiles>,
-    pub max_simultaneous_holding: u32,
-    pub max_hold_s: Seconds,
-    pub due_is_hard: bool,
+    pub laws: Arc<SimLaws>,
+    /// Every random variable at its mean.
+    pub deterministic: bool,
 }
 
 /// A schedule the simulation cannot run.
@@ -64,15 +137,25 @@ pub enum ModelError {
 }
 
 impl SimModel {
-    /// Prepares `schedule` of `instance` under the airport's uncertainty. The airport also
-    /// gives the segment proportions and the Beta ROT shapes when its classes are the
-    /// instance's; otherwise the path is one segment and the ROT is its mean.
+    /// Prepares `schedule` of `instance` under the airport's uncertainty (builds the laws;
+    /// use [`SimModel::with_laws`] to share them across many schedules).
     pub fn new(
         instance: &Instance,
         schedule: &Schedule,
         airport: &Airport,
     ) -> Result<SimModel, ModelError> {
-        let same_classes = airport.classes == instance.classes;
+        SimModel::with_laws(instance, schedule, Arc::new(SimLaws::new(airport)))
+    }
+
+    /// Prepares `schedule` of `instance`. The laws give the segment proportions and the Beta
+    /// ROT shapes when their classes are the instance's; otherwise the path is one segment
+    /// and the ROT is its mean.
+    pub fn with_laws(
+        instance: &Instance,
+        schedule: &Schedule,
+        laws: Arc<SimLaws>,
+    ) -> Result<SimModel, ModelError> {
+        let same_classes = laws.classes == instance.classes;
         let mut fcfs_rank = vec![0; instance.flights.len()];
         for (rank, &f) in instance.fcfs_order().iter().enumerate() {
             fcfs_rank[f] = rank;
@@ -85,28 +168,10 @@ impl SimModel {
             if slot.runway >= instance.runways.len() {
                 return Err(ModelError::Unknown);
             }
+            let class = f.wake_class.index();
             let (path_fractions, climb_s) = match (f.operation, same_classes) {
-                (Operation::Arrival, true) => {
-                    let times: Vec<f64> = ARRIVAL_PATH
-                        .iter()
-                        .map(|s| airport.segment_s(*s, f.wake_class))
-                        .collect();
-                    let total: f64 = times.iter().sum();
-                    (
-                        times
-                            .iter()
-                            .map(|t| if total > 0.0 { t / total } else { 0.2 })
-                            .collect(),
-                        Vec::new(),
-                    )
-                }
-                (Operation::Departure, true) => (
-                    vec![1.0],
-                    DEPARTURE_CLIMB
-                        .iter()
-                        .map(|s| airport.segment_s(*s, f.wake_class))
-                        .collect(),
-                ),
+                (Operation::Arrival, true) => (laws.approach_fractions[class].clone(), Vec::new()),
+                (Operation::Departure, true) => (vec![1.0], laws.climb_s[class].clone()),
                 _ => (vec![1.0], Vec::new()),
             };
             flights.push(SimFlight {
@@ -122,40 +187,22 @@ impl SimModel {
                 path_fractions,
                 climb_s,
                 rot_mean_s: instance.occupancy_s[i],
-                rot_law: same_classes.then_some(f.wake_class.index()),
+                rot_law: same_classes.then_some(class),
                 fcfs_rank: fcfs_rank[i],
             });
         }
-        let u: &Uncertainty = &airport.uncertainty;
-        let law = |p: &crate::airport::Perturbation| {
-            TruncatedNormal::new(p.mean_s, p.sd_s, p.truncate_sd)
-        };
         Ok(SimModel {
             flights,
             sequences: schedule.sequences(instance.runways.len()),
-            release: [law(&u.release[0]), law(&u.release[1])],
-            transit: law(&u.transit),
-            transit_mode: u.transit_mode,
-            transit_applies: u.transit_applies,
-            rot_laws: airport
-                .rot
-                .iter()
-                .map(|r| BetaQuantiles::new(r.beta_alpha, r.beta_beta))
-                .collect(),
-            max_simultaneous_holding: u.max_simultaneous_holding,
-            max_hold_s: u.max_hold_s,
-            due_is_hard: u.due_is_hard,
+            laws,
+            deterministic: false,
         })
     }
 
     /// The same model with every random variable at its mean (releases at their nominal
     /// times, nominal transit, mean ROT): a replication then reproduces the timetable.
     pub fn deterministic(mut self) -> SimModel {
-        self.release = [TruncatedNormal::new(0.0, 0.0, 1.0); 2];
-        self.transit = TruncatedNormal::new(0.0, 0.0, 1.0);
-        for f in &mut self.flights {
-            f.rot_law = None;
-        }
+        self.deterministic = true;
         self
     }
 }

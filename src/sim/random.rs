@@ -64,8 +64,9 @@ impl Stream {
     }
 }
 
-/// Inverse of the standard normal CDF (Acklam's rational approximation with one Halley
-/// refinement step; absolute error below 1e-12 on (0, 1)).
+/// Inverse of the standard normal CDF (Acklam's rational approximation: relative error
+/// below 1.2e-9 on (0, 1), far finer than any time the simulation resolves, and cheap — no
+/// transcendental call in the central 95 %).
 pub fn normal_quantile(p: f64) -> f64 {
     const A: [f64; 6] = [
         -3.969683028665376e1,
@@ -97,7 +98,7 @@ pub fn normal_quantile(p: f64) -> f64 {
         3.754408661907416,
     ];
     const LOW: f64 = 0.02425;
-    let x = if p < LOW {
+    if p < LOW {
         let q = (-2.0 * p.ln()).sqrt();
         (((((C[0] * q + C[1]) * q + C[2]) * q + C[3]) * q + C[4]) * q + C[5])
             / ((((D[0] * q + D[1]) * q + D[2]) * q + D[3]) * q + 1.0)
@@ -110,11 +111,7 @@ pub fn normal_quantile(p: f64) -> f64 {
         let q = (-2.0 * (1.0 - p).ln()).sqrt();
         -(((((C[0] * q + C[1]) * q + C[2]) * q + C[3]) * q + C[4]) * q + C[5])
             / ((((D[0] * q + D[1]) * q + D[2]) * q + D[3]) * q + 1.0)
-    };
-    // Halley step on Φ(x) − p.
-    let e = normal_cdf(x) - p;
-    let u = e * (2.0 * std::f64::consts::PI).sqrt() * (x * x / 2.0).exp();
-    x - u / (1.0 + x * u / 2.0)
+    }
 }
 
 /// Standard normal CDF, via the complementary error function.
@@ -225,6 +222,8 @@ const BETA_TABLE: usize = 4096;
 impl BetaQuantiles {
     pub fn new(alpha: f64, beta: f64) -> BetaQuantiles {
         let mut table = Vec::with_capacity(BETA_TABLE + 1);
+        let ln_beta = ln_gamma(alpha) + ln_gamma(beta) - ln_gamma(alpha + beta);
+        let mut prev: f64 = 0.0;
         for i in 0..=BETA_TABLE {
             let p = i as f64 / BETA_TABLE as f64;
             table.push(if i == 0 {
@@ -232,17 +231,34 @@ impl BetaQuantiles {
             } else if i == BETA_TABLE {
                 1.0
             } else {
-                // Bisection: I_x is monotone; 60 halvings reach double precision.
-                let (mut lo, mut hi) = (0.0, 1.0);
-                for _ in 0..60 {
-                    let mid = 0.5 * (lo + hi);
-                    if incomplete_beta(mid, alpha, beta) < p {
-                        lo = mid
+                // Newton on I_x − p from the previous quantile (they increase with p),
+                // kept inside a shrinking bracket; a step leaving it bisects instead.
+                let (mut lo, mut hi) = (prev, 1.0);
+                let mut x = prev.max(1e-12);
+                for _ in 0..100 {
+                    let f = incomplete_beta(x, alpha, beta) - p;
+                    if f.abs() < 1e-14 {
+                        break;
+                    }
+                    if f < 0.0 {
+                        lo = x
                     } else {
-                        hi = mid
+                        hi = x
+                    }
+                    let pdf =
+                        ((alpha - 1.0) * x.ln() + (beta - 1.0) * (1.0 - x).ln() - ln_beta).exp();
+                    let next = x - f / pdf;
+                    x = if pdf > 0.0 && next > lo && next < hi {
+                        next
+                    } else {
+                        0.5 * (lo + hi)
+                    };
+                    if hi - lo < 1e-15 {
+                        break;
                     }
                 }
-                0.5 * (lo + hi)
+                prev = x;
+                x
             });
         }
         BetaQuantiles { alpha, beta, table }
@@ -267,10 +283,11 @@ mod tests {
 
     #[test]
     fn normal_quantile_inverts_the_cdf() {
-        for p in [1e-10, 1e-4, 0.01, 0.2, 0.5, 0.7, 0.99, 1.0 - 1e-7] {
+        for x in [-6.0, -3.0, -2.1, -1.5, -0.3, 0.0, 0.7, 2.0, 3.5] {
+            let back = normal_quantile(normal_cdf(x));
             assert!(
-                (normal_cdf(normal_quantile(p)) - p).abs() < 1e-12 * p.max(1e-3),
-                "p = {p}"
+                (back - x).abs() < 2e-9 * f64::max(x.abs(), 1.0),
+                "x = {x}, back {back}"
             );
         }
         assert!((normal_cdf(1.959963984540054) - 0.975).abs() < 1e-14);
