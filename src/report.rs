@@ -169,6 +169,18 @@ pub fn evaluation_json(
         "metrics": metrics,
         "events_per_rep": evaluation.events_per_replication,
         "elapsed_ms": evaluation.elapsed_ms,
+        "flights_detail": instance.flights.iter().enumerate().map(|(i, f)| json!({
+            "flight": f.id,
+            "operation": f.operation.name(),
+            "target_s": f.target_s,
+            "mean_start_s": evaluation.mean_start_s[i],
+            "mean_delay_s": evaluation.mean_delay_s[i],
+        })).collect::<Vec<_>>(),
+        "utilisation_5min": {
+            "origin_s": evaluation.utilisation_origin_s,
+            "bin_s": crate::sim::runner::UTILISATION_BIN_S,
+            "runways": instance.runways.iter().zip(&evaluation.utilisation).map(|(r, bins)| json!({ "runway": r.id, "occupied_fraction": bins })).collect::<Vec<_>>(),
+        },
     })
 }
 

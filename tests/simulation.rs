@@ -360,3 +360,42 @@ fn sedr_samples_until_the_estimate_is_precise_enough() {
         10
     );
 }
+
+#[test]
+fn evaluation_reports_per_flight_means_and_five_minute_utilisation() {
+    let (instance, airport, schedule) = window(50, 12);
+    let model = SimModel::new(&instance, &schedule, &airport)
+        .unwrap()
+        .deterministic();
+    let sim = Simulator::new(&instance, &model);
+    let e = rosa::sim::evaluate(&sim, 1, true, 4);
+    // Deterministic: the means are the planned times.
+    for slot in &schedule.slots {
+        assert!((e.mean_start_s[slot.flight] - slot.time_s).abs() < 1e-9);
+        assert!(
+            (e.mean_delay_s[slot.flight] - (slot.time_s - instance.flights[slot.flight].target_s))
+                .abs()
+                < 1e-9
+        );
+    }
+    // Occupied time per runway adds up to the runway's ROTs; no bin is over-full.
+    for (r, bins) in e.utilisation.iter().enumerate() {
+        let busy: f64 = bins.iter().sum::<f64>() * rosa::sim::runner::UTILISATION_BIN_S;
+        let rots: f64 = schedule
+            .slots
+            .iter()
+            .filter(|s| s.runway == r)
+            .map(|s| instance.occupancy_s[s.flight])
+            .sum();
+        assert!((busy - rots).abs() < 1e-6, "runway {r}: {busy} vs {rots}");
+        assert!(bins.iter().all(|f| (0.0..=1.0 + 1e-12).contains(f)));
+    }
+    assert!(
+        e.utilisation_origin_s
+            <= schedule
+                .slots
+                .iter()
+                .map(|s| s.time_s)
+                .fold(f64::INFINITY, f64::min)
+    );
+}

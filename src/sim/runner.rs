@@ -131,6 +131,9 @@ impl Sedr {
     }
 }
 
+/// Utilisation bins are five minutes long (SPEC §4.3).
+pub const UTILISATION_BIN_S: f64 = 300.0;
+
 /// Summaries of a batch of replications (what `rosa simulate` prints).
 #[derive(Debug, Clone)]
 pub struct Evaluation {
@@ -140,21 +143,99 @@ pub struct Evaluation {
     pub summaries: Vec<(&'static str, crate::sim::metrics::Summary)>,
     pub events_per_replication: f64,
     pub elapsed_ms: f64,
+    /// Per flight, over replications: mean realised start and mean delay (start − target).
+    pub mean_start_s: Vec<f64>,
+    pub mean_delay_s: Vec<f64>,
+    /// Start of the first utilisation bin, and the mean occupied fraction `[runway][bin]`.
+    pub utilisation_origin_s: f64,
+    pub utilisation: Vec<Vec<f64>>,
 }
 
-/// Runs `count` replications in parallel and summarises them.
+/// Runs `count` replications in parallel and summarises them, with per-flight means and the
+/// runways' five-minute utilisation.
 pub fn evaluate(sim: &Simulator, seed: u64, antithetic: bool, count: u64) -> Evaluation {
+    let model = sim.model();
+    let runways = model.sequences.len();
+    let runway_of: Vec<usize> = model.flights.iter().map(|f| f.runway).collect();
+    let first_plan = model
+        .flights
+        .iter()
+        .map(|f| f.planned_s.min(f.target_s))
+        .fold(f64::INFINITY, f64::min);
+    let origin = if first_plan.is_finite() {
+        (first_plan / UTILISATION_BIN_S).floor() * UTILISATION_BIN_S
+    } else {
+        0.0
+    };
     let started = std::time::Instant::now();
-    let reps = replicate(sim, seed, antithetic, count);
+    let reps: Vec<(Replication, Vec<f64>, Vec<Vec<f64>>)> = (0..count)
+        .into_par_iter()
+        .map_init(Scratch::default, |scratch, rep| {
+            let metrics = sim.run(&Stream::new(seed, rep, antithetic), scratch);
+            let trace = scratch.trace();
+            let last = trace
+                .start_s
+                .iter()
+                .zip(&trace.rot_s)
+                .map(|(s, r)| s + r)
+                .fold(origin, f64::max);
+            let bins = ((last - origin) / UTILISATION_BIN_S).floor() as usize + 1;
+            let busy = crate::sim::metrics::utilisation(
+                trace,
+                &runway_of,
+                runways,
+                origin,
+                UTILISATION_BIN_S,
+                bins,
+            );
+            (
+                Replication {
+                    metrics,
+                    events: trace.events,
+                },
+                trace.start_s.clone(),
+                busy,
+            )
+        })
+        .collect();
     let elapsed_ms = started.elapsed().as_secs_f64() * 1e3;
-    let metrics: Vec<RepMetrics> = reps.iter().map(|r| r.metrics).collect();
+    let metrics: Vec<RepMetrics> = reps.iter().map(|r| r.0.metrics).collect();
+    let n = model.flights.len();
+    let k = count.max(1) as f64;
+    let mut mean_start_s = vec![0.0; n];
+    for (_, starts, _) in &reps {
+        for (m, s) in mean_start_s.iter_mut().zip(starts) {
+            *m += s / k;
+        }
+    }
+    let mean_delay_s = mean_start_s
+        .iter()
+        .zip(&model.flights)
+        .map(|(s, f)| s - f.target_s)
+        .collect();
+    let bins = reps
+        .iter()
+        .map(|r| r.2.first().map_or(0, Vec::len))
+        .max()
+        .unwrap_or(0);
+    let mut utilisation = vec![vec![0.0; bins]; runways];
+    for (_, _, busy) in &reps {
+        for (acc, row) in utilisation.iter_mut().zip(busy) {
+            for (a, b) in acc.iter_mut().zip(row) {
+                *a += b / k;
+            }
+        }
+    }
     Evaluation {
         replications: count,
         seed,
         antithetic,
         summaries: crate::sim::metrics::summarise_all(&metrics, antithetic),
-        events_per_replication: reps.iter().map(|r| r.events as f64).sum::<f64>()
-            / count.max(1) as f64,
+        events_per_replication: reps.iter().map(|r| r.0.events as f64).sum::<f64>() / k,
         elapsed_ms,
+        mean_start_s,
+        mean_delay_s,
+        utilisation_origin_s: origin,
+        utilisation,
     }
 }
