@@ -1,0 +1,3 @@
+//! Problems the search engine solves: noisy benchmark functions (and, later, runway schedules).
+
+pub mod benchmarks;
