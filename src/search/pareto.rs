@@ -90,14 +90,14 @@ pub fn crowding_distance(points: &[Vec<f64>], front: &[usize]) -> Vec<f64> {
     }
     let k = points[front[0]].len();
     let mut order: Vec<usize> = (0..m).collect();
+    let value = |member: usize, objective: usize| points[front[member]][objective];
     for objective in 0..k {
         order.sort_by(|&a, &b| {
-            points[front[a]][objective]
-                .total_cmp(&points[front[b]][objective])
+            value(a, objective)
+                .total_cmp(&value(b, objective))
                 .then(a.cmp(&b))
         });
-        let lo = points[front[order[0]]][objective];
-        let hi = points[front[order[m - 1]]][objective];
+        let (lo, hi) = (value(order[0], objective), value(order[m - 1], objective));
         distance[order[0]] = f64::INFINITY;
         distance[order[m - 1]] = f64::INFINITY;
         let span = hi - lo;
@@ -105,9 +105,8 @@ pub fn crowding_distance(points: &[Vec<f64>], front: &[usize]) -> Vec<f64> {
             continue;
         }
         for w in 1..m - 1 {
-            let gap =
-                points[front[order[w + 1]]][objective] - points[front[order[w - 1]]][objective];
-            distance[order[w]] += gap / span;
+            distance[order[w]] +=
+                (value(order[w + 1], objective) - value(order[w - 1], objective)) / span;
         }
     }
     distance
