@@ -15,13 +15,11 @@ use rand_distr::{Distribution, Exp, weighted::WeightedIndex};
 use crate::airport::{Airport, Scenario};
 use crate::config::RosaConfig;
 use crate::model::{Flight, Instance, Operation, WakeClass, Window};
+use crate::sim::random::mix64;
 
-/// An independent stream per purpose, derived from the user's seed (SplitMix64 finaliser).
+/// An independent stream per purpose, derived from the user's seed.
 pub fn stream_seed(seed: u64, stream: u64) -> u64 {
-    let mut z = seed ^ stream.wrapping_mul(0x9E37_79B9_7F4A_7C15);
-    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-    z ^ (z >> 31)
+    mix64(seed ^ stream.wrapping_mul(0x9E37_79B9_7F4A_7C15))
 }
 
 fn round_tenth(t: f64) -> f64 {

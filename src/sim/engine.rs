@@ -235,10 +235,11 @@ impl<'a> Simulator<'a> {
             let j = (payload & 0xFFFF_FFFF) as usize;
             let node = (payload >> 32) & 0xF;
             let f = &m.flights[j];
-            match Kind::from((payload >> 36) & 0xF) {
+            let kind = Kind::from((payload >> 36) & 0xF);
+            match kind {
                 Kind::Release | Kind::Node => {
                     // Segment boundaries in flying order; the last one is the runway.
-                    let next = if Kind::from((payload >> 36) & 0xF) == Kind::Release {
+                    let next = if kind == Kind::Release {
                         0
                     } else {
                         node as usize + 1
