@@ -220,3 +220,87 @@ pub fn sim(
         ns_per_event: 1e9 / (one * events),
     })
 }
+
+/// One row of `rosa bench moo`.
+#[derive(Debug, Clone, Serialize)]
+pub struct MooRow {
+    pub problem: String,
+    pub noise_var: f64,
+    pub runs: usize,
+    pub evals: u64,
+    /// Hypervolume of the final archive's noise-free objectives over the true front's.
+    pub hv_ratio_mean: f64,
+    pub hv_ratio_sd: f64,
+    /// The same hypervolume before dividing by the true front's (normalised objectives, ref (1, 1)).
+    pub hv_raw_mean: f64,
+    pub archive_mean: f64,
+    pub ms_per_run: f64,
+}
+
+/// Runs the Tabu/Scatter Search `runs` times per problem and noise level (runs in parallel;
+/// each run is a pure function of the seed and its index).
+pub fn moo(
+    problems: &[crate::problems::benchmarks::Function],
+    noise: &[f64],
+    evals: u64,
+    runs: usize,
+    seed: u64,
+    params: &crate::search::SearchParams,
+) -> Vec<MooRow> {
+    use crate::problems::benchmarks::{BenchmarkProblem, Quality};
+    use crate::search::{Budget, run};
+    use rayon::prelude::*;
+    let mut rows = Vec::new();
+    for function in problems {
+        let quality = Quality::new(function);
+        for &noise_var in noise {
+            let results: Vec<(f64, f64, usize, u64, f64)> = (0..runs)
+                .into_par_iter()
+                .map(|r| {
+                    let run_seed = crate::sim::random::mix64(
+                        seed ^ (r as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15),
+                    );
+                    let problem = BenchmarkProblem::new(*function, noise_var, run_seed);
+                    let started = std::time::Instant::now();
+                    let outcome = run(
+                        &problem,
+                        params,
+                        Budget {
+                            evaluations: evals,
+                            wall: None,
+                        },
+                        run_seed,
+                    );
+                    let ms = started.elapsed().as_secs_f64() * 1e3;
+                    let truth: Vec<Vec<f64>> = outcome
+                        .archive
+                        .iter()
+                        .map(|m| function.evaluate(&m.solution).to_vec())
+                        .collect();
+                    (
+                        quality.ratio(&truth),
+                        quality.normalised_hv(&truth),
+                        outcome.archive.len(),
+                        outcome.evaluations,
+                        ms,
+                    )
+                })
+                .collect();
+            let ratios: Vec<f64> = results.iter().map(|r| r.0).collect();
+            let (hv_ratio_mean, hv_ratio_sd) = crate::sim::metrics::mean_sd(&ratios);
+            let n = runs.max(1) as f64;
+            rows.push(MooRow {
+                problem: function.name(),
+                noise_var,
+                runs,
+                evals: results.iter().map(|r| r.3).max().unwrap_or(0),
+                hv_ratio_mean,
+                hv_ratio_sd,
+                hv_raw_mean: results.iter().map(|r| r.1).sum::<f64>() / n,
+                archive_mean: results.iter().map(|r| r.2 as f64).sum::<f64>() / n,
+                ms_per_run: results.iter().map(|r| r.4).sum::<f64>() / n,
+            });
+        }
+    }
+    rows
+}

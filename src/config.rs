@@ -119,6 +119,7 @@ pub struct RosaConfig {
     pub traffic: TrafficConfig,
     pub simulation: SimulationConfig,
     pub sedr: SedrConfig,
+    pub search: crate::search::SearchParams,
     /// Directory holding `airports/`; None = the shipped defaults compiled into the binary.
     #[serde(skip)]
     pub dir: Option<PathBuf>,

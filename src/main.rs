@@ -141,6 +141,23 @@ enum GenerateCommand {
 
 #[derive(Subcommand)]
 enum BenchCommand {
+    /// The Tabu/Scatter Search on noisy benchmark functions: hypervolume ratio to the true front.
+    Moo {
+        /// ff2, zdt3-2, ff3, zdt3-30 (comma-separated) or all; zdt1-2 and zdt1-30 also work.
+        #[arg(long, default_value = "all")]
+        problem: String,
+        /// Noise variances σ², comma-separated.
+        #[arg(long, default_value = "0.01,0.05,0.1,0.15,0.2", value_delimiter = ',')]
+        noise: Vec<f64>,
+        #[arg(long, default_value_t = 10000)]
+        evals: u64,
+        #[arg(long, default_value_t = 30)]
+        runs: usize,
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        #[arg(long)]
+        json: bool,
+    },
     /// Replications per second of the simulation for a generated IAD window.
     Sim {
         #[arg(long, default_value_t = 50)]
@@ -237,6 +254,45 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Optimize(args) => optimize(args, &config),
         Command::Check(args) => check_schedule(args, &config),
         Command::Simulate(args) => simulate(args, &config),
+        Command::Bench(BenchCommand::Moo {
+            problem,
+            noise,
+            evals,
+            runs,
+            seed,
+            json,
+        }) => {
+            use rosa::problems::benchmarks::Function;
+            let names: Vec<&str> = if problem == "all" {
+                Function::NAMES.to_vec()
+            } else {
+                problem.split(',').collect()
+            };
+            let mut functions = Vec::new();
+            for name in names {
+                functions.push(Function::parse(name.trim()).ok_or_else(|| {
+                    bad(format!(
+                        "--problem: unknown problem \"{name}\" (known: {}, all)",
+                        Function::NAMES.join(", ")
+                    ))
+                })?);
+            }
+            if let Some(v) = noise.iter().find(|v| !v.is_finite() || **v < 0.0) {
+                return Err(bad(format!(
+                    "--noise: variances must be finite and ≥ 0, found {v}"
+                )));
+            }
+            if runs == 0 || evals == 0 {
+                return Err(bad("--runs and --evals must be at least 1"));
+            }
+            let rows = bench::moo(&functions, &noise, evals, runs, seed, &config.search);
+            if json {
+                println!("{}", serde_json::to_string_pretty(&rows)?);
+            } else {
+                print!("{}", report::moo_table(&rows));
+            }
+            Ok(ExitCode::SUCCESS)
+        }
         Command::Bench(BenchCommand::Sim {
             aircraft,
             reps,

@@ -242,3 +242,26 @@ pub fn sim_bench_text(b: &crate::bench::SimBench) -> String {
         b.reps_per_s_all_threads
     )
 }
+
+/// `rosa bench moo` table.
+pub fn moo_table(rows: &[crate::bench::MooRow]) -> String {
+    let mut out = format!(
+        "{:<8} {:>6} {:>5} {:>7} {:>9} {:>8} {:>8} {:>8} {:>10}\n",
+        "problem", "σ²", "runs", "evals", "HV ratio", "± sd", "raw HV", "archive", "ms/run"
+    );
+    for r in rows {
+        out += &format!(
+            "{:<8} {:>6.2} {:>5} {:>7} {:>9.3} {:>8.3} {:>8.3} {:>8.1} {:>10.1}\n",
+            r.problem,
+            r.noise_var,
+            r.runs,
+            r.evals,
+            r.hv_ratio_mean,
+            r.hv_ratio_sd,
+            r.hv_raw_mean,
+            r.archive_mean,
+            r.ms_per_run
+        );
+    }
+    out
+}

@@ -684,3 +684,41 @@ fn bench_sim_reports_throughput() {
         assert!(out[key].as_f64().unwrap() > 0.0, "{key}: {out}");
     }
 }
+
+#[test]
+fn bench_moo_reports_hypervolume_ratios() {
+    let rows = json(&rosa(&[
+        "bench",
+        "moo",
+        "--problem",
+        "zdt3-2,ff2",
+        "--noise",
+        "0.05",
+        "--evals",
+        "1000",
+        "--runs",
+        "2",
+        "--json",
+    ]));
+    let rows = rows.as_array().unwrap();
+    assert_eq!(rows.len(), 2);
+    for row in rows {
+        for key in [
+            "problem",
+            "noise_var",
+            "runs",
+            "evals",
+            "hv_ratio_mean",
+            "hv_ratio_sd",
+            "ms_per_run",
+        ] {
+            assert!(!row[key].is_null(), "{key} missing: {row}");
+        }
+        let ratio = row["hv_ratio_mean"].as_f64().unwrap();
+        assert!((0.0..=1.0 + 1e-9).contains(&ratio), "{row}");
+        assert!(row["evals"].as_u64().unwrap() <= 1000 + 10);
+    }
+    let o = rosa(&["bench", "moo", "--problem", "dtlz2"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("dtlz2"));
+}

@@ -14,10 +14,12 @@ pub enum Function {
     /// ZDT3 with `n` variables in [0, 1]; `g = 1 + 9/29·Σ x_i (i ≥ 2)` for the published
     /// two-variable form, `9/(n − 1)` in the standard form.
     Zdt3 { n: usize, published: bool },
+    /// ZDT1 with `n` variables in [0, 1] (a convex front, f2 = 1 − √f1; for engine tests).
+    Zdt1 { n: usize },
 }
 
 impl Function {
-    /// Parses `ff2`, `ff3`, `zdt3-2`, `zdt3-30`.
+    /// Parses `ff2`, `ff3`, `zdt3-2`, `zdt3-30` (and `zdt1-2`, `zdt1-30` for tests).
     pub fn parse(name: &str) -> Option<Function> {
         match name {
             "ff2" => Some(Function::FonsecaFleming { n: 2 }),
@@ -30,6 +32,8 @@ impl Function {
                 n: 30,
                 published: false,
             }),
+            "zdt1-2" => Some(Function::Zdt1 { n: 2 }),
+            "zdt1-30" => Some(Function::Zdt1 { n: 30 }),
             _ => None,
         }
     }
@@ -40,12 +44,13 @@ impl Function {
         match self {
             Function::FonsecaFleming { n } => format!("ff{n}"),
             Function::Zdt3 { n, .. } => format!("zdt3-{n}"),
+            Function::Zdt1 { n } => format!("zdt1-{n}"),
         }
     }
 
     pub fn variables(&self) -> usize {
         match self {
-            Function::FonsecaFleming { n } | Function::Zdt3 { n, .. } => *n,
+            Function::FonsecaFleming { n } | Function::Zdt3 { n, .. } | Function::Zdt1 { n } => *n,
         }
     }
 
@@ -53,7 +58,7 @@ impl Function {
     pub fn bounds(&self) -> (f64, f64) {
         match self {
             Function::FonsecaFleming { .. } => (-4.0, 4.0),
-            Function::Zdt3 { .. } => (0.0, 1.0),
+            Function::Zdt3 { .. } | Function::Zdt1 { .. } => (0.0, 1.0),
         }
     }
 
@@ -80,6 +85,10 @@ impl Function {
                     f1,
                     g * (1.0 - r.sqrt() - r * (10.0 * std::f64::consts::PI * f1).sin()),
                 ]
+            }
+            Function::Zdt1 { n } => {
+                let g = 1.0 + 9.0 / (*n as f64 - 1.0).max(1.0) * x[1..].iter().sum::<f64>();
+                [x[0], g * (1.0 - (x[0] / g).sqrt())]
             }
         }
     }
@@ -115,7 +124,7 @@ impl Function {
                     })
                     .collect()
             }
-            Function::Zdt3 { n, .. } => {
+            Function::Zdt3 { n, .. } | Function::Zdt1 { n } => {
                 // g = 1 (all other variables 0); keep the non-dominated part of f2(f1).
                 let curve: Vec<Vec<f64>> = (0..points)
                     .map(|i| {
@@ -272,5 +281,151 @@ mod tests {
             f.evaluate_noisy(&[0.1, 0.2], 0.05, 9, 3),
             f.evaluate_noisy(&[0.1, 0.2], 0.05, 9, 4)
         );
+    }
+}
+
+/// Range buckets per variable in the frequency memory.
+const BUCKETS: u64 = 8;
+
+/// A benchmark function as a search problem: real vectors, frequency-biased generation,
+/// Scatter-Search linear combinations, one-variable Gaussian moves, noisy evaluation.
+#[derive(Debug, Clone)]
+pub struct BenchmarkProblem {
+    pub function: Function,
+    pub noise_var: f64,
+    /// Keys the noise stream.
+    pub seed: u64,
+    /// Move size, as a fraction of the variable's range (standard deviation).
+    pub step: f64,
+}
+
+impl BenchmarkProblem {
+    pub fn new(function: Function, noise_var: f64, seed: u64) -> BenchmarkProblem {
+        BenchmarkProblem {
+            function,
+            noise_var,
+            seed,
+            step: 0.05,
+        }
+    }
+
+    fn clamp(&self, v: f64) -> f64 {
+        let (lo, hi) = self.function.bounds();
+        v.clamp(lo, hi)
+    }
+
+    fn bucket(&self, v: f64) -> u64 {
+        let (lo, hi) = self.function.bounds();
+        (((v - lo) / (hi - lo) * BUCKETS as f64) as u64).min(BUCKETS - 1)
+    }
+}
+
+impl crate::search::Problem for BenchmarkProblem {
+    type Solution = Vec<f64>;
+
+    fn objectives(&self) -> usize {
+        2
+    }
+
+    fn generate(
+        &self,
+        _index: usize,
+        rng: &mut rand::rngs::StdRng,
+        memory: &crate::search::FrequencyMemory,
+    ) -> Vec<f64> {
+        use rand::Rng;
+        let (lo, hi) = self.function.bounds();
+        let width = (hi - lo) / BUCKETS as f64;
+        (0..self.function.variables())
+            .map(|i| {
+                // Buckets seen less often are likelier: weight 1 / (1 + count).
+                let weights: Vec<f64> = (0..BUCKETS)
+                    .map(|b| 1.0 / (1.0 + memory.count(i as u64 * BUCKETS + b) as f64))
+                    .collect();
+                let total: f64 = weights.iter().sum();
+                let mut pick = rng.random::<f64>() * total;
+                let mut bucket = BUCKETS - 1;
+                for (b, w) in weights.iter().enumerate() {
+                    if pick < *w {
+                        bucket = b as u64;
+                        break;
+                    }
+                    pick -= w;
+                }
+                lo + width * (bucket as f64 + rng.random::<f64>())
+            })
+            .collect()
+    }
+
+    fn attributes(&self, x: &Vec<f64>) -> Vec<u64> {
+        x.iter()
+            .enumerate()
+            .map(|(i, v)| i as u64 * BUCKETS + self.bucket(*v))
+            .collect()
+    }
+
+    /// Root-mean-square difference of the variables, in percent of their range.
+    fn distance(&self, a: &Vec<f64>, b: &Vec<f64>) -> f64 {
+        let (lo, hi) = self.function.bounds();
+        let sum: f64 = a
+            .iter()
+            .zip(b)
+            .map(|(x, y)| ((x - y) / (hi - lo)).powi(2))
+            .sum();
+        100.0 * (sum / a.len() as f64).sqrt()
+    }
+
+    /// x − r(y − x), x + r(y − x) and y + r(y − x), r uniform in (0, 1) per child.
+    fn combine(&self, x: &Vec<f64>, y: &Vec<f64>, rng: &mut rand::rngs::StdRng) -> Vec<Vec<f64>> {
+        use rand::Rng;
+        let mut children = Vec::with_capacity(3);
+        for kind in 0..3 {
+            let r: f64 = rng.random();
+            children.push(
+                x.iter()
+                    .zip(y)
+                    .map(|(a, b)| {
+                        let d = b - a;
+                        self.clamp(match kind {
+                            0 => a - r * d,
+                            1 => a + r * d,
+                            _ => b + r * d,
+                        })
+                    })
+                    .collect(),
+            );
+        }
+        children
+    }
+
+    fn neighbours(
+        &self,
+        x: &Vec<f64>,
+        count: usize,
+        rng: &mut rand::rngs::StdRng,
+    ) -> Vec<(u64, Vec<f64>)> {
+        use rand::Rng;
+        let (lo, hi) = self.function.bounds();
+        (0..count)
+            .map(|_| {
+                let i = rng.random_range(0..x.len());
+                let z = normal_quantile(rng.random::<f64>().clamp(1e-12, 1.0 - 1e-12));
+                let mut y = x.clone();
+                y[i] = self.clamp(y[i] + z * self.step * (hi - lo));
+                // The attribute is the variable and the direction of the move.
+                (i as u64 * 2 + (z > 0.0) as u64, y)
+            })
+            .collect()
+    }
+
+    fn hash(&self, x: &Vec<f64>) -> u64 {
+        x.iter()
+            .fold(0x243F_6A88_85A3_08D3, |h, v| mix64(h ^ v.to_bits()))
+    }
+
+    fn evaluate(&self, x: &Vec<f64>, sample: u64) -> Vec<f64> {
+        self.function
+            .evaluate_noisy(x, self.noise_var, self.seed, sample)
+            .to_vec()
     }
 }
