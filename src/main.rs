@@ -141,6 +141,14 @@ enum GenerateCommand {
 
 #[derive(Subcommand)]
 enum BenchCommand {
+    /// Scores other optimisers' final solutions with the `bench moo` measure (for peers).
+    Score {
+        #[arg(long)]
+        problem: String,
+        /// JSON: an array of runs, each an array of decision vectors.
+        #[arg(long)]
+        solutions: PathBuf,
+    },
     /// The Tabu/Scatter Search on noisy benchmark functions: hypervolume ratio to the true front.
     Moo {
         /// ff2, zdt3-2, ff3, zdt3-30 (comma-separated) or all; zdt1-2 and zdt1-30 also work.
@@ -254,6 +262,49 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Optimize(args) => optimize(args, &config),
         Command::Check(args) => check_schedule(args, &config),
         Command::Simulate(args) => simulate(args, &config),
+        Command::Bench(BenchCommand::Score { problem, solutions }) => {
+            use rosa::problems::benchmarks::{Function, Quality};
+            let function = Function::parse(&problem).ok_or_else(|| {
+                bad(format!(
+                    "--problem: unknown problem \"{problem}\" (known: {})",
+                    Function::NAMES.join(", ")
+                ))
+            })?;
+            let file = solutions.display().to_string();
+            let text = std::fs::read_to_string(&solutions)
+                .map_err(|e| bad(format!("{file}: cannot read the file: {e}")))?;
+            let runs: Vec<Vec<Vec<f64>>> = serde_json::from_str(&text).map_err(|e| {
+                bad(format!(
+                    "{file}:{}: expected an array of runs of decision vectors: {e}",
+                    e.line()
+                ))
+            })?;
+            let n = function.variables();
+            if let Some(bad_len) = runs.iter().flatten().find(|x| x.len() != n) {
+                return Err(bad(format!(
+                    "{file}: a decision vector has {} values, {problem} has {n} variables",
+                    bad_len.len()
+                )));
+            }
+            let quality = Quality::new(&function);
+            let truth = |run: &Vec<Vec<f64>>| {
+                run.iter()
+                    .map(|x| function.evaluate(x).to_vec())
+                    .collect::<Vec<_>>()
+            };
+            let ratios: Vec<f64> = runs.iter().map(|r| quality.ratio(&truth(r))).collect();
+            let raw: Vec<f64> = runs
+                .iter()
+                .map(|r| quality.normalised_hv(&truth(r)))
+                .collect();
+            let (mean, sd) = rosa::sim::metrics::mean_sd(&ratios);
+            let value = serde_json::json!({
+                "problem": problem, "runs": runs.len(), "hv_ratio_mean": mean, "hv_ratio_sd": sd,
+                "hv_raw_mean": raw.iter().sum::<f64>() / raw.len().max(1) as f64, "ratios": ratios,
+            });
+            println!("{}", serde_json::to_string_pretty(&value)?);
+            Ok(ExitCode::SUCCESS)
+        }
         Command::Bench(BenchCommand::Moo {
             problem,
             noise,

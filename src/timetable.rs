@@ -170,11 +170,6 @@ impl<'a> TimetableBuilder<'a> {
         self.instance
     }
 
-    /// Whether a flight has been placed.
-    pub fn is_placed(&self, flight: usize) -> bool {
-        self.slots[flight].is_some()
-    }
-
     /// The last operation on a runway: its separation view, start and occupancy.
     pub fn last_on(&self, runway: usize) -> Option<(OpRef, Seconds, Seconds)> {
         self.placed[runway]

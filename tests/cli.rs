@@ -722,3 +722,61 @@ fn bench_moo_reports_hypervolume_ratios() {
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("dtlz2"));
 }
+
+#[test]
+fn bench_score_measures_other_optimisers_solutions() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = tmp(&dir, "solutions.json");
+    // Points on ZDT3's true front (g = 1) score close to the front's share they cover; a
+    // dominated copy scores less.
+    let front: Vec<Vec<f64>> = (0..=200)
+        .map(|i| vec![i as f64 / 200.0 * 0.852, 0.0])
+        .collect();
+    let worse: Vec<Vec<f64>> = front.iter().map(|x| vec![x[0], 0.3]).collect();
+    std::fs::write(&path, serde_json::to_string(&vec![front, worse]).unwrap()).unwrap();
+    let out = json(&rosa(&[
+        "bench",
+        "score",
+        "--problem",
+        "zdt3-2",
+        "--solutions",
+        path.to_str().unwrap(),
+    ]));
+    let ratios: Vec<f64> = out["ratios"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_f64().unwrap())
+        .collect();
+    assert_eq!(out["runs"], 2);
+    assert!(
+        ratios[0] > 0.9 && ratios[0] <= 1.0 + 1e-9 && ratios[1] < ratios[0],
+        "{out}"
+    );
+    std::fs::write(&path, "[[[0.1, 0.2, 0.3]]]").unwrap();
+    let o = rosa(&[
+        "bench",
+        "score",
+        "--problem",
+        "zdt3-2",
+        "--solutions",
+        path.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("3 values") && stderr(&o).contains("2 variables"),
+        "{}",
+        stderr(&o)
+    );
+    std::fs::write(&path, "{\"not\": \"runs\"}").unwrap();
+    let o = rosa(&[
+        "bench",
+        "score",
+        "--problem",
+        "zdt3-2",
+        "--solutions",
+        path.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("solutions.json:1"), "{}", stderr(&o));
+}
