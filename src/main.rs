@@ -240,6 +240,20 @@ fn main() -> ExitCode {
     }
 }
 
+/// Prints `value` as pretty JSON, or the table `text` renders.
+fn emit<T: serde::Serialize>(
+    json: bool,
+    value: &T,
+    text: impl FnOnce() -> String,
+) -> anyhow::Result<()> {
+    if json {
+        println!("{}", serde_json::to_string_pretty(value)?);
+    } else {
+        print!("{}", text());
+    }
+    Ok(())
+}
+
 fn load_config(path: Option<&Path>) -> anyhow::Result<RosaConfig> {
     match path {
         Some(p) => RosaConfig::load(p).map_err(bad),
@@ -337,11 +351,7 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
                 return Err(bad("--runs and --evals must be at least 1"));
             }
             let rows = bench::moo(&functions, &noise, evals, runs, seed, &config.search);
-            if json {
-                println!("{}", serde_json::to_string_pretty(&rows)?);
-            } else {
-                print!("{}", report::moo_table(&rows));
-            }
+            emit(json, &rows, || report::moo_table(&rows))?;
             Ok(ExitCode::SUCCESS)
         }
         Command::Bench(BenchCommand::Sim {
@@ -354,11 +364,7 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
                 return Err(bad("--reps and --aircraft must be at least 1"));
             }
             let result = bench::sim(&config, aircraft, reps, seed).map_err(bad)?;
-            if json {
-                println!("{}", serde_json::to_string_pretty(&result)?);
-            } else {
-                print!("{}", report::sim_bench_text(&result));
-            }
+            emit(json, &result, || report::sim_bench_text(&result))?;
             Ok(ExitCode::SUCCESS)
         }
         Command::Generate(GenerateCommand::Scenario {
@@ -397,11 +403,7 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
                 bench::BenchError::Unsafe(u) => anyhow::Error::from(u),
                 other => bad(other),
             })?;
-            if json {
-                println!("{}", serde_json::to_string_pretty(&rows)?);
-            } else {
-                print!("{}", report::airland_table(&rows));
-            }
+            emit(json, &rows, || report::airland_table(&rows))?;
             Ok(ExitCode::SUCCESS)
         }
     }
@@ -439,11 +441,9 @@ fn optimize(args: OptimizeArgs, config: &RosaConfig) -> anyhow::Result<ExitCode>
         std::fs::write(path, serde_json::to_string_pretty(&json)? + "\n")
             .with_context(|| format!("writing {}", path.display()))?;
     }
-    if args.json {
-        println!("{}", serde_json::to_string_pretty(&json)?);
-    } else {
-        print!("{}", report::outcome_table(&instance, &outcome));
-    }
+    emit(args.json, &json, || {
+        report::outcome_table(&instance, &outcome)
+    })?;
     if outcome.feasible() {
         Ok(ExitCode::SUCCESS)
     } else {
