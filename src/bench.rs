@@ -8,7 +8,7 @@ use std::path::Path;
 
 use crate::config::RosaConfig;
 use crate::io::{Format, LoadError, load_instance};
-use crate::solve::{Method, Objective, solve};
+use crate::solve::{Method, Objective, Request, solve};
 
 #[derive(Debug, Clone, Serialize)]
 pub struct MethodResult {
@@ -93,7 +93,11 @@ pub fn airland(
                 let mut times = Vec::with_capacity(repeats.max(1));
                 let mut last = None;
                 for _ in 0..repeats.max(1) {
-                    let outcome = solve(&instance, method, Objective::EtCost, config)?;
+                    let outcome = solve(
+                        &instance,
+                        &Request::simple(method, Objective::EtCost),
+                        config,
+                    )?;
                     times.push(outcome.elapsed_ms);
                     last = Some(outcome);
                 }

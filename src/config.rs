@@ -111,6 +111,51 @@ impl Default for SedrConfig {
     }
 }
 
+/// The search-based runway methods (`--method deterministic|sbo`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct OptimizerConfig {
+    /// Wall-clock budget per window when no evaluation budget is given.
+    pub budget_ms: u64,
+    /// Weights of the normalised (makespan, unfairness) choosing the recommended schedule.
+    pub recommend_weights: [f64; 2],
+    /// Penalty per offending flight or infeasible replication (seconds on the makespan).
+    pub penalty_s: f64,
+    /// How many positions of its runway's sequence a move takes a flight at most.
+    pub move_span: usize,
+    /// Constrained position shifting (|shift| ≤ this); absent = off.
+    pub max_position_shift: Option<usize>,
+    /// Replications re-scoring the final Pareto candidates on fresh streams.
+    pub final_replications: u64,
+    /// Engine parameters for runway schedules (SEDR comes from `[sedr]`).
+    pub search: crate::search::SearchParams,
+}
+
+impl Default for OptimizerConfig {
+    fn default() -> Self {
+        OptimizerConfig {
+            budget_ms: 5000,
+            recommend_weights: [0.75, 0.25],
+            penalty_s: 3600.0,
+            move_span: 4,
+            max_position_shift: None,
+            final_replications: 20,
+            search: crate::search::SearchParams {
+                population: 120,
+                refset: 22,
+                refset_diverse: 11,
+                tabu_threshold: 6,
+                tabu_tenure: 6,
+                threshold_distance: 14.0,
+                archive: 45,
+                neighbours: 4,
+                local_search_steps: 10,
+                sedr: None,
+            },
+        }
+    }
+}
+
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct RosaConfig {
@@ -120,6 +165,7 @@ pub struct RosaConfig {
     pub simulation: SimulationConfig,
     pub sedr: SedrConfig,
     pub search: crate::search::SearchParams,
+    pub optimizer: OptimizerConfig,
     /// Directory holding `airports/`; None = the shipped defaults compiled into the binary.
     #[serde(skip)]
     pub dir: Option<PathBuf>,
@@ -213,6 +259,27 @@ impl RosaConfig {
         }
         if !(self.sedr.threshold.is_finite() && self.sedr.threshold > 0.0) {
             return fail("sedr.threshold", "a finite number > 0", self.sedr.threshold);
+        }
+        let o = &self.optimizer;
+        if !(o.penalty_s.is_finite() && o.penalty_s > 0.0) {
+            return fail("optimizer.penalty_s", "a finite number > 0", o.penalty_s);
+        }
+        if o.recommend_weights
+            .iter()
+            .any(|w| !w.is_finite() || *w < 0.0)
+        {
+            return fail(
+                "optimizer.recommend_weights",
+                "two finite numbers ≥ 0",
+                o.recommend_weights[0].min(o.recommend_weights[1]),
+            );
+        }
+        if o.final_replications == 0 || o.budget_ms == 0 {
+            return fail(
+                "optimizer.final_replications / budget_ms",
+                "at least 1",
+                0.0,
+            );
         }
         for (key, value, ok) in checks {
             if !value.is_finite() || !ok {

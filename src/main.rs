@@ -12,8 +12,9 @@ use rosa::checker::check;
 use rosa::config::RosaConfig;
 use rosa::io::{Format, InputError, LoadError, load_instance, rosa_json, schedule_file};
 use rosa::model::{Instance, Schedule};
+use rosa::optimizer::SearchBudget;
 use rosa::sim::{SimModel, Simulator, evaluate};
-use rosa::solve::{Method, Objective, solve};
+use rosa::solve::{Method, Objective, Request, solve};
 use rosa::{bench, report, traffic};
 
 #[derive(Parser)]
@@ -37,9 +38,36 @@ enum Command {
     /// Generate synthetic traffic.
     #[command(subcommand)]
     Generate(GenerateCommand),
+    /// The published IAD study: FCFS, deterministic and SbO in rolling horizon, simulated.
+    Study(StudyArgs),
     /// Benchmarks.
     #[command(subcommand)]
     Bench(BenchCommand),
+}
+
+#[derive(Args)]
+struct StudyArgs {
+    #[arg(long)]
+    scenario: u32,
+    /// Seed of the traffic (the searches and the evaluation derive their streams from it).
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Replications of each joined schedule's evaluation.
+    #[arg(long, default_value_t = 50)]
+    reps: u64,
+    #[command(flatten)]
+    budget: BudgetArgs,
+    /// Planning-window length in minutes (the published sensitivity: 20, 25, 30, 35, 40).
+    #[arg(long, default_value_t = 20.0)]
+    window_minutes: f64,
+    /// Airport name or .toml path (default: `traffic.airport`).
+    #[arg(long)]
+    airport: Option<String>,
+    /// Write SVG plots (Pareto fronts, delay over time, runway Gantt charts) to this directory.
+    #[arg(long)]
+    plots: Option<PathBuf>,
+    #[arg(long)]
+    json: bool,
 }
 
 #[derive(Args)]
@@ -66,12 +94,42 @@ struct OptimizeArgs {
     /// Seed for randomised methods (recorded in the output).
     #[arg(long, default_value_t = 0)]
     seed: u64,
+    #[command(flatten)]
+    budget: BudgetArgs,
+    /// Airport whose uncertainty model SbO simulates (default: the instance's, else
+    /// `traffic.airport`).
+    #[arg(long)]
+    airport: Option<String>,
     /// Print one JSON object instead of a table.
     #[arg(long)]
     json: bool,
     /// Also write the JSON result to this file (a schedule file `rosa check` reads).
     #[arg(long)]
     out: Option<PathBuf>,
+}
+
+/// Search budgets (deterministic and sbo methods).
+#[derive(Args, Clone, Copy)]
+struct BudgetArgs {
+    /// Evaluation budget (objective samples): the result is a pure function of the seed.
+    #[arg(long)]
+    budget_evals: Option<u64>,
+    /// Wall-clock budget in milliseconds (default: `optimizer.budget_ms` when neither is given).
+    #[arg(long)]
+    budget_ms: Option<u64>,
+}
+
+impl BudgetArgs {
+    fn resolve(self, config: &RosaConfig) -> anyhow::Result<SearchBudget> {
+        if self.budget_evals == Some(0) || self.budget_ms == Some(0) {
+            return Err(bad("--budget-evals and --budget-ms must be at least 1"));
+        }
+        Ok(SearchBudget::resolve(
+            self.budget_evals,
+            self.budget_ms,
+            config.optimizer.budget_ms,
+        ))
+    }
 }
 
 #[derive(Args)]
@@ -87,6 +145,8 @@ struct SimulateArgs {
     /// Timing of the method's schedule (default as for `optimize`).
     #[arg(long, value_enum)]
     objective: Option<ObjectiveArg>,
+    #[command(flatten)]
+    budget: BudgetArgs,
     /// Replications (default: `simulation.replications` of the config).
     #[arg(long)]
     reps: Option<u64>,
@@ -201,6 +261,10 @@ enum FormatArg {
 enum MethodArg {
     Fcfs,
     Greedy,
+    /// Tabu/Scatter Search on total |t − δ| (or et-cost) of the deterministic timetable.
+    Deterministic,
+    /// Simulation-based optimisation of makespan and unfairness.
+    Sbo,
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -276,6 +340,7 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Optimize(args) => optimize(args, &config),
         Command::Check(args) => check_schedule(args, &config),
         Command::Simulate(args) => simulate(args, &config),
+        Command::Study(args) => study(args, &config),
         Command::Bench(BenchCommand::Score { problem, solutions }) => {
             use rosa::problems::benchmarks::{Function, Quality};
             let function = Function::parse(&problem).ok_or_else(|| {
@@ -413,10 +478,33 @@ fn method_of(arg: MethodArg) -> Method {
     match arg {
         MethodArg::Fcfs => Method::Fcfs,
         MethodArg::Greedy => Method::Greedy,
+        MethodArg::Deterministic => Method::Deterministic,
+        MethodArg::Sbo => Method::Sbo,
     }
 }
 
-fn objective_of(arg: Option<ObjectiveArg>, instance: &Instance) -> anyhow::Result<Objective> {
+fn objective_of(
+    arg: Option<ObjectiveArg>,
+    method: Method,
+    instance: &Instance,
+) -> anyhow::Result<Objective> {
+    match (method, arg) {
+        (Method::Sbo, None | Some(ObjectiveArg::Makespan)) => return Ok(Objective::Makespan),
+        (Method::Sbo, Some(_)) => {
+            return Err(bad(
+                "--objective: sbo optimises makespan and unfairness (leave --objective out)",
+            ));
+        }
+        (Method::Deterministic, Some(ObjectiveArg::Makespan)) => {
+            return Err(bad(
+                "--objective makespan: deterministic minimises deviation or et-cost",
+            ));
+        }
+        (Method::Deterministic, None) if !instance.has_cost_weights() => {
+            return Ok(Objective::Deviation);
+        }
+        _ => {}
+    }
     Ok(match arg {
         None => Objective::default_for(instance),
         Some(ObjectiveArg::Makespan) => Objective::Makespan,
@@ -431,11 +519,58 @@ fn objective_of(arg: Option<ObjectiveArg>, instance: &Instance) -> anyhow::Resul
     })
 }
 
+/// The simulation laws of the airport named on the command line, the instance's, or
+/// `traffic.airport`.
+fn laws_for(
+    airport: Option<&str>,
+    instance: &Instance,
+    instance_path: &Path,
+    config: &RosaConfig,
+) -> anyhow::Result<(String, rosa::airport::Airport)> {
+    let name = airport
+        .map(str::to_owned)
+        .or_else(|| instance.airport.clone())
+        .unwrap_or_else(|| config.traffic.airport.clone());
+    let airport = config.airport(&name, instance_path.parent()).map_err(bad)?;
+    Ok((name, airport))
+}
+
+fn request_for(
+    method: Method,
+    objective: Objective,
+    seed: u64,
+    budget: BudgetArgs,
+    laws: Option<std::sync::Arc<rosa::sim::model::SimLaws>>,
+    config: &RosaConfig,
+) -> anyhow::Result<Request> {
+    Ok(Request {
+        method,
+        objective,
+        seed,
+        budget: budget.resolve(config)?,
+        laws,
+    })
+}
+
 fn optimize(args: OptimizeArgs, config: &RosaConfig) -> anyhow::Result<ExitCode> {
     let instance = load(&args.instance, config)?;
     let method = method_of(args.method);
-    let objective = objective_of(args.objective, &instance)?;
-    let outcome = solve(&instance, method, objective, config)?;
+    let objective = objective_of(args.objective, method, &instance)?;
+    let laws = if method == Method::Sbo {
+        let (_, airport) = laws_for(
+            args.airport.as_deref(),
+            &instance,
+            &args.instance.instance,
+            config,
+        )?;
+        Some(std::sync::Arc::new(rosa::sim::model::SimLaws::new(
+            &airport,
+        )))
+    } else {
+        None
+    };
+    let request = request_for(method, objective, args.seed, args.budget, laws, config)?;
+    let outcome = solve(&instance, &request, config)?;
     let json = report::outcome_json(&instance, &outcome, args.seed);
     if let Some(path) = &args.out {
         std::fs::write(path, serde_json::to_string_pretty(&json)? + "\n")
@@ -469,6 +604,12 @@ fn read_schedule(path: &Path, instance: &Instance) -> anyhow::Result<Schedule> {
 
 fn simulate(args: SimulateArgs, config: &RosaConfig) -> anyhow::Result<ExitCode> {
     let instance = load(&args.instance, config)?;
+    let (airport_name, airport) = laws_for(
+        args.airport.as_deref(),
+        &instance,
+        &args.instance.instance,
+        config,
+    )?;
     let (schedule, source) = match &args.schedule {
         Some(path) => {
             let schedule = read_schedule(path, &instance)?;
@@ -484,23 +625,20 @@ fn simulate(args: SimulateArgs, config: &RosaConfig) -> anyhow::Result<ExitCode>
         }
         None => {
             let method = method_of(args.method);
-            let outcome = solve(
-                &instance,
+            let objective = objective_of(args.objective, method, &instance)?;
+            let laws = std::sync::Arc::new(rosa::sim::model::SimLaws::new(&airport));
+            let request = request_for(
                 method,
-                objective_of(args.objective, &instance)?,
+                objective,
+                args.seed.unwrap_or(config.simulation.seed),
+                args.budget,
+                Some(laws),
                 config,
             )?;
+            let outcome = solve(&instance, &request, config)?;
             (outcome.timetable.schedule, method.name().to_string())
         }
     };
-    let airport_name = args
-        .airport
-        .clone()
-        .or_else(|| instance.airport.clone())
-        .unwrap_or_else(|| config.traffic.airport.clone());
-    let airport = config
-        .airport(&airport_name, args.instance.instance.parent())
-        .map_err(bad)?;
     let mut model = SimModel::new(&instance, &schedule, &airport).map_err(bad)?;
     if args.deterministic {
         model = model.deterministic();
@@ -535,6 +673,45 @@ fn simulate(args: SimulateArgs, config: &RosaConfig) -> anyhow::Result<ExitCode>
             report::evaluation_table(&instance, &source, &evaluation, args.deterministic)
         );
     }
+    Ok(ExitCode::SUCCESS)
+}
+
+fn study(args: StudyArgs, config: &RosaConfig) -> anyhow::Result<ExitCode> {
+    if args.reps == 0 {
+        return Err(bad("--reps must be at least 1"));
+    }
+    if !(args.window_minutes.is_finite() && args.window_minutes > 0.0) {
+        return Err(bad(format!(
+            "--window-minutes must be a positive number, found {}",
+            args.window_minutes
+        )));
+    }
+    let name = args
+        .airport
+        .clone()
+        .unwrap_or_else(|| config.traffic.airport.clone());
+    let airport = config.airport(&name, None).map_err(bad)?;
+    let params = rosa::study::StudyParams {
+        scenario: args.scenario,
+        seed: args.seed,
+        replications: args.reps,
+        budget: args.budget.resolve(config)?,
+        window_s: args.window_minutes * 60.0,
+    };
+    let study = rosa::study::run_study(config, &airport, &params).map_err(|e| match e {
+        rosa::study::StudyError::Input(m) => bad(m),
+        rosa::study::StudyError::Unsafe(u) => anyhow::Error::from(u),
+    })?;
+    if let Some(dir) = &args.plots {
+        let written = rosa::plots::study_plots(&study, dir)
+            .map_err(|e| anyhow::anyhow!("writing plots to {}: {e}", dir.display()))?;
+        for path in written {
+            eprintln!("wrote {}", path.display());
+        }
+    }
+    emit(args.json, &report::study_json(&study), || {
+        report::study_table(&study)
+    })?;
     Ok(ExitCode::SUCCESS)
 }
 

@@ -11,7 +11,7 @@ use crate::solve::Outcome;
 
 /// `rosa optimize --json`.
 pub fn outcome_json(instance: &Instance, outcome: &Outcome, seed: u64) -> Value {
-    json!({
+    let mut value = json!({
         "instance": instance.name,
         "method": outcome.method.name(),
         "objective": outcome.objective.name(),
@@ -24,7 +24,18 @@ pub fn outcome_json(instance: &Instance, outcome: &Outcome, seed: u64) -> Value 
         "late": outcome.timetable.late.iter().map(|l| l.describe(instance)).collect::<Vec<_>>(),
         "violations": outcome.violations.iter().map(ToString::to_string).collect::<Vec<_>>(),
         "elapsed_ms": outcome.elapsed_ms,
-    })
+    });
+    if let Some(search) = &outcome.search {
+        value["pareto"] = json!(search.pareto);
+        value["evaluations"] = json!(search.evaluations);
+        value["candidates"] = json!(search.candidates);
+        value["sim_replications"] = json!(search.sim_replications);
+        value["rebuilds"] = json!(search.rebuilds);
+        value["budget"] = json!(search.budget);
+        value["reproducible"] = json!(search.budget.reproducible());
+        value["fell_back_to_greedy"] = json!(search.fell_back);
+    }
+    value
 }
 
 /// `rosa optimize` without `--json`.
@@ -53,7 +64,33 @@ pub fn outcome_table(instance: &Instance, outcome: &Outcome) -> String {
     if let Some(cost) = o.et_cost {
         out += &format!("   et-cost {cost:.2}");
     }
-    out += &format!("   ({:.2} ms)\n\n", outcome.elapsed_ms);
+    out += &format!("   ({:.2} ms)\n", outcome.elapsed_ms);
+    if let Some(search) = &outcome.search {
+        out += &format!(
+            "search: {} evaluations, {} schedules, {} simulation replications{}\n",
+            search.evaluations,
+            search.candidates,
+            search.sim_replications,
+            if search.fell_back {
+                " (no acceptable schedule found: greedy returned)"
+            } else {
+                ""
+            }
+        );
+        if search.pareto.len() > 1 {
+            out += "pareto set (simulated means):\n";
+            for p in &search.pareto {
+                out += &format!(
+                    "  {} makespan {:>9.1} s   unfairness {:>12.0}   infeasible {:>5.1} %\n",
+                    if p.recommended { "*" } else { " " },
+                    p.makespan_s,
+                    p.unfairness,
+                    100.0 * p.infeasible_fraction
+                );
+            }
+        }
+    }
+    out += "\n";
     out += &format!(
         "{:>4}  {:<10} {:<7} {:>4}  {:<9} {:<5} {:>10} {:>10} {:>9}\n",
         "#", "flight", "runway", "pos", "operation", "class", "target_s", "time_s", "delay_s"
@@ -262,6 +299,139 @@ pub fn moo_table(rows: &[crate::bench::MooRow]) -> String {
             r.archive_mean,
             r.ms_per_run
         );
+    }
+    out
+}
+
+/// `rosa study --json`.
+pub fn study_json(study: &crate::study::Study) -> Value {
+    let p = &study.params;
+    let mut methods = serde_json::Map::new();
+    for m in &study.methods {
+        let mut entry = serde_json::Map::new();
+        let mut summaries = serde_json::Map::new();
+        for (name, s) in &m.evaluation.summaries {
+            entry.insert(name.to_string(), json!(s.mean));
+            summaries.insert(name.to_string(), json!(s));
+        }
+        entry.insert("summaries".into(), Value::Object(summaries));
+        entry.insert(
+            "compute_s_per_window".into(),
+            json!(m.compute_s_per_window()),
+        );
+        entry.insert("windows".into(), json!(m.windows));
+        entry.insert("day_violations".into(), json!(m.day_violations));
+        methods.insert(m.method.name().to_string(), Value::Object(entry));
+    }
+    let published = crate::study::published(p.scenario).map(|rows| {
+        let mut out = serde_json::Map::new();
+        for (m, row) in crate::study::METHODS.iter().zip(rows) {
+            let mut entry = serde_json::Map::new();
+            for (k, name) in crate::study::TABLE_METRICS.iter().enumerate() {
+                entry.insert(name.to_string(), json!(row[k]));
+            }
+            entry.insert("compute_s_per_window".into(), json!(row[6]));
+            out.insert(m.name().to_string(), Value::Object(entry));
+        }
+        Value::Object(out)
+    });
+    json!({
+        "scenario": p.scenario,
+        "seed": p.seed,
+        "reps": p.replications,
+        "window_minutes": p.window_s / 60.0,
+        "budget": p.budget,
+        "flights": study.day.flights.len(),
+        "flights_in_period": study.in_period.iter().filter(|x| **x).count(),
+        "methods": methods,
+        "published": published,
+    })
+}
+
+/// `rosa study` without `--json`: the SPEC §5 table, rosa beside the published figures.
+pub fn study_table(study: &crate::study::Study) -> String {
+    let p = &study.params;
+    let budget = match (p.budget.evaluations, p.budget.wall_ms) {
+        (Some(e), Some(ms)) => format!("{e} evaluations or {ms} ms"),
+        (Some(e), None) => format!("{e} evaluations"),
+        (None, Some(ms)) => format!("{ms} ms"),
+        (None, None) => "none".into(),
+    };
+    let mut out = format!(
+        "scenario {} · seed {} · {} flights in the period ({} with margins) · {} windows of {} min · {} replications · budget {} per window\n\n",
+        p.scenario,
+        p.seed,
+        study.in_period.iter().filter(|x| **x).count(),
+        study.day.flights.len(),
+        study.methods.first().map_or(0, |m| m.windows.len()),
+        p.window_s / 60.0,
+        p.replications,
+        budget
+    );
+    let published = crate::study::published(p.scenario);
+    out += &format!(
+        "{:<22} {:>10} {:>10} {:>10}",
+        "metric", "FCFS", "det", "SbO"
+    );
+    if published.is_some() {
+        out += &format!(" │ {:>10} {:>10} {:>10}", "pub FCFS", "pub det", "pub SbO");
+    }
+    out += "\n";
+    let value = |m: &crate::study::MethodResult, name: &str| {
+        if name == "compute_s_per_window" {
+            m.compute_s_per_window()
+        } else {
+            m.summary(name).map_or(f64::NAN, |s| s.mean)
+        }
+    };
+    let names: Vec<&str> = crate::study::TABLE_METRICS
+        .iter()
+        .copied()
+        .chain(["compute_s_per_window"])
+        .collect();
+    for (k, name) in names.iter().enumerate() {
+        out += &format!("{name:<22}");
+        for m in &study.methods {
+            out += &format!(" {:>10.1}", value(m, name));
+        }
+        if let Some(rows) = &published {
+            out += " │";
+            for row in rows {
+                out += &format!(" {:>10.1}", row[k]);
+            }
+        }
+        out += "\n";
+    }
+    if let Some(fcfs) = study.methods.first() {
+        out += "\nchange vs FCFS          ";
+        for m in &study.methods[1..] {
+            out += &format!(" {:<24}", m.method.name());
+        }
+        out += "\n";
+        for name in [
+            "makespan_s",
+            "avg_landing_delay_s",
+            "avg_takeoff_delay_s",
+            "max_landing_delay_s",
+            "max_takeoff_delay_s",
+        ] {
+            out += &format!("{name:<24}");
+            let base = value(fcfs, name);
+            for m in &study.methods[1..] {
+                out += &format!(" {:>+23.1}%", 100.0 * (value(m, name) - base) / base.abs());
+            }
+            out += "\n";
+        }
+    }
+    for m in &study.methods {
+        if !m.day_violations.is_empty() {
+            out += &format!(
+                "\n{}: the joined day breaks {} rule(s); first: {}\n",
+                m.method.name(),
+                m.day_violations.len(),
+                m.day_violations[0]
+            );
+        }
     }
     out
 }

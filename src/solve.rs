@@ -3,6 +3,7 @@
 //! violations are the due times the scheduler already reported is *infeasible*; any other
 //! violation is a scheduler bug and is returned as an error, never as a schedule.
 
+use std::sync::Arc;
 use std::time::Instant;
 
 use crate::checker::{Violation, check};
@@ -10,12 +11,18 @@ use crate::config::RosaConfig;
 use crate::heuristics::{fcfs, greedy};
 use crate::model::Instance;
 use crate::objectives::{Objectives, evaluate};
+use crate::optimizer::{SearchBudget, SearchReport, deterministic, sbo};
+use crate::sim::model::SimLaws;
 use crate::timetable::{Timetable, TimingPolicy};
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Method {
     Fcfs,
     Greedy,
+    /// The Tabu/Scatter Search on one objective of the deterministic timetable.
+    Deterministic,
+    /// Simulation-based optimisation: makespan and unfairness under uncertainty.
+    Sbo,
 }
 
 impl Method {
@@ -23,6 +30,39 @@ impl Method {
         match self {
             Method::Fcfs => "fcfs",
             Method::Greedy => "greedy",
+            Method::Deterministic => "deterministic",
+            Method::Sbo => "sbo",
+        }
+    }
+
+    pub fn searches(self) -> bool {
+        matches!(self, Method::Deterministic | Method::Sbo)
+    }
+}
+
+/// What to solve with: the method, its objective, and for the searches their seed, budget
+/// and (SbO) the airport's simulation laws.
+#[derive(Debug, Clone)]
+pub struct Request {
+    pub method: Method,
+    pub objective: Objective,
+    pub seed: u64,
+    pub budget: SearchBudget,
+    pub laws: Option<Arc<SimLaws>>,
+}
+
+impl Request {
+    /// A constructive method (no search).
+    pub fn simple(method: Method, objective: Objective) -> Request {
+        Request {
+            method,
+            objective,
+            seed: 0,
+            budget: SearchBudget {
+                evaluations: None,
+                wall_ms: None,
+            },
+            laws: None,
         }
     }
 }
@@ -73,6 +113,8 @@ pub struct Outcome {
     /// Checker findings; only due-time violations of flights in `timetable.late` remain here.
     pub violations: Vec<Violation>,
     pub elapsed_ms: f64,
+    /// What the search did (search methods only).
+    pub search: Option<SearchReport>,
 }
 
 impl Outcome {
@@ -89,16 +131,32 @@ pub struct UnsafeSchedule {
     pub violations: Vec<Violation>,
 }
 
+/// Runs the request's method. SbO without laws uses the laws of `traffic.airport`.
 pub fn solve(
     instance: &Instance,
-    method: Method,
-    objective: Objective,
+    request: &Request,
     config: &RosaConfig,
 ) -> Result<Outcome, UnsafeSchedule> {
     let started = Instant::now();
-    let timetable = match method {
-        Method::Fcfs => fcfs(instance, objective.timing()),
-        Method::Greedy => greedy(instance, &config.greedy, objective.timing()),
+    let (method, objective) = (request.method, request.objective);
+    let (timetable, search) = match method {
+        Method::Fcfs => (fcfs(instance, objective.timing()), None),
+        Method::Greedy => (greedy(instance, &config.greedy, objective.timing()), None),
+        Method::Deterministic => {
+            let (t, r) = deterministic(
+                instance,
+                objective == Objective::EtCost,
+                config,
+                request.seed,
+                request.budget,
+            );
+            (t, Some(r))
+        }
+        Method::Sbo => {
+            let laws = request.laws.clone().expect("SbO needs the simulation laws");
+            let (t, r) = sbo(instance, laws, config, request.seed, request.budget);
+            (t, Some(r))
+        }
     };
     let elapsed_ms = started.elapsed().as_secs_f64() * 1e3;
     let violations = check(instance, &timetable.schedule);
@@ -126,5 +184,6 @@ pub fn solve(
         objectives,
         violations,
         elapsed_ms,
+        search,
     })
 }

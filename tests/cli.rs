@@ -1,35 +1,15 @@
 //! The `rosa` binary end to end: real files in, JSON and tables out, exit codes.
 
+mod common;
+use common::*;
 use serde_json::Value;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-
-fn rosa(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_rosa"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("the rosa binary runs")
-}
-
-fn stdout(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stdout).into_owned()
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
 
 fn airland(n: u32) -> String {
     Path::new(env!("CARGO_MANIFEST_DIR"))
         .join(format!("../shared/data/airland/airland{n}.txt"))
         .display()
         .to_string()
-}
-
-fn json(o: &Output) -> Value {
-    assert!(o.status.success(), "rosa failed: {}", stderr(o));
-    serde_json::from_str(&stdout(o)).unwrap_or_else(|e| panic!("not JSON ({e}): {}", stdout(o)))
 }
 
 fn tmp(dir: &tempfile::TempDir, name: &str) -> PathBuf {

@@ -8,7 +8,7 @@ use rosa::bench::known_optima;
 use rosa::checker::check;
 use rosa::config::RosaConfig;
 use rosa::io::{Format, load_instance};
-use rosa::solve::{Method, Objective, solve};
+use rosa::solve::{Method, Objective, Request, solve};
 
 fn airland_dir() -> PathBuf {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data/airland");
@@ -55,7 +55,12 @@ fn airland_instances_schedule_safely_and_never_beat_the_optimum() {
                 .map(|(_, v)| *v)
                 .unwrap();
             for method in [Method::Fcfs, Method::Greedy] {
-                let outcome = solve(&instance, method, Objective::EtCost, &config).unwrap();
+                let outcome = solve(
+                    &instance,
+                    &Request::simple(method, Objective::EtCost),
+                    &config,
+                )
+                .unwrap();
                 assert!(
                     check(&instance, &outcome.timetable.schedule).is_empty(),
                     "{name} R={runways} {method:?} failed the checker"
@@ -293,7 +298,12 @@ fn inline_separation_instances_schedule() {
         &config(),
     )
     .unwrap();
-    let outcome = solve(&instance, Method::Fcfs, Objective::Makespan, &config()).unwrap();
+    let outcome = solve(
+        &instance,
+        &Request::simple(Method::Fcfs, Objective::Makespan),
+        &config(),
+    )
+    .unwrap();
     // FCFS by system arrival (= ready): a (0) then b (0, tie by index): b waits 90 s.
     let times: Vec<f64> = outcome
         .timetable

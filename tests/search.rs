@@ -76,9 +76,14 @@ impl Problem for Spy {
     fn hash(&self, s: &Vec<f64>) -> u64 {
         self.inner.hash(s)
     }
-    fn evaluate(&self, s: &Vec<f64>, sample: u64) -> Vec<f64> {
+    type Prepared = Vec<f64>;
+    fn prepare(&self, s: &Vec<f64>) -> Vec<f64> {
+        s.clone()
+    }
+    /// Records every sample drawn.
+    fn sample(&self, s: &Vec<f64>, sample: rosa::search::Sample) -> Vec<f64> {
         self.evaluated.lock().unwrap().push(self.inner.hash(s));
-        self.inner.evaluate(s, sample)
+        self.inner.sample(s, sample)
     }
 }
 

@@ -266,3 +266,115 @@ proptest! {
         }
     }
 }
+
+/// Each flight exactly once, on a runway that takes its operation.
+fn assert_valid_solution(instance: &Instance, s: &rosa::problems::runway::RunwaySolution) {
+    let n = instance.flights.len();
+    let mut seen = vec![false; n];
+    for &f in &s.order {
+        assert!(
+            !std::mem::replace(&mut seen[f as usize], true),
+            "flight {f} twice"
+        );
+    }
+    assert!(
+        seen.iter().all(|x| *x),
+        "a flight is missing from the order"
+    );
+    for (f, &r) in s.runway.iter().enumerate() {
+        assert!(
+            instance.runways[r as usize].takes(instance.flights[f].operation),
+            "flight {f} on a runway that does not take it"
+        );
+    }
+}
+
+fn search_config() -> rosa::config::RosaConfig {
+    let mut config = rosa::config::RosaConfig::default();
+    config.optimizer.search.population = 8;
+    config.optimizer.search.refset = 6;
+    config.optimizer.search.refset_diverse = 3;
+    config
+}
+
+fn iad_laws() -> std::sync::Arc<rosa::sim::model::SimLaws> {
+    let airport = rosa::config::RosaConfig::default()
+        .airport("iad", None)
+        .unwrap();
+    std::sync::Arc::new(rosa::sim::model::SimLaws::new(&airport))
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(48))]
+
+    /// Every move, generated and combined solution of the runway problem is a complete, legal
+    /// assignment, and its timetable passes the checker apart from reported late flights.
+    #[test]
+    fn runway_problem_solutions_are_legal(instance in instance_strategy(), seed in any::<u64>()) {
+        use rand::SeedableRng;
+        use rosa::problems::runway::{RunwayProblem, RunwaySettings, Scoring};
+        use rosa::search::{FrequencyMemory, Problem};
+        let g = greedy(&instance, &GreedyConfig::default(), TimingPolicy::Earliest);
+        let f = fcfs(&instance, TimingPolicy::Earliest);
+        let settings = RunwaySettings { move_span: 3, max_position_shift: None, penalty_s: 3600.0 };
+        let problem = RunwayProblem::new(&instance, Scoring::Deviation, TimingPolicy::Earliest, settings, &[&g.schedule, &f.schedule]);
+        let mut rng = rand::rngs::StdRng::seed_from_u64(seed);
+        let memory = FrequencyMemory::default();
+        let mut pool = Vec::new();
+        for i in 0..6 {
+            pool.push(problem.generate(i, &mut rng, &memory));
+        }
+        // The seeds come back unchanged first.
+        prop_assert_eq!(pool[0].sequences(instance.runways.len()), g.schedule.sequences(instance.runways.len()));
+        for s in pool.clone() {
+            for (_, m) in problem.neighbours(&s, 6, &mut rng) {
+                pool.push(m);
+            }
+        }
+        let (a, b) = (pool[2].clone(), pool[pool.len() - 1].clone());
+        pool.extend(problem.combine(&a, &b, &mut rng));
+        for s in &pool {
+            assert_valid_solution(&instance, s);
+            let prepared = problem.prepare(s);
+            assert_clean(&instance, &prepared.timetable);
+            prop_assert_eq!(prepared.rejection.late, prepared.timetable.late.len());
+        }
+        // Distance is a metric on the samples: zero to itself, symmetric.
+        prop_assert_eq!(problem.distance(&a, &a), 0.0);
+        prop_assert_eq!(problem.distance(&a, &b), problem.distance(&b, &a));
+    }
+
+    /// The search methods return checker-clean schedules no worse than their seeds on their
+    /// own objective, and never one that breaks a configured position-shift limit.
+    #[test]
+    fn search_methods_pass_the_checker(instance in instance_strategy(), seed in any::<u64>(), mps in proptest::option::of(1usize..4)) {
+        use rosa::optimizer::SearchBudget;
+        use rosa::solve::{Method, Objective, Request, solve};
+        let mut config = search_config();
+        config.optimizer.max_position_shift = mps;
+        let budget = SearchBudget { evaluations: Some(150), wall_ms: None };
+        for (method, objective) in [(Method::Deterministic, Objective::Deviation), (Method::Sbo, Objective::Makespan)] {
+            let request = Request { method, objective, seed, budget, laws: Some(iad_laws()) };
+            let outcome = solve(&instance, &request, &config).expect("the solver's result passes the checker");
+            assert_clean(&instance, &outcome.timetable);
+            let search = outcome.search.as_ref().unwrap();
+            prop_assert!(search.evaluations <= 150);
+            if search.fell_back {
+                continue;
+            }
+            prop_assert!(outcome.timetable.is_feasible(), "a late schedule was returned");
+            if let Some(limit) = mps {
+                let shifts = rosa::objectives::position_shifts(&instance, &outcome.timetable.schedule);
+                prop_assert!(shifts.iter().all(|s| s.unsigned_abs() as usize <= limit), "shift beyond {limit}: {shifts:?}");
+            }
+            prop_assert_eq!(search.pareto.iter().filter(|p| p.recommended).count(), 1);
+            if method == Method::Deterministic && mps.is_none() {
+                let seeds = [greedy(&instance, &config.greedy, TimingPolicy::NotBeforeTarget), fcfs(&instance, TimingPolicy::NotBeforeTarget)];
+                for s in seeds.iter().filter(|s| s.is_feasible()) {
+                    let own = rosa::objectives::evaluate(&instance, &s.schedule).total_deviation_s;
+                    prop_assert!(outcome.objectives.total_deviation_s <= own + 1e-6, "deterministic {} worse than its seed {}", outcome.objectives.total_deviation_s, own);
+                }
+            }
+        }
+    }
+}

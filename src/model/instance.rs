@@ -378,6 +378,22 @@ impl Instance {
         Ok(sub)
     }
 
+    /// The same instance behind other frozen operations (validated like any instance).
+    pub fn with_frozen(&self, frozen: Vec<FrozenOp>) -> Result<Instance, InstanceError> {
+        let mut out = Instance::new(
+            self.name.clone(),
+            self.classes.clone(),
+            self.runways.clone(),
+            self.flights.clone(),
+            frozen,
+            self.separation.clone(),
+            self.occupancy_s.clone(),
+            self.origin_utc_ms,
+        )?;
+        out.airport = self.airport.clone();
+        Ok(out)
+    }
+
     /// True when every flight has earliness/tardiness weights (OR-Library instances).
     pub fn has_cost_weights(&self) -> bool {
         !self.flights.is_empty() && self.flights.iter().all(|f| f.cost.is_some())

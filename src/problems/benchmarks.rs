@@ -423,9 +423,16 @@ impl crate::search::Problem for BenchmarkProblem {
             .fold(0x243F_6A88_85A3_08D3, |h, v| mix64(h ^ v.to_bits()))
     }
 
-    fn evaluate(&self, x: &Vec<f64>, sample: u64) -> Vec<f64> {
+    type Prepared = Vec<f64>;
+
+    fn prepare(&self, x: &Vec<f64>) -> Vec<f64> {
+        x.clone()
+    }
+
+    /// Independent noise per sample of the run.
+    fn sample(&self, x: &Vec<f64>, sample: crate::search::Sample) -> Vec<f64> {
         self.function
-            .evaluate_noisy(x, self.noise_var, self.seed, sample)
+            .evaluate_noisy(x, self.noise_var, self.seed, sample.global)
             .to_vec()
     }
 }

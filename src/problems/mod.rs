@@ -1,3 +1,4 @@
-//! Problems the search engine solves: noisy benchmark functions (and, later, runway schedules).
+//! Problems the search engine solves: noisy benchmark functions and runway schedules.
 
 pub mod benchmarks;
+pub mod runway;

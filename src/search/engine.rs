@@ -29,7 +29,7 @@ use std::time::{Duration, Instant};
 
 use crate::search::archive::{Archive, Member};
 use crate::search::pareto::{crowding_distance, dominates, non_dominated_sort};
-use crate::search::problem::{FrequencyMemory, Problem};
+use crate::search::problem::{FrequencyMemory, Problem, Sample};
 
 /// Engine parameters (config `[search]`; defaults = the published benchmark tuning).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -204,45 +204,42 @@ impl<P: Problem> Search<'_, P> {
             return None;
         }
         let k = self.problem.objectives();
-        let mut sum = vec![0.0; k];
-        let mut sum_sq = vec![0.0; k];
-        let mut samples = 0u32;
-        loop {
-            let f = self.problem.evaluate(&solution, self.evaluations);
-            self.evaluations += 1;
-            samples += 1;
-            for i in 0..k {
-                sum[i] += f[i];
-                sum_sq[i] += f[i] * f[i];
-            }
-            let Some(sedr) = self.params.sedr else { break };
-            if samples >= sedr.cap || self.exhausted() {
+        let prepared = self.problem.prepare(&solution);
+        let exact = self.problem.exact(&prepared);
+        let sedr = self.params.sedr.filter(|_| !exact);
+        // The first t_min samples are due whatever they show: draw them as one batch.
+        let left = self.budget.evaluations - self.evaluations;
+        let first = sedr.map_or(1, |s| s.t_min.max(1).min(s.cap.max(1)) as u64);
+        let keys: Vec<Sample> = (0..first.min(left).max(1))
+            .map(|i| Sample {
+                index: i as u32,
+                global: self.evaluations + i,
+            })
+            .collect();
+        let mut moments = Moments::new(k);
+        for f in self.problem.samples(&prepared, &keys) {
+            moments.add(&f);
+        }
+        self.evaluations += keys.len() as u64;
+        while let Some(sedr) = sedr {
+            if moments.n >= sedr.cap
+                || self.exhausted()
+                || (moments.n >= sedr.t_min.max(2) && moments.mean_rel_se() <= sedr.threshold)
+            {
                 break;
             }
-            if samples >= sedr.t_min.max(2) {
-                let n = samples as f64;
-                let rel: f64 = (0..k)
-                    .map(|i| {
-                        let mean = sum[i] / n;
-                        let var = ((sum_sq[i] - n * mean * mean) / (n - 1.0)).max(0.0);
-                        let se = (var / n).sqrt();
-                        if mean.abs() > 1e-12 {
-                            se / mean.abs()
-                        } else {
-                            se
-                        }
-                    })
-                    .sum::<f64>()
-                    / k as f64;
-                if rel <= sedr.threshold {
-                    break;
-                }
-            }
+            let key = Sample {
+                index: moments.n,
+                global: self.evaluations,
+            };
+            let f = self.problem.sample(&prepared, key);
+            self.evaluations += 1;
+            moments.add(&f);
         }
         self.solutions += 1;
         let member = Member {
-            objectives: sum.iter().map(|v| v / samples as f64).collect(),
-            samples,
+            objectives: moments.means(),
+            samples: moments.n,
             hash,
             solution,
         };
@@ -536,6 +533,55 @@ impl<P: Problem> Search<'_, P> {
             }
         }
         false
+    }
+}
+
+/// Running sums of a solution's samples, for SEDR's standard-error test.
+struct Moments {
+    sum: Vec<f64>,
+    sum_sq: Vec<f64>,
+    n: u32,
+}
+
+impl Moments {
+    fn new(k: usize) -> Moments {
+        Moments {
+            sum: vec![0.0; k],
+            sum_sq: vec![0.0; k],
+            n: 0,
+        }
+    }
+
+    fn add(&mut self, f: &[f64]) {
+        self.n += 1;
+        for (i, v) in f.iter().enumerate() {
+            self.sum[i] += v;
+            self.sum_sq[i] += v * v;
+        }
+    }
+
+    fn means(&self) -> Vec<f64> {
+        self.sum.iter().map(|v| v / self.n as f64).collect()
+    }
+
+    /// Mean over objectives of the standard error relative to the mean (absolute where the
+    /// mean is zero).
+    fn mean_rel_se(&self) -> f64 {
+        let n = self.n as f64;
+        let k = self.sum.len();
+        (0..k)
+            .map(|i| {
+                let mean = self.sum[i] / n;
+                let var = ((self.sum_sq[i] - n * mean * mean) / (n - 1.0)).max(0.0);
+                let se = (var / n).sqrt();
+                if mean.abs() > 1e-12 {
+                    se / mean.abs()
+                } else {
+                    se
+                }
+            })
+            .sum::<f64>()
+            / k as f64
     }
 }
 

@@ -9,4 +9,4 @@ pub mod problem;
 
 pub use archive::{Archive, Member};
 pub use engine::{Budget, Outcome, SearchParams, SedrParams, run};
-pub use problem::{FrequencyMemory, Problem};
+pub use problem::{FrequencyMemory, Problem, Sample};

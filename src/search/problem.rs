@@ -68,6 +68,34 @@ pub trait Problem: Sync {
     /// A hash identifying the solution in the visited-solution memory.
     fn hash(&self, solution: &Self::Solution) -> u64;
 
+    /// What evaluating a solution needs once, whatever the number of samples (for the
+    /// runways: the timetable and the simulation model).
+    type Prepared;
+
+    fn prepare(&self, solution: &Self::Solution) -> Self::Prepared;
+
+    /// True when every sample of this solution gives the same values (the engine then takes
+    /// one): e.g. a schedule rejected before any simulation.
+    fn exact(&self, _prepared: &Self::Prepared) -> bool {
+        false
+    }
+
     /// One (possibly noisy) evaluation; `sample` keys the noise so runs are reproducible.
-    fn evaluate(&self, solution: &Self::Solution, sample: u64) -> Vec<f64>;
+    fn sample(&self, prepared: &Self::Prepared, sample: Sample) -> Vec<f64>;
+
+    /// Several samples at once, in order (a problem may run them in parallel; the values
+    /// must not depend on how).
+    fn samples(&self, prepared: &Self::Prepared, samples: &[Sample]) -> Vec<Vec<f64>> {
+        samples.iter().map(|&s| self.sample(prepared, s)).collect()
+    }
+}
+
+/// Which sample of which solution is being drawn.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Sample {
+    /// 0, 1, 2… for each solution: common random numbers key their streams by it, so the
+    /// k-th sample of every solution sees the same randomness.
+    pub index: u32,
+    /// Counts every sample of the run: independent noise keys by it.
+    pub global: u64,
 }

@@ -339,8 +339,13 @@ impl<'a> Simulator<'a> {
         let (mut holds, mut hold_sum, mut max_hold) = (0u32, 0.0, 0.0f64);
         let (mut dep_wait_sum, mut max_dep_wait) = (0.0, 0.0f64);
         s.sweep.clear();
+        let mut measured = 0usize;
         for (rank, &j) in s.order.iter().enumerate() {
             let f = &m.flights[j];
+            if !f.measured {
+                continue;
+            }
+            measured += 1;
             let start = t.start_s[j];
             let delay = start - f.target_s;
             let shift = rank.abs_diff(f.fcfs_rank) as u64;
@@ -373,6 +378,9 @@ impl<'a> Simulator<'a> {
                 }
             }
         }
+        if measured == 0 {
+            out.makespan_s = 0.0;
+        }
         s.sweep
             .sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
         let mut holding = 0i32;
@@ -385,7 +393,7 @@ impl<'a> Simulator<'a> {
         out.max_landing_delay_s = if landings == 0 { 0.0 } else { max_land };
         out.avg_takeoff_delay_s = mean(sum_take, takeoffs);
         out.max_takeoff_delay_s = if takeoffs == 0 { 0.0 } else { max_take };
-        out.avg_sequence_change = shift_sum as f64 / n as f64;
+        out.avg_sequence_change = shift_sum as f64 / measured.max(1) as f64;
         out.holding_count = holds;
         out.avg_hold_s = mean(hold_sum, holds as usize);
         out.max_hold_s = max_hold;

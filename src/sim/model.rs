@@ -38,6 +38,9 @@ pub struct SimFlight {
     /// Beta law of the ROT, by class (None: the ROT is its mean).
     pub rot_law: Option<usize>,
     pub fcfs_rank: usize,
+    /// Whether the replication's measures include this flight (all by default; a study
+    /// simulates traffic before and after its period but measures only the period).
+    pub measured: bool,
 }
 
 /// The airport's random laws and path shapes, built once and shared by every model
@@ -189,6 +192,7 @@ impl SimModel {
                 rot_mean_s: instance.occupancy_s[i],
                 rot_law: same_classes.then_some(class),
                 fcfs_rank: fcfs_rank[i],
+                measured: true,
             });
         }
         Ok(SimModel {
@@ -197,6 +201,15 @@ impl SimModel {
             laws,
             deterministic: false,
         })
+    }
+
+    /// Measures only the flights for which `measured` is true (the others still fly and
+    /// constrain).
+    pub fn measuring(mut self, measured: impl Fn(usize) -> bool) -> SimModel {
+        for (i, f) in self.flights.iter_mut().enumerate() {
+            f.measured = measured(i);
+        }
+        self
     }
 
     /// The same model with every random variable at its mean (releases at their nominal

@@ -1,0 +1,300 @@
+//! The search-based methods (SPEC §4.5, §4.6): the Tabu/Scatter Search over runway schedules,
+//! scored deterministically (the baseline) or by simulation (SbO), and the choice of the
+//! recommended schedule from the Pareto set.
+
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+use rayon::prelude::*;
+use serde::Serialize;
+
+use crate::config::RosaConfig;
+use crate::heuristics::{fcfs, greedy};
+use crate::model::Instance;
+use crate::problems::runway::{RunwayProblem, RunwaySettings, Scoring};
+use crate::search::pareto::non_dominated_sort;
+use crate::search::{Budget, Problem, SedrParams, run};
+use crate::sim::engine::Scratch;
+use crate::sim::metrics::RepMetrics;
+use crate::sim::model::SimLaws;
+use crate::sim::random::Stream;
+use crate::sim::{SimModel, Simulator};
+use crate::timetable::{Timetable, TimingPolicy};
+use crate::traffic::stream_seed;
+
+/// How long a search may run: evaluations (samples; reproducible) and/or wall-clock time.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+pub struct SearchBudget {
+    pub evaluations: Option<u64>,
+    pub wall_ms: Option<u64>,
+}
+
+impl SearchBudget {
+    /// The evaluation budget when given, else the wall-clock one (config default).
+    pub fn resolve(evaluations: Option<u64>, wall_ms: Option<u64>, default_ms: u64) -> Self {
+        match (evaluations, wall_ms) {
+            (None, None) => SearchBudget {
+                evaluations: None,
+                wall_ms: Some(default_ms),
+            },
+            _ => SearchBudget {
+                evaluations,
+                wall_ms,
+            },
+        }
+    }
+
+    /// A run under this budget is a pure function of its inputs and seed.
+    pub fn reproducible(&self) -> bool {
+        self.wall_ms.is_none()
+    }
+}
+
+/// One member of the final Pareto set.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ParetoPoint {
+    pub makespan_s: f64,
+    pub unfairness: f64,
+    pub recommended: bool,
+    /// Fraction of the re-scoring replications that broke a holding limit or a due time.
+    pub infeasible_fraction: f64,
+}
+
+/// What a search did.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SearchReport {
+    pub evaluations: u64,
+    /// Distinct schedules evaluated.
+    pub candidates: u64,
+    pub sim_replications: u64,
+    pub rebuilds: u64,
+    pub pareto: Vec<ParetoPoint>,
+    pub budget: SearchBudget,
+    /// True when the archive held no acceptable schedule and the greedy one was returned.
+    pub fell_back: bool,
+}
+
+fn settings(config: &RosaConfig) -> RunwaySettings {
+    RunwaySettings {
+        move_span: config.optimizer.move_span,
+        max_position_shift: config.optimizer.max_position_shift,
+        penalty_s: config.optimizer.penalty_s,
+    }
+}
+
+fn engine_budget(budget: SearchBudget) -> Budget {
+    Budget {
+        evaluations: budget.evaluations.unwrap_or(u64::MAX),
+        wall: budget.wall_ms.map(Duration::from_millis),
+    }
+}
+
+/// Greedy and FCFS schedules under `policy`: where diversification starts.
+fn seed_timetables(
+    instance: &Instance,
+    config: &RosaConfig,
+    policy: TimingPolicy,
+) -> [Timetable; 2] {
+    [
+        greedy(instance, &config.greedy, policy),
+        fcfs(instance, policy),
+    ]
+}
+
+/// Deterministic baseline: one objective (total |t − δ|, or the OR-Library cost when
+/// `et_cost`) on the deterministic timetable, never before target; no simulation.
+pub fn deterministic(
+    instance: &Instance,
+    et_cost: bool,
+    config: &RosaConfig,
+    seed: u64,
+    budget: SearchBudget,
+) -> (Timetable, SearchReport) {
+    let policy = TimingPolicy::NotBeforeTarget;
+    let seeds = seed_timetables(instance, config, policy);
+    let scoring = if et_cost {
+        Scoring::EtCost
+    } else {
+        Scoring::Deviation
+    };
+    let problem = RunwayProblem::new(
+        instance,
+        scoring,
+        policy,
+        settings(config),
+        &[&seeds[0].schedule, &seeds[1].schedule],
+    );
+    let mut params = config.optimizer.search.clone();
+    params.sedr = None;
+    let outcome = run(&problem, &params, engine_budget(budget), seed);
+    // The archive's best, or a seed as its method timed it if that is better (timetabling
+    // a seed's sequences may interleave dependent runways differently).
+    let best = outcome
+        .archive
+        .iter()
+        .map(|m| problem.prepare(&m.solution))
+        .chain(seeds.iter().map(|t| problem.assess(t.clone())))
+        .filter(|p| p.rejection.count() == 0)
+        .map(|p| (problem.deterministic_score(&p)[0], p))
+        .min_by(|a, b| a.0.total_cmp(&b.0));
+    let (timetable, fell_back) = match best {
+        Some((_, p)) => (p.timetable, false),
+        None => (seeds[0].clone(), true),
+    };
+    let objectives = crate::objectives::evaluate(instance, &timetable.schedule);
+    let report = SearchReport {
+        evaluations: outcome.evaluations,
+        candidates: outcome.solutions_evaluated,
+        sim_replications: 0,
+        rebuilds: outcome.rebuilds,
+        pareto: vec![ParetoPoint {
+            makespan_s: objectives.makespan_s,
+            unfairness: objectives.unfairness,
+            recommended: true,
+            infeasible_fraction: 0.0,
+        }],
+        budget,
+        fell_back,
+    };
+    (timetable, report)
+}
+
+/// Mean makespan, unfairness and infeasible fraction of `count` replications (parallel,
+/// independent of the thread count).
+fn rescore(
+    instance: &Instance,
+    model: &SimModel,
+    seed: u64,
+    antithetic: bool,
+    count: u64,
+) -> (f64, f64, f64) {
+    let sim = Simulator::new(instance, model);
+    let reps: Vec<RepMetrics> = (0..count)
+        .into_par_iter()
+        .map_init(Scratch::default, |scratch, rep| {
+            sim.run(&Stream::new(seed, rep, antithetic), scratch)
+        })
+        .collect();
+    let k = count.max(1) as f64;
+    (
+        reps.iter().map(|m| m.makespan_s).sum::<f64>() / k,
+        reps.iter().map(|m| m.unfairness).sum::<f64>() / k,
+        reps.iter().filter(|m| m.infeasible).count() as f64 / k,
+    )
+}
+
+/// The index minimising `w·normalised objectives` (normalised over `points`); ties go to
+/// the smaller makespan, then the first.
+pub fn recommend(points: &[[f64; 2]], weights: [f64; 2]) -> Option<usize> {
+    let lo = |i: usize| points.iter().map(|p| p[i]).fold(f64::INFINITY, f64::min);
+    let hi = |i: usize| {
+        points
+            .iter()
+            .map(|p| p[i])
+            .fold(f64::NEG_INFINITY, f64::max)
+    };
+    let norm = |v: f64, i: usize| {
+        let span = hi(i) - lo(i);
+        if span > 0.0 { (v - lo(i)) / span } else { 0.0 }
+    };
+    (0..points.len()).min_by(|&a, &b| {
+        let score = |p: &[f64; 2]| weights[0] * norm(p[0], 0) + weights[1] * norm(p[1], 1);
+        score(&points[a])
+            .total_cmp(&score(&points[b]))
+            .then(points[a][0].total_cmp(&points[b][0]))
+            .then(a.cmp(&b))
+    })
+}
+
+/// SbO: the search scores candidates by simulation (SEDR, common random numbers); the
+/// archive's schedules are re-scored on fresh streams, those with the fewest infeasible
+/// replications form the Pareto set, and the recommended one is chosen by the weights.
+pub fn sbo(
+    instance: &Instance,
+    laws: Arc<SimLaws>,
+    config: &RosaConfig,
+    seed: u64,
+    budget: SearchBudget,
+) -> (Timetable, SearchReport) {
+    let started = Instant::now();
+    let policy = TimingPolicy::Earliest;
+    let seeds = seed_timetables(instance, config, policy);
+    let antithetic = config.simulation.antithetic;
+    let per_sample = if antithetic { 2 } else { 1 };
+    let problem = RunwayProblem::new(
+        instance,
+        Scoring::Simulated {
+            laws: laws.clone(),
+            seed: stream_seed(seed, 0x5B0),
+            antithetic,
+        },
+        policy,
+        settings(config),
+        &[&seeds[0].schedule, &seeds[1].schedule],
+    );
+    let mut params = config.optimizer.search.clone();
+    params.sedr = Some(SedrParams {
+        t_min: (config.sedr.t_min as u32).div_ceil(per_sample),
+        cap: (config.sedr.cap as u32).div_ceil(per_sample),
+        threshold: config.sedr.threshold,
+    });
+    // Leave a twentieth of a wall-clock budget for re-scoring.
+    let mut search_budget = engine_budget(budget);
+    search_budget.wall = search_budget.wall.map(|w| w.mul_f64(0.95));
+    let outcome = run(&problem, &params, search_budget, seed);
+    let rescore_seed = stream_seed(seed, 0xF17A1);
+    let reps = config.optimizer.final_replications;
+    // The archive's schedules and the seeds as their methods timed them.
+    let scored: Vec<(Timetable, [f64; 2], f64)> = outcome
+        .archive
+        .iter()
+        .map(|m| problem.prepare(&m.solution))
+        .chain(seeds.iter().map(|t| problem.assess(t.clone())))
+        .filter_map(|p| {
+            // Rejected candidates have no model.
+            let model = p.model.as_ref()?;
+            let (f1, f2, infeasible) = rescore(instance, model, rescore_seed, antithetic, reps);
+            Some((p.timetable, [f1, f2], infeasible))
+        })
+        .collect();
+    let fewest = scored.iter().map(|s| s.2).fold(f64::INFINITY, f64::min);
+    let kept: Vec<&(Timetable, [f64; 2], f64)> = scored.iter().filter(|s| s.2 <= fewest).collect();
+    let points: Vec<Vec<f64>> = kept.iter().map(|s| s.1.to_vec()).collect();
+    let (fronts, _) = non_dominated_sort(&points);
+    let mut front: Vec<usize> = fronts.first().cloned().unwrap_or_default();
+    front.sort_by(|&a, &b| kept[a].1[0].total_cmp(&kept[b].1[0]).then(a.cmp(&b)));
+    // Equal objective pairs are one point of the front.
+    front.dedup_by(|a, b| kept[*a].1 == kept[*b].1);
+    let front_points: Vec<[f64; 2]> = front.iter().map(|&i| kept[i].1).collect();
+    let choice = recommend(&front_points, config.optimizer.recommend_weights);
+    let rescored_reps = scored.len() as u64 * reps;
+    let (timetable, fell_back) = match choice {
+        Some(c) => (kept[front[c]].0.clone(), false),
+        None => (seeds[0].clone(), true),
+    };
+    let pareto = front
+        .iter()
+        .enumerate()
+        .map(|(k, &i)| ParetoPoint {
+            makespan_s: kept[i].1[0],
+            unfairness: kept[i].1[1],
+            recommended: Some(k) == choice,
+            infeasible_fraction: kept[i].2,
+        })
+        .collect();
+    let report = SearchReport {
+        evaluations: outcome.evaluations,
+        candidates: outcome.solutions_evaluated,
+        sim_replications: problem.replications_run() + rescored_reps,
+        rebuilds: outcome.rebuilds,
+        pareto,
+        budget,
+        fell_back,
+    };
+    tracing::debug!(
+        elapsed_ms = started.elapsed().as_secs_f64() * 1e3,
+        candidates = report.candidates,
+        "sbo search done"
+    );
+    (timetable, report)
+}

@@ -1,0 +1,520 @@
+//! Runway scheduling as a search problem for the Tabu/Scatter Search (SPEC §4.5, §4.6).
+//!
+//! A solution gives every flight a runway and a place in one priority order; a runway's
+//! sequence is the priority order restricted to its flights (so "runway + position per
+//! flight", SPEC's representation). Candidates are timetabled by the same builder as every
+//! other scheduler, so their times always respect separation and occupancy, and are then
+//! scored:
+//! - **simulated** (SbO): f1 makespan and f2 unfairness, each the mean over replications of
+//!   the discrete-event simulation; the k-th sample of every candidate uses the same random
+//!   streams (common random numbers), an antithetic pair per sample when configured;
+//! - **deterministic** (the baseline): one objective on the timetable itself, total
+//!   |t − δ| or the OR-Library earliness/tardiness cost.
+//!
+//! A candidate whose timetable misses a due time or breaks the position-shift limit is
+//! *rejected*: it gets its deterministic objectives plus a penalty per offending flight
+//! without being simulated. A replication that breaks the holding limits or a due time adds
+//! the penalty to that replication. Penalties steer the search away; the optimizer never
+//! returns a rejected candidate.
+
+use std::cell::RefCell;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicU64, Ordering};
+
+use rand::Rng;
+use rand::rngs::StdRng;
+use rayon::prelude::*;
+
+use crate::model::{Instance, Schedule};
+use crate::objectives::{Objectives, evaluate, position_shifts};
+use crate::search::{FrequencyMemory, Problem, Sample};
+use crate::sim::engine::{Scratch, Simulator};
+use crate::sim::model::{SimLaws, SimModel};
+use crate::sim::random::{Stream, mix64};
+use crate::timetable::{Timetable, TimingPolicy, timetable_sequences};
+
+/// A candidate: each flight's runway, and one priority order of all flights.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct RunwaySolution {
+    pub runway: Vec<u8>,
+    pub order: Vec<u16>,
+}
+
+impl RunwaySolution {
+    /// The solution whose sequences are those of `schedule` (priority = realised order).
+    pub fn from_schedule(schedule: &Schedule, flights: usize) -> RunwaySolution {
+        let mut runway = vec![0u8; flights];
+        for slot in &schedule.slots {
+            runway[slot.flight] = slot.runway as u8;
+        }
+        RunwaySolution {
+            runway,
+            order: schedule
+                .realised_order()
+                .into_iter()
+                .map(|f| f as u16)
+                .collect(),
+        }
+    }
+
+    /// Flight indices per runway in sequence order.
+    pub fn sequences(&self, runways: usize) -> Vec<Vec<usize>> {
+        let mut out = vec![Vec::new(); runways];
+        for &f in &self.order {
+            out[self.runway[f as usize] as usize].push(f as usize);
+        }
+        out
+    }
+
+    /// Each flight's position in its runway's sequence.
+    fn positions(&self) -> Vec<usize> {
+        let mut next = [0usize; 256];
+        let mut pos = vec![0; self.runway.len()];
+        for &f in &self.order {
+            let r = self.runway[f as usize] as usize;
+            pos[f as usize] = next[r];
+            next[r] += 1;
+        }
+        pos
+    }
+}
+
+/// What a candidate is scored on.
+#[derive(Debug, Clone)]
+pub enum Scoring {
+    /// SbO: [makespan, unfairness] means over simulated replications.
+    Simulated {
+        laws: Arc<SimLaws>,
+        seed: u64,
+        antithetic: bool,
+    },
+    /// Baseline: [total |t − δ|] on the deterministic timetable.
+    Deviation,
+    /// Baseline: [OR-Library earliness/tardiness cost] on the deterministic timetable.
+    EtCost,
+}
+
+/// Problem settings (config `[optimizer]`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RunwaySettings {
+    /// How far (in positions of its runway's sequence) a move takes a flight.
+    pub move_span: usize,
+    /// Constrained position shifting: |realised − FCFS position| ≤ this, when set.
+    pub max_position_shift: Option<usize>,
+    /// Added to the makespan (and its square to the unfairness or cost) per offending flight
+    /// or infeasible replication.
+    pub penalty_s: f64,
+}
+
+pub struct RunwayProblem<'a> {
+    instance: &'a Instance,
+    scoring: Scoring,
+    policy: TimingPolicy,
+    settings: RunwaySettings,
+    /// Diversification starts from these (greedy first).
+    seeds: Vec<RunwaySolution>,
+    /// Per flight: the runways that take its operation.
+    runways_for: Vec<Vec<u8>>,
+    replications: AtomicU64,
+}
+
+/// Why a candidate was rejected before simulation.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct Rejection {
+    pub late: usize,
+    pub over_shift: usize,
+}
+
+impl Rejection {
+    pub fn count(&self) -> usize {
+        self.late + self.over_shift
+    }
+}
+
+/// A timetabled candidate, ready to sample.
+pub struct Prepared {
+    pub timetable: Timetable,
+    pub objectives: Objectives,
+    pub rejection: Rejection,
+    /// The simulation model (simulated scoring, candidates not rejected).
+    pub model: Option<SimModel>,
+}
+
+thread_local! {
+    static SCRATCH: RefCell<Scratch> = RefCell::new(Scratch::default());
+}
+
+impl<'a> RunwayProblem<'a> {
+    /// `seeds` are schedules of `instance` that diversification starts from (the greedy one
+    /// first); at least one.
+    pub fn new(
+        instance: &'a Instance,
+        scoring: Scoring,
+        policy: TimingPolicy,
+        settings: RunwaySettings,
+        seeds: &[&Schedule],
+    ) -> RunwayProblem<'a> {
+        assert!(
+            !seeds.is_empty(),
+            "the runway problem needs a seed schedule"
+        );
+        assert!(instance.runways.len() <= 256 && instance.flights.len() <= u16::MAX as usize);
+        let n = instance.flights.len();
+        RunwayProblem {
+            instance,
+            scoring,
+            policy,
+            settings,
+            seeds: seeds
+                .iter()
+                .map(|s| RunwaySolution::from_schedule(s, n))
+                .collect(),
+            runways_for: (0..n)
+                .map(|f| instance.runways_for(f).map(|r| r as u8).collect())
+                .collect(),
+            replications: AtomicU64::new(0),
+        }
+    }
+
+    /// Simulation replications run so far.
+    pub fn replications_run(&self) -> u64 {
+        self.replications.load(Ordering::Relaxed)
+    }
+
+    pub fn instance(&self) -> &Instance {
+        self.instance
+    }
+
+    pub fn seed_solution(&self) -> &RunwaySolution {
+        &self.seeds[0]
+    }
+
+    fn simulated(&self) -> bool {
+        matches!(self.scoring, Scoring::Simulated { .. })
+    }
+
+    /// The objectives of a timetable that was not simulated, penalised per offending flight.
+    fn fixed_objectives(&self, objectives: &Objectives, rejection: Rejection) -> Vec<f64> {
+        let p = self.settings.penalty_s * rejection.count() as f64;
+        let p2 = self.settings.penalty_s * p;
+        match self.scoring {
+            Scoring::Simulated { .. } => {
+                vec![objectives.makespan_s + p, objectives.unfairness + p2]
+            }
+            Scoring::Deviation => vec![objectives.total_deviation_s + p],
+            Scoring::EtCost => {
+                vec![objectives.et_cost.unwrap_or(objectives.total_deviation_s) + p2]
+            }
+        }
+    }
+
+    /// One replication's [makespan, unfairness], penalised when infeasible.
+    fn replicate(&self, model: &SimModel, rep: u64, scratch: &mut Scratch) -> [f64; 2] {
+        let Scoring::Simulated {
+            seed, antithetic, ..
+        } = self.scoring
+        else {
+            unreachable!("only simulated scoring replicates")
+        };
+        self.replications.fetch_add(1, Ordering::Relaxed);
+        let sim = Simulator::new(self.instance, model);
+        let m = sim.run(&Stream::new(seed, rep, antithetic), scratch);
+        let p = if m.infeasible {
+            self.settings.penalty_s
+        } else {
+            0.0
+        };
+        [m.makespan_s + p, m.unfairness + p * self.settings.penalty_s]
+    }
+
+    /// Sample k: replication k, or the mean of the antithetic pair 2k, 2k + 1.
+    fn simulate_sample(&self, model: &SimModel, index: u32, scratch: &mut Scratch) -> Vec<f64> {
+        let Scoring::Simulated { antithetic, .. } = self.scoring else {
+            unreachable!("only simulated scoring replicates")
+        };
+        if antithetic {
+            let a = self.replicate(model, 2 * index as u64, scratch);
+            let b = self.replicate(model, 2 * index as u64 + 1, scratch);
+            vec![(a[0] + b[0]) / 2.0, (a[1] + b[1]) / 2.0]
+        } else {
+            self.replicate(model, index as u64, scratch).to_vec()
+        }
+    }
+
+    /// Scores a timetable of the instance (from a candidate, or a seed schedule as the
+    /// constructive method timed it): its objectives, why it is rejected if it is, and its
+    /// simulation model if it is not.
+    pub fn assess(&self, timetable: Timetable) -> Prepared {
+        let objectives = evaluate(self.instance, &timetable.schedule);
+        let over_shift = self.settings.max_position_shift.map_or(0, |mps| {
+            position_shifts(self.instance, &timetable.schedule)
+                .iter()
+                .filter(|d| d.unsigned_abs() as usize > mps)
+                .count()
+        });
+        let rejection = Rejection {
+            late: timetable.late.len(),
+            over_shift,
+        };
+        let model = match &self.scoring {
+            Scoring::Simulated { laws, .. } if rejection.count() == 0 => Some(
+                SimModel::with_laws(self.instance, &timetable.schedule, laws.clone())
+                    .expect("a complete timetable of the instance"),
+            ),
+            _ => None,
+        };
+        Prepared {
+            timetable,
+            objectives,
+            rejection,
+            model,
+        }
+    }
+
+    /// The deterministic objective values of a prepared candidate (with penalties).
+    pub fn deterministic_score(&self, p: &Prepared) -> Vec<f64> {
+        self.fixed_objectives(&p.objectives, p.rejection)
+    }
+
+    /// Replications one sample stands for.
+    pub fn replications_per_sample(&self) -> u64 {
+        match self.scoring {
+            Scoring::Simulated {
+                antithetic: true, ..
+            } => 2,
+            Scoring::Simulated { .. } => 1,
+            _ => 0,
+        }
+    }
+
+    /// Moves `flight` within its runway's sequence to the position of `target` (another
+    /// flight of that runway), shifting the flights in between.
+    fn insert_at(s: &mut RunwaySolution, flight: u16, target: u16) {
+        let from = s.order.iter().position(|&f| f == flight).expect("in order");
+        let to = s.order.iter().position(|&f| f == target).expect("in order");
+        let f = s.order.remove(from);
+        // Moving later, `to` now indexes the slot just after target; moving earlier, target's.
+        s.order.insert(to, f);
+    }
+
+    /// A random move: (attribute for the tabu list, new solution), or None if the drawn flight
+    /// has nowhere to go.
+    fn random_move(
+        &self,
+        s: &RunwaySolution,
+        sequences: &[Vec<usize>],
+        positions: &[usize],
+        rng: &mut StdRng,
+    ) -> Option<(u64, RunwaySolution)> {
+        let n = s.runway.len();
+        if n == 0 {
+            return None;
+        }
+        let f = rng.random_range(0..n);
+        let r = s.runway[f] as usize;
+        let seq = &sequences[r];
+        let pos = positions[f];
+        let kind = rng.random_range(0..3u8);
+        let alternatives = &self.runways_for[f];
+        let mut next = s.clone();
+        match kind {
+            // Change runway: keep the priority, join the other runway's sequence there.
+            2 if alternatives.len() > 1 => {
+                let others: Vec<u8> = alternatives
+                    .iter()
+                    .copied()
+                    .filter(|&x| x as usize != r)
+                    .collect();
+                next.runway[f] = others[rng.random_range(0..others.len())];
+            }
+            _ => {
+                let span = self.settings.move_span.max(1);
+                let lo = pos.saturating_sub(span);
+                let hi = (pos + span).min(seq.len() - 1);
+                if hi == lo {
+                    return None;
+                }
+                let mut other = rng.random_range(lo..hi);
+                if other >= pos {
+                    other += 1;
+                }
+                let g = seq[other];
+                if kind == 0 {
+                    // Swap the two flights' priorities.
+                    let a = next.order.iter().position(|&x| x as usize == f)?;
+                    let b = next.order.iter().position(|&x| x as usize == g)?;
+                    next.order.swap(a, b);
+                } else {
+                    Self::insert_at(&mut next, f as u16, g as u16);
+                }
+            }
+        }
+        Some((mix64((f as u64) << 8 | kind as u64), next))
+    }
+
+    /// The frequency-memory attribute of a flight on a runway at a position.
+    fn attribute(flight: usize, runway: u8, position: usize) -> u64 {
+        mix64(((flight as u64) << 32) | ((runway as u64) << 24) | position as u64)
+    }
+}
+
+impl Problem for RunwayProblem<'_> {
+    type Solution = RunwaySolution;
+    type Prepared = Prepared;
+
+    fn objectives(&self) -> usize {
+        if self.simulated() { 2 } else { 1 }
+    }
+
+    /// The seeds first, then each seed perturbed by a few moves, every move the least
+    /// frequent (by the memory) of three drawn.
+    fn generate(&self, index: usize, rng: &mut StdRng, memory: &FrequencyMemory) -> RunwaySolution {
+        if index < self.seeds.len() {
+            return self.seeds[index].clone();
+        }
+        let mut s = self.seeds[index % self.seeds.len()].clone();
+        let n = s.runway.len();
+        let moves = 1 + rng.random_range(0..(n / 6).max(3));
+        let runways = self.instance.runways.len();
+        for _ in 0..moves {
+            let sequences = s.sequences(runways);
+            let positions = s.positions();
+            let mut best: Option<(u32, RunwaySolution)> = None;
+            for _ in 0..3 {
+                let Some((_, cand)) = self.random_move(&s, &sequences, &positions, rng) else {
+                    continue;
+                };
+                let cand_pos = cand.positions();
+                // The frequency of the attributes this move created.
+                let score: u32 = (0..n)
+                    .filter(|&f| cand_pos[f] != positions[f] || cand.runway[f] != s.runway[f])
+                    .map(|f| memory.count(Self::attribute(f, cand.runway[f], cand_pos[f])))
+                    .sum();
+                if best.as_ref().is_none_or(|(b, _)| score < *b) {
+                    best = Some((score, cand));
+                }
+            }
+            if let Some((_, cand)) = best {
+                s = cand;
+            }
+        }
+        s
+    }
+
+    fn attributes(&self, s: &RunwaySolution) -> Vec<u64> {
+        let pos = s.positions();
+        (0..s.runway.len())
+            .map(|f| Self::attribute(f, s.runway[f], pos[f]))
+            .collect()
+    }
+
+    /// Σ over flights of the difference in sequence position, plus one per runway change.
+    fn distance(&self, a: &RunwaySolution, b: &RunwaySolution) -> f64 {
+        let (pa, pb) = (a.positions(), b.positions());
+        (0..a.runway.len())
+            .map(|f| pa[f].abs_diff(pb[f]) as f64 + (a.runway[f] != b.runway[f]) as u8 as f64)
+            .sum()
+    }
+
+    /// Position-based combination, both ways: the child keeps one parent's flights at a random
+    /// half of the priority positions (with their runways) and fills the others in the other
+    /// parent's order and runways.
+    fn combine(
+        &self,
+        a: &RunwaySolution,
+        b: &RunwaySolution,
+        rng: &mut StdRng,
+    ) -> Vec<RunwaySolution> {
+        let n = a.order.len();
+        let keep: Vec<bool> = (0..n).map(|_| rng.random_bool(0.5)).collect();
+        [(a, b), (b, a)]
+            .into_iter()
+            .map(|(p, q)| {
+                let mut kept = vec![false; n];
+                let mut order = vec![u16::MAX; n];
+                let mut runway = q.runway.clone();
+                for i in 0..n {
+                    if keep[i] {
+                        let f = p.order[i];
+                        order[i] = f;
+                        kept[f as usize] = true;
+                        runway[f as usize] = p.runway[f as usize];
+                    }
+                }
+                let mut fill = q.order.iter().filter(|&&f| !kept[f as usize]);
+                for slot in order.iter_mut().filter(|x| **x == u16::MAX) {
+                    *slot = *fill.next().expect("as many left as free positions");
+                }
+                RunwaySolution { runway, order }
+            })
+            .collect()
+    }
+
+    fn neighbours(
+        &self,
+        s: &RunwaySolution,
+        count: usize,
+        rng: &mut StdRng,
+    ) -> Vec<(u64, RunwaySolution)> {
+        let sequences = s.sequences(self.instance.runways.len());
+        let positions = s.positions();
+        let mut out = Vec::with_capacity(count);
+        let mut attempts = 0;
+        while out.len() < count && attempts < count * 4 {
+            attempts += 1;
+            if let Some(m) = self.random_move(s, &sequences, &positions, rng) {
+                out.push(m);
+            }
+        }
+        out
+    }
+
+    /// The runway sequences identify the schedule (the interleaving of independent
+    /// runways' priorities does not change it).
+    fn hash(&self, s: &RunwaySolution) -> u64 {
+        let mut h = 0x9E37_79B9_7F4A_7C15u64;
+        for (r, seq) in s.sequences(self.instance.runways.len()).iter().enumerate() {
+            h = mix64(h ^ (0xFFFF_0000 | r as u64));
+            for &f in seq {
+                h = mix64(h ^ f as u64);
+            }
+        }
+        h
+    }
+
+    fn prepare(&self, s: &RunwaySolution) -> Prepared {
+        let sequences = s.sequences(self.instance.runways.len());
+        let timetable = timetable_sequences(self.instance, &sequences, self.policy)
+            .expect("solutions keep every flight once on a runway that takes it");
+        self.assess(timetable)
+    }
+
+    fn exact(&self, p: &Prepared) -> bool {
+        p.model.is_none()
+    }
+
+    fn sample(&self, p: &Prepared, sample: Sample) -> Vec<f64> {
+        match &p.model {
+            None => self.fixed_objectives(&p.objectives, p.rejection),
+            Some(model) => {
+                SCRATCH.with(|s| self.simulate_sample(model, sample.index, &mut s.borrow_mut()))
+            }
+        }
+    }
+
+    /// Simulated samples run in parallel; each is a pure function of its index.
+    fn samples(&self, p: &Prepared, samples: &[Sample]) -> Vec<Vec<f64>> {
+        match &p.model {
+            None => samples
+                .iter()
+                .map(|_| self.fixed_objectives(&p.objectives, p.rejection))
+                .collect(),
+            Some(model) => samples
+                .par_iter()
+                .map_init(Scratch::default, |scratch, s| {
+                    self.simulate_sample(model, s.index, scratch)
+                })
+                .collect(),
+        }
+    }
+}

@@ -1,0 +1,28 @@
+//! Helpers shared by the tests that drive the `rosa` binary.
+#![allow(dead_code)]
+
+use serde_json::Value;
+use std::process::{Command, Output};
+
+/// Runs the binary from the crate root (where `config/` is).
+pub fn rosa(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_rosa"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .expect("the rosa binary runs")
+}
+
+pub fn stdout(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+pub fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+/// The JSON a successful run printed.
+pub fn json(o: &Output) -> Value {
+    assert!(o.status.success(), "rosa failed: {}", stderr(o));
+    serde_json::from_str(&stdout(o)).unwrap_or_else(|e| panic!("not JSON ({e}): {}", stdout(o)))
+}

@@ -1,0 +1,295 @@
+//! The search-based methods and the study, end to end through the `rosa` binary: budgets,
+//! reproducibility, the Pareto set and its recommendation, and the study's table and plots.
+
+mod common;
+use common::*;
+use serde_json::Value;
+use std::process::Command;
+
+/// A generated IAD window (scenario 3, the densest).
+fn window(dir: &tempfile::TempDir) -> String {
+    let path = dir.path().join("w1.json").display().to_string();
+    let o = rosa(&[
+        "generate",
+        "scenario",
+        "--scenario",
+        "3",
+        "--seed",
+        "5",
+        "--window",
+        "1",
+        "--out",
+        &path,
+    ]);
+    assert!(o.status.success());
+    path
+}
+
+#[test]
+fn sbo_with_an_evaluation_budget_is_reproducible_and_recommends_one_pareto_member() {
+    let dir = tempfile::tempdir().unwrap();
+    let instance = window(&dir);
+    let run = |seed: &str, threads: &str| {
+        let o = Command::new(env!("CARGO_BIN_EXE_rosa"))
+            .args([
+                "optimize",
+                "--instance",
+                &instance,
+                "--method",
+                "sbo",
+                "--budget-evals",
+                "1500",
+                "--seed",
+                seed,
+                "--json",
+            ])
+            .env("RAYON_NUM_THREADS", threads)
+            .current_dir(env!("CARGO_MANIFEST_DIR"))
+            .output()
+            .unwrap();
+        json(&o)
+    };
+    let a = run("3", "1");
+    let b = run("3", "2");
+    assert_eq!(
+        a["slots"], b["slots"],
+        "same seed and budget, different schedule"
+    );
+    assert_eq!(a["pareto"], b["pareto"]);
+    assert_eq!(a["evaluations"], b["evaluations"]);
+    assert!(a["evaluations"].as_u64().unwrap() <= 1500);
+    assert!(a["sim_replications"].as_u64().unwrap() > 0);
+    assert_eq!(a["method"], "sbo");
+    assert_eq!(a["feasible"], true);
+    assert_eq!(a["reproducible"], true);
+    let pareto = a["pareto"].as_array().unwrap();
+    assert!(!pareto.is_empty());
+    assert_eq!(
+        pareto.iter().filter(|p| p["recommended"] == true).count(),
+        1
+    );
+    // Mutually non-dominated.
+    let f = |p: &Value| {
+        (
+            p["makespan_s"].as_f64().unwrap(),
+            p["unfairness"].as_f64().unwrap(),
+        )
+    };
+    for p in pareto {
+        for q in pareto {
+            let (a, b) = (f(p), f(q));
+            assert!(
+                !(a.0 <= b.0 && a.1 <= b.1 && (a.0 < b.0 || a.1 < b.1)),
+                "{a:?} dominates {b:?}"
+            );
+        }
+    }
+    // The recommendation minimises 0.75·f1 + 0.25·f2 normalised over the set.
+    let lo = |i: usize| {
+        pareto
+            .iter()
+            .map(|p| [f(p).0, f(p).1][i])
+            .fold(f64::INFINITY, f64::min)
+    };
+    let hi = |i: usize| {
+        pareto
+            .iter()
+            .map(|p| [f(p).0, f(p).1][i])
+            .fold(f64::NEG_INFINITY, f64::max)
+    };
+    let score = |p: &Value| {
+        let n = |v: f64, i: usize| {
+            if hi(i) > lo(i) {
+                (v - lo(i)) / (hi(i) - lo(i))
+            } else {
+                0.0
+            }
+        };
+        0.75 * n(f(p).0, 0) + 0.25 * n(f(p).1, 1)
+    };
+    let best = pareto.iter().map(score).fold(f64::INFINITY, f64::min);
+    let chosen = pareto.iter().find(|p| p["recommended"] == true).unwrap();
+    assert!((score(chosen) - best).abs() < 1e-12);
+    // Another seed searches differently.
+    let c = run("4", "2");
+    assert_ne!(a["pareto"], c["pareto"]);
+    // The written schedule passes `rosa check`.
+    let out = dir.path().join("sbo.json");
+    std::fs::write(&out, serde_json::to_string(&a).unwrap()).unwrap();
+    let o = rosa(&[
+        "check",
+        "--instance",
+        &instance,
+        "--schedule",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stdout));
+}
+
+#[test]
+fn deterministic_improves_on_the_constructive_methods_and_rejects_wrong_objectives() {
+    let dir = tempfile::tempdir().unwrap();
+    let instance = window(&dir);
+    let deviation = |method: &str| {
+        let o = rosa(&[
+            "optimize",
+            "--instance",
+            &instance,
+            "--method",
+            method,
+            "--objective",
+            "deviation",
+            "--budget-evals",
+            "3000",
+            "--json",
+        ]);
+        json(&o)["objectives"]["total_deviation_s"]
+            .as_f64()
+            .unwrap()
+    };
+    let det = deviation("deterministic");
+    let (fcfs, greedy) = (deviation("fcfs"), deviation("greedy"));
+    assert!(
+        det < fcfs.min(greedy),
+        "deterministic {det} vs fcfs {fcfs}, greedy {greedy}"
+    );
+    let o = rosa(&[
+        "optimize",
+        "--instance",
+        &instance,
+        "--method",
+        "sbo",
+        "--objective",
+        "et-cost",
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("sbo optimises makespan and unfairness"));
+    let o = rosa(&[
+        "optimize",
+        "--instance",
+        &instance,
+        "--method",
+        "sbo",
+        "--budget-evals",
+        "0",
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+}
+
+#[test]
+fn deterministic_et_cost_runs_on_or_library_instances() {
+    let airland = format!(
+        "{}/../shared/data/airland/airland1.txt",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    let cost = |method: &str| {
+        let o = rosa(&[
+            "optimize",
+            "--instance",
+            &airland,
+            "--method",
+            method,
+            "--budget-evals",
+            "2000",
+            "--json",
+        ]);
+        let v = json(&o);
+        assert_eq!(v["objective"], "et-cost");
+        v["objectives"]["et_cost"].as_f64().unwrap()
+    };
+    let (det, greedy) = (cost("deterministic"), cost("greedy"));
+    assert!(det <= greedy, "deterministic {det} vs greedy {greedy}");
+    // airland1's optimum is 700 on one runway.
+    assert!(det >= 700.0 - 1e-6);
+}
+
+#[test]
+fn study_prints_every_method_and_writes_the_plots() {
+    let dir = tempfile::tempdir().unwrap();
+    let plots = dir.path().join("plots");
+    let args = [
+        "study",
+        "--scenario",
+        "1",
+        "--seed",
+        "2",
+        "--reps",
+        "6",
+        "--budget-evals",
+        "400",
+        "--json",
+        "--plots",
+        plots.to_str().unwrap(),
+    ];
+    let a = json(&rosa(&args));
+    assert_eq!(a["scenario"], 1);
+    assert_eq!(a["window_minutes"], 20.0);
+    for method in ["fcfs", "deterministic", "sbo"] {
+        let m = &a["methods"][method];
+        for metric in [
+            "makespan_s",
+            "avg_takeoff_delay_s",
+            "max_takeoff_delay_s",
+            "avg_landing_delay_s",
+            "max_landing_delay_s",
+            "avg_sequence_change",
+            "compute_s_per_window",
+            "unfairness",
+        ] {
+            assert!(m[metric].is_number(), "{method}.{metric} missing");
+        }
+        assert_eq!(m["windows"].as_array().unwrap().len(), 3);
+        assert_eq!(m["day_violations"].as_array().unwrap().len(), 0, "{method}");
+        // The hour's flights land or take off within the period plus the maximum delay.
+        let makespan = m["makespan_s"].as_f64().unwrap();
+        assert!(
+            makespan > 2400.0 && makespan < 3600.0 + 900.0,
+            "{method} makespan {makespan}"
+        );
+    }
+    let sbo_windows = a["methods"]["sbo"]["windows"].as_array().unwrap();
+    assert!(
+        sbo_windows
+            .iter()
+            .all(|w| w["pareto"].as_array().is_some_and(|p| !p.is_empty()))
+    );
+    assert_eq!(a["published"]["sbo"]["makespan_s"], 3189.0);
+    for name in [
+        "pareto.svg",
+        "delay.svg",
+        "gantt-fcfs.svg",
+        "gantt-deterministic.svg",
+        "gantt-sbo.svg",
+    ] {
+        let text = std::fs::read_to_string(plots.join(name)).unwrap();
+        assert!(text.starts_with("<svg") && text.contains("<rect"), "{name}");
+    }
+    // Evaluation budgets make the study reproducible.
+    let b = json(&rosa(&args));
+    assert_eq!(
+        a["methods"]["sbo"]["makespan_s"],
+        b["methods"]["sbo"]["makespan_s"]
+    );
+    assert_eq!(
+        a["methods"]["sbo"]["windows"][0]["pareto"],
+        b["methods"]["sbo"]["windows"][0]["pareto"]
+    );
+    // Another window length gives another number of windows, and a table without --json.
+    let o = rosa(&[
+        "study",
+        "--scenario",
+        "2",
+        "--reps",
+        "4",
+        "--budget-evals",
+        "200",
+        "--window-minutes",
+        "30",
+    ]);
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(text.contains("2 windows of 30 min"), "{text}");
+    assert!(text.contains("pub SbO") && text.contains("makespan_s"));
+    let o = rosa(&["study", "--scenario", "9", "--budget-evals", "10"]);
+    assert_eq!(o.status.code(), Some(2));
+}
