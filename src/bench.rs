@@ -308,3 +308,95 @@ pub fn moo(
     }
     rows
 }
+
+/// One metric of `rosa bench study`: means over the seeds per method, and how often SbO did
+/// better (lower) than each peer.
+#[derive(Debug, Clone, Serialize)]
+pub struct StudyBenchRow {
+    pub scenario: u32,
+    pub metric: String,
+    pub seeds: usize,
+    pub fcfs: f64,
+    pub deterministic: f64,
+    pub sbo: f64,
+    /// Change of SbO's mean against FCFS's mean, in percent of |FCFS| (negative = better;
+    /// absent for compute time).
+    pub sbo_vs_fcfs_pct: Option<f64>,
+    pub sbo_better_than_fcfs: usize,
+    pub sbo_better_than_deterministic: usize,
+    /// The published SbO change against FCFS, in percent.
+    pub published_sbo_vs_fcfs_pct: Option<f64>,
+}
+
+/// Runs the study for each scenario and seeds `1..=seeds`.
+pub fn study(
+    config: &RosaConfig,
+    airport: &crate::airport::Airport,
+    scenarios: &[u32],
+    seeds: u64,
+    replications: u64,
+    budget: crate::optimizer::SearchBudget,
+) -> Result<Vec<StudyBenchRow>, crate::study::StudyError> {
+    use crate::study::{METHODS, StudyParams, TABLE_METRICS, published, run_study};
+    let mut rows = Vec::new();
+    for &scenario in scenarios {
+        // [metric][seed][method]
+        let mut values = vec![Vec::new(); TABLE_METRICS.len() + 1];
+        for seed in 1..=seeds {
+            let params = StudyParams {
+                scenario,
+                seed,
+                replications,
+                budget,
+                window_s: config.traffic.window_s,
+            };
+            let study = run_study(config, airport, &params)?;
+            for (k, metric) in TABLE_METRICS.iter().enumerate() {
+                values[k].push(
+                    study
+                        .methods
+                        .iter()
+                        .map(|m| m.summary(metric).map_or(f64::NAN, |s| s.mean))
+                        .collect::<Vec<f64>>(),
+                );
+            }
+            values[TABLE_METRICS.len()].push(
+                study
+                    .methods
+                    .iter()
+                    .map(|m| m.compute_s_per_window())
+                    .collect(),
+            );
+        }
+        let names = TABLE_METRICS
+            .iter()
+            .copied()
+            .chain(["compute_s_per_window"]);
+        for (k, metric) in names.enumerate() {
+            let per_seed = &values[k];
+            let n = per_seed.len().max(1) as f64;
+            let mean = |m: usize| per_seed.iter().map(|v| v[m]).sum::<f64>() / n;
+            let (fcfs, det, sbo) = (mean(0), mean(1), mean(2));
+            let pct = |a: f64, b: f64| 100.0 * (a - b) / b.abs();
+            rows.push(StudyBenchRow {
+                scenario,
+                metric: metric.to_string(),
+                seeds: per_seed.len(),
+                fcfs,
+                deterministic: det,
+                sbo,
+                sbo_vs_fcfs_pct: (metric != "compute_s_per_window")
+                    .then(|| pct(sbo, fcfs))
+                    .filter(|v| v.is_finite()),
+                sbo_better_than_fcfs: per_seed.iter().filter(|v| v[2] < v[0]).count(),
+                sbo_better_than_deterministic: per_seed.iter().filter(|v| v[2] < v[1]).count(),
+                published_sbo_vs_fcfs_pct: published(scenario)
+                    .filter(|_| metric != "compute_s_per_window")
+                    .map(|p| pct(p[2][k], p[0][k]))
+                    .filter(|v| v.is_finite()),
+            });
+        }
+        debug_assert_eq!(METHODS.len(), 3);
+    }
+    Ok(rows)
+}

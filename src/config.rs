@@ -115,6 +115,8 @@ impl Default for SedrConfig {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct OptimizerConfig {
+    /// SbO's first objective: "makespan" (SPEC §1) or "mean-delay".
+    pub throughput: crate::problems::runway::Throughput,
     /// Wall-clock budget per window when no evaluation budget is given.
     pub budget_ms: u64,
     /// Weights of the normalised (makespan, unfairness) choosing the recommended schedule.
@@ -134,6 +136,7 @@ pub struct OptimizerConfig {
 impl Default for OptimizerConfig {
     fn default() -> Self {
         OptimizerConfig {
+            throughput: crate::problems::runway::Throughput::Makespan,
             budget_ms: 5000,
             recommend_weights: [0.75, 0.25],
             penalty_s: 3600.0,

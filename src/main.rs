@@ -226,6 +226,21 @@ enum BenchCommand {
         #[arg(long)]
         json: bool,
     },
+    /// The study over several seeds and scenarios: SbO against FCFS and deterministic.
+    Study {
+        /// Scenarios, comma-separated.
+        #[arg(long, default_value = "1,2,3", value_delimiter = ',')]
+        scenarios: Vec<u32>,
+        /// Seeds 1..=N per scenario.
+        #[arg(long, default_value_t = 5)]
+        seeds: u64,
+        #[arg(long, default_value_t = 50)]
+        reps: u64,
+        #[command(flatten)]
+        budget: BudgetArgs,
+        #[arg(long)]
+        json: bool,
+    },
     /// Replications per second of the simulation for a generated IAD window.
     Sim {
         #[arg(long, default_value_t = 50)]
@@ -417,6 +432,23 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
             }
             let rows = bench::moo(&functions, &noise, evals, runs, seed, &config.search);
             emit(json, &rows, || report::moo_table(&rows))?;
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Bench(BenchCommand::Study {
+            scenarios,
+            seeds,
+            reps,
+            budget,
+            json,
+        }) => {
+            if seeds == 0 || reps == 0 {
+                return Err(bad("--seeds and --reps must be at least 1"));
+            }
+            let airport = config.airport(&config.traffic.airport, None).map_err(bad)?;
+            let budget = budget.resolve(&config)?;
+            let rows = bench::study(&config, &airport, &scenarios, seeds, reps, budget)
+                .map_err(study_error)?;
+            emit(json, &rows, || report::study_bench_table(&rows))?;
             Ok(ExitCode::SUCCESS)
         }
         Command::Bench(BenchCommand::Sim {
@@ -676,6 +708,14 @@ fn simulate(args: SimulateArgs, config: &RosaConfig) -> anyhow::Result<ExitCode>
     Ok(ExitCode::SUCCESS)
 }
 
+/// Bad study input is the user's (exit 2); an unsafe schedule is rosa's (exit 1).
+fn study_error(e: rosa::study::StudyError) -> anyhow::Error {
+    match e {
+        rosa::study::StudyError::Input(m) => bad(m),
+        rosa::study::StudyError::Unsafe(u) => anyhow::Error::from(u),
+    }
+}
+
 fn study(args: StudyArgs, config: &RosaConfig) -> anyhow::Result<ExitCode> {
     if args.reps == 0 {
         return Err(bad("--reps must be at least 1"));
@@ -698,10 +738,7 @@ fn study(args: StudyArgs, config: &RosaConfig) -> anyhow::Result<ExitCode> {
         budget: args.budget.resolve(config)?,
         window_s: args.window_minutes * 60.0,
     };
-    let study = rosa::study::run_study(config, &airport, &params).map_err(|e| match e {
-        rosa::study::StudyError::Input(m) => bad(m),
-        rosa::study::StudyError::Unsafe(u) => anyhow::Error::from(u),
-    })?;
+    let study = rosa::study::run_study(config, &airport, &params).map_err(study_error)?;
     if let Some(dir) = &args.plots {
         let written = rosa::plots::study_plots(&study, dir)
             .map_err(|e| anyhow::anyhow!("writing plots to {}: {e}", dir.display()))?;

@@ -2,7 +2,7 @@
 //!
 //! - f1 makespan: start of the last runway operation;
 //! - f2 unfairness: `Σ |shift_j| · (t_j − δ_j)²`, shift = realised position − FCFS position;
-//! - total deviation `Σ |t_j − δ_j|` (the deterministic baseline's objective);
+//! - total deviation `Σ |t_j − δ_j|` (the deterministic baseline's objective) and mean delay;
 //! - OR-Library cost `Σ g_j·max(0, δ_j − t_j) + h_j·max(0, t_j − δ_j)`.
 
 use serde::Serialize;
@@ -14,6 +14,8 @@ pub struct Objectives {
     pub makespan_s: Seconds,
     pub unfairness: f64,
     pub total_deviation_s: Seconds,
+    /// Mean of t − δ (negative = early on average).
+    pub mean_delay_s: Seconds,
     /// Present when every flight has cost weights.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub et_cost: Option<f64>,
@@ -71,6 +73,13 @@ pub fn evaluate(instance: &Instance, schedule: &Schedule) -> Objectives {
         .zip(&t)
         .map(|(f, t)| (t - f.target_s).abs())
         .sum();
+    let mean_delay_s = instance
+        .flights
+        .iter()
+        .zip(&t)
+        .map(|(f, t)| t - f.target_s)
+        .sum::<f64>()
+        / instance.flights.len().max(1) as f64;
     let et_cost = instance.has_cost_weights().then(|| {
         instance
             .flights
@@ -86,6 +95,7 @@ pub fn evaluate(instance: &Instance, schedule: &Schedule) -> Objectives {
         makespan_s,
         unfairness,
         total_deviation_s,
+        mean_delay_s,
         et_cost,
     }
 }

@@ -76,6 +76,7 @@ pub struct SearchReport {
 
 fn settings(config: &RosaConfig) -> RunwaySettings {
     RunwaySettings {
+        throughput: config.optimizer.throughput,
         move_span: config.optimizer.move_span,
         max_position_shift: config.optimizer.max_position_shift,
         penalty_s: config.optimizer.penalty_s,

@@ -435,3 +435,38 @@ pub fn study_table(study: &crate::study::Study) -> String {
     }
     out
 }
+
+/// `rosa bench study` without `--json`.
+pub fn study_bench_table(rows: &[crate::bench::StudyBenchRow]) -> String {
+    let mut out = format!(
+        "{:<3} {:<22} {:>5} {:>10} {:>10} {:>10} {:>9} {:>9} {:>11} {:>9}\n",
+        "sc",
+        "metric",
+        "seeds",
+        "FCFS",
+        "det",
+        "SbO",
+        "SbO/FCFS",
+        "published",
+        "SbO<FCFS",
+        "SbO<det"
+    );
+    for r in rows {
+        out += &format!(
+            "{:<3} {:<22} {:>5} {:>10.1} {:>10.1} {:>10.1} {:>9} {:>9} {:>11} {:>9}\n",
+            r.scenario,
+            r.metric,
+            r.seeds,
+            r.fcfs,
+            r.deterministic,
+            r.sbo,
+            r.sbo_vs_fcfs_pct
+                .map_or("—".to_string(), |p| format!("{p:+.1}%")),
+            r.published_sbo_vs_fcfs_pct
+                .map_or("—".to_string(), |p| format!("{p:+.1}%")),
+            format!("{}/{}", r.sbo_better_than_fcfs, r.seeds),
+            format!("{}/{}", r.sbo_better_than_deterministic, r.seeds),
+        );
+    }
+    out
+}

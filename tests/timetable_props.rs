@@ -316,7 +316,7 @@ proptest! {
         use rosa::search::{FrequencyMemory, Problem};
         let g = greedy(&instance, &GreedyConfig::default(), TimingPolicy::Earliest);
         let f = fcfs(&instance, TimingPolicy::Earliest);
-        let settings = RunwaySettings { move_span: 3, max_position_shift: None, penalty_s: 3600.0 };
+        let settings = RunwaySettings { throughput: rosa::problems::runway::Throughput::Makespan, move_span: 3, max_position_shift: None, penalty_s: 3600.0 };
         let problem = RunwayProblem::new(&instance, Scoring::Deviation, TimingPolicy::Earliest, settings, &[&g.schedule, &f.schedule]);
         let mut rng = rand::rngs::StdRng::seed_from_u64(seed);
         let memory = FrequencyMemory::default();

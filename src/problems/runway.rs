@@ -94,9 +94,21 @@ pub enum Scoring {
     EtCost,
 }
 
+/// SbO's first objective.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Throughput {
+    /// Start of the window's last operation (SPEC §1's f1).
+    Makespan,
+    /// Mean delay (start − target) over the window's flights.
+    MeanDelay,
+}
+
 /// Problem settings (config `[optimizer]`).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RunwaySettings {
+    /// What SbO's f1 measures.
+    pub throughput: Throughput,
     /// How far (in positions of its runway's sequence) a move takes a flight.
     pub move_span: usize,
     /// Constrained position shifting: |realised − FCFS position| ≤ this, when set.
@@ -116,6 +128,8 @@ pub struct RunwayProblem<'a> {
     /// Per flight: the runways that take its operation.
     runways_for: Vec<Vec<u8>>,
     replications: AtomicU64,
+    /// Arrivals and departures in the instance (weights of the mean delay).
+    operations: (f64, f64),
 }
 
 /// Why a candidate was rejected before simulation.
@@ -173,6 +187,18 @@ impl<'a> RunwayProblem<'a> {
                 .map(|f| instance.runways_for(f).map(|r| r as u8).collect())
                 .collect(),
             replications: AtomicU64::new(0),
+            operations: (
+                instance
+                    .flights
+                    .iter()
+                    .filter(|f| f.operation == crate::model::Operation::Arrival)
+                    .count() as f64,
+                instance
+                    .flights
+                    .iter()
+                    .filter(|f| f.operation == crate::model::Operation::Departure)
+                    .count() as f64,
+            ),
         }
     }
 
@@ -224,7 +250,14 @@ impl<'a> RunwayProblem<'a> {
         } else {
             0.0
         };
-        [m.makespan_s + p, m.unfairness + p * self.settings.penalty_s]
+        let f1 = match self.settings.throughput {
+            Throughput::Makespan => m.makespan_s,
+            Throughput::MeanDelay => {
+                let (a, d) = self.operations;
+                (m.avg_landing_delay_s * a + m.avg_takeoff_delay_s * d) / (a + d).max(1.0)
+            }
+        };
+        [f1 + p, m.unfairness + p * self.settings.penalty_s]
     }
 
     /// Sample k: replication k, or the mean of the antithetic pair 2k, 2k + 1.
