@@ -111,6 +111,28 @@ impl Default for SedrConfig {
     }
 }
 
+/// `rosa run` and the recorder.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RunConfig {
+    /// The day replayed by `rosa run` without `--replay` (relative to the working directory).
+    pub replay: String,
+    /// Where recordings go (`<dir>/<timestamp>.mcap`).
+    pub record_dir: String,
+    /// The recorder closes a chunk at least this often (a crash loses at most this much).
+    pub flush_ms: u64,
+}
+
+impl Default for RunConfig {
+    fn default() -> Self {
+        RunConfig {
+            replay: "replay/iad-day.mcap".into(),
+            record_dir: "runs".into(),
+            flush_ms: 1000,
+        }
+    }
+}
+
 /// The search-based runway methods (`--method deterministic|sbo`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -169,6 +191,10 @@ pub struct RosaConfig {
     pub sedr: SedrConfig,
     pub search: crate::search::SearchParams,
     pub optimizer: OptimizerConfig,
+    pub horizon: crate::horizon::HorizonConfig,
+    pub bus: crate::bus::session::BusConfig,
+    pub day: crate::day::DayConfig,
+    pub run: RunConfig,
     /// Directory holding `airports/`; None = the shipped defaults compiled into the binary.
     #[serde(skip)]
     pub dir: Option<PathBuf>,

@@ -7,15 +7,21 @@
 
 pub mod airport;
 pub mod bench;
+pub mod bus;
 pub mod checker;
 pub mod config;
+pub mod day;
+pub mod decide;
 pub mod heuristics;
+pub mod horizon;
 pub mod io;
 pub mod model;
+pub mod nodes;
 pub mod objectives;
 pub mod optimizer;
 pub mod plots;
 pub mod problems;
+pub mod recording;
 pub mod report;
 pub mod search;
 pub mod sim;

@@ -38,11 +38,126 @@ enum Command {
     /// Generate synthetic traffic.
     #[command(subcommand)]
     Generate(GenerateCommand),
+    /// The streaming system in one process: replay a day through every node, record it.
+    Run(RunArgs),
+    /// One node of the streaming system on its own (join others through `[bus]` endpoints).
+    #[command(subcommand)]
+    Node(NodeCommand),
     /// The published IAD study: FCFS, deterministic and SbO in rolling horizon, simulated.
     Study(StudyArgs),
     /// Benchmarks.
     #[command(subcommand)]
     Bench(BenchCommand),
+}
+
+/// Where the bus session listens and connects (overrides `[bus]`).
+#[derive(Args, Clone)]
+struct BusArgs {
+    /// zenoh endpoint to listen on (repeatable), e.g. tcp/127.0.0.1:7447.
+    #[arg(long)]
+    listen: Vec<String>,
+    /// zenoh endpoint to connect to (repeatable).
+    #[arg(long)]
+    connect: Vec<String>,
+}
+
+impl BusArgs {
+    fn apply(&self, config: &mut RosaConfig) {
+        if !self.listen.is_empty() {
+            config.bus.listen = self.listen.clone();
+        }
+        if !self.connect.is_empty() {
+            config.bus.connect = self.connect.clone();
+        }
+    }
+}
+
+#[derive(Args, Clone)]
+struct ReplayArgs {
+    /// MCAP file to replay (default: `run.replay`, the shipped day).
+    #[arg(long)]
+    replay: Option<PathBuf>,
+    /// Bus seconds per wall second (default: as fast as the pipeline allows).
+    #[arg(long, conflicts_with = "max")]
+    rate: Option<f64>,
+    /// As fast as the pipeline allows, waiting for each window's decision (the default).
+    #[arg(long)]
+    max: bool,
+    /// Skip this many bus seconds from the file's first message.
+    #[arg(long, default_value_t = 0.0)]
+    start_offset: f64,
+    /// Stop this many bus seconds after the file's first message.
+    #[arg(long)]
+    until: Option<f64>,
+    /// Topics to replay (suffixes after rosa/<airport>/), comma-separated.
+    #[arg(
+        long,
+        value_delimiter = ',',
+        default_value = "flight-arrival,flight-update,flight-cancel"
+    )]
+    topics: Vec<String>,
+    /// Play the file this many times, each pass shifted in time (ids suffixed #n).
+    #[arg(long = "loop", default_value_t = 1)]
+    passes: u32,
+}
+
+#[derive(Args)]
+struct RunArgs {
+    #[command(flatten)]
+    replay: ReplayArgs,
+    /// Recording to write (default: run.record_dir/<UTC timestamp>.mcap).
+    #[arg(long)]
+    record: Option<PathBuf>,
+    /// Do not record.
+    #[arg(long, conflicts_with = "record")]
+    no_record: bool,
+    #[command(flatten)]
+    budget: BudgetArgs,
+    #[command(flatten)]
+    bus: BusArgs,
+    /// Airport (default: `traffic.airport`).
+    #[arg(long)]
+    airport: Option<String>,
+    #[arg(long)]
+    json: bool,
+}
+
+#[derive(Subcommand)]
+enum NodeCommand {
+    /// Flight announcements in, sealed windows out.
+    Horizon {
+        #[command(flatten)]
+        bus: BusArgs,
+        #[command(flatten)]
+        budget: BudgetArgs,
+    },
+    /// Sealed windows in, checked recommendations out.
+    Optimizer {
+        #[command(flatten)]
+        bus: BusArgs,
+    },
+    /// Everything under rosa/<airport>/** to MCAP.
+    Recorder {
+        #[command(flatten)]
+        bus: BusArgs,
+        /// The recording to write.
+        #[arg(long)]
+        out: PathBuf,
+        /// Stop once the last window's decision is recorded (otherwise: on Ctrl-C).
+        #[arg(long)]
+        stop_after_last: bool,
+    },
+    /// An MCAP file's inputs onto the bus.
+    Replay {
+        #[command(flatten)]
+        replay: ReplayArgs,
+        #[command(flatten)]
+        bus: BusArgs,
+        /// Seconds to wait for a subscriber of the flight announcements (the horizon
+        /// manager) before starting.
+        #[arg(long, default_value_t = 30.0)]
+        wait_for_subscribers: f64,
+    },
 }
 
 #[derive(Args)]
@@ -182,6 +297,19 @@ struct CheckArgs {
 
 #[derive(Subcommand)]
 enum GenerateCommand {
+    /// A synthetic IAD day of flight announcements as MCAP (what `rosa run` replays).
+    Day {
+        /// Local date, YYYY-MM-DD.
+        #[arg(long)]
+        date: String,
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Airport name or .toml path (default: `traffic.airport`).
+        #[arg(long)]
+        airport: Option<String>,
+        #[arg(long)]
+        out: PathBuf,
+    },
     /// Poisson traffic for one of the airport's scenarios (SPEC §2.5).
     Scenario {
         #[arg(long)]
@@ -356,6 +484,31 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Check(args) => check_schedule(args, &config),
         Command::Simulate(args) => simulate(args, &config),
         Command::Study(args) => study(args, &config),
+        Command::Run(args) => run_all(args, config),
+        Command::Node(node) => run_node(node, config),
+        Command::Generate(GenerateCommand::Day {
+            date,
+            seed,
+            airport,
+            out,
+        }) => {
+            let name = airport.unwrap_or_else(|| config.traffic.airport.clone());
+            let airport = config.airport(&name, None).map_err(bad)?;
+            let summary = rosa::day::generate(&config, &airport, &name, &date, seed, &out)
+                .map_err(|e| match e {
+                    rosa::day::DayError::Input(m) => bad(m),
+                    other => anyhow::Error::from(other),
+                })?;
+            eprintln!(
+                "wrote {} arrivals and {} departures ({} to {}) to {}",
+                summary.arrivals,
+                summary.departures,
+                rosa::nodes::run::format_utc(summary.first_ms),
+                rosa::nodes::run::format_utc(summary.last_ms),
+                out.display()
+            );
+            Ok(ExitCode::SUCCESS)
+        }
         Command::Bench(BenchCommand::Score { problem, solutions }) => {
             use rosa::problems::benchmarks::{Function, Quality};
             let function = Function::parse(&problem).ok_or_else(|| {
@@ -704,6 +857,209 @@ fn simulate(args: SimulateArgs, config: &RosaConfig) -> anyhow::Result<ExitCode>
             "{}",
             report::evaluation_table(&instance, &source, &evaluation, args.deterministic)
         );
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+fn runtime() -> anyhow::Result<tokio::runtime::Runtime> {
+    Ok(tokio::runtime::Builder::new_multi_thread()
+        .worker_threads(2)
+        .enable_all()
+        .build()?)
+}
+
+fn topics_of(names: &[String]) -> anyhow::Result<Vec<rosa::bus::Topic>> {
+    names
+        .iter()
+        .map(|n| {
+            rosa::bus::Topic::ALL
+                .into_iter()
+                .find(|t| t.suffix() == n.trim())
+                .ok_or_else(|| {
+                    bad(format!(
+                        "--topics: unknown topic \"{n}\" (known: {})",
+                        rosa::bus::Topic::ALL.map(|t| t.suffix()).join(", ")
+                    ))
+                })
+        })
+        .collect()
+}
+
+fn replay_options(
+    args: &ReplayArgs,
+    config: &RosaConfig,
+) -> anyhow::Result<rosa::nodes::replay::ReplayOptions> {
+    if let Some(r) = args.rate
+        && !(r.is_finite() && r > 0.0)
+    {
+        return Err(bad(format!("--rate must be a positive number, found {r}")));
+    }
+    let file = args
+        .replay
+        .clone()
+        .unwrap_or_else(|| PathBuf::from(&config.run.replay));
+    if !file.is_file() {
+        return Err(bad(format!("{}: no such replay file", file.display())));
+    }
+    Ok(rosa::nodes::replay::ReplayOptions {
+        file,
+        rate: args.rate,
+        start_offset_s: args.start_offset,
+        until_s: args.until,
+        topics: topics_of(&args.topics)?,
+        passes: args.passes.max(1),
+        horizon: config.horizon.clone(),
+        decision_timeout: std::time::Duration::from_secs_f64(
+            config.horizon.decision_timeout_s.max(1.0) * 2.0,
+        ),
+    })
+}
+
+/// The horizon's budget: the command line's, else `[horizon]`'s.
+fn window_budget(
+    args: BudgetArgs,
+    config: &RosaConfig,
+) -> anyhow::Result<rosa::bus::messages::BudgetSpec> {
+    if args.budget_evals.is_none() && args.budget_ms.is_none() {
+        return Ok(config.horizon.budget());
+    }
+    let b = args.resolve(config)?;
+    Ok(rosa::bus::messages::BudgetSpec {
+        evaluations: b.evaluations,
+        wall_ms: b.wall_ms,
+    })
+}
+
+fn run_all(args: RunArgs, mut config: RosaConfig) -> anyhow::Result<ExitCode> {
+    args.bus.apply(&mut config);
+    let name = args
+        .airport
+        .clone()
+        .unwrap_or_else(|| config.traffic.airport.clone());
+    let airport = config.airport(&name, None).map_err(bad)?;
+    let options = rosa::nodes::run::RunOptions {
+        replay: replay_options(&args.replay, &config)?,
+        record: if args.no_record {
+            None
+        } else {
+            Some(
+                args.record
+                    .clone()
+                    .unwrap_or_else(|| rosa::nodes::run::default_recording(&config.run.record_dir)),
+            )
+        },
+        budget: window_budget(args.budget, &config)?,
+        progress: !args.json,
+    };
+    let summary = runtime()?.block_on(async {
+        let session = rosa::bus::session::open(&config.bus).await?;
+        let summary =
+            rosa::nodes::run::run(session.clone(), &config, airport, &name, options).await;
+        let _ = session.close().await;
+        anyhow::Ok(summary?)
+    })?;
+    emit(args.json, &summary, || report::run_table(&summary))?;
+    Ok(ExitCode::SUCCESS)
+}
+
+fn run_node(node: NodeCommand, mut config: RosaConfig) -> anyhow::Result<ExitCode> {
+    use rosa::bus::keys::Keys;
+    let name = config.traffic.airport.clone();
+    let airport = config.airport(&name, None).map_err(bad)?;
+    let keys = Keys::new(&name);
+    let rt = runtime()?;
+    match node {
+        NodeCommand::Horizon { bus, budget } => {
+            bus.apply(&mut config);
+            let budget = window_budget(budget, &config)?;
+            let (template, classes) =
+                rosa::nodes::run::window_template(&config, &airport, &name, budget).map_err(bad)?;
+            let horizon = rosa::horizon::Horizon::new(config.horizon.clone(), template, classes);
+            let stats = rt.block_on(async {
+                let session = rosa::bus::session::open(&config.bus).await?;
+                let (_stop, rx) = tokio::sync::watch::channel(false);
+                let stats = rosa::nodes::horizon::run(session.clone(), keys, horizon, rx).await?;
+                let _ = session.close().await;
+                anyhow::Ok(stats)
+            })?;
+            println!("{}", serde_json::to_string(&stats)?);
+        }
+        NodeCommand::Optimizer { bus } => {
+            bus.apply(&mut config);
+            let ctx =
+                std::sync::Arc::new(rosa::decide::DecisionContext::new(config.clone(), airport));
+            let stats = rt.block_on(async {
+                let session = rosa::bus::session::open(&config.bus).await?;
+                let (_stop, rx) = tokio::sync::watch::channel(false);
+                let stats = rosa::nodes::optimizer::run(session.clone(), keys, ctx, rx).await?;
+                let _ = session.close().await;
+                anyhow::Ok(stats)
+            })?;
+            println!(
+                "{{\"decided\": {}, \"failed\": {}}}",
+                stats.decided, stats.failed
+            );
+        }
+        NodeCommand::Recorder {
+            bus,
+            out,
+            stop_after_last,
+        } => {
+            bus.apply(&mut config);
+            let flush = std::time::Duration::from_millis(config.run.flush_ms.max(1));
+            let count = rt.block_on(async {
+                let session = rosa::bus::session::open(&config.bus).await?;
+                let mut meta = std::collections::BTreeMap::new();
+                meta.insert("airport".to_string(), name.to_lowercase());
+                meta.insert(
+                    "code_version".to_string(),
+                    env!("CARGO_PKG_VERSION").to_string(),
+                );
+                let recorder =
+                    rosa::nodes::recorder::Recorder::start(&session, &keys, &out, meta, flush)
+                        .await?;
+                eprintln!("recording {} to {}", keys.all(), out.display());
+                if stop_after_last {
+                    let mut inbox = rosa::nodes::Inbox::subscribe(
+                        &session,
+                        &[keys.key(rosa::bus::Topic::Recommended)],
+                    )
+                    .await?;
+                    while let Some(m) = inbox.rx.recv().await {
+                        if rosa::bus::decode::<rosa::bus::messages::RecommendedSchedule>(&m.payload)
+                            .is_ok_and(|r| r.last)
+                        {
+                            break;
+                        }
+                    }
+                    tokio::time::sleep(std::time::Duration::from_millis(300)).await;
+                } else {
+                    tokio::signal::ctrl_c().await?;
+                }
+                let count = recorder.stop()?;
+                let _ = session.close().await;
+                anyhow::Ok(count)
+            })?;
+            eprintln!("recorded {count} messages to {}", out.display());
+        }
+        NodeCommand::Replay {
+            replay,
+            bus,
+            wait_for_subscribers,
+        } => {
+            bus.apply(&mut config);
+            let options = replay_options(&replay, &config)?;
+            let stats = rt.block_on(async {
+                let session = rosa::bus::session::open(&config.bus).await?;
+                if !rosa::nodes::replay::wait_for_subscribers(&session, &keys, std::time::Duration::from_secs_f64(wait_for_subscribers.max(0.0))).await? {
+                    eprintln!("rosa: warning: nobody subscribes to the flight announcements; replaying anyway");
+                }
+                let stats = rosa::nodes::replay::run(&session, &keys, &options).await?;
+                let _ = session.close().await;
+                anyhow::Ok(stats)
+            })?;
+            println!("{}", serde_json::to_string(&stats)?);
+        }
     }
     Ok(ExitCode::SUCCESS)
 }

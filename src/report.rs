@@ -470,3 +470,80 @@ pub fn study_bench_table(rows: &[crate::bench::StudyBenchRow]) -> String {
     }
     out
 }
+
+/// `rosa run` without `--json`.
+pub fn run_table(s: &crate::nodes::run::RunSummary) -> String {
+    let time = |ms: Option<i64>| ms.map_or("—".to_string(), crate::nodes::run::format_utc);
+    let budget = match (s.budget.evaluations, s.budget.wall_ms) {
+        (Some(e), _) => format!("{e} evaluations per window (reproducible)"),
+        (None, Some(ms)) => format!("{ms} ms per window (wall clock)"),
+        _ => "none".into(),
+    };
+    let mut out = String::new();
+    let row = |out: &mut String, k: &str, v: String| *out += &format!("{k:<34} {v}\n");
+    row(
+        &mut out,
+        "bus time",
+        format!("{} → {}", time(s.bus_start_ms), time(s.bus_end_ms)),
+    );
+    row(
+        &mut out,
+        "method / budget",
+        format!("{} / {budget}", s.method),
+    );
+    row(&mut out, "windows decided", s.windows.to_string());
+    row(&mut out, "flights scheduled", s.flights.to_string());
+    row(
+        &mut out,
+        "schedules published",
+        s.schedules_published.to_string(),
+    );
+    row(
+        &mut out,
+        "late announcements (next window)",
+        s.late_flights.to_string(),
+    );
+    row(&mut out, "planned after due time", s.due_missed.to_string());
+    row(&mut out, "rejected inputs", s.rejected.to_string());
+    row(&mut out, "greedy fallbacks", s.fell_back.to_string());
+    row(
+        &mut out,
+        "makespan gain vs FCFS (mean/window)",
+        format!("{:+.2} %", s.makespan_gain_vs_fcfs_pct),
+    );
+    row(
+        &mut out,
+        "mean planned delay",
+        format!(
+            "{:.1} s (FCFS {:.1} s)",
+            s.mean_delay_s, s.fcfs_mean_delay_s
+        ),
+    );
+    row(
+        &mut out,
+        "compute per window",
+        format!(
+            "mean {:.0} ms, max {:.0} ms",
+            s.timing.compute_ms_mean, s.timing.compute_ms_max
+        ),
+    );
+    row(
+        &mut out,
+        "seal → publication latency",
+        format!(
+            "p50 {:.0} ms, p99 {:.0} ms",
+            s.timing.latency_ms_p50, s.timing.latency_ms_p99
+        ),
+    );
+    row(&mut out, "deadlines missed", s.deadlines_missed.to_string());
+    row(
+        &mut out,
+        "recording",
+        match &s.recording {
+            Some(p) => format!("{p} ({} messages)", s.recorded_messages),
+            None => "off".into(),
+        },
+    );
+    row(&mut out, "wall time", format!("{:.1} s", s.wall_s));
+    out
+}

@@ -26,6 +26,31 @@ fn round_tenth(t: f64) -> f64 {
     (t * 10.0).round() / 10.0
 }
 
+/// When a flight with runway target `target` enters the system (terminal area or holding
+/// area) and the earliest it can use the runway.
+pub fn entry_and_ready(
+    airport: &Airport,
+    traffic: &crate::config::TrafficConfig,
+    operation: Operation,
+    class: WakeClass,
+    target: f64,
+) -> (f64, f64) {
+    match operation {
+        Operation::Arrival => {
+            let approach = airport.approach_s(class);
+            let entry = target - approach;
+            (
+                entry,
+                entry + approach / (1.0 + traffic.arrival_max_speedup),
+            )
+        }
+        Operation::Departure => {
+            let ready = target - traffic.departure_ready_margin_s;
+            (ready - airport.holding_to_roll_s(), ready)
+        }
+    }
+}
+
 /// Generates the scenario's traffic. `window` keeps only the flights whose target lies in
 /// that window of the period.
 pub fn generate(
@@ -77,20 +102,8 @@ pub fn generate(
             let class = WakeClass(mix.sample(&mut rng) as u8);
             number += 1;
             let target = round_tenth(t);
-            let (system_arrival, ready) = match operation {
-                Operation::Arrival => {
-                    let approach = airport.approach_s(class);
-                    let entry = target - approach;
-                    (
-                        entry,
-                        entry + approach / (1.0 + traffic.arrival_max_speedup),
-                    )
-                }
-                Operation::Departure => {
-                    let ready = target - traffic.departure_ready_margin_s;
-                    (ready - airport.holding_to_roll_s(), ready)
-                }
-            };
+            let (system_arrival, ready) =
+                entry_and_ready(airport, traffic, operation, class, target);
             if window.is_some_and(|w| !w.contains(target)) {
                 continue;
             }

@@ -1,0 +1,93 @@
+//! Key expressions of one airport's bus, and the message type each carries (the recorder
+//! names the type in its schema records; replay knows which are inputs).
+
+/// The topics under `rosa/<airport>/`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Topic {
+    FlightArrival,
+    FlightUpdate,
+    FlightCancel,
+    Window,
+    Recommended,
+    Pareto,
+    Errors,
+    Clock,
+}
+
+impl Topic {
+    pub const ALL: [Topic; 8] = [
+        Topic::FlightArrival,
+        Topic::FlightUpdate,
+        Topic::FlightCancel,
+        Topic::Window,
+        Topic::Recommended,
+        Topic::Pareto,
+        Topic::Errors,
+        Topic::Clock,
+    ];
+
+    /// The inputs a replay republishes by default.
+    pub const INPUTS: [Topic; 3] = [
+        Topic::FlightArrival,
+        Topic::FlightUpdate,
+        Topic::FlightCancel,
+    ];
+
+    /// The key after `rosa/<airport>/`.
+    pub fn suffix(self) -> &'static str {
+        match self {
+            Topic::FlightArrival => "flight-arrival",
+            Topic::FlightUpdate => "flight-update",
+            Topic::FlightCancel => "flight-cancel",
+            Topic::Window => "horizon/window",
+            Topic::Recommended => "schedule/recommended",
+            Topic::Pareto => "schedule/pareto",
+            Topic::Errors => "errors",
+            Topic::Clock => "clock",
+        }
+    }
+
+    /// The Rust type of the messages on this topic.
+    pub fn type_name(self) -> &'static str {
+        match self {
+            Topic::FlightArrival => "rosa::bus::messages::FlightAnnouncement",
+            Topic::FlightUpdate => "rosa::bus::messages::FlightUpdate",
+            Topic::FlightCancel => "rosa::bus::messages::FlightCancellation",
+            Topic::Window => "rosa::bus::messages::SealedWindow",
+            Topic::Recommended => "rosa::bus::messages::RecommendedSchedule",
+            Topic::Pareto => "rosa::bus::messages::ParetoSet",
+            Topic::Errors => "rosa::bus::messages::Rejected",
+            Topic::Clock => "rosa::bus::messages::ClockTick",
+        }
+    }
+}
+
+/// Key expressions for one airport.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Keys {
+    prefix: String,
+}
+
+impl Keys {
+    /// `airport` is lower-cased (`iad` → `rosa/iad/...`).
+    pub fn new(airport: &str) -> Keys {
+        Keys {
+            prefix: format!("rosa/{}", airport.to_lowercase()),
+        }
+    }
+
+    pub fn key(&self, topic: Topic) -> String {
+        format!("{}/{}", self.prefix, topic.suffix())
+    }
+
+    /// Everything of this airport (what the recorder subscribes to).
+    pub fn all(&self) -> String {
+        format!("{}/**", self.prefix)
+    }
+
+    /// The topic of a full key of this airport, if it is one.
+    pub fn topic_of(&self, key: &str) -> Option<Topic> {
+        let suffix = key.strip_prefix(&self.prefix)?.strip_prefix('/')?;
+        Topic::ALL.into_iter().find(|t| t.suffix() == suffix)
+    }
+}

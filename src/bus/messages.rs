@@ -1,0 +1,261 @@
+//! The messages on rosa's bus. Every one starts with a [`Header`]: the schema version (a
+//! reader refuses versions it does not know) and the bus time the message speaks for.
+//! Times are integer milliseconds since the Unix epoch (UTC).
+
+use serde::{Deserialize, Serialize};
+
+/// The version of every message type below; bump it when any of them changes shape.
+pub const SCHEMA_VERSION: u16 = 1;
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Header {
+    pub schema: u16,
+    /// The time this message is about on the bus clock (replayed or live).
+    pub bus_time_ms: i64,
+}
+
+impl Header {
+    pub fn at(bus_time_ms: i64) -> Header {
+        Header {
+            schema: SCHEMA_VERSION,
+            bus_time_ms,
+        }
+    }
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum OperationKind {
+    Arrival,
+    Departure,
+}
+
+impl From<crate::model::Operation> for OperationKind {
+    fn from(op: crate::model::Operation) -> Self {
+        match op {
+            crate::model::Operation::Arrival => OperationKind::Arrival,
+            crate::model::Operation::Departure => OperationKind::Departure,
+        }
+    }
+}
+
+impl From<OperationKind> for crate::model::Operation {
+    fn from(op: OperationKind) -> Self {
+        match op {
+            OperationKind::Arrival => crate::model::Operation::Arrival,
+            OperationKind::Departure => crate::model::Operation::Departure,
+        }
+    }
+}
+
+/// A flight entering the system: an arrival at the terminal-area boundary, a departure at
+/// the runway holding area (or ready to taxi), with its estimated runway time.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct FlightAnnouncement {
+    pub header: Header,
+    pub flight_id: String,
+    pub callsign: Option<String>,
+    pub icao_type: Option<String>,
+    pub operation: OperationKind,
+    pub wake_class: String,
+    /// The class is the configured default because the type was unknown.
+    pub wake_class_assumed: bool,
+    /// Terminal-area entry (arrivals) or holding-area arrival (departures).
+    pub system_arrival_ms: i64,
+    /// Earliest possible runway time.
+    pub ready_ms: i64,
+    /// Estimated runway time (ETL/ETT).
+    pub target_ms: i64,
+    /// Latest acceptable runway time; absent = target + the configured maximum delay.
+    pub due_ms: Option<i64>,
+    /// Who announced it (replay file, adapter name).
+    pub source: String,
+}
+
+/// New estimates for a flight already announced.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct FlightUpdate {
+    pub header: Header,
+    pub flight_id: String,
+    pub ready_ms: Option<i64>,
+    pub target_ms: Option<i64>,
+    pub due_ms: Option<i64>,
+    pub source: String,
+}
+
+/// A flight that will not use the runway after all (track lost, diverted, cancelled).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct FlightCancellation {
+    pub header: Header,
+    pub flight_id: String,
+    pub reason: String,
+    pub source: String,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RunwaySpec {
+    pub id: String,
+    pub arrivals: bool,
+    pub departures: bool,
+}
+
+/// A flight as the optimizer receives it in a window.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct WindowFlight {
+    pub flight_id: String,
+    pub callsign: Option<String>,
+    pub icao_type: Option<String>,
+    pub operation: OperationKind,
+    pub wake_class: String,
+    pub system_arrival_ms: i64,
+    pub ready_ms: i64,
+    pub target_ms: i64,
+    pub due_ms: i64,
+    /// Announced after the window its target belongs to was sealed.
+    pub late: bool,
+}
+
+/// An operation committed by an earlier window that can still constrain this one.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct FrozenSlot {
+    pub flight_id: String,
+    pub operation: OperationKind,
+    pub wake_class: String,
+    pub runway: String,
+    pub time_ms: i64,
+}
+
+/// How long the optimizer may search.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub struct BudgetSpec {
+    pub evaluations: Option<u64>,
+    pub wall_ms: Option<u64>,
+}
+
+/// Everything the optimizer needs to decide a window, and nothing else: with an evaluation
+/// budget the decision is a pure function of this message (and the config it names).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SealedWindow {
+    pub header: Header,
+    pub airport: String,
+    pub scenario: u32,
+    /// Window number: `start_ms / window length`.
+    pub index: i64,
+    pub start_ms: i64,
+    pub end_ms: i64,
+    /// The recommendation is due by this bus time (the window's start).
+    pub deadline_ms: i64,
+    pub runways: Vec<RunwaySpec>,
+    pub flights: Vec<WindowFlight>,
+    pub frozen: Vec<FrozenSlot>,
+    pub config_digest: String,
+    pub seed: u64,
+    pub budget: BudgetSpec,
+    pub method: String,
+    /// Sealed without the previous window's decision (it did not arrive in time).
+    pub previous_decision_missing: bool,
+    /// No window follows (the input ended).
+    pub last: bool,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SlotSpec {
+    pub flight_id: String,
+    pub operation: OperationKind,
+    pub runway: String,
+    /// 1-based position in the runway's sequence within the window.
+    pub position: u32,
+    pub time_ms: i64,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct ObjectivesSpec {
+    pub makespan_s: f64,
+    pub unfairness: f64,
+    pub total_deviation_s: f64,
+    pub mean_delay_s: f64,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct ParetoSpec {
+    pub makespan_s: f64,
+    pub unfairness: f64,
+    pub recommended: bool,
+    pub infeasible_fraction: f64,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SolverStats {
+    pub evaluations: u64,
+    pub candidates: u64,
+    pub sim_replications: u64,
+    /// Wall-clock milliseconds from receiving the window to the decision.
+    pub compute_ms: f64,
+    /// The decision took no longer than the window's look-ahead.
+    pub deadline_met: bool,
+    /// The search's result was not used (it failed or found nothing acceptable); the
+    /// greedy schedule was published.
+    pub fell_back: bool,
+}
+
+/// Where a decision came from, for an auditor a year later.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Provenance {
+    pub code_version: String,
+    pub config_digest: String,
+    pub seed: u64,
+    pub budget: BudgetSpec,
+    /// An evaluation budget: re-deciding the window gives the same schedule.
+    pub reproducible: bool,
+    /// The independent separation checker passed the schedule.
+    pub checker_passed: bool,
+}
+
+/// The optimizer's recommendation for one window.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RecommendedSchedule {
+    pub header: Header,
+    pub window_index: i64,
+    pub window_start_ms: i64,
+    pub method: String,
+    pub slots: Vec<SlotSpec>,
+    pub objectives: ObjectivesSpec,
+    /// The same objectives for FCFS on the same window (the baseline an operator knows).
+    pub fcfs_objectives: ObjectivesSpec,
+    pub pareto: Vec<ParetoSpec>,
+    pub stats: SolverStats,
+    pub provenance: Provenance,
+    /// Flights that cannot start by their due time (placed all the same, reported).
+    pub late_flights: Vec<String>,
+    /// Flights that came in late to this window (announced after their own window sealed).
+    pub late_announced: Vec<String>,
+    /// The window was the last one.
+    pub last: bool,
+}
+
+/// The Pareto set alone, on its own topic for displays.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ParetoSet {
+    pub header: Header,
+    pub window_index: i64,
+    pub points: Vec<ParetoSpec>,
+}
+
+/// Input a node could not accept: why, from which topic, and the raw bytes.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Rejected {
+    pub header: Header,
+    pub node: String,
+    pub topic: String,
+    pub flight_id: Option<String>,
+    pub reason: String,
+    pub raw: Vec<u8>,
+}
+
+/// Bus time while replaying (live: wall-clock time).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub struct ClockTick {
+    pub header: Header,
+    /// The input has ended: seal whatever is left.
+    pub final_tick: bool,
+}

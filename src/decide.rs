@@ -1,0 +1,335 @@
+//! `decide(window) -> decision`: the optimizer node's whole job, as a pure function of a
+//! sealed window and the configuration (with an evaluation budget). Anytime: the greedy
+//! schedule is computed first and published instead of the search's when the search fails
+//! or finds nothing acceptable. Whatever is published has passed the independent checker
+//! (only due-time misses of flights reported late may remain; they are listed).
+
+use std::sync::Arc;
+use std::time::Instant;
+
+use crate::airport::Airport;
+use crate::bus::messages::{
+    Header, ObjectivesSpec, ParetoSpec, Provenance, RecommendedSchedule, SealedWindow, SlotSpec,
+    SolverStats,
+};
+use crate::checker::{Violation, check};
+use crate::config::RosaConfig;
+use crate::model::{Flight, FrozenOp, Instance, Runway};
+use crate::objectives::Objectives;
+use crate::optimizer::SearchBudget;
+use crate::sim::model::SimLaws;
+use crate::solve::{Method, Objective, Outcome, Request, solve};
+
+/// What every decision needs besides the window.
+pub struct DecisionContext {
+    pub config: RosaConfig,
+    pub airport: Airport,
+    pub laws: Arc<SimLaws>,
+    pub config_digest: String,
+}
+
+impl DecisionContext {
+    pub fn new(config: RosaConfig, airport: Airport) -> DecisionContext {
+        let laws = Arc::new(SimLaws::new(&airport));
+        let config_digest = config_digest(&config, &airport);
+        DecisionContext {
+            config,
+            airport,
+            laws,
+            config_digest,
+        }
+    }
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum DecideError {
+    #[error("window {window}: {reason}")]
+    BadWindow { window: i64, reason: String },
+    #[error("window {window}: no schedule passed the separation checker: {reason}")]
+    Unsafe { window: i64, reason: String },
+}
+
+/// A stable digest of everything in the configuration that shapes a decision.
+pub fn config_digest(config: &RosaConfig, airport: &Airport) -> String {
+    let text = format!(
+        "{}\n{:?}",
+        serde_json::to_string(config).expect("config serialises"),
+        airport
+    );
+    // FNV-1a, 64 bit: stable across builds and platforms.
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for b in text.as_bytes() {
+        h ^= *b as u64;
+        h = h.wrapping_mul(0x0000_0100_0000_01b3);
+    }
+    format!("{h:016x}")
+}
+
+pub fn method_named(name: &str) -> Option<Method> {
+    match name {
+        "fcfs" => Some(Method::Fcfs),
+        "greedy" => Some(Method::Greedy),
+        "deterministic" => Some(Method::Deterministic),
+        "sbo" => Some(Method::Sbo),
+        _ => None,
+    }
+}
+
+fn to_s(ms: i64, origin_ms: i64) -> f64 {
+    (ms - origin_ms) as f64 / 1000.0
+}
+
+fn to_ms(s: f64, origin_ms: i64) -> i64 {
+    origin_ms + (s * 1000.0).round() as i64
+}
+
+/// The window as an instance: times in seconds from the window's start.
+pub fn window_instance(w: &SealedWindow, airport: &Airport) -> Result<Instance, DecideError> {
+    let bad = |reason: String| DecideError::BadWindow {
+        window: w.index,
+        reason,
+    };
+    let runways: Vec<Runway> = w
+        .runways
+        .iter()
+        .map(|r| Runway {
+            id: r.id.clone(),
+            arrivals: r.arrivals,
+            departures: r.departures,
+        })
+        .collect();
+    let separation = airport.separation_for(&runways).map_err(bad)?;
+    let class = |name: &str, who: &str| {
+        airport
+            .classes
+            .lookup(name)
+            .ok_or_else(|| bad(format!("{who}: unknown wake class \"{name}\"")))
+    };
+    let origin = w.start_ms;
+    let mut flights = Vec::with_capacity(w.flights.len());
+    let mut occupancy = Vec::with_capacity(w.flights.len());
+    for f in &w.flights {
+        let wake_class = class(&f.wake_class, &f.flight_id)?;
+        let operation = f.operation.into();
+        occupancy.push(airport.rot_mean_s(operation, wake_class));
+        flights.push(Flight {
+            id: f.flight_id.clone(),
+            callsign: f.callsign.clone(),
+            icao_type: f.icao_type.clone(),
+            operation,
+            wake_class,
+            system_arrival_s: to_s(f.system_arrival_ms, origin),
+            ready_s: to_s(f.ready_ms, origin),
+            target_s: to_s(f.target_ms, origin),
+            due_s: to_s(f.due_ms, origin),
+            cost: None,
+        });
+    }
+    let mut frozen = Vec::with_capacity(w.frozen.len());
+    for z in &w.frozen {
+        let runway = runways
+            .iter()
+            .position(|r| r.id == z.runway)
+            .ok_or_else(|| {
+                bad(format!(
+                    "frozen {}: unknown runway {}",
+                    z.flight_id, z.runway
+                ))
+            })?;
+        let wake_class = class(&z.wake_class, &z.flight_id)?;
+        let operation = z.operation.into();
+        frozen.push(FrozenOp {
+            id: z.flight_id.clone(),
+            operation,
+            wake_class,
+            runway,
+            time_s: to_s(z.time_ms, origin),
+            occupancy_s: airport.rot_mean_s(operation, wake_class),
+        });
+    }
+    // A frozen operation may share its id with a flight announced again later; the
+    // committed one wins and the flight is dropped from the frozen list's view.
+    frozen.retain(|z| !flights.iter().any(|f| f.id == z.id));
+    let mut instance = Instance::new(
+        format!("{}-w{}", w.airport, w.index),
+        airport.classes.clone(),
+        runways,
+        flights,
+        frozen,
+        separation,
+        occupancy,
+        Some(origin),
+    )
+    .map_err(|e| bad(e.to_string()))?;
+    instance.airport = Some(w.airport.clone());
+    Ok(instance)
+}
+
+fn objectives_spec(o: &Objectives) -> ObjectivesSpec {
+    ObjectivesSpec {
+        makespan_s: o.makespan_s,
+        unfairness: o.unfairness,
+        total_deviation_s: o.total_deviation_s,
+        mean_delay_s: o.mean_delay_s,
+    }
+}
+
+/// Violations other than the due times of flights the scheduler reported late.
+fn unexplained(instance: &Instance, outcome: &Outcome) -> Vec<Violation> {
+    let late: Vec<&str> = outcome
+        .timetable
+        .late
+        .iter()
+        .map(|l| instance.flights[l.flight].id.as_str())
+        .collect();
+    check(instance, &outcome.timetable.schedule)
+        .into_iter()
+        .filter(
+            |v| !matches!(v, Violation::AfterDue { flight, .. } if late.contains(&flight.as_str())),
+        )
+        .collect()
+}
+
+/// Decides a sealed window.
+pub fn decide(w: &SealedWindow, ctx: &DecisionContext) -> Result<RecommendedSchedule, DecideError> {
+    let started = Instant::now();
+    let instance = window_instance(w, &ctx.airport)?;
+    let unsafe_err = |e: crate::solve::UnsafeSchedule| DecideError::Unsafe {
+        window: w.index,
+        reason: e.to_string(),
+    };
+    let greedy = solve(
+        &instance,
+        &Request::simple(Method::Greedy, Objective::Makespan),
+        &ctx.config,
+    )
+    .map_err(unsafe_err)?;
+    let fcfs = solve(
+        &instance,
+        &Request::simple(Method::Fcfs, Objective::Makespan),
+        &ctx.config,
+    )
+    .map_err(unsafe_err)?;
+    let method = method_named(&w.method).ok_or_else(|| DecideError::BadWindow {
+        window: w.index,
+        reason: format!(
+            "unknown method \"{}\" (fcfs, greedy, deterministic, sbo)",
+            w.method
+        ),
+    })?;
+    let budget = SearchBudget {
+        evaluations: w.budget.evaluations,
+        wall_ms: w.budget.wall_ms,
+    };
+    let request = Request {
+        method,
+        objective: if method == Method::Deterministic {
+            Objective::Deviation
+        } else {
+            Objective::Makespan
+        },
+        seed: w.seed,
+        budget,
+        laws: Some(ctx.laws.clone()),
+    };
+    let searched = if instance.flights.is_empty() {
+        None
+    } else {
+        match solve(&instance, &request, &ctx.config) {
+            Ok(o) => Some(o),
+            Err(e) => {
+                tracing::error!(window = w.index, "{e}; publishing the greedy schedule");
+                None
+            }
+        }
+    };
+    // The search's result unless it is missing or later than the greedy one on due times.
+    let (outcome, fell_back) = match searched {
+        Some(o) if o.feasible() || !greedy.feasible() => {
+            let fell_back = o.search.as_ref().is_some_and(|s| s.fell_back);
+            (o, fell_back)
+        }
+        Some(_) => (greedy, true),
+        None => (greedy, !instance.flights.is_empty() && method.searches()),
+    };
+    let remaining = unexplained(&instance, &outcome);
+    if !remaining.is_empty() {
+        return Err(DecideError::Unsafe {
+            window: w.index,
+            reason: remaining[0].to_string(),
+        });
+    }
+    let origin = w.start_ms;
+    let mut slots: Vec<SlotSpec> = outcome
+        .timetable
+        .schedule
+        .slots
+        .iter()
+        .map(|s| SlotSpec {
+            flight_id: instance.flights[s.flight].id.clone(),
+            operation: instance.flights[s.flight].operation.into(),
+            runway: instance.runways[s.runway].id.clone(),
+            position: s.position as u32 + 1,
+            time_ms: to_ms(s.time_s, origin),
+        })
+        .collect();
+    slots.sort_by(|a, b| a.time_ms.cmp(&b.time_ms).then(a.runway.cmp(&b.runway)));
+    let search = outcome.search.as_ref();
+    let compute_ms = started.elapsed().as_secs_f64() * 1e3;
+    let lookahead_ms = (w.deadline_ms - w.header.bus_time_ms).max(0) as f64;
+    Ok(RecommendedSchedule {
+        header: Header::at(w.header.bus_time_ms),
+        window_index: w.index,
+        window_start_ms: w.start_ms,
+        method: if fell_back || search.is_none() && method.searches() {
+            "greedy".into()
+        } else {
+            method.name().into()
+        },
+        slots,
+        objectives: objectives_spec(&outcome.objectives),
+        fcfs_objectives: objectives_spec(&fcfs.objectives),
+        pareto: search
+            .map(|s| {
+                s.pareto
+                    .iter()
+                    .map(|p| ParetoSpec {
+                        makespan_s: p.makespan_s,
+                        unfairness: p.unfairness,
+                        recommended: p.recommended,
+                        infeasible_fraction: p.infeasible_fraction,
+                    })
+                    .collect()
+            })
+            .unwrap_or_default(),
+        stats: SolverStats {
+            evaluations: search.map_or(0, |s| s.evaluations),
+            candidates: search.map_or(0, |s| s.candidates),
+            sim_replications: search.map_or(0, |s| s.sim_replications),
+            compute_ms,
+            deadline_met: compute_ms <= lookahead_ms,
+            fell_back,
+        },
+        provenance: Provenance {
+            code_version: env!("CARGO_PKG_VERSION").into(),
+            config_digest: ctx.config_digest.clone(),
+            seed: w.seed,
+            budget: w.budget,
+            reproducible: budget.reproducible(),
+            checker_passed: true,
+        },
+        late_flights: outcome
+            .timetable
+            .late
+            .iter()
+            .map(|l| instance.flights[l.flight].id.clone())
+            .collect(),
+        late_announced: w
+            .flights
+            .iter()
+            .filter(|f| f.late)
+            .map(|f| f.flight_id.clone())
+            .collect(),
+        last: w.last,
+    })
+}

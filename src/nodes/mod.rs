@@ -1,0 +1,94 @@
+//! The nodes: thin adapters between the bus and library calls. Each is an async function
+//! over a shared zenoh session, usable alone (`rosa node <name>`) or together (`rosa run`).
+//! Subscriptions forward samples into an unbounded channel from zenoh's callback, so a busy
+//! node never blocks the bus.
+
+pub mod horizon;
+pub mod optimizer;
+pub mod recorder;
+pub mod replay;
+pub mod run;
+
+use tokio::sync::mpsc;
+use zenoh::Session;
+
+use crate::bus::keys::Keys;
+use crate::bus::messages::{Header, Rejected};
+use crate::bus::session::{BusError, publish};
+
+/// A received sample.
+#[derive(Debug, Clone)]
+pub struct Incoming {
+    pub key: String,
+    pub payload: Vec<u8>,
+}
+
+/// Samples of several subscriptions, merged in arrival order.
+pub struct Inbox {
+    pub rx: mpsc::UnboundedReceiver<Incoming>,
+    _subscribers: Vec<zenoh::pubsub::Subscriber<()>>,
+}
+
+impl Inbox {
+    pub async fn subscribe(session: &Session, keys: &[String]) -> Result<Inbox, BusError> {
+        let (tx, rx) = mpsc::unbounded_channel();
+        let mut subscribers = Vec::new();
+        for key in keys {
+            let tx = tx.clone();
+            let sub = session
+                .declare_subscriber(key.as_str())
+                .callback(move |sample| {
+                    let _ = tx.send(Incoming {
+                        key: sample.key_expr().as_str().to_owned(),
+                        payload: sample.payload().to_bytes().into_owned(),
+                    });
+                })
+                .await
+                .map_err(|e| BusError::Subscribe {
+                    key: key.clone(),
+                    reason: e.to_string(),
+                })?;
+            subscribers.push(sub);
+        }
+        Ok(Inbox {
+            rx,
+            _subscribers: subscribers,
+        })
+    }
+}
+
+/// Publishes a rejected input on `errors` (the reason and the raw bytes) and logs it.
+pub async fn reject(session: &Session, keys: &Keys, message: Rejected) -> Result<(), BusError> {
+    tracing::warn!(
+        node = message.node,
+        topic = message.topic,
+        flight = ?message.flight_id,
+        "rejected: {}",
+        message.reason
+    );
+    publish(
+        session,
+        &keys.key(crate::bus::Topic::Errors),
+        crate::bus::encode(&message),
+    )
+    .await
+}
+
+/// A rejection of `raw` received on `topic`.
+pub fn rejection(
+    node: &str,
+    bus_time_ms: i64,
+    topic: &str,
+    flight_id: Option<String>,
+    reason: String,
+    raw: Vec<u8>,
+) -> Rejected {
+    Rejected {
+        header: Header::at(bus_time_ms),
+        node: node.to_owned(),
+        topic: topic.to_owned(),
+        flight_id,
+        reason,
+        raw,
+    }
+}

@@ -1,0 +1,311 @@
+//! The replay node: publishes a recording's input channels on the bus in bus-time order.
+//! `rate` paces it against the wall clock (2.0 = twice as fast); without a rate (`--max`) it
+//! goes as fast as the pipeline allows: at every window's seal time it publishes a clock
+//! tick and waits for that window's decision before going on, so the decisions do not
+//! depend on the speed. At the end it publishes a final tick (the horizon seals what is
+//! left) and waits for the last decision.
+
+use std::collections::BTreeSet;
+use std::path::PathBuf;
+use std::time::{Duration, Instant};
+
+use serde::Serialize;
+use zenoh::Session;
+
+use crate::bus::keys::{Keys, Topic};
+use crate::bus::messages::{
+    ClockTick, FlightAnnouncement, FlightCancellation, FlightUpdate, Header, RecommendedSchedule,
+};
+use crate::bus::session::{BusError, publish};
+use crate::bus::{decode, encode};
+use crate::horizon::HorizonConfig;
+use crate::nodes::{Inbox, reject, rejection};
+use crate::recording::{RecordingError, RecordingReader};
+
+const NODE: &str = "replay";
+
+#[derive(Debug, Clone)]
+pub struct ReplayOptions {
+    pub file: PathBuf,
+    /// Bus seconds per wall second; None = as fast as the pipeline allows.
+    pub rate: Option<f64>,
+    /// Skip this much bus time from the first message.
+    pub start_offset_s: f64,
+    /// Stop at this much bus time after the first message.
+    pub until_s: Option<f64>,
+    pub topics: Vec<Topic>,
+    /// How many times to play the file (each pass shifted in time, ids suffixed `#n`).
+    pub passes: u32,
+    pub horizon: HorizonConfig,
+    /// How long to wait for a window's decision before going on regardless.
+    pub decision_timeout: Duration,
+}
+
+#[derive(Debug, Clone, Default, Serialize)]
+pub struct ReplayStats {
+    pub published: u64,
+    pub skipped: u64,
+    pub first_ms: Option<i64>,
+    pub last_ms: Option<i64>,
+    pub windows_waited: u64,
+    pub decisions_missed: u64,
+    /// The file ended in the middle of a record (everything before it was published).
+    pub truncated: Option<String>,
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum ReplayError {
+    #[error(transparent)]
+    Recording(#[from] RecordingError),
+    #[error(transparent)]
+    Bus(#[from] BusError),
+}
+
+/// Suffixes ids and shifts times of an input message for pass `pass` (> 0).
+fn shifted(topic: Topic, data: &[u8], shift_ms: i64, pass: u32) -> Option<Vec<u8>> {
+    let id = |s: &str| format!("{s}#{pass}");
+    match topic {
+        Topic::FlightArrival => {
+            let mut a: FlightAnnouncement = decode(data).ok()?;
+            a.header.bus_time_ms += shift_ms;
+            a.flight_id = id(&a.flight_id);
+            a.system_arrival_ms += shift_ms;
+            a.ready_ms += shift_ms;
+            a.target_ms += shift_ms;
+            a.due_ms = a.due_ms.map(|d| d + shift_ms);
+            Some(encode(&a))
+        }
+        Topic::FlightUpdate => {
+            let mut u: FlightUpdate = decode(data).ok()?;
+            u.header.bus_time_ms += shift_ms;
+            u.flight_id = id(&u.flight_id);
+            u.ready_ms = u.ready_ms.map(|v| v + shift_ms);
+            u.target_ms = u.target_ms.map(|v| v + shift_ms);
+            u.due_ms = u.due_ms.map(|v| v + shift_ms);
+            Some(encode(&u))
+        }
+        Topic::FlightCancel => {
+            let mut c: FlightCancellation = decode(data).ok()?;
+            c.header.bus_time_ms += shift_ms;
+            c.flight_id = id(&c.flight_id);
+            Some(encode(&c))
+        }
+        _ => None,
+    }
+}
+
+struct Player<'a> {
+    session: &'a Session,
+    keys: &'a Keys,
+    options: &'a ReplayOptions,
+    decisions: Inbox,
+    decided: BTreeSet<i64>,
+    last_decided: bool,
+    stats: ReplayStats,
+    /// Bus time of the last tick or message published.
+    bus_ms: Option<i64>,
+    started: Option<(Instant, i64)>,
+}
+
+impl Player<'_> {
+    fn drain_decisions(&mut self) {
+        while let Ok(m) = self.decisions.rx.try_recv() {
+            if let Ok(r) = decode::<RecommendedSchedule>(&m.payload) {
+                self.decided.insert(r.window_index);
+                self.last_decided |= r.last;
+            }
+        }
+    }
+
+    async fn wait_for(&mut self, done: impl Fn(&Self) -> bool) -> bool {
+        let deadline = Instant::now() + self.options.decision_timeout;
+        loop {
+            self.drain_decisions();
+            if done(self) {
+                return true;
+            }
+            let left = deadline.saturating_duration_since(Instant::now());
+            if left.is_zero() {
+                return false;
+            }
+            match tokio::time::timeout(left, self.decisions.rx.recv()).await {
+                Ok(Some(m)) => {
+                    if let Ok(r) = decode::<RecommendedSchedule>(&m.payload) {
+                        self.decided.insert(r.window_index);
+                        self.last_decided |= r.last;
+                    }
+                }
+                Ok(None) | Err(_) => return false,
+            }
+        }
+    }
+
+    async fn tick(&mut self, t_ms: i64, final_tick: bool) -> Result<(), BusError> {
+        let tick = ClockTick {
+            header: Header::at(t_ms),
+            final_tick,
+        };
+        publish(self.session, &self.keys.key(Topic::Clock), encode(&tick)).await
+    }
+
+    /// Moves bus time to `t`: paces (with a rate), ticks at every seal time passed and, at
+    /// full speed, waits for each such window's decision.
+    async fn advance_to(&mut self, t_ms: i64) -> Result<(), BusError> {
+        let h = &self.options.horizon;
+        let Some(prev) = self.bus_ms else {
+            self.bus_ms = Some(t_ms);
+            self.started = Some((Instant::now(), t_ms));
+            return self.tick(t_ms, false).await;
+        };
+        if let (Some(rate), Some((wall0, bus0))) = (self.options.rate, self.started) {
+            let due =
+                wall0 + Duration::from_secs_f64(((t_ms - bus0).max(0) as f64 / 1000.0) / rate);
+            tokio::time::sleep_until(due.into()).await;
+        }
+        let mut k = h.first_open(prev);
+        while h.seal_time(k) <= t_ms {
+            self.tick(h.seal_time(k), false).await?;
+            if self.options.rate.is_none() {
+                self.stats.windows_waited += 1;
+                if !self.wait_for(|p| p.decided.contains(&k)).await {
+                    self.stats.decisions_missed += 1;
+                    tracing::warn!(window = k, "no decision within the timeout; going on");
+                }
+            }
+            k += 1;
+        }
+        self.bus_ms = Some(t_ms.max(prev));
+        Ok(())
+    }
+}
+
+/// Waits (up to `timeout`) until someone subscribes to the flight announcements and to the
+/// clock, so a replay in another process does not publish into the void. True if they do.
+pub async fn wait_for_subscribers(
+    session: &Session,
+    keys: &Keys,
+    timeout: Duration,
+) -> Result<bool, BusError> {
+    let deadline = Instant::now() + timeout;
+    for topic in [Topic::FlightArrival, Topic::Clock] {
+        let key = keys.key(topic);
+        let publisher =
+            session
+                .declare_publisher(key.clone())
+                .await
+                .map_err(|e| BusError::Publish {
+                    key: key.clone(),
+                    reason: e.to_string(),
+                })?;
+        loop {
+            let matched = publisher
+                .matching_status()
+                .await
+                .map_err(|e| BusError::Publish {
+                    key: key.clone(),
+                    reason: e.to_string(),
+                })?
+                .matching();
+            if matched {
+                break;
+            }
+            if Instant::now() >= deadline {
+                return Ok(false);
+            }
+            tokio::time::sleep(Duration::from_millis(50)).await;
+        }
+    }
+    Ok(true)
+}
+
+/// Plays the file; returns what it published.
+pub async fn run(
+    session: &Session,
+    keys: &Keys,
+    options: &ReplayOptions,
+) -> Result<ReplayStats, ReplayError> {
+    let decisions = Inbox::subscribe(session, &[keys.key(Topic::Recommended)]).await?;
+    let mut p = Player {
+        session,
+        keys,
+        options,
+        decisions,
+        decided: BTreeSet::new(),
+        last_decided: false,
+        stats: ReplayStats::default(),
+        bus_ms: None,
+        started: None,
+    };
+    let mut shift_ms = 0i64;
+    for pass in 0..options.passes.max(1) {
+        let reader = RecordingReader::open(&options.file)?;
+        let mut first: Option<i64> = None;
+        let mut pass_last = 0i64;
+        for record in reader {
+            let record = match record {
+                Ok(r) => r,
+                Err(e) => {
+                    let reason = e.to_string();
+                    tracing::error!("{reason}");
+                    let raw = Vec::new();
+                    let t = p.bus_ms.unwrap_or(0);
+                    reject(
+                        session,
+                        keys,
+                        rejection(
+                            NODE,
+                            t,
+                            &options.file.display().to_string(),
+                            None,
+                            reason.clone(),
+                            raw,
+                        ),
+                    )
+                    .await?;
+                    p.stats.truncated = Some(reason);
+                    break;
+                }
+            };
+            let Some(topic) = keys
+                .topic_of(&record.key)
+                .filter(|t| options.topics.contains(t))
+            else {
+                p.stats.skipped += 1;
+                continue;
+            };
+            let t_ms = (record.publish_time_ns / 1_000_000) as i64 + shift_ms;
+            let origin = *first.get_or_insert(t_ms);
+            if (t_ms - origin) as f64 / 1000.0 < options.start_offset_s {
+                p.stats.skipped += 1;
+                continue;
+            }
+            if options
+                .until_s
+                .is_some_and(|u| (t_ms - origin) as f64 / 1000.0 > u)
+            {
+                break;
+            }
+            let data = if pass == 0 {
+                record.data
+            } else {
+                shifted(topic, &record.data, shift_ms, pass).unwrap_or(record.data)
+            };
+            p.advance_to(t_ms).await?;
+            publish(session, &record.key, data).await?;
+            p.stats.published += 1;
+            p.stats.first_ms.get_or_insert(t_ms);
+            p.stats.last_ms = Some(t_ms);
+            pass_last = t_ms;
+        }
+        let span = pass_last - first.unwrap_or(pass_last);
+        let w = options.horizon.window_ms();
+        shift_ms += (span / w + 2) * w;
+    }
+    let end = p.bus_ms.unwrap_or(0);
+    p.tick(end, true).await?;
+    if !p.wait_for(|p| p.last_decided).await {
+        p.stats.decisions_missed += 1;
+        tracing::warn!("the last window's decision did not arrive within the timeout");
+    }
+    Ok(p.stats)
+}

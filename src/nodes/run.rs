@@ -1,0 +1,417 @@
+//! `rosa run`: every node in one process on one zenoh session — recorder, optimizer, horizon
+//! manager, replay — with a progress line and a summary at the end.
+
+use std::collections::{BTreeMap, HashMap};
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+use serde::Serialize;
+use zenoh::Session;
+
+use crate::airport::Airport;
+use crate::bus::keys::{Keys, Topic};
+use crate::bus::messages::{BudgetSpec, RecommendedSchedule, RunwaySpec, SealedWindow};
+use crate::bus::session::BusError;
+use crate::config::RosaConfig;
+use crate::decide::DecisionContext;
+use crate::horizon::{Horizon, HorizonStats, WindowTemplate};
+use crate::nodes::recorder::{Recorder, RecorderError};
+use crate::nodes::replay::{ReplayError, ReplayOptions, ReplayStats};
+use crate::nodes::{Inbox, optimizer};
+
+#[derive(Debug, thiserror::Error)]
+pub enum RunError {
+    #[error("{0}")]
+    Setup(String),
+    #[error(transparent)]
+    Bus(#[from] BusError),
+    #[error(transparent)]
+    Recorder(#[from] RecorderError),
+    #[error(transparent)]
+    Replay(#[from] ReplayError),
+}
+
+/// The horizon manager's fixed part, from config.
+pub fn window_template(
+    config: &RosaConfig,
+    airport: &Airport,
+    airport_name: &str,
+    budget: BudgetSpec,
+) -> Result<(WindowTemplate, crate::model::ClassSet), String> {
+    let scenario = airport.scenario(config.horizon.scenario).ok_or_else(|| {
+        format!(
+            "horizon.scenario = {}: {} has scenarios {}",
+            config.horizon.scenario,
+            airport.icao,
+            airport
+                .scenarios
+                .iter()
+                .map(|s| s.id.to_string())
+                .collect::<Vec<_>>()
+                .join(", ")
+        )
+    })?;
+    let runways = airport.scenario_runways(scenario);
+    let separation = airport.separation_for(&runways)?;
+    let rot = airport
+        .rot
+        .iter()
+        .flat_map(|r| [r.arrival_mean_s, r.departure_mean_s])
+        .fold(0.0f64, f64::max);
+    if crate::decide::method_named(&config.horizon.method).is_none() {
+        return Err(format!(
+            "horizon.method = \"{}\": expected fcfs, greedy, deterministic or sbo",
+            config.horizon.method
+        ));
+    }
+    Ok((
+        WindowTemplate {
+            airport: airport_name.to_lowercase(),
+            scenario: scenario.id,
+            runways: runways
+                .iter()
+                .map(|r| RunwaySpec {
+                    id: r.id.clone(),
+                    arrivals: r.arrivals,
+                    departures: r.departures,
+                })
+                .collect(),
+            config_digest: crate::decide::config_digest(config, airport),
+            seed: config.horizon.seed,
+            budget,
+            method: config.horizon.method.clone(),
+            max_delay_ms: (config.scheduling.max_delay_s * 1000.0).round() as i64,
+            reach_ms: (separation.max_gap().max(rot) * 1000.0).ceil() as i64,
+        },
+        airport.classes.clone(),
+    ))
+}
+
+#[derive(Debug, Clone)]
+pub struct RunOptions {
+    pub replay: ReplayOptions,
+    /// Where to record (None: no recording).
+    pub record: Option<PathBuf>,
+    pub budget: BudgetSpec,
+    pub progress: bool,
+}
+
+/// Seal-to-publication latency and compute time, per window.
+#[derive(Debug, Clone, Default, Serialize)]
+pub struct Timing {
+    pub compute_ms_mean: f64,
+    pub compute_ms_max: f64,
+    pub latency_ms_p50: f64,
+    pub latency_ms_p99: f64,
+    pub latency_ms_max: f64,
+}
+
+/// `rosa run`'s summary.
+#[derive(Debug, Clone, Serialize)]
+pub struct RunSummary {
+    pub windows: u64,
+    pub flights: u64,
+    pub schedules_published: u64,
+    /// Flights announced after their window was sealed (moved to the next window).
+    pub late_flights: u64,
+    /// Flights whose planned start misses their due time.
+    pub due_missed: u64,
+    pub rejected: u64,
+    pub fell_back: u64,
+    pub deadlines_missed: u64,
+    pub recording: Option<String>,
+    pub recorded_messages: u64,
+    /// Mean over windows with flights of (FCFS − recommended) / FCFS makespan, percent.
+    pub makespan_gain_vs_fcfs_pct: f64,
+    /// Mean planned delay (start − target) of the recommended schedules and of FCFS.
+    pub mean_delay_s: f64,
+    pub fcfs_mean_delay_s: f64,
+    pub timing: Timing,
+    pub budget: BudgetSpec,
+    pub method: String,
+    pub bus_start_ms: Option<i64>,
+    pub bus_end_ms: Option<i64>,
+    pub wall_s: f64,
+    pub horizon: HorizonStats,
+    pub replay: ReplayStats,
+}
+
+fn percentile(sorted: &[f64], q: f64) -> f64 {
+    if sorted.is_empty() {
+        return 0.0;
+    }
+    let k = ((sorted.len() as f64 - 1.0) * q).round() as usize;
+    sorted[k.min(sorted.len() - 1)]
+}
+
+/// What the run watches on the bus.
+struct Monitor {
+    inbox: Inbox,
+    sealed_at: HashMap<i64, Instant>,
+    latencies: Vec<f64>,
+    decisions: Vec<RecommendedSchedule>,
+    rejected: u64,
+    last_seen: bool,
+}
+
+impl Monitor {
+    fn take(&mut self, keys: &Keys, m: crate::nodes::Incoming) {
+        match keys.topic_of(&m.key) {
+            Some(Topic::Window) => {
+                if let Ok(w) = crate::bus::decode::<SealedWindow>(&m.payload) {
+                    self.sealed_at.insert(w.index, Instant::now());
+                }
+            }
+            Some(Topic::Recommended) => {
+                if let Ok(r) = crate::bus::decode::<RecommendedSchedule>(&m.payload) {
+                    if let Some(t) = self.sealed_at.get(&r.window_index) {
+                        self.latencies.push(t.elapsed().as_secs_f64() * 1e3);
+                    }
+                    self.last_seen |= r.last;
+                    self.decisions.push(r);
+                }
+            }
+            Some(Topic::Errors) => self.rejected += 1,
+            _ => {}
+        }
+    }
+}
+
+/// Runs every node on `session` until the replay has ended and its last window is decided.
+pub async fn run(
+    session: Session,
+    config: &RosaConfig,
+    airport: Airport,
+    airport_name: &str,
+    options: RunOptions,
+) -> Result<RunSummary, RunError> {
+    let started = Instant::now();
+    let keys = Keys::new(airport_name);
+    let (template, classes) =
+        window_template(config, &airport, airport_name, options.budget).map_err(RunError::Setup)?;
+    let method = template.method.clone();
+    let mut monitor = Monitor {
+        inbox: Inbox::subscribe(
+            &session,
+            &[Topic::Window, Topic::Recommended, Topic::Errors].map(|t| keys.key(t)),
+        )
+        .await?,
+        sealed_at: HashMap::new(),
+        latencies: Vec::new(),
+        decisions: Vec::new(),
+        rejected: 0,
+        last_seen: false,
+    };
+    let recorder = match &options.record {
+        Some(path) => {
+            let mut meta = BTreeMap::new();
+            meta.insert("airport".into(), airport_name.to_lowercase());
+            meta.insert("config_digest".into(), template.config_digest.clone());
+            meta.insert("code_version".into(), env!("CARGO_PKG_VERSION").into());
+            meta.insert("replay".into(), options.replay.file.display().to_string());
+            meta.insert("method".into(), method.clone());
+            Some(
+                Recorder::start(
+                    &session,
+                    &keys,
+                    path,
+                    meta,
+                    Duration::from_millis(config.run.flush_ms.max(1)),
+                )
+                .await?,
+            )
+        }
+        None => None,
+    };
+    let (stop_tx, stop_rx) = tokio::sync::watch::channel(false);
+    let ctx = Arc::new(DecisionContext::new(config.clone(), airport));
+    let optimizer_task = tokio::spawn(optimizer::run(
+        session.clone(),
+        keys.clone(),
+        ctx,
+        stop_rx.clone(),
+    ));
+    let horizon = Horizon::new(config.horizon.clone(), template, classes);
+    let horizon_task = tokio::spawn(crate::nodes::horizon::run(
+        session.clone(),
+        keys.clone(),
+        horizon,
+        stop_rx.clone(),
+    ));
+    let bar = options.progress.then(|| {
+        let bar = indicatif::ProgressBar::new_spinner();
+        bar.set_style(
+            indicatif::ProgressStyle::with_template("{spinner} {elapsed} {msg}")
+                .expect("a valid template"),
+        );
+        bar.enable_steady_tick(Duration::from_millis(200));
+        bar
+    });
+    let replay_session = session.clone();
+    let replay_keys = keys.clone();
+    let replay_options = options.replay.clone();
+    let mut replay_task = tokio::spawn(async move {
+        crate::nodes::replay::run(&replay_session, &replay_keys, &replay_options).await
+    });
+    let mut replay_result = None;
+    loop {
+        tokio::select! {
+            m = monitor.inbox.rx.recv() => match m {
+                Some(m) => monitor.take(&keys, m),
+                None => break,
+            },
+            r = &mut replay_task, if replay_result.is_none() => {
+                replay_result = Some(r.map_err(|e| RunError::Setup(format!("the replay task failed: {e}")))??);
+            }
+        }
+        if let Some(bar) = &bar {
+            let flights: usize = monitor.decisions.iter().map(|d| d.slots.len()).sum();
+            let bus = monitor
+                .decisions
+                .last()
+                .map(|d| format_utc(d.window_start_ms))
+                .unwrap_or_default();
+            bar.set_message(format!(
+                "bus {bus} · windows decided {} · flights scheduled {flights} · rejects {}",
+                monitor.decisions.len(),
+                monitor.rejected
+            ));
+        }
+        if replay_result.is_some() && monitor.last_seen {
+            break;
+        }
+        if replay_result.is_some() && optimizer_task.is_finished() {
+            // The optimizer ended (e.g. it could not decide the last window): take what is
+            // still queued, then stop.
+            while let Ok(m) = monitor.inbox.rx.try_recv() {
+                monitor.take(&keys, m);
+            }
+            break;
+        }
+    }
+    let replay_stats = match replay_result {
+        Some(r) => r,
+        None => replay_task
+            .await
+            .map_err(|e| RunError::Setup(format!("the replay task failed: {e}")))??,
+    };
+    let _ = stop_tx.send(true);
+    let horizon_stats = horizon_task
+        .await
+        .map_err(|e| RunError::Setup(format!("the horizon task failed: {e}")))??;
+    let _ = optimizer_task.await;
+    if let Some(bar) = bar {
+        bar.finish_and_clear();
+    }
+    let (recording, recorded_messages) = match recorder {
+        Some(r) => {
+            let path = r.path().display().to_string();
+            (Some(path), r.stop()?)
+        }
+        None => (None, 0),
+    };
+    Ok(summarise(
+        monitor,
+        horizon_stats,
+        replay_stats,
+        recording,
+        recorded_messages,
+        options.budget,
+        method,
+        started.elapsed().as_secs_f64(),
+    ))
+}
+
+#[allow(clippy::too_many_arguments)]
+fn summarise(
+    mut monitor: Monitor,
+    horizon: HorizonStats,
+    replay: ReplayStats,
+    recording: Option<String>,
+    recorded_messages: u64,
+    budget: BudgetSpec,
+    method: String,
+    wall_s: f64,
+) -> RunSummary {
+    let d = &monitor.decisions;
+    let with_flights: Vec<&RecommendedSchedule> =
+        d.iter().filter(|r| !r.slots.is_empty()).collect();
+    let n = with_flights.len().max(1) as f64;
+    let gain = with_flights
+        .iter()
+        .map(|r| {
+            let f = r.fcfs_objectives.makespan_s;
+            if f.abs() > 0.0 {
+                100.0 * (f - r.objectives.makespan_s) / f.abs()
+            } else {
+                0.0
+            }
+        })
+        .sum::<f64>()
+        / n;
+    let flights: u64 = d.iter().map(|r| r.slots.len() as u64).sum();
+    let weighted = |f: fn(&RecommendedSchedule) -> f64| {
+        with_flights
+            .iter()
+            .map(|r| f(r) * r.slots.len() as f64)
+            .sum::<f64>()
+            / flights.max(1) as f64
+    };
+    let compute: Vec<f64> = d.iter().map(|r| r.stats.compute_ms).collect();
+    monitor.latencies.sort_by(f64::total_cmp);
+    RunSummary {
+        windows: d.len() as u64,
+        flights,
+        schedules_published: d.len() as u64,
+        late_flights: d.iter().map(|r| r.late_announced.len() as u64).sum(),
+        due_missed: d.iter().map(|r| r.late_flights.len() as u64).sum(),
+        rejected: monitor.rejected,
+        fell_back: d.iter().filter(|r| r.stats.fell_back).count() as u64,
+        deadlines_missed: d.iter().filter(|r| !r.stats.deadline_met).count() as u64,
+        recording,
+        recorded_messages,
+        makespan_gain_vs_fcfs_pct: gain,
+        mean_delay_s: weighted(|r| r.objectives.mean_delay_s),
+        fcfs_mean_delay_s: weighted(|r| r.fcfs_objectives.mean_delay_s),
+        timing: Timing {
+            compute_ms_mean: compute.iter().sum::<f64>() / compute.len().max(1) as f64,
+            compute_ms_max: compute.iter().copied().fold(0.0, f64::max),
+            latency_ms_p50: percentile(&monitor.latencies, 0.5),
+            latency_ms_p99: percentile(&monitor.latencies, 0.99),
+            latency_ms_max: monitor.latencies.last().copied().unwrap_or(0.0),
+        },
+        budget,
+        method,
+        bus_start_ms: replay.first_ms,
+        bus_end_ms: replay.last_ms,
+        wall_s,
+        horizon,
+        replay,
+    }
+}
+
+/// `2026-12-13T07:00:00Z` from epoch milliseconds.
+pub fn format_utc(ms: i64) -> String {
+    let secs = ms.div_euclid(1000);
+    let (days, rem) = (secs.div_euclid(86_400), secs.rem_euclid(86_400));
+    let (y, m, d) = crate::day::civil_from_days(days);
+    format!(
+        "{y:04}-{m:02}-{d:02}T{:02}:{:02}:{:02}Z",
+        rem / 3600,
+        rem / 60 % 60,
+        rem % 60
+    )
+}
+
+/// A file name for a new recording: `runs/20261213T150301Z.mcap`.
+pub fn default_recording(dir: &str) -> PathBuf {
+    let now = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map_or(0, |d| d.as_millis() as i64);
+    let stamp: String = format_utc(now)
+        .chars()
+        .filter(|c| c.is_ascii_alphanumeric())
+        .collect();
+    PathBuf::from(dir).join(format!("{stamp}.mcap"))
+}
