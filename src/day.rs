@@ -268,15 +268,14 @@ pub fn generate(
     );
     let mut writer = RecordingWriter::create(out, meta)?;
     let key = keys.key(Topic::FlightArrival);
-    for a in &list {
+    for (i, a) in list.iter().enumerate() {
         let t = ms_to_ns(a.header.bus_time_ms);
-        writer.write(
-            &key,
-            Some(Topic::FlightArrival),
-            &crate::bus::encode(a),
-            t,
-            t,
-        )?;
+        let bytes = crate::bus::encode(a);
+        writer.write(&key, Some(Topic::FlightArrival), &bytes, t, t)?;
+        // Small chunks, as the recorder writes them: a damaged file loses little.
+        if i % 100 == 99 {
+            writer.flush()?;
+        }
     }
     writer.finish()?;
     let count = |k: OperationKind| list.iter().filter(|a| a.operation == k).count();

@@ -118,6 +118,10 @@ struct RunArgs {
     /// Airport (default: `traffic.airport`).
     #[arg(long)]
     airport: Option<String>,
+    /// Before replaying, wait up to this many seconds for a subscriber in another process
+    /// to the recommended schedules.
+    #[arg(long)]
+    wait_remote: Option<f64>,
     #[arg(long)]
     json: bool,
 }
@@ -901,6 +905,8 @@ fn replay_options(
     if !file.is_file() {
         return Err(bad(format!("{}: no such replay file", file.display())));
     }
+    // Refuse what is not MCAP before any node starts.
+    rosa::recording::RecordingReader::open(&file).map_err(bad)?;
     Ok(rosa::nodes::replay::ReplayOptions {
         file,
         rate: args.rate,
@@ -950,6 +956,9 @@ fn run_all(args: RunArgs, mut config: RosaConfig) -> anyhow::Result<ExitCode> {
         },
         budget: window_budget(args.budget, &config)?,
         progress: !args.json,
+        wait_remote: args
+            .wait_remote
+            .map(|s| std::time::Duration::from_secs_f64(s.max(0.0))),
     };
     let summary = runtime()?.block_on(async {
         let session = rosa::bus::session::open(&config.bus).await?;

@@ -14,7 +14,9 @@ pub enum CodecError {
         type_name: &'static str,
         reason: String,
     },
-    #[error("schema version {found} is not supported (this build reads version {expected})")]
+    #[error(
+        "schema version {found} is not supported (this build reads version {expected}), or the bytes are not a rosa message"
+    )]
     UnknownSchema { found: u16, expected: u16 },
     #[error("{0} trailing bytes after the message")]
     Trailing(usize),

@@ -80,6 +80,11 @@ impl Keys {
         format!("{}/{}", self.prefix, topic.suffix())
     }
 
+    /// The liveliness token a node holds while it runs (`*` matches every node).
+    pub fn node_token(&self, node: &str) -> String {
+        format!("{}/node/{node}", self.prefix)
+    }
+
     /// Everything of this airport (what the recorder subscribes to).
     pub fn all(&self) -> String {
         format!("{}/**", self.prefix)

@@ -33,6 +33,7 @@ pub async fn run(
         Topic::Recommended,
     ];
     let mut inbox = Inbox::subscribe(&session, &inputs.map(|t| keys.key(t))).await?;
+    let _token = crate::nodes::announce_node(&session, &keys, NODE).await?;
     let timeout = Duration::from_secs_f64(horizon.config().decision_timeout_s.max(0.0));
     let mut waiting_since: Option<Instant> = None;
     let mut bus_time = i64::MIN;

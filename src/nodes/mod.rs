@@ -57,6 +57,24 @@ impl Inbox {
     }
 }
 
+/// Announces a running node to other processes (the replay waits for its peers); dropping
+/// the token withdraws it.
+pub async fn announce_node(
+    session: &Session,
+    keys: &Keys,
+    node: &str,
+) -> Result<zenoh::liveliness::LivelinessToken, BusError> {
+    let key = keys.node_token(node);
+    session
+        .liveliness()
+        .declare_token(key.clone())
+        .await
+        .map_err(|e| BusError::Publish {
+            key,
+            reason: e.to_string(),
+        })
+}
+
 /// Publishes a rejected input on `errors` (the reason and the raw bytes) and logs it.
 pub async fn reject(session: &Session, keys: &Keys, message: Rejected) -> Result<(), BusError> {
     tracing::warn!(

@@ -31,6 +31,7 @@ pub async fn run(
     mut stop: tokio::sync::watch::Receiver<bool>,
 ) -> Result<OptimizerStats, BusError> {
     let mut inbox = Inbox::subscribe(&session, &[keys.key(Topic::Window)]).await?;
+    let _token = crate::nodes::announce_node(&session, &keys, NODE).await?;
     let mut stats = OptimizerStats::default();
     loop {
         let m = tokio::select! {

@@ -179,42 +179,75 @@ impl Player<'_> {
     }
 }
 
-/// Waits (up to `timeout`) until someone subscribes to the flight announcements and to the
-/// clock, so a replay in another process does not publish into the void. True if they do.
+/// Waits until `key` has a matching subscriber (only other processes' with `remote_only`),
+/// up to `deadline`. True if it has.
+pub async fn wait_for_match(
+    session: &Session,
+    key: &str,
+    remote_only: bool,
+    deadline: Instant,
+) -> Result<bool, BusError> {
+    let err = |e: zenoh::Error| BusError::Publish {
+        key: key.to_owned(),
+        reason: e.to_string(),
+    };
+    let mut builder = session.declare_publisher(key.to_owned());
+    if remote_only {
+        builder = builder.allowed_destination(zenoh::sample::Locality::Remote);
+    }
+    let publisher = builder.await.map_err(err)?;
+    loop {
+        if publisher.matching_status().await.map_err(err)?.matching() {
+            return Ok(true);
+        }
+        if Instant::now() >= deadline {
+            return Ok(false);
+        }
+        tokio::time::sleep(Duration::from_millis(50)).await;
+    }
+}
+
+/// Waits (up to `timeout`) until the horizon manager and the optimizer are up in other
+/// processes (their liveliness tokens) and the announcements have a subscriber, so a replay
+/// does not publish into the void. True if they are.
 pub async fn wait_for_subscribers(
     session: &Session,
     keys: &Keys,
     timeout: Duration,
 ) -> Result<bool, BusError> {
     let deadline = Instant::now() + timeout;
+    let pattern = keys.node_token("*");
+    loop {
+        let replies = session
+            .liveliness()
+            .get(pattern.clone())
+            .await
+            .map_err(|e| BusError::Subscribe {
+                key: pattern.clone(),
+                reason: e.to_string(),
+            })?;
+        let mut seen = BTreeSet::new();
+        while let Ok(reply) = replies.recv_async().await {
+            if let Ok(sample) = reply.result() {
+                let key = sample.key_expr().as_str();
+                seen.insert(key.rsplit('/').next().unwrap_or(key).to_owned());
+            }
+        }
+        if ["horizon", "optimizer"].iter().all(|n| seen.contains(*n)) {
+            break;
+        }
+        if Instant::now() >= deadline {
+            return Ok(false);
+        }
+        tokio::time::sleep(Duration::from_millis(100)).await;
+    }
     for topic in [Topic::FlightArrival, Topic::Clock] {
-        let key = keys.key(topic);
-        let publisher =
-            session
-                .declare_publisher(key.clone())
-                .await
-                .map_err(|e| BusError::Publish {
-                    key: key.clone(),
-                    reason: e.to_string(),
-                })?;
-        loop {
-            let matched = publisher
-                .matching_status()
-                .await
-                .map_err(|e| BusError::Publish {
-                    key: key.clone(),
-                    reason: e.to_string(),
-                })?
-                .matching();
-            if matched {
-                break;
-            }
-            if Instant::now() >= deadline {
-                return Ok(false);
-            }
-            tokio::time::sleep(Duration::from_millis(50)).await;
+        if !wait_for_match(session, &keys.key(topic), false, deadline).await? {
+            return Ok(false);
         }
     }
+    // Declarations travel behind the tokens; give them a moment.
+    tokio::time::sleep(Duration::from_millis(300)).await;
     Ok(true)
 }
 

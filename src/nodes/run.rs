@@ -95,6 +95,9 @@ pub struct RunOptions {
     pub record: Option<PathBuf>,
     pub budget: BudgetSpec,
     pub progress: bool,
+    /// Before replaying, wait this long for a subscriber in another process to the
+    /// recommended schedules (a display, a test client).
+    pub wait_remote: Option<Duration>,
 }
 
 /// Seal-to-publication latency and compute time, per window.
@@ -248,6 +251,20 @@ pub async fn run(
         bar.enable_steady_tick(Duration::from_millis(200));
         bar
     });
+    // The horizon manager and the optimizer hold their tokens once subscribed.
+    if !crate::nodes::replay::wait_for_subscribers(&session, &keys, Duration::from_secs(30)).await?
+    {
+        return Err(RunError::Setup(
+            "the horizon manager and the optimizer did not come up within 30 s".into(),
+        ));
+    }
+    if let Some(wait) = options.wait_remote {
+        let key = keys.key(Topic::Recommended);
+        let deadline = Instant::now() + wait;
+        if !crate::nodes::replay::wait_for_match(&session, &key, true, deadline).await? {
+            tracing::warn!("no remote subscriber to {key} within {wait:?}; replaying anyway");
+        }
+    }
     let replay_session = session.clone();
     let replay_keys = keys.clone();
     let replay_options = options.replay.clone();

@@ -1,0 +1,544 @@
+//! The streaming system end to end: `rosa run` and `rosa node` processes over real zenoh
+//! sessions on loopback, real MCAP files, and real Python clients (the official `mcap`
+//! reader and an `eclipse-zenoh` subscriber).
+
+mod common;
+use common::*;
+
+use std::collections::{BTreeMap, HashMap};
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+
+use rosa::bus::messages::*;
+use rosa::bus::{Keys, Topic, decode, encode};
+use rosa::recording::{RecordingReader, RecordingWriter};
+
+const DAY: &str = "replay/iad-day.mcap";
+
+fn path(dir: &tempfile::TempDir, name: &str) -> String {
+    dir.path().join(name).display().to_string()
+}
+
+/// `rosa run` on the first `until` bus seconds of a file, at full speed, with a small
+/// evaluation budget; returns the JSON summary.
+fn run(replay: &str, record: &str, until: &str, extra: &[&str]) -> serde_json::Value {
+    let mut args = vec![
+        "run",
+        "--replay",
+        replay,
+        "--until",
+        until,
+        "--budget-evals",
+        "300",
+        "--record",
+        record,
+        "--json",
+    ];
+    args.extend_from_slice(extra);
+    json(&rosa(&args))
+}
+
+struct Recorded {
+    by_topic: HashMap<String, Vec<Vec<u8>>>,
+}
+
+impl Recorded {
+    fn read(file: &str) -> Recorded {
+        let mut by_topic: HashMap<String, Vec<Vec<u8>>> = HashMap::new();
+        for m in RecordingReader::open(Path::new(file)).unwrap() {
+            let m = m.unwrap();
+            let topic = m.key.trim_start_matches("rosa/iad/").to_owned();
+            by_topic.entry(topic).or_default().push(m.data);
+        }
+        Recorded { by_topic }
+    }
+
+    fn all<T: serde::de::DeserializeOwned>(&self, topic: &str) -> Vec<T> {
+        self.by_topic
+            .get(topic)
+            .map(|v| v.iter().filter_map(|b| decode(b).ok()).collect())
+            .unwrap_or_default()
+    }
+
+    fn count(&self, topic: &str) -> usize {
+        self.by_topic.get(topic).map_or(0, Vec::len)
+    }
+}
+
+/// Every recommendation passes the independent checker against its recorded window.
+fn assert_checker_clean(rec: &Recorded) {
+    let config = rosa::config::RosaConfig::default();
+    let airport = config.airport("iad", None).unwrap();
+    let windows: HashMap<i64, SealedWindow> = rec
+        .all::<SealedWindow>("horizon/window")
+        .into_iter()
+        .map(|w| (w.index, w))
+        .collect();
+    for r in rec.all::<RecommendedSchedule>("schedule/recommended") {
+        let w = &windows[&r.window_index];
+        let instance = rosa::decide::window_instance(w, &airport).unwrap();
+        let slots = r
+            .slots
+            .iter()
+            .map(|s| rosa::model::Slot {
+                flight: instance.flight_index(&s.flight_id).unwrap(),
+                runway: instance.runway_index(&s.runway).unwrap(),
+                position: s.position as usize - 1,
+                time_s: (s.time_ms - w.start_ms) as f64 / 1000.0,
+            })
+            .collect();
+        let mut schedule = rosa::model::Schedule { slots };
+        schedule.slots.sort_by_key(|s| s.flight);
+        let violations = rosa::checker::check(&instance, &schedule);
+        let unexplained: Vec<_> = violations
+            .iter()
+            .filter(|v| !matches!(v, rosa::checker::Violation::AfterDue { flight, .. } if r.late_flights.contains(flight)))
+            .collect();
+        assert!(
+            unexplained.is_empty(),
+            "window {}: {unexplained:?}",
+            r.window_index
+        );
+        assert!(r.provenance.checker_passed && r.provenance.reproducible);
+    }
+}
+
+#[test]
+fn run_schedules_every_announced_flight_exactly_once_and_records_everything() {
+    let dir = tempfile::tempdir().unwrap();
+    let record = path(&dir, "run.mcap");
+    let summary = run(DAY, &record, "5400", &[]);
+    let rec = Recorded::read(&record);
+    let announced: Vec<FlightAnnouncement> = rec.all("flight-arrival");
+    assert!(
+        announced.len() > 100,
+        "{} flights in 90 minutes",
+        announced.len()
+    );
+    let mut slots: HashMap<String, usize> = HashMap::new();
+    let decisions: Vec<RecommendedSchedule> = rec.all("schedule/recommended");
+    for d in &decisions {
+        for s in &d.slots {
+            *slots.entry(s.flight_id.clone()).or_default() += 1;
+        }
+    }
+    for a in &announced {
+        assert_eq!(slots.get(&a.flight_id), Some(&1), "flight {}", a.flight_id);
+    }
+    assert_eq!(slots.len(), announced.len());
+    assert_checker_clean(&rec);
+    // The summary agrees with the recording.
+    assert_eq!(summary["flights"], announced.len());
+    assert_eq!(summary["schedules_published"], decisions.len());
+    assert_eq!(summary["windows"], rec.count("horizon/window"));
+    assert_eq!(summary["rejected"], 0);
+    assert_eq!(summary["recording"], record);
+    assert_eq!(rec.count("schedule/pareto"), decisions.len());
+    assert!(rec.count("clock") > 0);
+    assert_eq!(decisions.iter().filter(|d| d.last).count(), 1);
+    let total: usize = rec.by_topic.values().map(Vec::len).sum();
+    assert_eq!(summary["recorded_messages"], total);
+    // Decisions are in window order, each window once.
+    let idx: Vec<i64> = decisions.iter().map(|d| d.window_index).collect();
+    let mut sorted = idx.clone();
+    sorted.sort();
+    sorted.dedup();
+    assert_eq!(idx, sorted);
+}
+
+#[test]
+fn the_same_replay_gives_identical_decisions_at_any_speed() {
+    let dir = tempfile::tempdir().unwrap();
+    let (a, b) = (path(&dir, "a.mcap"), path(&dir, "b.mcap"));
+    run(DAY, &a, "3600", &[]);
+    // 3600 bus seconds per wall second: the hour plays in about a second.
+    run(DAY, &b, "3600", &["--rate", "3600"]);
+    let slots = |file: &str| -> Vec<(i64, Vec<SlotSpec>, Vec<ParetoSpec>)> {
+        Recorded::read(file)
+            .all::<RecommendedSchedule>("schedule/recommended")
+            .into_iter()
+            .map(|r| (r.window_index, r.slots, r.pareto))
+            .collect()
+    };
+    let (sa, sb) = (slots(&a), slots(&b));
+    assert!(sa.iter().any(|s| !s.1.is_empty()));
+    assert_eq!(sa, sb);
+}
+
+/// A Python interpreter with `modules` importable: $ROSA_PYTHON, or the venv `.ci/run`
+/// makes. Outside CI a missing one skips the test (with a note); in CI it fails.
+fn python_with(modules: &[&str]) -> Option<PathBuf> {
+    let candidates = [
+        std::env::var_os("ROSA_PYTHON").map(PathBuf::from),
+        Some(Path::new(env!("CARGO_MANIFEST_DIR")).join("target/ci-venv/bin/python")),
+    ];
+    for p in candidates.into_iter().flatten() {
+        let ok = Command::new(&p)
+            .args(["-c", &format!("import {}", modules.join(", "))])
+            .status()
+            .is_ok_and(|s| s.success());
+        if ok {
+            return Some(p);
+        }
+    }
+    assert!(
+        std::env::var_os("CI").is_none(),
+        "CI must provide Python with {modules:?} (.ci/run installs them into target/ci-venv)"
+    );
+    eprintln!("skipping: no Python with {modules:?} (run .ci/run or set ROSA_PYTHON)");
+    None
+}
+
+#[test]
+fn the_official_python_mcap_reader_sees_every_channel_and_message() {
+    let Some(python) = python_with(&["mcap"]) else {
+        return;
+    };
+    let dir = tempfile::tempdir().unwrap();
+    let record = path(&dir, "py.mcap");
+    run(DAY, &record, "2400", &[]);
+    let rec = Recorded::read(&record);
+    let script = r#"
+import json, sys
+from mcap.reader import make_reader
+with open(sys.argv[1], "rb") as f:
+    reader = make_reader(f)
+    summary = reader.get_summary()
+    counts = {}
+    for schema, channel, message in reader.iter_messages():
+        counts[channel.topic] = counts.get(channel.topic, 0) + 1
+        assert channel.message_encoding == "bincode"
+        assert schema is None or schema.name.startswith("rosa::bus::messages::")
+    stats = {summary.channels[c].topic: n for c, n in summary.statistics.channel_message_counts.items()}
+    meta = [m for m in reader.iter_metadata()]
+    print(json.dumps({"counts": counts, "stats": stats, "meta": [m.name for m in meta]}))
+"#;
+    let out = Command::new(python)
+        .args(["-c", script, &record])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    for (topic, messages) in &rec.by_topic {
+        let key = format!("rosa/iad/{topic}");
+        assert_eq!(v["counts"][&key], messages.len(), "{key}");
+        assert_eq!(
+            v["stats"][&key],
+            messages.len(),
+            "{key} (summary statistics)"
+        );
+    }
+    assert_eq!(v["counts"].as_object().unwrap().len(), rec.by_topic.len());
+    assert_eq!(v["meta"][0], "rosa");
+}
+
+fn free_port() -> u16 {
+    std::net::TcpListener::bind("127.0.0.1:0")
+        .unwrap()
+        .local_addr()
+        .unwrap()
+        .port()
+}
+
+#[test]
+fn a_python_zenoh_subscriber_receives_the_published_schedules() {
+    let Some(python) = python_with(&["zenoh"]) else {
+        return;
+    };
+    let dir = tempfile::tempdir().unwrap();
+    let port = free_port();
+    let endpoint = format!("tcp/127.0.0.1:{port}");
+    // The Python peer listens; rosa connects to it.
+    let script = r#"
+import json, sys, time, zenoh
+conf = zenoh.Config()
+conf.insert_json5("mode", '"peer"')
+conf.insert_json5("scouting/multicast/enabled", "false")
+conf.insert_json5("listen/endpoints", json.dumps([sys.argv[1]]))
+got = []
+with zenoh.open(conf) as session:
+    sub = session.declare_subscriber("rosa/iad/schedule/recommended")
+    print("ready", flush=True)
+    deadline = time.time() + 120
+    while time.time() < deadline and len(got) < int(sys.argv[2]):
+        sample = sub.try_recv()
+        if sample is None:
+            time.sleep(0.01)
+            continue
+        got.append(len(bytes(sample.payload.to_bytes())))
+print(json.dumps({"received": len(got), "min_bytes": min(got) if got else 0}), flush=True)
+"#;
+    let mut child = Command::new(&python)
+        .args(["-c", script, &endpoint, "3"])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::inherit())
+        .spawn()
+        .unwrap();
+    let mut stdout = std::io::BufReader::new(child.stdout.take().unwrap());
+    let mut line = String::new();
+    std::io::BufRead::read_line(&mut stdout, &mut line).unwrap();
+    assert_eq!(line.trim(), "ready");
+    let record = path(&dir, "z.mcap");
+    let summary = run(
+        DAY,
+        &record,
+        "3600",
+        &[
+            "--connect",
+            &endpoint,
+            "--listen",
+            "tcp/127.0.0.1:0",
+            "--wait-remote",
+            "20",
+        ],
+    );
+    let published = summary["schedules_published"].as_u64().unwrap();
+    assert!(published >= 3);
+    line.clear();
+    std::io::BufRead::read_line(&mut stdout, &mut line).unwrap();
+    let v: serde_json::Value =
+        serde_json::from_str(line.trim()).unwrap_or_else(|e| panic!("{e}: {line}"));
+    assert_eq!(v["received"], 3, "{line}");
+    assert!(v["min_bytes"].as_u64().unwrap() > 50);
+    assert!(child.wait().unwrap().success());
+}
+
+/// Writes an MCAP of announcements (and raw junk) on the flight-arrival channel.
+fn write_inputs(file: &str, records: &[(Topic, Vec<u8>, i64)]) {
+    let keys = Keys::new("iad");
+    let mut w = RecordingWriter::create(Path::new(file), BTreeMap::new()).unwrap();
+    for (topic, data, t) in records {
+        let ns = rosa::recording::ms_to_ns(*t);
+        w.write(&keys.key(*topic), Some(*topic), data, ns, ns)
+            .unwrap();
+    }
+    w.finish().unwrap();
+}
+
+#[test]
+fn bad_input_is_rejected_with_the_reason_and_kept_raw_while_good_flights_are_scheduled() {
+    let dir = tempfile::tempdir().unwrap();
+    // The first hour of the shipped day, plus bad records in the middle of it.
+    let day: Vec<FlightAnnouncement> = Recorded::read(DAY).all("flight-arrival");
+    let t0 = day[0].header.bus_time_ms;
+    let good: Vec<&FlightAnnouncement> = day
+        .iter()
+        .take_while(|a| a.header.bus_time_ms < t0 + 3_600_000)
+        .collect();
+    let mut records: Vec<(Topic, Vec<u8>, i64)> = good
+        .iter()
+        .map(|a| (Topic::FlightArrival, encode(*a), a.header.bus_time_ms))
+        .collect();
+    let t = good[10].header.bus_time_ms;
+    let template = good[10];
+    // Schema 1, then an invalid varint: not a message at all.
+    let junk = [&[1u8, 255][..], b"junk"].concat();
+    let mut future = (*template).clone();
+    future.header.schema = 7;
+    future.flight_id = "X-FUTURE".into();
+    let mut bad_times = (*template).clone();
+    bad_times.flight_id = "X-TIMES".into();
+    bad_times.ready_ms = bad_times.target_ms + 3_600_000;
+    let mut bad_class = (*template).clone();
+    bad_class.flight_id = "X-CLASS".into();
+    bad_class.wake_class = "J".into();
+    let duplicate = (*template).clone(); // same data again: accepted once, no error
+    let mut conflicting = (*template).clone(); // same id, other data, after its window sealed
+    conflicting.header.bus_time_ms = t0 + 3_000_000;
+    conflicting.target_ms += 60_000;
+    conflicting.ready_ms += 60_000;
+    conflicting.due_ms = conflicting.due_ms.map(|d| d + 60_000);
+    for (bytes, at) in [
+        (junk.clone(), t),
+        (encode(&future), t),
+        (encode(&bad_times), t),
+        (encode(&bad_class), t),
+        (encode(&duplicate), t + 1),
+        (encode(&conflicting), t0 + 3_000_000),
+    ] {
+        records.push((Topic::FlightArrival, bytes, at));
+    }
+    records.sort_by_key(|r| r.2);
+    let input = path(&dir, "bad.mcap");
+    write_inputs(&input, &records);
+    let record = path(&dir, "rec.mcap");
+    let summary = run(&input, &record, "7200", &[]);
+    assert_eq!(summary["rejected"], 5, "{summary}");
+    let rec = Recorded::read(&record);
+    let errors: Vec<Rejected> = rec.all("errors");
+    assert_eq!(errors.len(), 5);
+    let reason = |needle: &str| {
+        errors
+            .iter()
+            .find(|e| e.reason.contains(needle))
+            .unwrap_or_else(|| panic!("no error with {needle:?}: {errors:?}"))
+    };
+    assert_eq!(reason("does not decode").raw, junk);
+    assert!(reason("schema version 7").raw == encode(&future));
+    let text = b"this is not bincode".to_vec();
+    assert!(
+        rosa::bus::decode::<FlightAnnouncement>(&text)
+            .unwrap_err()
+            .to_string()
+            .contains("not a rosa message")
+    );
+    assert_eq!(
+        reason("inconsistent times").flight_id.as_deref(),
+        Some("X-TIMES")
+    );
+    assert_eq!(
+        reason("wake_class \"J\"").flight_id.as_deref(),
+        Some("X-CLASS")
+    );
+    assert_eq!(
+        reason("different data").flight_id.as_deref(),
+        Some(template.flight_id.as_str())
+    );
+    assert!(
+        errors
+            .iter()
+            .all(|e| e.node == "horizon" && e.topic == "rosa/iad/flight-arrival")
+    );
+    // The raw bad samples are on their channel too.
+    let raw = &rec.by_topic["flight-arrival"];
+    assert!(raw.contains(&junk));
+    // Every good flight is scheduled exactly once.
+    let mut slots: HashMap<String, usize> = HashMap::new();
+    for d in rec.all::<RecommendedSchedule>("schedule/recommended") {
+        for s in d.slots {
+            *slots.entry(s.flight_id).or_default() += 1;
+        }
+    }
+    for a in &good {
+        assert_eq!(slots.get(&a.flight_id), Some(&1), "{}", a.flight_id);
+    }
+    assert_eq!(slots.len(), good.len());
+}
+
+#[test]
+fn a_truncated_replay_keeps_what_it_read_and_a_non_mcap_file_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let bytes = std::fs::read(DAY).unwrap();
+    let cut = path(&dir, "cut.mcap");
+    std::fs::write(&cut, &bytes[..bytes.len() / 3]).unwrap();
+    let record = path(&dir, "rec.mcap");
+    let summary = run(&cut, &record, "100000", &[]);
+    assert!(summary["flights"].as_u64().unwrap() > 100);
+    assert!(
+        summary["replay"]["truncated"]
+            .as_str()
+            .unwrap()
+            .contains("truncated")
+    );
+    assert_eq!(summary["rejected"], 1);
+    let not_mcap = path(&dir, "day.json");
+    std::fs::write(&not_mcap, "{\"flights\": []}").unwrap();
+    let o = rosa(&["run", "--replay", &not_mcap, "--no-record"]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("not an MCAP file"), "{}", stderr(&o));
+    let o = rosa(&["run", "--replay", "/nonexistent.mcap", "--no-record"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("no such replay file"));
+}
+
+#[test]
+fn the_nodes_as_separate_processes_give_the_same_recording() {
+    let dir = tempfile::tempdir().unwrap();
+    let port = free_port();
+    let hub = format!("tcp/127.0.0.1:{port}");
+    let record = path(&dir, "distributed.mcap");
+    let bin = env!("CARGO_BIN_EXE_rosa");
+    let spawn = |args: &[&str]| {
+        Command::new(bin)
+            .args(args)
+            .current_dir(env!("CARGO_MANIFEST_DIR"))
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap()
+    };
+    let recorder = spawn(&[
+        "node",
+        "recorder",
+        "--listen",
+        &hub,
+        "--out",
+        &record,
+        "--stop-after-last",
+    ]);
+    std::thread::sleep(std::time::Duration::from_millis(500));
+    let budget = ["--budget-evals", "300"];
+    let optimizer = spawn(&[
+        "node",
+        "optimizer",
+        "--connect",
+        &hub,
+        "--listen",
+        "tcp/127.0.0.1:0",
+    ]);
+    let horizon = spawn(
+        &[
+            &[
+                "node",
+                "horizon",
+                "--connect",
+                &hub,
+                "--listen",
+                "tcp/127.0.0.1:0",
+            ][..],
+            &budget[..],
+        ]
+        .concat(),
+    );
+    std::thread::sleep(std::time::Duration::from_millis(500));
+    let replay = spawn(&[
+        "node",
+        "replay",
+        "--connect",
+        &hub,
+        "--listen",
+        "tcp/127.0.0.1:0",
+        "--replay",
+        DAY,
+        "--until",
+        "2400",
+    ]);
+    let mut outputs = Vec::new();
+    for (name, child) in [
+        ("replay", replay),
+        ("horizon", horizon),
+        ("optimizer", optimizer),
+        ("recorder", recorder),
+    ] {
+        let out = child.wait_with_output().unwrap();
+        assert!(
+            out.status.success(),
+            "{name}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        outputs.push(out);
+    }
+    // The same decisions as in one process.
+    let single = path(&dir, "single.mcap");
+    run(DAY, &single, "2400", &[]);
+    let decisions = |file: &str| -> Vec<(i64, Vec<SlotSpec>)> {
+        Recorded::read(file)
+            .all::<RecommendedSchedule>("schedule/recommended")
+            .into_iter()
+            .map(|r| (r.window_index, r.slots))
+            .collect()
+    };
+    let (d, s) = (decisions(&record), decisions(&single));
+    assert!(!d.is_empty());
+    assert_eq!(d, s);
+    let rec = Recorded::read(&record);
+    assert_checker_clean(&rec);
+    assert_eq!(
+        rec.count("flight-arrival"),
+        Recorded::read(&single).count("flight-arrival")
+    );
+}
