@@ -373,6 +373,16 @@ enum BenchCommand {
         #[arg(long)]
         json: bool,
     },
+    /// The recorder under a synthetic publisher: messages per second into MCAP, and losses.
+    Recorder {
+        #[arg(long, default_value_t = 200_000)]
+        messages: u64,
+        /// The recording to write (default: a temporary file, removed afterwards).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        #[arg(long)]
+        json: bool,
+    },
     /// Replications per second of the simulation for a generated IAD window.
     Sim {
         #[arg(long, default_value_t = 50)]
@@ -607,6 +617,45 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
                 .map_err(study_error)?;
             emit(json, &rows, || report::study_bench_table(&rows))?;
             Ok(ExitCode::SUCCESS)
+        }
+        Command::Bench(BenchCommand::Recorder {
+            messages,
+            out,
+            json,
+        }) => {
+            let path = out.clone().unwrap_or_else(|| {
+                std::env::temp_dir()
+                    .join(format!("rosa-bench-recorder-{}.mcap", std::process::id()))
+            });
+            let keys = rosa::bus::Keys::new(&config.traffic.airport);
+            let result = runtime()?.block_on(async {
+                let mut bus = config.bus.clone();
+                bus.listen.clear();
+                let session = rosa::bus::session::open(&bus).await?;
+                let r = rosa::nodes::recorder::bench(&session, &keys, &path, messages).await;
+                let _ = session.close().await;
+                anyhow::Ok(r?)
+            })?;
+            if out.is_none() {
+                let _ = std::fs::remove_file(&path);
+            }
+            emit(json, &result, || {
+                format!(
+                    "sent {} · recorded {} · lost {} · {} B each · {:.2} s · {:.0} messages/s · file {} B\n",
+                    result.sent,
+                    result.recorded,
+                    result.lost,
+                    result.payload_bytes,
+                    result.seconds,
+                    result.messages_per_s,
+                    result.file_bytes
+                )
+            })?;
+            Ok(if result.lost == 0 {
+                ExitCode::SUCCESS
+            } else {
+                ExitCode::from(3)
+            })
         }
         Command::Bench(BenchCommand::Sim {
             aircraft,

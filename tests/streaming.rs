@@ -163,6 +163,10 @@ fn the_same_replay_gives_identical_decisions_at_any_speed() {
     let (sa, sb) = (slots(&a), slots(&b));
     assert!(sa.iter().any(|s| !s.1.is_empty()));
     assert_eq!(sa, sb);
+    // A recording replays like a generated day: its inputs only, the same decisions.
+    let c = path(&dir, "c.mcap");
+    run(&a, &c, "3600", &[]);
+    assert_eq!(slots(&c), sa);
 }
 
 /// A Python interpreter with `modules` importable: $ROSA_PYTHON, or the venv `.ci/run`

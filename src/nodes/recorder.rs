@@ -125,3 +125,67 @@ pub enum RecorderError {
     #[error("the recorder's writer thread panicked")]
     Panicked,
 }
+
+/// What `rosa bench recorder` measured.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct RecorderBench {
+    pub sent: u64,
+    pub recorded: u64,
+    pub lost: u64,
+    pub payload_bytes: usize,
+    pub seconds: f64,
+    pub messages_per_s: f64,
+    pub file_bytes: u64,
+}
+
+/// Publishes `messages` small clock ticks as fast as the bus takes them (blocking
+/// congestion control) while recording, and counts what reached the file.
+pub async fn bench(
+    session: &Session,
+    keys: &Keys,
+    path: &Path,
+    messages: u64,
+) -> Result<RecorderBench, RecorderError> {
+    use crate::bus::messages::{ClockTick, Header};
+    let recorder = Recorder::start(
+        session,
+        keys,
+        path,
+        BTreeMap::new(),
+        Duration::from_millis(1000),
+    )
+    .await?;
+    let key = keys.key(crate::bus::Topic::Clock);
+    let publisher = session
+        .declare_publisher(key.clone())
+        .congestion_control(zenoh::qos::CongestionControl::Block)
+        .await
+        .map_err(|e| BusError::Publish {
+            key: key.clone(),
+            reason: e.to_string(),
+        })?;
+    let started = std::time::Instant::now();
+    let mut payload_bytes = 0;
+    for i in 0..messages {
+        let bytes = crate::bus::encode(&ClockTick {
+            header: Header::at(i as i64),
+            final_tick: false,
+        });
+        payload_bytes = bytes.len();
+        publisher.put(bytes).await.map_err(|e| BusError::Publish {
+            key: key.clone(),
+            reason: e.to_string(),
+        })?;
+    }
+    let recorded = recorder.stop()?;
+    let seconds = started.elapsed().as_secs_f64();
+    Ok(RecorderBench {
+        sent: messages,
+        recorded,
+        lost: messages.saturating_sub(recorded),
+        payload_bytes,
+        seconds,
+        messages_per_s: recorded as f64 / seconds,
+        file_bytes: std::fs::metadata(path).map_or(0, |m| m.len()),
+    })
+}
