@@ -307,14 +307,34 @@ impl Horizon {
         })
     }
 
-    fn place(&mut self, id: &str, window: i64) {
-        self.pending.entry(window).or_default().push(id.to_owned());
-    }
-
     fn unplace(&mut self, id: &str, window: i64) {
         if let Some(list) = self.pending.get_mut(&window) {
             list.retain(|f| f != id);
         }
+    }
+
+    /// Keeps a flight in `window` (taking it out of `previous` first).
+    fn store(
+        &mut self,
+        flight: WindowFlight,
+        window: i64,
+        announcement: FlightAnnouncement,
+        previous: Option<i64>,
+    ) {
+        let id = flight.flight_id.clone();
+        if let Some(old) = previous {
+            self.unplace(&id, old);
+        }
+        self.pending.entry(window).or_default().push(id.clone());
+        self.flights.insert(
+            id,
+            FlightState {
+                flight,
+                window,
+                sealed: false,
+                announcement,
+            },
+        );
     }
 
     pub fn on_announcement(&mut self, a: &FlightAnnouncement) -> Result<Accepted, Refusal> {
@@ -351,32 +371,11 @@ impl Horizon {
                 ));
             }
             let old = existing.window;
-            let id = flight.flight_id.clone();
-            self.unplace(&id, old);
-            self.place(&id, window);
-            self.flights.insert(
-                id,
-                FlightState {
-                    flight,
-                    window,
-                    sealed: false,
-                    announcement: a.clone(),
-                },
-            );
+            self.store(flight, window, a.clone(), Some(old));
             self.stats.updates += 1;
             return Ok(Accepted::Updated { window, late });
         }
-        let id = flight.flight_id.clone();
-        self.place(&id, window);
-        self.flights.insert(
-            id,
-            FlightState {
-                flight,
-                window,
-                sealed: false,
-                announcement: a.clone(),
-            },
-        );
+        self.store(flight, window, a.clone(), None);
         self.stats.flights += 1;
         if late {
             self.stats.late += 1;
@@ -420,18 +419,7 @@ impl Horizon {
         );
         flight.late = late || state.flight.late;
         let old = state.window;
-        let id = u.flight_id.clone();
-        self.unplace(&id, old);
-        self.place(&id, window);
-        self.flights.insert(
-            id,
-            FlightState {
-                flight,
-                window,
-                sealed: false,
-                announcement: a,
-            },
-        );
+        self.store(flight, window, a, Some(old));
         self.stats.updates += 1;
         Ok(Accepted::Updated { window, late })
     }
