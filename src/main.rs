@@ -43,6 +43,38 @@ enum Command {
     /// One node of the streaming system on its own (join others through `[bus]` endpoints).
     #[command(subcommand)]
     Node(NodeCommand),
+    /// What a recording holds (like `mcap info`, plus rosa's view of it).
+    Info {
+        file: PathBuf,
+        #[arg(long)]
+        json: bool,
+    },
+    /// Audit a recording: windows and decisions, the checker again, re-decisions, day KPIs.
+    Audit {
+        file: PathBuf,
+        /// Re-run the independent checker on every decision and on the joined day.
+        #[arg(long)]
+        verify: bool,
+        /// Re-decide every evaluation-budgeted window and compare bit for bit.
+        #[arg(long)]
+        redecide: bool,
+        /// Skip the day KPIs by simulation.
+        #[arg(long)]
+        no_kpis: bool,
+        #[arg(long)]
+        json: bool,
+    },
+    /// Rebuild a recording cut off by a crash (exit 0 nothing lost, 3 some loss, 1 nothing).
+    Recover { input: PathBuf, output: PathBuf },
+    /// Decoded messages as JSON lines or CSV on standard output.
+    Export {
+        file: PathBuf,
+        #[arg(long, value_enum, default_value_t = ExportFormat::Jsonl)]
+        format: ExportFormat,
+        /// Topics (suffixes after rosa/<airport>/), comma-separated; default all.
+        #[arg(long, value_delimiter = ',')]
+        topics: Vec<String>,
+    },
     /// The published IAD study: FCFS, deterministic and SbO in rolling horizon, simulated.
     Study(StudyArgs),
     /// Benchmarks.
@@ -408,6 +440,12 @@ enum BenchCommand {
 }
 
 #[derive(Clone, Copy, ValueEnum)]
+enum ExportFormat {
+    Jsonl,
+    Csv,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
 enum FormatArg {
     Auto,
     Rosa,
@@ -499,6 +537,63 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Simulate(args) => simulate(args, &config),
         Command::Study(args) => study(args, &config),
         Command::Run(args) => run_all(args, config),
+        Command::Info { file, json } => {
+            let loaded = rosa::audit::read::load(&file).map_err(bad)?;
+            let info = rosa::audit::info::info(&loaded);
+            emit(json, &info, || rosa::audit::info::info_text(&info))?;
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Audit {
+            file,
+            verify,
+            redecide,
+            no_kpis,
+            json,
+        } => audit(&file, verify, redecide, !no_kpis, json, &config),
+        Command::Recover { input, output } => {
+            match rosa::audit::recover::recover(&input, &output) {
+                Ok(r) => {
+                    println!("{}", serde_json::to_string_pretty(&r)?);
+                    if r.complete {
+                        Ok(ExitCode::SUCCESS)
+                    } else {
+                        eprintln!(
+                            "rosa: recovered {} messages; lost what followed: {}",
+                            r.messages,
+                            r.damage.as_deref().unwrap_or("the footer")
+                        );
+                        Ok(ExitCode::from(3))
+                    }
+                }
+                Err(e) => {
+                    eprintln!("rosa: error: {e}");
+                    Ok(ExitCode::from(1))
+                }
+            }
+        }
+        Command::Export {
+            file,
+            format,
+            topics,
+        } => {
+            let loaded = rosa::audit::read::load(&file).map_err(bad)?;
+            let stdout = std::io::stdout();
+            let mut out = std::io::BufWriter::new(stdout.lock());
+            rosa::audit::export::export(
+                &loaded,
+                matches!(format, ExportFormat::Csv),
+                &topics,
+                &mut out,
+            )?;
+            std::io::Write::flush(&mut out)?;
+            if let Some(d) = &loaded.damage {
+                eprintln!(
+                    "rosa: warning: {}: {d}; exported what precedes it (see `rosa recover`)",
+                    loaded.path
+                );
+            }
+            Ok(ExitCode::SUCCESS)
+        }
         Command::Node(node) => run_node(node, config),
         Command::Generate(GenerateCommand::Day {
             date,
@@ -912,6 +1007,38 @@ fn simulate(args: SimulateArgs, config: &RosaConfig) -> anyhow::Result<ExitCode>
         );
     }
     Ok(ExitCode::SUCCESS)
+}
+
+fn audit(
+    file: &Path,
+    verify: bool,
+    redecide: bool,
+    kpis: bool,
+    json: bool,
+    config: &RosaConfig,
+) -> anyhow::Result<ExitCode> {
+    let loaded = rosa::audit::read::load(file).map_err(bad)?;
+    if let Some(d) = &loaded.damage {
+        return Err(bad(format!(
+            "{}: the recording is damaged ({d}); run `rosa recover {} FIXED.mcap` and audit the result",
+            loaded.path,
+            file.display()
+        )));
+    }
+    let name = rosa::audit::airport_of(&loaded).unwrap_or_else(|| config.traffic.airport.clone());
+    let airport = config.airport(&name, None).map_err(bad)?;
+    let options = rosa::audit::AuditOptions {
+        verify,
+        redecide,
+        kpis,
+    };
+    let report = rosa::audit::audit(&loaded, config, &airport, options).map_err(bad)?;
+    emit(json, &report, || report::audit_table(&report))?;
+    Ok(if report.separation_violations.unwrap_or(0) > 0 {
+        ExitCode::from(4)
+    } else {
+        ExitCode::SUCCESS
+    })
 }
 
 fn runtime() -> anyhow::Result<tokio::runtime::Runtime> {

@@ -7,7 +7,7 @@
 
 mod raw;
 
-use std::collections::{BTreeMap, HashMap};
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use crate::model::{
@@ -202,7 +202,7 @@ pub struct Airport {
     pub holding_to_roll_nm: f64,
     pub taxi_speed_kts: f64,
     pub runways: Vec<PhysicalRunway>,
-    relations: HashMap<(usize, usize), RunwayRelation>,
+    relations: BTreeMap<(usize, usize), RunwayRelation>,
     pub scenarios: Vec<Scenario>,
     pub uncertainty: Uncertainty,
     /// The file it came from.
@@ -516,7 +516,7 @@ impl Airport {
             });
         }
 
-        let mut relations = HashMap::new();
+        let mut relations = BTreeMap::new();
         for (i, pair) in raw.runway_pair.iter().enumerate() {
             let key = |k: &str| format!("runway_pair[{i}].{k}");
             if pair.runways.len() != 2 {

@@ -1,0 +1,438 @@
+//! Offline audit of a recording, months later, from the file alone: what each window held and
+//! what was decided, the independent checker run again on every decision and on the joined
+//! day, every evaluation-budgeted decision re-made and compared bit for bit, and the day's
+//! KPIs by simulation against FCFS on the same traffic.
+
+pub mod export;
+pub mod info;
+pub mod read;
+pub mod recover;
+
+use std::collections::{BTreeMap, HashMap};
+
+use serde::Serialize;
+
+use crate::airport::Airport;
+use crate::bus::Keys;
+use crate::bus::keys::Topic;
+use crate::bus::messages::{FlightAnnouncement, RecommendedSchedule, Rejected, SealedWindow};
+use crate::checker::{Violation, check};
+use crate::config::RosaConfig;
+use crate::decide::{DecisionContext, decide, window_instance};
+use crate::model::{Instance, Schedule, Slot};
+use read::Loaded;
+
+/// The rosa messages of a recording, decoded.
+#[derive(Debug, Clone, Default)]
+pub struct Contents {
+    pub airport: Option<String>,
+    pub announcements: Vec<FlightAnnouncement>,
+    pub windows: Vec<SealedWindow>,
+    pub decisions: Vec<RecommendedSchedule>,
+    pub rejects: Vec<Rejected>,
+    /// Messages on rosa topics that did not decode (per topic), e.g. recorded bad input.
+    pub undecodable: BTreeMap<String, usize>,
+}
+
+/// The airport of a recording: its `rosa` metadata, else its first `rosa/<airport>/` topic.
+pub fn airport_of(loaded: &Loaded) -> Option<String> {
+    loaded
+        .metadata
+        .get("rosa")
+        .and_then(|m| m.get("airport").cloned())
+        .or_else(|| {
+            loaded.entries.iter().find_map(|e| {
+                let mut parts = e.channel.topic.split('/');
+                (parts.next() == Some("rosa"))
+                    .then(|| parts.next().map(str::to_owned))
+                    .flatten()
+            })
+        })
+}
+
+pub fn contents(loaded: &Loaded) -> Contents {
+    let airport = airport_of(loaded);
+    let keys = Keys::new(airport.as_deref().unwrap_or("iad"));
+    let mut c = Contents {
+        airport,
+        ..Contents::default()
+    };
+    for e in &loaded.entries {
+        let Some(topic) = keys.topic_of(&e.channel.topic) else {
+            continue;
+        };
+        let ok = match topic {
+            Topic::FlightArrival => crate::bus::decode(&e.data)
+                .map(|m| c.announcements.push(m))
+                .is_ok(),
+            Topic::Window => crate::bus::decode(&e.data)
+                .map(|m| c.windows.push(m))
+                .is_ok(),
+            Topic::Recommended => crate::bus::decode(&e.data)
+                .map(|m| c.decisions.push(m))
+                .is_ok(),
+            Topic::Errors => crate::bus::decode(&e.data)
+                .map(|m| c.rejects.push(m))
+                .is_ok(),
+            _ => true,
+        };
+        if !ok {
+            *c.undecodable.entry(e.channel.topic.clone()).or_default() += 1;
+        }
+    }
+    c
+}
+
+/// One window as the auditor sees it.
+#[derive(Debug, Clone, Serialize)]
+pub struct WindowAudit {
+    pub index: i64,
+    pub start_utc: String,
+    pub flights: usize,
+    pub late_announced: usize,
+    pub frozen: usize,
+    pub decided: bool,
+    pub method: Option<String>,
+    pub pareto_points: usize,
+    pub evaluations: u64,
+    pub compute_ms: Option<f64>,
+    pub deadline_met: Option<bool>,
+    pub fell_back: bool,
+    pub due_missed: usize,
+    pub reproducible: bool,
+    pub previous_decision_missing: bool,
+}
+
+/// A checker finding on a recorded decision.
+#[derive(Debug, Clone, Serialize)]
+pub struct Finding {
+    /// The window, or None for the joined day.
+    pub window: Option<i64>,
+    pub violation: String,
+}
+
+#[derive(Debug, Clone, Default, Serialize)]
+pub struct Redecided {
+    pub total: usize,
+    pub identical: usize,
+    /// Wall-clock-budgeted windows: not reproducible by design.
+    pub not_reproducible: usize,
+    pub differing: Vec<i64>,
+    pub config_digest_recorded: Vec<String>,
+    pub config_digest_now: String,
+}
+
+/// Day KPIs of one schedule by simulation.
+#[derive(Debug, Clone, Serialize)]
+pub struct DayKpis {
+    pub metrics: BTreeMap<String, f64>,
+    /// Planned operations per UTC hour: (hour start, arrivals, departures).
+    pub throughput_per_hour: Vec<(String, usize, usize)>,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct AuditReport {
+    pub file: String,
+    pub airport: Option<String>,
+    pub windows: Vec<WindowAudit>,
+    pub decisions: usize,
+    pub flights: usize,
+    pub missed_deadlines: usize,
+    pub undecided_windows: usize,
+    pub rejected: usize,
+    pub verified: bool,
+    pub separation_violations: Option<usize>,
+    pub findings: Vec<Finding>,
+    pub redecided: Option<Redecided>,
+    pub kpis: Option<BTreeMap<String, DayKpis>>,
+}
+
+/// Flights and runways of the whole recorded day as one instance (times in seconds from
+/// the first window's start), and the recommended slots on it.
+pub fn joined_day(
+    contents: &Contents,
+    airport: &Airport,
+) -> Result<Option<(Instance, Schedule)>, String> {
+    let Some(first) = contents.windows.first() else {
+        return Ok(None);
+    };
+    let mut flights: Vec<crate::bus::messages::WindowFlight> = Vec::new();
+    let mut seen = HashMap::new();
+    for w in &contents.windows {
+        for f in &w.flights {
+            match seen.get(&f.flight_id) {
+                Some(&i) => flights[i] = f.clone(),
+                None => {
+                    seen.insert(f.flight_id.clone(), flights.len());
+                    flights.push(f.clone());
+                }
+            }
+        }
+    }
+    let day = SealedWindow {
+        flights,
+        frozen: Vec::new(),
+        index: first.index,
+        start_ms: first.start_ms,
+        ..first.clone()
+    };
+    let instance = window_instance(&day, airport).map_err(|e| e.to_string())?;
+    let mut slots = Vec::new();
+    let mut position: HashMap<usize, usize> = HashMap::new();
+    let mut all: Vec<&crate::bus::messages::SlotSpec> =
+        contents.decisions.iter().flat_map(|d| &d.slots).collect();
+    all.sort_by_key(|s| s.time_ms);
+    for s in all {
+        let (Some(flight), Some(runway)) = (
+            instance.flight_index(&s.flight_id),
+            instance.runway_index(&s.runway),
+        ) else {
+            return Err(format!(
+                "a decision schedules {} on {}, which the windows do not know",
+                s.flight_id, s.runway
+            ));
+        };
+        let p = position.entry(runway).or_default();
+        slots.push(Slot {
+            flight,
+            runway,
+            position: *p,
+            time_s: (s.time_ms - first.start_ms) as f64 / 1000.0,
+        });
+        *p += 1;
+    }
+    slots.sort_by_key(|s| s.flight);
+    Ok(Some((instance, Schedule { slots })))
+}
+
+/// The checker on one decision against its window; due-time misses the decision reported
+/// are not findings.
+fn verify_decision(w: &SealedWindow, d: &RecommendedSchedule, airport: &Airport) -> Vec<String> {
+    let instance = match window_instance(w, airport) {
+        Ok(i) => i,
+        Err(e) => return vec![format!("the window does not make an instance: {e}")],
+    };
+    let mut slots = Vec::new();
+    for s in &d.slots {
+        match (
+            instance.flight_index(&s.flight_id),
+            instance.runway_index(&s.runway),
+        ) {
+            (Some(flight), Some(runway)) => slots.push(Slot {
+                flight,
+                runway,
+                position: s.position.saturating_sub(1) as usize,
+                time_s: (s.time_ms - w.start_ms) as f64 / 1000.0,
+            }),
+            _ => {
+                return vec![format!(
+                    "slot for {} on {} is not a flight/runway of the window",
+                    s.flight_id, s.runway
+                )];
+            }
+        }
+    }
+    slots.sort_by_key(|s| s.flight);
+    check(&instance, &Schedule { slots })
+        .into_iter()
+        .filter(
+            |v| !matches!(v, Violation::AfterDue { flight, .. } if d.late_flights.contains(flight)),
+        )
+        .map(|v| v.to_string())
+        .collect()
+}
+
+fn kpis(
+    instance: &Instance,
+    schedule: &Schedule,
+    airport: &Airport,
+    config: &RosaConfig,
+    origin_ms: i64,
+) -> DayKpis {
+    let model =
+        crate::sim::SimModel::new(instance, schedule, airport).expect("a complete schedule");
+    let sim = crate::sim::Simulator::new(instance, &model);
+    let e = crate::sim::evaluate(
+        &sim,
+        config.simulation.seed,
+        config.simulation.antithetic,
+        config.simulation.replications,
+    );
+    let metrics = e
+        .summaries
+        .iter()
+        .map(|(n, s)| (n.to_string(), s.mean))
+        .collect();
+    let mut hours: BTreeMap<i64, (usize, usize)> = BTreeMap::new();
+    for s in &schedule.slots {
+        let t = origin_ms + (s.time_s * 1000.0) as i64;
+        let h = hours.entry(t.div_euclid(3_600_000)).or_default();
+        match instance.flights[s.flight].operation {
+            crate::model::Operation::Arrival => h.0 += 1,
+            crate::model::Operation::Departure => h.1 += 1,
+        }
+    }
+    DayKpis {
+        metrics,
+        throughput_per_hour: hours
+            .into_iter()
+            .map(|(h, (a, d))| (crate::nodes::run::format_utc(h * 3_600_000), a, d))
+            .collect(),
+    }
+}
+
+#[derive(Debug, Clone, Copy, Default)]
+pub struct AuditOptions {
+    pub verify: bool,
+    pub redecide: bool,
+    pub kpis: bool,
+}
+
+pub fn audit(
+    loaded: &Loaded,
+    config: &RosaConfig,
+    airport: &Airport,
+    options: AuditOptions,
+) -> Result<AuditReport, String> {
+    let c = contents(loaded);
+    let decided: HashMap<i64, &RecommendedSchedule> =
+        c.decisions.iter().map(|d| (d.window_index, d)).collect();
+    let windows: Vec<WindowAudit> = c
+        .windows
+        .iter()
+        .map(|w| {
+            let d = decided.get(&w.index);
+            WindowAudit {
+                index: w.index,
+                start_utc: crate::nodes::run::format_utc(w.start_ms),
+                flights: w.flights.len(),
+                late_announced: w.flights.iter().filter(|f| f.late).count(),
+                frozen: w.frozen.len(),
+                decided: d.is_some(),
+                method: d.map(|d| d.method.clone()),
+                pareto_points: d.map_or(0, |d| d.pareto.len()),
+                evaluations: d.map_or(0, |d| d.stats.evaluations),
+                compute_ms: d.map(|d| d.stats.compute_ms),
+                deadline_met: d.map(|d| d.stats.deadline_met),
+                fell_back: d.is_some_and(|d| d.stats.fell_back),
+                due_missed: d.map_or(0, |d| d.late_flights.len()),
+                reproducible: w.budget.evaluations.is_some() && w.budget.wall_ms.is_none(),
+                previous_decision_missing: w.previous_decision_missing,
+            }
+        })
+        .collect();
+    let mut findings = Vec::new();
+    if options.verify {
+        let by_index: HashMap<i64, &SealedWindow> =
+            c.windows.iter().map(|w| (w.index, w)).collect();
+        for d in &c.decisions {
+            match by_index.get(&d.window_index) {
+                Some(w) => {
+                    findings.extend(verify_decision(w, d, airport).into_iter().map(|v| Finding {
+                        window: Some(d.window_index),
+                        violation: v,
+                    }))
+                }
+                None => findings.push(Finding {
+                    window: Some(d.window_index),
+                    violation: "a decision for a window the recording does not hold".into(),
+                }),
+            }
+        }
+        if let Some((instance, schedule)) = joined_day(&c, airport)? {
+            let late: Vec<&String> = c.decisions.iter().flat_map(|d| &d.late_flights).collect();
+            let scheduled: std::collections::HashSet<usize> =
+                schedule.slots.iter().map(|s| s.flight).collect();
+            for v in check(&instance, &schedule) {
+                let explained = match &v {
+                    Violation::AfterDue { flight, .. } => late.contains(&flight),
+                    _ => false,
+                };
+                if !explained {
+                    findings.push(Finding {
+                        window: None,
+                        violation: v.to_string(),
+                    });
+                }
+            }
+            let _ = scheduled;
+        }
+    }
+    let redecided = options.redecide.then(|| {
+        let ctx = DecisionContext::new(config.clone(), airport.clone());
+        let mut r = Redecided {
+            config_digest_now: ctx.config_digest.clone(),
+            ..Redecided::default()
+        };
+        let mut digests: Vec<String> = c.windows.iter().map(|w| w.config_digest.clone()).collect();
+        digests.sort();
+        digests.dedup();
+        r.config_digest_recorded = digests;
+        for w in &c.windows {
+            let Some(recorded) = decided.get(&w.index) else {
+                continue;
+            };
+            r.total += 1;
+            if w.budget.evaluations.is_none() || w.budget.wall_ms.is_some() {
+                r.not_reproducible += 1;
+                continue;
+            }
+            match decide(w, &ctx) {
+                Ok(again)
+                    if again.slots == recorded.slots
+                        && again.pareto == recorded.pareto
+                        && again.objectives == recorded.objectives =>
+                {
+                    r.identical += 1
+                }
+                _ => r.differing.push(w.index),
+            }
+        }
+        r
+    });
+    let kpis = if options.kpis {
+        match joined_day(&c, airport)? {
+            Some((instance, schedule)) if !schedule.slots.is_empty() => {
+                let origin = c.windows[0].start_ms;
+                let fcfs =
+                    crate::heuristics::fcfs(&instance, crate::timetable::TimingPolicy::Earliest);
+                let mut out = BTreeMap::new();
+                out.insert(
+                    "rosa".to_string(),
+                    kpis(&instance, &schedule, airport, config, origin),
+                );
+                out.insert(
+                    "fcfs".to_string(),
+                    kpis(&instance, &fcfs.schedule, airport, config, origin),
+                );
+                Some(out)
+            }
+            _ => None,
+        }
+    } else {
+        None
+    };
+    let flights: std::collections::HashSet<&str> = c
+        .decisions
+        .iter()
+        .flat_map(|d| d.slots.iter().map(|s| s.flight_id.as_str()))
+        .collect();
+    Ok(AuditReport {
+        file: loaded.path.clone(),
+        airport: c.airport.clone(),
+        decisions: c.decisions.len(),
+        flights: flights.len(),
+        missed_deadlines: windows
+            .iter()
+            .filter(|w| w.deadline_met == Some(false))
+            .count(),
+        undecided_windows: windows.iter().filter(|w| !w.decided).count(),
+        rejected: c.rejects.len(),
+        verified: options.verify,
+        separation_violations: options.verify.then_some(findings.len()),
+        findings,
+        redecided,
+        kpis,
+        windows,
+    })
+}

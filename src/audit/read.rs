@@ -1,0 +1,99 @@
+//! Reading a recording whole for the offline tools (`rosa info`, `audit`, `recover`,
+//! `export`): every message in file order, the summary and metadata when present, and — for
+//! a damaged file — where reading stopped.
+
+use std::collections::BTreeMap;
+use std::path::Path;
+use std::sync::Arc;
+
+/// One message with its channel.
+#[derive(Debug, Clone)]
+pub struct Entry {
+    pub channel: Arc<mcap::Channel<'static>>,
+    pub log_time_ns: u64,
+    pub publish_time_ns: u64,
+    pub sequence: u32,
+    pub data: Vec<u8>,
+}
+
+/// What a file holds.
+pub struct Loaded {
+    pub path: String,
+    pub bytes: u64,
+    pub entries: Vec<Entry>,
+    pub summary: Option<mcap::Summary>,
+    /// Metadata records by name (the last of each name wins).
+    pub metadata: BTreeMap<String, BTreeMap<String, String>>,
+    /// Why reading stopped early (truncated, corrupt), if it did.
+    pub damage: Option<String>,
+    /// The file ends with the MCAP footer and magic.
+    pub complete: bool,
+}
+
+/// Reading errors are the recording module's (a file that is missing or not MCAP).
+pub type LoadError = crate::recording::RecordingError;
+
+pub fn load(path: &Path) -> Result<Loaded, LoadError> {
+    let shown = path.display().to_string();
+    let buf = std::fs::read(path).map_err(|source| LoadError::Io {
+        path: shown.clone(),
+        source,
+    })?;
+    if buf.len() < mcap::MAGIC.len() || &buf[..mcap::MAGIC.len()] != mcap::MAGIC {
+        return Err(LoadError::NotMcap { path: shown });
+    }
+    let complete = buf.len() >= 2 * mcap::MAGIC.len() && buf.ends_with(mcap::MAGIC);
+    let summary = if complete {
+        mcap::Summary::read(&buf).ok().flatten()
+    } else {
+        None
+    };
+    let mut damage = None;
+    let mut entries = Vec::new();
+    match mcap::MessageStream::new_with_options(&buf, mcap::read::Options::IgnoreEndMagic.into()) {
+        Ok(stream) => {
+            for m in stream {
+                match m {
+                    Ok(m) => entries.push(Entry {
+                        channel: m.channel.clone(),
+                        log_time_ns: m.log_time,
+                        publish_time_ns: m.publish_time,
+                        sequence: m.sequence,
+                        data: m.data.into_owned(),
+                    }),
+                    Err(e) => {
+                        damage = Some(e.to_string());
+                        break;
+                    }
+                }
+            }
+        }
+        Err(e) => damage = Some(e.to_string()),
+    }
+    let mut metadata = BTreeMap::new();
+    if let Ok(reader) =
+        mcap::read::LinearReader::new_with_options(&buf, mcap::read::Options::IgnoreEndMagic.into())
+    {
+        for record in reader {
+            match record {
+                Ok(mcap::records::Record::Metadata(m)) => {
+                    metadata.insert(m.name.clone(), m.metadata.clone());
+                }
+                Ok(_) => {}
+                Err(_) => break,
+            }
+        }
+    }
+    if !complete && damage.is_none() {
+        damage = Some("the file has no footer (the recording did not finish)".into());
+    }
+    Ok(Loaded {
+        path: shown,
+        bytes: buf.len() as u64,
+        entries,
+        summary,
+        metadata,
+        damage,
+        complete,
+    })
+}

@@ -1,0 +1,284 @@
+//! The offline tools on real recordings: `rosa info`, `rosa audit --verify --redecide`,
+//! `rosa recover` on files cut at many offsets, `rosa export`.
+
+mod common;
+use common::*;
+
+use std::borrow::Cow;
+use std::path::Path;
+
+use rosa::bus::messages::RecommendedSchedule;
+
+/// A short recording made by `rosa run` (40 bus minutes of the shipped day).
+fn recording(dir: &tempfile::TempDir) -> String {
+    recording_with(dir, &[])
+}
+
+/// The same with extra arguments.
+fn recording_with(dir: &tempfile::TempDir, extra: &[&str]) -> String {
+    let file = dir.path().join("day.mcap").display().to_string();
+    let mut args = vec![
+        "run",
+        "--until",
+        "2400",
+        "--budget-evals",
+        "300",
+        "--record",
+        &file,
+        "--json",
+    ];
+    args.extend_from_slice(extra);
+    let o = rosa(&args);
+    assert!(o.status.success(), "{}", stderr(&o));
+    file
+}
+
+/// A config like the shipped one whose recorder closes a chunk every 5 ms.
+fn fast_flushing_config(dir: &tempfile::TempDir) -> String {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("config");
+    let cfg = dir.path().join("config");
+    std::fs::create_dir_all(cfg.join("airports")).unwrap();
+    let text = std::fs::read_to_string(root.join("rosa.toml")).unwrap();
+    std::fs::write(
+        cfg.join("rosa.toml"),
+        text.replace("flush_ms = 1000", "flush_ms = 5"),
+    )
+    .unwrap();
+    std::fs::copy(
+        root.join("airports/iad.toml"),
+        cfg.join("airports/iad.toml"),
+    )
+    .unwrap();
+    cfg.join("rosa.toml").display().to_string()
+}
+
+#[test]
+fn info_and_audit_agree_with_the_recording_and_every_decision_is_reproduced() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = recording(&dir);
+    let loaded = rosa::audit::read::load(Path::new(&file)).unwrap();
+    let info = json(&rosa(&["info", &file, "--json"]));
+    assert_eq!(info["complete"], true);
+    assert_eq!(info["summary_present"], true);
+    assert_eq!(info["messages"], loaded.entries.len());
+    assert_eq!(info["compression"][0], "zstd");
+    let channels = info["channels"].as_array().unwrap();
+    let count = |topic: &str| {
+        loaded
+            .entries
+            .iter()
+            .filter(|e| e.channel.topic == topic)
+            .count()
+    };
+    for c in channels {
+        assert_eq!(c["messages"], count(c["topic"].as_str().unwrap()));
+        assert_eq!(c["message_encoding"], "bincode");
+    }
+    let c = rosa::audit::contents(&loaded);
+    assert_eq!(info["rosa"]["airport"], "iad");
+    assert_eq!(info["rosa"]["windows"], c.windows.len());
+    assert_eq!(info["rosa"]["decisions"], c.decisions.len());
+    assert_eq!(info["rosa"]["flights"], c.announcements.len());
+    assert_eq!(info["rosa"]["config_digests"].as_array().unwrap().len(), 1);
+    let text = stdout(&rosa(&["info", &file]));
+    assert!(text.contains("rosa/iad/schedule/recommended") && text.contains("complete"));
+
+    let a = json(&rosa(&["audit", &file, "--verify", "--redecide", "--json"]));
+    assert_eq!(a["decisions"], c.decisions.len());
+    assert_eq!(a["windows"].as_array().unwrap().len(), c.windows.len());
+    assert_eq!(a["separation_violations"], 0);
+    assert_eq!(a["missed_deadlines"], 0);
+    let r = &a["redecided"];
+    assert_eq!(r["total"], c.decisions.len());
+    assert_eq!(r["identical"], c.decisions.len(), "{r}");
+    assert_eq!(r["config_digest_recorded"][0], r["config_digest_now"]);
+    for who in ["rosa", "fcfs"] {
+        assert!(a["kpis"][who]["metrics"]["makespan_s"].is_number());
+        assert!(
+            !a["kpis"][who]["throughput_per_hour"]
+                .as_array()
+                .unwrap()
+                .is_empty()
+        );
+    }
+    let planned: u64 = a["kpis"]["rosa"]["throughput_per_hour"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|h| h[1].as_u64().unwrap() + h[2].as_u64().unwrap())
+        .sum();
+    assert_eq!(planned, a["flights"].as_u64().unwrap());
+}
+
+/// Rewrites a recording with one recommended schedule changed by `edit`.
+fn tamper(src: &str, dst: &str, mut edit: impl FnMut(&mut RecommendedSchedule) -> bool) {
+    let loaded = rosa::audit::read::load(Path::new(src)).unwrap();
+    let file = std::fs::File::create(dst).unwrap();
+    let mut w = mcap::Writer::new(std::io::BufWriter::new(file)).unwrap();
+    let mut done = false;
+    for e in &loaded.entries {
+        let mut data = e.data.clone();
+        if !done && e.channel.topic.ends_with("schedule/recommended") {
+            let mut r: RecommendedSchedule = rosa::bus::decode(&data).unwrap();
+            if edit(&mut r) {
+                data = rosa::bus::encode(&r);
+                done = true;
+            }
+        }
+        w.write(&mcap::Message {
+            channel: e.channel.clone(),
+            sequence: e.sequence,
+            log_time: e.log_time_ns,
+            publish_time: e.publish_time_ns,
+            data: Cow::Owned(data),
+        })
+        .unwrap();
+    }
+    w.finish().unwrap();
+    assert!(done, "nothing to tamper with");
+}
+
+#[test]
+fn verify_catches_a_corrupted_schedule() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = recording(&dir);
+    let bad = dir.path().join("bad.mcap").display().to_string();
+    let mut window = 0;
+    tamper(&file, &bad, |r| {
+        // Pull the second operation of a runway onto the first one's start.
+        let Some((i, j)) = (0..r.slots.len()).find_map(|i| {
+            (i + 1..r.slots.len())
+                .find(|&j| r.slots[j].runway == r.slots[i].runway)
+                .map(|j| (i, j))
+        }) else {
+            return false;
+        };
+        r.slots[j].time_ms = r.slots[i].time_ms + 1;
+        window = r.window_index;
+        true
+    });
+    let o = rosa(&["audit", &bad, "--verify", "--no-kpis", "--json"]);
+    assert_eq!(o.status.code(), Some(4), "{}", stderr(&o));
+    let a: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert!(a["separation_violations"].as_u64().unwrap() >= 1);
+    assert_eq!(a["findings"][0]["window"], window);
+    // Re-deciding the tampered window no longer reproduces it.
+    let o = rosa(&["audit", &bad, "--redecide", "--no-kpis", "--json"]);
+    let a: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(a["redecided"]["differing"][0], window);
+}
+
+#[test]
+fn recover_keeps_every_complete_chunk_of_a_cut_recording() {
+    let dir = tempfile::tempdir().unwrap();
+    let config = fast_flushing_config(&dir);
+    let file = recording_with(&dir, &["--config", &config]);
+    let bytes = std::fs::read(&file).unwrap();
+    let summary = mcap::Summary::read(&bytes).unwrap().unwrap();
+    // Messages per chunk, and where each chunk ends.
+    let mut chunks: Vec<(u64, usize)> = summary
+        .chunk_indexes
+        .iter()
+        .map(|c| {
+            let n = summary.stream_chunk(&bytes, c).unwrap().count();
+            (c.chunk_start_offset + c.chunk_length, n)
+        })
+        .collect();
+    chunks.sort();
+    assert!(
+        chunks.len() >= 2,
+        "the recorder flushed only {} chunk(s)",
+        chunks.len()
+    );
+    let total: usize = chunks.iter().map(|c| c.1).sum();
+    // Whole file: nothing lost.
+    let out = dir.path().join("whole.mcap").display().to_string();
+    let o = rosa(&["recover", &file, &out]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert_eq!(json(&o)["messages"], total);
+    let len = bytes.len() as u64;
+    for cut in [len / 5, len / 3, len / 2, 2 * len / 3, len - 40, len - 1] {
+        let cut_file = dir
+            .path()
+            .join(format!("cut{cut}.mcap"))
+            .display()
+            .to_string();
+        std::fs::write(&cut_file, &bytes[..cut as usize]).unwrap();
+        let expected: usize = chunks.iter().filter(|c| c.0 <= cut).map(|c| c.1).sum();
+        let out = dir
+            .path()
+            .join(format!("rec{cut}.mcap"))
+            .display()
+            .to_string();
+        let o = rosa(&["recover", &cut_file, &out]);
+        if expected == 0 {
+            assert_eq!(o.status.code(), Some(1), "cut at {cut}: {}", stderr(&o));
+            continue;
+        }
+        assert_eq!(o.status.code(), Some(3), "cut at {cut}: {}", stderr(&o));
+        let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        assert!(
+            v["messages"].as_u64().unwrap() as usize >= expected,
+            "cut at {cut}: {v} < {expected}"
+        );
+        // The rebuilt file is complete and indexed, and audits.
+        let info = json(&rosa(&["info", &out, "--json"]));
+        assert_eq!(info["complete"], true);
+        assert_eq!(info["summary_present"], true);
+        assert_eq!(info["messages"], v["messages"]);
+        assert_eq!(info["metadata"]["rosa"]["airport"], "iad");
+        // Auditing the damaged original says so and points to recover.
+        let o = rosa(&["audit", &cut_file, "--no-kpis"]);
+        assert_eq!(o.status.code(), Some(2));
+        assert!(stderr(&o).contains("rosa recover"), "{}", stderr(&o));
+    }
+    // Not MCAP at all: nothing recoverable.
+    let junk = dir.path().join("junk.mcap").display().to_string();
+    std::fs::write(&junk, b"not an mcap file").unwrap();
+    let o = rosa(&[
+        "recover",
+        &junk,
+        &dir.path().join("x.mcap").display().to_string(),
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("not an MCAP file"));
+    let o = rosa(&["info", &junk]);
+    assert_eq!(o.status.code(), Some(2));
+}
+
+#[test]
+fn export_decodes_every_message() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = recording(&dir);
+    let loaded = rosa::audit::read::load(Path::new(&file)).unwrap();
+    let o = rosa(&["export", &file, "--format", "jsonl"]);
+    assert!(o.status.success());
+    let lines: Vec<serde_json::Value> = stdout(&o)
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    assert_eq!(lines.len(), loaded.entries.len());
+    assert!(
+        lines
+            .iter()
+            .all(|l| l["message"].get("undecodable").is_none())
+    );
+    let rec = lines
+        .iter()
+        .find(|l| l["topic"] == "rosa/iad/schedule/recommended")
+        .unwrap();
+    assert!(rec["message"]["slots"][0]["flight_id"].is_string());
+    let o = rosa(&[
+        "export",
+        &file,
+        "--format",
+        "csv",
+        "--topics",
+        "schedule/recommended",
+    ]);
+    let csv = stdout(&o);
+    let c = rosa::audit::contents(&loaded);
+    let slots: usize = c.decisions.iter().map(|d| d.slots.len()).sum();
+    assert_eq!(csv.lines().count(), 1 + slots);
+    assert!(csv.lines().next().unwrap().starts_with("topic,log_time_ns"));
+}
