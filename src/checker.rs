@@ -7,7 +7,8 @@
 //! time order; runway occupancy between every earlier and later operation on a runway; and
 //! the separation between every pair of operations on the same or dependent runways in the
 //! order they actually happen (on different runways a tie may go either way). Frozen
-//! operations from earlier windows count as operations too.
+//! operations from earlier windows count as operations too; they are fixed in time, so a
+//! flight may come before one on its runway if both gaps and the occupancy hold.
 
 use std::fmt;
 
@@ -176,7 +177,8 @@ struct Op {
     view: OpRef,
     time_s: Seconds,
     occupancy_s: Seconds,
-    /// Sequence rank on its runway; frozen operations come before every flight.
+    /// (0, n) for frozen operations, (1, position) for flights: flights are checked in
+    /// sequence order, frozen ones against flights in time order.
     rank: (u8, usize),
 }
 
@@ -278,7 +280,16 @@ pub fn check(instance: &Instance, schedule: &Schedule) -> Vec<Violation> {
                     });
                     continue;
                 }
-                let (lead, follow) = if x.rank < y.rank { (x, y) } else { (y, x) };
+                // Flights keep their sequence; a frozen operation is fixed in time, so
+                // against a flight the earlier one leads (a tie: the frozen one).
+                let by_time = x.rank.0 != y.rank.0;
+                let x_first = if by_time {
+                    x.time_s < y.time_s - TIME_EPS
+                        || ((x.time_s - y.time_s).abs() <= TIME_EPS && x.rank.0 == 0)
+                } else {
+                    x.rank < y.rank
+                };
+                let (lead, follow) = if x_first { (x, y) } else { (y, x) };
                 let actual = follow.time_s - lead.time_s;
                 if actual < -TIME_EPS {
                     violations.push(Violation::OutOfOrder {

@@ -61,6 +61,9 @@ enum Command {
         /// Skip the day KPIs by simulation.
         #[arg(long)]
         no_kpis: bool,
+        /// Write a self-contained HTML report (index.html, SVG plots) into this directory.
+        #[arg(long)]
+        report: Option<PathBuf>,
         #[arg(long)]
         json: bool,
     },
@@ -548,8 +551,17 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
             verify,
             redecide,
             no_kpis,
+            report,
             json,
-        } => audit(&file, verify, redecide, !no_kpis, json, &config),
+        } => audit(
+            &file,
+            verify,
+            redecide,
+            !no_kpis,
+            report.as_deref(),
+            json,
+            &config,
+        ),
         Command::Recover { input, output } => {
             match rosa::audit::recover::recover(&input, &output) {
                 Ok(r) => {
@@ -1014,6 +1026,7 @@ fn audit(
     verify: bool,
     redecide: bool,
     kpis: bool,
+    html: Option<&Path>,
     json: bool,
     config: &RosaConfig,
 ) -> anyhow::Result<ExitCode> {
@@ -1033,6 +1046,13 @@ fn audit(
         kpis,
     };
     let report = rosa::audit::audit(&loaded, config, &airport, options).map_err(bad)?;
+    if let Some(dir) = html {
+        let contents = rosa::audit::contents(&loaded);
+        let day = rosa::audit::joined_day(&contents, &airport).map_err(bad)?;
+        let page = rosa::audit::html::write_report(&report, &contents, day.as_ref(), dir)
+            .map_err(|e| anyhow::anyhow!("writing the report to {}: {e}", dir.display()))?;
+        eprintln!("wrote {}", page.display());
+    }
     emit(json, &report, || report::audit_table(&report))?;
     Ok(if report.separation_violations.unwrap_or(0) > 0 {
         ExitCode::from(4)

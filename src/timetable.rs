@@ -6,7 +6,10 @@
 //! dependent runway — separations are not triangular, so the one directly before is not
 //! enough. Operations on dependent runways may interleave in either order: each placed
 //! operation forbids the open interval `(t_k − gap(new→k), t_k + gap(k→new))` for the new
-//! one, and the new start is the earliest time outside all of them.
+//! one, and the new start is the earliest time outside all of them. Operations frozen by
+//! earlier windows are fixed in time, not in sequence: on their own runway they forbid the
+//! same kind of interval, widened by both occupancies, so a flight announced late can use a
+//! gap before them instead of waiting behind the whole committed sequence.
 //!
 //! The builder is incremental so that FCFS and the greedy rule place one flight at a time
 //! with the same rules. A start after the due time is placed all the same and reported as
@@ -135,8 +138,11 @@ struct Placed {
 pub struct TimetableBuilder<'a> {
     instance: &'a Instance,
     policy: TimingPolicy,
-    /// Operations on each runway, in sequence (and so time) order.
+    /// Flights placed on each runway, in sequence (and so time) order.
     placed: Vec<Vec<Placed>>,
+    /// Operations committed by earlier windows on each runway, in time order. They are fixed
+    /// in time, not in sequence: a new flight may start before one if both gaps hold.
+    frozen: Vec<Vec<Placed>>,
     slots: Vec<Option<Slot>>,
     late: Vec<Lateness>,
 }
@@ -148,9 +154,10 @@ impl<'a> TimetableBuilder<'a> {
         let mut frozen: Vec<(usize, &crate::model::FrozenOp)> =
             instance.frozen.iter().enumerate().collect();
         frozen.sort_by(|a, b| a.1.time_s.total_cmp(&b.1.time_s));
-        let mut placed = vec![Vec::new(); runways];
+        let placed = vec![Vec::new(); runways];
+        let mut fixed = vec![Vec::new(); runways];
         for (i, op) in frozen {
-            placed[op.runway].push(Placed {
+            fixed[op.runway].push(Placed {
                 op: instance.frozen_ref(op),
                 id: OpId::Frozen(i),
                 time_s: op.time_s,
@@ -161,6 +168,7 @@ impl<'a> TimetableBuilder<'a> {
             instance,
             policy,
             placed,
+            frozen: fixed,
             slots: vec![None; instance.flights.len()],
             late: Vec::new(),
         }
@@ -170,10 +178,13 @@ impl<'a> TimetableBuilder<'a> {
         self.instance
     }
 
-    /// The last operation on a runway: its separation view, start and occupancy.
+    /// The latest-starting operation on a runway (placed or frozen): its separation view,
+    /// start and occupancy.
     pub fn last_on(&self, runway: usize) -> Option<(OpRef, Seconds, Seconds)> {
-        self.placed[runway]
-            .last()
+        [self.placed[runway].last(), self.frozen[runway].last()]
+            .into_iter()
+            .flatten()
+            .max_by(|a, b| a.time_s.total_cmp(&b.time_s))
             .map(|p| (p.op, p.time_s, p.occupancy_s))
     }
 
@@ -194,7 +205,7 @@ impl<'a> TimetableBuilder<'a> {
         }
         let sep = &inst.separation;
         let reach_s = inst.reach_s();
-        // Same runway: everything placed is a leader; scan back until nothing can bind.
+        // Same runway: every placed flight is a leader; scan back until nothing can bind.
         for k in self.placed[runway].iter().rev() {
             if k.time_s + reach_s <= best.time_s {
                 break;
@@ -224,30 +235,56 @@ impl<'a> TimetableBuilder<'a> {
                 };
             }
         }
-        // Dependent runways: step past every forbidden interval until none holds the time.
+        // Frozen operations on this runway, and everything on dependent runways, forbid an
+        // interval around their start: step past each until none holds the time. On the
+        // same runway the interval also keeps the runway clear (occupancy) both ways.
+        let own_occupancy = inst.occupancy_s[flight];
         loop {
             let mut moved = false;
-            for &other in inst.dependent_runways(runway) {
-                let ops = &self.placed[other];
+            let lists = std::iter::once((&self.frozen[runway], true)).chain(
+                inst.dependent_runways(runway)
+                    .iter()
+                    .flat_map(|&o| [(&self.placed[o], false), (&self.frozen[o], false)]),
+            );
+            for (ops, same) in lists {
                 let first = ops.partition_point(|k| k.time_s + reach_s <= best.time_s);
                 for k in &ops[first..] {
                     if k.time_s >= best.time_s + reach_s {
                         break;
                     }
-                    let ahead = sep.required_gap(&k.op, &me);
-                    let behind = sep.required_gap(&me, &k.op);
+                    let mut ahead = sep.required_gap(&k.op, &me);
+                    let mut behind = sep.required_gap(&me, &k.op);
+                    if same {
+                        ahead = Some(ahead.unwrap_or(0.0).max(k.occupancy_s));
+                        behind = Some(behind.unwrap_or(0.0).max(own_occupancy));
+                    }
                     if ahead.is_none() && behind.is_none() {
                         continue;
                     }
                     let lo = k.time_s - behind.unwrap_or(0.0);
                     let hi = k.time_s + ahead.unwrap_or(0.0);
-                    if best.time_s > lo + TIME_EPS && best.time_s < hi - TIME_EPS {
+                    // A tie with a frozen operation on the same runway counts as following
+                    // it (as the checker reads it), so it needs the gap ahead.
+                    let inside = best.time_s > lo + TIME_EPS && best.time_s < hi - TIME_EPS
+                        || same
+                            && (best.time_s - k.time_s).abs() <= TIME_EPS
+                            && hi > k.time_s + TIME_EPS;
+                    if inside {
+                        let occupancy_binds =
+                            same && k.occupancy_s >= sep.required_gap(&k.op, &me).unwrap_or(0.0);
                         best = Placement {
                             runway,
                             time_s: hi,
-                            cause: Cause::Separation {
-                                leader: k.id,
-                                required_s: ahead.unwrap_or(0.0),
+                            cause: if occupancy_binds {
+                                Cause::Occupancy {
+                                    leader: k.id,
+                                    required_s: k.occupancy_s,
+                                }
+                            } else {
+                                Cause::Separation {
+                                    leader: k.id,
+                                    required_s: ahead.unwrap_or(0.0),
+                                }
                             },
                             leader_time_s: Some(k.time_s),
                         };
@@ -294,10 +331,7 @@ impl<'a> TimetableBuilder<'a> {
         self.slots[flight] = Some(Slot {
             flight,
             runway,
-            position: self.placed[runway]
-                .iter()
-                .filter(|p| matches!(p.id, OpId::Flight(_)))
-                .count(),
+            position: self.placed[runway].len(),
             time_s: placement.time_s,
         });
         self.placed[runway].push(Placed {

@@ -92,8 +92,10 @@ fn info_and_audit_agree_with_the_recording_and_every_decision_is_reproduced() {
     assert_eq!(r["total"], c.decisions.len());
     assert_eq!(r["identical"], c.decisions.len(), "{r}");
     assert_eq!(r["config_digest_recorded"][0], r["config_digest_now"]);
+    assert_eq!(a["redecided_identical"], a["redecided_total"]);
     for who in ["rosa", "fcfs"] {
-        assert!(a["kpis"][who]["metrics"]["makespan_s"].is_number());
+        assert!(a["kpis"][who]["makespan_s"].is_number());
+        assert!(a["kpis"][who]["avg_landing_delay_s"].is_number());
         assert!(
             !a["kpis"][who]["throughput_per_hour"]
                 .as_array()
@@ -136,6 +138,76 @@ fn tamper(src: &str, dst: &str, mut edit: impl FnMut(&mut RecommendedSchedule) -
     }
     w.finish().unwrap();
     assert!(done, "nothing to tamper with");
+}
+
+/// Headless Chromium, where installed (`.ci/run` installs Debian's `chromium`).
+fn chromium() -> Option<&'static str> {
+    let found = ["/usr/bin/chromium", "/usr/bin/chromium-browser"]
+        .into_iter()
+        .find(|p| Path::new(p).exists());
+    assert!(
+        found.is_some() || std::env::var_os("CI").is_none(),
+        "CI must provide chromium (.ci/run installs it)"
+    );
+    found
+}
+
+#[test]
+fn the_html_report_renders_with_every_plot() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = recording(&dir);
+    let out = dir.path().join("report");
+    let o = rosa(&[
+        "audit",
+        &file,
+        "--verify",
+        "--report",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let html = std::fs::read_to_string(out.join("index.html")).unwrap();
+    for title in [
+        "Pareto fronts per window",
+        "Delay over the day",
+        "Arrivals vs departures per hour",
+        "Runway Gantt chart",
+    ] {
+        assert!(html.contains(title), "missing {title}");
+    }
+    assert_eq!(html.matches("<svg").count(), 4, "the plots are inline");
+    assert!(html.contains("id=\"violations\">0 violation(s)"));
+    let Some(browser) = chromium() else {
+        eprintln!("skipping the rendering: no chromium");
+        return;
+    };
+    let shot = dir.path().join("shot.png");
+    let profile = dir.path().join("profile");
+    let status = std::process::Command::new(browser)
+        .args([
+            "--headless",
+            "--no-sandbox",
+            "--disable-gpu",
+            "--disable-quic",
+            "--no-first-run",
+            "--disable-background-networking",
+            "--disable-component-update",
+            "--disable-sync",
+            &format!("--user-data-dir={}", profile.display()),
+            "--window-size=1300,3000",
+            &format!("--screenshot={}", shot.display()),
+            &format!("file://{}", out.join("index.html").display()),
+        ])
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .status()
+        .unwrap();
+    assert!(status.success());
+    let png = std::fs::read(&shot).unwrap();
+    assert!(
+        png.starts_with(b"\x89PNG") && png.len() > 50_000,
+        "{} bytes",
+        png.len()
+    );
 }
 
 #[test]

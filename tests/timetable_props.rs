@@ -106,7 +106,8 @@ fn instance_strategy() -> impl Strategy<Value = Instance> {
                         },
                         wake_class: WakeClass(rng.below(class_count as u64) as u8),
                         runway: rng.below(runways as u64) as usize,
-                        time_s: -(rng.below(200) as f64) - 200.0 * k as f64,
+                        // Before the flights or among them: frozen operations are fixed in time.
+                        time_s: rng.below(1900) as f64 - 400.0,
                         occupancy_s: rng.below(60) as f64,
                     })
                     .collect()
@@ -227,11 +228,20 @@ proptest! {
                         || (k.runway == slot.runway && (k.time_s + instance.occupancy_s[k.flight] - slot.time_s).abs() <= TIME_EPS)))
             });
             let held_by_frozen = instance.frozen.iter().any(|z| {
-                let gap = instance.separation.required_gap(&instance.frozen_ref(z), &me);
+                let zr = instance.frozen_ref(z);
+                let gap = instance.separation.required_gap(&zr, &me);
                 (gap.is_some() && (z.time_s + gap.unwrap_or(0.0) - slot.time_s).abs() <= TIME_EPS)
                     || (z.runway == slot.runway && (z.time_s + z.occupancy_s - slot.time_s).abs() <= TIME_EPS)
+                    // It could not go just before: it waits for the frozen operation's start.
+                    || ((z.time_s - slot.time_s).abs() <= TIME_EPS && instance.separation.required_gap(&me, &zr).is_some())
             });
-            prop_assert!(held_by_flight || held_by_frozen, "flight {} starts at {} with nothing holding it", f.id, slot.time_s);
+            // The same on a dependent runway: it may not start shortly before a flight there.
+            let held_by_start = slots.iter().any(|k| {
+                k.runway != slot.runway
+                    && (k.time_s - slot.time_s).abs() <= TIME_EPS
+                    && instance.separation.required_gap(&me, &instance.op_ref(k.flight, k.runway)).is_some()
+            });
+            prop_assert!(held_by_flight || held_by_frozen || held_by_start, "flight {} starts at {} with nothing holding it", f.id, slot.time_s);
         }
     }
 

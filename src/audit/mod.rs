@@ -4,6 +4,7 @@
 //! KPIs by simulation against FCFS on the same traffic.
 
 pub mod export;
+pub mod html;
 pub mod info;
 pub mod read;
 pub mod recover;
@@ -125,9 +126,14 @@ pub struct Redecided {
 /// Day KPIs of one schedule by simulation.
 #[derive(Debug, Clone, Serialize)]
 pub struct DayKpis {
+    /// Every `rosa simulate` metric (mean over replications), at the top level in JSON.
+    #[serde(flatten)]
     pub metrics: BTreeMap<String, f64>,
     /// Planned operations per UTC hour: (hour start, arrivals, departures).
     pub throughput_per_hour: Vec<(String, usize, usize)>,
+    /// Mean simulated delay per half hour of target time: (hours from the first window's
+    /// start, seconds).
+    pub delay_by_half_hour: Vec<(f64, f64)>,
 }
 
 #[derive(Debug, Clone, Serialize)]
@@ -144,6 +150,8 @@ pub struct AuditReport {
     pub separation_violations: Option<usize>,
     pub findings: Vec<Finding>,
     pub redecided: Option<Redecided>,
+    pub redecided_identical: Option<usize>,
+    pub redecided_total: Option<usize>,
     pub kpis: Option<BTreeMap<String, DayKpis>>,
 }
 
@@ -272,7 +280,11 @@ fn kpis(
             crate::model::Operation::Departure => h.1 += 1,
         }
     }
+    let targets: Vec<f64> = instance.flights.iter().map(|f| f.target_s).collect();
+    let delay_by_half_hour =
+        crate::plots::binned_delays(&targets, &e.mean_delay_s, &|_| true, 1800.0, 3600.0);
     DayKpis {
+        delay_by_half_hour,
         metrics,
         throughput_per_hour: hours
             .into_iter()
@@ -431,6 +443,8 @@ pub fn audit(
         verified: options.verify,
         separation_violations: options.verify.then_some(findings.len()),
         findings,
+        redecided_identical: redecided.as_ref().map(|r| r.identical),
+        redecided_total: redecided.as_ref().map(|r| r.total),
         redecided,
         kpis,
         windows,

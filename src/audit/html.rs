@@ -1,0 +1,177 @@
+//! `rosa audit --report DIR`: one self-contained HTML page (the SVG plots inline) with the
+//! audit's tables — windows, checker findings, re-decisions, KPIs — for an auditor's file.
+
+use std::path::{Path, PathBuf};
+
+use crate::audit::{AuditReport, Contents};
+use crate::model::{Instance, Operation, Schedule};
+use crate::plots::{Bar, fronts_chart, gantt_chart, line_chart, throughput_chart};
+
+fn esc(s: &str) -> String {
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+}
+
+/// Writes `index.html` and the SVGs it inlines into `dir`; returns the page's path.
+pub fn write_report(
+    report: &AuditReport,
+    contents: &Contents,
+    day: Option<&(Instance, Schedule)>,
+    dir: &Path,
+) -> crate::plots::PlotResult<PathBuf> {
+    std::fs::create_dir_all(dir)?;
+    let mut plots: Vec<(&str, PathBuf)> = Vec::new();
+    // Pareto fronts per window (the search's sets).
+    let fronts: Vec<crate::plots::Front> = contents
+        .decisions
+        .iter()
+        .filter(|d| d.pareto.len() > 1)
+        .map(|d| {
+            (
+                format!("window {}", d.window_index),
+                d.pareto
+                    .iter()
+                    .map(|p| (p.makespan_s, p.unfairness, p.recommended))
+                    .collect(),
+            )
+        })
+        .collect();
+    let path = dir.join("pareto.svg");
+    fronts_chart(
+        &path,
+        "Pareto fronts per window (normalised; ring = recommended)",
+        &fronts,
+    )?;
+    plots.push(("Pareto fronts per window", path));
+    if let Some(k) = &report.kpis {
+        let series: Vec<(String, Vec<(f64, f64)>)> = k
+            .iter()
+            .map(|(who, kp)| (who.clone(), kp.delay_by_half_hour.clone()))
+            .collect();
+        let path = dir.join("delay.svg");
+        line_chart(
+            &path,
+            "Mean simulated delay over the day, rosa vs FCFS",
+            "hours from the first window's start (half-hour bins of target time)",
+            "mean delay, s",
+            &series,
+        )?;
+        plots.push(("Delay over the day", path));
+        if let Some(rosa) = k.get("rosa") {
+            let path = dir.join("throughput.svg");
+            throughput_chart(
+                &path,
+                "Planned arrivals and departures per hour",
+                &rosa.throughput_per_hour,
+            )?;
+            plots.push(("Arrivals vs departures per hour", path));
+        }
+    }
+    if let Some((instance, schedule)) = day {
+        let bars: Vec<Bar> = schedule
+            .slots
+            .iter()
+            .map(|s| Bar {
+                runway: s.runway,
+                start: s.time_s / 3600.0,
+                end: (s.time_s + instance.occupancy_s[s.flight].max(5.0)) / 3600.0,
+                arrival: instance.flights[s.flight].operation == Operation::Arrival,
+            })
+            .collect();
+        let names: Vec<String> = instance.runways.iter().map(|r| r.id.clone()).collect();
+        let path = dir.join("gantt.svg");
+        gantt_chart(
+            &path,
+            "Recommended runway schedule (blue = landing, orange = take-off)",
+            "hours from the first window's start",
+            &names,
+            &bars,
+        )?;
+        plots.push(("Runway Gantt chart", path));
+    }
+    let mut html = String::from(
+        "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>rosa audit</title>\n<style>body{font-family:sans-serif;margin:2em;max-width:1200px}table{border-collapse:collapse;margin:1em 0}td,th{border:1px solid #ccc;padding:2px 8px;text-align:right}th{background:#eee}.bad{color:#b00}figure{margin:1em 0}</style></head><body>\n",
+    );
+    html += &format!(
+        "<h1>Audit of {}</h1>\n<p>airport {} · {} windows · {} decisions · {} flights · {} rejected inputs · {} deadlines missed · {} windows undecided</p>\n",
+        esc(&report.file),
+        esc(report.airport.as_deref().unwrap_or("unknown")),
+        report.windows.len(),
+        report.decisions,
+        report.flights,
+        report.rejected,
+        report.missed_deadlines,
+        report.undecided_windows
+    );
+    if let Some(v) = report.separation_violations {
+        let class = if v > 0 { " class=\"bad\"" } else { "" };
+        html += &format!(
+            "<h2>Separation check</h2><p{class} id=\"violations\">{v} violation(s)</p><ul>"
+        );
+        for f in &report.findings {
+            html += &format!(
+                "<li>{}: {}</li>",
+                f.window
+                    .map_or("joined day".into(), |w| format!("window {w}")),
+                esc(&f.violation)
+            );
+        }
+        html += "</ul>\n";
+    }
+    if let Some(r) = &report.redecided {
+        html += &format!(
+            "<h2>Re-decisions</h2><p id=\"redecided\">{} of {} reproduced bit for bit; {} wall-clock budgeted (not reproducible by design); differing: {:?}</p>\n",
+            r.identical, r.total, r.not_reproducible, r.differing
+        );
+    }
+    if let Some(k) = &report.kpis {
+        html += "<h2>Day KPIs by simulation</h2><table><tr><th>metric</th><th>rosa</th><th>FCFS</th></tr>";
+        for n in crate::study::TABLE_METRICS {
+            let v = |who: &str| {
+                k.get(who)
+                    .and_then(|m| m.metrics.get(n))
+                    .map_or("—".into(), |x| format!("{x:.1}"))
+            };
+            html += &format!(
+                "<tr><td style=\"text-align:left\">{n}</td><td>{}</td><td>{}</td></tr>",
+                v("rosa"),
+                v("fcfs")
+            );
+        }
+        html += "</table>\n";
+    }
+    html += "<h2>Plots</h2>\n";
+    for (title, path) in &plots {
+        let svg = std::fs::read_to_string(path)?;
+        html += &format!(
+            "<figure class=\"plot\"><figcaption>{}</figcaption>{svg}</figure>\n",
+            esc(title)
+        );
+    }
+    html += "<h2>Windows</h2><table><tr><th>window</th><th>start (UTC)</th><th>flights</th><th>late</th><th>frozen</th><th>method</th><th>Pareto</th><th>evaluations</th><th>compute ms</th><th>deadline</th><th>due missed</th></tr>\n";
+    for w in &report.windows {
+        html += &format!(
+            "<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>\n",
+            w.index,
+            w.start_utc,
+            w.flights,
+            w.late_announced,
+            w.frozen,
+            esc(w.method.as_deref().unwrap_or("UNDECIDED")),
+            w.pareto_points,
+            w.evaluations,
+            w.compute_ms.map_or("—".into(), |m| format!("{m:.0}")),
+            match w.deadline_met {
+                Some(true) => "met",
+                Some(false) => "MISSED",
+                None => "—",
+            },
+            w.due_missed
+        );
+    }
+    html += "</table>\n</body></html>\n";
+    let page = dir.join("index.html");
+    std::fs::write(&page, html)?;
+    Ok(page)
+}
