@@ -205,7 +205,10 @@ impl RecordingReader {
         let file = File::open(path).map_err(io)?;
         Ok(RecordingReader {
             path: shown,
-            inner: mcap::io::MessageReader::new(BufReader::new(file)),
+            inner: mcap::io::MessageReader::new_with_options(
+                BufReader::new(file),
+                reader_options(),
+            ),
         })
     }
 }
@@ -239,6 +242,18 @@ impl Iterator for RecordingReader {
             }),
         })
     }
+}
+
+/// The largest MCAP record a reader accepts (rosa's chunks hold 1 MiB): a corrupt length
+/// cannot make a reader allocate more (found by fuzzing).
+pub const MAX_RECORD_BYTES: usize = 64 * 1024 * 1024;
+
+/// Reading options for every streaming reader: damaged files end early, never allocate
+/// beyond [`MAX_RECORD_BYTES`].
+pub fn reader_options() -> mcap::sans_io::LinearReaderOptions {
+    mcap::sans_io::LinearReaderOptions::default()
+        .with_skip_end_magic(true)
+        .with_record_length_limit(MAX_RECORD_BYTES)
 }
 
 /// Milliseconds since the epoch → MCAP nanoseconds (negative times clamp to 0).

@@ -337,6 +337,15 @@ fn the_codec_round_trips_and_refuses_what_it_cannot_read() {
         decode::<FlightAnnouncement>(&longer),
         Err(CodecError::Trailing(1))
     );
+    // A length prefix of 256 TB (what fuzzing found) is refused, not allocated.
+    let mut huge = encode(&Header::at(5));
+    huge.push(253);
+    huge.extend_from_slice(&0xFFFF_FFFF_FFFFu64.to_le_bytes());
+    huge.extend_from_slice(b"abc");
+    assert!(matches!(
+        decode::<FlightAnnouncement>(&huge),
+        Err(CodecError::Malformed { .. })
+    ));
     // Another type's bytes do not pass for this one.
     let tick = encode(&ClockTick {
         header: Header::at(5),

@@ -39,6 +39,12 @@ pub fn load(path: &Path) -> Result<Loaded, LoadError> {
         path: shown.clone(),
         source,
     })?;
+    load_bytes(&shown, buf)
+}
+
+/// The same from bytes already in memory (`label` names them in errors).
+pub fn load_bytes(label: &str, buf: Vec<u8>) -> Result<Loaded, LoadError> {
+    let shown = label.to_owned();
     if buf.len() < mcap::MAGIC.len() || &buf[..mcap::MAGIC.len()] != mcap::MAGIC {
         return Err(LoadError::NotMcap { path: shown });
     }
@@ -50,25 +56,24 @@ pub fn load(path: &Path) -> Result<Loaded, LoadError> {
     };
     let mut damage = None;
     let mut entries = Vec::new();
-    match mcap::MessageStream::new_with_options(&buf, mcap::read::Options::IgnoreEndMagic.into()) {
-        Ok(stream) => {
-            for m in stream {
-                match m {
-                    Ok(m) => entries.push(Entry {
-                        channel: m.channel.clone(),
-                        log_time_ns: m.log_time,
-                        publish_time_ns: m.publish_time,
-                        sequence: m.sequence,
-                        data: m.data.into_owned(),
-                    }),
-                    Err(e) => {
-                        damage = Some(e.to_string());
-                        break;
-                    }
-                }
+    let reader = mcap::io::MessageReader::new_with_options(
+        std::io::Cursor::new(&buf[..]),
+        crate::recording::reader_options(),
+    );
+    for m in reader {
+        match m {
+            Ok(m) => entries.push(Entry {
+                channel: m.channel.clone(),
+                log_time_ns: m.log_time,
+                publish_time_ns: m.publish_time,
+                sequence: m.sequence,
+                data: m.data.into_owned(),
+            }),
+            Err(e) => {
+                damage = Some(e.to_string());
+                break;
             }
         }
-        Err(e) => damage = Some(e.to_string()),
     }
     let mut metadata = BTreeMap::new();
     if let Ok(reader) =

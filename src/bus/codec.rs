@@ -22,8 +22,12 @@ pub enum CodecError {
     Trailing(usize),
 }
 
-fn config() -> bincode::config::Configuration {
-    bincode::config::standard()
+/// The largest message a reader accepts. Far above any real one; a corrupt length prefix
+/// cannot make a node allocate more than this (found by fuzzing: a length of 3.6 TB).
+pub const MAX_MESSAGE_BYTES: usize = 16 * 1024 * 1024;
+
+fn config() -> impl bincode::config::Config {
+    bincode::config::standard().with_limit::<MAX_MESSAGE_BYTES>()
 }
 
 pub fn encode<T: Serialize>(message: &T) -> Vec<u8> {
