@@ -12,13 +12,13 @@ use crate::bus::messages::{
     Header, ObjectivesSpec, ParetoSpec, Provenance, RecommendedSchedule, SealedWindow, SlotSpec,
     SolverStats,
 };
-use crate::checker::{Violation, check};
+use crate::checker::check;
 use crate::config::RosaConfig;
 use crate::model::{Flight, FrozenOp, Instance, Runway};
 use crate::objectives::Objectives;
 use crate::optimizer::SearchBudget;
 use crate::sim::model::SimLaws;
-use crate::solve::{Method, Objective, Outcome, Request, solve};
+use crate::solve::{Method, Objective, Request, solve};
 
 /// What every decision needs besides the window.
 pub struct DecisionContext {
@@ -174,22 +174,6 @@ fn objectives_spec(o: &Objectives) -> ObjectivesSpec {
     }
 }
 
-/// Violations other than the due times of flights the scheduler reported late.
-fn unexplained(instance: &Instance, outcome: &Outcome) -> Vec<Violation> {
-    let late: Vec<&str> = outcome
-        .timetable
-        .late
-        .iter()
-        .map(|l| instance.flights[l.flight].id.as_str())
-        .collect();
-    check(instance, &outcome.timetable.schedule)
-        .into_iter()
-        .filter(
-            |v| !matches!(v, Violation::AfterDue { flight, .. } if late.contains(&flight.as_str())),
-        )
-        .collect()
-}
-
 /// Decides a sealed window.
 pub fn decide(w: &SealedWindow, ctx: &DecisionContext) -> Result<RecommendedSchedule, DecideError> {
     let started = Instant::now();
@@ -252,7 +236,12 @@ pub fn decide(w: &SealedWindow, ctx: &DecisionContext) -> Result<RecommendedSche
         Some(_) => (greedy, true),
         None => (greedy, !instance.flights.is_empty() && method.searches()),
     };
-    let remaining = unexplained(&instance, &outcome);
+    // The gate at the point of publication (solve checked it too; this is what goes out).
+    let remaining = crate::solve::unexplained(
+        &instance,
+        &outcome.timetable,
+        &check(&instance, &outcome.timetable.schedule),
+    );
     if !remaining.is_empty() {
         return Err(DecideError::Unsafe {
             window: w.index,

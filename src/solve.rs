@@ -131,6 +131,25 @@ pub struct UnsafeSchedule {
     pub violations: Vec<Violation>,
 }
 
+/// The checker's findings other than the due times of flights the timetable reported late
+/// (those make a schedule infeasible, not unsafe).
+pub fn unexplained(
+    instance: &Instance,
+    timetable: &Timetable,
+    violations: &[Violation],
+) -> Vec<Violation> {
+    let late_ids: Vec<&str> = timetable
+        .late
+        .iter()
+        .map(|l| instance.flights[l.flight].id.as_str())
+        .collect();
+    violations
+        .iter()
+        .filter(|v| !matches!(v, Violation::AfterDue { flight, .. } if late_ids.contains(&flight.as_str())))
+        .cloned()
+        .collect()
+}
+
 /// Runs the request's method. SbO without laws uses the laws of `traffic.airport`.
 pub fn solve(
     instance: &Instance,
@@ -160,16 +179,7 @@ pub fn solve(
     };
     let elapsed_ms = started.elapsed().as_secs_f64() * 1e3;
     let violations = check(instance, &timetable.schedule);
-    let late_ids: Vec<&str> = timetable
-        .late
-        .iter()
-        .map(|l| instance.flights[l.flight].id.as_str())
-        .collect();
-    let unexplained: Vec<Violation> = violations
-        .iter()
-        .filter(|v| !matches!(v, Violation::AfterDue { flight, .. } if late_ids.contains(&flight.as_str())))
-        .cloned()
-        .collect();
+    let unexplained = unexplained(instance, &timetable, &violations);
     if !unexplained.is_empty() {
         return Err(UnsafeSchedule {
             method: method.name(),

@@ -153,21 +153,12 @@ fn block(
         .iter()
         .map(|&f| day.flights[f].ready_s)
         .fold(f64::INFINITY, f64::min);
-    let reach = day.reach_s();
-    let mut last_per_runway: Vec<Option<(usize, usize, f64)>> = vec![None; day.runways.len()];
-    for &c in committed {
-        let slot = &mut last_per_runway[c.1];
-        if slot.is_none_or(|s| c.2 >= s.2) {
-            *slot = Some(c);
-        }
-    }
-    // What may still constrain: recent operations, and each runway's last one (its
-    // occupancy and sequence end).
-    let relevant: Vec<(usize, usize, f64)> = committed
-        .iter()
-        .copied()
-        .filter(|c| c.2 + reach > earliest || last_per_runway[c.1] == Some(*c))
-        .collect();
+    let ops: Vec<(usize, f64)> = committed.iter().map(|c| (c.1, c.2)).collect();
+    let relevant: Vec<(usize, usize, f64)> =
+        crate::horizon::frozen_tail(&ops, earliest, day.reach_s())
+            .into_iter()
+            .map(|i| committed[i])
+            .collect();
     day.subset(flights, name)
         .and_then(|sub| sub.with_frozen(frozen_ops(day, &relevant)))
         .map_err(|e| StudyError::Input(e.to_string()))

@@ -108,12 +108,17 @@ struct Player<'a> {
 }
 
 impl Player<'_> {
+    /// Notes a received decision.
+    fn note(&mut self, payload: &[u8]) {
+        if let Ok(r) = decode::<RecommendedSchedule>(payload) {
+            self.decided.insert(r.window_index);
+            self.last_decided |= r.last;
+        }
+    }
+
     fn drain_decisions(&mut self) {
         while let Ok(m) = self.decisions.rx.try_recv() {
-            if let Ok(r) = decode::<RecommendedSchedule>(&m.payload) {
-                self.decided.insert(r.window_index);
-                self.last_decided |= r.last;
-            }
+            self.note(&m.payload);
         }
     }
 
@@ -129,12 +134,7 @@ impl Player<'_> {
                 return false;
             }
             match tokio::time::timeout(left, self.decisions.rx.recv()).await {
-                Ok(Some(m)) => {
-                    if let Ok(r) = decode::<RecommendedSchedule>(&m.payload) {
-                        self.decided.insert(r.window_index);
-                        self.last_decided |= r.last;
-                    }
-                }
+                Ok(Some(m)) => self.note(&m.payload),
                 Ok(None) | Err(_) => return false,
             }
         }
