@@ -195,6 +195,7 @@ pub struct RosaConfig {
     pub bus: crate::bus::session::BusConfig,
     pub day: crate::day::DayConfig,
     pub run: RunConfig,
+    pub adapter: crate::adapters::AdapterConfig,
     /// Directory holding `airports/`; None = the shipped defaults compiled into the binary.
     #[serde(skip)]
     pub dir: Option<PathBuf>,

@@ -5,6 +5,7 @@
 //! objectives, instance formats and the traffic generator. `ARCHITECTURE.md` (in the shared
 //! project documents) draws the whole system; the modules below are its foundation.
 
+pub mod adapters;
 pub mod airport;
 pub mod audit;
 pub mod bench;

@@ -136,10 +136,34 @@ struct ReplayArgs {
     passes: u32,
 }
 
+/// A surveillance feed: a capture file (`-` = stdin) or `tcp://HOST:PORT`.
+#[derive(Args, Clone, Default)]
+struct FeedArgs {
+    /// SBS-1 (BaseStation) feed instead of a replay: FILE, `-`, or tcp://HOST:PORT
+    /// (dump1090/readsb serve it on port 30003).
+    #[arg(long, value_name = "FILE|tcp://HOST:PORT", conflicts_with_all = ["jsonl", "replay"])]
+    sbs: Option<String>,
+    /// JSON-lines surveillance feed instead of a replay: FILE, `-`, or tcp://HOST:PORT.
+    #[arg(long, value_name = "FILE|tcp://HOST:PORT", conflicts_with = "replay")]
+    jsonl: Option<String>,
+    /// CSV mapping ICAO 24-bit addresses to aircraft types (default: `adapter.aircraft_db`).
+    #[arg(long)]
+    aircraft_db: Option<PathBuf>,
+    /// The SBS receiver's clock offset from UTC, minutes (default:
+    /// `adapter.sbs_utc_offset_minutes`; dump1090 writes local time).
+    #[arg(long, allow_hyphen_values = true)]
+    utc_offset_minutes: Option<i32>,
+    /// TCP feeds: stop after this many failed reconnection attempts in a row (default: never).
+    #[arg(long)]
+    give_up_after: Option<u32>,
+}
+
 #[derive(Args)]
 struct RunArgs {
     #[command(flatten)]
     replay: ReplayArgs,
+    #[command(flatten)]
+    feed: FeedArgs,
     /// Recording to write (default: run.record_dir/<UTC timestamp>.mcap).
     #[arg(long)]
     record: Option<PathBuf>,
@@ -159,6 +183,86 @@ struct RunArgs {
     wait_remote: Option<f64>,
     #[arg(long)]
     json: bool,
+}
+
+#[derive(Args)]
+struct AdapterArgs {
+    /// A capture file (`-` = standard input).
+    #[arg(long, conflicts_with = "connect", required_unless_present = "connect")]
+    file: Option<PathBuf>,
+    /// HOST:PORT of a server streaming lines (dump1090's SBS port is 30003).
+    #[arg(long)]
+    connect: Option<String>,
+    /// Files: bus seconds per wall second (default: as fast as the pipeline allows,
+    /// waiting for each window's decision). TCP feeds are live.
+    #[arg(long)]
+    rate: Option<f64>,
+    #[arg(long)]
+    aircraft_db: Option<PathBuf>,
+    /// The SBS receiver's clock offset from UTC, minutes.
+    #[arg(long, allow_hyphen_values = true)]
+    utc_offset_minutes: Option<i32>,
+    /// TCP: stop after this many failed reconnection attempts in a row (default: never).
+    #[arg(long)]
+    give_up_after: Option<u32>,
+    /// Seconds to wait for the horizon manager and optimizer before starting.
+    #[arg(long, default_value_t = 30.0)]
+    wait_for_subscribers: f64,
+    /// zenoh endpoint to listen on (repeatable; `--connect` is the feed's here).
+    #[arg(long)]
+    bus_listen: Vec<String>,
+    /// zenoh endpoint to connect to (repeatable).
+    #[arg(long)]
+    bus_connect: Vec<String>,
+}
+
+/// Adapter options from a format, a source spec (FILE, `-`, tcp://HOST:PORT) and a rate.
+fn adapter_options(
+    format: rosa::adapters::FeedFormat,
+    spec: &str,
+    rate: Option<f64>,
+    aircraft_db: Option<PathBuf>,
+    give_up_after: Option<u32>,
+) -> anyhow::Result<rosa::nodes::adapter::AdapterOptions> {
+    use rosa::adapters::source::LineSource;
+    use rosa::nodes::clock::Pacing;
+    let source = match spec.strip_prefix("tcp://") {
+        Some(address) => {
+            if !address.contains(':') {
+                return Err(bad(format!("{spec}: expected tcp://HOST:PORT")));
+            }
+            LineSource::Tcp(address.to_owned())
+        }
+        None => {
+            let path = PathBuf::from(spec);
+            if spec != "-" && !path.is_file() {
+                return Err(bad(format!("{spec}: no such feed file")));
+            }
+            LineSource::File(path)
+        }
+    };
+    if let Some(r) = rate
+        && !(r.is_finite() && r > 0.0)
+    {
+        return Err(bad(format!("--rate must be a positive number, found {r}")));
+    }
+    let pacing = match (&source, rate) {
+        (LineSource::Tcp(_), _) => Pacing::Live,
+        (LineSource::File(_), Some(r)) => Pacing::Rate(r),
+        (LineSource::File(_), None) => Pacing::Max,
+    };
+    if let Some(db) = &aircraft_db
+        && !db.is_file()
+    {
+        return Err(bad(format!("{}: no such aircraft database", db.display())));
+    }
+    Ok(rosa::nodes::adapter::AdapterOptions {
+        format,
+        source,
+        pacing,
+        give_up_after,
+        aircraft_db,
+    })
 }
 
 #[derive(Subcommand)]
@@ -185,6 +289,16 @@ enum NodeCommand {
         /// Stop once the last window's decision is recorded (otherwise: on Ctrl-C).
         #[arg(long)]
         stop_after_last: bool,
+    },
+    /// SBS-1 surveillance lines in, flight announcements out (`--file` or `--connect`).
+    AdapterSbs {
+        #[command(flatten)]
+        adapter: AdapterArgs,
+    },
+    /// JSON-lines surveillance records in, flight announcements out.
+    AdapterJsonl {
+        #[command(flatten)]
+        adapter: AdapterArgs,
     },
     /// An MCAP file's inputs onto the bus.
     Replay {
@@ -346,6 +460,19 @@ enum GenerateCommand {
         /// Airport name or .toml path (default: `traffic.airport`).
         #[arg(long)]
         airport: Option<String>,
+        #[arg(long)]
+        out: PathBuf,
+    },
+    /// A synthetic surveillance capture (the scene of tests/data/): SBS or JSON lines.
+    Feed {
+        /// UTC start, e.g. 2026-12-14T16:50:00Z.
+        #[arg(long)]
+        start: String,
+        #[arg(long, value_parser = ["sbs", "jsonl"], default_value = "sbs")]
+        format: String,
+        /// SBS: the receiver clock's offset from UTC, minutes.
+        #[arg(long, default_value_t = 0, allow_hyphen_values = true)]
+        utc_offset_minutes: i32,
         #[arg(long)]
         out: PathBuf,
     },
@@ -607,6 +734,38 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
             Ok(ExitCode::SUCCESS)
         }
         Command::Node(node) => run_node(node, config),
+        Command::Generate(GenerateCommand::Feed {
+            start,
+            format,
+            utc_offset_minutes,
+            out,
+        }) => {
+            let name = config.traffic.airport.clone();
+            let airport = config.airport(&name, None).map_err(bad)?;
+            let geo = airport.surveillance.as_ref().ok_or_else(|| {
+                bad(format!(
+                    "{}: no [surveillance] section",
+                    airport.source.display()
+                ))
+            })?;
+            let start_ms = rosa::adapters::jsonl::parse_time(&start).map_err(bad)?;
+            let flights = rosa::adapters::synthetic::demo_scene(geo, start_ms);
+            let lines = match format.as_str() {
+                "jsonl" => rosa::adapters::synthetic::jsonl_lines(&flights),
+                _ => rosa::adapters::synthetic::sbs_lines(&flights, utc_offset_minutes),
+            };
+            let mut text = lines.join("\r\n");
+            text.push_str("\r\n");
+            std::fs::write(&out, text)
+                .map_err(|e| anyhow::anyhow!("writing {}: {e}", out.display()))?;
+            eprintln!(
+                "wrote {} lines ({} aircraft) to {}",
+                lines.len(),
+                flights.len(),
+                out.display()
+            );
+            Ok(ExitCode::SUCCESS)
+        }
         Command::Generate(GenerateCommand::Day {
             date,
             seed,
@@ -1103,6 +1262,15 @@ fn replay_options(
     }
     // Refuse what is not MCAP before any node starts.
     rosa::recording::RecordingReader::open(&file).map_err(bad)?;
+    replay_settings(args, config, file)
+}
+
+/// The replay's settings for `file` (checked by the caller).
+fn replay_settings(
+    args: &ReplayArgs,
+    config: &RosaConfig,
+    file: PathBuf,
+) -> anyhow::Result<rosa::nodes::replay::ReplayOptions> {
     Ok(rosa::nodes::replay::ReplayOptions {
         file,
         rate: args.rate,
@@ -1139,8 +1307,31 @@ fn run_all(args: RunArgs, mut config: RosaConfig) -> anyhow::Result<ExitCode> {
         .clone()
         .unwrap_or_else(|| config.traffic.airport.clone());
     let airport = config.airport(&name, None).map_err(bad)?;
+    if let Some(m) = args.feed.utc_offset_minutes {
+        config.adapter.sbs_utc_offset_minutes = m;
+    }
+    let feed = match (&args.feed.sbs, &args.feed.jsonl) {
+        (Some(spec), _) => Some((rosa::adapters::FeedFormat::Sbs, spec)),
+        (None, Some(spec)) => Some((rosa::adapters::FeedFormat::Jsonl, spec)),
+        (None, None) => None,
+    };
+    let feed = match feed {
+        Some((format, spec)) => Some(adapter_options(
+            format,
+            spec,
+            args.replay.rate,
+            args.feed.aircraft_db.clone(),
+            args.feed.give_up_after,
+        )?),
+        None => None,
+    };
+    let replay = match feed {
+        Some(_) => replay_settings(&args.replay, &config, PathBuf::new())?,
+        None => replay_options(&args.replay, &config)?,
+    };
     let options = rosa::nodes::run::RunOptions {
-        replay: replay_options(&args.replay, &config)?,
+        feed,
+        replay,
         record: if args.no_record {
             None
         } else {
@@ -1247,6 +1438,22 @@ fn run_node(node: NodeCommand, mut config: RosaConfig) -> anyhow::Result<ExitCod
             })?;
             eprintln!("recorded {count} messages to {}", out.display());
         }
+        NodeCommand::AdapterSbs { adapter } => run_adapter(
+            rosa::adapters::FeedFormat::Sbs,
+            adapter,
+            config,
+            &airport,
+            &keys,
+            &rt,
+        )?,
+        NodeCommand::AdapterJsonl { adapter } => run_adapter(
+            rosa::adapters::FeedFormat::Jsonl,
+            adapter,
+            config,
+            &airport,
+            &keys,
+            &rt,
+        )?,
         NodeCommand::Replay {
             replay,
             bus,
@@ -1267,6 +1474,51 @@ fn run_node(node: NodeCommand, mut config: RosaConfig) -> anyhow::Result<ExitCod
         }
     }
     Ok(ExitCode::SUCCESS)
+}
+
+fn run_adapter(
+    format: rosa::adapters::FeedFormat,
+    args: AdapterArgs,
+    mut config: RosaConfig,
+    airport: &rosa::airport::Airport,
+    keys: &rosa::bus::keys::Keys,
+    rt: &tokio::runtime::Runtime,
+) -> anyhow::Result<()> {
+    BusArgs {
+        listen: args.bus_listen.clone(),
+        connect: args.bus_connect.clone(),
+    }
+    .apply(&mut config);
+    if let Some(m) = args.utc_offset_minutes {
+        config.adapter.sbs_utc_offset_minutes = m;
+    }
+    let spec = match (&args.file, &args.connect) {
+        (Some(f), _) => f.display().to_string(),
+        (None, Some(a)) => format!("tcp://{a}"),
+        (None, None) => return Err(bad("--file or --connect is needed")),
+    };
+    let options = adapter_options(
+        format,
+        &spec,
+        args.rate,
+        args.aircraft_db.clone(),
+        args.give_up_after,
+    )?;
+    // Refuse a config the tracker cannot use before touching the bus.
+    rosa::nodes::adapter::tracker_for(&config, airport, options.aircraft_db.as_deref(), "check")
+        .map_err(bad)?;
+    let stats = rt.block_on(async {
+        let session = rosa::bus::session::open(&config.bus).await?;
+        let wait = std::time::Duration::from_secs_f64(args.wait_for_subscribers.max(0.0));
+        if !rosa::nodes::replay::wait_for_subscribers(&session, keys, wait).await? {
+            eprintln!("rosa: warning: the horizon manager and optimizer are not up; going on");
+        }
+        let stats = rosa::nodes::adapter::run(&session, keys, &config, airport, &options).await?;
+        let _ = session.close().await;
+        anyhow::Ok(stats)
+    })?;
+    println!("{}", serde_json::to_string(&stats)?);
+    Ok(())
 }
 
 /// Bad study input is the user's (exit 2); an unsafe schedule is rosa's (exit 1).

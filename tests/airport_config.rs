@@ -120,11 +120,16 @@ fn adding_a_class_is_a_config_change() {
     );
     let mut out = String::new();
     let mut in_rot = false;
+    let mut in_types_or_geography = false;
     for line in text.lines() {
         if line.starts_with('[') {
             in_rot = line.starts_with("[rot.");
+            // Type lists and coordinates are not per-class rows.
+            in_types_or_geography =
+                line.starts_with("[wake.types") || line.starts_with("[surveillance");
         }
         if let Some(body) = line.strip_suffix(']')
+            && !in_types_or_geography
             && line.contains(" = [")
             && !line.starts_with("classes")
             && !line.starts_with("descriptions")

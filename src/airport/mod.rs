@@ -6,6 +6,7 @@
 //! a choice of active runway ends into the [`SeparationModel`] the schedulers use.
 
 mod raw;
+pub mod surveillance;
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -205,6 +206,10 @@ pub struct Airport {
     relations: BTreeMap<(usize, usize), RunwayRelation>,
     pub scenarios: Vec<Scenario>,
     pub uncertainty: Uncertainty,
+    /// ICAO type designator → wake class (`[wake.types]`).
+    pub type_classes: BTreeMap<String, WakeClass>,
+    /// Geography for the surveillance adapters, when the file has it.
+    pub surveillance: Option<surveillance::Surveillance>,
     /// The file it came from.
     pub source: PathBuf,
 }
@@ -713,7 +718,14 @@ impl Airport {
             due_is_hard: raw.holding.due_is_hard,
         };
 
+        let type_classes = surveillance::type_classes(&c, &raw.wake, &classes)?;
+        let surveillance = match &raw.surveillance {
+            Some(s) => Some(surveillance::validate(&c, s, &runways)?),
+            None => None,
+        };
         Ok(Airport {
+            type_classes,
+            surveillance,
             uncertainty,
             icao: raw.airport.icao,
             name: raw.airport.name,
@@ -768,6 +780,13 @@ impl Airport {
     /// Nominal taxi time from the holding area to the start of the take-off roll.
     pub fn holding_to_roll_s(&self) -> Seconds {
         self.holding_to_roll_nm / (self.taxi_speed_kts * KNOTS_TO_NM_PER_S)
+    }
+
+    /// The wake class of an ICAO aircraft type, if `[wake.types]` lists it.
+    pub fn class_of_type(&self, icao_type: &str) -> Option<WakeClass> {
+        self.type_classes
+            .get(&icao_type.trim().to_ascii_uppercase())
+            .copied()
     }
 
     /// The physical runway an end belongs to, and the end.

@@ -24,6 +24,8 @@ pub struct RawAirport {
     pub runway_pair: Vec<RawRunwayPair>,
     #[serde(default)]
     pub scenario: Vec<RawScenario>,
+    /// Geography for the surveillance adapters (optional: only they need it).
+    pub surveillance: Option<RawSurveillance>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -40,6 +42,9 @@ pub struct RawWake {
     #[serde(default)]
     pub descriptions: Vec<String>,
     pub default_class: String,
+    /// ICAO type designators per class, for feeds that tell the type.
+    #[serde(default)]
+    pub types: BTreeMap<String, Vec<String>>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -173,4 +178,21 @@ pub struct RawHolding {
     pub max_simultaneous: u32,
     pub max_hold_s: f64,
     pub due_is_hard: bool,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawSurveillance {
+    /// Aerodrome reference point, `[latitude, longitude]` in degrees.
+    pub reference: [f64; 2],
+    pub elevation_ft: f64,
+    pub terminal_ring_nm: f64,
+    pub airport_radius_nm: f64,
+    pub max_arrival_altitude_ft: f64,
+    pub inbound_tolerance_deg: f64,
+    pub final_gate_nm: f64,
+    pub holding_radius_nm: f64,
+    pub taxi_route_factor: f64,
+    /// Threshold position per runway end, `[latitude, longitude]`.
+    pub thresholds: BTreeMap<String, [f64; 2]>,
 }

@@ -27,6 +27,7 @@ fn decoded(topic: Topic, data: &[u8]) -> Result<Value, String> {
         Topic::Pareto => as_json::<ParetoSet>(data),
         Topic::Errors => as_json::<Rejected>(data),
         Topic::Clock => as_json::<ClockTick>(data),
+        Topic::Feed => as_json::<FeedBatch>(data),
     }
 }
 

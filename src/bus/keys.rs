@@ -12,10 +12,11 @@ pub enum Topic {
     Pareto,
     Errors,
     Clock,
+    Feed,
 }
 
 impl Topic {
-    pub const ALL: [Topic; 8] = [
+    pub const ALL: [Topic; 9] = [
         Topic::FlightArrival,
         Topic::FlightUpdate,
         Topic::FlightCancel,
@@ -24,6 +25,7 @@ impl Topic {
         Topic::Pareto,
         Topic::Errors,
         Topic::Clock,
+        Topic::Feed,
     ];
 
     /// The inputs a replay republishes by default.
@@ -44,6 +46,7 @@ impl Topic {
             Topic::Pareto => "schedule/pareto",
             Topic::Errors => "errors",
             Topic::Clock => "clock",
+            Topic::Feed => "feed/raw",
         }
     }
 
@@ -58,6 +61,7 @@ impl Topic {
             Topic::Pareto => "rosa::bus::messages::ParetoSet",
             Topic::Errors => "rosa::bus::messages::Rejected",
             Topic::Clock => "rosa::bus::messages::ClockTick",
+            Topic::Feed => "rosa::bus::messages::FeedBatch",
         }
     }
 }

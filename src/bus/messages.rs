@@ -259,3 +259,19 @@ pub struct ClockTick {
     /// The input has ended: seal whatever is left.
     pub final_tick: bool,
 }
+
+/// Raw lines of a surveillance feed, in order, as an adapter read them: recorded so a live
+/// day can be replayed through the adapter exactly (`rosa export --feed`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct FeedBatch {
+    /// Bus time of the batch's last line.
+    pub header: Header,
+    pub adapter: String,
+    /// The file or server the lines came from.
+    pub source: String,
+    /// The feed's line number of `lines[0]` (1-based).
+    pub first_line: u64,
+    /// The lines without their endings (bytes that are not UTF-8 replaced by U+FFFD; the
+    /// exact bytes of such a line are in its `Rejected` message).
+    pub lines: Vec<String>,
+}

@@ -3,6 +3,8 @@
 //! Subscriptions forward samples into an unbounded channel from zenoh's callback, so a busy
 //! node never blocks the bus.
 
+pub mod adapter;
+pub mod clock;
 pub mod horizon;
 pub mod optimizer;
 pub mod recorder;

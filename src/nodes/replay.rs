@@ -13,13 +13,12 @@ use serde::Serialize;
 use zenoh::Session;
 
 use crate::bus::keys::{Keys, Topic};
-use crate::bus::messages::{
-    ClockTick, FlightAnnouncement, FlightCancellation, FlightUpdate, Header, RecommendedSchedule,
-};
+use crate::bus::messages::{FlightAnnouncement, FlightCancellation, FlightUpdate};
 use crate::bus::session::{BusError, publish};
 use crate::bus::{decode, encode};
 use crate::horizon::HorizonConfig;
-use crate::nodes::{Inbox, reject, rejection};
+use crate::nodes::clock::{BusClock, Pacing};
+use crate::nodes::{reject, rejection};
 use crate::recording::{RecordingError, RecordingReader};
 
 const NODE: &str = "replay";
@@ -91,91 +90,6 @@ fn shifted(topic: Topic, data: &[u8], shift_ms: i64, pass: u32) -> Option<Vec<u8
             Some(encode(&c))
         }
         _ => None,
-    }
-}
-
-struct Player<'a> {
-    session: &'a Session,
-    keys: &'a Keys,
-    options: &'a ReplayOptions,
-    decisions: Inbox,
-    decided: BTreeSet<i64>,
-    last_decided: bool,
-    stats: ReplayStats,
-    /// Bus time of the last tick or message published.
-    bus_ms: Option<i64>,
-    started: Option<(Instant, i64)>,
-}
-
-impl Player<'_> {
-    /// Notes a received decision.
-    fn note(&mut self, payload: &[u8]) {
-        if let Ok(r) = decode::<RecommendedSchedule>(payload) {
-            self.decided.insert(r.window_index);
-            self.last_decided |= r.last;
-        }
-    }
-
-    fn drain_decisions(&mut self) {
-        while let Ok(m) = self.decisions.rx.try_recv() {
-            self.note(&m.payload);
-        }
-    }
-
-    async fn wait_for(&mut self, done: impl Fn(&Self) -> bool) -> bool {
-        let deadline = Instant::now() + self.options.decision_timeout;
-        loop {
-            self.drain_decisions();
-            if done(self) {
-                return true;
-            }
-            let left = deadline.saturating_duration_since(Instant::now());
-            if left.is_zero() {
-                return false;
-            }
-            match tokio::time::timeout(left, self.decisions.rx.recv()).await {
-                Ok(Some(m)) => self.note(&m.payload),
-                Ok(None) | Err(_) => return false,
-            }
-        }
-    }
-
-    async fn tick(&mut self, t_ms: i64, final_tick: bool) -> Result<(), BusError> {
-        let tick = ClockTick {
-            header: Header::at(t_ms),
-            final_tick,
-        };
-        publish(self.session, &self.keys.key(Topic::Clock), encode(&tick)).await
-    }
-
-    /// Moves bus time to `t`: paces (with a rate), ticks at every seal time passed and, at
-    /// full speed, waits for each such window's decision.
-    async fn advance_to(&mut self, t_ms: i64) -> Result<(), BusError> {
-        let h = &self.options.horizon;
-        let Some(prev) = self.bus_ms else {
-            self.bus_ms = Some(t_ms);
-            self.started = Some((Instant::now(), t_ms));
-            return self.tick(t_ms, false).await;
-        };
-        if let (Some(rate), Some((wall0, bus0))) = (self.options.rate, self.started) {
-            let due =
-                wall0 + Duration::from_secs_f64(((t_ms - bus0).max(0) as f64 / 1000.0) / rate);
-            tokio::time::sleep_until(due.into()).await;
-        }
-        let mut k = h.first_open(prev);
-        while h.seal_time(k) <= t_ms {
-            self.tick(h.seal_time(k), false).await?;
-            if self.options.rate.is_none() {
-                self.stats.windows_waited += 1;
-                if !self.wait_for(|p| p.decided.contains(&k)).await {
-                    self.stats.decisions_missed += 1;
-                    tracing::warn!(window = k, "no decision within the timeout; going on");
-                }
-            }
-            k += 1;
-        }
-        self.bus_ms = Some(t_ms.max(prev));
-        Ok(())
     }
 }
 
@@ -257,18 +171,19 @@ pub async fn run(
     keys: &Keys,
     options: &ReplayOptions,
 ) -> Result<ReplayStats, ReplayError> {
-    let decisions = Inbox::subscribe(session, &[keys.key(Topic::Recommended)]).await?;
-    let mut p = Player {
+    let pacing = match options.rate {
+        Some(r) => Pacing::Rate(r),
+        None => Pacing::Max,
+    };
+    let mut clock = BusClock::new(
         session,
         keys,
-        options,
-        decisions,
-        decided: BTreeSet::new(),
-        last_decided: false,
-        stats: ReplayStats::default(),
-        bus_ms: None,
-        started: None,
-    };
+        options.horizon.clone(),
+        pacing,
+        options.decision_timeout,
+    )
+    .await?;
+    let mut stats = ReplayStats::default();
     let mut shift_ms = 0i64;
     for pass in 0..options.passes.max(1) {
         let reader = RecordingReader::open(&options.file)?;
@@ -281,7 +196,7 @@ pub async fn run(
                     let reason = e.to_string();
                     tracing::error!("{reason}");
                     let raw = Vec::new();
-                    let t = p.bus_ms.unwrap_or(0);
+                    let t = clock.bus_ms().unwrap_or(0);
                     reject(
                         session,
                         keys,
@@ -295,7 +210,7 @@ pub async fn run(
                         ),
                     )
                     .await?;
-                    p.stats.truncated = Some(reason);
+                    stats.truncated = Some(reason);
                     break;
                 }
             };
@@ -303,13 +218,13 @@ pub async fn run(
                 .topic_of(&record.key)
                 .filter(|t| options.topics.contains(t))
             else {
-                p.stats.skipped += 1;
+                stats.skipped += 1;
                 continue;
             };
             let t_ms = (record.publish_time_ns / 1_000_000) as i64 + shift_ms;
             let origin = *first.get_or_insert(t_ms);
             if (t_ms - origin) as f64 / 1000.0 < options.start_offset_s {
-                p.stats.skipped += 1;
+                stats.skipped += 1;
                 continue;
             }
             if options
@@ -323,22 +238,19 @@ pub async fn run(
             } else {
                 shifted(topic, &record.data, shift_ms, pass).unwrap_or(record.data)
             };
-            p.advance_to(t_ms).await?;
+            clock.advance_to(t_ms).await?;
             publish(session, &record.key, data).await?;
-            p.stats.published += 1;
-            p.stats.first_ms.get_or_insert(t_ms);
-            p.stats.last_ms = Some(t_ms);
+            stats.published += 1;
+            stats.first_ms.get_or_insert(t_ms);
+            stats.last_ms = Some(t_ms);
             pass_last = t_ms;
         }
         let span = pass_last - first.unwrap_or(pass_last);
         let w = options.horizon.window_ms();
         shift_ms += (span / w + 2) * w;
     }
-    let end = p.bus_ms.unwrap_or(0);
-    p.tick(end, true).await?;
-    if !p.wait_for(|p| p.last_decided).await {
-        p.stats.decisions_missed += 1;
-        tracing::warn!("the last window's decision did not arrive within the timeout");
-    }
-    Ok(p.stats)
+    clock.finish().await?;
+    stats.windows_waited = clock.windows_waited;
+    stats.decisions_missed = clock.decisions_missed;
+    Ok(stats)
 }

@@ -16,6 +16,7 @@ use crate::bus::session::BusError;
 use crate::config::RosaConfig;
 use crate::decide::DecisionContext;
 use crate::horizon::{Horizon, HorizonStats, WindowTemplate};
+use crate::nodes::adapter::{AdapterError, AdapterOptions, AdapterStats};
 use crate::nodes::recorder::{Recorder, RecorderError};
 use crate::nodes::replay::{ReplayError, ReplayOptions, ReplayStats};
 use crate::nodes::{Inbox, optimizer};
@@ -30,6 +31,8 @@ pub enum RunError {
     Recorder(#[from] RecorderError),
     #[error(transparent)]
     Replay(#[from] ReplayError),
+    #[error(transparent)]
+    Adapter(#[from] AdapterError),
 }
 
 /// The horizon manager's fixed part, from config.
@@ -91,6 +94,8 @@ pub fn window_template(
 #[derive(Debug, Clone)]
 pub struct RunOptions {
     pub replay: ReplayOptions,
+    /// A surveillance feed instead of the replay.
+    pub feed: Option<AdapterOptions>,
     /// Where to record (None: no recording).
     pub record: Option<PathBuf>,
     pub budget: BudgetSpec,
@@ -138,6 +143,15 @@ pub struct RunSummary {
     pub wall_s: f64,
     pub horizon: HorizonStats,
     pub replay: ReplayStats,
+    /// With a surveillance feed: what the adapter read and announced.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub adapter: Option<AdapterStats>,
+}
+
+/// What the input task (replay or adapter) reports.
+enum InputStats {
+    Replay(ReplayStats),
+    Adapter(AdapterStats),
 }
 
 fn percentile(sorted: &[f64], q: f64) -> f64 {
@@ -212,7 +226,10 @@ pub async fn run(
             meta.insert("airport".into(), airport_name.to_lowercase());
             meta.insert("config_digest".into(), template.config_digest.clone());
             meta.insert("code_version".into(), env!("CARGO_PKG_VERSION").into());
-            meta.insert("replay".into(), options.replay.file.display().to_string());
+            match &options.feed {
+                Some(feed) => meta.insert("feed".into(), feed.source.describe()),
+                None => meta.insert("replay".into(), options.replay.file.display().to_string()),
+            };
             meta.insert("method".into(), method.clone());
             Some(
                 Recorder::start(
@@ -228,6 +245,7 @@ pub async fn run(
         None => None,
     };
     let (stop_tx, stop_rx) = tokio::sync::watch::channel(false);
+    let ctx_airport = airport.clone();
     let ctx = Arc::new(DecisionContext::new(config.clone(), airport));
     let optimizer_task = tokio::spawn(optimizer::run(
         session.clone(),
@@ -268,8 +286,26 @@ pub async fn run(
     let replay_session = session.clone();
     let replay_keys = keys.clone();
     let replay_options = options.replay.clone();
+    let feed = options.feed.clone();
+    let feed_config = config.clone();
+    let feed_airport = ctx_airport;
     let mut replay_task = tokio::spawn(async move {
-        crate::nodes::replay::run(&replay_session, &replay_keys, &replay_options).await
+        match feed {
+            Some(feed) => crate::nodes::adapter::run(
+                &replay_session,
+                &replay_keys,
+                &feed_config,
+                &feed_airport,
+                &feed,
+            )
+            .await
+            .map(InputStats::Adapter)
+            .map_err(RunError::from),
+            None => crate::nodes::replay::run(&replay_session, &replay_keys, &replay_options)
+                .await
+                .map(InputStats::Replay)
+                .map_err(RunError::from),
+        }
     });
     let mut replay_result = None;
     loop {
@@ -328,10 +364,15 @@ pub async fn run(
         }
         None => (None, 0),
     };
+    let (replay_stats, adapter_stats) = match replay_stats {
+        InputStats::Replay(r) => (r, None),
+        InputStats::Adapter(a) => (ReplayStats::default(), Some(a)),
+    };
     Ok(summarise(
         monitor,
         horizon_stats,
         replay_stats,
+        adapter_stats,
         recording,
         recorded_messages,
         options.budget,
@@ -345,6 +386,7 @@ fn summarise(
     mut monitor: Monitor,
     horizon: HorizonStats,
     replay: ReplayStats,
+    adapter: Option<AdapterStats>,
     recording: Option<String>,
     recorded_messages: u64,
     budget: BudgetSpec,
@@ -400,11 +442,12 @@ fn summarise(
         },
         budget,
         method,
-        bus_start_ms: replay.first_ms,
-        bus_end_ms: replay.last_ms,
+        bus_start_ms: adapter.as_ref().map_or(replay.first_ms, |a| a.first_ms),
+        bus_end_ms: adapter.as_ref().map_or(replay.last_ms, |a| a.last_ms),
         wall_s,
         horizon,
         replay,
+        adapter,
     }
 }
 

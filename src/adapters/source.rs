@@ -1,0 +1,208 @@
+//! Where feed lines come from: a file (or standard input), or a TCP server such as
+//! dump1090's SBS port 30003. A TCP feed that drops is reconnected with exponential backoff;
+//! line numbers keep counting across connections so an error names the line of the whole
+//! feed.
+
+use std::path::PathBuf;
+use std::time::Duration;
+
+use serde::Serialize;
+use tokio::io::{AsyncBufReadExt, AsyncRead, BufReader};
+
+#[derive(Debug, Clone, PartialEq)]
+pub enum LineSource {
+    /// A capture file; `-` is standard input.
+    File(PathBuf),
+    /// `HOST:PORT` of a server that streams lines.
+    Tcp(String),
+}
+
+impl LineSource {
+    pub fn describe(&self) -> String {
+        match self {
+            LineSource::File(p) if p.as_os_str() == "-" => "stdin".into(),
+            LineSource::File(p) => p.display().to_string(),
+            LineSource::Tcp(a) => format!("tcp://{a}"),
+        }
+    }
+}
+
+/// One line of the feed, without its line ending.
+#[derive(Debug, Clone)]
+pub struct Line {
+    /// 1-based, over the whole feed.
+    pub number: u64,
+    pub bytes: Vec<u8>,
+}
+
+#[derive(Debug, Clone, Default, Serialize)]
+pub struct SourceStats {
+    pub lines: u64,
+    pub bytes: u64,
+    pub connections: u64,
+    pub disconnects: u64,
+    pub failed_connects: u64,
+}
+
+#[derive(Debug, Clone)]
+pub struct Backoff {
+    pub initial: Duration,
+    pub max: Duration,
+    /// Give up after this many failed attempts in a row (None: never).
+    pub give_up_after: Option<u32>,
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum SourceError {
+    #[error("{source_name}: {error}")]
+    Io {
+        source_name: String,
+        error: std::io::Error,
+    },
+}
+
+type Reader = BufReader<Box<dyn AsyncRead + Unpin + Send>>;
+
+pub struct LineReader {
+    source: LineSource,
+    backoff: Backoff,
+    reader: Option<Reader>,
+    failures_in_row: u32,
+    next_wait: Duration,
+    ended: bool,
+    buffer: Vec<u8>,
+    pub stats: SourceStats,
+}
+
+impl LineReader {
+    pub fn new(source: LineSource, backoff: Backoff) -> LineReader {
+        let next_wait = backoff.initial;
+        LineReader {
+            source,
+            backoff,
+            reader: None,
+            failures_in_row: 0,
+            next_wait,
+            ended: false,
+            buffer: Vec::with_capacity(256),
+            stats: SourceStats::default(),
+        }
+    }
+
+    pub fn source(&self) -> &LineSource {
+        &self.source
+    }
+
+    async fn open(&mut self) -> Result<Option<Reader>, SourceError> {
+        let name = self.source.describe();
+        match &self.source {
+            LineSource::File(path) => {
+                if self.stats.connections > 0 {
+                    return Ok(None); // a file is read once
+                }
+                let inner: Box<dyn AsyncRead + Unpin + Send> = if path.as_os_str() == "-" {
+                    Box::new(tokio::io::stdin())
+                } else {
+                    Box::new(tokio::fs::File::open(path).await.map_err(|error| {
+                        SourceError::Io {
+                            source_name: name,
+                            error,
+                        }
+                    })?)
+                };
+                self.stats.connections += 1;
+                Ok(Some(BufReader::with_capacity(1 << 16, inner)))
+            }
+            LineSource::Tcp(address) => loop {
+                match tokio::net::TcpStream::connect(address.as_str()).await {
+                    Ok(stream) => {
+                        let _ = stream.set_nodelay(true);
+                        self.stats.connections += 1;
+                        tracing::info!("connected to {name}");
+                        return Ok(Some(BufReader::with_capacity(1 << 16, Box::new(stream))));
+                    }
+                    Err(e) => {
+                        self.stats.failed_connects += 1;
+                        self.failures_in_row += 1;
+                        if self
+                            .backoff
+                            .give_up_after
+                            .is_some_and(|n| self.failures_in_row >= n)
+                        {
+                            tracing::warn!(
+                                "{name}: {e}; giving up after {} attempts in a row",
+                                self.failures_in_row
+                            );
+                            return Ok(None);
+                        }
+                        tracing::warn!("{name}: {e}; retrying in {:?}", self.next_wait);
+                        tokio::time::sleep(self.next_wait).await;
+                        self.next_wait = (self.next_wait * 2).min(self.backoff.max);
+                    }
+                }
+            },
+        }
+    }
+
+    /// The next line; None when the feed has ended (a file's end, or a TCP server gone
+    /// for good).
+    pub async fn next(&mut self) -> Result<Option<Line>, SourceError> {
+        loop {
+            if self.ended {
+                return Ok(None);
+            }
+            if self.reader.is_none() {
+                match self.open().await? {
+                    Some(r) => self.reader = Some(r),
+                    None => {
+                        self.ended = true;
+                        return Ok(None);
+                    }
+                }
+            }
+            let reader = self.reader.as_mut().expect("opened above");
+            self.buffer.clear();
+            match reader.read_until(b'\n', &mut self.buffer).await {
+                Ok(0) => {
+                    self.reader = None;
+                    if let LineSource::Tcp(_) = self.source {
+                        self.stats.disconnects += 1;
+                        tracing::warn!(
+                            "{}: connection closed; reconnecting",
+                            self.source.describe()
+                        );
+                    }
+                }
+                Ok(n) => {
+                    // Data flowed: the next outage starts its backoff afresh.
+                    self.failures_in_row = 0;
+                    self.next_wait = self.backoff.initial;
+                    self.stats.lines += 1;
+                    self.stats.bytes += n as u64;
+                    while matches!(self.buffer.last(), Some(b'\n' | b'\r')) {
+                        self.buffer.pop();
+                    }
+                    return Ok(Some(Line {
+                        number: self.stats.lines,
+                        bytes: std::mem::take(&mut self.buffer),
+                    }));
+                }
+                Err(error) => {
+                    self.reader = None;
+                    match self.source {
+                        LineSource::Tcp(_) => {
+                            self.stats.disconnects += 1;
+                            tracing::warn!("{}: {error}; reconnecting", self.source.describe());
+                        }
+                        LineSource::File(_) => {
+                            return Err(SourceError::Io {
+                                source_name: self.source.describe(),
+                                error,
+                            });
+                        }
+                    }
+                }
+            }
+        }
+    }
+}

@@ -1,0 +1,381 @@
+//! Surveillance adapters: SBS-1 and JSON-lines parsing, tracking into announcements, and
+//! the whole pipeline fed from captures (tests/data/, made by `rosa generate feed`; the
+//! malformed capture was written by hand), from a file and over TCP.
+
+mod common;
+
+use std::collections::{BTreeMap, BTreeSet};
+use std::io::Write;
+use std::path::Path;
+
+use common::{json, rosa, stderr};
+use rosa::adapters::{jsonl, sbs};
+use rosa::bus::decode;
+use rosa::bus::messages::{
+    FeedBatch, FlightAnnouncement, FlightCancellation, RecommendedSchedule, Rejected,
+};
+use rosa::recording::RecordingReader;
+
+const SCENE_SBS: &str = "tests/data/iad-scene.sbs";
+const SCENE_JSONL: &str = "tests/data/iad-scene.jsonl";
+const MALFORMED: &str = "tests/data/iad-malformed.sbs";
+const DB: &str = "tests/data/aircraft-db.csv";
+
+/// The scene's flights that use IAD's runways (the overflight A00005 and the ground
+/// movement at National A00008 are not among them).
+const SCENE_FLIGHTS: [&str; 6] = [
+    "A00001-A1651",
+    "A00002-A1652",
+    "A00003-D1659",
+    "A00004-D1659",
+    "A00006-A1701",
+    "A00007-A1701",
+];
+
+fn recorded(file: &Path) -> BTreeMap<String, Vec<Vec<u8>>> {
+    let mut by_topic: BTreeMap<String, Vec<Vec<u8>>> = BTreeMap::new();
+    for m in RecordingReader::open(file).unwrap() {
+        let m = m.unwrap();
+        let topic = m.key.trim_start_matches("rosa/iad/").to_owned();
+        by_topic.entry(topic).or_default().push(m.data);
+    }
+    by_topic
+}
+
+fn all<T: serde::de::DeserializeOwned>(r: &BTreeMap<String, Vec<Vec<u8>>>, topic: &str) -> Vec<T> {
+    r.get(topic)
+        .map(|v| v.iter().map(|b| decode(b).unwrap()).collect())
+        .unwrap_or_default()
+}
+
+/// `rosa run` on a feed, recorded; returns the summary and the recording.
+fn run_feed(
+    flag: &str,
+    feed: &str,
+    extra: &[&str],
+) -> (serde_json::Value, BTreeMap<String, Vec<Vec<u8>>>) {
+    let dir = tempfile::tempdir().unwrap();
+    let rec = dir.path().join("feed.mcap");
+    let mut args = vec![
+        "run",
+        flag,
+        feed,
+        "--record",
+        rec.to_str().unwrap(),
+        "--json",
+    ];
+    args.extend_from_slice(extra);
+    let summary = json(&rosa(&args));
+    (summary, recorded(&rec))
+}
+
+/// What the scene must become, whichever format carried it.
+fn assert_scene(summary: &serde_json::Value, rec: &BTreeMap<String, Vec<Vec<u8>>>) {
+    let announced: Vec<FlightAnnouncement> = all(rec, "flight-arrival");
+    let ids: BTreeSet<&str> = announced.iter().map(|a| a.flight_id.as_str()).collect();
+    assert_eq!(
+        ids,
+        SCENE_FLIGHTS.into_iter().collect(),
+        "announced flights"
+    );
+    let by_id: BTreeMap<&str, &FlightAnnouncement> = announced
+        .iter()
+        .map(|a| (a.flight_id.as_str(), a))
+        .collect();
+    assert_eq!(by_id["A00003-D1659"].wake_class, "H", "a B772 is Heavy");
+    assert!(!by_id["A00003-D1659"].wake_class_assumed);
+    assert_eq!(by_id["A00001-A1651"].callsign.as_deref(), Some("UAL1234"));
+    assert_eq!(by_id["A00001-A1651"].icao_type.as_deref(), Some("B738"));
+    // N123AB's type is not known anywhere: the default class, flagged.
+    assert_eq!(by_id["A00004-D1659"].wake_class, "L");
+    assert!(by_id["A00004-D1659"].wake_class_assumed);
+
+    // UAL1234 enters the ring 40 NM north-north-west; it lands on 19C or 19L via a gate
+    // 5 NM north: about 39 NM of approach at the Large class's nominal speeds.
+    let config = rosa::config::RosaConfig::default();
+    let airport = config.airport("iad", None).unwrap();
+    let approach_s = airport.approach_s(airport.classes.lookup("L").unwrap());
+    let ual = by_id["A00001-A1651"];
+    let lead_s = (ual.target_ms - ual.system_arrival_ms) as f64 / 1000.0;
+    assert!(
+        (approach_s - 120.0..=approach_s + 30.0).contains(&lead_s),
+        "UAL1234: entry to landing {lead_s:.0} s, nominal approach {approach_s:.0} s"
+    );
+    assert!(ual.system_arrival_ms <= ual.ready_ms && ual.ready_ms <= ual.target_ms);
+    // The departure is announced at its holding area: take-off after the roll-out taxi.
+    let aal = by_id["A00003-D1659"];
+    assert_eq!(
+        aal.ready_ms - aal.system_arrival_ms,
+        (airport.holding_to_roll_s() * 1000.0).round() as i64
+    );
+
+    let cancelled: Vec<FlightCancellation> = all(rec, "flight-cancel");
+    let reasons: BTreeMap<&str, &str> = cancelled
+        .iter()
+        .map(|c| (c.flight_id.as_str(), c.reason.as_str()))
+        .collect();
+    assert_eq!(reasons.len(), 2, "{reasons:?}");
+    assert!(
+        reasons["A00007-A1701"].starts_with("track lost"),
+        "{reasons:?}"
+    );
+    assert!(
+        reasons["A00006-A1701"].starts_with("not landing here"),
+        "{reasons:?}"
+    );
+
+    // Every flight not cancelled is scheduled exactly once.
+    let schedules: Vec<RecommendedSchedule> = all(rec, "schedule/recommended");
+    let mut scheduled: Vec<String> = schedules
+        .iter()
+        .flat_map(|s| s.slots.iter().map(|x| x.flight_id.clone()))
+        .collect();
+    scheduled.sort();
+    assert_eq!(
+        scheduled,
+        [
+            "A00001-A1651",
+            "A00002-A1652",
+            "A00003-D1659",
+            "A00004-D1659"
+        ]
+    );
+    assert_eq!(summary["flights"], 4);
+    assert_eq!(summary["rejected"], 0);
+    let tracker = &summary["adapter"]["tracker"];
+    assert_eq!(tracker["overflights_ignored"], 1);
+    assert_eq!(tracker["ground_elsewhere_ignored"], 1);
+    assert_eq!(tracker["took_off"], 2);
+}
+
+/// The recorded raw batches hold the capture's lines exactly, in order.
+fn assert_raw_recorded(rec: &BTreeMap<String, Vec<Vec<u8>>>, file: &str) {
+    let batches: Vec<FeedBatch> = all(rec, "feed/raw");
+    let mut next = 1;
+    let mut lines = Vec::new();
+    for b in &batches {
+        assert_eq!(b.first_line, next, "batches are contiguous");
+        next += b.lines.len() as u64;
+        lines.extend(b.lines.iter().cloned());
+    }
+    let text = String::from_utf8_lossy(&std::fs::read(file).unwrap()).into_owned();
+    let expected: Vec<String> = text
+        .lines()
+        .map(|l| l.trim_end_matches('\r').to_owned())
+        .collect();
+    assert_eq!(lines, expected);
+}
+
+#[test]
+fn an_sbs_capture_becomes_scheduled_flights() {
+    let (summary, rec) = run_feed(
+        "--sbs",
+        SCENE_SBS,
+        &["--utc-offset-minutes", "-300", "--aircraft-db", DB],
+    );
+    assert_scene(&summary, &rec);
+    assert_raw_recorded(&rec, SCENE_SBS);
+    assert_eq!(summary["adapter"]["malformed_lines"], 0);
+}
+
+#[test]
+fn the_same_scene_as_json_lines_gives_the_same_flights() {
+    let (summary, rec) = run_feed("--jsonl", SCENE_JSONL, &[]);
+    assert_scene(&summary, &rec);
+    // JSON lines carry the type: JetBlue's A320 is no longer assumed.
+    let announced: Vec<FlightAnnouncement> = all(&rec, "flight-arrival");
+    let jbu = announced
+        .iter()
+        .find(|a| a.flight_id == "A00006-A1701")
+        .unwrap();
+    assert!(!jbu.wake_class_assumed);
+    assert_eq!(summary["adapter"]["tracker"]["wake_class_assumed"], 1);
+}
+
+#[test]
+fn the_receiver_clock_offset_shifts_every_time() {
+    // Read as UTC, the local-time capture is five hours early.
+    let (_, rec) = run_feed("--sbs", SCENE_SBS, &["--aircraft-db", DB]);
+    let announced: Vec<FlightAnnouncement> = all(&rec, "flight-arrival");
+    let ual = announced
+        .iter()
+        .find(|a| a.callsign.as_deref() == Some("UAL1234"))
+        .unwrap();
+    assert_eq!(ual.flight_id, "A00001-A1151");
+}
+
+#[test]
+fn malformed_lines_are_reported_with_their_line_and_kept() {
+    let (summary, rec) = run_feed("--sbs", MALFORMED, &["--utc-offset-minutes", "-300"]);
+    let rejected: Vec<Rejected> = all(&rec, "errors");
+    let reasons: Vec<&str> = rejected.iter().map(|r| r.reason.as_str()).collect();
+    let expect = [
+        ("line 7:", "hex ident"),
+        ("line 8:", "transmission type"),
+        ("line 9:", "date"),
+        ("line 10:", "message type"),
+        ("line 11:", "latitude/longitude"),
+        ("line 14:", "at least 10"),
+        ("line 15:", "ground speed"),
+        ("line 16:", "not UTF-8"),
+    ];
+    assert_eq!(rejected.len(), expect.len(), "{reasons:#?}");
+    let raw = std::fs::read(MALFORMED).unwrap();
+    let raw_lines: Vec<&[u8]> = raw.split(|b| *b == b'\n').collect();
+    for (r, (line, field)) in rejected.iter().zip(expect) {
+        assert!(
+            r.reason.contains(line) && r.reason.contains(field),
+            "{}",
+            r.reason
+        );
+        assert!(r.reason.contains(MALFORMED), "names the file: {}", r.reason);
+        assert_eq!(r.node, "adapter-sbs");
+        let n: usize = line[5..line.len() - 1].parse().unwrap();
+        assert_eq!(
+            r.raw,
+            raw_lines[n - 1].strip_suffix(b"\r").unwrap(),
+            "raw bytes kept"
+        );
+    }
+    assert_eq!(summary["adapter"]["malformed_lines"], 8);
+    assert_eq!(
+        summary["adapter"]["other_lines"], 2,
+        "the STA line and the blank one"
+    );
+    assert_eq!(summary["rejected"], 8);
+    // The good lines around them were used.
+    assert_eq!(summary["adapter"]["tracker"]["observations"], 12);
+    assert_raw_recorded(&rec, MALFORMED);
+}
+
+#[test]
+fn a_tcp_feed_that_drops_is_reconnected_and_nothing_is_lost() {
+    let capture = std::fs::read(SCENE_SBS).unwrap();
+    let lines: Vec<&[u8]> = capture.split_inclusive(|b| *b == b'\n').collect();
+    let half = lines.len() / 2;
+    let listener = std::net::TcpListener::bind("127.0.0.1:0").unwrap();
+    let port = listener.local_addr().unwrap().port();
+    let parts = [lines[..half].concat(), lines[half..].concat()];
+    let server = std::thread::spawn(move || {
+        for part in parts {
+            let (mut stream, _) = listener.accept().unwrap();
+            stream.write_all(&part).unwrap();
+            // Closing the connection mid-feed, like a receiver restarting.
+        }
+        // The server is gone for good: the adapter gives up after its attempts.
+    });
+    let feed = format!("tcp://127.0.0.1:{port}");
+    let (summary, rec) = run_feed(
+        "--sbs",
+        &feed,
+        &[
+            "--utc-offset-minutes",
+            "-300",
+            "--aircraft-db",
+            DB,
+            "--give-up-after",
+            "2",
+        ],
+    );
+    server.join().unwrap();
+    let source = &summary["adapter"]["source"];
+    assert_eq!(source["connections"], 2);
+    assert_eq!(source["disconnects"], 2);
+    assert_eq!(source["lines"], lines.len());
+    assert_scene(&summary, &rec);
+    assert_raw_recorded(&rec, SCENE_SBS);
+}
+
+#[test]
+fn adapter_errors_are_clear() {
+    let out = rosa(&["node", "adapter-sbs", "--file", "tests/data/no-such.sbs"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(
+        stderr(&out).contains("no-such.sbs: no such feed file"),
+        "{}",
+        stderr(&out)
+    );
+    let out = rosa(&[
+        "run",
+        "--sbs",
+        SCENE_SBS,
+        "--aircraft-db",
+        "nope.csv",
+        "--no-record",
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(stderr(&out).contains("nope.csv: no such aircraft database"));
+    let out = rosa(&["run", "--sbs", "tcp://localhost", "--no-record"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(stderr(&out).contains("expected tcp://HOST:PORT"));
+}
+
+#[test]
+fn sbs_fields_parse_as_documented() {
+    let line = "MSG,3,1,1,4CA2D6,1,2026/12/14,11:50:03.250,2026/12/14,11:50:03.260,,12500H,,,38.95000,-77.46000,,,,,,0\r\n";
+    let o = sbs::parse(line, -300).unwrap().unwrap();
+    assert_eq!(o.icao24, 0x4CA2D6);
+    assert_eq!(o.altitude_ft, Some(12500.0));
+    assert_eq!((o.lat, o.lon), (Some(38.95), Some(-77.46)));
+    assert_eq!(o.on_ground, Some(false));
+    // 11:50:03.250 EST = 16:50:03.250 UTC.
+    assert_eq!(
+        o.time_ms,
+        jsonl::parse_time("2026-12-14T16:50:03.250Z").unwrap()
+    );
+    // A surface position without the flag is on the ground; other message types are not
+    // aircraft data.
+    let surface = "MSG,2,1,1,4CA2D6,1,2026/12/14,11:50:03.250,,,,,12,180,38.95,-77.46,,,,,,";
+    assert_eq!(
+        sbs::parse(surface, 0).unwrap().unwrap().on_ground,
+        Some(true)
+    );
+    assert_eq!(sbs::parse("SEL,,1,1,4CA2D6", 0), Ok(None));
+    // Format and parse are inverses on what the format writes.
+    let back = sbs::parse(&sbs::format(&o, 3, -300), -300)
+        .unwrap()
+        .unwrap();
+    assert_eq!(back, o);
+}
+
+#[test]
+fn json_lines_parse_and_refuse_with_the_field() {
+    let o = jsonl::parse(r#"{"time": 1797267000.5, "icao24": "a00001", "type": "b738", "lat": 38.9, "lon": -77.4, "on_ground": true, "extra": 1}"#)
+        .unwrap()
+        .unwrap();
+    assert_eq!(o.time_ms, 1_797_267_000_500);
+    assert_eq!(o.icao_type.as_deref(), Some("B738"));
+    let missing = jsonl::parse(r#"{"time": 1797267000.5, "lat": 38.9, "lon": -77.4}"#).unwrap_err();
+    assert!(missing.reason.contains("icao24"), "{missing}");
+    let half =
+        jsonl::parse(r#"{"time": 1797267000.5, "icao24": "a00001", "lat": 38.9}"#).unwrap_err();
+    assert_eq!(half.field, "lat/lon");
+    let time = jsonl::parse(r#"{"time": "yesterday", "icao24": "a00001"}"#).unwrap_err();
+    assert_eq!(time.field, "time");
+}
+
+#[test]
+fn the_airport_geography_is_validated() {
+    let text = std::fs::read_to_string("config/airports/iad.toml").unwrap();
+    let broken = text.replace(
+        "\"30\" = [38.9102, -77.4452]",
+        "\"31\" = [38.9102, -77.4452]",
+    );
+    let e = rosa::airport::Airport::from_toml(&broken, "iad.toml")
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("surveillance.thresholds.31"), "{e}");
+    let twice = text.replace("B757 = [\"B752\", \"B753\"]", "B757 = [\"B752\", \"B738\"]");
+    let e = rosa::airport::Airport::from_toml(&twice, "iad.toml")
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("B738 is also listed under"), "{e}");
+    let airport = rosa::airport::Airport::from_toml(&text, "iad.toml").unwrap();
+    let geo = airport.surveillance.unwrap();
+    // The 01/19 runways run north-south; 19C is landed southbound.
+    assert!((geo.end("19C").unwrap().course_deg - 180.0).abs() < 1.0);
+    assert_eq!(
+        airport.type_classes["B752"],
+        airport.classes.lookup("B757").unwrap()
+    );
+}
