@@ -324,6 +324,47 @@ impl RosaConfig {
                 return fail(key, expected, value);
             }
         }
+        let a = &self.adapter;
+        let positive = [
+            ("adapter.update_threshold_s", a.update_threshold_s),
+            ("adapter.lost_timeout_s", a.lost_timeout_s),
+            ("adapter.taxi_start_kts", a.taxi_start_kts),
+            ("adapter.max_taxi_kts", a.max_taxi_kts),
+            ("adapter.receding_nm", a.receding_nm),
+        ];
+        for (key, value) in positive {
+            if !(value.is_finite() && value > 0.0) {
+                return fail(key, "a finite number > 0", value);
+            }
+        }
+        if !(a.turnaround_s.is_finite() && a.turnaround_s >= 0.0) {
+            return fail(
+                "adapter.turnaround_s",
+                "a finite number ≥ 0",
+                a.turnaround_s,
+            );
+        }
+        if a.max_taxi_kts <= a.taxi_start_kts {
+            return fail(
+                "adapter.max_taxi_kts",
+                &format!("more than taxi_start_kts ({})", a.taxi_start_kts),
+                a.max_taxi_kts,
+            );
+        }
+        if !(-14 * 60..=14 * 60).contains(&a.sbs_utc_offset_minutes) {
+            return fail(
+                "adapter.sbs_utc_offset_minutes",
+                "an offset within ±840 minutes",
+                a.sbs_utc_offset_minutes as f64,
+            );
+        }
+        if a.raw_batch_lines == 0 || a.reconnect_initial_ms == 0 {
+            return fail(
+                "adapter.raw_batch_lines / reconnect_initial_ms",
+                "at least 1",
+                0.0,
+            );
+        }
         Ok(())
     }
 

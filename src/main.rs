@@ -77,6 +77,9 @@ enum Command {
         /// Topics (suffixes after rosa/<airport>/), comma-separated; default all.
         #[arg(long, value_delimiter = ',')]
         topics: Vec<String>,
+        /// Instead: the raw surveillance lines an adapter recorded, as its input file.
+        #[arg(long, conflicts_with_all = ["format", "topics"])]
+        feed: bool,
     },
     /// The published IAD study: FCFS, deterministic and SbO in rolling horizon, simulated.
     Study(StudyArgs),
@@ -545,6 +548,26 @@ enum BenchCommand {
         #[arg(long)]
         json: bool,
     },
+    /// SBS lines per second parsed, and parsed and tracked, on one core (synthetic busy
+    /// period around the airport).
+    Adapter {
+        /// Hours of traffic.
+        #[arg(long, default_value_t = 2.0)]
+        hours: f64,
+        /// Arrivals, departures and overflights per hour.
+        #[arg(long, value_delimiter = ',', default_value = "60,60,40")]
+        per_hour: Vec<f64>,
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Timing rounds (the best is reported).
+        #[arg(long, default_value_t = 3)]
+        rounds: usize,
+        /// Also write the capture here (to time `rosa node adapter-sbs` on it).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        #[arg(long)]
+        json: bool,
+    },
     /// Replications per second of the simulation for a generated IAD window.
     Sim {
         #[arg(long, default_value_t = 50)]
@@ -711,9 +734,24 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
             }
         }
         Command::Export {
+            file, feed: true, ..
+        } => {
+            let loaded = rosa::audit::read::load(&file).map_err(bad)?;
+            let stdout = std::io::stdout();
+            let mut out = std::io::BufWriter::new(stdout.lock());
+            let written = rosa::audit::export::export_feed(&loaded, &mut out).map_err(bad)?;
+            std::io::Write::flush(&mut out)?;
+            for (a, b) in &written.gaps {
+                eprintln!("rosa: warning: feed lines {a}–{b} are not in the recording");
+            }
+            eprintln!("wrote {} feed lines", written.lines);
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Export {
             file,
             format,
             topics,
+            ..
         } => {
             let loaded = rosa::audit::read::load(&file).map_err(bad)?;
             let stdout = std::io::stdout();
@@ -882,6 +920,38 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
             let rows = bench::study(&config, &airport, &scenarios, seeds, reps, budget)
                 .map_err(study_error)?;
             emit(json, &rows, || report::study_bench_table(&rows))?;
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Bench(BenchCommand::Adapter {
+            hours,
+            per_hour,
+            seed,
+            rounds,
+            out,
+            json,
+        }) => {
+            let [a, d, o] = per_hour[..] else {
+                return Err(bad(
+                    "--per-hour takes three rates: arrivals,departures,overflights",
+                ));
+            };
+            if !(hours.is_finite() && hours > 0.0) {
+                return Err(bad(format!("--hours must be positive, found {hours}")));
+            }
+            let name = config.traffic.airport.clone();
+            let airport = config.airport(&name, None).map_err(bad)?;
+            let (lines, aircraft) =
+                rosa::adapters::bench::capture(&config, &airport, hours, [a, d, o], seed)
+                    .map_err(bad)?;
+            if let Some(path) = &out {
+                let mut text = lines.join("\r\n");
+                text.push_str("\r\n");
+                std::fs::write(path, text)
+                    .map_err(|e| anyhow::anyhow!("writing {}: {e}", path.display()))?;
+            }
+            let result = rosa::adapters::bench::run(&config, &airport, &lines, aircraft, rounds)
+                .map_err(bad)?;
+            emit(json, &result, || report::adapter_bench_table(&result))?;
             Ok(ExitCode::SUCCESS)
         }
         Command::Bench(BenchCommand::Recorder {

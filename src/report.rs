@@ -635,3 +635,25 @@ pub fn audit_table(r: &crate::audit::AuditReport) -> String {
     }
     out
 }
+
+/// `rosa bench adapter`'s table.
+pub fn adapter_bench_table(r: &crate::adapters::bench::AdapterBench) -> String {
+    format!(
+        "{} SBS lines ({} aircraft, {:.1} MB)\n\
+         parse only        {:>12.0} lines/s ({:.3} s)\n\
+         parse and track   {:>12.0} lines/s ({:.3} s)   target ≥ 100000 lines/s on one core\n\
+         announced {} arrivals, {} departures · {} updates · {} cancellations · peak {} tracks\n",
+        r.lines,
+        r.aircraft,
+        r.bytes as f64 / 1e6,
+        r.parse_lines_per_s,
+        r.parse_s,
+        r.track_lines_per_s,
+        r.track_s,
+        r.arrivals_announced,
+        r.departures_announced,
+        r.updates,
+        r.cancellations,
+        r.tracks_peak
+    )
+}

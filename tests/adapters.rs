@@ -8,7 +8,7 @@ use std::collections::{BTreeMap, BTreeSet};
 use std::io::Write;
 use std::path::Path;
 
-use common::{json, rosa, stderr};
+use common::{free_port, json, rosa, spawn, stderr};
 use rosa::adapters::{jsonl, sbs};
 use rosa::bus::decode;
 use rosa::bus::messages::{
@@ -378,4 +378,143 @@ fn the_airport_geography_is_validated() {
         airport.type_classes["B752"],
         airport.classes.lookup("B757").unwrap()
     );
+}
+
+/// A window's decision: its number and (flight, runway, time) per slot.
+type Decision = (i64, Vec<(String, String, i64)>);
+
+/// The slots of every recommended schedule, in order.
+fn decisions(rec: &BTreeMap<String, Vec<Vec<u8>>>) -> Vec<Decision> {
+    all::<RecommendedSchedule>(rec, "schedule/recommended")
+        .into_iter()
+        .map(|r| {
+            let slots = r
+                .slots
+                .iter()
+                .map(|s| (s.flight_id.clone(), s.runway.clone(), s.time_ms))
+                .collect();
+            (r.window_index, slots)
+        })
+        .collect()
+}
+
+#[test]
+fn a_recorded_feed_exports_to_its_input_and_replays_to_the_same_decisions() {
+    let dir = tempfile::tempdir().unwrap();
+    let first = dir.path().join("first.mcap");
+    let args = |rec: &str, feed: &str| {
+        vec![
+            "run".to_owned(),
+            "--sbs".into(),
+            feed.to_owned(),
+            "--utc-offset-minutes".into(),
+            "-300".into(),
+            "--aircraft-db".into(),
+            DB.into(),
+            "--record".into(),
+            rec.to_owned(),
+            "--json".into(),
+        ]
+    };
+    let run = |rec: &Path, feed: &str| {
+        let a = args(rec.to_str().unwrap(), feed);
+        json(&rosa(&a.iter().map(String::as_str).collect::<Vec<_>>()))
+    };
+    run(&first, SCENE_SBS);
+    let out = rosa(&["export", first.to_str().unwrap(), "--feed"]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    assert_eq!(
+        out.stdout,
+        std::fs::read(SCENE_SBS).unwrap(),
+        "the exact input"
+    );
+    let exported = dir.path().join("exported.sbs");
+    std::fs::write(&exported, &out.stdout).unwrap();
+    let second = dir.path().join("second.mcap");
+    run(&second, exported.to_str().unwrap());
+    let (a, b) = (decisions(&recorded(&first)), decisions(&recorded(&second)));
+    assert!(!a.is_empty());
+    assert_eq!(
+        a, b,
+        "the same input, config and seed give the same decisions"
+    );
+}
+
+#[test]
+fn a_paced_feed_gives_the_same_decisions_as_full_speed() {
+    let (_, max) = run_feed(
+        "--sbs",
+        SCENE_SBS,
+        &["--utc-offset-minutes", "-300", "--aircraft-db", DB],
+    );
+    let (_, paced) = run_feed(
+        "--sbs",
+        SCENE_SBS,
+        &[
+            "--utc-offset-minutes",
+            "-300",
+            "--aircraft-db",
+            DB,
+            "--rate",
+            "900",
+        ],
+    );
+    assert_eq!(decisions(&max), decisions(&paced));
+}
+
+#[test]
+fn the_adapter_runs_as_its_own_process() {
+    // Recorder, optimizer, horizon manager and adapter each in its own process, joined over
+    // loopback: the same decisions as all of them in one.
+    let dir = tempfile::tempdir().unwrap();
+    let rec = dir.path().join("nodes.mcap");
+    let endpoint = format!("tcp/127.0.0.1:{}", free_port());
+    let recorder = spawn(&[
+        "node",
+        "recorder",
+        "--listen",
+        &endpoint,
+        "--out",
+        rec.to_str().unwrap(),
+        "--stop-after-last",
+    ]);
+    std::thread::sleep(std::time::Duration::from_millis(500));
+    let mut optimizer = spawn(&["node", "optimizer", "--connect", &endpoint]);
+    let mut horizon = spawn(&["node", "horizon", "--connect", &endpoint]);
+    let adapter = spawn(&[
+        "node",
+        "adapter-sbs",
+        "--file",
+        SCENE_SBS,
+        "--utc-offset-minutes",
+        "-300",
+        "--aircraft-db",
+        DB,
+        "--bus-connect",
+        &endpoint,
+    ]);
+    let out = adapter.wait_with_output().unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let stats: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(stats["tracker"]["arrivals_announced"], 4);
+    let rec_out = recorder.wait_with_output().unwrap();
+    assert!(
+        rec_out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&rec_out.stderr)
+    );
+    let _ = optimizer.kill();
+    let _ = horizon.kill();
+    let _ = optimizer.wait();
+    let _ = horizon.wait();
+    let (_, one_process) = run_feed(
+        "--sbs",
+        SCENE_SBS,
+        &["--utc-offset-minutes", "-300", "--aircraft-db", DB],
+    );
+    assert_eq!(decisions(&recorded(&rec)), decisions(&one_process));
 }

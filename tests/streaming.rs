@@ -240,13 +240,6 @@ with open(sys.argv[1], "rb") as f:
     assert_eq!(v["meta"][0], "rosa");
 }
 
-fn free_port() -> u16 {
-    std::net::TcpListener::bind("127.0.0.1:0")
-        .unwrap()
-        .local_addr()
-        .unwrap()
-        .port()
-}
 
 #[test]
 fn a_python_zenoh_subscriber_receives_the_published_schedules() {
@@ -455,16 +448,6 @@ fn the_nodes_as_separate_processes_give_the_same_recording() {
     let port = free_port();
     let hub = format!("tcp/127.0.0.1:{port}");
     let record = path(&dir, "distributed.mcap");
-    let bin = env!("CARGO_BIN_EXE_rosa");
-    let spawn = |args: &[&str]| {
-        Command::new(bin)
-            .args(args)
-            .current_dir(env!("CARGO_MANIFEST_DIR"))
-            .stdout(Stdio::piped())
-            .stderr(Stdio::piped())
-            .spawn()
-            .unwrap()
-    };
     let recorder = spawn(&[
         "node",
         "recorder",

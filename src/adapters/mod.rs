@@ -12,6 +12,7 @@
 //! The bus side is `crate::nodes::adapter`.
 
 pub mod aircraft_db;
+pub mod bench;
 pub mod jsonl;
 pub mod sbs;
 pub mod source;

@@ -368,3 +368,65 @@ pub fn demo_scene(geo: &Surveillance, start_ms: i64) -> Vec<Flight> {
         ),
     ]
 }
+
+/// A busy period for benchmarks: arrivals from random bearings to the active arrival ends,
+/// departures from the terminal to the active departure ends, and overflights, at the given
+/// hourly rates, drawn from `seed`.
+pub fn busy_traffic(
+    geo: &Surveillance,
+    arrival_ends: &[String],
+    departure_ends: &[String],
+    start_ms: i64,
+    hours: f64,
+    per_hour: [f64; 3],
+    seed: u64,
+) -> Vec<Flight> {
+    use rand::{Rng, SeedableRng};
+    let mut rng = rand::rngs::StdRng::seed_from_u64(seed);
+    let span_s = hours * 3600.0;
+    let mut flights = Vec::new();
+    let mut next_address = 0xB00000u32;
+    for (kind, rate) in per_hour.iter().enumerate() {
+        let count = (rate * hours).round() as usize;
+        for _ in 0..count {
+            let start_s = rng.random_range(0.0..span_s);
+            let path = match kind {
+                0 => {
+                    let end = &arrival_ends[rng.random_range(0..arrival_ends.len())];
+                    let from = rng.random_range(0.0..360.0);
+                    arrival(geo, end, from, 45.0, rng.random_range(10_000.0..15_000.0))
+                }
+                1 => {
+                    let end = &departure_ends[rng.random_range(0..departure_ends.len())];
+                    departure(
+                        geo,
+                        end,
+                        rng.random_range(60.0..600.0),
+                        rng.random_range(0.0..180.0),
+                    )
+                }
+                _ => {
+                    let course: f64 = rng.random_range(0.0..360.0);
+                    let offset = rng.random_range(-30.0..30.0);
+                    let centre = destination(geo.reference, course + 90.0, offset);
+                    straight(
+                        destination(centre, course + 180.0, 60.0),
+                        destination(centre, course, 60.0),
+                        rng.random_range(25_000.0..41_000.0),
+                        rng.random_range(400.0..500.0),
+                    )
+                }
+            };
+            flights.push(Flight {
+                icao24: next_address,
+                callsign: format!("TST{}", next_address & 0xFFFF),
+                icao_type: Some("B738".into()),
+                start_ms: start_ms + (start_s * 1000.0) as i64,
+                path,
+                silent_after_s: None,
+            });
+            next_address += 1;
+        }
+    }
+    flights
+}

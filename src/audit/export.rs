@@ -118,3 +118,63 @@ pub fn export(
     }
     Ok(n)
 }
+
+/// What `export_feed` wrote.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct FeedExport {
+    pub lines: u64,
+    /// Line-number ranges missing between recorded batches (none in a complete recording).
+    pub gaps: Vec<(u64, u64)>,
+}
+
+/// Writes the raw surveillance lines recorded on `feed/raw` back out, in feed order, one per
+/// line (`\r\n`-terminated, as SBS servers send them): the adapter's exact input, to run it
+/// again. A recording with batches of several feeds names them and writes nothing.
+pub fn export_feed(loaded: &Loaded, out: &mut dyn std::io::Write) -> Result<FeedExport, String> {
+    let keys = Keys::new(crate::audit::airport_of(loaded).as_deref().unwrap_or("iad"));
+    let mut batches: Vec<FeedBatch> = Vec::new();
+    for e in &loaded.entries {
+        if keys.topic_of(&e.channel.topic) == Some(Topic::Feed) {
+            let b: FeedBatch = crate::bus::decode(&e.data)
+                .map_err(|err| format!("{}: a feed batch does not decode: {err}", loaded.path))?;
+            batches.push(b);
+        }
+    }
+    let feeds: std::collections::BTreeSet<(&str, &str)> = batches
+        .iter()
+        .map(|b| (b.adapter.as_str(), b.source.as_str()))
+        .collect();
+    if feeds.len() > 1 {
+        return Err(format!(
+            "{}: batches of {} feeds ({}); export one at a time is not supported yet",
+            loaded.path,
+            feeds.len(),
+            feeds
+                .iter()
+                .map(|(a, s)| format!("{a} from {s}"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        ));
+    }
+    if batches.is_empty() {
+        return Err(format!(
+            "{}: no feed/raw messages (not a surveillance feed's recording)",
+            loaded.path
+        ));
+    }
+    batches.sort_by_key(|b| b.first_line);
+    let mut next = 1u64;
+    let mut gaps = Vec::new();
+    let mut lines = 0u64;
+    for b in &batches {
+        if b.first_line > next {
+            gaps.push((next, b.first_line - 1));
+        }
+        for line in &b.lines {
+            write!(out, "{line}\r\n").map_err(|e| e.to_string())?;
+            lines += 1;
+        }
+        next = b.first_line + b.lines.len() as u64;
+    }
+    Ok(FeedExport { lines, gaps })
+}
