@@ -330,7 +330,7 @@ impl RosaConfig {
             ("adapter.lost_timeout_s", a.lost_timeout_s),
             ("adapter.taxi_start_kts", a.taxi_start_kts),
             ("adapter.max_taxi_kts", a.max_taxi_kts),
-            ("adapter.receding_nm", a.receding_nm),
+            ("adapter.exit_margin_nm", a.exit_margin_nm),
         ];
         for (key, value) in positive {
             if !(value.is_finite() && value > 0.0) {

@@ -28,7 +28,7 @@ const SCENE_FLIGHTS: [&str; 6] = [
     "A00002-A1652",
     "A00003-D1659",
     "A00004-D1659",
-    "A00006-A1701",
+    "A00006-A1658",
     "A00007-A1701",
 ];
 
@@ -120,11 +120,23 @@ fn assert_scene(summary: &serde_json::Value, rec: &BTreeMap<String, Vec<Vec<u8>>
         "{reasons:?}"
     );
     assert!(
-        reasons["A00006-A1701"].starts_with("not landing here"),
+        reasons["A00006-A1658"].starts_with("landed elsewhere"),
         "{reasons:?}"
     );
 
-    // Every flight not cancelled is scheduled exactly once.
+    // JetBlue landed at National after its window was sealed: the horizon manager refused
+    // the cancellation, on record with the reason, and the flight keeps its slot.
+    let rejected: Vec<Rejected> = all(rec, "errors");
+    assert_eq!(rejected.len(), 1);
+    assert_eq!(rejected[0].flight_id.as_deref(), Some("A00006-A1658"));
+    assert!(
+        rejected[0].reason.contains("cancellation after its window"),
+        "{}",
+        rejected[0].reason
+    );
+    assert_eq!(summary["adapter"]["tracker"]["cancelled_after_seal"], 1);
+
+    // Every flight not cancelled in time is scheduled exactly once.
     let schedules: Vec<RecommendedSchedule> = all(rec, "schedule/recommended");
     let mut scheduled: Vec<String> = schedules
         .iter()
@@ -137,15 +149,17 @@ fn assert_scene(summary: &serde_json::Value, rec: &BTreeMap<String, Vec<Vec<u8>>
             "A00001-A1651",
             "A00002-A1652",
             "A00003-D1659",
-            "A00004-D1659"
+            "A00004-D1659",
+            "A00006-A1658"
         ]
     );
-    assert_eq!(summary["flights"], 4);
-    assert_eq!(summary["rejected"], 0);
+    assert_eq!(summary["flights"], 5);
+    assert_eq!(summary["rejected"], 1);
     let tracker = &summary["adapter"]["tracker"];
     assert_eq!(tracker["overflights_ignored"], 1);
     assert_eq!(tracker["ground_elsewhere_ignored"], 1);
     assert_eq!(tracker["took_off"], 2);
+    assert_eq!(tracker["landed"], 2);
 }
 
 /// The recorded raw batches hold the capture's lines exactly, in order.
@@ -186,7 +200,7 @@ fn the_same_scene_as_json_lines_gives_the_same_flights() {
     let announced: Vec<FlightAnnouncement> = all(&rec, "flight-arrival");
     let jbu = announced
         .iter()
-        .find(|a| a.flight_id == "A00006-A1701")
+        .find(|a| a.flight_id == "A00006-A1658")
         .unwrap();
     assert!(!jbu.wake_class_assumed);
     assert_eq!(summary["adapter"]["tracker"]["wake_class_assumed"], 1);

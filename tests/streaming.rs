@@ -240,7 +240,6 @@ with open(sys.argv[1], "rb") as f:
     assert_eq!(v["meta"][0], "rosa");
 }
 
-
 #[test]
 fn a_python_zenoh_subscriber_receives_the_published_schedules() {
     let Some(python) = python_with(&["zenoh"]) else {

@@ -116,9 +116,8 @@ pub struct AdapterConfig {
     pub max_taxi_kts: f64,
     /// After landing, an aircraft is not a departure candidate for this long.
     pub turnaround_s: f64,
-    /// An announced arrival that gets this much farther from the airport than its closest
-    /// point, without landing, was going elsewhere (cancelled).
-    pub receding_nm: f64,
+    /// An announced arrival this far beyond the terminal ring, airborne, has left (cancelled).
+    pub exit_margin_nm: f64,
     /// Raw lines per recorded feed batch (a batch also closes at every seal tick).
     pub raw_batch_lines: usize,
     /// Reconnection backoff for TCP feeds: first wait, doubling up to the maximum.
@@ -137,7 +136,7 @@ impl Default for AdapterConfig {
             taxi_start_kts: 5.0,
             max_taxi_kts: 40.0,
             turnaround_s: 1200.0,
-            receding_nm: 5.0,
+            exit_margin_nm: 5.0,
             raw_batch_lines: 2000,
             reconnect_initial_ms: 500,
             reconnect_max_ms: 30_000,

@@ -298,7 +298,6 @@ pub fn demo_scene(geo: &Surveillance, start_ms: i64) -> Vec<Flight> {
         path,
         silent_after_s: None,
     };
-    let elev = geo.elevation_ft;
     let ground =
         |from: LatLon, to: LatLon| vec![wp(from, 10.0, 12.0, true), wp(to, 10.0, 12.0, true)];
     vec![
@@ -342,11 +341,14 @@ pub fn demo_scene(geo: &Surveillance, start_ms: i64) -> Vec<Flight> {
                 480.0,
             ),
         ),
-        flight(0xA00006, "JBU1", "A320", 600, {
+        flight(0xA00006, "JBU1", "A320", 420, {
             let from = destination(geo.reference, 300.0, 45.0);
+            let short_final = destination(DCA, 280.0, 4.0);
             vec![
                 wp(from, 11_000.0, 280.0, false),
-                wp(DCA, elev + 3000.0, 200.0, false),
+                wp(short_final, 1300.0, 150.0, false),
+                wp(DCA, 20.0, 130.0, true),
+                wp(destination(DCA, 100.0, 0.5), 20.0, 30.0, true),
             ]
         }),
         Flight {

@@ -10,9 +10,9 @@
 //!   active departure runway end (or, with `departure_trigger = "taxi-start"`, starts to
 //!   taxi). A track that landed less than `turnaround_s` ago is not a departure.
 //! - **Update** when an estimate moves by more than `update_threshold_s`; **cancellation**
-//!   when a track is lost for `lost_timeout_s`, or an arrival recedes from the airport
-//!   without landing. Neither is sent once the flight's window is sealed (the horizon
-//!   would refuse it); those are counted.
+//!   when a track is lost for `lost_timeout_s`, or an arrival lands elsewhere or leaves the
+//!   terminal area. Updates are not sent once the flight's window is sealed (the horizon
+//!   would refuse them; counted); cancellations are, so the refusal is on record.
 //!
 //! Everything runs on the feed's clock: the same lines give the same flights.
 
@@ -52,8 +52,10 @@ pub struct TrackerStats {
     pub cancellations: u64,
     pub landed: u64,
     pub took_off: u64,
-    /// Updates and cancellations not sent because the flight's window was already sealed.
+    /// Updates not sent because the flight's window was already sealed.
     pub suppressed_after_seal: u64,
+    /// Cancellations of flights whose window was already sealed (the horizon refuses them).
+    pub cancelled_after_seal: u64,
     /// Tracks that crossed the ring inbound but were too high, climbing or pointed away.
     pub overflights_ignored: u64,
     /// Ground tracks seen outside the airport.
@@ -68,12 +70,12 @@ struct Announced {
     flight_id: String,
     operation: Operation,
     class: WakeClass,
+    /// The announced system arrival (the horizon keeps it; ready may not precede it).
+    system_arrival_ms: i64,
     /// The estimate last published.
     target_ms: i64,
     /// Bus time at which its window is sealed.
     seal_ms: i64,
-    /// Closest distance to the airport since the announcement (arrivals).
-    closest_nm: f64,
     /// Reached its holding area (departures).
     at_holding: bool,
 }
@@ -388,9 +390,9 @@ impl Tracker {
             flight_id,
             operation: Operation::Arrival,
             class,
+            system_arrival_ms: entry,
             target_ms: target,
             seal_ms,
-            closest_nm: distance,
             at_holding: false,
         });
         events.push(TrackEvent::Announce(announcement));
@@ -406,26 +408,30 @@ impl Tracker {
         events: &mut Vec<TrackEvent>,
     ) {
         let geo_radius = self.geo.airport_radius_nm;
-        let receding = self.config.receding_nm;
+        let outer = self.geo.terminal_ring_nm + self.config.exit_margin_nm;
         let track = self.tracks.get_mut(&icao24).expect("tracked");
         let flight = track.flight.as_mut().expect("announced");
-        flight.closest_nm = flight.closest_nm.min(distance);
-        if airborne == Some(false) {
-            if distance <= geo_radius {
+        // Downwind legs take arrivals past the airport and away from it, so only leaving
+        // the terminal area or landing elsewhere says a flight is not coming.
+        let gone = match airborne {
+            Some(false) if distance <= geo_radius => {
                 track.done = true;
                 track.landed_ms = Some(now);
                 self.stats.landed += 1;
+                return;
             }
-            return;
-        }
-        if distance > flight.closest_nm + receding && distance > geo_radius {
+            Some(false) => {
+                format!("landed elsewhere: on the ground {distance:.1} NM from the airport")
+            }
+            _ if distance > outer => {
+                format!("left the terminal area without landing: {distance:.1} NM out")
+            }
+            _ => String::new(),
+        };
+        if !gone.is_empty() {
             let f = flight.clone();
             track.done = true;
-            let reason = format!(
-                "not landing here: {distance:.1} NM from the airport after coming within {:.1} NM",
-                f.closest_nm
-            );
-            self.cancel(&f, now, reason, events);
+            self.cancel(&f, now, gone, events);
             return;
         }
         let class = flight.class;
@@ -497,9 +503,9 @@ impl Tracker {
             flight_id,
             operation: Operation::Departure,
             class,
+            system_arrival_ms: holding_ms,
             target_ms: target,
             seal_ms,
-            closest_nm: distance,
             at_holding,
         });
         events.push(TrackEvent::Announce(announcement));
@@ -568,29 +574,31 @@ impl Tracker {
             .expect("announced");
         f.target_ms = estimate;
         f.seal_ms = new_seal;
+        // Ready moves with the estimate, as it was derived at the announcement.
+        let entry = f.system_arrival_ms;
         let ready = match f.operation {
-            Operation::Arrival => None,
-            Operation::Departure => Some(estimate - self.departure_margin_ms),
-        };
+            Operation::Arrival => {
+                entry + ((estimate - entry) as f64 / (1.0 + self.arrival_max_speedup)) as i64
+            }
+            Operation::Departure => estimate - self.departure_margin_ms,
+        }
+        .clamp(entry, estimate.max(entry));
         self.stats.updates += 1;
         events.push(TrackEvent::Update(FlightUpdate {
             header: Header::at(now),
             flight_id: f.flight_id.clone(),
-            ready_ms: ready,
+            ready_ms: Some(ready),
             target_ms: Some(estimate),
             due_ms: None,
             source: self.source.clone(),
         }));
     }
 
+    /// Cancellations go out even after sealing: the horizon manager refuses them, but the
+    /// refusal is on record and the slot is known to be free.
     fn cancel(&mut self, f: &Announced, now: i64, reason: String, events: &mut Vec<TrackEvent>) {
         if now >= f.seal_ms {
-            self.stats.suppressed_after_seal += 1;
-            tracing::info!(
-                flight = f.flight_id,
-                "{reason} (after its window was sealed)"
-            );
-            return;
+            self.stats.cancelled_after_seal += 1;
         }
         self.stats.cancellations += 1;
         events.push(TrackEvent::Cancel(FlightCancellation {
