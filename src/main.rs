@@ -1267,14 +1267,35 @@ fn audit(
             file.display()
         )));
     }
-    let name = rosa::audit::airport_of(&loaded).unwrap_or_else(|| config.traffic.airport.clone());
-    let airport = config.airport(&name, None).map_err(bad)?;
+    let recorded_airport = rosa::audit::airport_of(&loaded);
+    let name = recorded_airport
+        .clone()
+        .unwrap_or_else(|| config.traffic.airport.clone());
+    let airport = config
+        .airport(&name, None)
+        .map_err(|e| match &recorded_airport {
+            Some(a) => bad(format!(
+                "{}: the recording is for airport \"{a}\", which this configuration cannot load \
+             ({e}); pass the configuration it was made with (--config)",
+                loaded.path
+            )),
+            None => bad(e),
+        })?;
     let options = rosa::audit::AuditOptions {
         verify,
         redecide,
         kpis,
     };
     let report = rosa::audit::audit(&loaded, config, &airport, options).map_err(bad)?;
+    if let Some(r) = report.redecided.as_ref().filter(|r| r.config_differs) {
+        eprintln!(
+            "rosa: warning: {}: decided with config digest {}, the current configuration's is {}: \
+             decisions are only reproduced with the configuration they were made with (--config)",
+            loaded.path,
+            r.config_digest_recorded.join(", "),
+            r.config_digest_now
+        );
+    }
     if let Some(dir) = html {
         let contents = rosa::audit::contents(&loaded);
         let day = rosa::audit::joined_day(&contents, &airport).map_err(bad)?;

@@ -354,3 +354,64 @@ fn export_decodes_every_message() {
     assert_eq!(csv.lines().count(), 1 + slots);
     assert!(csv.lines().next().unwrap().starts_with("topic,log_time_ns"));
 }
+
+/// A copy of the shipped config directory with `edit` applied to rosa.toml and the airport
+/// file also available as `airports/<alias>.toml`.
+fn edited_config(dir: &tempfile::TempDir, edit: (&str, &str), alias: &str) -> String {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("config");
+    let cfg = dir.path().join("edited");
+    std::fs::create_dir_all(cfg.join("airports")).unwrap();
+    let text = std::fs::read_to_string(root.join("rosa.toml")).unwrap();
+    assert!(text.contains(edit.0));
+    std::fs::write(cfg.join("rosa.toml"), text.replace(edit.0, edit.1)).unwrap();
+    for name in ["iad", alias] {
+        std::fs::copy(
+            root.join("airports/iad.toml"),
+            cfg.join(format!("airports/{name}.toml")),
+        )
+        .unwrap();
+    }
+    cfg.join("rosa.toml").display().to_string()
+}
+
+#[test]
+fn a_recording_made_with_another_config_says_so_when_redecided() {
+    let dir = tempfile::tempdir().unwrap();
+    let config = edited_config(&dir, ("k1 = 2.0", "k1 = 2.5"), "iad");
+    let file = recording_with(&dir, &["--config", &config]);
+    let out = rosa(&["audit", &file, "--redecide", "--no-kpis", "--json"]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    assert!(
+        stderr(&out).contains("decisions are only reproduced with the configuration"),
+        "{}",
+        stderr(&out)
+    );
+    let report: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(report["redecided"]["config_differs"], true);
+    // With the configuration it was made with, everything is reproduced.
+    let again = json(&rosa(&[
+        "audit",
+        &file,
+        "--redecide",
+        "--no-kpis",
+        "--json",
+        "--config",
+        &config,
+    ]));
+    assert_eq!(again["redecided"]["config_differs"], false);
+    assert_eq!(again["redecided"]["identical"], again["redecided"]["total"]);
+}
+
+#[test]
+fn a_recording_for_an_airport_this_config_lacks_is_refused_clearly() {
+    let dir = tempfile::tempdir().unwrap();
+    let config = edited_config(&dir, ("airport = \"iad\"", "airport = \"kzzz\""), "kzzz");
+    let file = recording_with(&dir, &["--config", &config]);
+    let out = rosa(&["audit", &file, "--no-kpis"]);
+    assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
+    assert!(
+        stderr(&out).contains("the recording is for airport \"kzzz\""),
+        "{}",
+        stderr(&out)
+    );
+}

@@ -121,6 +121,9 @@ pub struct Redecided {
     pub differing: Vec<i64>,
     pub config_digest_recorded: Vec<String>,
     pub config_digest_now: String,
+    /// Some window was decided under another configuration than the current one: its
+    /// decision is not expected to reproduce.
+    pub config_differs: bool,
 }
 
 /// Day KPIs of one schedule by simulation.
@@ -379,6 +382,7 @@ pub fn audit(
         let mut digests: Vec<String> = c.windows.iter().map(|w| w.config_digest.clone()).collect();
         digests.sort();
         digests.dedup();
+        r.config_differs = digests.iter().any(|d| *d != r.config_digest_now);
         r.config_digest_recorded = digests;
         for w in &c.windows {
             let Some(recorded) = decided.get(&w.index) else {
