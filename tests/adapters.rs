@@ -532,3 +532,106 @@ fn the_adapter_runs_as_its_own_process() {
     );
     assert_eq!(decisions(&recorded(&rec)), decisions(&one_process));
 }
+
+#[test]
+fn a_quiet_live_feed_still_has_its_windows_sealed_on_time() {
+    // The capture up to 11:54:59 local (16:54:59 UTC), a pause of 5 s with the connection
+    // open, then the rest: window 17:00 is sealed at 16:55:00 bus time, which a live feed
+    // reaches by the wall clock during the pause, before any later line arrives.
+    let capture = std::fs::read_to_string(SCENE_SBS).unwrap();
+    let lines: Vec<&str> = capture.split_inclusive('\n').collect();
+    let cut = lines
+        .iter()
+        .position(|l| l.split(',').nth(7).is_some_and(|t| t >= "11:54:59.5"))
+        .unwrap();
+    let (before, after) = (lines[..cut].concat(), lines[cut..].concat());
+    let listener = std::net::TcpListener::bind("127.0.0.1:0").unwrap();
+    let port = listener.local_addr().unwrap().port();
+    let server = std::thread::spawn(move || {
+        let (mut stream, _) = listener.accept().unwrap();
+        stream.write_all(before.as_bytes()).unwrap();
+        std::thread::sleep(std::time::Duration::from_secs(5));
+        let resumed = rosa::recording::now_ns();
+        stream.write_all(after.as_bytes()).unwrap();
+        resumed
+    });
+    let dir = tempfile::tempdir().unwrap();
+    let rec = dir.path().join("live.mcap");
+    let feed = format!("tcp://127.0.0.1:{port}");
+    let summary = json(&rosa(&[
+        "run",
+        "--sbs",
+        &feed,
+        "--utc-offset-minutes",
+        "-300",
+        "--aircraft-db",
+        DB,
+        "--give-up-after",
+        "1",
+        "--record",
+        rec.to_str().unwrap(),
+        "--json",
+    ]));
+    let resumed = server.join().unwrap();
+    assert_eq!(summary["adapter"]["source"]["lines"], lines.len());
+    let seal_ms = rosa::adapters::jsonl::parse_time("2026-12-14T16:55:00Z").unwrap();
+    let window = RecordingReader::open(&rec)
+        .unwrap()
+        .map(Result::unwrap)
+        .find(|m| {
+            m.key.ends_with("horizon/window")
+                && decode::<rosa::bus::messages::SealedWindow>(&m.data)
+                    .is_ok_and(|w| w.header.bus_time_ms == seal_ms)
+        })
+        .expect("window 17:00 sealed at 16:55");
+    assert!(
+        window.log_time_ns < resumed,
+        "sealed during the pause ({} ms before the feed resumed)",
+        (resumed as i64 - window.log_time_ns as i64) / 1_000_000
+    );
+}
+
+#[test]
+fn an_aircraft_that_lands_and_turns_around_departs_as_a_new_flight() {
+    use rosa::adapters::synthetic::{self, Flight};
+    use rosa::adapters::tracker::{TrackEvent, Tracker};
+    let config = rosa::config::RosaConfig::default();
+    let airport = config.airport("iad", None).unwrap();
+    let geo = airport.surveillance.clone().unwrap();
+    let mut path = synthetic::arrival(&geo, "19C", 10.0, 45.0, 12_000.0);
+    // 30 minutes at the gate (transponder on), then out to 30.
+    path.extend(synthetic::departure(&geo, "30", 1800.0, 30.0));
+    let flight = Flight {
+        icao24: 0xABCDEF,
+        callsign: "AAL1".into(),
+        icao_type: Some("B738".into()),
+        start_ms: 1_797_267_000_000,
+        path,
+        silent_after_s: None,
+    };
+    let mut tracker = Tracker::new(
+        &config,
+        &airport,
+        rosa::adapters::aircraft_db::AircraftDb::default(),
+        "test",
+    )
+    .unwrap();
+    let mut events = Vec::new();
+    for line in synthetic::sbs_lines(&[flight], 0) {
+        tracker.observe(&sbs::parse(&line, 0).unwrap().unwrap(), &mut events);
+    }
+    let announced: Vec<(String, String)> = events
+        .iter()
+        .filter_map(|e| match e {
+            TrackEvent::Announce(a) => Some((a.flight_id.clone(), format!("{:?}", a.operation))),
+            _ => None,
+        })
+        .collect();
+    assert_eq!(announced.len(), 2, "{announced:?}");
+    assert_eq!(announced[0].1, "Arrival");
+    assert_eq!(announced[1].1, "Departure");
+    assert!(announced[1].0.starts_with("ABCDEF-D"));
+    assert!(events.iter().all(|e| !matches!(e, TrackEvent::Cancel(_))));
+    assert_eq!(tracker.stats().landed, 1);
+    assert_eq!(tracker.stats().took_off, 1);
+}

@@ -144,8 +144,21 @@ impl LineReader {
         }
     }
 
+    /// The buffered line, without its ending, numbered.
+    fn take_line(&mut self) -> Line {
+        self.stats.lines += 1;
+        self.stats.bytes += self.buffer.len() as u64;
+        while matches!(self.buffer.last(), Some(b'\n' | b'\r')) {
+            self.buffer.pop();
+        }
+        Line {
+            number: self.stats.lines,
+            bytes: std::mem::take(&mut self.buffer),
+        }
+    }
+
     /// The next line; None when the feed has ended (a file's end, or a TCP server gone
-    /// for good).
+    /// for good). Cancel-safe: dropping the future loses no data.
     pub async fn next(&mut self) -> Result<Option<Line>, SourceError> {
         loop {
             if self.ended {
@@ -161,8 +174,10 @@ impl LineReader {
                 }
             }
             let reader = self.reader.as_mut().expect("opened above");
-            self.buffer.clear();
+            // The buffer keeps a partly read line if a caller's select! dropped this future:
+            // `read_until` goes on appending where it stopped.
             match reader.read_until(b'\n', &mut self.buffer).await {
+                Ok(0) if !self.buffer.is_empty() => return Ok(Some(self.take_line())),
                 Ok(0) => {
                     self.reader = None;
                     if let LineSource::Tcp(_) = self.source {
@@ -173,21 +188,14 @@ impl LineReader {
                         );
                     }
                 }
-                Ok(n) => {
+                Ok(_) => {
                     // Data flowed: the next outage starts its backoff afresh.
                     self.failures_in_row = 0;
                     self.next_wait = self.backoff.initial;
-                    self.stats.lines += 1;
-                    self.stats.bytes += n as u64;
-                    while matches!(self.buffer.last(), Some(b'\n' | b'\r')) {
-                        self.buffer.pop();
-                    }
-                    return Ok(Some(Line {
-                        number: self.stats.lines,
-                        bytes: std::mem::take(&mut self.buffer),
-                    }));
+                    return Ok(Some(self.take_line()));
                 }
                 Err(error) => {
+                    self.buffer.clear();
                     self.reader = None;
                     match self.source {
                         LineSource::Tcp(_) => {

@@ -240,16 +240,27 @@ impl Tracker {
         }
     }
 
+    /// Moves the feed's clock to `now` without an observation (a live feed that is quiet)
+    /// and sweeps.
+    pub fn advance_clock(&mut self, now: i64, events: &mut Vec<TrackEvent>) {
+        if now > self.now_ms {
+            self.now_ms = now;
+            self.sweep(now, events);
+        }
+    }
+
     /// Cancels flights whose tracks were lost by bus time `now` and forgets old tracks.
     pub fn sweep(&mut self, now: i64, events: &mut Vec<TrackEvent>) {
         self.last_sweep_ms = now;
         let lost_ms = self.lost_ms();
-        let lost: Vec<u32> = self
+        let mut lost: Vec<u32> = self
             .tracks
             .iter()
             .filter(|(_, t)| now - t.last_seen_ms > lost_ms)
             .map(|(k, _)| *k)
             .collect();
+        // In address order: the same feed gives the same messages in the same order.
+        lost.sort_unstable();
         for icao24 in lost {
             let track = self.tracks.remove(&icao24).expect("listed above");
             if let Some(f) = track.flight.filter(|_| !track.done) {
@@ -280,10 +291,23 @@ impl Tracker {
     }
 
     fn assess(&mut self, icao24: u32, t: i64, events: &mut Vec<TrackEvent>) {
-        let track = &self.tracks[&icao24];
+        let turnaround_ms = (self.config.turnaround_s * 1000.0) as i64;
+        let ring = self.geo.terminal_ring_nm;
+        let track = self.tracks.get_mut(&icao24).expect("tracked");
         if track.done {
-            return;
+            // A flight that used the runway ends; the aircraft may fly again: after its
+            // turnaround on the ground, or once a departure has left the terminal area.
+            let turned_around = track.landed_ms.is_some_and(|l| t - l >= turnaround_ms);
+            let departed = track.landed_ms.is_none() && track.distance_nm.is_some_and(|d| d > ring);
+            if !(turned_around || departed) {
+                return;
+            }
+            track.done = false;
+            track.flight = None;
+            track.inside_ring_since = None;
+            track.crossing_counted = false;
         }
+        let track = &self.tracks[&icao24];
         let Some((position, _)) = track.position else {
             return;
         };

@@ -25,6 +25,9 @@ use crate::config::RosaConfig;
 use crate::nodes::clock::{BusClock, Pacing};
 use crate::nodes::{reject, rejection};
 
+/// How long a live feed may be quiet before bus time is moved on without it.
+const IDLE_TICK: Duration = Duration::from_secs(1);
+
 #[derive(Debug, Clone)]
 pub struct AdapterOptions {
     pub format: FeedFormat,
@@ -157,7 +160,35 @@ pub async fn run(
         sent: 0,
     };
     let mut events = Vec::new();
-    while let Some(line) = reader.next().await? {
+    // A live feed's time is the wall clock's: when it goes quiet, bus time goes on from the
+    // last line so windows are still sealed and lost tracks still cancelled.
+    let mut last_line: Option<(std::time::Instant, i64)> = None;
+    loop {
+        let line = if options.pacing == Pacing::Live {
+            tokio::select! {
+                line = reader.next() => line?,
+                _ = tokio::time::sleep(IDLE_TICK) => {
+                    if let Some((wall, feed_ms)) = last_line {
+                        let t = feed_ms + wall.elapsed().as_millis() as i64;
+                        if clock.next_seal_ms().is_some_and(|s| t >= s) {
+                            batch.flush(session, keys, clock.bus_ms().unwrap_or(t)).await?;
+                        }
+                        clock.advance_to(t).await?;
+                        events.clear();
+                        tracker.advance_clock(t, &mut events);
+                        for e in &events {
+                            publish_event(session, keys, e).await?;
+                        }
+                    }
+                    continue;
+                }
+            }
+        } else {
+            reader.next().await?
+        };
+        let Some(line) = line else {
+            break;
+        };
         let text = String::from_utf8_lossy(&line.bytes).into_owned();
         if batch.lines.is_empty() {
             batch.first_line = line.number;
@@ -198,6 +229,7 @@ pub async fn run(
                     batch.flush(session, keys, bus_ms.max(t)).await?;
                 }
                 clock.advance_to(t).await?;
+                last_line = Some((std::time::Instant::now(), clock.bus_ms().unwrap_or(t)));
                 events.clear();
                 tracker.observe(&observation, &mut events);
                 for e in &events {
