@@ -592,7 +592,7 @@ fn a_quiet_live_feed_still_has_its_windows_sealed_on_time() {
 }
 
 #[test]
-fn an_aircraft_that_lands_and_turns_around_departs_as_a_new_flight() {
+fn an_aircraft_that_lands_turns_around_and_flies_again_makes_new_flights() {
     use rosa::adapters::synthetic::{self, Flight};
     use rosa::adapters::tracker::{TrackEvent, Tracker};
     let config = rosa::config::RosaConfig::default();
@@ -601,6 +601,8 @@ fn an_aircraft_that_lands_and_turns_around_departs_as_a_new_flight() {
     let mut path = synthetic::arrival(&geo, "19C", 10.0, 45.0, 12_000.0);
     // 30 minutes at the gate (transponder on), then out to 30.
     path.extend(synthetic::departure(&geo, "30", 1800.0, 30.0));
+    // Out of the terminal area and straight back: a third flight.
+    path.extend(synthetic::arrival(&geo, "19C", 110.0, 45.0, 12_000.0));
     let flight = Flight {
         icao24: 0xABCDEF,
         callsign: "AAL1".into(),
@@ -627,11 +629,10 @@ fn an_aircraft_that_lands_and_turns_around_departs_as_a_new_flight() {
             _ => None,
         })
         .collect();
-    assert_eq!(announced.len(), 2, "{announced:?}");
-    assert_eq!(announced[0].1, "Arrival");
-    assert_eq!(announced[1].1, "Departure");
+    let kinds: Vec<&str> = announced.iter().map(|a| a.1.as_str()).collect();
+    assert_eq!(kinds, ["Arrival", "Departure", "Arrival"], "{announced:?}");
     assert!(announced[1].0.starts_with("ABCDEF-D"));
     assert!(events.iter().all(|e| !matches!(e, TrackEvent::Cancel(_))));
-    assert_eq!(tracker.stats().landed, 1);
+    assert_eq!(tracker.stats().landed, 2);
     assert_eq!(tracker.stats().took_off, 1);
 }

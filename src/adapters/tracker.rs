@@ -546,6 +546,8 @@ impl Tracker {
         if airborne == Some(true) {
             let track = self.tracks.get_mut(&icao24).expect("tracked");
             track.done = true;
+            // Its next flight starts when it leaves the terminal area.
+            track.landed_ms = None;
             self.stats.took_off += 1;
             return;
         }
