@@ -636,3 +636,33 @@ fn an_aircraft_that_lands_turns_around_and_flies_again_makes_new_flights() {
     assert_eq!(tracker.stats().landed, 2);
     assert_eq!(tracker.stats().took_off, 1);
 }
+
+#[test]
+fn an_endless_line_is_cut_reported_and_the_feed_goes_on() {
+    let capture = std::fs::read_to_string(SCENE_SBS).unwrap();
+    let lines: Vec<&str> = capture.split_inclusive('\n').collect();
+    let huge = "X".repeat(200_000);
+    let text = format!("{}{huge}\r\n{}", lines[..20].concat(), lines[20..40].concat());
+    let dir = tempfile::tempdir().unwrap();
+    let feed = dir.path().join("huge.sbs");
+    std::fs::write(&feed, text).unwrap();
+    let (summary, rec) = run_feed(
+        "--sbs",
+        feed.to_str().unwrap(),
+        &["--utc-offset-minutes", "-300"],
+    );
+    let rejected: Vec<Rejected> = all(&rec, "errors");
+    assert_eq!(rejected.len(), 1);
+    let limit = rosa::adapters::source::MAX_LINE_BYTES;
+    assert!(
+        rejected[0].reason.contains(&format!(
+            "line 21: line: longer than {limit} bytes ({} more bytes dropped)",
+            200_000 - limit + 2
+        )),
+        "{}",
+        rejected[0].reason
+    );
+    assert_eq!(rejected[0].raw.len(), limit);
+    assert_eq!(summary["adapter"]["source"]["lines"], 41);
+    assert_eq!(summary["adapter"]["tracker"]["observations"], 40);
+}

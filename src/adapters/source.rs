@@ -27,12 +27,18 @@ impl LineSource {
     }
 }
 
+/// Longer lines are cut to this (a feed that never sends a newline cannot exhaust memory).
+pub const MAX_LINE_BYTES: usize = 64 * 1024;
+
 /// One line of the feed, without its line ending.
 #[derive(Debug, Clone)]
 pub struct Line {
     /// 1-based, over the whole feed.
     pub number: u64,
+    /// At most [`MAX_LINE_BYTES`].
     pub bytes: Vec<u8>,
+    /// Bytes of the line beyond the limit, dropped.
+    pub cut_bytes: u64,
 }
 
 #[derive(Debug, Clone, Default, Serialize)]
@@ -71,7 +77,35 @@ pub struct LineReader {
     next_wait: Duration,
     ended: bool,
     buffer: Vec<u8>,
+    cut: u64,
     pub stats: SourceStats,
+}
+
+/// Reads through the next `\n` into `buf`, keeping at most [`MAX_LINE_BYTES`] of the line
+/// and counting the rest in `cut`. True when a line ended, false at the end of the stream.
+/// Cancel-safe: what was read is in `buf` and `cut`.
+async fn read_line_capped(
+    reader: &mut Reader,
+    buf: &mut Vec<u8>,
+    cut: &mut u64,
+) -> std::io::Result<bool> {
+    loop {
+        let available = reader.fill_buf().await?;
+        if available.is_empty() {
+            return Ok(false);
+        }
+        let (used, ended) = match available.iter().position(|b| *b == b'\n') {
+            Some(i) => (i + 1, true),
+            None => (available.len(), false),
+        };
+        let keep = used.min(MAX_LINE_BYTES.saturating_sub(buf.len()));
+        buf.extend_from_slice(&available[..keep]);
+        *cut += (used - keep) as u64;
+        reader.consume(used);
+        if ended {
+            return Ok(true);
+        }
+    }
 }
 
 impl LineReader {
@@ -85,6 +119,7 @@ impl LineReader {
             next_wait,
             ended: false,
             buffer: Vec::with_capacity(256),
+            cut: 0,
             stats: SourceStats::default(),
         }
     }
@@ -147,13 +182,14 @@ impl LineReader {
     /// The buffered line, without its ending, numbered.
     fn take_line(&mut self) -> Line {
         self.stats.lines += 1;
-        self.stats.bytes += self.buffer.len() as u64;
+        self.stats.bytes += self.buffer.len() as u64 + self.cut;
         while matches!(self.buffer.last(), Some(b'\n' | b'\r')) {
             self.buffer.pop();
         }
         Line {
             number: self.stats.lines,
             bytes: std::mem::take(&mut self.buffer),
+            cut_bytes: std::mem::take(&mut self.cut),
         }
     }
 
@@ -174,11 +210,11 @@ impl LineReader {
                 }
             }
             let reader = self.reader.as_mut().expect("opened above");
-            // The buffer keeps a partly read line if a caller's select! dropped this future:
-            // `read_until` goes on appending where it stopped.
-            match reader.read_until(b'\n', &mut self.buffer).await {
-                Ok(0) if !self.buffer.is_empty() => return Ok(Some(self.take_line())),
-                Ok(0) => {
+            match read_line_capped(reader, &mut self.buffer, &mut self.cut).await {
+                Ok(false) if !self.buffer.is_empty() || self.cut > 0 => {
+                    return Ok(Some(self.take_line()));
+                }
+                Ok(false) => {
                     self.reader = None;
                     if let LineSource::Tcp(_) = self.source {
                         self.stats.disconnects += 1;
@@ -188,7 +224,7 @@ impl LineReader {
                         );
                     }
                 }
-                Ok(_) => {
+                Ok(true) => {
                     // Data flowed: the next outage starts its backoff afresh.
                     self.failures_in_row = 0;
                     self.next_wait = self.backoff.initial;
@@ -196,6 +232,7 @@ impl LineReader {
                 }
                 Err(error) => {
                     self.buffer.clear();
+                    self.cut = 0;
                     self.reader = None;
                     match self.source {
                         LineSource::Tcp(_) => {

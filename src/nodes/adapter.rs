@@ -193,12 +193,23 @@ pub async fn run(
         if batch.lines.is_empty() {
             batch.first_line = line.number;
         }
-        let parsed = match std::str::from_utf8(&line.bytes) {
-            Ok(s) => options.format.parse(s, a.sbs_utc_offset_minutes),
-            Err(e) => Err(crate::adapters::LineError::new(
+        let parsed = if line.cut_bytes > 0 {
+            Err(crate::adapters::LineError::new(
                 "line",
-                format!("not UTF-8: {e}"),
-            )),
+                format!(
+                    "longer than {} bytes ({} more bytes dropped)",
+                    crate::adapters::source::MAX_LINE_BYTES,
+                    line.cut_bytes
+                ),
+            ))
+        } else {
+            match std::str::from_utf8(&line.bytes) {
+                Ok(s) => options.format.parse(s, a.sbs_utc_offset_minutes),
+                Err(e) => Err(crate::adapters::LineError::new(
+                    "line",
+                    format!("not UTF-8: {e}"),
+                )),
+            }
         };
         batch.lines.push(text);
         let bus_ms = clock.bus_ms().unwrap_or(0);
