@@ -642,7 +642,11 @@ fn an_endless_line_is_cut_reported_and_the_feed_goes_on() {
     let capture = std::fs::read_to_string(SCENE_SBS).unwrap();
     let lines: Vec<&str> = capture.split_inclusive('\n').collect();
     let huge = "X".repeat(200_000);
-    let text = format!("{}{huge}\r\n{}", lines[..20].concat(), lines[20..40].concat());
+    let text = format!(
+        "{}{huge}\r\n{}",
+        lines[..20].concat(),
+        lines[20..40].concat()
+    );
     let dir = tempfile::tempdir().unwrap();
     let feed = dir.path().join("huge.sbs");
     std::fs::write(&feed, text).unwrap();
