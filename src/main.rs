@@ -337,8 +337,27 @@ struct StudyArgs {
     /// Write SVG plots (Pareto fronts, delay over time, runway Gantt charts) to this directory.
     #[arg(long)]
     plots: Option<PathBuf>,
+    #[command(flatten)]
+    throughput: ThroughputArg,
     #[arg(long)]
     json: bool,
+}
+
+/// SbO's first objective, overriding `optimizer.throughput`.
+#[derive(Args, Clone)]
+struct ThroughputArg {
+    /// SbO's f1: makespan (SPEC §1, the default) or mean-delay.
+    #[arg(long, value_parser = ["makespan", "mean-delay"])]
+    throughput: Option<String>,
+}
+
+impl ThroughputArg {
+    fn apply(&self, config: &mut RosaConfig) -> anyhow::Result<()> {
+        if let Some(name) = &self.throughput {
+            config.optimizer.throughput = serde_json::from_value(serde_json::json!(name))?;
+        }
+        Ok(())
+    }
 }
 
 #[derive(Args)]
@@ -535,6 +554,8 @@ enum BenchCommand {
         reps: u64,
         #[command(flatten)]
         budget: BudgetArgs,
+        #[command(flatten)]
+        throughput: ThroughputArg,
         #[arg(long)]
         json: bool,
     },
@@ -688,7 +709,11 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Optimize(args) => optimize(args, &config),
         Command::Check(args) => check_schedule(args, &config),
         Command::Simulate(args) => simulate(args, &config),
-        Command::Study(args) => study(args, &config),
+        Command::Study(args) => {
+            let mut config = config;
+            args.throughput.apply(&mut config)?;
+            study(args, &config)
+        }
         Command::Run(args) => run_all(args, config),
         Command::Info { file, json } => {
             let loaded = rosa::audit::read::load(&file).map_err(bad)?;
@@ -910,8 +935,11 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
             seeds,
             reps,
             budget,
+            throughput,
             json,
         }) => {
+            let mut config = config;
+            throughput.apply(&mut config)?;
             if seeds == 0 || reps == 0 {
                 return Err(bad("--seeds and --reps must be at least 1"));
             }

@@ -293,3 +293,40 @@ fn study_prints_every_method_and_writes_the_plots() {
     let o = rosa(&["study", "--scenario", "9", "--budget-evals", "10"]);
     assert_eq!(o.status.code(), Some(2));
 }
+
+#[test]
+fn the_study_can_score_sbo_by_mean_delay_instead_of_makespan() {
+    let run = |throughput: &str| {
+        json(&rosa(&[
+            "study",
+            "--scenario",
+            "1",
+            "--reps",
+            "5",
+            "--budget-evals",
+            "400",
+            "--throughput",
+            throughput,
+            "--json",
+        ]))
+    };
+    let (makespan, mean_delay) = (run("makespan"), run("mean-delay"));
+    // FCFS does not search: the same; SbO searches for another objective.
+    for metric in ["makespan_s", "avg_landing_delay_s", "avg_takeoff_delay_s"] {
+        assert_eq!(
+            makespan["methods"]["fcfs"][metric],
+            mean_delay["methods"]["fcfs"][metric]
+        );
+    }
+    let fronts = |v: &Value| -> Vec<Value> {
+        v["methods"]["sbo"]["windows"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|w| w["pareto"].clone())
+            .collect()
+    };
+    assert_ne!(fronts(&makespan), fronts(&mean_delay));
+    let o = rosa(&["study", "--scenario", "1", "--throughput", "fastest"]);
+    assert_eq!(o.status.code(), Some(2));
+}
