@@ -149,6 +149,13 @@ struct FeedArgs {
     /// JSON-lines surveillance feed instead of a replay: FILE, `-`, or tcp://HOST:PORT.
     #[arg(long, value_name = "FILE|tcp://HOST:PORT", conflicts_with = "replay")]
     jsonl: Option<String>,
+    #[command(flatten)]
+    tuning: FeedTuning,
+}
+
+/// How a feed is read, for `rosa run` and the adapter nodes alike.
+#[derive(Args, Clone, Default)]
+struct FeedTuning {
     /// CSV mapping ICAO 24-bit addresses to aircraft types (default: `adapter.aircraft_db`).
     #[arg(long)]
     aircraft_db: Option<PathBuf>,
@@ -159,6 +166,14 @@ struct FeedArgs {
     /// TCP feeds: stop after this many failed reconnection attempts in a row (default: never).
     #[arg(long)]
     give_up_after: Option<u32>,
+}
+
+impl FeedTuning {
+    fn apply(&self, config: &mut RosaConfig) {
+        if let Some(m) = self.utc_offset_minutes {
+            config.adapter.sbs_utc_offset_minutes = m;
+        }
+    }
 }
 
 #[derive(Args)]
@@ -200,14 +215,8 @@ struct AdapterArgs {
     /// waiting for each window's decision). TCP feeds are live.
     #[arg(long)]
     rate: Option<f64>,
-    #[arg(long)]
-    aircraft_db: Option<PathBuf>,
-    /// The SBS receiver's clock offset from UTC, minutes.
-    #[arg(long, allow_hyphen_values = true)]
-    utc_offset_minutes: Option<i32>,
-    /// TCP: stop after this many failed reconnection attempts in a row (default: never).
-    #[arg(long)]
-    give_up_after: Option<u32>,
+    #[command(flatten)]
+    tuning: FeedTuning,
     /// Seconds to wait for the horizon manager and optimizer before starting.
     #[arg(long, default_value_t = 30.0)]
     wait_for_subscribers: f64,
@@ -224,9 +233,9 @@ fn adapter_options(
     format: rosa::adapters::FeedFormat,
     spec: &str,
     rate: Option<f64>,
-    aircraft_db: Option<PathBuf>,
-    give_up_after: Option<u32>,
+    tuning: &FeedTuning,
 ) -> anyhow::Result<rosa::nodes::adapter::AdapterOptions> {
+    let (aircraft_db, give_up_after) = (tuning.aircraft_db.clone(), tuning.give_up_after);
     use rosa::adapters::source::LineSource;
     use rosa::nodes::clock::Pacing;
     let source = match spec.strip_prefix("tcp://") {
@@ -1426,9 +1435,7 @@ fn run_all(args: RunArgs, mut config: RosaConfig) -> anyhow::Result<ExitCode> {
         .clone()
         .unwrap_or_else(|| config.traffic.airport.clone());
     let airport = config.airport(&name, None).map_err(bad)?;
-    if let Some(m) = args.feed.utc_offset_minutes {
-        config.adapter.sbs_utc_offset_minutes = m;
-    }
+    args.feed.tuning.apply(&mut config);
     let feed = match (&args.feed.sbs, &args.feed.jsonl) {
         (Some(spec), _) => Some((rosa::adapters::FeedFormat::Sbs, spec)),
         (None, Some(spec)) => Some((rosa::adapters::FeedFormat::Jsonl, spec)),
@@ -1439,8 +1446,7 @@ fn run_all(args: RunArgs, mut config: RosaConfig) -> anyhow::Result<ExitCode> {
             format,
             spec,
             args.replay.rate,
-            args.feed.aircraft_db.clone(),
-            args.feed.give_up_after,
+            &args.feed.tuning,
         )?),
         None => None,
     };
@@ -1483,6 +1489,7 @@ fn run_node(node: NodeCommand, mut config: RosaConfig) -> anyhow::Result<ExitCod
     let airport = config.airport(&name, None).map_err(bad)?;
     let keys = Keys::new(&name);
     let rt = runtime()?;
+    let sbs_node = matches!(node, NodeCommand::AdapterSbs { .. });
     match node {
         NodeCommand::Horizon { bus, budget } => {
             bus.apply(&mut config);
@@ -1557,22 +1564,14 @@ fn run_node(node: NodeCommand, mut config: RosaConfig) -> anyhow::Result<ExitCod
             })?;
             eprintln!("recorded {count} messages to {}", out.display());
         }
-        NodeCommand::AdapterSbs { adapter } => run_adapter(
-            rosa::adapters::FeedFormat::Sbs,
-            adapter,
-            config,
-            &airport,
-            &keys,
-            &rt,
-        )?,
-        NodeCommand::AdapterJsonl { adapter } => run_adapter(
-            rosa::adapters::FeedFormat::Jsonl,
-            adapter,
-            config,
-            &airport,
-            &keys,
-            &rt,
-        )?,
+        NodeCommand::AdapterSbs { adapter } | NodeCommand::AdapterJsonl { adapter } => {
+            let format = if sbs_node {
+                rosa::adapters::FeedFormat::Sbs
+            } else {
+                rosa::adapters::FeedFormat::Jsonl
+            };
+            run_adapter(format, adapter, config, &airport, &keys, &rt)?
+        }
         NodeCommand::Replay {
             replay,
             bus,
@@ -1608,31 +1607,28 @@ fn run_adapter(
         connect: args.bus_connect.clone(),
     }
     .apply(&mut config);
-    if let Some(m) = args.utc_offset_minutes {
-        config.adapter.sbs_utc_offset_minutes = m;
-    }
+    args.tuning.apply(&mut config);
     let spec = match (&args.file, &args.connect) {
         (Some(f), _) => f.display().to_string(),
         (None, Some(a)) => format!("tcp://{a}"),
         (None, None) => return Err(bad("--file or --connect is needed")),
     };
-    let options = adapter_options(
-        format,
-        &spec,
-        args.rate,
-        args.aircraft_db.clone(),
-        args.give_up_after,
-    )?;
+    let options = adapter_options(format, &spec, args.rate, &args.tuning)?;
     // Refuse a config the tracker cannot use before touching the bus.
-    rosa::nodes::adapter::tracker_for(&config, airport, options.aircraft_db.as_deref(), "check")
-        .map_err(bad)?;
+    let tracker = rosa::nodes::adapter::tracker_for(
+        &config,
+        airport,
+        options.aircraft_db.as_deref(),
+        &options.node_name(),
+    )
+    .map_err(bad)?;
     let stats = rt.block_on(async {
         let session = rosa::bus::session::open(&config.bus).await?;
         let wait = std::time::Duration::from_secs_f64(args.wait_for_subscribers.max(0.0));
         if !rosa::nodes::replay::wait_for_subscribers(&session, keys, wait).await? {
             eprintln!("rosa: warning: the horizon manager and optimizer are not up; going on");
         }
-        let stats = rosa::nodes::adapter::run(&session, keys, &config, airport, &options).await?;
+        let stats = rosa::nodes::adapter::run(&session, keys, &config, tracker, &options).await?;
         let _ = session.close().await;
         anyhow::Ok(stats)
     })?;

@@ -56,6 +56,12 @@ fn run_feed(
 ) -> (serde_json::Value, BTreeMap<String, Vec<Vec<u8>>>) {
     let dir = tempfile::tempdir().unwrap();
     let rec = dir.path().join("feed.mcap");
+    let summary = run_feed_to(&rec, flag, feed, extra);
+    (summary, recorded(&rec))
+}
+
+/// `rosa run` on a feed, recorded to `rec`; returns the summary.
+fn run_feed_to(rec: &Path, flag: &str, feed: &str, extra: &[&str]) -> serde_json::Value {
     let mut args = vec![
         "run",
         flag,
@@ -65,9 +71,11 @@ fn run_feed(
         "--json",
     ];
     args.extend_from_slice(extra);
-    let summary = json(&rosa(&args));
-    (summary, recorded(&rec))
+    json(&rosa(&args))
 }
+
+/// The receiver clock and aircraft database of the scene captures.
+const SCENE_ARGS: [&str; 4] = ["--utc-offset-minutes", "-300", "--aircraft-db", DB];
 
 /// What the scene must become, whichever format carried it.
 fn assert_scene(summary: &serde_json::Value, rec: &BTreeMap<String, Vec<Vec<u8>>>) {
@@ -182,11 +190,7 @@ fn assert_raw_recorded(rec: &BTreeMap<String, Vec<Vec<u8>>>, file: &str) {
 
 #[test]
 fn an_sbs_capture_becomes_scheduled_flights() {
-    let (summary, rec) = run_feed(
-        "--sbs",
-        SCENE_SBS,
-        &["--utc-offset-minutes", "-300", "--aircraft-db", DB],
-    );
+    let (summary, rec) = run_feed("--sbs", SCENE_SBS, &SCENE_ARGS);
     assert_scene(&summary, &rec);
     assert_raw_recorded(&rec, SCENE_SBS);
     assert_eq!(summary["adapter"]["malformed_lines"], 0);
@@ -282,14 +286,7 @@ fn a_tcp_feed_that_drops_is_reconnected_and_nothing_is_lost() {
     let (summary, rec) = run_feed(
         "--sbs",
         &feed,
-        &[
-            "--utc-offset-minutes",
-            "-300",
-            "--aircraft-db",
-            DB,
-            "--give-up-after",
-            "2",
-        ],
+        &[&SCENE_ARGS[..], &["--give-up-after", "2"]].concat(),
     );
     server.join().unwrap();
     let source = &summary["adapter"]["source"];
@@ -416,25 +413,7 @@ fn decisions(rec: &BTreeMap<String, Vec<Vec<u8>>>) -> Vec<Decision> {
 fn a_recorded_feed_exports_to_its_input_and_replays_to_the_same_decisions() {
     let dir = tempfile::tempdir().unwrap();
     let first = dir.path().join("first.mcap");
-    let args = |rec: &str, feed: &str| {
-        vec![
-            "run".to_owned(),
-            "--sbs".into(),
-            feed.to_owned(),
-            "--utc-offset-minutes".into(),
-            "-300".into(),
-            "--aircraft-db".into(),
-            DB.into(),
-            "--record".into(),
-            rec.to_owned(),
-            "--json".into(),
-        ]
-    };
-    let run = |rec: &Path, feed: &str| {
-        let a = args(rec.to_str().unwrap(), feed);
-        json(&rosa(&a.iter().map(String::as_str).collect::<Vec<_>>()))
-    };
-    run(&first, SCENE_SBS);
+    run_feed_to(&first, "--sbs", SCENE_SBS, &SCENE_ARGS);
     let out = rosa(&["export", first.to_str().unwrap(), "--feed"]);
     assert!(out.status.success(), "{}", stderr(&out));
     assert_eq!(
@@ -445,7 +424,7 @@ fn a_recorded_feed_exports_to_its_input_and_replays_to_the_same_decisions() {
     let exported = dir.path().join("exported.sbs");
     std::fs::write(&exported, &out.stdout).unwrap();
     let second = dir.path().join("second.mcap");
-    run(&second, exported.to_str().unwrap());
+    run_feed_to(&second, "--sbs", exported.to_str().unwrap(), &SCENE_ARGS);
     let (a, b) = (decisions(&recorded(&first)), decisions(&recorded(&second)));
     assert!(!a.is_empty());
     assert_eq!(
@@ -456,22 +435,11 @@ fn a_recorded_feed_exports_to_its_input_and_replays_to_the_same_decisions() {
 
 #[test]
 fn a_paced_feed_gives_the_same_decisions_as_full_speed() {
-    let (_, max) = run_feed(
-        "--sbs",
-        SCENE_SBS,
-        &["--utc-offset-minutes", "-300", "--aircraft-db", DB],
-    );
+    let (_, max) = run_feed("--sbs", SCENE_SBS, &SCENE_ARGS);
     let (_, paced) = run_feed(
         "--sbs",
         SCENE_SBS,
-        &[
-            "--utc-offset-minutes",
-            "-300",
-            "--aircraft-db",
-            DB,
-            "--rate",
-            "900",
-        ],
+        &[&SCENE_ARGS[..], &["--rate", "900"]].concat(),
     );
     assert_eq!(decisions(&max), decisions(&paced));
 }
@@ -525,11 +493,7 @@ fn the_adapter_runs_as_its_own_process() {
     let _ = horizon.kill();
     let _ = optimizer.wait();
     let _ = horizon.wait();
-    let (_, one_process) = run_feed(
-        "--sbs",
-        SCENE_SBS,
-        &["--utc-offset-minutes", "-300", "--aircraft-db", DB],
-    );
+    let (_, one_process) = run_feed("--sbs", SCENE_SBS, &SCENE_ARGS);
     assert_eq!(decisions(&recorded(&rec)), decisions(&one_process));
 }
 
@@ -558,20 +522,12 @@ fn a_quiet_live_feed_still_has_its_windows_sealed_on_time() {
     let dir = tempfile::tempdir().unwrap();
     let rec = dir.path().join("live.mcap");
     let feed = format!("tcp://127.0.0.1:{port}");
-    let summary = json(&rosa(&[
-        "run",
+    let summary = run_feed_to(
+        &rec,
         "--sbs",
         &feed,
-        "--utc-offset-minutes",
-        "-300",
-        "--aircraft-db",
-        DB,
-        "--give-up-after",
-        "1",
-        "--record",
-        rec.to_str().unwrap(),
-        "--json",
-    ]));
+        &[&SCENE_ARGS[..], &["--give-up-after", "1"]].concat(),
+    );
     let resumed = server.join().unwrap();
     assert_eq!(summary["adapter"]["source"]["lines"], lines.len());
     let seal_ms = rosa::adapters::jsonl::parse_time("2026-12-14T16:55:00Z").unwrap();

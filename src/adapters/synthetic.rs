@@ -241,19 +241,19 @@ pub fn sbs_lines(flights: &[Flight], utc_offset_min: i32) -> Vec<String> {
 
 /// All flights' observations as JSON lines (one merged record per aircraft and second).
 pub fn jsonl_lines(flights: &[Flight]) -> Vec<String> {
-    let mut all: Vec<Observation> = flights
-        .iter()
-        .flat_map(observations)
-        .filter(|(_, kind)| *kind != 4 && *kind != 1)
-        .map(|(o, _)| o)
-        .collect();
+    // Positions become records; velocity reports of the same instant are merged into them.
+    let mut all = Vec::new();
+    let mut velocity = std::collections::HashMap::new();
+    for (o, kind) in flights.iter().flat_map(observations) {
+        match kind {
+            4 => {
+                velocity.insert((o.icao24, o.time_ms), o);
+            }
+            1 => {}
+            _ => all.push(o),
+        }
+    }
     all.sort_by_key(|o| (o.time_ms, o.icao24));
-    let velocity: std::collections::HashMap<(u32, i64), Observation> = flights
-        .iter()
-        .flat_map(observations)
-        .filter(|(_, kind)| *kind == 4)
-        .map(|(o, _)| ((o.icao24, o.time_ms), o))
-        .collect();
     let callsign: std::collections::HashMap<u32, String> = flights
         .iter()
         .map(|f| (f.icao24, f.callsign.clone()))

@@ -26,9 +26,7 @@ use crate::airport::surveillance::{
     LatLon, RunwayEndGeo, Surveillance, angle_between, bearing_deg, destination, distance_nm,
 };
 use crate::airport::{Airport, Segment};
-use crate::bus::messages::{
-    FlightAnnouncement, FlightCancellation, FlightUpdate, Header, OperationKind,
-};
+use crate::bus::messages::{FlightAnnouncement, FlightCancellation, FlightUpdate, Header};
 use crate::config::RosaConfig;
 use crate::horizon::HorizonConfig;
 use crate::model::{Operation, WakeClass};
@@ -290,6 +288,66 @@ impl Tracker {
         h.seal_time(h.window_of(target_ms).max(h.first_open(now)))
     }
 
+    /// The earliest runway time, derived as for generated traffic: an arrival flying the
+    /// rest of its approach faster, a departure its margin before target; never before
+    /// the system arrival.
+    fn ready_ms(&self, operation: Operation, entry: i64, target: i64) -> i64 {
+        match operation {
+            Operation::Arrival => {
+                entry + ((target - entry) as f64 / (1.0 + self.arrival_max_speedup)) as i64
+            }
+            Operation::Departure => target - self.departure_margin_ms,
+        }
+        .clamp(entry, target.max(entry))
+    }
+
+    /// Announces a new flight of the track.
+    #[allow(clippy::too_many_arguments)]
+    fn announce(
+        &mut self,
+        icao24: u32,
+        now: i64,
+        operation: Operation,
+        entry: i64,
+        target: i64,
+        at_holding: bool,
+        events: &mut Vec<TrackEvent>,
+    ) {
+        let track = &self.tracks[&icao24];
+        let (class, assumed) = self.class_of(track.icao_type.as_deref());
+        let (callsign, icao_type) = (track.callsign.clone(), track.icao_type.clone());
+        let flight_id = self.new_id(icao24, operation, now);
+        match operation {
+            Operation::Arrival => self.stats.arrivals_announced += 1,
+            Operation::Departure => self.stats.departures_announced += 1,
+        }
+        self.stats.wake_class_assumed += assumed as u64;
+        events.push(TrackEvent::Announce(FlightAnnouncement {
+            header: Header::at(now),
+            flight_id: flight_id.clone(),
+            callsign,
+            icao_type,
+            operation: operation.into(),
+            wake_class: self.class_names[class.index()].clone(),
+            wake_class_assumed: assumed,
+            system_arrival_ms: entry,
+            ready_ms: self.ready_ms(operation, entry, target),
+            target_ms: target,
+            due_ms: None,
+            source: self.source.clone(),
+        }));
+        let seal_ms = self.seal_ms(target, now);
+        self.tracks.get_mut(&icao24).expect("tracked").flight = Some(Announced {
+            flight_id,
+            operation,
+            class,
+            system_arrival_ms: entry,
+            target_ms: target,
+            seal_ms,
+            at_holding,
+        });
+    }
+
     fn assess(&mut self, icao24: u32, t: i64, events: &mut Vec<TrackEvent>) {
         let turnaround_ms = (self.config.turnaround_s * 1000.0) as i64;
         let ring = self.geo.terminal_ring_nm;
@@ -387,39 +445,18 @@ impl Tracker {
             }
             return;
         }
-        let (class, assumed) = self.class_of(track.icao_type.as_deref());
+        let (class, _) = self.class_of(track.icao_type.as_deref());
         let entry = track.inside_ring_since.unwrap_or(now);
-        let (callsign, icao_type) = (track.callsign.clone(), track.icao_type.clone());
         let target = now + self.landing_in_ms(position, class);
-        let flight_id = self.new_id(icao24, Operation::Arrival, now);
-        let ready = entry + ((target - entry) as f64 / (1.0 + self.arrival_max_speedup)) as i64;
-        let announcement = FlightAnnouncement {
-            header: Header::at(now),
-            flight_id: flight_id.clone(),
-            callsign,
-            icao_type,
-            operation: OperationKind::Arrival,
-            wake_class: self.class_names[class.index()].clone(),
-            wake_class_assumed: assumed,
-            system_arrival_ms: entry,
-            ready_ms: ready.max(entry),
-            target_ms: target,
-            due_ms: None,
-            source: self.source.clone(),
-        };
-        self.stats.arrivals_announced += 1;
-        self.stats.wake_class_assumed += assumed as u64;
-        let seal_ms = self.seal_ms(target, now);
-        self.tracks.get_mut(&icao24).expect("tracked").flight = Some(Announced {
-            flight_id,
-            operation: Operation::Arrival,
-            class,
-            system_arrival_ms: entry,
-            target_ms: target,
-            seal_ms,
-            at_holding: false,
-        });
-        events.push(TrackEvent::Announce(announcement));
+        self.announce(
+            icao24,
+            now,
+            Operation::Arrival,
+            entry,
+            target,
+            false,
+            events,
+        );
     }
 
     fn follow_arrival(
@@ -501,38 +538,16 @@ impl Tracker {
         if !trigger {
             return;
         }
-        let ready = holding_ms + self.holding_to_roll_ms;
-        let target = ready + self.departure_margin_ms;
-        let (class, assumed) = self.class_of(track.icao_type.as_deref());
-        let flight_id = self.new_id(icao24, Operation::Departure, now);
-        let track = &self.tracks[&icao24];
-        let announcement = FlightAnnouncement {
-            header: Header::at(now),
-            flight_id: flight_id.clone(),
-            callsign: track.callsign.clone(),
-            icao_type: track.icao_type.clone(),
-            operation: OperationKind::Departure,
-            wake_class: self.class_names[class.index()].clone(),
-            wake_class_assumed: assumed,
-            system_arrival_ms: holding_ms,
-            ready_ms: ready,
-            target_ms: target,
-            due_ms: None,
-            source: self.source.clone(),
-        };
-        self.stats.departures_announced += 1;
-        self.stats.wake_class_assumed += assumed as u64;
-        let seal_ms = self.seal_ms(target, now);
-        self.tracks.get_mut(&icao24).expect("tracked").flight = Some(Announced {
-            flight_id,
-            operation: Operation::Departure,
-            class,
-            system_arrival_ms: holding_ms,
-            target_ms: target,
-            seal_ms,
+        let target = holding_ms + self.holding_to_roll_ms + self.departure_margin_ms;
+        self.announce(
+            icao24,
+            now,
+            Operation::Departure,
+            holding_ms,
+            target,
             at_holding,
-        });
-        events.push(TrackEvent::Announce(announcement));
+            events,
+        );
     }
 
     fn follow_departure(
@@ -600,20 +615,13 @@ impl Tracker {
             .expect("announced");
         f.target_ms = estimate;
         f.seal_ms = new_seal;
-        // Ready moves with the estimate, as it was derived at the announcement.
-        let entry = f.system_arrival_ms;
-        let ready = match f.operation {
-            Operation::Arrival => {
-                entry + ((estimate - entry) as f64 / (1.0 + self.arrival_max_speedup)) as i64
-            }
-            Operation::Departure => estimate - self.departure_margin_ms,
-        }
-        .clamp(entry, estimate.max(entry));
+        let (flight_id, operation, entry) = (f.flight_id.clone(), f.operation, f.system_arrival_ms);
         self.stats.updates += 1;
         events.push(TrackEvent::Update(FlightUpdate {
             header: Header::at(now),
-            flight_id: f.flight_id.clone(),
-            ready_ms: Some(ready),
+            flight_id,
+            // Ready moves with the estimate, as it was derived at the announcement.
+            ready_ms: Some(self.ready_ms(operation, entry, estimate)),
             target_ms: Some(estimate),
             due_ms: None,
             source: self.source.clone(),

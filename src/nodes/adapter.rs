@@ -112,26 +112,34 @@ impl Batcher {
     }
 }
 
-async fn publish_event(session: &Session, keys: &Keys, event: &TrackEvent) -> Result<(), BusError> {
-    let (topic, bytes) = match event {
-        TrackEvent::Announce(a) => (Topic::FlightArrival, encode(a)),
-        TrackEvent::Update(u) => (Topic::FlightUpdate, encode(u)),
-        TrackEvent::Cancel(c) => (Topic::FlightCancel, encode(c)),
-    };
-    publish(session, &keys.key(topic), bytes).await
+/// Publishes the tracker's events in order and empties the list.
+async fn publish_events(
+    session: &Session,
+    keys: &Keys,
+    events: &mut Vec<TrackEvent>,
+) -> Result<(), BusError> {
+    for event in events.drain(..) {
+        let (topic, bytes) = match &event {
+            TrackEvent::Announce(a) => (Topic::FlightArrival, encode(a)),
+            TrackEvent::Update(u) => (Topic::FlightUpdate, encode(u)),
+            TrackEvent::Cancel(c) => (Topic::FlightCancel, encode(c)),
+        };
+        publish(session, &keys.key(topic), bytes).await?;
+    }
+    Ok(())
 }
 
-/// Reads the feed to its end (a file's end; a TCP server gone for good) and publishes.
+/// Reads the feed to its end (a file's end; a TCP server gone for good) and publishes what
+/// `tracker` (from [`tracker_for`], built before the bus is touched) makes of it.
 pub async fn run(
     session: &Session,
     keys: &Keys,
     config: &RosaConfig,
-    airport: &Airport,
+    mut tracker: Tracker,
     options: &AdapterOptions,
 ) -> Result<AdapterStats, AdapterError> {
     let name = options.node_name();
     let source_name = options.source.describe();
-    let mut tracker = tracker_for(config, airport, options.aircraft_db.as_deref(), &name)?;
     let a = &config.adapter;
     let mut reader = LineReader::new(
         options.source.clone(),
@@ -174,11 +182,8 @@ pub async fn run(
                             batch.flush(session, keys, clock.bus_ms().unwrap_or(t)).await?;
                         }
                         clock.advance_to(t).await?;
-                        events.clear();
                         tracker.advance_clock(t, &mut events);
-                        for e in &events {
-                            publish_event(session, keys, e).await?;
-                        }
+                        publish_events(session, keys, &mut events).await?;
                     }
                     continue;
                 }
@@ -189,27 +194,28 @@ pub async fn run(
         let Some(line) = line else {
             break;
         };
-        let text = String::from_utf8_lossy(&line.bytes).into_owned();
         if batch.lines.is_empty() {
             batch.first_line = line.number;
         }
-        let parsed = if line.cut_bytes > 0 {
-            Err(crate::adapters::LineError::new(
+        // One UTF-8 check per line: the text goes to the batch, the parser reads it there.
+        let (text, utf8) = match std::str::from_utf8(&line.bytes) {
+            Ok(s) => (s.to_owned(), Ok(())),
+            Err(e) => (String::from_utf8_lossy(&line.bytes).into_owned(), Err(e)),
+        };
+        let parsed = match utf8 {
+            _ if line.cut_bytes > 0 => Err(crate::adapters::LineError::new(
                 "line",
                 format!(
                     "longer than {} bytes ({} more bytes dropped)",
                     crate::adapters::source::MAX_LINE_BYTES,
                     line.cut_bytes
                 ),
-            ))
-        } else {
-            match std::str::from_utf8(&line.bytes) {
-                Ok(s) => options.format.parse(s, a.sbs_utc_offset_minutes),
-                Err(e) => Err(crate::adapters::LineError::new(
-                    "line",
-                    format!("not UTF-8: {e}"),
-                )),
-            }
+            )),
+            Ok(()) => options.format.parse(&text, a.sbs_utc_offset_minutes),
+            Err(e) => Err(crate::adapters::LineError::new(
+                "line",
+                format!("not UTF-8: {e}"),
+            )),
         };
         batch.lines.push(text);
         let bus_ms = clock.bus_ms().unwrap_or(0);
@@ -241,11 +247,8 @@ pub async fn run(
                 }
                 clock.advance_to(t).await?;
                 last_line = Some((std::time::Instant::now(), clock.bus_ms().unwrap_or(t)));
-                events.clear();
                 tracker.observe(&observation, &mut events);
-                for e in &events {
-                    publish_event(session, keys, e).await?;
-                }
+                publish_events(session, keys, &mut events).await?;
                 stats.first_ms.get_or_insert(t);
                 stats.last_ms = Some(stats.last_ms.map_or(t, |l: i64| l.max(t)));
             }

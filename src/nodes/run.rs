@@ -245,7 +245,16 @@ pub async fn run(
         None => None,
     };
     let (stop_tx, stop_rx) = tokio::sync::watch::channel(false);
-    let ctx_airport = airport.clone();
+    // A feed's tracker (its aircraft database read) before any node starts.
+    let tracker = match &options.feed {
+        Some(f) => Some(crate::nodes::adapter::tracker_for(
+            config,
+            &airport,
+            f.aircraft_db.as_deref(),
+            &f.node_name(),
+        )?),
+        None => None,
+    };
     let ctx = Arc::new(DecisionContext::new(config.clone(), airport));
     let optimizer_task = tokio::spawn(optimizer::run(
         session.clone(),
@@ -286,16 +295,15 @@ pub async fn run(
     let replay_session = session.clone();
     let replay_keys = keys.clone();
     let replay_options = options.replay.clone();
-    let feed = options.feed.clone();
+    let feed = options.feed.clone().zip(tracker);
     let feed_config = config.clone();
-    let feed_airport = ctx_airport;
     let mut replay_task = tokio::spawn(async move {
         match feed {
-            Some(feed) => crate::nodes::adapter::run(
+            Some((feed, tracker)) => crate::nodes::adapter::run(
                 &replay_session,
                 &replay_keys,
                 &feed_config,
-                &feed_airport,
+                tracker,
                 &feed,
             )
             .await
