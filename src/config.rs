@@ -175,6 +175,8 @@ impl Default for OptimizerConfig {
                 archive: 45,
                 neighbours: 4,
                 local_search_steps: 10,
+                tabu_max_iterations: None,
+                improve_combined: true,
                 sedr: None,
             },
         }

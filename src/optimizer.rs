@@ -238,6 +238,7 @@ pub fn sbo(
         t_min: (config.sedr.t_min as u32).div_ceil(per_sample),
         cap: (config.sedr.cap as u32).div_ceil(per_sample),
         threshold: config.sedr.threshold,
+        elite_cap: None,
     });
     // Leave a twentieth of a wall-clock budget for re-scoring.
     let mut search_budget = engine_budget(budget);

@@ -42,6 +42,79 @@ fn small_budgets_find_the_front_of_noise_free_problems() {
     }
 }
 
+/// The benchmark tuning shipped in `config/rosa.toml` (`[search]`).
+fn shipped_params() -> SearchParams {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("config/rosa.toml");
+    rosa::config::RosaConfig::load(&path).unwrap().search
+}
+
+#[test]
+fn the_shipped_tuning_finds_the_zdt3_front_in_30_dimensions() {
+    // Only SBX-style mixing of coordinates, a short tabu search and no local search on every
+    // child reach g ≈ 1 in 30 variables within 10 000 evaluations.
+    let f = Function::parse("zdt3-30").unwrap();
+    let quality = Quality::new(&f);
+    for seed in 0..2 {
+        let outcome = run(
+            &BenchmarkProblem::new(f, 0.0, seed),
+            &shipped_params(),
+            budget(10_000),
+            seed,
+        );
+        let ratio = quality.ratio(&truth(&f, &outcome.archive));
+        assert!(ratio > 0.9, "zdt3-30 seed {seed}: HV ratio {ratio:.3}");
+    }
+}
+
+#[test]
+fn elite_resampling_samples_only_would_be_archive_members_further() {
+    let spy = Spy {
+        inner: BenchmarkProblem::new(Function::parse("ff2").unwrap(), 0.1, 8),
+        evaluated: Mutex::new(Vec::new()),
+    };
+    let params = SearchParams {
+        sedr: Some(rosa::search::SedrParams {
+            t_min: 1,
+            cap: 1,
+            threshold: 0.05,
+            elite_cap: Some(12),
+        }),
+        ..shipped_params()
+    };
+    let outcome = run(&spy, &params, budget(3000), 8);
+    let evaluated = spy.evaluated.lock().unwrap();
+    assert_eq!(evaluated.len() as u64, outcome.evaluations);
+    assert!(outcome.evaluations <= 3000);
+    // An archive member was admitted on all 12 samples (only the very last solution can be
+    // cut short by the budget).
+    let short = outcome.archive.iter().filter(|m| m.samples != 12).count();
+    assert!(short <= 1, "{short} members with fewer than 12 samples");
+    // Most solutions were dominated at once and kept their single sample.
+    let mut per_solution: std::collections::HashMap<u64, u32> = Default::default();
+    for h in evaluated.iter() {
+        *per_solution.entry(*h).or_default() += 1;
+    }
+    let single = per_solution.values().filter(|&&n| n == 1).count();
+    assert!(
+        single * 2 > per_solution.len(),
+        "{single} of {} solutions had one sample",
+        per_solution.len()
+    );
+    assert!(
+        per_solution.values().any(|&n| (2..12).contains(&n)),
+        "none dropped out midway"
+    );
+    // Without noise one sample tells all.
+    let exact = run(
+        &BenchmarkProblem::new(Function::parse("ff2").unwrap(), 0.0, 8),
+        &params,
+        budget(1000),
+        8,
+    );
+    assert_eq!(exact.evaluations, exact.solutions_evaluated);
+    assert!(exact.archive.iter().all(|m| m.samples == 1));
+}
+
 /// Records every evaluated solution and every combination.
 struct Spy {
     inner: BenchmarkProblem,
@@ -129,6 +202,7 @@ fn with_resampling_every_sample_counts_against_the_budget() {
             t_min: 3,
             cap: 10,
             threshold: 0.05,
+            elite_cap: None,
         }),
         ..SearchParams::default()
     };

@@ -263,6 +263,32 @@ mod tests {
     }
 
     #[test]
+    fn sbx_and_polynomial_mutation_stay_in_bounds_and_vary() {
+        use rand::SeedableRng;
+        let mut rng = rand::rngs::StdRng::seed_from_u64(3);
+        let (x, y) = (vec![0.0, 0.5, 1.0, 0.2], vec![1.0, 0.5, 0.0, 0.25]);
+        let mut moved = 0;
+        for _ in 0..2000 {
+            let (a, b) = sbx(&x, &y, 0.0, 1.0, CROSSOVER_ETA, &mut rng);
+            assert!(a.iter().chain(&b).all(|v| (0.0..=1.0).contains(v)));
+            // Equal parent values are inherited unchanged.
+            assert_eq!((a[1], b[1]), (0.5, 0.5));
+            // Crossing keeps the pair's mean (before clamping, which these values avoid).
+            assert!((a[3] + b[3] - 0.45).abs() < 1e-9);
+            let mut z = x.clone();
+            let first = polynomial_mutation(&mut z, 0.0, 1.0, MUTATION_ETA, &mut rng);
+            assert!(z.iter().all(|v| (0.0..=1.0).contains(v)));
+            assert!(first < z.len() && z[..first] == x[..first]);
+            // Off the bounds, every mutation moves the point.
+            let inner = vec![0.3, 0.5, 0.7, 0.2];
+            let mut w = inner.clone();
+            polynomial_mutation(&mut w, 0.0, 1.0, MUTATION_ETA, &mut rng);
+            moved += (w != inner) as usize;
+        }
+        assert_eq!(moved, 2000);
+    }
+
+    #[test]
     fn noise_has_the_asked_variance_and_is_reproducible() {
         let f = Function::FonsecaFleming { n: 2 };
         let clean = f.evaluate(&[0.1, 0.2]);
@@ -284,19 +310,22 @@ mod tests {
     }
 }
 
+/// Distribution indices of the SBX crossover and the polynomial mutation (the usual ones,
+/// also pymoo's defaults).
+const CROSSOVER_ETA: f64 = 15.0;
+const MUTATION_ETA: f64 = 20.0;
+
 /// Range buckets per variable in the frequency memory.
 const BUCKETS: u64 = 8;
 
 /// A benchmark function as a search problem: real vectors, frequency-biased generation,
-/// Scatter-Search linear combinations, one-variable Gaussian moves, noisy evaluation.
+/// Scatter-Search linear combinations with SBX, polynomial-mutation moves, noisy evaluation.
 #[derive(Debug, Clone)]
 pub struct BenchmarkProblem {
     pub function: Function,
     pub noise_var: f64,
     /// Keys the noise stream.
     pub seed: u64,
-    /// Move size, as a fraction of the variable's range (standard deviation).
-    pub step: f64,
 }
 
 impl BenchmarkProblem {
@@ -305,7 +334,6 @@ impl BenchmarkProblem {
             function,
             noise_var,
             seed,
-            step: 0.05,
         }
     }
 
@@ -375,10 +403,13 @@ impl crate::search::Problem for BenchmarkProblem {
         100.0 * (sum / a.len() as f64).sqrt()
     }
 
-    /// x − r(y − x), x + r(y − x) and y + r(y − x), r uniform in (0, 1) per child.
+    /// Scatter Search's linear combinations x − r(y − x), x + r(y − x) and y + r(y − x), r
+    /// uniform in (0, 1) per child, plus the two SBX children (then polynomial mutation): a
+    /// line through two parents cannot mix their good coordinates, which in 30 dimensions
+    /// is what finds the front.
     fn combine(&self, x: &Vec<f64>, y: &Vec<f64>, rng: &mut rand::rngs::StdRng) -> Vec<Vec<f64>> {
         use rand::Rng;
-        let mut children = Vec::with_capacity(3);
+        let mut children = Vec::with_capacity(5);
         for kind in 0..3 {
             let r: f64 = rng.random();
             children.push(
@@ -395,25 +426,32 @@ impl crate::search::Problem for BenchmarkProblem {
                     .collect(),
             );
         }
+        {
+            let (lo, hi) = self.function.bounds();
+            let (mut c1, mut c2) = sbx(x, y, lo, hi, CROSSOVER_ETA, rng);
+            polynomial_mutation(&mut c1, lo, hi, MUTATION_ETA, rng);
+            polynomial_mutation(&mut c2, lo, hi, MUTATION_ETA, rng);
+            children.push(c1);
+            children.push(c2);
+        }
         children
     }
 
+    /// Polynomial mutation: each variable with probability 1/n (at least one), mostly small
+    /// steps with a heavy tail.
     fn neighbours(
         &self,
         x: &Vec<f64>,
         count: usize,
         rng: &mut rand::rngs::StdRng,
     ) -> Vec<(u64, Vec<f64>)> {
-        use rand::Rng;
         let (lo, hi) = self.function.bounds();
         (0..count)
             .map(|_| {
-                let i = rng.random_range(0..x.len());
-                let z = normal_quantile(rng.random::<f64>().clamp(1e-12, 1.0 - 1e-12));
                 let mut y = x.clone();
-                y[i] = self.clamp(y[i] + z * self.step * (hi - lo));
-                // The attribute is the variable and the direction of the move.
-                (i as u64 * 2 + (z > 0.0) as u64, y)
+                let i = polynomial_mutation(&mut y, lo, hi, MUTATION_ETA, rng);
+                // The attribute is the (first) variable moved and the direction of the move.
+                (i as u64 * 2 + (y[i] > x[i]) as u64, y)
             })
             .collect()
     }
@@ -429,10 +467,94 @@ impl crate::search::Problem for BenchmarkProblem {
         x.clone()
     }
 
+    /// Without noise one sample tells all.
+    fn exact(&self, _x: &Vec<f64>) -> bool {
+        self.noise_var == 0.0
+    }
+
     /// Independent noise per sample of the run.
     fn sample(&self, x: &Vec<f64>, sample: crate::search::Sample) -> Vec<f64> {
         self.function
             .evaluate_noisy(x, self.noise_var, self.seed, sample.global)
             .to_vec()
     }
+}
+
+/// Simulated binary crossover (Deb & Agrawal), as in NSGA-II: each variable is crossed with
+/// probability ½ with spread index `eta`; the two children swap the variable with
+/// probability ½.
+pub fn sbx(
+    x: &[f64],
+    y: &[f64],
+    lo: f64,
+    hi: f64,
+    eta: f64,
+    rng: &mut rand::rngs::StdRng,
+) -> (Vec<f64>, Vec<f64>) {
+    use rand::Rng;
+    let mut c1 = x.to_vec();
+    let mut c2 = y.to_vec();
+    for i in 0..x.len() {
+        if rng.random::<f64>() > 0.5 || (x[i] - y[i]).abs() < 1e-14 {
+            continue;
+        }
+        let (y1, y2) = (x[i].min(y[i]), x[i].max(y[i]));
+        let u: f64 = rng.random();
+        let spread = |beta: f64| {
+            let alpha = 2.0 - beta.powf(-(eta + 1.0));
+            if u <= 1.0 / alpha {
+                (u * alpha).powf(1.0 / (eta + 1.0))
+            } else {
+                (1.0 / (2.0 - u * alpha)).powf(1.0 / (eta + 1.0))
+            }
+        };
+        let bq1 = spread(1.0 + 2.0 * (y1 - lo) / (y2 - y1));
+        let bq2 = spread(1.0 + 2.0 * (hi - y2) / (y2 - y1));
+        let mut a = (0.5 * ((y1 + y2) - bq1 * (y2 - y1))).clamp(lo, hi);
+        let mut b = (0.5 * ((y1 + y2) + bq2 * (y2 - y1))).clamp(lo, hi);
+        if rng.random::<f64>() < 0.5 {
+            std::mem::swap(&mut a, &mut b);
+        }
+        c1[i] = a;
+        c2[i] = b;
+    }
+    (c1, c2)
+}
+
+/// Polynomial mutation (Deb) with index `eta`, each variable with probability 1/n, at least
+/// one; returns the index of the first variable changed.
+pub fn polynomial_mutation(
+    x: &mut [f64],
+    lo: f64,
+    hi: f64,
+    eta: f64,
+    rng: &mut rand::rngs::StdRng,
+) -> usize {
+    use rand::Rng;
+    let n = x.len();
+    let forced = rng.random_range(0..n);
+    let mut first = forced;
+    let mut any = false;
+    let range = hi - lo;
+    let power = 1.0 / (eta + 1.0);
+    for (i, v) in x.iter_mut().enumerate() {
+        if i != forced && rng.random::<f64>() >= 1.0 / n as f64 {
+            continue;
+        }
+        if !any {
+            first = i;
+            any = true;
+        }
+        let (d1, d2) = ((*v - lo) / range, (hi - *v) / range);
+        let u: f64 = rng.random();
+        let dq = if u < 0.5 {
+            let t = 2.0 * u + (1.0 - 2.0 * u) * (1.0 - d1).powf(eta + 1.0);
+            t.powf(power) - 1.0
+        } else {
+            let t = 2.0 * (1.0 - u) + 2.0 * (u - 0.5) * (1.0 - d2).powf(eta + 1.0);
+            1.0 - t.powf(power)
+        };
+        *v = (*v + dq * range).clamp(lo, hi);
+    }
+    first
 }

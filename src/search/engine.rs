@@ -46,6 +46,11 @@ pub struct SearchParams {
     pub neighbours: usize,
     /// Local-search steps at most per solution.
     pub local_search_steps: usize,
+    /// Iterations at most per tabu search (absent: until `tabu_threshold` idle iterations
+    /// only; a descent that keeps improving, as in 30 dimensions, would take the budget).
+    pub tabu_max_iterations: Option<usize>,
+    /// Whether combined solutions get the local search too (the population always does).
+    pub improve_combined: bool,
     /// SEDR resampling of noisy objectives (None: one sample per evaluation).
     pub sedr: Option<SedrParams>,
 }
@@ -56,6 +61,13 @@ pub struct SedrParams {
     pub t_min: u32,
     pub cap: u32,
     pub threshold: f64,
+    /// Elite resampling after SEDR (absent: SEDR alone): a solution whose estimate the archive
+    /// would admit gets further samples, one at a time while it still would be admitted, up
+    /// to this many in all. A lucky draw is thus found out before it can push true front
+    /// members out of the archive, while dominated solutions keep their few samples. SEDR's
+    /// own test (error relative to the mean) cannot do this where objectives are near zero.
+    #[serde(default)]
+    pub elite_cap: Option<u32>,
 }
 
 impl Default for SearchParams {
@@ -70,6 +82,8 @@ impl Default for SearchParams {
             archive: 55,
             neighbours: 4,
             local_search_steps: 10,
+            tabu_max_iterations: None,
+            improve_combined: true,
             sedr: None,
         }
     }
@@ -236,6 +250,9 @@ impl<P: Problem> Search<'_, P> {
             self.evaluations += 1;
             moments.add(&f);
         }
+        if let Some(cap) = sedr.and_then(|s| s.elite_cap) {
+            self.sample_elite(&prepared, &mut moments, cap);
+        }
         self.solutions += 1;
         let member = Member {
             objectives: moments.means(),
@@ -245,6 +262,20 @@ impl<P: Problem> Search<'_, P> {
         };
         self.archive.offer(&member);
         Some(member)
+    }
+
+    /// Samples a would-be archive member further, one sample at a time while its estimate
+    /// would still be admitted, up to `cap` samples in all (see [`SedrParams::elite_cap`]).
+    fn sample_elite(&mut self, prepared: &P::Prepared, moments: &mut Moments, cap: u32) {
+        while moments.n < cap && !self.exhausted() && self.archive.would_accept(&moments.means()) {
+            let key = Sample {
+                index: moments.n,
+                global: self.evaluations,
+            };
+            let f = self.problem.sample(prepared, key);
+            self.evaluations += 1;
+            moments.add(&f);
+        }
     }
 
     fn diversify(&mut self, count: usize) -> Vec<Member<P::Solution>> {
@@ -284,7 +315,10 @@ impl<P: Problem> Search<'_, P> {
         let mut current = start;
         let mut tabu: VecDeque<u64> = VecDeque::new();
         let mut idle = 0;
-        while idle < self.params.tabu_threshold && !self.exhausted() {
+        let max_steps = self.params.tabu_max_iterations.unwrap_or(usize::MAX);
+        let mut steps = 0;
+        while idle < self.params.tabu_threshold && !self.exhausted() && steps < max_steps {
+            steps += 1;
             let moves =
                 self.problem
                     .neighbours(&current.solution, self.params.neighbours, &mut self.rng);
@@ -445,7 +479,11 @@ impl<P: Problem> Search<'_, P> {
         let mut entered = false;
         for child in self.problem.combine(a, b, &mut self.rng) {
             if let Some(m) = self.evaluate(child) {
-                let m = self.local_search(m);
+                let m = if self.params.improve_combined {
+                    self.local_search(m)
+                } else {
+                    m
+                };
                 entered |= self.update_refset(m, refset);
             }
         }
@@ -564,6 +602,13 @@ impl Moments {
         self.sum.iter().map(|v| v / self.n as f64).collect()
     }
 
+    fn standard_error(&self, i: usize) -> f64 {
+        let n = self.n as f64;
+        let mean = self.sum[i] / n;
+        let var = ((self.sum_sq[i] - n * mean * mean) / (n - 1.0)).max(0.0);
+        (var / n).sqrt()
+    }
+
     /// Mean over objectives of the standard error relative to the mean (absolute where the
     /// mean is zero).
     fn mean_rel_se(&self) -> f64 {
@@ -572,8 +617,7 @@ impl Moments {
         (0..k)
             .map(|i| {
                 let mean = self.sum[i] / n;
-                let var = ((self.sum_sq[i] - n * mean * mean) / (n - 1.0)).max(0.0);
-                let se = (var / n).sqrt();
+                let se = self.standard_error(i);
                 if mean.abs() > 1e-12 {
                     se / mean.abs()
                 } else {
