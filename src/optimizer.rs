@@ -2,6 +2,7 @@
 //! scored deterministically (the baseline) or by simulation (SbO), and the choice of the
 //! recommended schedule from the Pareto set.
 
+use std::collections::HashSet;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
@@ -11,7 +12,7 @@ use serde::Serialize;
 use crate::config::RosaConfig;
 use crate::heuristics::{fcfs, greedy};
 use crate::model::Instance;
-use crate::problems::runway::{RunwayProblem, RunwaySettings, Scoring};
+use crate::problems::runway::{Prepared, RunwayProblem, RunwaySettings, RunwaySolution, Scoring};
 use crate::search::pareto::non_dominated_sort;
 use crate::search::{Budget, Problem, SedrParams, run};
 use crate::sim::engine::Scratch;
@@ -160,6 +161,24 @@ pub fn deterministic(
     (timetable, report)
 }
 
+/// The Pareto front of re-scored candidates among those with the fewest infeasible
+/// replications: indices into `scored`, by makespan, equal objective pairs once.
+fn pareto_front(scored: &[(Timetable, [f64; 2], f64)]) -> Vec<usize> {
+    let fewest = scored.iter().map(|s| s.2).fold(f64::INFINITY, f64::min);
+    let kept: Vec<usize> = (0..scored.len())
+        .filter(|&i| scored[i].2 <= fewest)
+        .collect();
+    let points: Vec<Vec<f64>> = kept.iter().map(|&i| scored[i].1.to_vec()).collect();
+    let (fronts, _) = non_dominated_sort(&points);
+    let mut front: Vec<usize> = fronts
+        .first()
+        .map(|f| f.iter().map(|&k| kept[k]).collect())
+        .unwrap_or_default();
+    front.sort_by(|&a, &b| scored[a].1[0].total_cmp(&scored[b].1[0]).then(a.cmp(&b)));
+    front.dedup_by(|a, b| scored[*a].1 == scored[*b].1);
+    front
+}
+
 /// Mean makespan, unfairness and infeasible fraction of `count` replications (parallel,
 /// independent of the thread count).
 fn rescore(
@@ -246,42 +265,59 @@ pub fn sbo(
     let outcome = run(&problem, &params, search_budget, seed);
     let rescore_seed = stream_seed(seed, 0xF17A1);
     let reps = config.optimizer.final_replications;
+    let rescored = |p: Prepared| {
+        // Rejected candidates have no model.
+        let model = p.model.as_ref()?;
+        let (f1, f2, infeasible) = rescore(instance, model, rescore_seed, antithetic, reps);
+        Some((p.timetable, [f1, f2], infeasible))
+    };
     // The archive's schedules and the seeds as their methods timed them.
-    let scored: Vec<(Timetable, [f64; 2], f64)> = outcome
+    let mut scored: Vec<(Timetable, [f64; 2], f64)> = outcome
         .archive
         .iter()
         .map(|m| problem.prepare(&m.solution))
         .chain(seeds.iter().map(|t| problem.assess(t.clone())))
-        .filter_map(|p| {
-            // Rejected candidates have no model.
-            let model = p.model.as_ref()?;
-            let (f1, f2, infeasible) = rescore(instance, model, rescore_seed, antithetic, reps);
-            Some((p.timetable, [f1, f2], infeasible))
-        })
+        .filter_map(rescored)
         .collect();
-    let fewest = scored.iter().map(|s| s.2).fold(f64::INFINITY, f64::min);
-    let kept: Vec<&(Timetable, [f64; 2], f64)> = scored.iter().filter(|s| s.2 <= fewest).collect();
-    let points: Vec<Vec<f64>> = kept.iter().map(|s| s.1.to_vec()).collect();
-    let (fronts, _) = non_dominated_sort(&points);
-    let mut front: Vec<usize> = fronts.first().cloned().unwrap_or_default();
-    front.sort_by(|&a, &b| kept[a].1[0].total_cmp(&kept[b].1[0]).then(a.cmp(&b)));
-    // Equal objective pairs are one point of the front.
-    front.dedup_by(|a, b| kept[*a].1 == kept[*b].1);
-    let front_points: Vec<[f64; 2]> = front.iter().map(|&i| kept[i].1).collect();
+    // Polish: where runways fall into independent groups (S1: the arrival pair and the
+    // departure runway), a front member can be good in one group and poor in another, and
+    // the objectives, driven by one group, hardly tell. Each front member is also tried with
+    // one group's plan taken from a seed; they compete on the same fresh streams.
+    let n = instance.flights.len();
+    let mut seen: HashSet<u64> = scored
+        .iter()
+        .map(|s| problem.hash(&RunwaySolution::from_schedule(&s.0.schedule, n)))
+        .collect();
+    let mut polished = Vec::new();
+    for i in pareto_front(&scored) {
+        let base = RunwaySolution::from_schedule(&scored[i].0.schedule, n);
+        for donor in problem.seed_solutions() {
+            for group in 0..problem.group_count() {
+                if let Some(child) = problem.transplant(&base, donor, group)
+                    && seen.insert(problem.hash(&child))
+                {
+                    polished.extend(rescored(problem.prepare(&child)));
+                }
+            }
+        }
+    }
+    scored.extend(polished);
+    let front = pareto_front(&scored);
+    let front_points: Vec<[f64; 2]> = front.iter().map(|&i| scored[i].1).collect();
     let choice = recommend(&front_points, config.optimizer.recommend_weights);
     let rescored_reps = scored.len() as u64 * reps;
     let (timetable, fell_back) = match choice {
-        Some(c) => (kept[front[c]].0.clone(), false),
+        Some(c) => (scored[front[c]].0.clone(), false),
         None => (seeds[0].clone(), true),
     };
     let pareto = front
         .iter()
         .enumerate()
         .map(|(k, &i)| ParetoPoint {
-            makespan_s: kept[i].1[0],
-            unfairness: kept[i].1[1],
+            makespan_s: scored[i].1[0],
+            unfairness: scored[i].1[1],
             recommended: Some(k) == choice,
-            infeasible_fraction: kept[i].2,
+            infeasible_fraction: scored[i].2,
         })
         .collect();
     let report = SearchReport {

@@ -7,6 +7,7 @@ use rosa::config::GreedyConfig;
 use rosa::heuristics::{fcfs, greedy};
 use rosa::model::*;
 use rosa::timetable::{TIME_EPS, Timetable, TimingPolicy, timetable_sequences};
+use std::collections::HashSet;
 
 /// A random instance: wake tables (not triangular) with random cross-runway rules, or a
 /// per-pair matrix; random windows, occupancy and frozen operations.
@@ -314,6 +315,67 @@ fn iad_laws() -> std::sync::Arc<rosa::sim::model::SimLaws> {
     std::sync::Arc::new(rosa::sim::model::SimLaws::new(&airport))
 }
 
+/// IAD scenario 1 (arrivals on 19C/19L, departures on 30, all independent): two groups, and
+/// a transplant of one group changes exactly that group's timetable.
+#[test]
+fn a_transplant_changes_only_its_own_independent_runway_group() {
+    use rosa::problems::runway::{RunwayProblem, RunwaySettings, Scoring, Throughput};
+    use rosa::search::Problem;
+    let config = rosa::config::RosaConfig::default();
+    let airport = config.airport("iad", None).unwrap();
+    let scenario = airport.scenario(1).unwrap().clone();
+    let day = rosa::traffic::generate(&airport, &scenario, &config, 3, None).unwrap();
+    let g = greedy(&day, &GreedyConfig::default(), TimingPolicy::Earliest);
+    let f = fcfs(&day, TimingPolicy::Earliest);
+    let settings = RunwaySettings {
+        throughput: Throughput::Makespan,
+        move_span: 3,
+        max_position_shift: None,
+        penalty_s: 3600.0,
+    };
+    let problem = RunwayProblem::new(
+        &day,
+        Scoring::Deviation,
+        TimingPolicy::Earliest,
+        settings,
+        &[&g.schedule, &f.schedule],
+    );
+    let group_of_flight = |s: &rosa::problems::runway::RunwaySolution, k: usize| {
+        problem.group_of(s.runway[k] as usize)
+    };
+    let (greedy_s, fcfs_s) = (&problem.seed_solutions()[0], &problem.seed_solutions()[1]);
+    let is_arrival = |k: usize| day.flights[k].operation == rosa::model::Operation::Arrival;
+    let arrivals: HashSet<usize> = (0..day.flights.len())
+        .filter(|&k| is_arrival(k))
+        .map(|k| group_of_flight(fcfs_s, k))
+        .collect();
+    let departures: HashSet<usize> = (0..day.flights.len())
+        .filter(|&k| !is_arrival(k))
+        .map(|k| group_of_flight(fcfs_s, k))
+        .collect();
+    assert_eq!(arrivals.len(), 1);
+    assert_eq!(departures.len(), 1);
+    assert_ne!(arrivals, departures);
+    let departure_group = *departures.iter().next().unwrap();
+    let child = problem
+        .transplant(greedy_s, fcfs_s, departure_group)
+        .expect("greedy and FCFS order departures differently");
+    let times = |s: &rosa::problems::runway::RunwaySolution| {
+        let t = problem.prepare(s).timetable;
+        assert_clean(&day, &t);
+        let mut by_flight = vec![0.0; day.flights.len()];
+        for slot in &t.schedule.slots {
+            by_flight[slot.flight] = slot.time_s;
+        }
+        by_flight
+    };
+    let (tc, tg, tf) = (times(&child), times(greedy_s), times(fcfs_s));
+    for k in 0..day.flights.len() {
+        let expected = if is_arrival(k) { tg[k] } else { tf[k] };
+        assert_eq!(tc[k], expected, "flight {}", day.flights[k].id);
+    }
+}
+
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(48))]
 
@@ -343,6 +405,26 @@ proptest! {
         }
         let (a, b) = (pool[2].clone(), pool[pool.len() - 1].clone());
         pool.extend(problem.combine(&a, &b, &mut rng));
+        // A transplant takes one independent group's runways and sequences from the donor
+        // and leaves every other runway's sequence as it was.
+        let runways = instance.runways.len();
+        for group in 0..problem.group_count() {
+            let Some(child) = problem.transplant(&a, &b, group) else {
+                continue;
+            };
+            let (sa, sb, sc) = (a.sequences(runways), b.sequences(runways), child.sequences(runways));
+            let moved: Vec<usize> = (0..runways).filter(|&r| sc[r] != sa[r]).collect();
+            prop_assert!(!moved.is_empty());
+            for r in 0..runways {
+                let from_donor = sc[r] == sb[r];
+                let kept = sc[r] == sa[r];
+                prop_assert!(from_donor || kept, "runway {} mixes both parents", r);
+            }
+            if problem.group_count() == 1 {
+                prop_assert_eq!(&sc, &sb);
+            }
+            pool.push(child);
+        }
         for s in &pool {
             assert_valid_solution(&instance, s);
             let prepared = problem.prepare(s);

@@ -79,6 +79,46 @@ impl RunwaySolution {
     }
 }
 
+/// Union of runways that constrain each other or share a flight (see `RunwayProblem::groups`).
+fn runway_groups(instance: &Instance, runways_for: &[Vec<u8>]) -> Vec<usize> {
+    let n = instance.runways.len();
+    let mut parent: Vec<usize> = (0..n).collect();
+    fn root(parent: &mut [usize], mut r: usize) -> usize {
+        while parent[r] != r {
+            parent[r] = parent[parent[r]];
+            r = parent[r];
+        }
+        r
+    }
+    let join = |parent: &mut Vec<usize>, a: usize, b: usize| {
+        let (ra, rb) = (root(parent, a), root(parent, b));
+        parent[ra.max(rb)] = ra.min(rb);
+    };
+    for r in 0..n {
+        for &d in instance.dependent_runways(r) {
+            join(&mut parent, r, d);
+        }
+    }
+    for options in runways_for {
+        for w in options.windows(2) {
+            join(&mut parent, w[0] as usize, w[1] as usize);
+        }
+    }
+    // Number the groups 0, 1, … in order of their first runway.
+    let mut id = vec![usize::MAX; n];
+    let mut next = 0;
+    (0..n)
+        .map(|r| {
+            let g = root(&mut parent, r);
+            if id[g] == usize::MAX {
+                id[g] = next;
+                next += 1;
+            }
+            id[g]
+        })
+        .collect()
+}
+
 /// What a candidate is scored on.
 #[derive(Debug, Clone)]
 pub enum Scoring {
@@ -130,6 +170,9 @@ pub struct RunwayProblem<'a> {
     replications: AtomicU64,
     /// Arrivals and departures in the instance (weights of the mean delay).
     operations: (f64, f64),
+    /// Per runway, its independent group: runways are grouped when one constrains the
+    /// other or a flight may use either, so no flight and no separation links two groups.
+    groups: Vec<usize>,
 }
 
 /// Why a candidate was rejected before simulation.
@@ -174,6 +217,10 @@ impl<'a> RunwayProblem<'a> {
         );
         assert!(instance.runways.len() <= 256 && instance.flights.len() <= u16::MAX as usize);
         let n = instance.flights.len();
+        let runways_for: Vec<Vec<u8>> = (0..n)
+            .map(|f| instance.runways_for(f).map(|r| r as u8).collect())
+            .collect();
+        let groups = runway_groups(instance, &runways_for);
         RunwayProblem {
             instance,
             scoring,
@@ -183,9 +230,7 @@ impl<'a> RunwayProblem<'a> {
                 .iter()
                 .map(|s| RunwaySolution::from_schedule(s, n))
                 .collect(),
-            runways_for: (0..n)
-                .map(|f| instance.runways_for(f).map(|r| r as u8).collect())
-                .collect(),
+            runways_for,
             replications: AtomicU64::new(0),
             operations: (
                 instance
@@ -199,7 +244,50 @@ impl<'a> RunwayProblem<'a> {
                     .filter(|f| f.operation == crate::model::Operation::Departure)
                     .count() as f64,
             ),
+            groups,
         }
+    }
+
+    /// The seed solutions (greedy first).
+    pub fn seed_solutions(&self) -> &[RunwaySolution] {
+        &self.seeds
+    }
+
+    /// The independent group of `runway`.
+    pub fn group_of(&self, runway: usize) -> usize {
+        self.groups[runway]
+    }
+
+    /// How many independent runway groups the instance has.
+    pub fn group_count(&self) -> usize {
+        self.groups.iter().max().map_or(0, |g| g + 1)
+    }
+
+    /// `base` with the runways and sequences of group `group` taken from `donor`: the other
+    /// groups' flights keep their places. None when that changes nothing. Groups share no
+    /// flight and no separation, so this is a legal solution and its other groups'
+    /// timetables are unchanged.
+    pub fn transplant(
+        &self,
+        base: &RunwaySolution,
+        donor: &RunwaySolution,
+        group: usize,
+    ) -> Option<RunwaySolution> {
+        let in_group =
+            |s: &RunwaySolution, f: u16| self.groups[s.runway[f as usize] as usize] == group;
+        let mut child = base.clone();
+        let mut from_donor = donor.order.iter().copied().filter(|&f| in_group(donor, f));
+        for slot in child.order.iter_mut() {
+            if in_group(base, *slot) {
+                *slot = from_donor.next().expect("both hold the group's flights");
+            }
+        }
+        for &f in &child.order {
+            if in_group(donor, f) {
+                child.runway[f as usize] = donor.runway[f as usize];
+            }
+        }
+        (self.hash(&child) != self.hash(base)).then_some(child)
     }
 
     /// Simulation replications run so far.
