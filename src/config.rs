@@ -158,7 +158,7 @@ pub struct OptimizerConfig {
 impl Default for OptimizerConfig {
     fn default() -> Self {
         OptimizerConfig {
-            throughput: crate::problems::runway::Throughput::Makespan,
+            throughput: crate::problems::runway::Throughput::MeanDelay,
             budget_ms: 5000,
             recommend_weights: [0.75, 0.25],
             penalty_s: 3600.0,

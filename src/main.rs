@@ -355,7 +355,7 @@ struct StudyArgs {
 /// SbO's first objective, overriding `optimizer.throughput`.
 #[derive(Args, Clone)]
 struct ThroughputArg {
-    /// SbO's f1: makespan (SPEC §1, the default) or mean-delay.
+    /// SbO's f1: mean-delay (the default) or makespan (SPEC §1).
     #[arg(long, value_parser = ["makespan", "mean-delay"])]
     throughput: Option<String>,
 }

@@ -12,7 +12,9 @@ use serde::Serialize;
 use crate::config::RosaConfig;
 use crate::heuristics::{fcfs, greedy};
 use crate::model::Instance;
-use crate::problems::runway::{Prepared, RunwayProblem, RunwaySettings, RunwaySolution, Scoring};
+use crate::problems::runway::{
+    Prepared, RunwayProblem, RunwaySettings, RunwaySolution, Scoring, mean_delay,
+};
 use crate::search::pareto::non_dominated_sort;
 use crate::search::{Budget, Problem, SedrParams, run};
 use crate::sim::engine::Scratch;
@@ -55,6 +57,9 @@ impl SearchBudget {
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct ParetoPoint {
     pub makespan_s: f64,
+    /// Mean delay over the window's flights. SbO builds its set on f1 =
+    /// `optimizer.throughput` (makespan or this) and unfairness.
+    pub mean_delay_s: f64,
     pub unfairness: f64,
     pub recommended: bool,
     /// Fraction of the re-scoring replications that broke a holding limit or a due time.
@@ -151,6 +156,7 @@ pub fn deterministic(
         rebuilds: outcome.rebuilds,
         pareto: vec![ParetoPoint {
             makespan_s: objectives.makespan_s,
+            mean_delay_s: objectives.mean_delay_s,
             unfairness: objectives.unfairness,
             recommended: true,
             infeasible_fraction: 0.0,
@@ -163,31 +169,50 @@ pub fn deterministic(
 
 /// The Pareto front of re-scored candidates among those with the fewest infeasible
 /// replications: indices into `scored`, by makespan, equal objective pairs once.
-fn pareto_front(scored: &[(Timetable, [f64; 2], f64)]) -> Vec<usize> {
-    let fewest = scored.iter().map(|s| s.2).fold(f64::INFINITY, f64::min);
+fn pareto_front(scored: &[(Timetable, Rescored)]) -> Vec<usize> {
+    let fewest = scored
+        .iter()
+        .map(|s| s.1.infeasible)
+        .fold(f64::INFINITY, f64::min);
     let kept: Vec<usize> = (0..scored.len())
-        .filter(|&i| scored[i].2 <= fewest)
+        .filter(|&i| scored[i].1.infeasible <= fewest)
         .collect();
-    let points: Vec<Vec<f64>> = kept.iter().map(|&i| scored[i].1.to_vec()).collect();
+    let points: Vec<Vec<f64>> = kept
+        .iter()
+        .map(|&i| scored[i].1.objectives.to_vec())
+        .collect();
     let (fronts, _) = non_dominated_sort(&points);
     let mut front: Vec<usize> = fronts
         .first()
         .map(|f| f.iter().map(|&k| kept[k]).collect())
         .unwrap_or_default();
-    front.sort_by(|&a, &b| scored[a].1[0].total_cmp(&scored[b].1[0]).then(a.cmp(&b)));
-    front.dedup_by(|a, b| scored[*a].1 == scored[*b].1);
+    let f = |i: usize| scored[i].1.objectives;
+    front.sort_by(|&a, &b| f(a)[0].total_cmp(&f(b)[0]).then(a.cmp(&b)));
+    front.dedup_by(|a, b| f(*a) == f(*b));
     front
 }
 
-/// Mean makespan, unfairness and infeasible fraction of `count` replications (parallel,
-/// independent of the thread count).
+/// A schedule re-simulated on fresh streams: means over the replications.
+#[derive(Debug, Clone, Copy)]
+struct Rescored {
+    /// SbO's f1 (`optimizer.throughput`) and f2: what the Pareto set is built on.
+    objectives: [f64; 2],
+    makespan_s: f64,
+    mean_delay_s: f64,
+    /// Fraction of replications that broke a holding limit or a due time.
+    infeasible: f64,
+}
+
+/// Re-simulates a candidate with `count` replications (parallel, independent of the thread
+/// count).
 fn rescore(
-    instance: &Instance,
+    problem: &RunwayProblem,
     model: &SimModel,
     seed: u64,
     antithetic: bool,
     count: u64,
-) -> (f64, f64, f64) {
+) -> Rescored {
+    let instance = problem.instance();
     let sim = Simulator::new(instance, model);
     let reps: Vec<RepMetrics> = (0..count)
         .into_par_iter()
@@ -196,11 +221,19 @@ fn rescore(
         })
         .collect();
     let k = count.max(1) as f64;
-    (
-        reps.iter().map(|m| m.makespan_s).sum::<f64>() / k,
-        reps.iter().map(|m| m.unfairness).sum::<f64>() / k,
-        reps.iter().filter(|m| m.infeasible).count() as f64 / k,
-    )
+    let mean = |f: &dyn Fn(&RepMetrics) -> f64| reps.iter().map(f).sum::<f64>() / k;
+    let arrivals = instance
+        .flights
+        .iter()
+        .filter(|f| f.operation == crate::model::Operation::Arrival)
+        .count() as f64;
+    let operations = (arrivals, instance.flights.len() as f64 - arrivals);
+    Rescored {
+        objectives: [mean(&|m| problem.throughput(m)), mean(&|m| m.unfairness)],
+        makespan_s: mean(&|m| m.makespan_s),
+        mean_delay_s: mean(&|m| mean_delay(m, operations)),
+        infeasible: reps.iter().filter(|m| m.infeasible).count() as f64 / k,
+    }
 }
 
 /// The index minimising `w·normalised objectives` (normalised over `points`); ties go to
@@ -268,11 +301,13 @@ pub fn sbo(
     let rescored = |p: Prepared| {
         // Rejected candidates have no model.
         let model = p.model.as_ref()?;
-        let (f1, f2, infeasible) = rescore(instance, model, rescore_seed, antithetic, reps);
-        Some((p.timetable, [f1, f2], infeasible))
+        Some((
+            p.timetable,
+            rescore(&problem, model, rescore_seed, antithetic, reps),
+        ))
     };
     // The archive's schedules and the seeds as their methods timed them.
-    let mut scored: Vec<(Timetable, [f64; 2], f64)> = outcome
+    let mut scored: Vec<(Timetable, Rescored)> = outcome
         .archive
         .iter()
         .map(|m| problem.prepare(&m.solution))
@@ -303,7 +338,7 @@ pub fn sbo(
     }
     scored.extend(polished);
     let front = pareto_front(&scored);
-    let front_points: Vec<[f64; 2]> = front.iter().map(|&i| scored[i].1).collect();
+    let front_points: Vec<[f64; 2]> = front.iter().map(|&i| scored[i].1.objectives).collect();
     let choice = recommend(&front_points, config.optimizer.recommend_weights);
     let rescored_reps = scored.len() as u64 * reps;
     let (timetable, fell_back) = match choice {
@@ -314,10 +349,11 @@ pub fn sbo(
         .iter()
         .enumerate()
         .map(|(k, &i)| ParetoPoint {
-            makespan_s: scored[i].1[0],
-            unfairness: scored[i].1[1],
+            makespan_s: scored[i].1.makespan_s,
+            mean_delay_s: scored[i].1.mean_delay_s,
+            unfairness: scored[i].1.objectives[1],
             recommended: Some(k) == choice,
-            infeasible_fraction: scored[i].2,
+            infeasible_fraction: scored[i].1.infeasible,
         })
         .collect();
     let report = SearchReport {

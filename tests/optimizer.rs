@@ -327,6 +327,27 @@ fn the_study_can_score_sbo_by_mean_delay_instead_of_makespan() {
             .collect()
     };
     assert_ne!(fronts(&makespan), fronts(&mean_delay));
+    // Each set is non-dominated in its own f1 and unfairness, and the re-scoring reports
+    // both throughput measures.
+    for (study, f1) in [(&makespan, "makespan_s"), (&mean_delay, "mean_delay_s")] {
+        for front in fronts(study) {
+            let points: Vec<(f64, f64)> = front
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|p| {
+                    assert!(p["makespan_s"].is_f64() && p["mean_delay_s"].is_f64());
+                    (p[f1].as_f64().unwrap(), p["unfairness"].as_f64().unwrap())
+                })
+                .collect();
+            for a in &points {
+                for b in &points {
+                    let dominates = a.0 <= b.0 && a.1 <= b.1 && (a.0 < b.0 || a.1 < b.1);
+                    assert!(!dominates, "{f1}: {a:?} dominates {b:?}");
+                }
+            }
+        }
+    }
     let o = rosa(&["study", "--scenario", "1", "--throughput", "fastest"]);
     assert_eq!(o.status.code(), Some(2));
 }

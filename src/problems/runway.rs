@@ -29,6 +29,7 @@ use crate::model::{Instance, Schedule};
 use crate::objectives::{Objectives, evaluate, position_shifts};
 use crate::search::{FrequencyMemory, Problem, Sample};
 use crate::sim::engine::{Scratch, Simulator};
+use crate::sim::metrics::RepMetrics;
 use crate::sim::model::{SimLaws, SimModel};
 use crate::sim::random::{Stream, mix64};
 use crate::timetable::{Timetable, TimingPolicy, timetable_sequences};
@@ -77,6 +78,13 @@ impl RunwaySolution {
         }
         pos
     }
+}
+
+/// Mean delay over all flights of a replication, from its per-operation means (`operations`
+/// = how many arrivals and departures were measured).
+pub fn mean_delay(m: &RepMetrics, operations: (f64, f64)) -> f64 {
+    let (a, d) = operations;
+    (m.avg_landing_delay_s * a + m.avg_takeoff_delay_s * d) / (a + d).max(1.0)
 }
 
 /// Union of runways that constrain each other or share a flight (see `RunwayProblem::groups`).
@@ -338,14 +346,18 @@ impl<'a> RunwayProblem<'a> {
         } else {
             0.0
         };
-        let f1 = match self.settings.throughput {
+        [
+            self.throughput(&m) + p,
+            m.unfairness + p * self.settings.penalty_s,
+        ]
+    }
+
+    /// SbO's f1 of one replication, as `settings.throughput` says.
+    pub fn throughput(&self, m: &RepMetrics) -> f64 {
+        match self.settings.throughput {
             Throughput::Makespan => m.makespan_s,
-            Throughput::MeanDelay => {
-                let (a, d) = self.operations;
-                (m.avg_landing_delay_s * a + m.avg_takeoff_delay_s * d) / (a + d).max(1.0)
-            }
-        };
-        [f1 + p, m.unfairness + p * self.settings.penalty_s]
+            Throughput::MeanDelay => mean_delay(m, self.operations),
+        }
     }
 
     /// Sample k: replication k, or the mean of the antithetic pair 2k, 2k + 1.
