@@ -25,6 +25,7 @@ pub mod plots;
 pub mod problems;
 pub mod recording;
 pub mod report;
+pub mod retime;
 pub mod search;
 pub mod sim;
 pub mod solve;

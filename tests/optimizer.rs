@@ -177,16 +177,18 @@ fn deterministic_improves_on_the_constructive_methods_and_rejects_wrong_objectiv
 }
 
 #[test]
-fn deterministic_et_cost_runs_on_or_library_instances() {
+fn deterministic_et_cost_reaches_the_optimum_of_airland1_on_one_and_two_runways() {
     let airland = format!(
         "{}/../shared/data/airland/airland1.txt",
         env!("CARGO_MANIFEST_DIR")
     );
-    let cost = |method: &str| {
+    let cost = |method: &str, runways: &str| {
         let o = rosa(&[
             "optimize",
             "--instance",
             &airland,
+            "--runways",
+            runways,
             "--method",
             method,
             "--budget-evals",
@@ -195,12 +197,16 @@ fn deterministic_et_cost_runs_on_or_library_instances() {
         ]);
         let v = json(&o);
         assert_eq!(v["objective"], "et-cost");
+        assert_eq!(v["violations"].as_array().map(Vec::len), Some(0));
         v["objectives"]["et_cost"].as_f64().unwrap()
     };
-    let (det, greedy) = (cost("deterministic"), cost("greedy"));
-    assert!(det <= greedy, "deterministic {det} vs greedy {greedy}");
-    // airland1's optimum is 700 on one runway.
-    assert!(det >= 700.0 - 1e-6);
+    // Known optima (Beasley et al. 2000): 700 on one runway, 90 on two. Greedy needs early
+    // landings it cannot time, so it stays above.
+    for (runways, optimum) in [("1", 700.0), ("2", 90.0)] {
+        let (det, greedy) = (cost("deterministic", runways), cost("greedy", runways));
+        assert!((det - optimum).abs() < 1e-6, "{runways} runway(s): {det}");
+        assert!(greedy > optimum, "{runways} runway(s): greedy {greedy}");
+    }
 }
 
 #[test]

@@ -376,6 +376,55 @@ fn a_transplant_changes_only_its_own_independent_runway_group() {
     }
 }
 
+/// A random OR-Library-style instance (text, as the files are): `n` planes with time windows
+/// around their targets, E/T weights and a non-triangular separation matrix.
+fn airland_text(n: usize, seed: u64) -> String {
+    let mut rng = Lcg(seed | 1);
+    let mut text = format!("{n} 0\n");
+    for i in 0..n {
+        let target = 200 + rng.below(600);
+        let earliest = target - rng.below(120);
+        let latest = target + 200 + rng.below(600);
+        text += &format!(
+            "0 {earliest} {target} {latest} {} {}\n",
+            1 + rng.below(9),
+            1 + rng.below(9)
+        );
+        let row: Vec<String> = (0..n)
+            .map(|j| {
+                if i == j {
+                    "99999".to_string()
+                } else {
+                    rng.below(90).to_string()
+                }
+            })
+            .collect();
+        text += &(row.join(" ") + "\n");
+    }
+    text
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(128))]
+
+    /// Exact retiming of fixed sequences never costs more, keeps every flight on its runway
+    /// and place, and passes the checker.
+    #[test]
+    fn et_cost_retiming_is_clean_and_never_worse(n in 1usize..12, runways in 1usize..3, seed in any::<u64>()) {
+        let instance = rosa::io::airland::parse(&airland_text(n, seed), "random.txt", "random", runways).unwrap();
+        let g = greedy(&instance, &GreedyConfig::default(), TimingPolicy::NotBeforeTarget);
+        prop_assume!(g.is_feasible());
+        let before = rosa::objectives::evaluate(&instance, &g.schedule).et_cost.unwrap();
+        if let Some(better) = rosa::retime::retime_et_cost(&instance, &g) {
+            let after = rosa::objectives::evaluate(&instance, &better.schedule).et_cost.unwrap();
+            prop_assert!(after < before);
+            prop_assert_eq!(better.schedule.sequences(runways), g.schedule.sequences(runways));
+            let violations = check(&instance, &better.schedule);
+            prop_assert!(violations.is_empty(), "{:?}", violations);
+        }
+    }
+}
+
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(48))]
 

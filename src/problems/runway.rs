@@ -378,6 +378,13 @@ impl<'a> RunwayProblem<'a> {
     /// constructive method timed it): its objectives, why it is rejected if it is, and its
     /// simulation model if it is not.
     pub fn assess(&self, timetable: Timetable) -> Prepared {
+        // The OR-Library cost: the cheapest times for these sequences, not the greedy ones.
+        let timetable = match self.scoring {
+            Scoring::EtCost => {
+                crate::retime::retime_et_cost(self.instance, &timetable).unwrap_or(timetable)
+            }
+            _ => timetable,
+        };
         let objectives = evaluate(self.instance, &timetable.schedule);
         let over_shift = self.settings.max_position_shift.map_or(0, |mps| {
             position_shifts(self.instance, &timetable.schedule)
