@@ -68,10 +68,10 @@ fn sbo_with_an_evaluation_budget_is_reproducible_and_recommends_one_pareto_membe
         pareto.iter().filter(|p| p["recommended"] == true).count(),
         1
     );
-    // Mutually non-dominated.
+    // Mutually non-dominated in f1 (the shipped `optimizer.throughput`, mean delay) and f2.
     let f = |p: &Value| {
         (
-            p["makespan_s"].as_f64().unwrap(),
+            p["mean_delay_s"].as_f64().unwrap(),
             p["unfairness"].as_f64().unwrap(),
         )
     };
