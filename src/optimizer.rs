@@ -12,9 +12,7 @@ use serde::Serialize;
 use crate::config::RosaConfig;
 use crate::heuristics::{fcfs, greedy};
 use crate::model::Instance;
-use crate::problems::runway::{
-    Prepared, RunwayProblem, RunwaySettings, RunwaySolution, Scoring, mean_delay,
-};
+use crate::problems::runway::{Prepared, RunwayProblem, RunwaySettings, RunwaySolution, Scoring};
 use crate::search::pareto::non_dominated_sort;
 use crate::search::{Budget, Problem, SedrParams, run};
 use crate::sim::engine::Scratch;
@@ -212,8 +210,7 @@ fn rescore(
     antithetic: bool,
     count: u64,
 ) -> Rescored {
-    let instance = problem.instance();
-    let sim = Simulator::new(instance, model);
+    let sim = Simulator::new(problem.instance(), model);
     let reps: Vec<RepMetrics> = (0..count)
         .into_par_iter()
         .map_init(Scratch::default, |scratch, rep| {
@@ -222,16 +219,10 @@ fn rescore(
         .collect();
     let k = count.max(1) as f64;
     let mean = |f: &dyn Fn(&RepMetrics) -> f64| reps.iter().map(f).sum::<f64>() / k;
-    let arrivals = instance
-        .flights
-        .iter()
-        .filter(|f| f.operation == crate::model::Operation::Arrival)
-        .count() as f64;
-    let operations = (arrivals, instance.flights.len() as f64 - arrivals);
     Rescored {
         objectives: [mean(&|m| problem.throughput(m)), mean(&|m| m.unfairness)],
         makespan_s: mean(&|m| m.makespan_s),
-        mean_delay_s: mean(&|m| mean_delay(m, operations)),
+        mean_delay_s: mean(&|m| problem.mean_delay(m)),
         infeasible: reps.iter().filter(|m| m.infeasible).count() as f64 / k,
     }
 }

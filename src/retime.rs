@@ -12,7 +12,7 @@
 
 use microlp::{ComparisonOp, OptimizationDirection, Problem};
 
-use crate::model::{Instance, Schedule};
+use crate::model::Instance;
 use crate::objectives::evaluate;
 use crate::timetable::Timetable;
 
@@ -35,8 +35,12 @@ pub fn retime_et_cost(instance: &Instance, timetable: &Timetable) -> Option<Time
         return None; // nothing to gain
     }
     let mut times: Vec<f64> = vec![f64::NAN; instance.flights.len()];
-    for sequence in schedule.sequences(instance.runways.len()).iter() {
-        let runway_times = solve_runway(instance, schedule, sequence)?;
+    for (runway, sequence) in schedule
+        .sequences(instance.runways.len())
+        .iter()
+        .enumerate()
+    {
+        let runway_times = solve_runway(instance, runway, sequence)?;
         for (&f, t) in sequence.iter().zip(runway_times) {
             times[f] = t;
         }
@@ -52,10 +56,9 @@ pub fn retime_et_cost(instance: &Instance, timetable: &Timetable) -> Option<Time
     })
 }
 
-/// The required gap from leader `a` to follower `b` on one runway (separation and the
+/// The required gap from leader `a` to follower `b` on `runway` (separation and the
 /// leader's occupancy).
-fn gap(instance: &Instance, schedule: &Schedule, a: usize, b: usize) -> f64 {
-    let runway = schedule.slot_of(a).map_or(0, |s| s.runway);
+fn gap(instance: &Instance, runway: usize, a: usize, b: usize) -> f64 {
     let sep = instance
         .separation
         .required_gap(&instance.op_ref(a, runway), &instance.op_ref(b, runway))
@@ -64,7 +67,7 @@ fn gap(instance: &Instance, schedule: &Schedule, a: usize, b: usize) -> f64 {
 }
 
 /// Optimal times of one runway's sequence, in sequence order.
-fn solve_runway(instance: &Instance, schedule: &Schedule, sequence: &[usize]) -> Option<Vec<f64>> {
+fn solve_runway(instance: &Instance, runway: usize, sequence: &[usize]) -> Option<Vec<f64>> {
     let m = sequence.len();
     if m == 0 {
         return Some(Vec::new());
@@ -74,7 +77,7 @@ fn solve_runway(instance: &Instance, schedule: &Schedule, sequence: &[usize]) ->
             (0..m)
                 .map(|j| {
                     if i < j {
-                        gap(instance, schedule, sequence[i], sequence[j])
+                        gap(instance, runway, sequence[i], sequence[j])
                     } else {
                         0.0
                     }

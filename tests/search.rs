@@ -68,10 +68,7 @@ fn the_shipped_tuning_finds_the_zdt3_front_in_30_dimensions() {
 
 #[test]
 fn elite_resampling_samples_only_would_be_archive_members_further() {
-    let spy = Spy {
-        inner: BenchmarkProblem::new(Function::parse("ff2").unwrap(), 0.1, 8),
-        evaluated: Mutex::new(Vec::new()),
-    };
+    let spy = Spy::new("ff2", 0.1, 8);
     let params = SearchParams {
         sedr: Some(rosa::search::SedrParams {
             t_min: 1,
@@ -121,6 +118,15 @@ struct Spy {
     evaluated: Mutex<Vec<u64>>,
 }
 
+impl Spy {
+    fn new(function: &str, noise_var: f64, seed: u64) -> Spy {
+        Spy {
+            inner: BenchmarkProblem::new(Function::parse(function).unwrap(), noise_var, seed),
+            evaluated: Mutex::new(Vec::new()),
+        }
+    }
+}
+
 impl Problem for Spy {
     type Solution = Vec<f64>;
     fn objectives(&self) -> usize {
@@ -162,10 +168,7 @@ impl Problem for Spy {
 
 #[test]
 fn no_solution_is_evaluated_twice_and_no_pair_combined_twice() {
-    let spy = Spy {
-        inner: BenchmarkProblem::new(Function::parse("zdt3-2").unwrap(), 0.05, 4),
-        evaluated: Mutex::new(Vec::new()),
-    };
+    let spy = Spy::new("zdt3-2", 0.05, 4);
     let outcome = run(
         &spy,
         &SearchParams {
@@ -193,10 +196,7 @@ fn no_solution_is_evaluated_twice_and_no_pair_combined_twice() {
 
 #[test]
 fn with_resampling_every_sample_counts_against_the_budget() {
-    let spy = Spy {
-        inner: BenchmarkProblem::new(Function::parse("ff2").unwrap(), 0.1, 5),
-        evaluated: Mutex::new(Vec::new()),
-    };
+    let spy = Spy::new("ff2", 0.1, 5);
     let params = SearchParams {
         sedr: Some(rosa::search::SedrParams {
             t_min: 3,

@@ -80,13 +80,6 @@ impl RunwaySolution {
     }
 }
 
-/// Mean delay over all flights of a replication, from its per-operation means (`operations`
-/// = how many arrivals and departures were measured).
-pub fn mean_delay(m: &RepMetrics, operations: (f64, f64)) -> f64 {
-    let (a, d) = operations;
-    (m.avg_landing_delay_s * a + m.avg_takeoff_delay_s * d) / (a + d).max(1.0)
-}
-
 /// Union of runways that constrain each other or share a flight (see `RunwayProblem::groups`).
 fn runway_groups(instance: &Instance, runways_for: &[Vec<u8>]) -> Vec<usize> {
     let n = instance.runways.len();
@@ -356,8 +349,14 @@ impl<'a> RunwayProblem<'a> {
     pub fn throughput(&self, m: &RepMetrics) -> f64 {
         match self.settings.throughput {
             Throughput::Makespan => m.makespan_s,
-            Throughput::MeanDelay => mean_delay(m, self.operations),
+            Throughput::MeanDelay => self.mean_delay(m),
         }
+    }
+
+    /// Mean delay over the window's flights of one replication, from its per-operation means.
+    pub fn mean_delay(&self, m: &RepMetrics) -> f64 {
+        let (a, d) = self.operations;
+        (m.avg_landing_delay_s * a + m.avg_takeoff_delay_s * d) / (a + d).max(1.0)
     }
 
     /// Sample k: replication k, or the mean of the antithetic pair 2k, 2k + 1.

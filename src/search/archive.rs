@@ -47,30 +47,6 @@ impl<S: Clone> Archive<S> {
         })
     }
 
-    /// Removes and returns the members that `objectives` dominates.
-    pub fn take_dominated_by(&mut self, objectives: &[f64]) -> Vec<Member<S>> {
-        let (taken, kept): (Vec<_>, Vec<_>) = std::mem::take(&mut self.members)
-            .into_iter()
-            .partition(|m| compare(objectives, &m.objectives) == Dominance::Dominates);
-        self.members = kept;
-        taken
-    }
-
-    /// Per objective, the spread (max − min) of the members' objectives; zeros when empty.
-    pub fn extent(&self, objectives: usize) -> Vec<f64> {
-        (0..objectives)
-            .map(|i| {
-                let (lo, hi) = self
-                    .members
-                    .iter()
-                    .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), m| {
-                        (lo.min(m.objectives[i]), hi.max(m.objectives[i]))
-                    });
-                (hi - lo).max(0.0)
-            })
-            .collect()
-    }
-
     /// Offers a member; returns whether it was kept. A member equal to or dominated by one
     /// already held is refused; members it dominates leave.
     pub fn offer(&mut self, candidate: &Member<S>) -> bool {

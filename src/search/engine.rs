@@ -242,13 +242,7 @@ impl<P: Problem> Search<'_, P> {
             {
                 break;
             }
-            let key = Sample {
-                index: moments.n,
-                global: self.evaluations,
-            };
-            let f = self.problem.sample(&prepared, key);
-            self.evaluations += 1;
-            moments.add(&f);
+            self.draw_sample(&prepared, &mut moments);
         }
         if let Some(cap) = sedr.and_then(|s| s.elite_cap) {
             self.sample_elite(&prepared, &mut moments, cap);
@@ -268,14 +262,19 @@ impl<P: Problem> Search<'_, P> {
     /// would still be admitted, up to `cap` samples in all (see [`SedrParams::elite_cap`]).
     fn sample_elite(&mut self, prepared: &P::Prepared, moments: &mut Moments, cap: u32) {
         while moments.n < cap && !self.exhausted() && self.archive.would_accept(&moments.means()) {
-            let key = Sample {
-                index: moments.n,
-                global: self.evaluations,
-            };
-            let f = self.problem.sample(prepared, key);
-            self.evaluations += 1;
-            moments.add(&f);
+            self.draw_sample(prepared, moments);
         }
+    }
+
+    /// One more sample of a solution: the next index for it, counted against the budget.
+    fn draw_sample(&mut self, prepared: &P::Prepared, moments: &mut Moments) {
+        let key = Sample {
+            index: moments.n,
+            global: self.evaluations,
+        };
+        let f = self.problem.sample(prepared, key);
+        self.evaluations += 1;
+        moments.add(&f);
     }
 
     fn diversify(&mut self, count: usize) -> Vec<Member<P::Solution>> {
