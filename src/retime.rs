@@ -5,6 +5,13 @@
 //! program: minimise Σ g·earliness + h·tardiness subject to every flight in [ready, due] and
 //! every ordered pair on a runway at least its separation (and the leader's occupancy) apart.
 //!
+//! Two solvers, fastest first. With only consecutive gaps the problem is a chain, solved
+//! exactly by dynamic programming over convex piecewise-linear costs (microseconds); when
+//! its times happen to keep every other pair's gap too, they are optimal for the whole
+//! program. Otherwise (separations that are not triangular, as in airland8) a linear program
+//! with the consecutive gaps is solved with `microlp`, and each violated pair's gap is added
+//! as a cutting plane, warm-started, until none is violated.
+//!
 //! Only for instances where runways do not constrain each other and nothing is frozen (the
 //! OR-Library case); elsewhere the timetabler's times stand. The solved times are then pushed
 //! forward once more in sequence order so that every gap holds exactly despite rounding, and
@@ -66,7 +73,9 @@ fn gap(instance: &Instance, runway: usize, a: usize, b: usize) -> f64 {
     sep.max(instance.occupancy_s[a])
 }
 
-/// Optimal times of one runway's sequence, in sequence order.
+/// Optimal times of one runway's sequence, in sequence order: by the chain algorithm when
+/// its answer keeps every pair's gap (then it is optimal for the full program too, having
+/// solved a relaxation of it), else by the linear program.
 fn solve_runway(instance: &Instance, runway: usize, sequence: &[usize]) -> Option<Vec<f64>> {
     let m = sequence.len();
     if m == 0 {
@@ -85,47 +94,34 @@ fn solve_runway(instance: &Instance, runway: usize, sequence: &[usize]) -> Optio
                 .collect()
         })
         .collect();
-    let mut lp = Problem::new(OptimizationDirection::Minimize);
-    let mut t = Vec::with_capacity(m);
-    for &f in sequence {
-        let flight = &instance.flights[f];
-        let cost = flight.cost?;
-        let time = lp.add_var(0.0, (flight.ready_s, flight.due_s));
-        let early = lp.add_var(cost.early, (0.0, f64::INFINITY));
-        let late = lp.add_var(cost.late, (0.0, f64::INFINITY));
-        // early ≥ target − t, late ≥ t − target.
-        lp.add_constraint(
-            [(time, 1.0), (early, 1.0)],
-            ComparisonOp::Ge,
-            flight.target_s,
-        );
-        lp.add_constraint(
-            [(time, 1.0), (late, -1.0)],
-            ComparisonOp::Le,
-            flight.target_s,
-        );
-        t.push(time);
-    }
-    for j in 0..m {
-        for i in 0..j {
-            // Implied when some flight in between already forces at least this gap.
-            let implied = (i + 1..j).any(|k| gaps[i][k] + gaps[k][j] >= gaps[i][j]);
-            if gaps[i][j] > 0.0 && !implied {
-                lp.add_constraint([(t[j], 1.0), (t[i], -1.0)], ComparisonOp::Ge, gaps[i][j]);
-            }
-        }
-    }
-    let solution = match lp.solve().ok()? {
-        microlp::SolveOutcome::Solution(s) => s,
-        microlp::SolveOutcome::Interrupted(_) => return None,
+    let consecutive: Vec<f64> = (1..m).map(|j| gaps[j - 1][j]).collect();
+    let relaxed = solve_chain(instance, sequence, &consecutive);
+    let times = match relaxed {
+        Some(times) if keeps_every_gap(&times, &gaps) => times,
+        relaxed => solve_lp(instance, sequence, &gaps, relaxed.as_deref())?,
     };
-    // Push forward in sequence order so every gap holds exactly.
-    let mut times: Vec<f64> = Vec::with_capacity(m);
-    for j in 0..m {
-        let flight = &instance.flights[sequence[j]];
-        let mut tj = solution[t[j]].max(flight.ready_s);
-        for i in 0..j {
-            tj = tj.max(times[i] + gaps[i][j]);
+    push_forward(instance, sequence, &gaps, &times)
+}
+
+/// Whether `times` (in sequence order) keep every ordered pair's gap.
+fn keeps_every_gap(times: &[f64], gaps: &[Vec<f64>]) -> bool {
+    (0..times.len()).all(|j| (0..j).all(|i| times[j] - times[i] >= gaps[i][j] - 1e-6))
+}
+
+/// Every flight at least at its solved time, its ready time and each leader's gap, so every
+/// gap holds exactly despite the solver's rounding; None if that passes a due time.
+fn push_forward(
+    instance: &Instance,
+    sequence: &[usize],
+    gaps: &[Vec<f64>],
+    solved: &[f64],
+) -> Option<Vec<f64>> {
+    let mut times: Vec<f64> = Vec::with_capacity(sequence.len());
+    for (j, &f) in sequence.iter().enumerate() {
+        let flight = &instance.flights[f];
+        let mut tj = solved[j].max(flight.ready_s);
+        for (i, &ti) in times.iter().enumerate() {
+            tj = tj.max(ti + gaps[i][j]);
         }
         if tj > flight.due_s + 1e-6 {
             return None;
@@ -133,6 +129,181 @@ fn solve_runway(instance: &Instance, runway: usize, sequence: &[usize]) -> Optio
         times.push(tj);
     }
     Some(times)
+}
+
+/// A convex piecewise-linear function of one time on `[lo, hi]`: its slope just right of
+/// `lo` and its kinks (time, slope increase) in time order, all strictly inside.
+struct Convex {
+    lo: f64,
+    hi: f64,
+    slope: f64,
+    kinks: Vec<(f64, f64)>,
+}
+
+impl Convex {
+    fn add_kink(&mut self, x: f64, rise: f64) {
+        if x <= self.lo {
+            self.slope += rise;
+        } else if x < self.hi {
+            let at = self.kinks.partition_point(|&(k, _)| k <= x);
+            self.kinks.insert(at, (x, rise));
+        }
+    }
+
+    /// Restricts the domain to `[lo, hi]`; false if nothing is left.
+    fn clip(&mut self, lo: f64, hi: f64) -> bool {
+        self.lo = self.lo.max(lo);
+        self.hi = self.hi.min(hi);
+        if self.lo > self.hi {
+            return false;
+        }
+        let (lo, hi) = (self.lo, self.hi);
+        let folded: f64 = self.kinks.iter().filter(|k| k.0 <= lo).map(|k| k.1).sum();
+        self.slope += folded;
+        self.kinks.retain(|&(x, _)| x > lo && x < hi);
+        true
+    }
+
+    /// The leftmost minimiser, and how many kinks lie before it.
+    fn argmin(&self) -> (f64, usize) {
+        let mut slope = self.slope;
+        if slope >= 0.0 {
+            return (self.lo, 0);
+        }
+        for (n, &(x, rise)) in self.kinks.iter().enumerate() {
+            slope += rise;
+            if slope >= 0.0 {
+                return (x, n);
+            }
+        }
+        (self.hi, self.kinks.len())
+    }
+
+    /// `t ↦ min over s ≤ t − shift` of the function: flat from the minimiser on, moved
+    /// right by `shift`, with no upper end.
+    fn prefix_min_shifted(&mut self, shift: f64) {
+        let (at, before) = self.argmin();
+        self.kinks.truncate(before);
+        let slope_at_min = self.slope + self.kinks.iter().map(|k| k.1).sum::<f64>();
+        if at > self.lo && slope_at_min < 0.0 {
+            self.kinks.push((at, -slope_at_min));
+        } else if at <= self.lo {
+            self.slope = 0.0;
+        }
+        self.lo += shift;
+        self.hi = f64::INFINITY;
+        for kink in &mut self.kinks {
+            kink.0 += shift;
+        }
+    }
+}
+
+/// Optimal times of a sequence when only consecutive flights' gaps bind: dynamic
+/// programming over convex piecewise-linear costs, O(m²). `F_k(t)`, the cheapest cost of
+/// flights 0..=k with flight k at t, is flight k's own cost plus the prefix minimum of
+/// `F_(k-1)` shifted by the gap; the times follow backwards from each `F_k`'s minimiser.
+fn solve_chain(instance: &Instance, sequence: &[usize], consecutive: &[f64]) -> Option<Vec<f64>> {
+    let mut f = Convex {
+        lo: f64::NEG_INFINITY,
+        hi: f64::INFINITY,
+        slope: 0.0,
+        kinks: Vec::new(),
+    };
+    let mut minimisers = Vec::with_capacity(sequence.len());
+    for (k, &flight) in sequence.iter().enumerate() {
+        if k > 0 {
+            f.prefix_min_shifted(consecutive[k - 1]);
+        }
+        let flight = &instance.flights[flight];
+        let cost = flight.cost?;
+        if !f.clip(flight.ready_s, flight.due_s) {
+            return None;
+        }
+        // Slope −early before the target, +late after it.
+        f.slope -= cost.early;
+        f.add_kink(flight.target_s, cost.early + cost.late);
+        let (at, _) = f.argmin();
+        if !at.is_finite() {
+            return None;
+        }
+        minimisers.push(at);
+    }
+    let mut times = minimisers.clone();
+    for k in (0..times.len().saturating_sub(1)).rev() {
+        times[k] = minimisers[k].min(times[k + 1] - consecutive[k]);
+    }
+    Some(times)
+}
+
+/// Optimal times of a sequence by a linear program in each flight's earliness e and
+/// tardiness l (t = target − e + l, both bounded so that t stays in its window), with the
+/// consecutive gaps and, as cutting planes, the other pairs' gaps only once violated:
+/// first those `hint` (the chain's times) violates, then any the solution violates, each
+/// added to the solved program (warm-started) until none is.
+fn solve_lp(
+    instance: &Instance,
+    sequence: &[usize],
+    gaps: &[Vec<f64>],
+    hint: Option<&[f64]>,
+) -> Option<Vec<f64>> {
+    let m = sequence.len();
+    let mut lp = Problem::new(OptimizationDirection::Minimize);
+    let mut vars = Vec::with_capacity(m);
+    for &f in sequence {
+        let flight = &instance.flights[f];
+        let cost = flight.cost?;
+        let (ready, target, due) = (flight.ready_s, flight.target_s, flight.due_s);
+        let early = lp.add_var(
+            cost.early,
+            ((target - due).max(0.0), (target - ready).max(0.0)),
+        );
+        let late = lp.add_var(
+            cost.late,
+            ((ready - target).max(0.0), (due - target).max(0.0)),
+        );
+        vars.push((early, late, target));
+    }
+    // t_j − t_i ≥ gap, in e and l.
+    let pair = |i: usize, j: usize| {
+        let ((ei, li, ti), (ej, lj, tj)) = (vars[i], vars[j]);
+        (
+            [(ei, 1.0), (li, -1.0), (ej, -1.0), (lj, 1.0)],
+            gaps[i][j] - tj + ti,
+        )
+    };
+    let violated = |times: &[f64]| -> Vec<(usize, usize)> {
+        (0..m)
+            .flat_map(|j| (0..j.saturating_sub(1)).map(move |i| (i, j)))
+            .filter(|&(i, j)| times[j] - times[i] < gaps[i][j] - 1e-6)
+            .collect()
+    };
+    let mut cuts: Vec<(usize, usize)> = (1..m).map(|j| (j - 1, j)).collect();
+    cuts.extend(hint.map(&violated).unwrap_or_default());
+    for (i, j) in cuts {
+        let (expr, rhs) = pair(i, j);
+        lp.add_constraint(expr, ComparisonOp::Ge, rhs);
+    }
+    let times_of = |solution: &microlp::Solution| -> Vec<f64> {
+        vars.iter()
+            .map(|&(e, l, target)| target - solution[e] + solution[l])
+            .collect()
+    };
+    let mut solution = lp.solve().ok()?.into_solution().ok()?;
+    loop {
+        let times = times_of(&solution);
+        let cuts = violated(&times);
+        if cuts.is_empty() {
+            return Some(times);
+        }
+        for (i, j) in cuts {
+            let (expr, rhs) = pair(i, j);
+            solution = solution
+                .add_constraint(expr, ComparisonOp::Ge, rhs)
+                .ok()?
+                .into_solution()
+                .ok()?;
+        }
+    }
 }
 
 #[cfg(test)]
@@ -169,5 +340,77 @@ mod tests {
         assert!(check(&instance, &better.schedule).is_empty());
         // Already optimal times are left alone.
         assert!(retime_et_cost(&instance, &better).is_none());
+    }
+
+    /// The E/T cost of `times` (in sequence order).
+    fn cost(instance: &Instance, sequence: &[usize], times: &[f64]) -> f64 {
+        sequence
+            .iter()
+            .zip(times)
+            .map(|(&f, &t)| {
+                let flight = &instance.flights[f];
+                flight.cost.map_or(0.0, |c| {
+                    c.early * (flight.target_s - t).max(0.0)
+                        + c.late * (t - flight.target_s).max(0.0)
+                })
+            })
+            .sum()
+    }
+
+    /// One runway of `n` planes with random windows, weights and separations (all equal, so
+    /// triangular, or independent per pair).
+    fn random_instance(n: usize, seed: u64, uniform: bool) -> Instance {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand::rngs::StdRng::seed_from_u64(seed);
+        let sep = rng.random_range(0..90);
+        let mut text = format!("{n} 0\n");
+        for i in 0..n {
+            let target = rng.random_range(200..800);
+            let earliest = target - rng.random_range(0..120);
+            let latest = target + 400 + rng.random_range(0..600) + 90 * n as i64;
+            let (g, h) = (rng.random_range(1..10), rng.random_range(1..10));
+            text += &format!("0 {earliest} {target} {latest} {g} {h}\n");
+            let row: Vec<String> = (0..n)
+                .map(|j| match (i == j, uniform) {
+                    (true, _) => "99999".to_string(),
+                    (false, true) => sep.to_string(),
+                    (false, false) => rng.random_range(0..90).to_string(),
+                })
+                .collect();
+            text += &(row.join(" ") + "\n");
+        }
+        airland::parse(&text, "random.txt", "random", 1).unwrap()
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(256))]
+
+        /// The linear program keeps every gap, with or without the chain's hint, at the same
+        /// cost; the chain never costs more, and exactly as much where its times keep every
+        /// gap, which they always do with uniform separations.
+        #[test]
+        fn the_chain_algorithm_matches_the_linear_program(
+            n in 1usize..14, seed in proptest::prelude::any::<u64>(), uniform in proptest::prelude::any::<bool>()
+        ) {
+            let instance = random_instance(n, seed, uniform);
+            let mut sequence: Vec<usize> = (0..n).collect();
+            sequence.sort_by_key(|&f| ((instance.flights[f].target_s as u64) ^ seed) % 97);
+            let gaps: Vec<Vec<f64>> = (0..n)
+                .map(|i| (0..n).map(|j| if i < j { gap(&instance, 0, sequence[i], sequence[j]) } else { 0.0 }).collect())
+                .collect();
+            let consecutive: Vec<f64> = (1..n).map(|j| gaps[j - 1][j]).collect();
+            let chain = solve_chain(&instance, &sequence, &consecutive).unwrap();
+            let lp = solve_lp(&instance, &sequence, &gaps, Some(&chain)).unwrap();
+            proptest::prop_assert!(keeps_every_gap(&lp, &gaps));
+            let (a, b) = (cost(&instance, &sequence, &chain), cost(&instance, &sequence, &lp));
+            // The chain solves a relaxation: never dearer, and equal where it keeps every gap.
+            proptest::prop_assert!(a <= b + 1e-6, "chain {} vs lp {}", a, b);
+            proptest::prop_assert!(!uniform || keeps_every_gap(&chain, &gaps));
+            if keeps_every_gap(&chain, &gaps) {
+                proptest::prop_assert!((a - b).abs() < 1e-6, "chain {} vs lp {}", a, b);
+            }
+            let cold = solve_lp(&instance, &sequence, &gaps, None).unwrap();
+            proptest::prop_assert!((cost(&instance, &sequence, &cold) - b).abs() < 1e-6);
+        }
     }
 }
