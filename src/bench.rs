@@ -1,5 +1,6 @@
-//! `rosa bench airland`: FCFS and greedy on the OR-Library airland instances for every runway
-//! count with a published optimum, side by side with that optimum. The optima are read from
+//! `rosa bench airland`: FCFS and greedy (and, when asked, the deterministic search on seeds
+//! 1..=N) on the OR-Library airland instances for every runway count with a published
+//! optimum, side by side with that optimum. The optima are read from
 //! the data directory's README table (`| airlandN | planes | 1 runway | 2 runways | … |`), so
 //! nothing here is hard-coded.
 
@@ -28,6 +29,27 @@ pub struct AirlandRow {
     pub optimum: f64,
     pub fcfs: MethodResult,
     pub greedy: MethodResult,
+    /// `--method deterministic --objective et-cost`, one run per seed (when asked for).
+    pub deterministic: Option<SearchResult>,
+}
+
+/// A search method's runs on seeds 1..=N.
+#[derive(Debug, Clone, Serialize)]
+pub struct SearchResult {
+    /// Cost per seed, seed 1 first (a cost of an infeasible schedule is marked in `feasible`).
+    pub et_costs: Vec<f64>,
+    pub feasible: Vec<bool>,
+    /// Seeds whose cost is the optimum (within 1e-6).
+    pub at_optimum: usize,
+    pub median_ms: f64,
+    pub evaluations: Vec<u64>,
+}
+
+/// What `rosa bench airland` runs besides FCFS and greedy.
+#[derive(Debug, Clone, Copy)]
+pub struct AirlandSearch {
+    pub seeds: u64,
+    pub budget: crate::optimizer::SearchBudget,
 }
 
 /// `(instance, [(runways, optimum)])` from the README's markdown table.
@@ -76,6 +98,7 @@ pub fn airland(
     dir: &Path,
     config: &RosaConfig,
     repeats: usize,
+    search: Option<AirlandSearch>,
 ) -> Result<Vec<AirlandRow>, BenchError> {
     let readme_path = dir.join("README.md");
     let readme = std::fs::read_to_string(&readme_path)
@@ -112,6 +135,10 @@ pub fn airland(
             };
             let fcfs = run(Method::Fcfs)?;
             let greedy = run(Method::Greedy)?;
+            let deterministic = match search {
+                Some(search) => Some(search_runs(&instance, config, search, optimum)?),
+                None => None,
+            };
             rows.push(AirlandRow {
                 instance: name.clone(),
                 planes: instance.flights.len(),
@@ -119,10 +146,48 @@ pub fn airland(
                 optimum,
                 fcfs,
                 greedy,
+                deterministic,
             });
         }
     }
     Ok(rows)
+}
+
+/// The deterministic et-cost search on `instance`, once per seed 1..=N.
+fn search_runs(
+    instance: &crate::model::Instance,
+    config: &RosaConfig,
+    search: AirlandSearch,
+    optimum: f64,
+) -> Result<SearchResult, BenchError> {
+    let mut result = SearchResult {
+        et_costs: Vec::new(),
+        feasible: Vec::new(),
+        at_optimum: 0,
+        median_ms: 0.0,
+        evaluations: Vec::new(),
+    };
+    let mut times = Vec::new();
+    for seed in 1..=search.seeds.max(1) {
+        let request = Request {
+            method: Method::Deterministic,
+            objective: Objective::EtCost,
+            seed,
+            budget: search.budget,
+            laws: None,
+        };
+        let outcome = solve(instance, &request, config)?;
+        let et_cost = outcome.objectives.et_cost.unwrap_or(f64::NAN);
+        result.at_optimum += usize::from(outcome.feasible() && et_cost <= optimum + 1e-6);
+        result.et_costs.push(et_cost);
+        result.feasible.push(outcome.feasible());
+        result
+            .evaluations
+            .push(outcome.search.as_ref().map_or(0, |s| s.evaluations));
+        times.push(outcome.elapsed_ms);
+    }
+    result.median_ms = median(times);
+    Ok(result)
 }
 
 /// `rosa bench sim`: replication throughput for a generated IAD window.

@@ -609,7 +609,8 @@ enum BenchCommand {
         #[arg(long)]
         json: bool,
     },
-    /// FCFS and greedy et-cost on OR-Library airland1–8 against the published optima.
+    /// FCFS and greedy et-cost on OR-Library airland1–8 against the published optima (and the
+    /// deterministic search with --deterministic).
     Airland {
         /// Directory with airlandN.txt and the README.md optima table.
         #[arg(long, default_value = "../shared/data/airland")]
@@ -617,6 +618,14 @@ enum BenchCommand {
         /// Timed repeats per run (the median is reported).
         #[arg(long, default_value_t = 5)]
         repeat: usize,
+        /// Also run `--method deterministic --objective et-cost` on seeds 1..=--seeds, with
+        /// the budget given (default: `optimizer.budget_ms`).
+        #[arg(long)]
+        deterministic: bool,
+        #[arg(long, default_value_t = 1)]
+        seeds: u64,
+        #[command(flatten)]
+        budget: BudgetArgs,
         #[arg(long)]
         json: bool,
     },
@@ -1074,8 +1083,23 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
             );
             Ok(ExitCode::SUCCESS)
         }
-        Command::Bench(BenchCommand::Airland { data, repeat, json }) => {
-            let rows = bench::airland(&data, &config, repeat).map_err(|e| match e {
+        Command::Bench(BenchCommand::Airland {
+            data,
+            repeat,
+            deterministic,
+            seeds,
+            budget,
+            json,
+        }) => {
+            let search = if deterministic {
+                Some(bench::AirlandSearch {
+                    seeds,
+                    budget: budget.resolve(&config)?,
+                })
+            } else {
+                None
+            };
+            let rows = bench::airland(&data, &config, repeat, search).map_err(|e| match e {
                 bench::BenchError::Unsafe(u) => anyhow::Error::from(u),
                 other => bad(other),
             })?;

@@ -132,8 +132,9 @@ pub fn violations_text(violations: &[Violation]) -> String {
 
 /// `rosa bench airland` table.
 pub fn airland_table(rows: &[AirlandRow]) -> String {
+    let searched = rows.iter().any(|r| r.deterministic.is_some());
     let mut out = format!(
-        "{:<9} {:>6} {:>3} {:>8} | {:>10} {:>8} {:>9} | {:>10} {:>8} {:>9}\n",
+        "{:<9} {:>6} {:>3} {:>8} | {:>10} {:>8} {:>9} | {:>10} {:>8} {:>9}",
         "instance",
         "planes",
         "R",
@@ -145,6 +146,13 @@ pub fn airland_table(rows: &[AirlandRow]) -> String {
         "gap %",
         "greedy ms"
     );
+    if searched {
+        out += &format!(
+            " | {:>10} {:>10} {:>8} {:>7}",
+            "det best", "det worst", "optimal", "det ms"
+        );
+    }
+    out += "\n";
     let gap = |g: Option<f64>| g.map_or("-".to_string(), |g| format!("{g:.1}"));
     let cost = |c: f64, feasible: bool| {
         if feasible {
@@ -155,7 +163,7 @@ pub fn airland_table(rows: &[AirlandRow]) -> String {
     };
     for r in rows {
         out += &format!(
-            "{:<9} {:>6} {:>3} {:>8.0} | {:>10} {:>8} {:>9.3} | {:>10} {:>8} {:>9.3}\n",
+            "{:<9} {:>6} {:>3} {:>8.0} | {:>10} {:>8} {:>9.3} | {:>10} {:>8} {:>9.3}",
             r.instance,
             r.planes,
             r.runways,
@@ -167,9 +175,41 @@ pub fn airland_table(rows: &[AirlandRow]) -> String {
             gap(r.greedy.gap_percent),
             r.greedy.median_ms
         );
+        if let Some(d) = &r.deterministic {
+            let pick = |best: bool| {
+                let runs = d.et_costs.iter().zip(&d.feasible);
+                let chosen = if best {
+                    runs.min_by(|a, b| a.0.total_cmp(b.0))
+                } else {
+                    runs.max_by(|a, b| a.0.total_cmp(b.0))
+                };
+                chosen.map_or("-".to_string(), |(&c, &f)| cost(c, f))
+            };
+            out += &format!(
+                " | {:>10} {:>10} {:>8} {:>7.0}",
+                pick(true),
+                pick(false),
+                format!("{}/{}", d.at_optimum, d.et_costs.len()),
+                d.median_ms
+            );
+        }
+        out += "\n";
     }
     if rows.iter().any(|r| !r.fcfs.feasible || !r.greedy.feasible) {
         out += "* = infeasible (a flight past its latest time)\n";
+    }
+    if searched {
+        let hit: usize = rows
+            .iter()
+            .filter_map(|r| r.deterministic.as_ref())
+            .map(|d| d.at_optimum)
+            .sum();
+        let runs: usize = rows
+            .iter()
+            .filter_map(|r| r.deterministic.as_ref())
+            .map(|d| d.et_costs.len())
+            .sum();
+        out += &format!("deterministic at the optimum: {hit} of {runs} runs\n");
     }
     out
 }

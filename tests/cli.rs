@@ -481,10 +481,16 @@ fn bench_airland_compares_with_the_optima() {
         data.to_str().unwrap(),
         "--repeat",
         "1",
+        "--deterministic",
+        "--seeds",
+        "2",
+        "--budget-evals",
+        "150",
         "--json",
     ]));
     let rows = rows.as_array().unwrap();
     assert_eq!(rows.len(), 25);
+    let mut optimal = 0;
     for row in rows {
         let optimum = row["optimum"].as_f64().unwrap();
         for method in ["fcfs", "greedy"] {
@@ -493,7 +499,26 @@ fn bench_airland_compares_with_the_optima() {
                 "{row}"
             );
         }
+        // The search starts from greedy and keeps its best: never worse, never below the
+        // optimum, and the optimum count matches the costs.
+        let det = &row["deterministic"];
+        let costs: Vec<f64> = det["et_costs"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|c| c.as_f64().unwrap())
+            .collect();
+        assert_eq!(costs.len(), 2, "{row}");
+        let greedy = row["greedy"]["et_cost"].as_f64().unwrap();
+        for &c in &costs {
+            assert!(c >= optimum - 1e-6 && c <= greedy + 1e-6, "{row}");
+        }
+        let hits = costs.iter().filter(|&&c| c <= optimum + 1e-6).count();
+        assert_eq!(det["at_optimum"].as_u64().unwrap() as usize, hits, "{row}");
+        optimal += hits;
     }
+    // Exact retiming finds most optima even on this tiny budget (airland1 on 3 runways is 0).
+    assert!(optimal >= 10, "{optimal} of 50 runs optimal");
 }
 
 const SIM_KEYS: [&str; 8] = [

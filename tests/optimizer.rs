@@ -45,6 +45,7 @@ fn sbo_with_an_evaluation_budget_is_reproducible_and_recommends_one_pareto_membe
             ])
             .env("RAYON_NUM_THREADS", threads)
             .current_dir(env!("CARGO_MANIFEST_DIR"))
+            .current_dir(env!("CARGO_MANIFEST_DIR"))
             .output()
             .unwrap();
         json(&o)
@@ -207,6 +208,48 @@ fn deterministic_et_cost_reaches_the_optimum_of_airland1_on_one_and_two_runways(
         assert!((det - optimum).abs() < 1e-6, "{runways} runway(s): {det}");
         assert!(greedy > optimum, "{runways} runway(s): greedy {greedy}");
     }
+}
+
+/// The deterministic et-cost search prepares (retimes) neighbours on all threads; the result
+/// must not depend on how many there are.
+#[test]
+fn deterministic_et_cost_does_not_depend_on_the_thread_count() {
+    let airland = format!(
+        "{}/../shared/data/airland/airland5.txt",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    let run = |threads: &str| {
+        let o = Command::new(env!("CARGO_BIN_EXE_rosa"))
+            .args([
+                "optimize",
+                "--instance",
+                &airland,
+                "--runways",
+                "2",
+                "--method",
+                "deterministic",
+                "--budget-evals",
+                "1500",
+                "--seed",
+                "3",
+                "--json",
+            ])
+            .env("RAYON_NUM_THREADS", threads)
+            .current_dir(env!("CARGO_MANIFEST_DIR"))
+            .output()
+            .unwrap();
+        let mut v = json(&o);
+        v.as_object_mut().unwrap().remove("elapsed_ms");
+        (
+            v["slots"].clone(),
+            v["objectives"].clone(),
+            v["candidates"].clone(),
+        )
+    };
+    let one = run("1");
+    assert_eq!(one, run("2"));
+    assert_eq!(one, run("3"));
+    assert!(one.0.as_array().is_some_and(|s| s.len() == 20), "{one:?}");
 }
 
 #[test]

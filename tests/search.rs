@@ -116,6 +116,8 @@ fn elite_resampling_samples_only_would_be_archive_members_further() {
 struct Spy {
     inner: BenchmarkProblem,
     evaluated: Mutex<Vec<u64>>,
+    /// Ask the engine to prepare batches on the thread pool.
+    parallel: bool,
 }
 
 impl Spy {
@@ -123,6 +125,7 @@ impl Spy {
         Spy {
             inner: BenchmarkProblem::new(Function::parse(function).unwrap(), noise_var, seed),
             evaluated: Mutex::new(Vec::new()),
+            parallel: false,
         }
     }
 }
@@ -159,11 +162,41 @@ impl Problem for Spy {
     fn prepare(&self, s: &Vec<f64>) -> Vec<f64> {
         s.clone()
     }
+    fn prepare_in_parallel(&self) -> bool {
+        self.parallel
+    }
     /// Records every sample drawn.
     fn sample(&self, s: &Vec<f64>, sample: rosa::search::Sample) -> Vec<f64> {
         self.evaluated.lock().unwrap().push(self.inner.hash(s));
         self.inner.sample(s, sample)
     }
+}
+
+/// Preparing neighbours and children in parallel batches changes nothing: the same samples
+/// of the same solutions in the same order, the same archive, on any pool.
+#[test]
+fn parallel_preparation_draws_the_same_samples_in_the_same_order() {
+    let go = |parallel: bool, threads: usize| {
+        let spy = Spy {
+            parallel,
+            ..Spy::new("zdt3-2", 0.05, 6)
+        };
+        let outcome = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap()
+            .install(|| run(&spy, &shipped_params(), budget(4000), 6));
+        let archive: Vec<Vec<f64>> = outcome
+            .archive
+            .iter()
+            .map(|m| m.objectives.clone())
+            .collect();
+        (spy.evaluated.into_inner().unwrap(), archive)
+    };
+    let serial = go(false, 2);
+    assert_eq!(serial.0.len(), 4000);
+    assert_eq!(serial, go(true, 2));
+    assert_eq!(serial, go(true, 3));
 }
 
 #[test]

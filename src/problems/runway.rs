@@ -505,6 +505,12 @@ impl Problem for RunwayProblem<'_> {
         if self.simulated() { 2 } else { 1 }
     }
 
+    /// The exact E/T retiming is most of a candidate's cost; elsewhere timetabling is cheap
+    /// next to the simulation (or to a thread hand-off).
+    fn prepare_in_parallel(&self) -> bool {
+        matches!(self.scoring, Scoring::EtCost)
+    }
+
     /// The seeds first, then each seed perturbed by a few moves, every move the least
     /// frequent (by the memory) of three drawn.
     fn generate(&self, index: usize, rng: &mut StdRng, memory: &FrequencyMemory) -> RunwaySolution {

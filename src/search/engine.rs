@@ -23,6 +23,7 @@
 
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
+use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::collections::{HashSet, VecDeque};
 use std::time::{Duration, Instant};
@@ -210,6 +211,15 @@ impl<P: Problem> Search<'_, P> {
     /// Evaluates a solution not seen before (SEDR samples when configured) and offers it to
     /// the archive. None when visited already or out of budget.
     fn evaluate(&mut self, solution: P::Solution) -> Option<Member<P::Solution>> {
+        self.evaluate_prepared(solution, None)
+    }
+
+    /// [`Self::evaluate`] with the preparation already done (by [`Self::prepare_batch`]).
+    fn evaluate_prepared(
+        &mut self,
+        solution: P::Solution,
+        prepared: Option<P::Prepared>,
+    ) -> Option<Member<P::Solution>> {
         if self.exhausted() {
             return None;
         }
@@ -218,7 +228,7 @@ impl<P: Problem> Search<'_, P> {
             return None;
         }
         let k = self.problem.objectives();
-        let prepared = self.problem.prepare(&solution);
+        let prepared = prepared.unwrap_or_else(|| self.problem.prepare(&solution));
         let exact = self.problem.exact(&prepared);
         let sedr = self.params.sedr.filter(|_| !exact);
         // The first t_min samples are due whatever they show: draw them as one batch.
@@ -256,6 +266,33 @@ impl<P: Problem> Search<'_, P> {
         };
         self.archive.offer(&member);
         Some(member)
+    }
+
+    /// The solutions of a batch, each with its preparation done on the thread pool when the
+    /// problem asks for it and the solution is new (first of its hash, not visited): what
+    /// [`Self::evaluate_prepared`] then takes in order, exactly as if it prepared each itself.
+    fn prepare_batch(
+        &self,
+        solutions: Vec<P::Solution>,
+    ) -> Vec<(P::Solution, Option<P::Prepared>)> {
+        if !self.problem.prepare_in_parallel() || solutions.len() < 2 {
+            return solutions.into_iter().map(|s| (s, None)).collect();
+        }
+        let mut seen = HashSet::new();
+        let fresh: Vec<bool> = solutions
+            .iter()
+            .map(|s| {
+                let hash = self.problem.hash(s);
+                !self.visited.contains(&hash) && seen.insert(hash)
+            })
+            .collect();
+        let problem = self.problem;
+        let prepared: Vec<Option<P::Prepared>> = solutions
+            .par_iter()
+            .zip(fresh.par_iter())
+            .map(|(s, &fresh)| fresh.then(|| problem.prepare(s)))
+            .collect();
+        solutions.into_iter().zip(prepared).collect()
     }
 
     /// Samples a would-be archive member further, one sample at a time while its estimate
@@ -321,9 +358,12 @@ impl<P: Problem> Search<'_, P> {
             let moves =
                 self.problem
                     .neighbours(&current.solution, self.params.neighbours, &mut self.rng);
+            let (attributes, solutions): (Vec<u64>, Vec<P::Solution>) = moves.into_iter().unzip();
             let mut candidates: Vec<(u64, Member<P::Solution>)> = Vec::new();
-            for (attribute, solution) in moves {
-                if let Some(m) = self.evaluate(solution) {
+            for (attribute, (solution, prepared)) in
+                attributes.into_iter().zip(self.prepare_batch(solutions))
+            {
+                if let Some(m) = self.evaluate_prepared(solution, prepared) {
                     let aspiration = dominates(&m.objectives, &best.objectives);
                     if !tabu.contains(&attribute) || aspiration {
                         candidates.push((attribute, m));
@@ -361,12 +401,19 @@ impl<P: Problem> Search<'_, P> {
                 self.problem
                     .neighbours(&current.solution, self.params.neighbours, &mut self.rng);
             let mut improved = None;
-            for (_, solution) in moves {
-                if let Some(m) = self.evaluate(solution)
-                    && dominates(&m.objectives, &current.objectives)
-                {
-                    improved = Some(m);
-                    break;
+            // First improvement: prepare one neighbour per thread at a time, so a early hit
+            // wastes no more than the other threads' work.
+            let mut moves = moves.into_iter().map(|(_, s)| s).peekable();
+            let threads = rayon::current_num_threads().max(1);
+            'descent: while moves.peek().is_some() {
+                let chunk: Vec<P::Solution> = moves.by_ref().take(threads).collect();
+                for (solution, prepared) in self.prepare_batch(chunk) {
+                    if let Some(m) = self.evaluate_prepared(solution, prepared)
+                        && dominates(&m.objectives, &current.objectives)
+                    {
+                        improved = Some(m);
+                        break 'descent;
+                    }
                 }
             }
             match improved {
@@ -476,8 +523,9 @@ impl<P: Problem> Search<'_, P> {
         refset: &mut [Member<P::Solution>],
     ) -> bool {
         let mut entered = false;
-        for child in self.problem.combine(a, b, &mut self.rng) {
-            if let Some(m) = self.evaluate(child) {
+        let children = self.problem.combine(a, b, &mut self.rng);
+        for (child, prepared) in self.prepare_batch(children) {
+            if let Some(m) = self.evaluate_prepared(child, prepared) {
                 let m = if self.params.improve_combined {
                     self.local_search(m)
                 } else {

@@ -70,9 +70,16 @@ pub trait Problem: Sync {
 
     /// What evaluating a solution needs once, whatever the number of samples (for the
     /// runways: the timetable and the simulation model).
-    type Prepared;
+    type Prepared: Send;
 
     fn prepare(&self, solution: &Self::Solution) -> Self::Prepared;
+
+    /// True when preparing is costly enough (an exact retiming, say) that the engine should
+    /// prepare a batch of neighbours or children on all threads before it goes through them
+    /// in order. The outcome is the same either way; only unneeded preparations are wasted.
+    fn prepare_in_parallel(&self) -> bool {
+        false
+    }
 
     /// True when every sample of this solution gives the same values (the engine then takes
     /// one): e.g. a schedule rejected before any simulation.
