@@ -391,6 +391,8 @@ pub struct StudyBenchRow {
     pub sbo_better_than_deterministic: usize,
     /// The published SbO change against FCFS, in percent.
     pub published_sbo_vs_fcfs_pct: Option<f64>,
+    /// Seed 1 first: `[fcfs, deterministic, sbo]`, each the mean over the replications.
+    pub per_seed: Vec<Vec<f64>>,
 }
 
 /// Runs the study for each scenario and seeds `1..=seeds`.
@@ -459,6 +461,7 @@ pub fn study(
                     .filter(|_| metric != "compute_s_per_window")
                     .map(|p| pct(p[2][k], p[0][k]))
                     .filter(|v| v.is_finite()),
+                per_seed: per_seed.clone(),
             });
         }
         debug_assert_eq!(METHODS.len(), 3);

@@ -400,3 +400,49 @@ fn the_study_can_score_sbo_by_mean_delay_instead_of_makespan() {
     let o = rosa(&["study", "--scenario", "1", "--throughput", "fastest"]);
     assert_eq!(o.status.code(), Some(2));
 }
+
+/// `rosa bench study` aggregates per-seed studies: the means, the "better on k seeds" counts
+/// and the percentages follow from the per-seed values it reports.
+#[test]
+fn bench_study_rows_follow_from_their_per_seed_values() {
+    let rows = json(&rosa(&[
+        "bench",
+        "study",
+        "--scenarios",
+        "2",
+        "--seeds",
+        "2",
+        "--reps",
+        "4",
+        "--budget-evals",
+        "150",
+        "--json",
+    ]));
+    let rows = rows.as_array().unwrap();
+    assert!(rows.iter().any(|r| r["metric"] == "makespan_s"));
+    for row in rows {
+        let per_seed: Vec<Vec<f64>> = row["per_seed"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|s| {
+                s.as_array()
+                    .unwrap()
+                    .iter()
+                    .map(|v| v.as_f64().unwrap())
+                    .collect()
+            })
+            .collect();
+        assert_eq!(per_seed.len(), 2, "{row}");
+        for (k, method) in ["fcfs", "deterministic", "sbo"].iter().enumerate() {
+            let mean = (per_seed[0][k] + per_seed[1][k]) / 2.0;
+            assert!((row[method].as_f64().unwrap() - mean).abs() < 1e-9, "{row}");
+        }
+        let better = per_seed.iter().filter(|s| s[2] < s[0]).count() as u64;
+        assert_eq!(row["sbo_better_than_fcfs"].as_u64(), Some(better), "{row}");
+        if let Some(pct) = row["sbo_vs_fcfs_pct"].as_f64() {
+            let (f, s) = (row["fcfs"].as_f64().unwrap(), row["sbo"].as_f64().unwrap());
+            assert!((pct - 100.0 * (s - f) / f.abs()).abs() < 1e-9, "{row}");
+        }
+    }
+}
