@@ -210,12 +210,13 @@ fn deterministic_et_cost_reaches_the_optimum_of_airland1_on_one_and_two_runways(
     }
 }
 
-/// The deterministic et-cost search prepares (retimes) neighbours on all threads; the result
-/// must not depend on how many there are.
+/// The deterministic et-cost search prepares (retimes) neighbours on all threads once they
+/// prove slow (airland8 on one runway: a linear program each); the result must not depend on
+/// how many threads there are.
 #[test]
 fn deterministic_et_cost_does_not_depend_on_the_thread_count() {
     let airland = format!(
-        "{}/../shared/data/airland/airland5.txt",
+        "{}/../shared/data/airland/airland8.txt",
         env!("CARGO_MANIFEST_DIR")
     );
     let run = |threads: &str| {
@@ -225,7 +226,7 @@ fn deterministic_et_cost_does_not_depend_on_the_thread_count() {
                 "--instance",
                 &airland,
                 "--runways",
-                "2",
+                "1",
                 "--method",
                 "deterministic",
                 "--budget-evals",
@@ -249,7 +250,7 @@ fn deterministic_et_cost_does_not_depend_on_the_thread_count() {
     let one = run("1");
     assert_eq!(one, run("2"));
     assert_eq!(one, run("3"));
-    assert!(one.0.as_array().is_some_and(|s| s.len() == 20), "{one:?}");
+    assert!(one.0.as_array().is_some_and(|s| s.len() == 50), "{one:?}");
 }
 
 #[test]

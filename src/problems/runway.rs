@@ -174,7 +174,17 @@ pub struct RunwayProblem<'a> {
     /// Per runway, its independent group: runways are grouped when one constrains the
     /// other or a flight may use either, so no flight and no separation links two groups.
     groups: Vec<usize>,
+    /// Preparations timed so far and their total nanoseconds (whether batches are worth
+    /// handing to other threads; the results never depend on it).
+    prepare_timing: (AtomicU64, AtomicU64),
 }
+
+/// Preparations timed before deciding, and the mean a preparation must take for a batch to
+/// go to the thread pool: waking a worker costs tens of microseconds on this machine, so
+/// airland8 on one runway (≈ 120 µs, mostly the linear program) gains and on two runways
+/// (≈ 40 µs, the chain) loses.
+const PREPARE_SAMPLE: u64 = 64;
+const PARALLEL_PREPARE_NS: u64 = 80_000;
 
 /// Why a candidate was rejected before simulation.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -233,6 +243,7 @@ impl<'a> RunwayProblem<'a> {
                 .collect(),
             runways_for,
             replications: AtomicU64::new(0),
+            prepare_timing: (AtomicU64::new(0), AtomicU64::new(0)),
             operations: (
                 instance
                     .flights
@@ -505,10 +516,14 @@ impl Problem for RunwayProblem<'_> {
         if self.simulated() { 2 } else { 1 }
     }
 
-    /// The exact E/T retiming is most of a candidate's cost; elsewhere timetabling is cheap
-    /// next to the simulation (or to a thread hand-off).
+    /// Only for the exact E/T retiming, and only once preparations prove slow enough to be
+    /// worth a thread hand-off; elsewhere timetabling is cheap next to the simulation.
     fn prepare_in_parallel(&self) -> bool {
+        let (count, total) = &self.prepare_timing;
+        let n = count.load(Ordering::Relaxed);
         matches!(self.scoring, Scoring::EtCost)
+            && n >= PREPARE_SAMPLE
+            && total.load(Ordering::Relaxed) / n >= PARALLEL_PREPARE_NS
     }
 
     /// The seeds first, then each seed perturbed by a few moves, every move the least
@@ -628,10 +643,15 @@ impl Problem for RunwayProblem<'_> {
     }
 
     fn prepare(&self, s: &RunwaySolution) -> Prepared {
+        let started = std::time::Instant::now();
         let sequences = s.sequences(self.instance.runways.len());
         let timetable = timetable_sequences(self.instance, &sequences, self.policy)
             .expect("solutions keep every flight once on a runway that takes it");
-        self.assess(timetable)
+        let prepared = self.assess(timetable);
+        let (count, total) = &self.prepare_timing;
+        count.fetch_add(1, Ordering::Relaxed);
+        total.fetch_add(started.elapsed().as_nanos() as u64, Ordering::Relaxed);
+        prepared
     }
 
     fn exact(&self, p: &Prepared) -> bool {
