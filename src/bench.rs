@@ -168,7 +168,7 @@ fn search_runs(
         evaluations: Vec::new(),
     };
     let mut times = Vec::new();
-    for seed in 1..=search.seeds.max(1) {
+    for seed in 1..=search.seeds {
         let request = Request {
             method: Method::Deterministic,
             objective: Objective::EtCost,

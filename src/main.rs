@@ -1091,6 +1091,16 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
             budget,
             json,
         }) => {
+            if !deterministic
+                && (seeds != 1 || budget.budget_evals.is_some() || budget.budget_ms.is_some())
+            {
+                return Err(bad(
+                    "--seeds, --budget-evals and --budget-ms apply to the search: add --deterministic",
+                ));
+            }
+            if seeds == 0 {
+                return Err(bad("--seeds must be at least 1"));
+            }
             let search = if deterministic {
                 Some(bench::AirlandSearch {
                     seeds,

@@ -785,3 +785,17 @@ fn bench_score_measures_other_optimisers_solutions() {
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("solutions.json:1"), "{}", stderr(&o));
 }
+
+#[test]
+fn bench_airland_rejects_search_flags_without_the_search() {
+    let o = rosa(&["bench", "airland", "--seeds", "3"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("--deterministic"), "{}", stderr(&o));
+    let o = rosa(&["bench", "airland", "--deterministic", "--seeds", "0"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("--seeds must be at least 1"),
+        "{}",
+        stderr(&o)
+    );
+}
