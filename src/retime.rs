@@ -103,9 +103,19 @@ fn solve_runway(instance: &Instance, runway: usize, sequence: &[usize]) -> Optio
     push_forward(instance, sequence, &gaps, &times)
 }
 
+/// The ordered pairs `(i, j)`, i before j, whose gap `times` (in sequence order) break.
+fn violated_pairs<'a>(
+    times: &'a [f64],
+    gaps: &'a [Vec<f64>],
+) -> impl Iterator<Item = (usize, usize)> + 'a {
+    (0..times.len())
+        .flat_map(|j| (0..j).map(move |i| (i, j)))
+        .filter(|&(i, j)| times[j] - times[i] < gaps[i][j] - 1e-6)
+}
+
 /// Whether `times` (in sequence order) keep every ordered pair's gap.
 fn keeps_every_gap(times: &[f64], gaps: &[Vec<f64>]) -> bool {
-    (0..times.len()).all(|j| (0..j).all(|i| times[j] - times[i] >= gaps[i][j] - 1e-6))
+    violated_pairs(times, gaps).next().is_none()
 }
 
 /// Every flight at least at its solved time, its ready time and each leader's gap, so every
@@ -228,9 +238,10 @@ fn solve_chain(instance: &Instance, sequence: &[usize], consecutive: &[f64]) -> 
         }
         minimisers.push(at);
     }
-    let mut times = minimisers.clone();
+    // Backwards: each flight at its own minimiser unless its follower needs it earlier.
+    let mut times = minimisers;
     for k in (0..times.len().saturating_sub(1)).rev() {
-        times[k] = minimisers[k].min(times[k + 1] - consecutive[k]);
+        times[k] = times[k].min(times[k + 1] - consecutive[k]);
     }
     Some(times)
 }
@@ -271,10 +282,10 @@ fn solve_lp(
             gaps[i][j] - tj + ti,
         )
     };
+    // The consecutive gaps are constraints from the start.
     let violated = |times: &[f64]| -> Vec<(usize, usize)> {
-        (0..m)
-            .flat_map(|j| (0..j.saturating_sub(1)).map(move |i| (i, j)))
-            .filter(|&(i, j)| times[j] - times[i] < gaps[i][j] - 1e-6)
+        violated_pairs(times, gaps)
+            .filter(|&(i, j)| j > i + 1)
             .collect()
     };
     let mut cuts: Vec<(usize, usize)> = (1..m).map(|j| (j - 1, j)).collect();
