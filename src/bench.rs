@@ -393,6 +393,13 @@ pub struct StudyBenchRow {
     pub published_sbo_vs_fcfs_pct: Option<f64>,
     /// Seed 1 first: `[fcfs, deterministic, sbo]`, each the mean over the replications.
     pub per_seed: Vec<Vec<f64>>,
+    /// Makespan only: the mean over the seeds of the lowest makespan any schedule can reach
+    /// (`Study::makespan_bound_s`), and its change against FCFS's mean in percent — the most
+    /// any method could gain.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub bound: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub bound_vs_fcfs_pct: Option<f64>,
 }
 
 /// Runs the study for each scenario and seeds `1..=seeds`.
@@ -409,6 +416,7 @@ pub fn study(
     for &scenario in scenarios {
         // [metric][seed][method]
         let mut values = vec![Vec::new(); TABLE_METRICS.len() + 1];
+        let mut bounds = Vec::new();
         for seed in 1..=seeds {
             let params = StudyParams {
                 scenario,
@@ -418,6 +426,7 @@ pub fn study(
                 window_s: config.traffic.window_s,
             };
             let study = run_study(config, airport, &params)?;
+            bounds.push(study.makespan_bound_s());
             for (k, metric) in TABLE_METRICS.iter().enumerate() {
                 values[k].push(
                     study
@@ -445,6 +454,8 @@ pub fn study(
             let mean = |m: usize| per_seed.iter().map(|v| v[m]).sum::<f64>() / n;
             let (fcfs, det, sbo) = (mean(0), mean(1), mean(2));
             let pct = |a: f64, b: f64| 100.0 * (a - b) / b.abs();
+            let bound = (metric == "makespan_s" && !bounds.is_empty())
+                .then(|| bounds.iter().sum::<f64>() / bounds.len() as f64);
             rows.push(StudyBenchRow {
                 scenario,
                 metric: metric.to_string(),
@@ -462,6 +473,8 @@ pub fn study(
                     .map(|p| pct(p[2][k], p[0][k]))
                     .filter(|v| v.is_finite()),
                 per_seed: per_seed.clone(),
+                bound,
+                bound_vs_fcfs_pct: bound.map(|b| pct(b, fcfs)),
             });
         }
         debug_assert_eq!(METHODS.len(), 3);

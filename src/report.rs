@@ -383,6 +383,7 @@ pub fn study_json(study: &crate::study::Study) -> Value {
         "budget": p.budget,
         "flights": study.day.flights.len(),
         "flights_in_period": study.in_period.iter().filter(|x| **x).count(),
+        "makespan_bound_s": study.makespan_bound_s(),
         "methods": methods,
         "published": published,
     })
@@ -462,6 +463,13 @@ pub fn study_table(study: &crate::study::Study) -> String {
             }
             out += "\n";
         }
+        let bound = study.makespan_bound_s();
+        let base = value(fcfs, "makespan_s");
+        out += &format!(
+            "\nmakespan bound {bound:.1} s (latest ready time of the period's flights; no schedule \
+             finishes earlier): {:+.1}% vs FCFS at best\n",
+            100.0 * (bound - base) / base.abs()
+        );
     }
     for m in &study.methods {
         if !m.day_violations.is_empty() {
@@ -479,7 +487,7 @@ pub fn study_table(study: &crate::study::Study) -> String {
 /// `rosa bench study` without `--json`.
 pub fn study_bench_table(rows: &[crate::bench::StudyBenchRow]) -> String {
     let mut out = format!(
-        "{:<3} {:<22} {:>5} {:>10} {:>10} {:>10} {:>9} {:>9} {:>11} {:>9}\n",
+        "{:<3} {:<22} {:>5} {:>10} {:>10} {:>10} {:>9} {:>9} {:>11} {:>9} {:>11}\n",
         "sc",
         "metric",
         "seeds",
@@ -489,11 +497,12 @@ pub fn study_bench_table(rows: &[crate::bench::StudyBenchRow]) -> String {
         "SbO/FCFS",
         "published",
         "SbO<FCFS",
-        "SbO<det"
+        "SbO<det",
+        "bound/FCFS"
     );
     for r in rows {
         out += &format!(
-            "{:<3} {:<22} {:>5} {:>10.1} {:>10.1} {:>10.1} {:>9} {:>9} {:>11} {:>9}\n",
+            "{:<3} {:<22} {:>5} {:>10.1} {:>10.1} {:>10.1} {:>9} {:>9} {:>11} {:>9} {:>11}\n",
             r.scenario,
             r.metric,
             r.seeds,
@@ -506,6 +515,8 @@ pub fn study_bench_table(rows: &[crate::bench::StudyBenchRow]) -> String {
                 .map_or("—".to_string(), |p| format!("{p:+.1}%")),
             format!("{}/{}", r.sbo_better_than_fcfs, r.seeds),
             format!("{}/{}", r.sbo_better_than_deterministic, r.seeds),
+            r.bound_vs_fcfs_pct
+                .map_or("—".to_string(), |p| format!("{p:+.1}%")),
         );
     }
     out

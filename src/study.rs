@@ -115,6 +115,22 @@ pub struct Study {
     pub methods: Vec<MethodResult>,
 }
 
+impl Study {
+    /// The latest ready time among the period's flights: no checker-clean schedule starts
+    /// that flight earlier, and the simulation never starts an operation before its planned
+    /// time, so no method's simulated makespan can be lower. It measures the headroom the
+    /// traffic leaves any optimizer against FCFS.
+    pub fn makespan_bound_s(&self) -> f64 {
+        self.day
+            .flights
+            .iter()
+            .zip(&self.in_period)
+            .filter(|(_, measured)| **measured)
+            .map(|(f, _)| f.ready_s)
+            .fold(f64::NEG_INFINITY, f64::max)
+    }
+}
+
 #[derive(Debug, thiserror::Error)]
 pub enum StudyError {
     #[error("{0}")]
