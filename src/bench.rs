@@ -389,10 +389,20 @@ pub struct StudyBenchRow {
     pub sbo_vs_fcfs_pct: Option<f64>,
     pub sbo_better_than_fcfs: usize,
     pub sbo_better_than_deterministic: usize,
+    /// Seeds on which SbO is better (worse) than the peer beyond the 95 % interval of the
+    /// paired difference over the replications; the other seeds are ties within the noise.
+    pub sbo_significantly_better_than_fcfs: usize,
+    pub sbo_significantly_worse_than_fcfs: usize,
+    pub sbo_significantly_better_than_deterministic: usize,
+    pub sbo_significantly_worse_than_deterministic: usize,
     /// The published SbO change against FCFS, in percent.
     pub published_sbo_vs_fcfs_pct: Option<f64>,
     /// Seed 1 first: `[fcfs, deterministic, sbo]`, each the mean over the replications.
     pub per_seed: Vec<Vec<f64>>,
+    /// Seed 1 first: SbO − FCFS and SbO − deterministic as `[mean, ci95]` of the paired
+    /// per-replication difference (absent for compute time).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub per_seed_differences: Vec<[[f64; 2]; 2]>,
     /// Makespan only: the mean over the seeds of the lowest makespan any schedule can reach
     /// (`Study::makespan_bound_s`), and its change against FCFS's mean in percent — the most
     /// any method could gain.
@@ -417,6 +427,8 @@ pub fn study(
         // [metric][seed][method]
         let mut values = vec![Vec::new(); TABLE_METRICS.len() + 1];
         let mut bounds = Vec::new();
+        // [metric][seed]: SbO − FCFS, SbO − deterministic.
+        let mut differences = vec![Vec::new(); TABLE_METRICS.len()];
         for seed in 1..=seeds {
             let params = StudyParams {
                 scenario,
@@ -427,7 +439,13 @@ pub fn study(
             };
             let study = run_study(config, airport, &params)?;
             bounds.push(study.makespan_bound_s());
+            let (fcfs, det, sbo) = (&study.methods[0], &study.methods[1], &study.methods[2]);
             for (k, metric) in TABLE_METRICS.iter().enumerate() {
+                let pair = |base| {
+                    sbo.difference(base, metric)
+                        .map_or([f64::NAN; 2], |d| [d.mean, d.ci95])
+                };
+                differences[k].push([pair(fcfs), pair(det)]);
                 values[k].push(
                     study
                         .methods
@@ -454,6 +472,20 @@ pub fn study(
             let mean = |m: usize| per_seed.iter().map(|v| v[m]).sum::<f64>() / n;
             let (fcfs, det, sbo) = (mean(0), mean(1), mean(2));
             let pct = |a: f64, b: f64| 100.0 * (a - b) / b.abs();
+            let diffs = differences.get(k).cloned().unwrap_or_default();
+            let significant = |peer: usize, better: bool| {
+                diffs
+                    .iter()
+                    .filter(|d| {
+                        let [mean, ci] = d[peer];
+                        if better {
+                            mean + ci < 0.0
+                        } else {
+                            mean - ci > 0.0
+                        }
+                    })
+                    .count()
+            };
             let bound = (metric == "makespan_s" && !bounds.is_empty())
                 .then(|| bounds.iter().sum::<f64>() / bounds.len() as f64);
             rows.push(StudyBenchRow {
@@ -468,11 +500,16 @@ pub fn study(
                     .filter(|v| v.is_finite()),
                 sbo_better_than_fcfs: per_seed.iter().filter(|v| v[2] < v[0]).count(),
                 sbo_better_than_deterministic: per_seed.iter().filter(|v| v[2] < v[1]).count(),
+                sbo_significantly_better_than_fcfs: significant(0, true),
+                sbo_significantly_worse_than_fcfs: significant(0, false),
+                sbo_significantly_better_than_deterministic: significant(1, true),
+                sbo_significantly_worse_than_deterministic: significant(1, false),
                 published_sbo_vs_fcfs_pct: published(scenario)
                     .filter(|_| metric != "compute_s_per_window")
                     .map(|p| pct(p[2][k], p[0][k]))
                     .filter(|v| v.is_finite()),
                 per_seed: per_seed.clone(),
+                per_seed_differences: diffs,
                 bound,
                 bound_vs_fcfs_pct: bound.map(|b| pct(b, fcfs)),
             });

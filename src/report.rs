@@ -361,6 +361,15 @@ pub fn study_json(study: &crate::study::Study) -> Value {
         );
         entry.insert("windows".into(), json!(m.windows));
         entry.insert("day_violations".into(), json!(m.day_violations));
+        if let Some(fcfs) = study.methods.first().filter(|f| f.method != m.method) {
+            let mut diffs = serde_json::Map::new();
+            for name in crate::study::TABLE_METRICS {
+                if let Some(d) = m.difference(fcfs, name) {
+                    diffs.insert(name.into(), json!({"mean": d.mean, "ci95": d.ci95}));
+                }
+            }
+            entry.insert("vs_fcfs".into(), Value::Object(diffs));
+        }
         methods.insert(m.method.name().to_string(), Value::Object(entry));
     }
     let published = crate::study::published(p.scenario).map(|rows| {
@@ -446,9 +455,9 @@ pub fn study_table(study: &crate::study::Study) -> String {
     if let Some(fcfs) = study.methods.first() {
         out += "\nchange vs FCFS          ";
         for m in &study.methods[1..] {
-            out += &format!(" {:<24}", m.method.name());
+            out += &format!(" {:>24}", m.method.name());
         }
-        out += "\n";
+        out += "   (± 95 % interval of the paired difference)\n";
         for name in [
             "makespan_s",
             "avg_landing_delay_s",
@@ -459,7 +468,14 @@ pub fn study_table(study: &crate::study::Study) -> String {
             out += &format!("{name:<24}");
             let base = value(fcfs, name);
             for m in &study.methods[1..] {
-                out += &format!(" {:>+23.1}%", 100.0 * (value(m, name) - base) / base.abs());
+                // The paired interval (same streams) says whether the change is real.
+                let ci = m.difference(fcfs, name).map_or(f64::NAN, |d| d.ci95);
+                let cell = format!(
+                    "{:+.1}% ±{:.1}",
+                    100.0 * (value(m, name) - base) / base.abs(),
+                    100.0 * ci / base.abs()
+                );
+                out += &format!(" {cell:>24}");
             }
             out += "\n";
         }
@@ -484,10 +500,11 @@ pub fn study_table(study: &crate::study::Study) -> String {
     out
 }
 
-/// `rosa bench study` without `--json`.
+/// `rosa bench study` without `--json`. "sig b/w": seeds where SbO is better / worse than the
+/// peer beyond the 95 % interval of the paired difference.
 pub fn study_bench_table(rows: &[crate::bench::StudyBenchRow]) -> String {
     let mut out = format!(
-        "{:<3} {:<22} {:>5} {:>10} {:>10} {:>10} {:>9} {:>9} {:>11} {:>9} {:>11}\n",
+        "{:<3} {:<22} {:>5} {:>10} {:>10} {:>10} {:>9} {:>9} {:>11} {:>9} {:>13} {:>12} {:>11}\n",
         "sc",
         "metric",
         "seeds",
@@ -498,11 +515,13 @@ pub fn study_bench_table(rows: &[crate::bench::StudyBenchRow]) -> String {
         "published",
         "SbO<FCFS",
         "SbO<det",
+        "sig b/w FCFS",
+        "sig b/w det",
         "bound/FCFS"
     );
     for r in rows {
         out += &format!(
-            "{:<3} {:<22} {:>5} {:>10.1} {:>10.1} {:>10.1} {:>9} {:>9} {:>11} {:>9} {:>11}\n",
+            "{:<3} {:<22} {:>5} {:>10.1} {:>10.1} {:>10.1} {:>9} {:>9} {:>11} {:>9} {:>13} {:>12} {:>11}\n",
             r.scenario,
             r.metric,
             r.seeds,
@@ -515,6 +534,15 @@ pub fn study_bench_table(rows: &[crate::bench::StudyBenchRow]) -> String {
                 .map_or("—".to_string(), |p| format!("{p:+.1}%")),
             format!("{}/{}", r.sbo_better_than_fcfs, r.seeds),
             format!("{}/{}", r.sbo_better_than_deterministic, r.seeds),
+            format!(
+                "{}/{}",
+                r.sbo_significantly_better_than_fcfs, r.sbo_significantly_worse_than_fcfs
+            ),
+            format!(
+                "{}/{}",
+                r.sbo_significantly_better_than_deterministic,
+                r.sbo_significantly_worse_than_deterministic
+            ),
             r.bound_vs_fcfs_pct
                 .map_or("—".to_string(), |p| format!("{p:+.1}%")),
         );

@@ -17,7 +17,7 @@ use crate::checker::check;
 use crate::config::RosaConfig;
 use crate::model::{FrozenOp, Instance, Schedule, Slot};
 use crate::optimizer::{ParetoPoint, SearchBudget};
-use crate::sim::metrics::Summary;
+use crate::sim::metrics::{METRICS, Summary, summarise};
 use crate::sim::model::SimLaws;
 use crate::sim::{Evaluation, SimModel, Simulator, evaluate};
 use crate::solve::{Method, Objective, Request, UnsafeSchedule, solve};
@@ -98,6 +98,24 @@ impl MethodResult {
             .iter()
             .find(|(n, _)| *n == metric)
             .map(|(_, s)| *s)
+    }
+
+    /// This method minus `base` on `metric`, replication by replication: both were simulated
+    /// on the same streams (common random numbers), so the paired difference's interval says
+    /// whether the two really differ. `None` for an unknown metric or unpaired evaluations.
+    pub fn difference(&self, base: &MethodResult, metric: &str) -> Option<Summary> {
+        let (_, read) = METRICS.iter().find(|(n, _)| *n == metric)?;
+        let (a, b) = (&self.evaluation, &base.evaluation);
+        if a.seed != b.seed || a.replication_metrics.len() != b.replication_metrics.len() {
+            return None;
+        }
+        let diffs: Vec<f64> = a
+            .replication_metrics
+            .iter()
+            .zip(&b.replication_metrics)
+            .map(|(x, y)| read(x) - read(y))
+            .collect();
+        Some(summarise(&diffs, a.antithetic))
     }
 
     pub fn compute_s_per_window(&self) -> f64 {

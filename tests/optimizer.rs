@@ -285,6 +285,18 @@ fn study_prints_every_method_and_writes_the_plots() {
             fastest >= bound,
             "{method}: {fastest} below the bound {bound}"
         );
+        // Paired differences against FCFS: their mean is the difference of the means.
+        if method == "fcfs" {
+            assert!(m.get("vs_fcfs").is_none());
+        } else {
+            for metric in ["makespan_s", "avg_landing_delay_s", "max_takeoff_delay_s"] {
+                let d = &m["vs_fcfs"][metric];
+                let expected =
+                    m[metric].as_f64().unwrap() - a["methods"]["fcfs"][metric].as_f64().unwrap();
+                assert!((d["mean"].as_f64().unwrap() - expected).abs() < 1e-6, "{d}");
+                assert!(d["ci95"].as_f64().unwrap() >= 0.0, "{d}");
+            }
+        }
         for metric in [
             "makespan_s",
             "avg_takeoff_delay_s",
@@ -462,6 +474,30 @@ fn bench_study_rows_follow_from_their_per_seed_values() {
         }
         let better = per_seed.iter().filter(|s| s[2] < s[0]).count() as u64;
         assert_eq!(row["sbo_better_than_fcfs"].as_u64(), Some(better), "{row}");
+        if row["metric"] == "compute_s_per_window" {
+            assert!(row.get("per_seed_differences").is_none(), "{row}");
+            continue;
+        }
+        // Per seed, the paired difference's mean is the difference of the means; a seed counts
+        // as significant only when the interval excludes zero.
+        let diffs = row["per_seed_differences"].as_array().unwrap();
+        assert_eq!(diffs.len(), 2, "{row}");
+        let (mut sig_better, mut sig_worse) = (0, 0);
+        for (seed, d) in per_seed.iter().zip(diffs) {
+            let (mean, ci) = (d[0][0].as_f64().unwrap(), d[0][1].as_f64().unwrap());
+            assert!((mean - (seed[2] - seed[0])).abs() < 1e-6, "{row}");
+            sig_better += (mean + ci < 0.0) as u64;
+            sig_worse += (mean - ci > 0.0) as u64;
+        }
+        assert_eq!(
+            row["sbo_significantly_better_than_fcfs"].as_u64(),
+            Some(sig_better)
+        );
+        assert_eq!(
+            row["sbo_significantly_worse_than_fcfs"].as_u64(),
+            Some(sig_worse)
+        );
+        assert!(sig_better <= better, "{row}");
         if let Some(pct) = row["sbo_vs_fcfs_pct"].as_f64() {
             let (f, s) = (row["fcfs"].as_f64().unwrap(), row["sbo"].as_f64().unwrap());
             assert!((pct - 100.0 * (s - f) / f.abs()).abs() < 1e-9, "{row}");

@@ -141,6 +141,9 @@ pub struct Evaluation {
     pub seed: u64,
     pub antithetic: bool,
     pub summaries: Vec<(&'static str, crate::sim::metrics::Summary)>,
+    /// Each replication's measures, in replication order (replication k of two evaluations
+    /// with the same seed ran on the same streams, so they can be compared pairwise).
+    pub replication_metrics: Vec<RepMetrics>,
     pub events_per_replication: f64,
     pub elapsed_ms: f64,
     /// Per flight, over replications: mean realised start and mean delay (start − target).
@@ -231,6 +234,7 @@ pub fn evaluate(sim: &Simulator, seed: u64, antithetic: bool, count: u64) -> Eva
         seed,
         antithetic,
         summaries: crate::sim::metrics::summarise_all(&metrics, antithetic),
+        replication_metrics: metrics,
         events_per_replication: reps.iter().map(|r| r.0.events as f64).sum::<f64>() / k,
         elapsed_ms,
         mean_start_s,
