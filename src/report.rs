@@ -388,6 +388,7 @@ pub fn study_json(study: &crate::study::Study) -> Value {
         "scenario": p.scenario,
         "seed": p.seed,
         "reps": p.replications,
+        "per_flight": study_per_flight(study),
         "window_minutes": p.window_s / 60.0,
         "budget": p.budget,
         "flights": study.day.flights.len(),
@@ -396,6 +397,52 @@ pub fn study_json(study: &crate::study::Study) -> Value {
         "methods": methods,
         "published": published,
     })
+}
+
+/// The hour's flights, each with every method's plan (runway, position, planned start) and
+/// the mean simulated delay over the replications: which flights a method moved, and what it
+/// cost them.
+fn study_per_flight(study: &crate::study::Study) -> Value {
+    let day = &study.day;
+    let plans: Vec<Vec<Option<&crate::model::Slot>>> = study
+        .methods
+        .iter()
+        .map(|m| {
+            let mut by_flight = vec![None; day.flights.len()];
+            for slot in &m.schedule.slots {
+                if let Some(entry) = by_flight.get_mut(slot.flight) {
+                    *entry = Some(slot);
+                }
+            }
+            by_flight
+        })
+        .collect();
+    let rows: Vec<Value> = day
+        .flights
+        .iter()
+        .enumerate()
+        .filter(|(j, _)| study.in_period[*j])
+        .map(|(j, f)| {
+            let mut row = json!({
+                "id": f.id,
+                "operation": f.operation.to_string(),
+                "wake_class": day.classes.name(f.wake_class),
+                "ready_s": f.ready_s,
+                "target_s": f.target_s,
+            });
+            for (m, plan) in study.methods.iter().zip(&plans) {
+                let slot = plan[j];
+                row[m.method.name()] = json!({
+                    "runway": slot.map(|s| day.runways[s.runway].id.clone()),
+                    "position": slot.map(|s| s.position),
+                    "planned_s": slot.map(|s| s.time_s),
+                    "mean_delay_s": m.evaluation.mean_delay_s.get(j),
+                });
+            }
+            row
+        })
+        .collect();
+    Value::Array(rows)
 }
 
 /// `rosa study` without `--json`: the SPEC §5 table, rosa beside the published figures.

@@ -318,6 +318,33 @@ fn study_prints_every_method_and_writes_the_plots() {
             "{method} makespan {makespan}"
         );
     }
+    // Per flight of the hour: every method's plan (never before the flight is ready), and the
+    // flights' mean delays average to the method's mean landing delay.
+    let per_flight = a["per_flight"].as_array().unwrap();
+    assert_eq!(
+        Some(per_flight.len() as u64),
+        a["flights_in_period"].as_u64()
+    );
+    for method in ["fcfs", "deterministic", "sbo"] {
+        let landings: Vec<f64> = per_flight
+            .iter()
+            .filter(|f| f["operation"] == "arrival")
+            .map(|f| f[method]["mean_delay_s"].as_f64().unwrap())
+            .collect();
+        let mean = landings.iter().sum::<f64>() / landings.len() as f64;
+        let reported = a["methods"][method]["avg_landing_delay_s"]
+            .as_f64()
+            .unwrap();
+        assert!(
+            (mean - reported).abs() < 1e-6,
+            "{method}: {mean} vs {reported}"
+        );
+        for f in per_flight {
+            let planned = f[method]["planned_s"].as_f64().unwrap();
+            assert!(planned >= f["ready_s"].as_f64().unwrap() - 1e-6, "{f}");
+            assert!(f[method]["runway"].is_string(), "{f}");
+        }
+    }
     let sbo_windows = a["methods"]["sbo"]["windows"].as_array().unwrap();
     assert!(
         sbo_windows
