@@ -183,6 +183,14 @@ impl Default for OptimizerConfig {
     }
 }
 
+/// `rosa study` and `rosa bench study`.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct StudyConfig {
+    /// When the FCFS baseline plans each flight (SPEC §4.1 leaves "earliest feasible" open).
+    pub fcfs_timing: crate::study::FcfsTiming,
+}
+
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct RosaConfig {
@@ -198,6 +206,7 @@ pub struct RosaConfig {
     pub day: crate::day::DayConfig,
     pub run: RunConfig,
     pub adapter: crate::adapters::AdapterConfig,
+    pub study: StudyConfig,
     /// Directory holding `airports/`; None = the shipped defaults compiled into the binary.
     #[serde(skip)]
     pub dir: Option<PathBuf>,

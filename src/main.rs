@@ -347,23 +347,31 @@ struct StudyArgs {
     #[arg(long)]
     plots: Option<PathBuf>,
     #[command(flatten)]
-    throughput: ThroughputArg,
+    overrides: StudyOverrides,
     #[arg(long)]
     json: bool,
 }
 
-/// SbO's first objective, overriding `optimizer.throughput`.
+/// The study's config overrides: SbO's first objective (`optimizer.throughput`) and the FCFS
+/// baseline's timing (`study.fcfs_timing`).
 #[derive(Args, Clone)]
-struct ThroughputArg {
+struct StudyOverrides {
     /// SbO's f1: mean-delay (the default) or makespan (SPEC §1).
     #[arg(long, value_parser = ["makespan", "mean-delay"])]
     throughput: Option<String>,
+    /// FCFS plans each flight from its ready time (earliest, the default) or never before its
+    /// target (target: the tower without a planner).
+    #[arg(long, value_parser = ["earliest", "target"])]
+    fcfs_timing: Option<String>,
 }
 
-impl ThroughputArg {
+impl StudyOverrides {
     fn apply(&self, config: &mut RosaConfig) -> anyhow::Result<()> {
         if let Some(name) = &self.throughput {
             config.optimizer.throughput = serde_json::from_value(serde_json::json!(name))?;
+        }
+        if let Some(name) = &self.fcfs_timing {
+            config.study.fcfs_timing = serde_json::from_value(serde_json::json!(name))?;
         }
         Ok(())
     }
@@ -564,7 +572,7 @@ enum BenchCommand {
         #[command(flatten)]
         budget: BudgetArgs,
         #[command(flatten)]
-        throughput: ThroughputArg,
+        overrides: StudyOverrides,
         #[arg(long)]
         json: bool,
     },
@@ -729,7 +737,7 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Simulate(args) => simulate(args, &config),
         Command::Study(args) => {
             let mut config = config;
-            args.throughput.apply(&mut config)?;
+            args.overrides.apply(&mut config)?;
             study(args, &config)
         }
         Command::Run(args) => run_all(args, config),
@@ -953,11 +961,11 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
             seeds,
             reps,
             budget,
-            throughput,
+            overrides,
             json,
         }) => {
             let mut config = config;
-            throughput.apply(&mut config)?;
+            overrides.apply(&mut config)?;
             if seeds == 0 || reps == 0 {
                 return Err(bad("--seeds and --reps must be at least 1"));
             }

@@ -391,6 +391,7 @@ pub fn study_json(study: &crate::study::Study) -> Value {
         "per_flight": study_per_flight(study),
         "window_minutes": p.window_s / 60.0,
         "budget": p.budget,
+        "fcfs_timing": study.fcfs_timing,
         "flights": study.day.flights.len(),
         "flights_in_period": study.in_period.iter().filter(|x| **x).count(),
         "makespan_bound_s": study.makespan_bound_s(),
@@ -455,7 +456,7 @@ pub fn study_table(study: &crate::study::Study) -> String {
         (None, None) => "none".into(),
     };
     let mut out = format!(
-        "scenario {} · seed {} · {} flights in the period ({} with margins) · {} windows of {} min · {} replications · budget {} per window\n\n",
+        "scenario {} · seed {} · {} flights in the period ({} with margins) · {} windows of {} min · {} replications · budget {} per window · FCFS {}\n\n",
         p.scenario,
         p.seed,
         study.in_period.iter().filter(|x| **x).count(),
@@ -463,7 +464,11 @@ pub fn study_table(study: &crate::study::Study) -> String {
         study.methods.first().map_or(0, |m| m.windows.len()),
         p.window_s / 60.0,
         p.replications,
-        budget
+        budget,
+        match study.fcfs_timing {
+            crate::study::FcfsTiming::Earliest => "from ready times",
+            crate::study::FcfsTiming::Target => "never before targets",
+        }
     );
     let published = crate::study::published(p.scenario);
     out += &format!(

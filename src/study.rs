@@ -59,6 +59,30 @@ pub fn published(scenario: u32) -> Option<[[f64; 7]; 3]> {
     }
 }
 
+/// When the FCFS baseline plans each flight. SPEC §4.1's "earliest feasible time" read as the
+/// flight's ready time asks every arrival to fly its approach faster and every departure to go
+/// early whenever the runway allows — already an optimisation. "target" is what a tower does
+/// without a planner: the FCFS order, nobody before its estimate.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum FcfsTiming {
+    /// From the ready time (the default, SPEC §4.1).
+    #[default]
+    Earliest,
+    /// Never before the target.
+    Target,
+}
+
+impl FcfsTiming {
+    /// The objective whose timing policy FCFS's timetable follows.
+    fn objective(self) -> Objective {
+        match self {
+            FcfsTiming::Earliest => Objective::Makespan,
+            FcfsTiming::Target => Objective::Deviation,
+        }
+    }
+}
+
 #[derive(Debug, Clone)]
 pub struct StudyParams {
     pub scenario: u32,
@@ -127,6 +151,8 @@ impl MethodResult {
 #[derive(Debug, Clone)]
 pub struct Study {
     pub params: StudyParams,
+    /// How the FCFS baseline was timed (`study.fcfs_timing`).
+    pub fcfs_timing: FcfsTiming,
     pub day: Instance,
     /// Flights of the studied period (the measured ones).
     pub in_period: Vec<bool>,
@@ -319,6 +345,7 @@ pub fn run_study(
                 method,
                 objective: match method {
                     Method::Deterministic => Objective::Deviation,
+                    Method::Fcfs => config.study.fcfs_timing.objective(),
                     _ => Objective::Makespan,
                 },
                 seed: stream_seed(params.seed, 0x51D0 + k as u64),
@@ -376,6 +403,7 @@ pub fn run_study(
     }
     Ok(Study {
         params: params.clone(),
+        fcfs_timing: config.study.fcfs_timing,
         day,
         in_period,
         methods,

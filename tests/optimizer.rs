@@ -531,3 +531,51 @@ fn bench_study_rows_follow_from_their_per_seed_values() {
         }
     }
 }
+
+#[test]
+fn the_study_can_time_fcfs_at_the_targets_instead_of_the_ready_times() {
+    let run = |timing: &str| {
+        json(&rosa(&[
+            "study",
+            "--scenario",
+            "3",
+            "--seed",
+            "2",
+            "--reps",
+            "4",
+            "--budget-evals",
+            "100",
+            "--fcfs-timing",
+            timing,
+            "--json",
+        ]))
+    };
+    let (early, late) = (run("earliest"), run("target"));
+    assert_eq!(early["fcfs_timing"], "earliest");
+    assert_eq!(late["fcfs_timing"], "target");
+    let before_target = |a: &Value| {
+        a["per_flight"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .filter(|f| {
+                f["fcfs"]["planned_s"].as_f64().unwrap() < f["target_s"].as_f64().unwrap() - 1e-6
+            })
+            .count()
+    };
+    assert!(before_target(&early) > 0);
+    assert_eq!(before_target(&late), 0);
+    // Only the baseline changes: the other methods plan and score exactly as before.
+    for method in ["deterministic", "sbo"] {
+        assert_eq!(
+            early["methods"][method]["summaries"],
+            late["methods"][method]["summaries"]
+        );
+    }
+    assert_ne!(
+        early["methods"]["fcfs"]["avg_landing_delay_s"],
+        late["methods"]["fcfs"]["avg_landing_delay_s"]
+    );
+    let o = rosa(&["study", "--scenario", "3", "--fcfs-timing", "soon"]);
+    assert_eq!(o.status.code(), Some(2));
+}
