@@ -403,13 +403,12 @@ pub struct StudyBenchRow {
     /// per-replication difference (absent for compute time).
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub per_seed_differences: Vec<[[f64; 2]; 2]>,
-    /// Makespan only: the mean over the seeds of the lowest makespan any schedule can reach
-    /// (`Study::makespan_bound_s`), and its change against FCFS's mean in percent — the most
-    /// any method could gain.
+    /// Where the metric has a floor (`Study::floor`): its mean over the seeds, and its change
+    /// against FCFS's mean in percent — the most any method could gain.
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub bound: Option<f64>,
+    pub floor: Option<f64>,
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub bound_vs_fcfs_pct: Option<f64>,
+    pub floor_vs_fcfs_pct: Option<f64>,
 }
 
 /// Runs the study for each scenario and seeds `1..=seeds`.
@@ -426,7 +425,8 @@ pub fn study(
     for &scenario in scenarios {
         // [metric][seed][method]
         let mut values = vec![Vec::new(); TABLE_METRICS.len() + 1];
-        let mut bounds = Vec::new();
+        // [metric][seed]
+        let mut floors = vec![Vec::new(); TABLE_METRICS.len()];
         // [metric][seed]: SbO − FCFS, SbO − deterministic.
         let mut differences = vec![Vec::new(); TABLE_METRICS.len()];
         for seed in 1..=seeds {
@@ -438,7 +438,9 @@ pub fn study(
                 window_s: config.traffic.window_s,
             };
             let study = run_study(config, airport, &params)?;
-            bounds.push(study.makespan_bound_s());
+            for (k, metric) in TABLE_METRICS.iter().enumerate() {
+                floors[k].extend(study.floor(metric));
+            }
             let (fcfs, det, sbo) = (&study.methods[0], &study.methods[1], &study.methods[2]);
             for (k, metric) in TABLE_METRICS.iter().enumerate() {
                 let pair = |base| {
@@ -486,8 +488,10 @@ pub fn study(
                     })
                     .count()
             };
-            let bound = (metric == "makespan_s" && !bounds.is_empty())
-                .then(|| bounds.iter().sum::<f64>() / bounds.len() as f64);
+            let floor = floors
+                .get(k)
+                .filter(|f| !f.is_empty())
+                .map(|f| f.iter().sum::<f64>() / f.len() as f64);
             rows.push(StudyBenchRow {
                 scenario,
                 metric: metric.to_string(),
@@ -510,8 +514,8 @@ pub fn study(
                     .filter(|v| v.is_finite()),
                 per_seed: per_seed.clone(),
                 per_seed_differences: diffs,
-                bound,
-                bound_vs_fcfs_pct: bound.map(|b| pct(b, fcfs)),
+                floor,
+                floor_vs_fcfs_pct: floor.map(|b| pct(b, fcfs)),
             });
         }
         debug_assert_eq!(METHODS.len(), 3);

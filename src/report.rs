@@ -394,7 +394,10 @@ pub fn study_json(study: &crate::study::Study) -> Value {
         "fcfs_timing": study.fcfs_timing,
         "flights": study.day.flights.len(),
         "flights_in_period": study.in_period.iter().filter(|x| **x).count(),
-        "makespan_bound_s": study.makespan_bound_s(),
+        "floors": crate::study::FLOOR_METRICS
+            .iter()
+            .map(|m| (m.to_string(), json!(study.floor(m))))
+            .collect::<serde_json::Map<_, _>>(),
         "methods": methods,
         "published": published,
     })
@@ -531,13 +534,14 @@ pub fn study_table(study: &crate::study::Study) -> String {
             }
             out += "\n";
         }
-        let bound = study.makespan_bound_s();
-        let base = value(fcfs, "makespan_s");
-        out += &format!(
-            "\nmakespan bound {bound:.1} s (latest ready time of the period's flights; no schedule \
-             finishes earlier): {:+.1}% vs FCFS at best\n",
-            100.0 * (bound - base) / base.abs()
-        );
+        out += "\nfloors (every flight unimpeded on the same draws; no schedule measures lower):\n";
+        for name in crate::study::FLOOR_METRICS {
+            let (floor, base) = (study.floor(name).unwrap_or(f64::NAN), value(fcfs, name));
+            out += &format!(
+                "{name:<24} {floor:>9.1}   {:+.1}% vs FCFS at best\n",
+                100.0 * (floor - base) / base.abs()
+            );
+        }
     }
     for m in &study.methods {
         if !m.day_violations.is_empty() {
@@ -569,7 +573,7 @@ pub fn study_bench_table(rows: &[crate::bench::StudyBenchRow]) -> String {
         "SbO<det",
         "sig b/w FCFS",
         "sig b/w det",
-        "bound/FCFS"
+        "floor/FCFS"
     );
     for r in rows {
         out += &format!(
@@ -595,7 +599,7 @@ pub fn study_bench_table(rows: &[crate::bench::StudyBenchRow]) -> String {
                 r.sbo_significantly_better_than_deterministic,
                 r.sbo_significantly_worse_than_deterministic
             ),
-            r.bound_vs_fcfs_pct
+            r.floor_vs_fcfs_pct
                 .map_or("—".to_string(), |p| format!("{p:+.1}%")),
         );
     }

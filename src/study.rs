@@ -159,19 +159,26 @@ pub struct Study {
     pub methods: Vec<MethodResult>,
 }
 
+/// The metrics that have a floor (`floor_<metric>` of the simulation).
+pub const FLOOR_METRICS: [&str; 5] = [
+    "makespan_s",
+    "avg_takeoff_delay_s",
+    "max_takeoff_delay_s",
+    "avg_landing_delay_s",
+    "max_landing_delay_s",
+];
+
 impl Study {
-    /// The latest ready time among the period's flights: no checker-clean schedule starts
-    /// that flight earlier, and the simulation never starts an operation before its planned
-    /// time, so no method's simulated makespan can be lower. It measures the headroom the
-    /// traffic leaves any optimizer against FCFS.
-    pub fn makespan_bound_s(&self) -> f64 {
-        self.day
-            .flights
-            .iter()
-            .zip(&self.in_period)
-            .filter(|(_, measured)| **measured)
-            .map(|(f, _)| f.ready_s)
-            .fold(f64::NEG_INFINITY, f64::max)
+    /// The floor of `metric` (mean over the replications): what it would measure if every
+    /// flight started unimpeded (`Trace::unimpeded_s`). It depends only on the draws, which
+    /// all methods share, so no method's schedule measures lower — the headroom the traffic
+    /// and its uncertainty leave any optimizer. `None` for a metric without a floor.
+    pub fn floor(&self, metric: &str) -> Option<f64> {
+        if !FLOOR_METRICS.contains(&metric) {
+            return None;
+        }
+        let name = format!("floor_{metric}");
+        self.methods.first()?.summary(&name).map(|s| s.mean)
     }
 }
 

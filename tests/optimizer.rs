@@ -274,17 +274,23 @@ fn study_prints_every_method_and_writes_the_plots() {
     let a = json(&rosa(&args));
     assert_eq!(a["scenario"], 1);
     assert_eq!(a["window_minutes"], 20.0);
-    // The last ready time of the hour lies in the hour, and no replication of any method
-    // starts the hour's last operation before it.
-    let bound = a["makespan_bound_s"].as_f64().unwrap();
-    assert!(bound > 3000.0 && bound < 3600.0, "bound {bound}");
+    // Floors: the same draws for every method, so one set, below every method's measures.
+    let floors = &a["floors"];
+    assert!(floors["makespan_s"].as_f64().unwrap() > 3000.0, "{floors}");
     for method in ["fcfs", "deterministic", "sbo"] {
         let m = &a["methods"][method];
-        let fastest = m["summaries"]["makespan_s"]["min"].as_f64().unwrap();
-        assert!(
-            fastest >= bound,
-            "{method}: {fastest} below the bound {bound}"
-        );
+        for metric in ["makespan_s", "avg_landing_delay_s", "max_takeoff_delay_s"] {
+            let floor = floors[metric].as_f64().unwrap();
+            assert_eq!(
+                m[format!("floor_{metric}")].as_f64(),
+                Some(floor),
+                "{method}"
+            );
+            assert!(
+                m[metric].as_f64().unwrap() >= floor,
+                "{method}.{metric} below its floor"
+            );
+        }
         // Paired differences against FCFS: their mean is the difference of the means.
         if method == "fcfs" {
             assert!(m.get("vs_fcfs").is_none());
@@ -487,17 +493,17 @@ fn bench_study_rows_follow_from_their_per_seed_values() {
             let mean = (per_seed[0][k] + per_seed[1][k]) / 2.0;
             assert!((row[method].as_f64().unwrap() - mean).abs() < 1e-9, "{row}");
         }
-        if row["metric"] == "makespan_s" {
-            // The bound holds seed by seed, so also for the means, and is the most FCFS can gain.
-            let bound = row["bound"].as_f64().unwrap();
+        if row["metric"] == "avg_sequence_change" || row["metric"] == "compute_s_per_window" {
+            assert!(row.get("floor").is_none(), "{row}");
+        } else {
+            // The floor holds replication by replication, so also for the means.
+            let floor = row["floor"].as_f64().unwrap();
             for method in ["fcfs", "deterministic", "sbo"] {
-                assert!(bound <= row[method].as_f64().unwrap(), "{row}");
+                assert!(floor <= row[method].as_f64().unwrap(), "{row}");
             }
             let f = row["fcfs"].as_f64().unwrap();
-            let pct = row["bound_vs_fcfs_pct"].as_f64().unwrap();
-            assert!((pct - 100.0 * (bound - f) / f).abs() < 1e-9, "{row}");
-        } else {
-            assert!(row.get("bound").is_none(), "{row}");
+            let pct = row["floor_vs_fcfs_pct"].as_f64().unwrap();
+            assert!((pct - 100.0 * (floor - f) / f.abs()).abs() < 1e-9, "{row}");
         }
         let better = per_seed.iter().filter(|s| s[2] < s[0]).count() as u64;
         assert_eq!(row["sbo_better_than_fcfs"].as_u64(), Some(better), "{row}");

@@ -399,3 +399,60 @@ fn evaluation_reports_per_flight_means_and_five_minute_utilisation() {
                 .fold(f64::INFINITY, f64::min)
     );
 }
+
+#[test]
+fn floors_depend_only_on_the_draws_and_no_plan_measures_below_them() {
+    let (instance, airport, _) = window(50, 6);
+    let config = config();
+    // Four checker-clean plans with different sequences and timings.
+    let plans: Vec<Schedule> = [TimingPolicy::Earliest, TimingPolicy::NotBeforeTarget]
+        .into_iter()
+        .flat_map(|policy| {
+            [
+                fcfs(&instance, policy).schedule,
+                greedy(&instance, &config.greedy, policy).schedule,
+            ]
+        })
+        .collect();
+    let mut scratch = Scratch::default();
+    for rep in 0..60 {
+        let stream = Stream::new(11, rep, true);
+        let runs: Vec<_> = plans
+            .iter()
+            .map(|plan| {
+                let model = SimModel::new(&instance, plan, &airport).unwrap();
+                Simulator::new(&instance, &model).run(&stream, &mut scratch)
+            })
+            .collect();
+        for m in &runs {
+            let floors = [
+                (m.makespan_s, m.floor_makespan_s),
+                (m.avg_landing_delay_s, m.floor_avg_landing_delay_s),
+                (m.max_landing_delay_s, m.floor_max_landing_delay_s),
+                (m.avg_takeoff_delay_s, m.floor_avg_takeoff_delay_s),
+                (m.max_takeoff_delay_s, m.floor_max_takeoff_delay_s),
+            ];
+            for (k, (measured, floor)) in floors.into_iter().enumerate() {
+                assert!(
+                    measured >= floor - 1e-9,
+                    "rep {rep} measure {k}: {measured} < {floor}"
+                );
+            }
+            // The same draws give the same floors whatever the plan.
+            assert_eq!(m.floor_makespan_s, runs[0].floor_makespan_s);
+            assert_eq!(
+                m.floor_max_landing_delay_s,
+                runs[0].floor_max_landing_delay_s
+            );
+            assert_eq!(
+                m.floor_avg_takeoff_delay_s,
+                runs[0].floor_avg_takeoff_delay_s
+            );
+        }
+        // The floor is not trivial: the window's traffic keeps some plan above it.
+        assert!(
+            runs.iter()
+                .any(|m| m.avg_landing_delay_s > m.floor_avg_landing_delay_s + 1.0)
+        );
+    }
+}

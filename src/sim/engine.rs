@@ -75,6 +75,11 @@ pub struct Trace {
     pub rot_s: Vec<Seconds>,
     /// Arrivals: runway exit; departures: passing the departure fix.
     pub done_s: Vec<Seconds>,
+    /// The earliest this flight could have started under any checker-clean plan with these
+    /// draws: planned at its ready time and alone on the runway, it starts at
+    /// `ready + max(offset, 0)` (never before its release). Depends only on the draws, not on
+    /// the plan, so it bounds every method's delays replication by replication.
+    pub unimpeded_s: Vec<Seconds>,
     /// Events processed.
     pub events: u64,
 }
@@ -151,6 +156,7 @@ impl<'a> Simulator<'a> {
             &mut t.start_s,
             &mut t.rot_s,
             &mut t.done_s,
+            &mut t.unimpeded_s,
         ] {
             v.clear();
             v.resize(n, f64::NAN);
@@ -224,6 +230,7 @@ impl<'a> Simulator<'a> {
                 None => f.rot_mean_s,
             };
             s.trace.release_s[j] = release;
+            s.trace.unimpeded_s[j] = (f.ready_s + delta.max(0.0)).max(release);
             s.trace.at_runway_s[j] = at_runway;
             s.trace.rot_s[j] = rot;
             Self::push(s, release, Kind::Release, 0, j);
@@ -316,6 +323,44 @@ impl<'a> Simulator<'a> {
         }
     }
 
+    /// The measures of the unimpeded starts (`Trace::unimpeded_s`), summed in flight order so
+    /// that they are the same, bit for bit, for every plan on the same draws.
+    fn floors(m: &SimModel, t: &Trace, out: &mut RepMetrics) {
+        let (mut landings, mut takeoffs) = (0usize, 0usize);
+        let (mut sum_land, mut sum_take) = (0.0, 0.0);
+        let (mut max_land, mut max_take) = (f64::NEG_INFINITY, f64::NEG_INFINITY);
+        let mut makespan = f64::NEG_INFINITY;
+        for (f, &start) in m.flights.iter().zip(&t.unimpeded_s) {
+            if !f.measured {
+                continue;
+            }
+            makespan = makespan.max(start);
+            let delay = start - f.target_s;
+            match f.operation {
+                Operation::Arrival => {
+                    landings += 1;
+                    sum_land += delay;
+                    max_land = max_land.max(delay);
+                }
+                Operation::Departure => {
+                    takeoffs += 1;
+                    sum_take += delay;
+                    max_take = max_take.max(delay);
+                }
+            }
+        }
+        let mean = |sum: f64, k: usize| if k == 0 { 0.0 } else { sum / k as f64 };
+        out.floor_makespan_s = if landings + takeoffs == 0 {
+            0.0
+        } else {
+            makespan
+        };
+        out.floor_avg_landing_delay_s = mean(sum_land, landings);
+        out.floor_max_landing_delay_s = if landings == 0 { 0.0 } else { max_land };
+        out.floor_avg_takeoff_delay_s = mean(sum_take, takeoffs);
+        out.floor_max_takeoff_delay_s = if takeoffs == 0 { 0.0 } else { max_take };
+    }
+
     fn metrics(&self, s: &mut Scratch) -> RepMetrics {
         let m = self.model;
         let t = &s.trace;
@@ -393,6 +438,7 @@ impl<'a> Simulator<'a> {
         out.max_landing_delay_s = if landings == 0 { 0.0 } else { max_land };
         out.avg_takeoff_delay_s = mean(sum_take, takeoffs);
         out.max_takeoff_delay_s = if takeoffs == 0 { 0.0 } else { max_take };
+        Self::floors(m, t, &mut out);
         out.avg_sequence_change = shift_sum as f64 / measured.max(1) as f64;
         out.holding_count = holds;
         out.avg_hold_s = mean(hold_sum, holds as usize);

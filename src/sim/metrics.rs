@@ -32,13 +32,20 @@ pub struct RepMetrics {
     pub late_count: u32,
     /// Holding limits broken or (where due times are hard) a start after its due time.
     pub infeasible: bool,
+    /// Floors: the same measures of the unimpeded starts (`Trace::unimpeded_s`), which depend
+    /// only on the draws. No plan's replication on the same streams measures lower.
+    pub floor_makespan_s: Seconds,
+    pub floor_avg_landing_delay_s: Seconds,
+    pub floor_max_landing_delay_s: Seconds,
+    pub floor_avg_takeoff_delay_s: Seconds,
+    pub floor_max_takeoff_delay_s: Seconds,
 }
 
 /// Metric names (the JSON keys of `rosa simulate`) and how to read each from a replication.
 /// Reads one metric from a replication.
 pub type Reader = fn(&RepMetrics) -> f64;
 
-pub const METRICS: [(&str, Reader); 15] = [
+pub const METRICS: [(&str, Reader); 20] = [
     ("makespan_s", |m| m.makespan_s),
     ("unfairness", |m| m.unfairness),
     ("avg_landing_delay_s", |m| m.avg_landing_delay_s),
@@ -57,6 +64,11 @@ pub const METRICS: [(&str, Reader); 15] = [
         "infeasible_fraction",
         |m| if m.infeasible { 1.0 } else { 0.0 },
     ),
+    ("floor_makespan_s", |m| m.floor_makespan_s),
+    ("floor_avg_landing_delay_s", |m| m.floor_avg_landing_delay_s),
+    ("floor_max_landing_delay_s", |m| m.floor_max_landing_delay_s),
+    ("floor_avg_takeoff_delay_s", |m| m.floor_avg_takeoff_delay_s),
+    ("floor_max_takeoff_delay_s", |m| m.floor_max_takeoff_delay_s),
 ];
 
 /// Summary of one metric over replications.
