@@ -408,19 +408,6 @@ pub fn study_json(study: &crate::study::Study) -> Value {
 /// cost them.
 fn study_per_flight(study: &crate::study::Study) -> Value {
     let day = &study.day;
-    let plans: Vec<Vec<Option<&crate::model::Slot>>> = study
-        .methods
-        .iter()
-        .map(|m| {
-            let mut by_flight = vec![None; day.flights.len()];
-            for slot in &m.schedule.slots {
-                if let Some(entry) = by_flight.get_mut(slot.flight) {
-                    *entry = Some(slot);
-                }
-            }
-            by_flight
-        })
-        .collect();
     let rows: Vec<Value> = day
         .flights
         .iter()
@@ -434,8 +421,8 @@ fn study_per_flight(study: &crate::study::Study) -> Value {
                 "ready_s": f.ready_s,
                 "target_s": f.target_s,
             });
-            for (m, plan) in study.methods.iter().zip(&plans) {
-                let slot = plan[j];
+            for m in &study.methods {
+                let slot = m.schedule.slot_of(j);
                 row[m.method.name()] = json!({
                     "runway": slot.map(|s| day.runways[s.runway].id.clone()),
                     "position": slot.map(|s| s.position),

@@ -113,6 +113,41 @@ pub struct Simulator<'a> {
     views: Vec<OpRef>,
 }
 
+/// Count, sum and maximum of one operation type's delays (0 for both when there are none).
+struct DelayTally {
+    count: usize,
+    sum: f64,
+    max: f64,
+}
+
+impl DelayTally {
+    fn new() -> Self {
+        DelayTally {
+            count: 0,
+            sum: 0.0,
+            max: f64::NEG_INFINITY,
+        }
+    }
+
+    fn add(&mut self, delay: f64) {
+        self.count += 1;
+        self.sum += delay;
+        self.max = self.max.max(delay);
+    }
+
+    fn mean(&self) -> f64 {
+        if self.count == 0 {
+            0.0
+        } else {
+            self.sum / self.count as f64
+        }
+    }
+
+    fn max(&self) -> f64 {
+        if self.count == 0 { 0.0 } else { self.max }
+    }
+}
+
 impl<'a> Simulator<'a> {
     pub fn new(instance: &'a Instance, model: &'a SimModel) -> Simulator<'a> {
         let views = model
@@ -326,39 +361,27 @@ impl<'a> Simulator<'a> {
     /// The measures of the unimpeded starts (`Trace::unimpeded_s`), summed in flight order so
     /// that they are the same, bit for bit, for every plan on the same draws.
     fn floors(m: &SimModel, t: &Trace, out: &mut RepMetrics) {
-        let (mut landings, mut takeoffs) = (0usize, 0usize);
-        let (mut sum_land, mut sum_take) = (0.0, 0.0);
-        let (mut max_land, mut max_take) = (f64::NEG_INFINITY, f64::NEG_INFINITY);
+        let (mut landings, mut takeoffs) = (DelayTally::new(), DelayTally::new());
         let mut makespan = f64::NEG_INFINITY;
         for (f, &start) in m.flights.iter().zip(&t.unimpeded_s) {
             if !f.measured {
                 continue;
             }
             makespan = makespan.max(start);
-            let delay = start - f.target_s;
             match f.operation {
-                Operation::Arrival => {
-                    landings += 1;
-                    sum_land += delay;
-                    max_land = max_land.max(delay);
-                }
-                Operation::Departure => {
-                    takeoffs += 1;
-                    sum_take += delay;
-                    max_take = max_take.max(delay);
-                }
+                Operation::Arrival => landings.add(start - f.target_s),
+                Operation::Departure => takeoffs.add(start - f.target_s),
             }
         }
-        let mean = |sum: f64, k: usize| if k == 0 { 0.0 } else { sum / k as f64 };
-        out.floor_makespan_s = if landings + takeoffs == 0 {
+        out.floor_makespan_s = if landings.count + takeoffs.count == 0 {
             0.0
         } else {
             makespan
         };
-        out.floor_avg_landing_delay_s = mean(sum_land, landings);
-        out.floor_max_landing_delay_s = if landings == 0 { 0.0 } else { max_land };
-        out.floor_avg_takeoff_delay_s = mean(sum_take, takeoffs);
-        out.floor_max_takeoff_delay_s = if takeoffs == 0 { 0.0 } else { max_take };
+        out.floor_avg_landing_delay_s = landings.mean();
+        out.floor_max_landing_delay_s = landings.max();
+        out.floor_avg_takeoff_delay_s = takeoffs.mean();
+        out.floor_max_takeoff_delay_s = takeoffs.max();
     }
 
     fn metrics(&self, s: &mut Scratch) -> RepMetrics {
@@ -378,9 +401,8 @@ impl<'a> Simulator<'a> {
                 .then(m.flights[a].runway.cmp(&m.flights[b].runway))
                 .then(a.cmp(&b))
         });
-        let (mut landings, mut takeoffs, mut shift_sum) = (0usize, 0usize, 0u64);
-        let (mut sum_land, mut sum_take) = (0.0, 0.0);
-        let (mut max_land, mut max_take) = (f64::NEG_INFINITY, f64::NEG_INFINITY);
+        let (mut landings, mut takeoffs) = (DelayTally::new(), DelayTally::new());
+        let mut shift_sum = 0u64;
         let (mut holds, mut hold_sum, mut max_hold) = (0u32, 0.0, 0.0f64);
         let (mut dep_wait_sum, mut max_dep_wait) = (0.0, 0.0f64);
         s.sweep.clear();
@@ -403,9 +425,7 @@ impl<'a> Simulator<'a> {
             let wait = start - t.at_runway_s[j];
             match f.operation {
                 Operation::Arrival => {
-                    landings += 1;
-                    sum_land += delay;
-                    max_land = max_land.max(delay);
+                    landings.add(delay);
                     if wait > TIME_EPS {
                         holds += 1;
                         hold_sum += wait;
@@ -415,9 +435,7 @@ impl<'a> Simulator<'a> {
                     }
                 }
                 Operation::Departure => {
-                    takeoffs += 1;
-                    sum_take += delay;
-                    max_take = max_take.max(delay);
+                    takeoffs.add(delay);
                     dep_wait_sum += wait.max(0.0);
                     max_dep_wait = max_dep_wait.max(wait);
                 }
@@ -434,16 +452,16 @@ impl<'a> Simulator<'a> {
             out.max_holding_at_once = out.max_holding_at_once.max(holding as u32);
         }
         let mean = |sum: f64, k: usize| if k == 0 { 0.0 } else { sum / k as f64 };
-        out.avg_landing_delay_s = mean(sum_land, landings);
-        out.max_landing_delay_s = if landings == 0 { 0.0 } else { max_land };
-        out.avg_takeoff_delay_s = mean(sum_take, takeoffs);
-        out.max_takeoff_delay_s = if takeoffs == 0 { 0.0 } else { max_take };
+        out.avg_landing_delay_s = landings.mean();
+        out.max_landing_delay_s = landings.max();
+        out.avg_takeoff_delay_s = takeoffs.mean();
+        out.max_takeoff_delay_s = takeoffs.max();
         Self::floors(m, t, &mut out);
         out.avg_sequence_change = shift_sum as f64 / measured.max(1) as f64;
         out.holding_count = holds;
         out.avg_hold_s = mean(hold_sum, holds as usize);
         out.max_hold_s = max_hold;
-        out.avg_departure_wait_s = mean(dep_wait_sum, takeoffs);
+        out.avg_departure_wait_s = mean(dep_wait_sum, takeoffs.count);
         out.max_departure_wait_s = max_dep_wait;
         out.infeasible = out.max_holding_at_once > m.laws.max_simultaneous_holding
             || max_hold > m.laws.max_hold_s + TIME_EPS
