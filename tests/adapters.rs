@@ -8,7 +8,7 @@ use std::collections::{BTreeMap, BTreeSet};
 use std::io::Write;
 use std::path::Path;
 
-use common::{free_port, json, rosa, spawn, stderr};
+use common::{free_port, json, refused, rosa, spawn, stderr};
 use rosa::adapters::{jsonl, sbs};
 use rosa::bus::decode;
 use rosa::bus::messages::{
@@ -299,14 +299,9 @@ fn a_tcp_feed_that_drops_is_reconnected_and_nothing_is_lost() {
 
 #[test]
 fn adapter_errors_are_clear() {
-    let out = rosa(&["node", "adapter-sbs", "--file", "tests/data/no-such.sbs"]);
-    assert_eq!(out.status.code(), Some(2));
-    assert!(
-        stderr(&out).contains("no-such.sbs: no such feed file"),
-        "{}",
-        stderr(&out)
-    );
-    let out = rosa(&[
+    let e = refused(&["node", "adapter-sbs", "--file", "tests/data/no-such.sbs"]);
+    assert!(e.contains("no-such.sbs: no such feed file"), "{e}");
+    let e = refused(&[
         "run",
         "--sbs",
         SCENE_SBS,
@@ -314,11 +309,9 @@ fn adapter_errors_are_clear() {
         "nope.csv",
         "--no-record",
     ]);
-    assert_eq!(out.status.code(), Some(2));
-    assert!(stderr(&out).contains("nope.csv: no such aircraft database"));
-    let out = rosa(&["run", "--sbs", "tcp://localhost", "--no-record"]);
-    assert_eq!(out.status.code(), Some(2));
-    assert!(stderr(&out).contains("expected tcp://HOST:PORT"));
+    assert!(e.contains("nope.csv: no such aircraft database"));
+    let e = refused(&["run", "--sbs", "tcp://localhost", "--no-record"]);
+    assert!(e.contains("expected tcp://HOST:PORT"));
 }
 
 #[test]

@@ -300,9 +300,8 @@ fn recover_keeps_every_complete_chunk_of_a_cut_recording() {
         assert_eq!(info["messages"], v["messages"]);
         assert_eq!(info["metadata"]["rosa"]["airport"], "iad");
         // Auditing the damaged original says so and points to recover.
-        let o = rosa(&["audit", &cut_file, "--no-kpis"]);
-        assert_eq!(o.status.code(), Some(2));
-        assert!(stderr(&o).contains("rosa recover"), "{}", stderr(&o));
+        let e = refused(&["audit", &cut_file, "--no-kpis"]);
+        assert!(e.contains("rosa recover"), "{e}");
     }
     // Not MCAP at all: nothing recoverable.
     let junk = dir.path().join("junk.mcap").display().to_string();
@@ -314,8 +313,8 @@ fn recover_keeps_every_complete_chunk_of_a_cut_recording() {
     ]);
     assert_eq!(o.status.code(), Some(1));
     assert!(stderr(&o).contains("not an MCAP file"));
-    let o = rosa(&["info", &junk]);
-    assert_eq!(o.status.code(), Some(2));
+    let e = refused(&["info", &junk]);
+    assert!(e.contains("not an MCAP file"), "{e}");
 }
 
 #[test]
@@ -407,11 +406,6 @@ fn a_recording_for_an_airport_this_config_lacks_is_refused_clearly() {
     let dir = tempfile::tempdir().unwrap();
     let config = edited_config(&dir, ("airport = \"iad\"", "airport = \"kzzz\""), "kzzz");
     let file = recording_with(&dir, &["--config", &config]);
-    let out = rosa(&["audit", &file, "--no-kpis"]);
-    assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
-    assert!(
-        stderr(&out).contains("the recording is for airport \"kzzz\""),
-        "{}",
-        stderr(&out)
-    );
+    let e = refused(&["audit", &file, "--no-kpis"]);
+    assert!(e.contains("the recording is for airport \"kzzz\""), "{e}");
 }

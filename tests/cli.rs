@@ -187,28 +187,30 @@ fn bad_input_exits_2_with_file_line_and_reason() {
     );
     assert!(stdout(&o).is_empty());
 
-    let o = rosa(&[
+    let e = refused(&[
         "optimize",
         "--instance",
         "/no/such/file.txt",
         "--method",
         "fcfs",
     ]);
-    assert_eq!(o.status.code(), Some(2));
-    assert!(stderr(&o).contains("/no/such/file.txt"));
+    assert!(e.contains("/no/such/file.txt"));
 
-    let o = rosa(&[
+    let e = refused(&[
         "optimize",
         "--instance",
         &airland(1),
         "--method",
         "simulated-annealing",
     ]);
-    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        e.contains("simulated-annealing") && e.contains("deterministic"),
+        "{e}"
+    );
 
     let config = tmp(&dir, "rosa.toml");
     std::fs::write(&config, "[greedy]\nk1 = -2\n").unwrap();
-    let o = rosa(&[
+    let e = refused(&[
         "--config",
         config.to_str().unwrap(),
         "optimize",
@@ -217,41 +219,37 @@ fn bad_input_exits_2_with_file_line_and_reason() {
         "--method",
         "greedy",
     ]);
-    assert_eq!(o.status.code(), Some(2));
-    assert!(
-        stderr(&o).contains("rosa.toml") && stderr(&o).contains("greedy.k1"),
-        "{}",
-        stderr(&o)
-    );
+    assert!(e.contains("rosa.toml") && e.contains("greedy.k1"), "{e}");
 
     let json_bad = tmp(&dir, "bad.json");
     std::fs::write(&json_bad, "{\"rosa_instance\": 1, \"airport\": \"iad\", \"runways\": [{\"id\": \"30\", \"operations\": [\"departure\"]}],\n \"flights\": [{\"id\": \"A1\", \"operation\": \"arrival\", \"wake_class\": \"L\", \"target_s\": 5}]}").unwrap();
-    let o = rosa(&[
+    let e = refused(&[
         "optimize",
         "--instance",
         json_bad.to_str().unwrap(),
         "--method",
         "fcfs",
     ]);
-    assert_eq!(o.status.code(), Some(2));
     assert!(
-        stderr(&o).contains("bad.json:2")
-            && stderr(&o).contains("flight A1")
-            && stderr(&o).contains("no runway takes arrivals"),
-        "{}",
-        stderr(&o)
+        e.contains("bad.json:2")
+            && e.contains("flight A1")
+            && e.contains("no runway takes arrivals"),
+        "{e}"
     );
 
-    let o = rosa(&[
+    // A valid instance, but the OR-Library cost needs weights it does not have.
+    let no_costs = tmp(&dir, "no-costs.json");
+    std::fs::write(&no_costs, "{\"rosa_instance\": 1, \"airport\": \"iad\", \"runways\": [{\"id\": \"19C\", \"operations\": [\"arrival\"]}],\n \"flights\": [{\"id\": \"A1\", \"operation\": \"arrival\", \"wake_class\": \"L\", \"target_s\": 5}]}").unwrap();
+    let e = refused(&[
         "optimize",
         "--instance",
-        json_bad.to_str().unwrap(),
+        no_costs.to_str().unwrap(),
         "--method",
         "fcfs",
         "--objective",
         "et-cost",
     ]);
-    assert_eq!(o.status.code(), Some(2));
+    assert!(e.contains("without cost weights"), "{e}");
 }
 
 #[test]
@@ -445,7 +443,7 @@ fn a_window_keeps_only_its_flights() {
             .iter()
             .all(|f| (1200.0..2400.0).contains(&f["target_s"].as_f64().unwrap()))
     );
-    let o = rosa(&[
+    let e = refused(&[
         "generate",
         "scenario",
         "--scenario",
@@ -457,9 +455,8 @@ fn a_window_keeps_only_its_flights() {
         "--out",
         path.to_str().unwrap(),
     ]);
-    assert_eq!(o.status.code(), Some(2));
-    assert!(stderr(&o).contains("window 3"), "{}", stderr(&o));
-    let o = rosa(&[
+    assert!(e.contains("window 3"), "{e}");
+    let e = refused(&[
         "generate",
         "scenario",
         "--scenario",
@@ -467,8 +464,7 @@ fn a_window_keeps_only_its_flights() {
         "--out",
         path.to_str().unwrap(),
     ]);
-    assert_eq!(o.status.code(), Some(2));
-    assert!(stderr(&o).contains("--scenario 9"), "{}", stderr(&o));
+    assert!(e.contains("--scenario 9"), "{e}");
 }
 
 #[test]
@@ -650,7 +646,7 @@ fn simulate_runs_airland_instances_with_the_default_airport_noise() {
     assert_eq!(out["airport"], "iad");
     assert_eq!(out["flights"], 20);
     assert!(out["metrics"]["makespan_s"]["sd"].as_f64().unwrap() > 0.0);
-    let o = rosa(&[
+    let e = refused(&[
         "simulate",
         "--instance",
         &airland(3),
@@ -659,8 +655,8 @@ fn simulate_runs_airland_instances_with_the_default_airport_noise() {
         "--reps",
         "0",
     ]);
-    assert_eq!(o.status.code(), Some(2));
-    let o = rosa(&[
+    assert!(e.contains("--reps must be at least 1"), "{e}");
+    let e = refused(&[
         "simulate",
         "--instance",
         &airland(3),
@@ -669,8 +665,7 @@ fn simulate_runs_airland_instances_with_the_default_airport_noise() {
         "--airport",
         "nowhere",
     ]);
-    assert_eq!(o.status.code(), Some(2));
-    assert!(stderr(&o).contains("nowhere"), "{}", stderr(&o));
+    assert!(e.contains("nowhere"), "{e}");
 }
 
 #[test]
@@ -723,9 +718,8 @@ fn bench_moo_reports_hypervolume_ratios() {
         assert!((0.0..=1.0 + 1e-9).contains(&ratio), "{row}");
         assert!(row["evals"].as_u64().unwrap() <= 1000 + 10);
     }
-    let o = rosa(&["bench", "moo", "--problem", "dtlz2"]);
-    assert_eq!(o.status.code(), Some(2));
-    assert!(stderr(&o).contains("dtlz2"));
+    let e = refused(&["bench", "moo", "--problem", "dtlz2"]);
+    assert!(e.contains("dtlz2"));
 }
 
 #[test]
@@ -759,7 +753,7 @@ fn bench_score_measures_other_optimisers_solutions() {
         "{out}"
     );
     std::fs::write(&path, "[[[0.1, 0.2, 0.3]]]").unwrap();
-    let o = rosa(&[
+    let e = refused(&[
         "bench",
         "score",
         "--problem",
@@ -767,14 +761,9 @@ fn bench_score_measures_other_optimisers_solutions() {
         "--solutions",
         path.to_str().unwrap(),
     ]);
-    assert_eq!(o.status.code(), Some(2));
-    assert!(
-        stderr(&o).contains("3 values") && stderr(&o).contains("2 variables"),
-        "{}",
-        stderr(&o)
-    );
+    assert!(e.contains("3 values") && e.contains("2 variables"), "{e}");
     std::fs::write(&path, "{\"not\": \"runs\"}").unwrap();
-    let o = rosa(&[
+    let e = refused(&[
         "bench",
         "score",
         "--problem",
@@ -782,20 +771,13 @@ fn bench_score_measures_other_optimisers_solutions() {
         "--solutions",
         path.to_str().unwrap(),
     ]);
-    assert_eq!(o.status.code(), Some(2));
-    assert!(stderr(&o).contains("solutions.json:1"), "{}", stderr(&o));
+    assert!(e.contains("solutions.json:1"), "{e}");
 }
 
 #[test]
 fn bench_airland_rejects_search_flags_without_the_search() {
-    let o = rosa(&["bench", "airland", "--seeds", "3"]);
-    assert_eq!(o.status.code(), Some(2));
-    assert!(stderr(&o).contains("--deterministic"), "{}", stderr(&o));
-    let o = rosa(&["bench", "airland", "--deterministic", "--seeds", "0"]);
-    assert_eq!(o.status.code(), Some(2));
-    assert!(
-        stderr(&o).contains("--seeds must be at least 1"),
-        "{}",
-        stderr(&o)
-    );
+    let e = refused(&["bench", "airland", "--seeds", "3"]);
+    assert!(e.contains("--deterministic"), "{e}");
+    let e = refused(&["bench", "airland", "--deterministic", "--seeds", "0"]);
+    assert!(e.contains("--seeds must be at least 1"), "{e}");
 }

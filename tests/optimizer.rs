@@ -154,7 +154,7 @@ fn deterministic_improves_on_the_constructive_methods_and_rejects_wrong_objectiv
         det < fcfs.min(greedy),
         "deterministic {det} vs fcfs {fcfs}, greedy {greedy}"
     );
-    let o = rosa(&[
+    let e = refused(&[
         "optimize",
         "--instance",
         &instance,
@@ -163,9 +163,8 @@ fn deterministic_improves_on_the_constructive_methods_and_rejects_wrong_objectiv
         "--objective",
         "et-cost",
     ]);
-    assert_eq!(o.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&o.stderr).contains("sbo optimises makespan and unfairness"));
-    let o = rosa(&[
+    assert!(e.contains("sbo optimises makespan and unfairness"));
+    let e = refused(&[
         "optimize",
         "--instance",
         &instance,
@@ -174,7 +173,7 @@ fn deterministic_improves_on_the_constructive_methods_and_rejects_wrong_objectiv
         "--budget-evals",
         "0",
     ]);
-    assert_eq!(o.status.code(), Some(2));
+    assert!(e.contains("must be at least 1"), "{e}");
 }
 
 #[test]
@@ -394,8 +393,8 @@ fn study_prints_every_method_and_writes_the_plots() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     assert!(text.contains("2 windows of 30 min"), "{text}");
     assert!(text.contains("pub SbO") && text.contains("makespan_s"));
-    let o = rosa(&["study", "--scenario", "9", "--budget-evals", "10"]);
-    assert_eq!(o.status.code(), Some(2));
+    let e = refused(&["study", "--scenario", "9", "--budget-evals", "10"]);
+    assert!(e.contains("--scenario 9") && e.contains("1, 2, 3"), "{e}");
 }
 
 #[test]
@@ -452,8 +451,8 @@ fn the_study_can_score_sbo_by_mean_delay_instead_of_makespan() {
             }
         }
     }
-    let o = rosa(&["study", "--scenario", "1", "--throughput", "fastest"]);
-    assert_eq!(o.status.code(), Some(2));
+    let e = refused(&["study", "--scenario", "1", "--throughput", "fastest"]);
+    assert!(e.contains("'fastest'") && e.contains("mean-delay"), "{e}");
 }
 
 /// `rosa bench study` aggregates per-seed studies: the means, the "better on k seeds" counts
@@ -582,6 +581,9 @@ fn the_study_can_time_fcfs_at_the_targets_instead_of_the_ready_times() {
         early["methods"]["fcfs"]["avg_landing_delay_s"],
         late["methods"]["fcfs"]["avg_landing_delay_s"]
     );
-    let o = rosa(&["study", "--scenario", "3", "--fcfs-timing", "soon"]);
-    assert_eq!(o.status.code(), Some(2));
+    let e = refused(&["study", "--scenario", "3", "--fcfs-timing", "soon"]);
+    assert!(
+        e.contains("'soon'") && e.contains("earliest, target"),
+        "{e}"
+    );
 }

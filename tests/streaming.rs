@@ -433,12 +433,10 @@ fn a_truncated_replay_keeps_what_it_read_and_a_non_mcap_file_is_refused() {
     assert_eq!(summary["rejected"], 1);
     let not_mcap = path(&dir, "day.json");
     std::fs::write(&not_mcap, "{\"flights\": []}").unwrap();
-    let o = rosa(&["run", "--replay", &not_mcap, "--no-record"]);
-    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
-    assert!(stderr(&o).contains("not an MCAP file"), "{}", stderr(&o));
-    let o = rosa(&["run", "--replay", "/nonexistent.mcap", "--no-record"]);
-    assert_eq!(o.status.code(), Some(2));
-    assert!(stderr(&o).contains("no such replay file"));
+    let e = refused(&["run", "--replay", &not_mcap, "--no-record"]);
+    assert!(e.contains("not an MCAP file"), "{e}");
+    let e = refused(&["run", "--replay", "/nonexistent.mcap", "--no-record"]);
+    assert!(e.contains("no such replay file"));
 }
 
 #[test]

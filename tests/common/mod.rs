@@ -46,3 +46,11 @@ pub fn free_port() -> u16 {
         .unwrap()
         .port()
 }
+
+/// Runs the binary on input it must refuse (exit code 2) and returns what it said.
+pub fn refused(args: &[&str]) -> String {
+    let o = rosa(args);
+    let said = stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "{args:?} was not refused: {said}");
+    said
+}
