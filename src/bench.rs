@@ -4,7 +4,7 @@
 //! the data directory's README table (`| airlandN | planes | 1 runway | 2 runways | … |`), so
 //! nothing here is hard-coded.
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use std::path::Path;
 
 use crate::config::RosaConfig;
@@ -411,7 +411,66 @@ pub struct StudyBenchRow {
     pub floor_vs_fcfs_pct: Option<f64>,
 }
 
-/// Runs the study for each scenario and seeds `1..=seeds`.
+/// What one (scenario, seed) study contributes to the bench table: computed here or by a
+/// study worker on the bus (`nodes::study`), and the same bit for bit under an evaluation
+/// budget.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SeedOutcome {
+    pub scenario: u32,
+    pub seed: u64,
+    /// Per `TABLE_METRICS` entry and then compute seconds per window: the mean of
+    /// `[fcfs, deterministic, sbo]` (NaN where a method lacks the metric).
+    pub values: Vec<[f64; 3]>,
+    /// Per `TABLE_METRICS` entry: the floor, where the metric has one.
+    pub floors: Vec<Option<f64>>,
+    /// Per `TABLE_METRICS` entry: SbO − FCFS and SbO − deterministic as `[mean, ci95]`.
+    pub differences: Vec<[[f64; 2]; 2]>,
+}
+
+/// One seed of one scenario: the study run and reduced to what the bench table needs.
+pub fn seed_outcome(
+    config: &RosaConfig,
+    airport: &crate::airport::Airport,
+    scenario: u32,
+    seed: u64,
+    replications: u64,
+    budget: crate::optimizer::SearchBudget,
+) -> Result<SeedOutcome, crate::study::StudyError> {
+    use crate::study::{METHODS, StudyParams, TABLE_METRICS, run_study};
+    let params = StudyParams {
+        scenario,
+        seed,
+        replications,
+        budget,
+        window_s: config.traffic.window_s,
+    };
+    let study = run_study(config, airport, &params)?;
+    debug_assert_eq!(METHODS.len(), 3);
+    let (fcfs, det, sbo) = (&study.methods[0], &study.methods[1], &study.methods[2]);
+    let per_method =
+        |read: &dyn Fn(&crate::study::MethodResult) -> f64| [read(fcfs), read(det), read(sbo)];
+    let mut values: Vec<[f64; 3]> = TABLE_METRICS
+        .iter()
+        .map(|metric| per_method(&|m| m.summary(metric).map_or(f64::NAN, |s| s.mean)))
+        .collect();
+    values.push(per_method(&|m| m.compute_s_per_window()));
+    let pair = |base, metric: &str| {
+        sbo.difference(base, metric)
+            .map_or([f64::NAN; 2], |d| [d.mean, d.ci95])
+    };
+    Ok(SeedOutcome {
+        scenario,
+        seed,
+        values,
+        floors: TABLE_METRICS.iter().map(|m| study.floor(m)).collect(),
+        differences: TABLE_METRICS
+            .iter()
+            .map(|m| [pair(fcfs, m), pair(det, m)])
+            .collect(),
+    })
+}
+
+/// Runs the study for each scenario and seeds `1..=seeds`, here.
 pub fn study(
     config: &RosaConfig,
     airport: &crate::airport::Airport,
@@ -420,61 +479,44 @@ pub fn study(
     replications: u64,
     budget: crate::optimizer::SearchBudget,
 ) -> Result<Vec<StudyBenchRow>, crate::study::StudyError> {
-    use crate::study::{METHODS, StudyParams, TABLE_METRICS, published, run_study};
-    let mut rows = Vec::new();
+    let mut outcomes = Vec::new();
     for &scenario in scenarios {
-        // [metric][seed][method]
-        let mut values = vec![Vec::new(); TABLE_METRICS.len() + 1];
-        // [metric][seed]
-        let mut floors = vec![Vec::new(); TABLE_METRICS.len()];
-        // [metric][seed]: SbO − FCFS, SbO − deterministic.
-        let mut differences = vec![Vec::new(); TABLE_METRICS.len()];
         for seed in 1..=seeds {
-            let params = StudyParams {
+            outcomes.push(seed_outcome(
+                config,
+                airport,
                 scenario,
                 seed,
                 replications,
                 budget,
-                window_s: config.traffic.window_s,
-            };
-            let study = run_study(config, airport, &params)?;
-            for (k, metric) in TABLE_METRICS.iter().enumerate() {
-                floors[k].extend(study.floor(metric));
-            }
-            let (fcfs, det, sbo) = (&study.methods[0], &study.methods[1], &study.methods[2]);
-            for (k, metric) in TABLE_METRICS.iter().enumerate() {
-                let pair = |base| {
-                    sbo.difference(base, metric)
-                        .map_or([f64::NAN; 2], |d| [d.mean, d.ci95])
-                };
-                differences[k].push([pair(fcfs), pair(det)]);
-                values[k].push(
-                    study
-                        .methods
-                        .iter()
-                        .map(|m| m.summary(metric).map_or(f64::NAN, |s| s.mean))
-                        .collect::<Vec<f64>>(),
-                );
-            }
-            values[TABLE_METRICS.len()].push(
-                study
-                    .methods
-                    .iter()
-                    .map(|m| m.compute_s_per_window())
-                    .collect(),
-            );
+            )?);
         }
+    }
+    Ok(study_rows(scenarios, &outcomes))
+}
+
+/// The bench table from per-seed outcomes (in any order): per scenario, the seeds in order.
+pub fn study_rows(scenarios: &[u32], outcomes: &[SeedOutcome]) -> Vec<StudyBenchRow> {
+    use crate::study::{TABLE_METRICS, published};
+    let mut rows = Vec::new();
+    for &scenario in scenarios {
+        let mut mine: Vec<&SeedOutcome> =
+            outcomes.iter().filter(|o| o.scenario == scenario).collect();
+        mine.sort_by_key(|o| o.seed);
         let names = TABLE_METRICS
             .iter()
             .copied()
             .chain(["compute_s_per_window"]);
         for (k, metric) in names.enumerate() {
-            let per_seed = &values[k];
+            let per_seed: Vec<Vec<f64>> = mine.iter().map(|o| o.values[k].to_vec()).collect();
             let n = per_seed.len().max(1) as f64;
             let mean = |m: usize| per_seed.iter().map(|v| v[m]).sum::<f64>() / n;
             let (fcfs, det, sbo) = (mean(0), mean(1), mean(2));
             let pct = |a: f64, b: f64| 100.0 * (a - b) / b.abs();
-            let diffs = differences.get(k).cloned().unwrap_or_default();
+            let diffs: Vec<[[f64; 2]; 2]> = mine
+                .iter()
+                .filter_map(|o| o.differences.get(k).copied())
+                .collect();
             let significant = |peer: usize, better: bool| {
                 diffs
                     .iter()
@@ -488,10 +530,12 @@ pub fn study(
                     })
                     .count()
             };
-            let floor = floors
-                .get(k)
-                .filter(|f| !f.is_empty())
-                .map(|f| f.iter().sum::<f64>() / f.len() as f64);
+            let floors: Vec<f64> = mine
+                .iter()
+                .filter_map(|o| o.floors.get(k).copied().flatten())
+                .collect();
+            let floor =
+                (!floors.is_empty()).then(|| floors.iter().sum::<f64>() / floors.len() as f64);
             rows.push(StudyBenchRow {
                 scenario,
                 metric: metric.to_string(),
@@ -512,13 +556,12 @@ pub fn study(
                     .filter(|_| metric != "compute_s_per_window")
                     .map(|p| pct(p[2][k], p[0][k]))
                     .filter(|v| v.is_finite()),
-                per_seed: per_seed.clone(),
                 per_seed_differences: diffs,
+                per_seed,
                 floor,
                 floor_vs_fcfs_pct: floor.map(|b| pct(b, fcfs)),
             });
         }
-        debug_assert_eq!(METHODS.len(), 3);
     }
-    Ok(rows)
+    rows
 }

@@ -382,25 +382,47 @@ impl RosaConfig {
     /// Loads an airport by name (`airports/<name>.toml` beside this config) or by path
     /// (anything ending in `.toml`, relative to `relative_to` when given).
     pub fn airport(&self, name: &str, relative_to: Option<&Path>) -> Result<Airport, ConfigError> {
-        if name.ends_with(".toml") {
-            let path = match relative_to {
+        let (text, file) = self.airport_text(name, relative_to)?;
+        Airport::from_toml(&text, &file)
+    }
+
+    /// The TOML text `airport` would load, and the file it names in errors (a study job
+    /// carries both, so that a worker needs no files of its own).
+    pub fn airport_text(
+        &self,
+        name: &str,
+        relative_to: Option<&Path>,
+    ) -> Result<(String, String), ConfigError> {
+        let path = if name.ends_with(".toml") {
+            match relative_to {
                 Some(dir) => dir.join(name),
                 None => PathBuf::from(name),
-            };
-            return Airport::load(&path);
-        }
-        match &self.dir {
-            Some(dir) => Airport::load(&dir.join("airports").join(format!("{name}.toml"))),
-            None if name == "iad" => {
-                Airport::from_toml(DEFAULT_IAD_TOML, "<built-in airports/iad.toml>")
             }
-            None => Err(ConfigError::Invalid {
-                file: "<built-in rosa.toml>".into(),
-                key: "airport".into(),
-                expected: format!(
-                    "a shipped airport (iad) or a path to a .toml file, found \"{name}\""
-                ),
-            }),
-        }
+        } else {
+            match &self.dir {
+                Some(dir) => dir.join("airports").join(format!("{name}.toml")),
+                None if name == "iad" => {
+                    return Ok((
+                        DEFAULT_IAD_TOML.to_owned(),
+                        "<built-in airports/iad.toml>".to_owned(),
+                    ));
+                }
+                None => {
+                    return Err(ConfigError::Invalid {
+                        file: "<built-in rosa.toml>".into(),
+                        key: "airport".into(),
+                        expected: format!(
+                            "a shipped airport (iad) or a path to a .toml file, found \"{name}\""
+                        ),
+                    });
+                }
+            }
+        };
+        let file = path.display().to_string();
+        let text = std::fs::read_to_string(&path).map_err(|source| ConfigError::Io {
+            file: file.clone(),
+            source,
+        })?;
+        Ok((text, file))
     }
 }

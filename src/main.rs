@@ -312,6 +312,12 @@ enum NodeCommand {
         #[command(flatten)]
         adapter: AdapterArgs,
     },
+    /// Runs study jobs for `rosa bench study --workers N` (one seed of one scenario at a
+    /// time) until Ctrl-C; needs no files of its own.
+    StudyWorker {
+        #[command(flatten)]
+        bus: BusArgs,
+    },
     /// An MCAP file's inputs onto the bus.
     Replay {
         #[command(flatten)]
@@ -323,6 +329,22 @@ enum NodeCommand {
         #[arg(long, default_value_t = 30.0)]
         wait_for_subscribers: f64,
     },
+}
+
+/// Sharing `rosa bench study` out to study workers on the bus.
+#[derive(Args)]
+struct SharedStudyArgs {
+    /// Run the seeds on this many `rosa node study-worker` processes instead of here.
+    #[arg(long)]
+    workers: Option<usize>,
+    /// With --workers: seconds to wait for that many workers to be up.
+    #[arg(long, default_value_t = 30.0)]
+    wait_for_workers: f64,
+    /// With --workers: seconds one seed may take on a worker before it is given to another.
+    #[arg(long, default_value_t = 3600.0)]
+    job_timeout: f64,
+    #[command(flatten)]
+    bus: BusArgs,
 }
 
 #[derive(Args)]
@@ -573,6 +595,8 @@ enum BenchCommand {
         budget: BudgetArgs,
         #[command(flatten)]
         overrides: StudyOverrides,
+        #[command(flatten)]
+        shared: SharedStudyArgs,
         #[arg(long)]
         json: bool,
     },
@@ -962,6 +986,7 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
             reps,
             budget,
             overrides,
+            shared,
             json,
         }) => {
             let mut config = config;
@@ -971,8 +996,13 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
             }
             let airport = config.airport(&config.traffic.airport, None).map_err(bad)?;
             let budget = budget.resolve(&config)?;
-            let rows = bench::study(&config, &airport, &scenarios, seeds, reps, budget)
-                .map_err(study_error)?;
+            let rows = match shared.workers {
+                None => bench::study(&config, &airport, &scenarios, seeds, reps, budget)
+                    .map_err(study_error)?,
+                Some(workers) => {
+                    shared_study(shared, workers, config, &scenarios, seeds, reps, budget)?
+                }
+            };
             emit(json, &rows, || report::study_bench_table(&rows))?;
             Ok(ExitCode::SUCCESS)
         }
@@ -1606,6 +1636,25 @@ fn run_node(node: NodeCommand, mut config: RosaConfig) -> anyhow::Result<ExitCod
             })?;
             eprintln!("recorded {count} messages to {}", out.display());
         }
+        NodeCommand::StudyWorker { bus } => {
+            bus.apply(&mut config);
+            let stats = rt.block_on(async {
+                let session = rosa::bus::session::open(&config.bus).await?;
+                let (stop, rx) = tokio::sync::watch::channel(false);
+                tokio::spawn(async move {
+                    if tokio::signal::ctrl_c().await.is_ok() {
+                        let _ = stop.send(true);
+                    }
+                });
+                let stats = rosa::nodes::study::serve(session.clone(), keys, rx, |worker| {
+                    eprintln!("study worker {worker} ready");
+                })
+                .await?;
+                let _ = session.close().await;
+                anyhow::Ok(stats)
+            })?;
+            println!("{}", serde_json::to_string(&stats)?);
+        }
         NodeCommand::AdapterSbs { adapter } | NodeCommand::AdapterJsonl { adapter } => {
             let format = if sbs_node {
                 rosa::adapters::FeedFormat::Sbs
@@ -1676,6 +1725,104 @@ fn run_adapter(
     })?;
     println!("{}", serde_json::to_string(&stats)?);
     Ok(())
+}
+
+/// `rosa bench study --workers N`: every (scenario, seed) as a job for the study workers on
+/// the bus, with this process's config and airport text, and the table from their outcomes.
+fn shared_study(
+    shared: SharedStudyArgs,
+    workers: usize,
+    mut config: RosaConfig,
+    scenarios: &[u32],
+    seeds: u64,
+    replications: u64,
+    budget: rosa::optimizer::SearchBudget,
+) -> anyhow::Result<Vec<bench::StudyBenchRow>> {
+    use rosa::nodes::study::DispatchEvent;
+    let seconds = |name: &str, s: f64| {
+        (s.is_finite() && s > 0.0)
+            .then(|| std::time::Duration::from_secs_f64(s))
+            .ok_or_else(|| bad(format!("{name} must be a positive number of seconds")))
+    };
+    if workers == 0 {
+        return Err(bad("--workers must be at least 1"));
+    }
+    let wait = seconds("--wait-for-workers", shared.wait_for_workers)?;
+    let job_timeout = seconds("--job-timeout", shared.job_timeout)?;
+    shared.bus.apply(&mut config);
+    let name = config.traffic.airport.clone();
+    let (airport_toml, airport_file) = config.airport_text(&name, None).map_err(bad)?;
+    let airport = rosa::airport::Airport::from_toml(&airport_toml, &airport_file).map_err(bad)?;
+    for &scenario in scenarios {
+        if airport.scenario(scenario).is_none() {
+            return Err(bad(format!(
+                "--scenarios: {} has no scenario {scenario}",
+                airport.icao
+            )));
+        }
+    }
+    let config_digest = rosa::decide::config_digest(&config, &airport);
+    let mut jobs = Vec::new();
+    for &scenario in scenarios {
+        for seed in 1..=seeds {
+            jobs.push(rosa::bus::messages::StudyJob {
+                header: rosa::bus::messages::Header::at(rosa::nodes::study::wall_ms()),
+                job: jobs.len() as u64,
+                config: config.clone(),
+                airport_toml: airport_toml.clone(),
+                airport_file: airport_file.clone(),
+                config_digest: config_digest.clone(),
+                scenario,
+                seed,
+                replications,
+                budget,
+            });
+        }
+    }
+    let keys = rosa::bus::keys::Keys::new(&name);
+    let outcomes = runtime()?.block_on(async {
+        let session = rosa::bus::session::open(&config.bus).await?;
+        let outcomes = rosa::nodes::study::dispatch(
+            &session,
+            &keys,
+            jobs,
+            workers,
+            wait,
+            job_timeout,
+            |event| match event {
+                DispatchEvent::Found { workers } => {
+                    eprintln!("study workers: {}", workers.join(", "))
+                }
+                DispatchEvent::Sent {
+                    worker,
+                    scenario,
+                    seed,
+                } => eprintln!("scenario {scenario} seed {seed} → {worker}"),
+                DispatchEvent::Done {
+                    worker,
+                    scenario,
+                    seed,
+                    wall_s,
+                } => eprintln!("scenario {scenario} seed {seed} done by {worker} in {wall_s:.1} s"),
+                DispatchEvent::Lost {
+                    worker,
+                    scenario,
+                    seed,
+                    why,
+                } => eprintln!(
+                    "worker {worker} lost ({why}); scenario {scenario} seed {seed} goes to another"
+                ),
+            },
+        )
+        .await;
+        let _ = session.close().await;
+        outcomes
+    });
+    let outcomes = outcomes.map_err(|e| match e {
+        rosa::nodes::study::DispatchError::Refused { .. } => bad(e),
+        other => anyhow::Error::from(other),
+    })?;
+    Ok(bench::study_rows(scenarios, &outcomes))
 }
 
 /// Bad study input is the user's (exit 2); an unsafe schedule is rosa's (exit 1).

@@ -7,7 +7,7 @@ use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use rayon::prelude::*;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use crate::config::RosaConfig;
 use crate::heuristics::{fcfs, greedy};
@@ -24,7 +24,7 @@ use crate::timetable::{Timetable, TimingPolicy};
 use crate::traffic::stream_seed;
 
 /// How long a search may run: evaluations (samples; reproducible) and/or wall-clock time.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub struct SearchBudget {
     pub evaluations: Option<u64>,
     pub wall_ms: Option<u64>,

@@ -354,3 +354,41 @@ fn the_codec_round_trips_and_refuses_what_it_cannot_read() {
     assert!(decode::<FlightAnnouncement>(&tick).is_err());
     assert_eq!(rosa::bus::codec::header(&tick).unwrap().bus_time_ms, 5);
 }
+
+#[test]
+fn a_study_job_carries_the_shipped_config_and_airport_exactly() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let mut config = RosaConfig::load(&root.join("config/rosa.toml")).unwrap();
+    config.optimizer.recommend_weights = [0.6, 0.4];
+    let (airport_toml, airport_file) = config.airport_text("iad", None).unwrap();
+    let airport = rosa::airport::Airport::from_toml(&airport_toml, &airport_file).unwrap();
+    let job = StudyJob {
+        header: Header::at(5),
+        job: 3,
+        config: config.clone(),
+        airport_toml,
+        airport_file,
+        config_digest: rosa::decide::config_digest(&config, &airport),
+        scenario: 2,
+        seed: 4,
+        replications: 50,
+        budget: rosa::optimizer::SearchBudget {
+            evaluations: None,
+            wall_ms: Some(5000),
+        },
+    };
+    let back: StudyJob = decode(&encode(&job)).unwrap();
+    // Only where the config was read from stays behind; the worker needs none of it.
+    let mut expected = job.clone();
+    expected.config.dir = None;
+    assert_eq!(back, expected);
+    // What a worker rebuilds from the job is what the coordinator loaded.
+    let rebuilt =
+        rosa::airport::Airport::from_toml(&back.airport_toml, &back.airport_file).unwrap();
+    let loaded = config.airport("iad", None).unwrap();
+    assert_eq!(format!("{rebuilt:?}"), format!("{loaded:?}"));
+    assert_eq!(
+        rosa::decide::config_digest(&back.config, &rebuilt),
+        job.config_digest
+    );
+}

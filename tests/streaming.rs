@@ -526,3 +526,230 @@ fn the_nodes_as_separate_processes_give_the_same_recording() {
         Recorded::read(&single).count("flight-arrival")
     );
 }
+
+/// A `rosa node study-worker` that has said it is ready, with its zenoh id.
+struct StudyWorker {
+    child: std::process::Child,
+    id: String,
+}
+
+fn study_worker(bus: &[&str]) -> StudyWorker {
+    let mut child = spawn(&[&["node", "study-worker"][..], bus].concat());
+    let mut stderr = std::io::BufReader::new(child.stderr.take().unwrap());
+    let mut line = String::new();
+    std::io::BufRead::read_line(&mut stderr, &mut line).unwrap();
+    let id = line
+        .trim()
+        .strip_prefix("study worker ")
+        .and_then(|l| l.strip_suffix(" ready"))
+        .unwrap_or_else(|| panic!("not a ready line: {line:?}"))
+        .to_owned();
+    // Keep draining its log so it never blocks on a full pipe.
+    std::thread::spawn(move || std::io::copy(&mut stderr, &mut std::io::sink()));
+    StudyWorker { child, id }
+}
+
+impl StudyWorker {
+    /// Ctrl-C, then what it reports of its jobs.
+    fn stop(self) -> serde_json::Value {
+        let pid = self.child.id().to_string();
+        assert!(
+            Command::new("kill")
+                .args(["-INT", &pid])
+                .status()
+                .unwrap()
+                .success()
+        );
+        let out = self.child.wait_with_output().unwrap();
+        assert!(out.status.success(), "the worker did not stop cleanly");
+        serde_json::from_slice(&out.stdout).unwrap()
+    }
+}
+
+/// The bench rows without the compute-time row (wall time differs from run to run).
+fn study_rows(out: &std::process::Output) -> Vec<serde_json::Value> {
+    let rows = json(out);
+    rows.as_array()
+        .unwrap()
+        .iter()
+        .filter(|r| r["metric"] != "compute_s_per_window")
+        .cloned()
+        .collect()
+}
+
+const STUDY: [&str; 11] = [
+    "bench",
+    "study",
+    "--scenarios",
+    "1,3",
+    "--seeds",
+    "2",
+    "--budget-evals",
+    "2000",
+    "--reps",
+    "10",
+    "--json",
+];
+
+#[test]
+fn the_study_shared_by_workers_on_the_bus_is_the_study_run_here_even_when_one_dies() {
+    let hub = format!("tcp/127.0.0.1:{}", free_port());
+    let mut workers = vec![study_worker(&["--listen", &hub])];
+    for _ in 0..2 {
+        workers.push(study_worker(&["--connect", &hub]));
+    }
+    let mut coordinator = Command::new(env!("CARGO_BIN_EXE_rosa"))
+        .args(STUDY)
+        .args(["--workers", "3", "--connect", &hub])
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    // Kill the worker given the first job as soon as it is handed out.
+    let mut log = std::io::BufReader::new(coordinator.stderr.take().unwrap());
+    let mut said = String::new();
+    let mut killed = None;
+    let mut line = String::new();
+    while std::io::BufRead::read_line(&mut log, &mut line).unwrap() > 0 {
+        said.push_str(&line);
+        if let Some(id) = line.trim().strip_prefix("scenario 1 seed 1 → ")
+            && killed.is_none()
+        {
+            let k = workers.iter().position(|w| w.id == id).unwrap();
+            let mut victim = workers.remove(k);
+            victim.child.kill().unwrap();
+            victim.child.wait().unwrap();
+            killed = Some(id.to_owned());
+        }
+        line.clear();
+    }
+    let out = coordinator.wait_with_output().unwrap();
+    let shared = study_rows(&out);
+    let killed = killed.expect("the first job was handed out");
+    assert!(
+        said.contains(&format!("worker {killed} lost"))
+            && said.contains("scenario 1 seed 1 goes to another"),
+        "{said}"
+    );
+    // Every job was done by a survivor, and both survivors worked.
+    let done: Vec<&str> = said.lines().filter(|l| l.contains(" done by ")).collect();
+    assert_eq!(done.len(), 4, "{said}");
+    assert!(done.iter().all(|l| !l.contains(&killed)), "{said}");
+    let reports: Vec<serde_json::Value> = workers.into_iter().map(StudyWorker::stop).collect();
+    assert_eq!(
+        reports
+            .iter()
+            .map(|r| r["done"].as_u64().unwrap())
+            .sum::<u64>(),
+        4
+    );
+    assert!(
+        reports.iter().all(|r| r["done"].as_u64().unwrap() >= 1),
+        "{reports:?}"
+    );
+    // The same numbers as the study run in this process.
+    assert_eq!(shared, study_rows(&rosa(&STUDY)));
+}
+
+#[test]
+fn a_study_worker_refuses_bad_jobs_with_the_reason_and_keeps_serving() {
+    use rosa::bus::messages::{Header, StudyJob, StudyRefused};
+    let hub = format!("tcp/127.0.0.1:{}", free_port());
+    let worker = study_worker(&["--listen", &hub]);
+    let config = rosa::config::RosaConfig::default();
+    let keys = Keys::new(&config.traffic.airport);
+    let (airport_toml, airport_file) = config.airport_text("iad", None).unwrap();
+    let job = StudyJob {
+        header: Header::at(0),
+        job: 7,
+        config: config.clone(),
+        airport_toml,
+        airport_file,
+        config_digest: "0000000000000000".into(),
+        scenario: 1,
+        seed: 1,
+        replications: 10,
+        budget: rosa::optimizer::SearchBudget {
+            evaluations: Some(100),
+            wall_ms: None,
+        },
+    };
+    let refusals = tokio::runtime::Runtime::new().unwrap().block_on(async {
+        let bus = rosa::bus::session::BusConfig {
+            connect: vec![hub.clone()],
+            ..Default::default()
+        };
+        let session = rosa::bus::session::open(&bus).await.unwrap();
+        let mut refusals = Vec::new();
+        for payload in [b"not a job".to_vec(), encode(&job)] {
+            let replies = session
+                .get(keys.study_worker(&worker.id).as_str())
+                .payload(payload)
+                .timeout(std::time::Duration::from_secs(60))
+                .await
+                .unwrap();
+            let reply = replies.recv_async().await.unwrap();
+            let err = reply.result().expect_err("the job is refused");
+            refusals.push(decode::<StudyRefused>(&err.payload().to_bytes()).unwrap());
+        }
+        session.close().await.unwrap();
+        refusals
+    });
+    assert_eq!(refusals[0].job, None);
+    assert!(
+        refusals[0].reason.contains("not a study job"),
+        "{:?}",
+        refusals[0]
+    );
+    assert_eq!(refusals[1].job, Some(7));
+    assert!(
+        refusals[1].reason.contains("did not arrive intact"),
+        "{:?}",
+        refusals[1]
+    );
+    assert!(refusals.iter().all(|r| r.worker == worker.id));
+    // Still serving: a real study goes through it.
+    let out = rosa(&[
+        "bench",
+        "study",
+        "--scenarios",
+        "2",
+        "--seeds",
+        "1",
+        "--budget-evals",
+        "100",
+        "--reps",
+        "4",
+        "--json",
+        "--workers",
+        "1",
+        "--connect",
+        &hub,
+    ]);
+    assert_eq!(json(&out).as_array().unwrap().len(), 7);
+    // Asking for more workers than there are says so.
+    let e = refused_or_failed(&[
+        "bench",
+        "study",
+        "--seeds",
+        "1",
+        "--workers",
+        "2",
+        "--wait-for-workers",
+        "1",
+        "--connect",
+        &hub,
+    ]);
+    assert!(e.contains("1 of the 2 study workers"), "{e}");
+    let report = worker.stop();
+    assert_eq!(report["done"], 1);
+    assert_eq!(report["refused"], 2);
+}
+
+/// Runs the binary expecting failure; returns what it said.
+fn refused_or_failed(args: &[&str]) -> String {
+    let o = rosa(args);
+    assert!(!o.status.success(), "{args:?} succeeded");
+    stderr(&o)
+}

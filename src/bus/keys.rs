@@ -89,6 +89,11 @@ impl Keys {
         format!("{}/node/{node}", self.prefix)
     }
 
+    /// A study worker's queryable and liveliness token (`*` matches every worker).
+    pub fn study_worker(&self, worker: &str) -> String {
+        format!("{}/study/worker/{worker}", self.prefix)
+    }
+
     /// Everything of this airport (what the recorder subscribes to).
     pub fn all(&self) -> String {
         format!("{}/**", self.prefix)

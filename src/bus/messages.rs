@@ -275,3 +275,45 @@ pub struct FeedBatch {
     /// exact bytes of such a line are in its `Rejected` message).
     pub lines: Vec<String>,
 }
+
+/// One seed of one scenario of the study, for a study worker (`rosa node study-worker`).
+/// It carries everything the result depends on — the coordinator's whole configuration and
+/// its airport file's text — so a worker needs no files of its own, and the config digest,
+/// which the worker recomputes to prove the job arrived intact.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct StudyJob {
+    pub header: Header,
+    /// The coordinator's number for this job (its replies name it).
+    pub job: u64,
+    pub config: crate::config::RosaConfig,
+    pub airport_toml: String,
+    /// Where the airport text came from (named in the worker's errors).
+    pub airport_file: String,
+    pub config_digest: String,
+    pub scenario: u32,
+    pub seed: u64,
+    pub replications: u64,
+    pub budget: crate::optimizer::SearchBudget,
+}
+
+/// A study worker's answer to a [`StudyJob`] it ran.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct StudyDone {
+    pub header: Header,
+    pub job: u64,
+    pub worker: String,
+    /// Wall seconds the worker spent on the job.
+    pub wall_s: f64,
+    pub outcome: crate::bench::SeedOutcome,
+}
+
+/// A study worker's refusal of a job (bad bytes, a config that did not arrive intact, an
+/// input the study rejects): sent as the query's error reply.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct StudyRefused {
+    pub header: Header,
+    /// The job's number, when the request decoded that far.
+    pub job: Option<u64>,
+    pub worker: String,
+    pub reason: String,
+}

@@ -10,6 +10,7 @@ pub mod optimizer;
 pub mod recorder;
 pub mod replay;
 pub mod run;
+pub mod study;
 
 use tokio::sync::mpsc;
 use zenoh::Session;
@@ -66,7 +67,14 @@ pub async fn announce_node(
     keys: &Keys,
     node: &str,
 ) -> Result<zenoh::liveliness::LivelinessToken, BusError> {
-    let key = keys.node_token(node);
+    declare_token(session, keys.node_token(node)).await
+}
+
+/// Holds a liveliness token on `key` while the returned value lives.
+pub async fn declare_token(
+    session: &Session,
+    key: String,
+) -> Result<zenoh::liveliness::LivelinessToken, BusError> {
     session
         .liveliness()
         .declare_token(key.clone())
@@ -75,6 +83,28 @@ pub async fn announce_node(
             key,
             reason: e.to_string(),
         })
+}
+
+/// The keys of the liveliness tokens alive now under `pattern`.
+pub async fn live_tokens(
+    session: &Session,
+    pattern: &str,
+) -> Result<std::collections::BTreeSet<String>, BusError> {
+    let replies = session
+        .liveliness()
+        .get(pattern)
+        .await
+        .map_err(|e| BusError::Subscribe {
+            key: pattern.to_owned(),
+            reason: e.to_string(),
+        })?;
+    let mut keys = std::collections::BTreeSet::new();
+    while let Ok(reply) = replies.recv_async().await {
+        if let Ok(sample) = reply.result() {
+            keys.insert(sample.key_expr().as_str().to_owned());
+        }
+    }
+    Ok(keys)
 }
 
 /// Publishes a rejected input on `errors` (the reason and the raw bytes) and logs it.

@@ -132,21 +132,11 @@ pub async fn wait_for_subscribers(
     let deadline = Instant::now() + timeout;
     let pattern = keys.node_token("*");
     loop {
-        let replies = session
-            .liveliness()
-            .get(pattern.clone())
-            .await
-            .map_err(|e| BusError::Subscribe {
-                key: pattern.clone(),
-                reason: e.to_string(),
-            })?;
-        let mut seen = BTreeSet::new();
-        while let Ok(reply) = replies.recv_async().await {
-            if let Ok(sample) = reply.result() {
-                let key = sample.key_expr().as_str();
-                seen.insert(key.rsplit('/').next().unwrap_or(key).to_owned());
-            }
-        }
+        let seen: BTreeSet<String> = crate::nodes::live_tokens(session, &pattern)
+            .await?
+            .iter()
+            .map(|key| key.rsplit('/').next().unwrap_or(key).to_owned())
+            .collect();
         if ["horizon", "optimizer"].iter().all(|n| seen.contains(*n)) {
             break;
         }

@@ -1,0 +1,340 @@
+//! The study shared over the bus: study workers (`rosa node study-worker`) answer queries
+//! for one (scenario, seed) of the study each, and a coordinator (`rosa bench study
+//! --workers N`) hands its jobs out to them.
+//!
+//! zenoh has no work queue, so every worker has its own key
+//! (`rosa/<airport>/study/worker/<zid>`, a queryable and a liveliness token of the same
+//! name); the coordinator finds them by liveliness and keeps one job in flight per worker.
+//! A worker that vanishes (its query ends without an answer) loses its job to the others;
+//! a job the worker refuses ends the run with the worker's reason, since another worker
+//! would refuse it too. Under an evaluation budget the outcome is the same bit for bit as
+//! the study run in one process.
+
+use std::collections::{BTreeSet, VecDeque};
+use std::time::{Duration, Instant};
+
+use zenoh::Session;
+use zenoh::query::{ConsolidationMode, QueryTarget};
+
+use crate::airport::Airport;
+use crate::bench::{SeedOutcome, seed_outcome};
+use crate::bus::keys::Keys;
+use crate::bus::messages::{Header, StudyDone, StudyJob, StudyRefused};
+use crate::bus::session::BusError;
+use crate::bus::{decode, encode};
+use crate::decide::config_digest;
+
+/// Wall-clock milliseconds since the Unix epoch (the header time of study messages).
+pub fn wall_ms() -> i64 {
+    std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map_or(0, |d| d.as_millis() as i64)
+}
+
+/// What a worker did.
+#[derive(Debug, Clone, Default, serde::Serialize)]
+pub struct WorkerStats {
+    pub worker: String,
+    pub done: u64,
+    pub refused: u64,
+}
+
+/// Runs one job: the config and airport rebuilt from the job alone, checked against the
+/// digest the coordinator computed, then the study.
+pub fn run_job(job: &StudyJob) -> Result<SeedOutcome, String> {
+    let airport = Airport::from_toml(&job.airport_toml, &job.airport_file)
+        .map_err(|e| format!("the job's airport does not load: {e}"))?;
+    let digest = config_digest(&job.config, &airport);
+    if digest != job.config_digest {
+        return Err(format!(
+            "the job's configuration did not arrive intact (digest {digest}, the coordinator's {})",
+            job.config_digest
+        ));
+    }
+    seed_outcome(
+        &job.config,
+        &airport,
+        job.scenario,
+        job.seed,
+        job.replications,
+        job.budget,
+    )
+    .map_err(|e| e.to_string())
+}
+
+/// Serves study jobs, one at a time, until `stop` fires. Bad requests are refused with the
+/// reason; the worker stays up.
+pub async fn serve(
+    session: Session,
+    keys: Keys,
+    mut stop: tokio::sync::watch::Receiver<bool>,
+    on_ready: impl FnOnce(&str),
+) -> Result<WorkerStats, BusError> {
+    let worker = session.zid().to_string();
+    let key = keys.study_worker(&worker);
+    let queryable =
+        session
+            .declare_queryable(key.as_str())
+            .await
+            .map_err(|e| BusError::Subscribe {
+                key: key.clone(),
+                reason: e.to_string(),
+            })?;
+    let _token = crate::nodes::declare_token(&session, key.clone()).await?;
+    on_ready(&worker);
+    let mut stats = WorkerStats {
+        worker: worker.clone(),
+        ..WorkerStats::default()
+    };
+    loop {
+        let query = tokio::select! {
+            q = queryable.recv_async() => match q { Ok(q) => q, Err(_) => break },
+            _ = stop.changed() => break,
+        };
+        let bytes = query
+            .payload()
+            .map(|p| p.to_bytes().into_owned())
+            .unwrap_or_default();
+        let answer = match decode::<StudyJob>(&bytes) {
+            Err(e) => Err((None, format!("not a study job: {e}"))),
+            Ok(job) => {
+                let started = Instant::now();
+                let ran = tokio::task::spawn_blocking(move || (run_job(&job), job))
+                    .await
+                    .map_err(|e| (None, format!("the study panicked: {e}")));
+                match ran {
+                    Ok((Ok(outcome), job)) => Ok(StudyDone {
+                        header: Header::at(wall_ms()),
+                        job: job.job,
+                        worker: worker.clone(),
+                        wall_s: started.elapsed().as_secs_f64(),
+                        outcome,
+                    }),
+                    Ok((Err(reason), job)) => Err((Some(job.job), reason)),
+                    Err(e) => Err(e),
+                }
+            }
+        };
+        let sent = match answer {
+            Ok(done) => {
+                stats.done += 1;
+                query.reply(key.as_str(), encode(&done)).await
+            }
+            Err((job, reason)) => {
+                stats.refused += 1;
+                tracing::warn!(job, "study job refused: {reason}");
+                let refused = StudyRefused {
+                    header: Header::at(wall_ms()),
+                    job,
+                    worker: worker.clone(),
+                    reason,
+                };
+                query.reply_err(encode(&refused)).await
+            }
+        };
+        if let Err(e) = sent {
+            tracing::warn!("the answer to a study job was not sent: {e}");
+        }
+    }
+    Ok(stats)
+}
+
+/// Why a shared study did not finish.
+#[derive(Debug, thiserror::Error)]
+pub enum DispatchError {
+    #[error(transparent)]
+    Bus(#[from] BusError),
+    #[error("{found} of the {wanted} study workers asked for answered on {key} within {wait_s} s")]
+    TooFewWorkers {
+        found: usize,
+        wanted: usize,
+        key: String,
+        wait_s: f64,
+    },
+    #[error("worker {worker} refused scenario {scenario} seed {seed}: {reason}")]
+    Refused {
+        worker: String,
+        scenario: u32,
+        seed: u64,
+        reason: String,
+    },
+    #[error("every study worker was lost; {undone} jobs are undone")]
+    AllWorkersLost { undone: usize },
+}
+
+/// What the coordinator tells about the run as it goes (for its log).
+#[derive(Debug, Clone, PartialEq)]
+pub enum DispatchEvent {
+    Found {
+        workers: Vec<String>,
+    },
+    Sent {
+        worker: String,
+        scenario: u32,
+        seed: u64,
+    },
+    Done {
+        worker: String,
+        scenario: u32,
+        seed: u64,
+        wall_s: f64,
+    },
+    Lost {
+        worker: String,
+        scenario: u32,
+        seed: u64,
+        why: String,
+    },
+}
+
+/// The live study workers' ids, waiting up to `wait` for `wanted` of them.
+async fn find_workers(
+    session: &Session,
+    keys: &Keys,
+    wanted: usize,
+    wait: Duration,
+) -> Result<Vec<String>, DispatchError> {
+    let pattern = keys.study_worker("*");
+    let prefix = keys.study_worker("");
+    let deadline = Instant::now() + wait;
+    loop {
+        let found: BTreeSet<String> = crate::nodes::live_tokens(session, &pattern)
+            .await?
+            .iter()
+            .filter_map(|key| key.strip_prefix(&prefix).map(str::to_owned))
+            .collect();
+        if found.len() >= wanted {
+            return Ok(found.into_iter().collect());
+        }
+        if Instant::now() >= deadline {
+            return Err(DispatchError::TooFewWorkers {
+                found: found.len(),
+                wanted,
+                key: pattern,
+                wait_s: wait.as_secs_f64(),
+            });
+        }
+        tokio::time::sleep(Duration::from_millis(200)).await;
+    }
+}
+
+/// How one query to a worker ended.
+enum Answer {
+    Done(StudyDone),
+    Refused(String),
+    /// No answer: the worker went away, timed out or answered with something else.
+    Lost(String),
+}
+
+async fn ask(session: Session, key: String, job: &StudyJob, timeout: Duration) -> Answer {
+    let replies = match session
+        .get(key.as_str())
+        .payload(encode(job))
+        .target(QueryTarget::BestMatching)
+        .consolidation(ConsolidationMode::None)
+        .timeout(timeout)
+        .await
+    {
+        Ok(r) => r,
+        Err(e) => return Answer::Lost(format!("the query was not sent: {e}")),
+    };
+    let Ok(reply) = replies.recv_async().await else {
+        return Answer::Lost("no answer".into());
+    };
+    match reply.result() {
+        Ok(sample) => match decode::<StudyDone>(&sample.payload().to_bytes()) {
+            Ok(done) if done.job == job.job => Answer::Done(done),
+            Ok(done) => Answer::Lost(format!("an answer to job {} instead", done.job)),
+            Err(e) => Answer::Lost(format!("an answer that does not decode: {e}")),
+        },
+        // Only a worker's own refusal is final; zenoh's errors (a timeout) are not.
+        Err(err) => match decode::<StudyRefused>(&err.payload().to_bytes()) {
+            Ok(refused) => Answer::Refused(refused.reason),
+            Err(_) => Answer::Lost(
+                err.payload()
+                    .try_to_string()
+                    .map_or_else(|_| "an error reply".to_owned(), |s| s.into_owned()),
+            ),
+        },
+    }
+}
+
+/// Hands `jobs` out to `wanted` study workers, one job in flight per worker, and returns
+/// the outcomes in the jobs' order.
+pub async fn dispatch(
+    session: &Session,
+    keys: &Keys,
+    jobs: Vec<StudyJob>,
+    wanted: usize,
+    wait: Duration,
+    job_timeout: Duration,
+    mut on_event: impl FnMut(DispatchEvent),
+) -> Result<Vec<SeedOutcome>, DispatchError> {
+    let mut idle = find_workers(session, keys, wanted, wait).await?;
+    on_event(DispatchEvent::Found {
+        workers: idle.clone(),
+    });
+    idle.reverse(); // hand out in id order (popped from the back)
+    let mut outcomes: Vec<Option<SeedOutcome>> = vec![None; jobs.len()];
+    let mut queue: VecDeque<usize> = (0..jobs.len()).collect();
+    let mut in_flight = tokio::task::JoinSet::new();
+    loop {
+        while let (Some(_), Some(_)) = (queue.front(), idle.last()) {
+            let (index, worker) = (queue.pop_front().unwrap(), idle.pop().unwrap());
+            let job = jobs[index].clone();
+            on_event(DispatchEvent::Sent {
+                worker: worker.clone(),
+                scenario: job.scenario,
+                seed: job.seed,
+            });
+            let (session, key) = (session.clone(), keys.study_worker(&worker));
+            in_flight.spawn(async move {
+                let answer = ask(session, key, &job, job_timeout).await;
+                (index, worker, answer)
+            });
+        }
+        let Some(finished) = in_flight.join_next().await else {
+            break;
+        };
+        let (index, worker, answer) = finished.expect("a study query task does not panic");
+        let (scenario, seed) = (jobs[index].scenario, jobs[index].seed);
+        match answer {
+            Answer::Done(done) => {
+                on_event(DispatchEvent::Done {
+                    worker: worker.clone(),
+                    scenario,
+                    seed,
+                    wall_s: done.wall_s,
+                });
+                outcomes[index] = Some(done.outcome);
+                idle.push(worker);
+            }
+            Answer::Refused(reason) => {
+                return Err(DispatchError::Refused {
+                    worker,
+                    scenario,
+                    seed,
+                    reason,
+                });
+            }
+            Answer::Lost(why) => {
+                on_event(DispatchEvent::Lost {
+                    worker,
+                    scenario,
+                    seed,
+                    why,
+                });
+                queue.push_front(index);
+            }
+        }
+    }
+    if !queue.is_empty() {
+        return Err(DispatchError::AllWorkersLost {
+            undone: queue.len(),
+        });
+    }
+    Ok(outcomes
+        .into_iter()
+        .map(|o| o.expect("every job is done when none is queued or in flight"))
+        .collect())
+}
