@@ -1793,6 +1793,7 @@ fn shared_study(
                 DispatchEvent::Found { workers } => {
                     eprintln!("study workers: {}", workers.join(", "))
                 }
+                DispatchEvent::Joined { worker } => eprintln!("study worker {worker} joined"),
                 DispatchEvent::Sent {
                     worker,
                     scenario,

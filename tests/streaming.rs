@@ -550,6 +550,11 @@ fn study_worker(bus: &[&str]) -> StudyWorker {
 }
 
 impl StudyWorker {
+    fn kill(mut self) {
+        self.child.kill().unwrap();
+        self.child.wait().unwrap();
+    }
+
     /// Ctrl-C, then what it reports of its jobs.
     fn stop(self) -> serde_json::Value {
         let pid = self.child.id().to_string();
@@ -564,6 +569,27 @@ impl StudyWorker {
         assert!(out.status.success(), "the worker did not stop cleanly");
         serde_json::from_slice(&out.stdout).unwrap()
     }
+}
+
+/// `rosa bench study` as the coordinator (`STUDY` and `extra`): `on_line` sees each line of
+/// its log as it comes. Returns the whole log and the output.
+fn coordinate(extra: &[&str], mut on_line: impl FnMut(&str)) -> (String, std::process::Output) {
+    let mut coordinator = Command::new(env!("CARGO_BIN_EXE_rosa"))
+        .args(STUDY)
+        .args(extra)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut log = std::io::BufReader::new(coordinator.stderr.take().unwrap());
+    let (mut said, mut line) = (String::new(), String::new());
+    while std::io::BufRead::read_line(&mut log, &mut line).unwrap() > 0 {
+        said.push_str(&line);
+        on_line(line.trim());
+        line.clear();
+    }
+    (said, coordinator.wait_with_output().unwrap())
 }
 
 /// The bench rows without the compute-time row (wall time differs from run to run).
@@ -598,33 +624,17 @@ fn the_study_shared_by_workers_on_the_bus_is_the_study_run_here_even_when_one_di
     for _ in 0..2 {
         workers.push(study_worker(&["--connect", &hub]));
     }
-    let mut coordinator = Command::new(env!("CARGO_BIN_EXE_rosa"))
-        .args(STUDY)
-        .args(["--workers", "3", "--connect", &hub])
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
     // Kill the worker given the first job as soon as it is handed out.
-    let mut log = std::io::BufReader::new(coordinator.stderr.take().unwrap());
-    let mut said = String::new();
     let mut killed = None;
-    let mut line = String::new();
-    while std::io::BufRead::read_line(&mut log, &mut line).unwrap() > 0 {
-        said.push_str(&line);
-        if let Some(id) = line.trim().strip_prefix("scenario 1 seed 1 → ")
+    let (said, out) = coordinate(&["--workers", "3", "--connect", &hub], |line| {
+        if let Some(id) = line.strip_prefix("scenario 1 seed 1 → ")
             && killed.is_none()
         {
             let k = workers.iter().position(|w| w.id == id).unwrap();
-            let mut victim = workers.remove(k);
-            victim.child.kill().unwrap();
-            victim.child.wait().unwrap();
+            workers.remove(k).kill();
             killed = Some(id.to_owned());
         }
-        line.clear();
-    }
-    let out = coordinator.wait_with_output().unwrap();
+    });
     let shared = study_rows(&out);
     let killed = killed.expect("the first job was handed out");
     assert!(
@@ -650,6 +660,38 @@ fn the_study_shared_by_workers_on_the_bus_is_the_study_run_here_even_when_one_di
     );
     // The same numbers as the study run in this process.
     assert_eq!(shared, study_rows(&rosa(&STUDY)));
+}
+
+#[test]
+fn a_study_left_without_workers_waits_for_the_next_one_to_come_up() {
+    let (first_hub, hub) = (
+        format!("tcp/127.0.0.1:{}", free_port()),
+        format!("tcp/127.0.0.1:{}", free_port()),
+    );
+    let mut first = Some(study_worker(&["--listen", &first_hub]));
+    let mut second = None;
+    let (said, out) = coordinate(
+        &["--workers", "1", "--connect", &first_hub, "--listen", &hub],
+        |line| {
+            if line.contains(" → ")
+                && let Some(w) = first.take()
+            {
+                w.kill();
+                second = Some(study_worker(&["--connect", &hub]));
+            }
+        },
+    );
+    let second = second.expect("a job was handed out");
+    assert!(
+        said.contains(&format!("study worker {} joined", second.id)),
+        "{said}"
+    );
+    let done: Vec<&str> = said.lines().filter(|l| l.contains(" done by ")).collect();
+    assert_eq!(done.len(), 4, "{said}");
+    let by_second = format!("done by {} in", second.id);
+    assert!(done.iter().all(|l| l.contains(&by_second)), "{said}");
+    assert_eq!(second.stop()["done"], 4);
+    assert_eq!(study_rows(&out), study_rows(&rosa(&STUDY)));
 }
 
 #[test]

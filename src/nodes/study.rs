@@ -5,7 +5,8 @@
 //! zenoh has no work queue, so every worker has its own key
 //! (`rosa/<airport>/study/worker/<zid>`, a queryable and a liveliness token of the same
 //! name); the coordinator finds them by liveliness and keeps one job in flight per worker.
-//! A worker that vanishes (its query ends without an answer) loses its job to the others;
+//! Workers that come up later join in. A worker that vanishes (its query ends without an
+//! answer) loses its job to the others, or to the next worker to come up;
 //! a job the worker refuses ends the run with the worker's reason, since another worker
 //! would refuse it too. Under an evaluation budget the outcome is the same bit for bit as
 //! the study run in one process.
@@ -168,6 +169,9 @@ pub enum DispatchEvent {
     Found {
         workers: Vec<String>,
     },
+    Joined {
+        worker: String,
+    },
     Sent {
         worker: String,
         scenario: u32,
@@ -187,32 +191,33 @@ pub enum DispatchEvent {
     },
 }
 
-/// The live study workers' ids, waiting up to `wait` for `wanted` of them.
-async fn find_workers(
+/// The ids of the study workers alive now.
+async fn live_workers(session: &Session, keys: &Keys) -> Result<BTreeSet<String>, BusError> {
+    let prefix = keys.study_worker("");
+    Ok(crate::nodes::live_tokens(session, &keys.study_worker("*"))
+        .await?
+        .iter()
+        .filter_map(|key| key.strip_prefix(&prefix).map(str::to_owned))
+        .collect())
+}
+
+/// Live workers not in `known`, waiting up to `wait` until there are at least `wanted`.
+async fn wait_for_workers(
     session: &Session,
     keys: &Keys,
+    known: &BTreeSet<String>,
     wanted: usize,
     wait: Duration,
-) -> Result<Vec<String>, DispatchError> {
-    let pattern = keys.study_worker("*");
-    let prefix = keys.study_worker("");
+) -> Result<Vec<String>, BusError> {
     let deadline = Instant::now() + wait;
     loop {
-        let found: BTreeSet<String> = crate::nodes::live_tokens(session, &pattern)
+        let fresh: Vec<String> = live_workers(session, keys)
             .await?
-            .iter()
-            .filter_map(|key| key.strip_prefix(&prefix).map(str::to_owned))
+            .difference(known)
+            .cloned()
             .collect();
-        if found.len() >= wanted {
-            return Ok(found.into_iter().collect());
-        }
-        if Instant::now() >= deadline {
-            return Err(DispatchError::TooFewWorkers {
-                found: found.len(),
-                wanted,
-                key: pattern,
-                wait_s: wait.as_secs_f64(),
-            });
+        if fresh.len() >= wanted || Instant::now() >= deadline {
+            return Ok(fresh);
         }
         tokio::time::sleep(Duration::from_millis(200)).await;
     }
@@ -270,15 +275,38 @@ pub async fn dispatch(
     job_timeout: Duration,
     mut on_event: impl FnMut(DispatchEvent),
 ) -> Result<Vec<SeedOutcome>, DispatchError> {
-    let mut idle = find_workers(session, keys, wanted, wait).await?;
+    let mut idle = wait_for_workers(session, keys, &BTreeSet::new(), wanted, wait).await?;
+    if idle.len() < wanted {
+        return Err(DispatchError::TooFewWorkers {
+            found: idle.len(),
+            wanted,
+            key: keys.study_worker("*"),
+            wait_s: wait.as_secs_f64(),
+        });
+    }
     on_event(DispatchEvent::Found {
         workers: idle.clone(),
     });
+    // Every worker ever seen: a lost one is not asked again (a restarted one has a new id).
+    let mut known: BTreeSet<String> = idle.iter().cloned().collect();
     idle.reverse(); // hand out in id order (popped from the back)
     let mut outcomes: Vec<Option<SeedOutcome>> = vec![None; jobs.len()];
     let mut queue: VecDeque<usize> = (0..jobs.len()).collect();
     let mut in_flight = tokio::task::JoinSet::new();
     loop {
+        // Workers that joined since take jobs too. With none left at all, wait for one as
+        // long as for the first ones.
+        if !queue.is_empty() {
+            let stranded = idle.is_empty() && in_flight.is_empty();
+            let wait_now = if stranded { wait } else { Duration::ZERO };
+            for worker in wait_for_workers(session, keys, &known, 1, wait_now).await? {
+                on_event(DispatchEvent::Joined {
+                    worker: worker.clone(),
+                });
+                known.insert(worker.clone());
+                idle.insert(0, worker);
+            }
+        }
         while let (Some(_), Some(_)) = (queue.front(), idle.last()) {
             let (index, worker) = (queue.pop_front().unwrap(), idle.pop().unwrap());
             let job = jobs[index].clone();
