@@ -470,7 +470,8 @@ pub fn seed_outcome(
     })
 }
 
-/// Runs the study for each scenario and seeds `1..=seeds`, here.
+/// Runs the study for each scenario and seeds `1..=seeds`, here; `on_seed` sees each
+/// (scenario, seed) as it is done (for a progress display).
 pub fn study(
     config: &RosaConfig,
     airport: &crate::airport::Airport,
@@ -478,6 +479,7 @@ pub fn study(
     seeds: u64,
     replications: u64,
     budget: crate::optimizer::SearchBudget,
+    mut on_seed: impl FnMut(u32, u64),
 ) -> Result<Vec<StudyBenchRow>, crate::study::StudyError> {
     let mut outcomes = Vec::new();
     for &scenario in scenarios {
@@ -490,6 +492,7 @@ pub fn study(
                 replications,
                 budget,
             )?);
+            on_seed(scenario, seed);
         }
     }
     Ok(study_rows(scenarios, &outcomes))

@@ -996,13 +996,26 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
             }
             let airport = config.airport(&config.traffic.airport, None).map_err(bad)?;
             let budget = budget.resolve(&config)?;
+            let bar = seeds_bar(scenarios.len() as u64 * seeds);
             let rows = match shared.workers {
-                None => bench::study(&config, &airport, &scenarios, seeds, reps, budget)
-                    .map_err(study_error)?,
-                Some(workers) => {
-                    shared_study(shared, workers, config, &scenarios, seeds, reps, budget)?
-                }
+                None => bench::study(
+                    &config,
+                    &airport,
+                    &scenarios,
+                    seeds,
+                    reps,
+                    budget,
+                    |sc, seed| {
+                        bar.set_message(format!("scenario {sc} seed {seed} done"));
+                        bar.inc(1);
+                    },
+                )
+                .map_err(study_error)?,
+                Some(workers) => shared_study(
+                    shared, workers, config, &scenarios, seeds, reps, budget, &bar,
+                )?,
             };
+            bar.finish_and_clear();
             emit(json, &rows, || report::study_bench_table(&rows))?;
             Ok(ExitCode::SUCCESS)
         }
@@ -1729,6 +1742,7 @@ fn run_adapter(
 
 /// `rosa bench study --workers N`: every (scenario, seed) as a job for the study workers on
 /// the bus, with this process's config and airport text, and the table from their outcomes.
+#[allow(clippy::too_many_arguments)]
 fn shared_study(
     shared: SharedStudyArgs,
     workers: usize,
@@ -1737,6 +1751,7 @@ fn shared_study(
     seeds: u64,
     replications: u64,
     budget: rosa::optimizer::SearchBudget,
+    bar: &indicatif::ProgressBar,
 ) -> anyhow::Result<Vec<bench::StudyBenchRow>> {
     use rosa::nodes::study::DispatchEvent;
     let seconds = |name: &str, s: f64| {
@@ -1789,30 +1804,12 @@ fn shared_study(
             workers,
             wait,
             job_timeout,
-            |event| match event {
-                DispatchEvent::Found { workers } => {
-                    eprintln!("study workers: {}", workers.join(", "))
+            |event| {
+                if let DispatchEvent::Done { scenario, seed, .. } = &event {
+                    bar.set_message(format!("scenario {scenario} seed {seed} done"));
+                    bar.inc(1);
                 }
-                DispatchEvent::Joined { worker } => eprintln!("study worker {worker} joined"),
-                DispatchEvent::Sent {
-                    worker,
-                    scenario,
-                    seed,
-                } => eprintln!("scenario {scenario} seed {seed} → {worker}"),
-                DispatchEvent::Done {
-                    worker,
-                    scenario,
-                    seed,
-                    wall_s,
-                } => eprintln!("scenario {scenario} seed {seed} done by {worker} in {wall_s:.1} s"),
-                DispatchEvent::Lost {
-                    worker,
-                    scenario,
-                    seed,
-                    why,
-                } => eprintln!(
-                    "worker {worker} lost ({why}); scenario {scenario} seed {seed} goes to another"
-                ),
+                bar.suspend(|| eprintln!("{}", describe(&event)));
             },
         )
         .await;
@@ -1824,6 +1821,46 @@ fn shared_study(
         other => anyhow::Error::from(other),
     })?;
     Ok(bench::study_rows(scenarios, &outcomes))
+}
+
+/// The coordinator's log line for a step of a shared study.
+fn describe(event: &rosa::nodes::study::DispatchEvent) -> String {
+    use rosa::nodes::study::DispatchEvent;
+    match event {
+        DispatchEvent::Found { workers } => format!("study workers: {}", workers.join(", ")),
+        DispatchEvent::Joined { worker } => format!("study worker {worker} joined"),
+        DispatchEvent::Sent {
+            worker,
+            scenario,
+            seed,
+        } => format!("scenario {scenario} seed {seed} → {worker}"),
+        DispatchEvent::Done {
+            worker,
+            scenario,
+            seed,
+            wall_s,
+        } => format!("scenario {scenario} seed {seed} done by {worker} in {wall_s:.1} s"),
+        DispatchEvent::Lost {
+            worker,
+            scenario,
+            seed,
+            why,
+        } => {
+            format!("worker {worker} lost ({why}); scenario {scenario} seed {seed} goes to another")
+        }
+    }
+}
+
+/// A progress bar over the study's seeds on stderr (hidden when stderr is not a terminal).
+fn seeds_bar(total: u64) -> indicatif::ProgressBar {
+    let bar = indicatif::ProgressBar::new(total);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("{elapsed} [{bar:30}] {pos}/{len} seeds {msg}")
+            .expect("a valid template")
+            .progress_chars("=> "),
+    );
+    bar.enable_steady_tick(std::time::Duration::from_millis(500));
+    bar
 }
 
 /// Bad study input is the user's (exit 2); an unsafe schedule is rosa's (exit 1).
