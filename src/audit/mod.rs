@@ -356,8 +356,6 @@ pub fn audit(
         }
         if let Some((instance, schedule)) = joined_day(&c, airport)? {
             let late: Vec<&String> = c.decisions.iter().flat_map(|d| &d.late_flights).collect();
-            let scheduled: std::collections::HashSet<usize> =
-                schedule.slots.iter().map(|s| s.flight).collect();
             for v in check(&instance, &schedule) {
                 let explained = match &v {
                     Violation::AfterDue { flight, .. } => late.contains(&flight),
@@ -370,7 +368,6 @@ pub fn audit(
                     });
                 }
             }
-            let _ = scheduled;
         }
     }
     let redecided = options.redecide.then(|| {
@@ -384,24 +381,36 @@ pub fn audit(
         digests.dedup();
         r.config_differs = digests.iter().any(|d| *d != r.config_digest_now);
         r.config_digest_recorded = digests;
-        for w in &c.windows {
-            let Some(recorded) = decided.get(&w.index) else {
-                continue;
-            };
-            r.total += 1;
-            if w.budget.evaluations.is_none() || w.budget.wall_ms.is_some() {
-                r.not_reproducible += 1;
-                continue;
-            }
-            match decide(w, &ctx) {
-                Ok(again)
-                    if again.slots == recorded.slots
+        let recorded: Vec<(&SealedWindow, &RecommendedSchedule)> = c
+            .windows
+            .iter()
+            .filter_map(|w| decided.get(&w.index).map(|d| (w, *d)))
+            .collect();
+        r.total = recorded.len();
+        let reproducible: Vec<(&SealedWindow, &RecommendedSchedule)> = recorded
+            .into_iter()
+            .filter(|(w, _)| w.budget.evaluations.is_some() && w.budget.wall_ms.is_none())
+            .collect();
+        r.not_reproducible = r.total - reproducible.len();
+        // Each decision is a pure function of its window, so the windows are decided again
+        // in parallel; the verdicts are gathered in window order.
+        use rayon::prelude::*;
+        let same: Vec<(i64, bool)> = reproducible
+            .par_iter()
+            .map(|(w, recorded)| {
+                let same = decide(w, &ctx).is_ok_and(|again| {
+                    again.slots == recorded.slots
                         && again.pareto == recorded.pareto
-                        && again.objectives == recorded.objectives =>
-                {
-                    r.identical += 1
-                }
-                _ => r.differing.push(w.index),
+                        && again.objectives == recorded.objectives
+                });
+                (w.index, same)
+            })
+            .collect();
+        for (index, same) in same {
+            if same {
+                r.identical += 1;
+            } else {
+                r.differing.push(index);
             }
         }
         r
