@@ -471,7 +471,10 @@ pub fn seed_outcome(
 }
 
 /// Runs the study for each scenario and seeds `1..=seeds`, here; `on_seed` sees each
-/// (scenario, seed) as it is done (for a progress display).
+/// (scenario, seed) as it is done (for a progress display). Under an evaluation budget the
+/// seeds run in parallel (each is a pure function of its inputs, and one keeps about one
+/// core busy); under a wall-clock budget one at a time, so that each search has the
+/// machine its budget was meant for.
 pub fn study(
     config: &RosaConfig,
     airport: &crate::airport::Airport,
@@ -479,23 +482,24 @@ pub fn study(
     seeds: u64,
     replications: u64,
     budget: crate::optimizer::SearchBudget,
-    mut on_seed: impl FnMut(u32, u64),
+    on_seed: impl Fn(u32, u64) + Sync,
 ) -> Result<Vec<StudyBenchRow>, crate::study::StudyError> {
-    let mut outcomes = Vec::new();
-    for &scenario in scenarios {
-        for seed in 1..=seeds {
-            outcomes.push(seed_outcome(
-                config,
-                airport,
-                scenario,
-                seed,
-                replications,
-                budget,
-            )?);
-            on_seed(scenario, seed);
-        }
-    }
-    Ok(study_rows(scenarios, &outcomes))
+    use rayon::prelude::*;
+    let jobs: Vec<(u32, u64)> = scenarios
+        .iter()
+        .flat_map(|&scenario| (1..=seeds).map(move |seed| (scenario, seed)))
+        .collect();
+    let run = |&(scenario, seed): &(u32, u64)| {
+        let outcome = seed_outcome(config, airport, scenario, seed, replications, budget);
+        on_seed(scenario, seed);
+        outcome
+    };
+    let outcomes: Result<Vec<SeedOutcome>, _> = if budget.reproducible() {
+        jobs.par_iter().map(run).collect()
+    } else {
+        jobs.iter().map(run).collect()
+    };
+    Ok(study_rows(scenarios, &outcomes?))
 }
 
 /// The bench table from per-seed outcomes (in any order): per scenario, the seeds in order.

@@ -45,7 +45,6 @@ fn sbo_with_an_evaluation_budget_is_reproducible_and_recommends_one_pareto_membe
             ])
             .env("RAYON_NUM_THREADS", threads)
             .current_dir(env!("CARGO_MANIFEST_DIR"))
-            .current_dir(env!("CARGO_MANIFEST_DIR"))
             .output()
             .unwrap();
         json(&o)
@@ -586,4 +585,40 @@ fn the_study_can_time_fcfs_at_the_targets_instead_of_the_ready_times() {
         e.contains("'soon'") && e.contains("earliest, target"),
         "{e}"
     );
+}
+
+#[test]
+fn bench_study_seeds_run_in_parallel_give_what_one_thread_gives() {
+    let run = |threads: &str| {
+        let o = Command::new(env!("CARGO_BIN_EXE_rosa"))
+            .args([
+                "bench",
+                "study",
+                "--scenarios",
+                "1,3",
+                "--seeds",
+                "2",
+                "--reps",
+                "6",
+                "--budget-evals",
+                "300",
+                "--json",
+            ])
+            .env("RAYON_NUM_THREADS", threads)
+            .current_dir(env!("CARGO_MANIFEST_DIR"))
+            .output()
+            .unwrap();
+        let rows = json(&o);
+        let rows: Vec<serde_json::Value> = rows
+            .as_array()
+            .unwrap()
+            .iter()
+            .filter(|r| r["metric"] != "compute_s_per_window")
+            .cloned()
+            .collect();
+        rows
+    };
+    let (one, three) = (run("1"), run("3"));
+    assert_eq!(one.len(), 12);
+    assert_eq!(one, three);
 }
