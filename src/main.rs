@@ -1667,6 +1667,8 @@ fn run_node(node: NodeCommand, mut config: RosaConfig) -> anyhow::Result<ExitCod
                 anyhow::Ok(stats)
             })?;
             println!("{}", serde_json::to_string(&stats)?);
+            // An abandoned job's thread is still computing: do not wait for it.
+            rt.shutdown_background();
         }
         NodeCommand::AdapterSbs { adapter } | NodeCommand::AdapterJsonl { adapter } => {
             let format = if sbs_node {

@@ -695,6 +695,38 @@ fn a_study_left_without_workers_waits_for_the_next_one_to_come_up() {
 }
 
 #[test]
+fn a_study_worker_stopped_mid_job_leaves_it_at_once() {
+    let hub = format!("tcp/127.0.0.1:{}", free_port());
+    let worker = study_worker(&["--listen", &hub]);
+    // A job of half a minute or more: stopping must not wait for it.
+    let mut coordinator = Command::new(env!("CARGO_BIN_EXE_rosa"))
+        .args(["bench", "study", "--scenarios", "1", "--seeds", "1"])
+        .args(["--budget-evals", "100000", "--reps", "10"])
+        .args(["--workers", "1", "--connect", &hub])
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut log = std::io::BufReader::new(coordinator.stderr.take().unwrap());
+    let mut line = String::new();
+    while !line.contains(" → ") {
+        line.clear();
+        assert!(std::io::BufRead::read_line(&mut log, &mut line).unwrap() > 0);
+    }
+    std::thread::sleep(std::time::Duration::from_millis(500));
+    let report = worker.stop();
+    assert_eq!(report["abandoned"], 1, "{report}");
+    assert_eq!(report["done"], 0, "{report}");
+    // The coordinator saw its worker go.
+    line.clear();
+    std::io::BufRead::read_line(&mut log, &mut line).unwrap();
+    assert!(line.contains("lost"), "{line}");
+    coordinator.kill().unwrap();
+    coordinator.wait().unwrap();
+}
+
+#[test]
 fn a_study_worker_refuses_bad_jobs_with_the_reason_and_keeps_serving() {
     use rosa::bus::messages::{Header, StudyJob, StudyRefused};
     let hub = format!("tcp/127.0.0.1:{}", free_port());

@@ -38,6 +38,8 @@ pub struct WorkerStats {
     pub worker: String,
     pub done: u64,
     pub refused: u64,
+    /// Jobs left unfinished when the worker was stopped.
+    pub abandoned: u64,
 }
 
 /// Runs one job: the config and airport rebuilt from the job alone, checked against the
@@ -100,9 +102,16 @@ pub async fn serve(
             Err(e) => Err((None, format!("not a study job: {e}"))),
             Ok(job) => {
                 let started = Instant::now();
-                let ran = tokio::task::spawn_blocking(move || (run_job(&job), job))
-                    .await
-                    .map_err(|e| (None, format!("the study panicked: {e}")));
+                let running = tokio::task::spawn_blocking(move || (run_job(&job), job));
+                // Stopping does not wait for the job: its query ends unanswered, and the
+                // coordinator gives it to another worker.
+                let ran = tokio::select! {
+                    r = running => r.map_err(|e| (None, format!("the study panicked: {e}"))),
+                    _ = stop.changed() => {
+                        stats.abandoned += 1;
+                        break;
+                    }
+                };
                 match ran {
                     Ok((Ok(outcome), job)) => Ok(StudyDone {
                         header: Header::at(wall_ms()),
