@@ -245,7 +245,7 @@ impl RosaConfig {
         }
     }
 
-    fn validate(&self, file: &str) -> Result<(), ConfigError> {
+    pub fn validate(&self, file: &str) -> Result<(), ConfigError> {
         let fail = |key: &str, expected: &str, value: f64| {
             Err(ConfigError::Invalid {
                 file: file.to_owned(),

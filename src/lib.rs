@@ -23,6 +23,7 @@ pub mod objectives;
 pub mod optimizer;
 pub mod plots;
 pub mod problems;
+pub mod recorded_config;
 pub mod recording;
 pub mod report;
 pub mod retime;

@@ -64,6 +64,10 @@ enum Command {
         /// Write a self-contained HTML report (index.html, SVG plots) into this directory.
         #[arg(long)]
         report: Option<PathBuf>,
+        /// Audit under the current configuration (--config) even when the recording holds
+        /// the one it was made with.
+        #[arg(long)]
+        current_config: bool,
         #[arg(long)]
         json: bool,
     },
@@ -777,13 +781,17 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
             redecide,
             no_kpis,
             report,
+            current_config,
             json,
         } => audit(
             &file,
-            verify,
-            redecide,
-            !no_kpis,
+            rosa::audit::AuditOptions {
+                verify,
+                redecide,
+                kpis: !no_kpis,
+            },
             report.as_deref(),
+            current_config,
             json,
             &config,
         ),
@@ -1374,12 +1382,11 @@ fn simulate(args: SimulateArgs, config: &RosaConfig) -> anyhow::Result<ExitCode>
 
 fn audit(
     file: &Path,
-    verify: bool,
-    redecide: bool,
-    kpis: bool,
+    options: rosa::audit::AuditOptions,
     html: Option<&Path>,
+    current_config: bool,
     json: bool,
-    config: &RosaConfig,
+    current: &RosaConfig,
 ) -> anyhow::Result<ExitCode> {
     let loaded = rosa::audit::read::load(file).map_err(bad)?;
     if let Some(d) = &loaded.damage {
@@ -1389,32 +1396,37 @@ fn audit(
             file.display()
         )));
     }
-    let recorded_airport = rosa::audit::airport_of(&loaded);
-    let name = recorded_airport
-        .clone()
-        .unwrap_or_else(|| config.traffic.airport.clone());
-    let airport = config
-        .airport(&name, None)
-        .map_err(|e| match &recorded_airport {
-            Some(a) => bad(format!(
-                "{}: the recording is for airport \"{a}\", which this configuration cannot load \
-             ({e}); pass the configuration it was made with (--config)",
+    // The configuration the recording was made with, when it holds it.
+    let recorded = match rosa::recorded_config::load(&loaded.metadata) {
+        Some(Ok(found)) if !current_config => Some(found),
+        Some(Err(e)) => {
+            eprintln!(
+                "rosa: warning: {}: {e}; auditing under the current configuration",
                 loaded.path
-            )),
-            None => bad(e),
-        })?;
-    let options = rosa::audit::AuditOptions {
-        verify,
-        redecide,
-        kpis,
+            );
+            None
+        }
+        _ => None,
     };
-    let report = rosa::audit::audit(&loaded, config, &airport, options).map_err(bad)?;
+    let config_source = if recorded.is_some() {
+        "recording"
+    } else {
+        "current"
+    };
+    let (config, airport) = match recorded {
+        Some(found) => found,
+        None => (current.clone(), current_airport(&loaded, current)?),
+    };
+    let config = &config;
+    let mut report = rosa::audit::audit(&loaded, config, &airport, options).map_err(bad)?;
+    report.config_source = config_source.to_string();
     if let Some(r) = report.redecided.as_ref().filter(|r| r.config_differs) {
         eprintln!(
-            "rosa: warning: {}: decided with config digest {}, the current configuration's is {}: \
+            "rosa: warning: {}: decided with config digest {}, the {} configuration's is {}: \
              decisions are only reproduced with the configuration they were made with (--config)",
             loaded.path,
             r.config_digest_recorded.join(", "),
+            config_source,
             r.config_digest_now
         );
     }
@@ -1431,6 +1443,27 @@ fn audit(
     } else {
         ExitCode::SUCCESS
     })
+}
+
+/// The recording's airport as the current configuration loads it.
+fn current_airport(
+    loaded: &rosa::audit::read::Loaded,
+    config: &RosaConfig,
+) -> anyhow::Result<rosa::airport::Airport> {
+    let recorded_airport = rosa::audit::airport_of(loaded);
+    let name = recorded_airport
+        .clone()
+        .unwrap_or_else(|| config.traffic.airport.clone());
+    config
+        .airport(&name, None)
+        .map_err(|e| match &recorded_airport {
+            Some(a) => bad(format!(
+                "{}: the recording is for airport \"{a}\", which this configuration cannot load \
+             ({e}); pass the configuration it was made with (--config)",
+                loaded.path
+            )),
+            None => bad(e),
+        })
 }
 
 fn runtime() -> anyhow::Result<tokio::runtime::Runtime> {
@@ -1622,9 +1655,14 @@ fn run_node(node: NodeCommand, mut config: RosaConfig) -> anyhow::Result<ExitCod
                     "code_version".to_string(),
                     env!("CARGO_PKG_VERSION").to_string(),
                 );
-                let recorder =
-                    rosa::nodes::recorder::Recorder::start(&session, &keys, &out, meta, flush)
-                        .await?;
+                let recorder = rosa::nodes::recorder::Recorder::start(
+                    &session,
+                    &keys,
+                    &out,
+                    [("rosa".to_string(), meta)].into(),
+                    flush,
+                )
+                .await?;
                 eprintln!("recording {} to {}", keys.all(), out.display());
                 if stop_after_last {
                     let mut inbox = rosa::nodes::Inbox::subscribe(

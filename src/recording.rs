@@ -48,6 +48,14 @@ impl RecordingWriter {
         path: &Path,
         metadata: BTreeMap<String, String>,
     ) -> Result<RecordingWriter, RecordingError> {
+        RecordingWriter::create_with(path, BTreeMap::from([("rosa".to_owned(), metadata)]))
+    }
+
+    /// Creates the file (and its directory) and writes these metadata records (by name).
+    pub fn create_with(
+        path: &Path,
+        records: BTreeMap<String, BTreeMap<String, String>>,
+    ) -> Result<RecordingWriter, RecordingError> {
         let io = |source| RecordingError::Io {
             path: path.display().to_string(),
             source,
@@ -68,12 +76,11 @@ impl RecordingWriter {
             .library(format!("rosa {}", env!("CARGO_PKG_VERSION")))
             .create(BufWriter::new(file))
             .map_err(mcap_err)?;
-        writer
-            .write_metadata(&mcap::records::Metadata {
-                name: "rosa".into(),
-                metadata,
-            })
-            .map_err(mcap_err)?;
+        for (name, metadata) in records {
+            writer
+                .write_metadata(&mcap::records::Metadata { name, metadata })
+                .map_err(mcap_err)?;
+        }
         Ok(RecordingWriter {
             path: path.to_owned(),
             writer,

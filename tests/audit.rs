@@ -374,38 +374,102 @@ fn edited_config(dir: &tempfile::TempDir, edit: (&str, &str), alias: &str) -> St
 }
 
 #[test]
-fn a_recording_made_with_another_config_says_so_when_redecided() {
+fn a_recording_made_with_another_config_is_redecided_under_the_config_it_holds() {
     let dir = tempfile::tempdir().unwrap();
     let config = edited_config(&dir, ("k1 = 2.0", "k1 = 2.5"), "iad");
     let file = recording_with(&dir, &["--config", &config]);
-    let out = rosa(&["audit", &file, "--redecide", "--no-kpis", "--json"]);
+    // The config files of the day are gone; the recording still holds what decided.
+    std::fs::remove_dir_all(dir.path().join("edited")).unwrap();
+    let held = json(&rosa(&[
+        "audit",
+        &file,
+        "--redecide",
+        "--no-kpis",
+        "--json",
+    ]));
+    assert_eq!(held["config_source"], "recording");
+    assert_eq!(held["redecided"]["config_differs"], false);
+    assert!(held["redecided"]["total"].as_u64().unwrap() > 0);
+    assert_eq!(held["redecided"]["identical"], held["redecided"]["total"]);
+    // Under the current (shipped) configuration instead: the audit says they differ.
+    let out = rosa(&[
+        "audit",
+        &file,
+        "--redecide",
+        "--no-kpis",
+        "--json",
+        "--current-config",
+    ]);
     assert!(out.status.success(), "{}", stderr(&out));
     assert!(
         stderr(&out).contains("decisions are only reproduced with the configuration"),
         "{}",
         stderr(&out)
     );
-    let report: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
-    assert_eq!(report["redecided"]["config_differs"], true);
-    // With the configuration it was made with, everything is reproduced.
-    let again = json(&rosa(&[
-        "audit",
-        &file,
-        "--redecide",
-        "--no-kpis",
-        "--json",
-        "--config",
-        &config,
-    ]));
-    assert_eq!(again["redecided"]["config_differs"], false);
-    assert_eq!(again["redecided"]["identical"], again["redecided"]["total"]);
+    let current: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(current["config_source"], "current");
+    assert_eq!(current["redecided"]["config_differs"], true);
+    assert_eq!(
+        held["redecided"]["config_digest_recorded"],
+        serde_json::json!([held["redecided"]["config_digest_now"]])
+    );
+    // A damaged config record is said and the current configuration used.
+    let broken = dir.path().join("broken.mcap").display().to_string();
+    rewrite_metadata(&file, &broken, |name, m| {
+        if name == "rosa-config" {
+            m.insert("config_digest".into(), "0000000000000000".into());
+        }
+    });
+    let out = rosa(&["audit", &broken, "--no-kpis", "--json"]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    assert!(
+        stderr(&out).contains("rosa-config: the configuration rebuilt has digest"),
+        "{}",
+        stderr(&out)
+    );
+    assert_eq!(json(&out)["config_source"], "current");
+}
+
+/// Copies a recording, editing its metadata records on the way.
+fn rewrite_metadata(
+    src: &str,
+    dst: &str,
+    mut edit: impl FnMut(&str, &mut std::collections::BTreeMap<String, String>),
+) {
+    let loaded = rosa::audit::read::load(Path::new(src)).unwrap();
+    let file = std::fs::File::create(dst).unwrap();
+    let mut w = mcap::Writer::new(std::io::BufWriter::new(file)).unwrap();
+    for (name, metadata) in &loaded.metadata {
+        let mut metadata = metadata.clone();
+        edit(name, &mut metadata);
+        w.write_metadata(&mcap::records::Metadata {
+            name: name.clone(),
+            metadata,
+        })
+        .unwrap();
+    }
+    for e in &loaded.entries {
+        w.write(&mcap::Message {
+            channel: e.channel.clone(),
+            sequence: e.sequence,
+            log_time: e.log_time_ns,
+            publish_time: e.publish_time_ns,
+            data: Cow::Owned(e.data.clone()),
+        })
+        .unwrap();
+    }
+    w.finish().unwrap();
 }
 
 #[test]
-fn a_recording_for_an_airport_this_config_lacks_is_refused_clearly() {
+fn a_recording_for_an_airport_this_config_lacks_audits_under_the_config_it_holds() {
     let dir = tempfile::tempdir().unwrap();
     let config = edited_config(&dir, ("airport = \"iad\"", "airport = \"kzzz\""), "kzzz");
     let file = recording_with(&dir, &["--config", &config]);
-    let e = refused(&["audit", &file, "--no-kpis"]);
+    let held = json(&rosa(&["audit", &file, "--no-kpis", "--json"]));
+    assert_eq!(held["config_source"], "recording");
+    assert_eq!(held["airport"], "kzzz");
+    // Without it, the current configuration cannot load that airport, and says so.
+    let e = refused(&["audit", &file, "--no-kpis", "--current-config"]);
     assert!(e.contains("the recording is for airport \"kzzz\""), "{e}");
 }

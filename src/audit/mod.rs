@@ -156,6 +156,9 @@ pub struct AuditReport {
     pub redecided_identical: Option<usize>,
     pub redecided_total: Option<usize>,
     pub kpis: Option<BTreeMap<String, DayKpis>>,
+    /// Whose configuration the audit ran under: "recording" (the `rosa-config` record the
+    /// recording holds) or "current" (the one given to rosa).
+    pub config_source: String,
 }
 
 /// Flights and runways of the whole recorded day as one instance (times in seconds from
@@ -461,5 +464,6 @@ pub fn audit(
         redecided,
         kpis,
         windows,
+        config_source: "current".into(),
     })
 }

@@ -37,10 +37,10 @@ impl Recorder {
         session: &Session,
         keys: &Keys,
         path: &Path,
-        metadata: BTreeMap<String, String>,
+        metadata: BTreeMap<String, BTreeMap<String, String>>,
         flush: Duration,
     ) -> Result<Recorder, RecorderError> {
-        let mut writer = RecordingWriter::create(path, metadata)?;
+        let mut writer = RecordingWriter::create_with(path, metadata)?;
         let (tx, rx) = mpsc::channel::<Entry>();
         let keys_w = keys.clone();
         let handle = std::thread::Builder::new()

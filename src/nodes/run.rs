@@ -231,12 +231,19 @@ pub async fn run(
                 None => meta.insert("replay".into(), options.replay.file.display().to_string()),
             };
             meta.insert("method".into(), method.clone());
+            let mut records = BTreeMap::from([("rosa".to_owned(), meta)]);
+            match crate::recorded_config::record(config, airport_name) {
+                Ok(r) => {
+                    records.insert(crate::recorded_config::RECORD.to_owned(), r);
+                }
+                Err(e) => tracing::warn!("the configuration is not kept in the recording: {e}"),
+            }
             Some(
                 Recorder::start(
                     &session,
                     &keys,
                     path,
-                    meta,
+                    records,
                     Duration::from_millis(config.run.flush_ms.max(1)),
                 )
                 .await?,
