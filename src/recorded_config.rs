@@ -12,8 +12,8 @@ use crate::decide::config_digest;
 /// The name of the metadata record.
 pub const RECORD: &str = "rosa-config";
 
-/// The record for `config` and the airport it loads as `airport_name`; `None` (with the
-/// reason) when the airport text does not reproduce the loaded airport's digest.
+/// The record for `config` and the airport it loads as `airport_name`; an error (the
+/// reason) when the airport does not load or the config would not rebuild to its digest.
 pub fn record(config: &RosaConfig, airport_name: &str) -> Result<BTreeMap<String, String>, String> {
     let (airport_toml, airport_file) = config
         .airport_text(airport_name, None)
