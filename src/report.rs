@@ -723,14 +723,18 @@ pub fn audit_table(r: &crate::audit::AuditReport) -> String {
     }
     if let Some(d) = &r.redecided {
         out += &format!(
-            "\nredecide: {} of {} reproduced bit for bit; {} wall-clock-budgeted (not reproducible by design); differing: {:?}\n  config digest recorded {:?}, re-decided under {} (the {} configuration)\n",
+            "\nredecide: {} of {} reproduced bit for bit; {} wall-clock-budgeted (not reproducible by design); differing: {:?}\n  config digest recorded {:?}, re-decided under {} ({})\n",
             d.identical,
             d.total,
             d.not_reproducible,
             d.differing,
             d.config_digest_recorded,
             d.config_digest_now,
-            r.config_source
+            if r.config_source == "recording" {
+                "the configuration the recording holds"
+            } else {
+                "the current configuration"
+            }
         );
     }
     if let Some(k) = &r.kpis {
