@@ -1697,8 +1697,20 @@ fn run_node(node: NodeCommand, mut config: RosaConfig) -> anyhow::Result<ExitCod
                         let _ = stop.send(true);
                     }
                 });
-                let stats = rosa::nodes::study::serve(session.clone(), keys, rx, |worker| {
-                    eprintln!("study worker {worker} ready");
+                let stats = rosa::nodes::study::serve(session.clone(), keys, rx, |event| {
+                    use rosa::nodes::study::WorkerEvent;
+                    match event {
+                        WorkerEvent::Ready { worker } => eprintln!("study worker {worker} ready"),
+                        WorkerEvent::Started {
+                            job,
+                            scenario,
+                            seed,
+                        } => eprintln!("job {job}: scenario {scenario} seed {seed} started"),
+                        WorkerEvent::Refused { job, reason } => match job {
+                            Some(job) => eprintln!("job {job} refused: {reason}"),
+                            None => eprintln!("a request refused: {reason}"),
+                        },
+                    }
                 })
                 .await?;
                 let _ = session.close().await;

@@ -527,10 +527,12 @@ fn the_nodes_as_separate_processes_give_the_same_recording() {
     );
 }
 
-/// A `rosa node study-worker` that has said it is ready, with its zenoh id.
+/// A `rosa node study-worker` that has said it is ready, with its zenoh id and the rest of
+/// its log as it comes.
 struct StudyWorker {
     child: std::process::Child,
     id: String,
+    log: std::sync::mpsc::Receiver<String>,
 }
 
 fn study_worker(bus: &[&str]) -> StudyWorker {
@@ -545,8 +547,16 @@ fn study_worker(bus: &[&str]) -> StudyWorker {
         .unwrap_or_else(|| panic!("not a ready line: {line:?}"))
         .to_owned();
     // Keep draining its log so it never blocks on a full pipe.
-    std::thread::spawn(move || std::io::copy(&mut stderr, &mut std::io::sink()));
-    StudyWorker { child, id }
+    let (tx, log) = std::sync::mpsc::channel();
+    std::thread::spawn(move || {
+        for line in std::io::BufRead::lines(stderr) {
+            let Ok(line) = line else { break };
+            if tx.send(line).is_err() {
+                break;
+            }
+        }
+    });
+    StudyWorker { child, id, log }
 }
 
 impl StudyWorker {
@@ -714,7 +724,12 @@ fn a_study_worker_stopped_mid_job_leaves_it_at_once() {
         line.clear();
         assert!(std::io::BufRead::read_line(&mut log, &mut line).unwrap() > 0);
     }
-    std::thread::sleep(std::time::Duration::from_millis(500));
+    // Once the worker has the job in hand.
+    let started = worker
+        .log
+        .recv_timeout(std::time::Duration::from_secs(60))
+        .unwrap();
+    assert!(started.contains("scenario 1 seed 1 started"), "{started}");
     let report = worker.stop();
     assert_eq!(report["abandoned"], 1, "{report}");
     assert_eq!(report["done"], 0, "{report}");
@@ -783,6 +798,27 @@ fn a_study_worker_refuses_bad_jobs_with_the_reason_and_keeps_serving() {
         refusals[1]
     );
     assert!(refusals.iter().all(|r| r.worker == worker.id));
+    // And its log says so.
+    let logged: Vec<String> = (0..3)
+        .map(|_| {
+            worker
+                .log
+                .recv_timeout(std::time::Duration::from_secs(10))
+                .unwrap()
+        })
+        .collect();
+    assert!(
+        logged[0].starts_with("a request refused: not a study job"),
+        "{logged:?}"
+    );
+    assert!(
+        logged[1].starts_with("job 7: scenario 1 seed 1 started"),
+        "{logged:?}"
+    );
+    assert!(
+        logged[2].starts_with("job 7 refused: the job's configuration did not arrive intact"),
+        "{logged:?}"
+    );
     // Still serving: a real study goes through it.
     let out = rosa(&[
         "bench",

@@ -65,13 +65,21 @@ pub fn run_job(job: &StudyJob) -> Result<SeedOutcome, String> {
     .map_err(|e| e.to_string())
 }
 
+/// What a worker tells about itself as it goes (for its log).
+#[derive(Debug, Clone, PartialEq)]
+pub enum WorkerEvent {
+    Ready { worker: String },
+    Started { job: u64, scenario: u32, seed: u64 },
+    Refused { job: Option<u64>, reason: String },
+}
+
 /// Serves study jobs, one at a time, until `stop` fires. Bad requests are refused with the
 /// reason; the worker stays up.
 pub async fn serve(
     session: Session,
     keys: Keys,
     mut stop: tokio::sync::watch::Receiver<bool>,
-    on_ready: impl FnOnce(&str),
+    mut on_event: impl FnMut(WorkerEvent),
 ) -> Result<WorkerStats, BusError> {
     let worker = session.zid().to_string();
     let key = keys.study_worker(&worker);
@@ -84,7 +92,9 @@ pub async fn serve(
                 reason: e.to_string(),
             })?;
     let _token = crate::nodes::declare_token(&session, key.clone()).await?;
-    on_ready(&worker);
+    on_event(WorkerEvent::Ready {
+        worker: worker.clone(),
+    });
     let mut stats = WorkerStats {
         worker: worker.clone(),
         ..WorkerStats::default()
@@ -101,6 +111,11 @@ pub async fn serve(
         let answer = match decode::<StudyJob>(&bytes) {
             Err(e) => Err((None, format!("not a study job: {e}"))),
             Ok(job) => {
+                on_event(WorkerEvent::Started {
+                    job: job.job,
+                    scenario: job.scenario,
+                    seed: job.seed,
+                });
                 let started = Instant::now();
                 let running = tokio::task::spawn_blocking(move || (run_job(&job), job));
                 // Stopping does not wait for the job: its query ends unanswered, and the
@@ -132,7 +147,10 @@ pub async fn serve(
             }
             Err((job, reason)) => {
                 stats.refused += 1;
-                tracing::warn!(job, "study job refused: {reason}");
+                on_event(WorkerEvent::Refused {
+                    job,
+                    reason: reason.clone(),
+                });
                 let refused = StudyRefused {
                     header: Header::at(wall_ms()),
                     job,
