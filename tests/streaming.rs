@@ -560,13 +560,13 @@ fn study_worker(bus: &[&str]) -> StudyWorker {
 }
 
 impl StudyWorker {
-    fn kill(mut self) {
-        self.child.kill().unwrap();
-        self.child.wait().unwrap();
+    /// Gone at once (SIGKILL), as a crashed machine.
+    fn kill(self) {
+        drop(self);
     }
 
     /// Ctrl-C, then what it reports of its jobs.
-    fn stop(self) -> serde_json::Value {
+    fn stop(mut self) -> serde_json::Value {
         let pid = self.child.id().to_string();
         assert!(
             Command::new("kill")
@@ -575,9 +575,21 @@ impl StudyWorker {
                 .unwrap()
                 .success()
         );
-        let out = self.child.wait_with_output().unwrap();
-        assert!(out.status.success(), "the worker did not stop cleanly");
-        serde_json::from_slice(&out.stdout).unwrap()
+        let mut out = String::new();
+        std::io::Read::read_to_string(&mut self.child.stdout.take().unwrap(), &mut out).unwrap();
+        assert!(
+            self.child.wait().unwrap().success(),
+            "the worker did not stop cleanly"
+        );
+        serde_json::from_str(&out).unwrap()
+    }
+}
+
+/// A test that fails leaves no worker behind.
+impl Drop for StudyWorker {
+    fn drop(&mut self) {
+        let _ = self.child.kill();
+        let _ = self.child.wait();
     }
 }
 
