@@ -1020,7 +1020,7 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
                 )
                 .map_err(study_error)?,
                 Some(workers) => shared_study(
-                    shared, workers, config, &scenarios, seeds, reps, budget, &bar,
+                    shared, workers, config, &scenarios, seeds, reps, budget, &airport, &bar,
                 )?,
             };
             bar.finish_and_clear();
@@ -1803,6 +1803,7 @@ fn shared_study(
     seeds: u64,
     replications: u64,
     budget: rosa::optimizer::SearchBudget,
+    airport: &rosa::airport::Airport,
     bar: &indicatif::ProgressBar,
 ) -> anyhow::Result<Vec<bench::StudyBenchRow>> {
     use rosa::nodes::study::DispatchEvent;
@@ -1818,8 +1819,8 @@ fn shared_study(
     let job_timeout = seconds("--job-timeout", shared.job_timeout)?;
     shared.bus.apply(&mut config);
     let name = config.traffic.airport.clone();
+    // The text the workers rebuild the airport from (the digest says it is the same one).
     let (airport_toml, airport_file) = config.airport_text(&name, None).map_err(bad)?;
-    let airport = rosa::airport::Airport::from_toml(&airport_toml, &airport_file).map_err(bad)?;
     for &scenario in scenarios {
         if airport.scenario(scenario).is_none() {
             return Err(bad(format!(
@@ -1828,12 +1829,12 @@ fn shared_study(
             )));
         }
     }
-    let config_digest = rosa::decide::config_digest(&config, &airport);
+    let config_digest = rosa::decide::config_digest(&config, airport);
     let mut jobs = Vec::new();
     for &scenario in scenarios {
         for seed in 1..=seeds {
             jobs.push(rosa::bus::messages::StudyJob {
-                header: rosa::bus::messages::Header::at(rosa::nodes::study::wall_ms()),
+                header: rosa::bus::messages::Header::now(),
                 job: jobs.len() as u64,
                 config: config.clone(),
                 airport_toml: airport_toml.clone(),

@@ -12,19 +12,22 @@ use crate::decide::config_digest;
 /// The name of the metadata record.
 pub const RECORD: &str = "rosa-config";
 
-/// The record for `config` and the airport it loads as `airport_name`; an error (the
-/// reason) when the airport does not load or the config would not rebuild to its digest.
-pub fn record(config: &RosaConfig, airport_name: &str) -> Result<BTreeMap<String, String>, String> {
+/// The record for `config` and `airport` (loaded as `airport_name`); an error (the reason)
+/// when the airport text cannot be read or the two would not rebuild to their digest.
+pub fn record(
+    config: &RosaConfig,
+    airport: &Airport,
+    airport_name: &str,
+) -> Result<BTreeMap<String, String>, String> {
     let (airport_toml, airport_file) = config
         .airport_text(airport_name, None)
         .map_err(|e| e.to_string())?;
-    let airport = Airport::from_toml(&airport_toml, &airport_file).map_err(|e| e.to_string())?;
     let config_json = serde_json::to_string(config).expect("the config serialises");
-    let digest = config_digest(config, &airport);
-    // What an auditor will rebuild must be what decided: check the round trip now.
-    let (back, _) = parse(&config_json, &airport_toml, &airport_file)?;
-    if config_digest(&back, &airport) != digest {
-        return Err("the configuration does not survive its JSON form".into());
+    let digest = config_digest(config, airport);
+    // What an auditor will rebuild must be what decides: check the round trip now.
+    let (config_back, airport_back) = parse(&config_json, &airport_toml, &airport_file)?;
+    if config_digest(&config_back, &airport_back) != digest {
+        return Err("the configuration and airport do not rebuild to what decides".into());
     }
     Ok(BTreeMap::from([
         ("config_json".to_owned(), config_json),

@@ -608,15 +608,7 @@ fn bench_study_seeds_run_in_parallel_give_what_one_thread_gives() {
             .current_dir(env!("CARGO_MANIFEST_DIR"))
             .output()
             .unwrap();
-        let rows = json(&o);
-        let rows: Vec<serde_json::Value> = rows
-            .as_array()
-            .unwrap()
-            .iter()
-            .filter(|r| r["metric"] != "compute_s_per_window")
-            .cloned()
-            .collect();
-        rows
+        study_rows(&o)
     };
     let (one, three) = (run("1"), run("3"));
     assert_eq!(one.len(), 12);

@@ -596,14 +596,7 @@ impl Drop for StudyWorker {
 /// `rosa bench study` as the coordinator (`STUDY` and `extra`): `on_line` sees each line of
 /// its log as it comes. Returns the whole log and the output.
 fn coordinate(extra: &[&str], mut on_line: impl FnMut(&str)) -> (String, std::process::Output) {
-    let mut coordinator = Command::new(env!("CARGO_BIN_EXE_rosa"))
-        .args(STUDY)
-        .args(extra)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
+    let mut coordinator = spawn(&[&STUDY[..], extra].concat());
     let mut log = std::io::BufReader::new(coordinator.stderr.take().unwrap());
     let (mut said, mut line) = (String::new(), String::new());
     while std::io::BufRead::read_line(&mut log, &mut line).unwrap() > 0 {
@@ -612,17 +605,6 @@ fn coordinate(extra: &[&str], mut on_line: impl FnMut(&str)) -> (String, std::pr
         line.clear();
     }
     (said, coordinator.wait_with_output().unwrap())
-}
-
-/// The bench rows without the compute-time row (wall time differs from run to run).
-fn study_rows(out: &std::process::Output) -> Vec<serde_json::Value> {
-    let rows = json(out);
-    rows.as_array()
-        .unwrap()
-        .iter()
-        .filter(|r| r["metric"] != "compute_s_per_window")
-        .cloned()
-        .collect()
 }
 
 const STUDY: [&str; 11] = [
@@ -721,15 +703,22 @@ fn a_study_worker_stopped_mid_job_leaves_it_at_once() {
     let hub = format!("tcp/127.0.0.1:{}", free_port());
     let worker = study_worker(&["--listen", &hub]);
     // A job of half a minute or more: stopping must not wait for it.
-    let mut coordinator = Command::new(env!("CARGO_BIN_EXE_rosa"))
-        .args(["bench", "study", "--scenarios", "1", "--seeds", "1"])
-        .args(["--budget-evals", "100000", "--reps", "10"])
-        .args(["--workers", "1", "--connect", &hub])
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .stdout(Stdio::null())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
+    let mut coordinator = spawn(&[
+        "bench",
+        "study",
+        "--scenarios",
+        "1",
+        "--seeds",
+        "1",
+        "--budget-evals",
+        "100000",
+        "--reps",
+        "10",
+        "--workers",
+        "1",
+        "--connect",
+        &hub,
+    ]);
     let mut log = std::io::BufReader::new(coordinator.stderr.take().unwrap());
     let mut line = String::new();
     while !line.contains(" → ") {

@@ -21,6 +21,18 @@ impl Header {
             bus_time_ms,
         }
     }
+
+    /// A header at the wall clock's now (for messages about no bus time, such as study jobs).
+    pub fn now() -> Header {
+        Header::at(wall_clock_ms())
+    }
+}
+
+/// Wall-clock milliseconds since the Unix epoch.
+pub fn wall_clock_ms() -> i64 {
+    std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map_or(0, |d| d.as_millis() as i64)
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]

@@ -232,7 +232,7 @@ pub async fn run(
             };
             meta.insert("method".into(), method.clone());
             let mut records = BTreeMap::from([("rosa".to_owned(), meta)]);
-            match crate::recorded_config::record(config, airport_name) {
+            match crate::recorded_config::record(config, &airport, airport_name) {
                 Ok(r) => {
                     records.insert(crate::recorded_config::RECORD.to_owned(), r);
                 }
@@ -481,10 +481,7 @@ pub fn format_utc(ms: i64) -> String {
 
 /// A file name for a new recording: `runs/20261213T150301Z.mcap`.
 pub fn default_recording(dir: &str) -> PathBuf {
-    let now = std::time::SystemTime::now()
-        .duration_since(std::time::UNIX_EPOCH)
-        .map_or(0, |d| d.as_millis() as i64);
-    let stamp: String = format_utc(now)
+    let stamp: String = format_utc(crate::bus::messages::wall_clock_ms())
         .chars()
         .filter(|c| c.is_ascii_alphanumeric())
         .collect();

@@ -25,13 +25,6 @@ use crate::bus::session::BusError;
 use crate::bus::{decode, encode};
 use crate::decide::config_digest;
 
-/// Wall-clock milliseconds since the Unix epoch (the header time of study messages).
-pub fn wall_ms() -> i64 {
-    std::time::SystemTime::now()
-        .duration_since(std::time::UNIX_EPOCH)
-        .map_or(0, |d| d.as_millis() as i64)
-}
-
 /// What a worker did.
 #[derive(Debug, Clone, Default, serde::Serialize)]
 pub struct WorkerStats {
@@ -129,7 +122,7 @@ pub async fn serve(
                 };
                 match ran {
                     Ok((Ok(outcome), job)) => Ok(StudyDone {
-                        header: Header::at(wall_ms()),
+                        header: Header::now(),
                         job: job.job,
                         worker: worker.clone(),
                         wall_s: started.elapsed().as_secs_f64(),
@@ -152,7 +145,7 @@ pub async fn serve(
                     reason: reason.clone(),
                 });
                 let refused = StudyRefused {
-                    header: Header::at(wall_ms()),
+                    header: Header::now(),
                     job,
                     worker: worker.clone(),
                     reason,
@@ -334,7 +327,7 @@ pub async fn dispatch(
                 idle.insert(0, worker);
             }
         }
-        while let (Some(_), Some(_)) = (queue.front(), idle.last()) {
+        while !queue.is_empty() && !idle.is_empty() {
             let (index, worker) = (queue.pop_front().unwrap(), idle.pop().unwrap());
             let job = jobs[index].clone();
             on_event(DispatchEvent::Sent {

@@ -27,6 +27,18 @@ pub fn json(o: &Output) -> Value {
     serde_json::from_str(&stdout(o)).unwrap_or_else(|e| panic!("not JSON ({e}): {}", stdout(o)))
 }
 
+/// The rows `rosa bench study --json` printed, without the compute-time row (wall time
+/// differs from run to run).
+pub fn study_rows(o: &Output) -> Vec<Value> {
+    let rows = json(o);
+    rows.as_array()
+        .expect("bench study prints an array")
+        .iter()
+        .filter(|r| r["metric"] != "compute_s_per_window")
+        .cloned()
+        .collect()
+}
+
 /// Starts the binary from the crate root with its output captured.
 pub fn spawn(args: &[&str]) -> std::process::Child {
     Command::new(env!("CARGO_BIN_EXE_rosa"))
