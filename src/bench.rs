@@ -175,6 +175,7 @@ fn search_runs(
             seed,
             budget: search.budget,
             laws: None,
+            warm: None,
         };
         let outcome = solve(instance, &request, config)?;
         let et_cost = outcome.objectives.et_cost.unwrap_or(f64::NAN);

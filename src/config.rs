@@ -288,6 +288,9 @@ impl RosaConfig {
                 self.traffic.departure_ready_margin_s >= 0.0,
             ),
         ];
+        if let Err(e) = self.horizon.validate() {
+            return fail(&e.key, &e.expected, e.value);
+        }
         if self.simulation.replications == 0 {
             return fail("simulation.replications", "at least 1", 0.0);
         }

@@ -1,22 +1,25 @@
 //! Synthetic historical days (`rosa generate day`): a full IAD day of flight announcements
 //! written as MCAP, the same format a recording uses, so `rosa run` replays it like any
 //! recorded day. It is synthetic: Poisson traffic whose hourly rates follow the hub's
-//! arrival and departure banks (config `[day]`), classes from the annual fleet mix, and
-//! announcements when a flight enters the system — an arrival at the terminal-area boundary,
-//! a departure at the runway holding area — with the same time rules as `rosa generate
-//! scenario`.
+//! arrival and departure banks (config `[day]`), classes from the annual fleet mix, and the
+//! runway times of `rosa generate scenario`. Flights are announced when the sources know
+//! them: an arrival when it enters the arrival manager's horizon (the terminal-area ring by
+//! default, or `arrival_horizon_s` before its target), a departure when its target off-block
+//! time is known (`departure_lead_s` before take-off, A-CDM), with an estimate that is off by
+//! `departure_estimate_sd_s` and corrected by an update at pushback (`pushback_lead_s`
+//! before take-off).
 
 use std::collections::BTreeMap;
 use std::path::Path;
 
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
-use rand_distr::{Distribution, Exp, weighted::WeightedIndex};
+use rand_distr::{Distribution, Exp, Normal, weighted::WeightedIndex};
 use serde::{Deserialize, Serialize};
 
 use crate::airport::Airport;
 use crate::bus::keys::{Keys, Topic};
-use crate::bus::messages::{FlightAnnouncement, Header, OperationKind};
+use crate::bus::messages::{FlightAnnouncement, FlightUpdate, Header, OperationKind};
 use crate::config::RosaConfig;
 use crate::model::{Operation, WakeClass};
 use crate::recording::{RecordingError, RecordingWriter, ms_to_ns};
@@ -38,6 +41,17 @@ pub struct DayConfig {
     pub utc_offset_minutes: i64,
     /// Apply US daylight saving (second Sunday of March to first Sunday of November).
     pub us_daylight_saving: bool,
+    /// Arrivals are announced this long before their target (an extended arrival-manager
+    /// horizon); absent = when they enter the terminal area.
+    pub arrival_horizon_s: Option<f64>,
+    /// A departure is announced when its target off-block time is known: uniformly this
+    /// long before take-off, `[min, max]` seconds.
+    pub departure_lead_s: [f64; 2],
+    /// Error of that first take-off estimate (normal, seconds; bounded at 3 sd).
+    pub departure_estimate_sd_s: f64,
+    /// At pushback, uniformly this long before take-off (`[min, max]` seconds), an update
+    /// brings the estimate to the flight's runway time.
+    pub pushback_lead_s: [f64; 2],
 }
 
 impl Default for DayConfig {
@@ -56,6 +70,10 @@ impl Default for DayConfig {
             fleet_mix: vec![10.1, 3.8, 74.3, 11.8],
             utc_offset_minutes: -300,
             us_daylight_saving: true,
+            arrival_horizon_s: None,
+            departure_lead_s: [900.0, 1200.0],
+            departure_estimate_sd_s: 60.0,
+            pushback_lead_s: [600.0, 840.0],
         }
     }
 }
@@ -154,18 +172,68 @@ pub struct DaySummary {
     pub origin_utc_ms: i64,
     pub arrivals: usize,
     pub departures: usize,
+    /// Updates of departure estimates at pushback.
+    pub updates: usize,
     pub first_ms: i64,
     pub last_ms: i64,
 }
 
-/// The day's announcements, in bus-time order.
-pub fn announcements(
+/// One message of a generated day.
+#[derive(Debug, Clone, PartialEq)]
+pub enum DayEvent {
+    Announcement(FlightAnnouncement),
+    Update(FlightUpdate),
+}
+
+impl DayEvent {
+    pub fn bus_time_ms(&self) -> i64 {
+        match self {
+            DayEvent::Announcement(a) => a.header.bus_time_ms,
+            DayEvent::Update(u) => u.header.bus_time_ms,
+        }
+    }
+
+    fn flight_id(&self) -> &str {
+        match self {
+            DayEvent::Announcement(a) => &a.flight_id,
+            DayEvent::Update(u) => &u.flight_id,
+        }
+    }
+}
+
+fn check_range(name: &str, [lo, hi]: [f64; 2]) -> Result<(), String> {
+    if lo.is_finite() && hi.is_finite() && 0.0 <= lo && lo <= hi {
+        Ok(())
+    } else {
+        Err(format!(
+            "day.{name}: expected [min, max] seconds with 0 ≤ min ≤ max, found [{lo}, {hi}]"
+        ))
+    }
+}
+
+/// The day's announcements and updates, in bus-time order.
+pub fn events(
     config: &RosaConfig,
     airport: &Airport,
     date: (i64, u32, u32),
     seed: u64,
-) -> Result<Vec<FlightAnnouncement>, String> {
+) -> Result<Vec<DayEvent>, String> {
     let day = &config.day;
+    check_range("departure_lead_s", day.departure_lead_s)?;
+    check_range("pushback_lead_s", day.pushback_lead_s)?;
+    if !(day.departure_estimate_sd_s.is_finite() && day.departure_estimate_sd_s >= 0.0) {
+        return Err(format!(
+            "day.departure_estimate_sd_s: expected seconds ≥ 0, found {}",
+            day.departure_estimate_sd_s
+        ));
+    }
+    if let Some(h) = day.arrival_horizon_s
+        && !(h.is_finite() && h >= 0.0)
+    {
+        return Err(format!(
+            "day.arrival_horizon_s: expected seconds ≥ 0, found {h}"
+        ));
+    }
     let hours = day.end_hour.saturating_sub(day.start_hour) as usize;
     if day.arrivals_per_hour.len() != hours || day.departures_per_hour.len() != hours {
         return Err(format!(
@@ -182,6 +250,13 @@ pub fn announcements(
     }
     let mix = WeightedIndex::new(&day.fleet_mix).map_err(|e| format!("day.fleet_mix: {e}"))?;
     let midnight = local_midnight_ms(day, date);
+    // The announcement times draw from a stream of their own: the traffic is the same
+    // whatever they are.
+    let mut lead_rng = StdRng::seed_from_u64(stream_seed(seed, 13));
+    let estimate_error = Normal::new(0.0, day.departure_estimate_sd_s.max(1e-9))
+        .map_err(|e| e.to_string())?;
+    let max_error = 3.0 * day.departure_estimate_sd_s;
+    let max_delay_ms = (config.scheduling.max_delay_s * 1000.0).round() as i64;
     let mut out = Vec::new();
     for (op, rates, stream, prefix) in [
         (Operation::Arrival, &day.arrivals_per_hour, 11, "A"),
@@ -209,9 +284,11 @@ pub fn announcements(
                 let (entry, ready) = entry_and_ready(airport, &config.traffic, op, class, t);
                 let ms = |s: f64| midnight + (s * 1000.0).round() as i64;
                 let target_ms = ms(t);
-                out.push(FlightAnnouncement {
+                let flight_id = format!("{prefix}{number:04}");
+                let source = format!("rosa generate day --seed {seed}");
+                let mut announcement = FlightAnnouncement {
                     header: Header::at(ms(entry)),
-                    flight_id: format!("{prefix}{number:04}"),
+                    flight_id: flight_id.clone(),
                     callsign: Some(format!("{airline}{}", 100 + rng.random_range(0..9000))),
                     icao_type: Some(icao_type.into()),
                     operation: OperationKind::from(op),
@@ -220,19 +297,54 @@ pub fn announcements(
                     system_arrival_ms: ms(entry),
                     ready_ms: ms(ready),
                     target_ms,
-                    due_ms: Some(
-                        target_ms + (config.scheduling.max_delay_s * 1000.0).round() as i64,
-                    ),
-                    source: format!("rosa generate day --seed {seed}"),
-                });
+                    due_ms: Some(target_ms + max_delay_ms),
+                    source: source.clone(),
+                };
+                match op {
+                    Operation::Arrival => {
+                        if let Some(h) = day.arrival_horizon_s {
+                            announcement.header = Header::at(ms((t - h).min(entry)));
+                        }
+                    }
+                    Operation::Departure => {
+                        let [lo, hi] = day.departure_lead_s;
+                        let lead = lo + (hi - lo) * lead_rng.random::<f64>();
+                        let error = estimate_error
+                            .sample(&mut lead_rng)
+                            .clamp(-max_error, max_error);
+                        let [plo, phi] = day.pushback_lead_s;
+                        let pushback = plo + (phi - plo) * lead_rng.random::<f64>();
+                        let shift = |v: i64| v + (error * 1000.0).round() as i64;
+                        // Known before it reaches the holding area, with the first estimate.
+                        announcement.header = Header::at(ms(t - lead).min(ms(entry)));
+                        announcement.system_arrival_ms = shift(announcement.system_arrival_ms);
+                        announcement.ready_ms = shift(announcement.ready_ms);
+                        announcement.target_ms = shift(target_ms);
+                        announcement.due_ms = Some(shift(target_ms) + max_delay_ms);
+                        if error != 0.0 {
+                            out.push(DayEvent::Update(FlightUpdate {
+                                header: Header::at(
+                                    ms(t - pushback).max(announcement.header.bus_time_ms),
+                                ),
+                                flight_id,
+                                ready_ms: Some(ms(ready)),
+                                target_ms: Some(target_ms),
+                                due_ms: Some(target_ms + max_delay_ms),
+                                source,
+                            }));
+                        }
+                    }
+                }
+                out.push(DayEvent::Announcement(announcement));
             }
         }
     }
+    // Time order; a flight's announcement before its update at the same time.
     out.sort_by(|a, b| {
-        a.header
-            .bus_time_ms
-            .cmp(&b.header.bus_time_ms)
-            .then(a.flight_id.cmp(&b.flight_id))
+        a.bus_time_ms()
+            .cmp(&b.bus_time_ms())
+            .then(a.flight_id().cmp(b.flight_id()))
+            .then(matches!(a, DayEvent::Update(_)).cmp(&matches!(b, DayEvent::Update(_))))
     });
     Ok(out)
 }
@@ -255,7 +367,7 @@ pub fn generate(
     out: &Path,
 ) -> Result<DaySummary, DayError> {
     let date = parse_date(date_text).map_err(DayError::Input)?;
-    let list = announcements(config, airport, date, seed).map_err(DayError::Input)?;
+    let list = events(config, airport, date, seed).map_err(DayError::Input)?;
     let keys = Keys::new(airport_name);
     let mut meta = BTreeMap::new();
     meta.insert("airport".to_string(), airport_name.to_string());
@@ -267,25 +379,35 @@ pub fn generate(
         format!("rosa {} generate day", env!("CARGO_PKG_VERSION")),
     );
     let mut writer = RecordingWriter::create(out, meta)?;
-    let key = keys.key(Topic::FlightArrival);
-    for (i, a) in list.iter().enumerate() {
-        let t = ms_to_ns(a.header.bus_time_ms);
-        let bytes = crate::bus::encode(a);
-        writer.write(&key, Some(Topic::FlightArrival), &bytes, t, t)?;
+    for (i, event) in list.iter().enumerate() {
+        let t = ms_to_ns(event.bus_time_ms());
+        let (topic, bytes) = match event {
+            DayEvent::Announcement(a) => (Topic::FlightArrival, crate::bus::encode(a)),
+            DayEvent::Update(u) => (Topic::FlightUpdate, crate::bus::encode(u)),
+        };
+        writer.write(&keys.key(topic), Some(topic), &bytes, t, t)?;
         // Small chunks, as the recorder writes them: a damaged file loses little.
         if i % 100 == 99 {
             writer.flush()?;
         }
     }
     writer.finish()?;
-    let count = |k: OperationKind| list.iter().filter(|a| a.operation == k).count();
+    let count = |k: OperationKind| {
+        list.iter()
+            .filter(|e| matches!(e, DayEvent::Announcement(a) if a.operation == k))
+            .count()
+    };
     Ok(DaySummary {
         date: date_text.to_string(),
         origin_utc_ms: local_midnight_ms(&config.day, date),
         arrivals: count(OperationKind::Arrival),
         departures: count(OperationKind::Departure),
-        first_ms: list.first().map_or(0, |a| a.header.bus_time_ms),
-        last_ms: list.last().map_or(0, |a| a.header.bus_time_ms),
+        updates: list
+            .iter()
+            .filter(|e| matches!(e, DayEvent::Update(_)))
+            .count(),
+        first_ms: list.first().map_or(0, DayEvent::bus_time_ms),
+        last_ms: list.last().map_or(0, DayEvent::bus_time_ms),
     })
 }
 

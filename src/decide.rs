@@ -1,5 +1,5 @@
 //! `decide(window) -> decision`: the optimizer node's whole job, as a pure function of a
-//! sealed window and the configuration (with an evaluation budget). Anytime: the greedy
+//! planning window and the configuration (with an evaluation budget). Anytime: the greedy
 //! schedule is computed first and published instead of the search's when the search fails
 //! or finds nothing acceptable. Whatever is published has passed the independent checker
 //! (only due-time misses of flights reported late may remain; they are listed).
@@ -9,12 +9,14 @@ use std::time::Instant;
 
 use crate::airport::Airport;
 use crate::bus::messages::{
-    Header, ObjectivesSpec, ParetoSpec, Provenance, RecommendedSchedule, SealedWindow, SlotSpec,
+    Header, LateFlight, ObjectivesSpec, ParetoSpec, PlanningWindow, Provenance,
+    RecommendedSchedule, SlotSpec,
     SolverStats,
 };
 use crate::checker::check;
 use crate::config::RosaConfig;
-use crate::model::{Flight, FrozenOp, Instance, Runway};
+use crate::model::{Flight, FrozenOp, Instance, Runway, Schedule, Slot};
+use crate::timetable::Timetable;
 use crate::objectives::Objectives;
 use crate::optimizer::SearchBudget;
 use crate::sim::model::SimLaws;
@@ -83,8 +85,27 @@ fn to_ms(s: f64, origin_ms: i64) -> i64 {
     origin_ms + (s * 1000.0).round() as i64
 }
 
-/// The window as an instance: times in seconds from the window's start.
-pub fn window_instance(w: &SealedWindow, airport: &Airport) -> Result<Instance, DecideError> {
+/// The window as the optimizer plans it: times in seconds from the epoch, and no flight
+/// ready before the epoch plus its minimum lead (a due time before that lead moves to it;
+/// the flight is reported late).
+pub fn window_instance(w: &PlanningWindow, airport: &Airport) -> Result<Instance, DecideError> {
+    instance_of(w, airport, true)
+}
+
+/// The window's flights with their announced times, no lead applied (the joined day of an
+/// audit).
+pub fn announced_instance(
+    w: &PlanningWindow,
+    airport: &Airport,
+) -> Result<Instance, DecideError> {
+    instance_of(w, airport, false)
+}
+
+fn instance_of(
+    w: &PlanningWindow,
+    airport: &Airport,
+    clamp_to_lead: bool,
+) -> Result<Instance, DecideError> {
     let bad = |reason: String| DecideError::BadWindow {
         window: w.index,
         reason,
@@ -112,16 +133,20 @@ pub fn window_instance(w: &SealedWindow, airport: &Airport) -> Result<Instance, 
         let wake_class = class(&f.wake_class, &f.flight_id)?;
         let operation = f.operation.into();
         occupancy.push(airport.rot_mean_s(operation, wake_class));
+        let mut ready_ms = f.ready_ms;
+        if clamp_to_lead {
+            ready_ms = ready_ms.max(w.start_ms + w.min_lead.of(f.operation));
+        }
         flights.push(Flight {
             id: f.flight_id.clone(),
             callsign: f.callsign.clone(),
             icao_type: f.icao_type.clone(),
             operation,
             wake_class,
-            system_arrival_s: to_s(f.system_arrival_ms, origin),
-            ready_s: to_s(f.ready_ms, origin),
+            system_arrival_s: to_s(f.system_arrival_ms.min(ready_ms), origin),
+            ready_s: to_s(ready_ms, origin),
             target_s: to_s(f.target_ms, origin),
-            due_s: to_s(f.due_ms, origin),
+            due_s: to_s(f.due_ms.max(ready_ms), origin),
             cost: None,
         });
     }
@@ -148,7 +173,7 @@ pub fn window_instance(w: &SealedWindow, airport: &Airport) -> Result<Instance, 
         });
     }
     // A frozen operation may share its id with a flight announced again later; the
-    // committed one wins and the flight is dropped from the frozen list's view.
+    // frozen one wins and the flight is dropped from the frozen list's view.
     frozen.retain(|z| !flights.iter().any(|f| f.id == z.id));
     let mut instance = Instance::new(
         format!("{}-w{}", w.airport, w.index),
@@ -165,6 +190,105 @@ pub fn window_instance(w: &SealedWindow, airport: &Airport) -> Result<Instance, 
     Ok(instance)
 }
 
+/// The previous recommendation as a schedule of this window's instance: advised flights
+/// keep their runway and order, flights new to the plan go where the greedy schedule puts
+/// them, merged by time. None when there is no previous plan.
+fn warm_start(w: &PlanningWindow, instance: &Instance, greedy: &Schedule) -> Option<Schedule> {
+    if w.previous.is_empty() {
+        return None;
+    }
+    let mut keyed: Vec<(usize, usize, f64)> = Vec::with_capacity(instance.flights.len());
+    for flight in 0..instance.flights.len() {
+        let fallback = greedy.slot_of(flight)?;
+        let previous = w
+            .previous
+            .iter()
+            .find(|p| p.flight_id == instance.flights[flight].id)
+            .and_then(|p| Some((instance.runway_index(&p.runway)?, p.time_ms)))
+            .filter(|&(runway, _)| instance.runways[runway].takes(instance.flights[flight].operation));
+        keyed.push(match previous {
+            Some((runway, time_ms)) => (flight, runway, to_s(time_ms, w.start_ms)),
+            None => (flight, fallback.runway, fallback.time_s),
+        });
+    }
+    keyed.sort_by(|a, b| a.2.total_cmp(&b.2).then(a.0.cmp(&b.0)));
+    let mut next_position = vec![0usize; instance.runways.len()];
+    let mut slots: Vec<Slot> = keyed
+        .into_iter()
+        .map(|(flight, runway, time_s)| {
+            let position = next_position[runway];
+            next_position[runway] += 1;
+            Slot {
+                flight,
+                runway,
+                position,
+                time_s,
+            }
+        })
+        .collect();
+    slots.sort_by_key(|s| s.flight);
+    Some(Schedule { slots })
+}
+
+/// The largest move (seconds) of a previously advised flight between its previous slot and
+/// `schedule`, counting a runway change as unbounded; and how many advised flights moved.
+fn moves(w: &PlanningWindow, instance: &Instance, schedule: &Schedule) -> (f64, u32) {
+    let mut largest = 0.0f64;
+    let mut moved = 0;
+    for p in &w.previous {
+        let Some(slot) = instance
+            .flight_index(&p.flight_id)
+            .and_then(|f| schedule.slot_of(f))
+        else {
+            continue;
+        };
+        let time_ms = to_ms(slot.time_s, w.start_ms);
+        let same_runway = instance.runways[slot.runway].id == p.runway;
+        if same_runway && time_ms == p.time_ms {
+            continue;
+        }
+        moved += 1;
+        largest = if same_runway {
+            largest.max((time_ms - p.time_ms).abs() as f64 / 1000.0)
+        } else {
+            f64::INFINITY
+        };
+    }
+    (largest, moved)
+}
+
+/// Why each flight of the decision cannot be served in time.
+fn late_reasons(w: &PlanningWindow, instance: &Instance, timetable: &Timetable) -> Vec<LateFlight> {
+    let mut late = Vec::new();
+    for f in &w.flights {
+        let earliest = w.start_ms + w.min_lead.of(f.operation);
+        if f.target_ms < earliest {
+            late.push(LateFlight {
+                flight_id: f.flight_id.clone(),
+                reason: format!(
+                    "its target {} is {:.0} s after the recommendation, inside the minimum lead of {:.0} s: planned from {}",
+                    crate::nodes::run::format_utc(f.target_ms),
+                    (f.target_ms - w.start_ms) as f64 / 1000.0,
+                    w.min_lead.of(f.operation) as f64 / 1000.0,
+                    crate::nodes::run::format_utc(earliest)
+                ),
+            });
+        }
+    }
+    for l in &timetable.late {
+        let id = &instance.flights[l.flight].id;
+        let reason = l.describe(instance);
+        match late.iter_mut().find(|x| x.flight_id == *id) {
+            Some(x) => x.reason = format!("{}; {reason}", x.reason),
+            None => late.push(LateFlight {
+                flight_id: id.clone(),
+                reason,
+            }),
+        }
+    }
+    late
+}
+
 fn objectives_spec(o: &Objectives) -> ObjectivesSpec {
     ObjectivesSpec {
         makespan_s: o.makespan_s,
@@ -174,8 +298,8 @@ fn objectives_spec(o: &Objectives) -> ObjectivesSpec {
     }
 }
 
-/// Decides a sealed window.
-pub fn decide(w: &SealedWindow, ctx: &DecisionContext) -> Result<RecommendedSchedule, DecideError> {
+/// Decides a planning window.
+pub fn decide(w: &PlanningWindow, ctx: &DecisionContext) -> Result<RecommendedSchedule, DecideError> {
     let started = Instant::now();
     let instance = window_instance(w, &ctx.airport)?;
     let unsafe_err = |e: crate::solve::UnsafeSchedule| DecideError::Unsafe {
@@ -205,18 +329,21 @@ pub fn decide(w: &SealedWindow, ctx: &DecisionContext) -> Result<RecommendedSche
         evaluations: w.budget.evaluations,
         wall_ms: w.budget.wall_ms,
     };
+    let objective = if method == Method::Deterministic {
+        Objective::Deviation
+    } else {
+        Objective::Makespan
+    };
+    let warm = warm_start(w, &instance, &greedy.timetable.schedule);
     let request = Request {
         method,
-        objective: if method == Method::Deterministic {
-            Objective::Deviation
-        } else {
-            Objective::Makespan
-        },
+        objective,
         seed: w.seed,
         budget,
         laws: Some(ctx.laws.clone()),
+        warm: warm.clone(),
     };
-    let searched = if instance.flights.is_empty() {
+    let searched = if instance.flights.is_empty() || !method.searches() {
         None
     } else {
         match solve(&instance, &request, &ctx.config) {
@@ -227,30 +354,54 @@ pub fn decide(w: &SealedWindow, ctx: &DecisionContext) -> Result<RecommendedSche
             }
         }
     };
-    // The search's result unless it is missing or later than the greedy one on due times.
-    let (outcome, fell_back) = match searched {
-        Some(o) if o.feasible() || !greedy.feasible() => {
+    // The search's result unless it is missing or later than the greedy one on due times;
+    // the constructive methods are what they are.
+    let (outcome, fell_back) = match (method, searched) {
+        (Method::Fcfs, _) => (fcfs.clone(), false),
+        (Method::Greedy, _) => (greedy.clone(), false),
+        (_, Some(o)) if o.feasible() || !greedy.feasible() => {
             let fell_back = o.search.as_ref().is_some_and(|s| s.fell_back);
             (o, fell_back)
         }
-        Some(_) => (greedy, true),
-        None => (greedy, !instance.flights.is_empty() && method.searches()),
+        (_, Some(_)) => (greedy.clone(), true),
+        (_, None) => (greedy.clone(), !instance.flights.is_empty()),
+    };
+    // Stability: a plan that moves an advised flight far must earn it, else the previous
+    // plan (re-timed, new flights added) stands.
+    let stability = &ctx.config.horizon.stability;
+    let kept = warm.and_then(|warm| {
+        let (largest, _) = moves(w, &instance, &outcome.timetable.schedule);
+        if largest <= stability.max_move_s {
+            return None;
+        }
+        let kept = crate::timetable::timetable_sequences(
+            &instance,
+            &warm.sequences(instance.runways.len()),
+            objective.timing(),
+        )
+        .ok()?;
+        let kept_objectives = crate::objectives::evaluate(&instance, &kept.schedule);
+        let gain = kept_objectives.makespan_s - outcome.objectives.makespan_s;
+        let no_worse_on_due = kept.late.len() <= outcome.timetable.late.len();
+        (gain < stability.min_gain_s && no_worse_on_due).then_some((kept, kept_objectives))
+    });
+    let kept_previous = kept.is_some();
+    let (timetable, objectives) = match kept {
+        Some((t, o)) => (t, o),
+        None => (outcome.timetable.clone(), outcome.objectives),
     };
     // The gate at the point of publication (solve checked it too; this is what goes out).
-    let remaining = crate::solve::unexplained(
-        &instance,
-        &outcome.timetable,
-        &check(&instance, &outcome.timetable.schedule),
-    );
+    let remaining =
+        crate::solve::unexplained(&instance, &timetable, &check(&instance, &timetable.schedule));
     if !remaining.is_empty() {
         return Err(DecideError::Unsafe {
             window: w.index,
             reason: remaining[0].to_string(),
         });
     }
+    let (_, revisions) = moves(w, &instance, &timetable.schedule);
     let origin = w.start_ms;
-    let mut slots: Vec<SlotSpec> = outcome
-        .timetable
+    let mut slots: Vec<SlotSpec> = timetable
         .schedule
         .slots
         .iter()
@@ -263,9 +414,20 @@ pub fn decide(w: &SealedWindow, ctx: &DecisionContext) -> Result<RecommendedSche
         })
         .collect();
     slots.sort_by(|a, b| a.time_ms.cmp(&b.time_ms).then(a.runway.cmp(&b.runway)));
+    // After the announced due time (a due time inside the lead was moved to it).
+    let late_flights = w
+        .flights
+        .iter()
+        .filter(|f| {
+            slots
+                .iter()
+                .any(|s| s.flight_id == f.flight_id && s.time_ms > f.due_ms)
+        })
+        .map(|f| f.flight_id.clone())
+        .collect();
     let search = outcome.search.as_ref();
     let compute_ms = started.elapsed().as_secs_f64() * 1e3;
-    let lookahead_ms = (w.deadline_ms - w.header.bus_time_ms).max(0) as f64;
+    let allowed_ms = (w.deadline_ms - w.header.bus_time_ms).max(0) as f64;
     Ok(RecommendedSchedule {
         header: Header::at(w.header.bus_time_ms),
         window_index: w.index,
@@ -276,7 +438,7 @@ pub fn decide(w: &SealedWindow, ctx: &DecisionContext) -> Result<RecommendedSche
             method.name().into()
         },
         slots,
-        objectives: objectives_spec(&outcome.objectives),
+        objectives: objectives_spec(&objectives),
         fcfs_objectives: objectives_spec(&fcfs.objectives),
         pareto: search
             .map(|s| {
@@ -296,7 +458,7 @@ pub fn decide(w: &SealedWindow, ctx: &DecisionContext) -> Result<RecommendedSche
             candidates: search.map_or(0, |s| s.candidates),
             sim_replications: search.map_or(0, |s| s.sim_replications),
             compute_ms,
-            deadline_met: compute_ms <= lookahead_ms,
+            deadline_met: compute_ms <= allowed_ms,
             fell_back,
         },
         provenance: Provenance {
@@ -307,18 +469,16 @@ pub fn decide(w: &SealedWindow, ctx: &DecisionContext) -> Result<RecommendedSche
             reproducible: budget.reproducible(),
             checker_passed: true,
         },
-        late_flights: outcome
-            .timetable
-            .late
-            .iter()
-            .map(|l| instance.flights[l.flight].id.clone())
-            .collect(),
+        late_flights,
         late_announced: w
             .flights
             .iter()
             .filter(|f| f.late)
             .map(|f| f.flight_id.clone())
             .collect(),
+        late: late_reasons(w, &instance, &timetable),
+        revisions,
+        kept_previous,
         last: w.last,
     })
 }

@@ -1,34 +1,87 @@
-//! The horizon manager's state, free of any bus: flights are assigned to the window holding
-//! their target time; window k is sealed when bus time reaches `k·W − lookahead`; a sealed
-//! window carries the operations committed before it that can still constrain it (its
-//! frozen tail). Everything is decided by bus time and message order alone, so a replay gives
-//! the same windows at any speed.
+//! The horizon manager's state, free of any bus: a re-planning rolling horizon.
 //!
-//! - A flight announced after its window was sealed goes to the next open window, flagged
-//!   `late`; nothing is dropped.
-//! - The same announcement twice is accepted once; a changed announcement before sealing is an
-//!   update.
-//! - Updates and cancellations apply until the flight's window is sealed; after that they
-//!   are rejected with the reason (and the raw message is kept by the caller).
+//! At decision epochs on bus time — every `replan_s`, and at once when a flight is announced
+//! or updated that the current plan cannot serve in time — the manager issues a planning
+//! window: every announced flight not yet frozen whose target lies within `window_s` of the
+//! epoch (or that an earlier epoch already planned), plus the frozen operations that can
+//! constrain them, plus the previous recommendation of those flights (the search's warm
+//! start). A flight whose recommended slot comes within `freeze_s` (per operation) of an
+//! epoch is frozen: from then on its runway, position and time never change, and later
+//! updates or cancellations of it are refused with the reason.
+//!
+//! An epoch at which nothing changed (no input since the last window, no flight new to the
+//! horizon) issues no window: the previous plan still holds, because every unfrozen slot
+//! lies beyond the freeze horizon, which is at least the minimum lead.
+//!
+//! Everything is decided by bus time, message order and the decisions read back, and one
+//! window is outstanding at a time (the caller holds further input until its decision is in
+//! or it gives up waiting), so a replay gives the same windows at any speed.
 
-use std::collections::{BTreeMap, HashMap};
+use std::collections::HashMap;
 
 use serde::{Deserialize, Serialize};
 
 use crate::bus::messages::{
     BudgetSpec, FlightAnnouncement, FlightCancellation, FlightUpdate, FrozenSlot, Header,
-    OperationKind, RecommendedSchedule, RunwaySpec, SealedWindow, WindowFlight,
+    LeadSpec, OperationKind, PlanningWindow, RecommendedSchedule, RunwaySpec, SlotSpec,
+    WindowFlight,
 };
 use crate::model::ClassSet;
+
+/// A duration per operation type (seconds).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PerOperation {
+    pub arrival: f64,
+    pub departure: f64,
+}
+
+impl PerOperation {
+    pub fn of(&self, op: OperationKind) -> f64 {
+        match op {
+            OperationKind::Arrival => self.arrival,
+            OperationKind::Departure => self.departure,
+        }
+    }
+
+    pub fn ms(&self, op: OperationKind) -> i64 {
+        (self.of(op) * 1000.0).round() as i64
+    }
+}
+
+/// When a re-plan may move flights that were advised before.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct StabilityConfig {
+    /// A new plan that moves an advised flight by more than this (seconds) …
+    pub max_move_s: f64,
+    /// … is published only if it shortens the plan's makespan by at least this much;
+    /// otherwise the previous plan is kept (re-timed, new flights added).
+    pub min_gain_s: f64,
+}
+
+impl Default for StabilityConfig {
+    fn default() -> Self {
+        StabilityConfig {
+            max_move_s: 120.0,
+            min_gain_s: 30.0,
+        }
+    }
+}
 
 /// `[horizon]` in rosa.toml.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct HorizonConfig {
-    /// Window length.
+    /// Planning horizon: flights whose target lies this far ahead of an epoch are planned.
     pub window_s: f64,
-    /// A window is sealed this long before it starts.
-    pub lookahead_s: f64,
+    /// Cadence of the decision epochs.
+    pub replan_s: f64,
+    /// A flight whose slot is this close to an epoch is frozen (per operation type).
+    pub freeze_s: PerOperation,
+    /// No slot is recommended earlier than its epoch plus this (per operation type).
+    pub min_lead_s: PerOperation,
+    pub stability: StabilityConfig,
     /// The airport scenario whose runway configuration is in use.
     pub scenario: u32,
     /// What the optimizer runs: "sbo", "deterministic", "greedy" or "fcfs".
@@ -39,8 +92,8 @@ pub struct HorizonConfig {
     pub budget_evals: Option<u64>,
     /// Wall-clock budget per window when there is no evaluation budget.
     pub budget_ms: Option<u64>,
-    /// How long (wall clock) the manager waits for the previous window's decision before
-    /// sealing the next one without it.
+    /// How long (wall clock) the manager waits for a window's decision before it goes on
+    /// without it (the next window says so).
     pub decision_timeout_s: f64,
 }
 
@@ -48,15 +101,32 @@ impl Default for HorizonConfig {
     fn default() -> Self {
         HorizonConfig {
             window_s: 1200.0,
-            lookahead_s: 300.0,
+            replan_s: 60.0,
+            freeze_s: PerOperation {
+                arrival: 600.0,
+                departure: 300.0,
+            },
+            min_lead_s: PerOperation {
+                arrival: 300.0,
+                departure: 120.0,
+            },
+            stability: StabilityConfig::default(),
             scenario: 2,
             method: "sbo".into(),
             seed: 1,
-            budget_evals: Some(20_000),
+            budget_evals: Some(1500),
             budget_ms: None,
             decision_timeout_s: 60.0,
         }
     }
+}
+
+/// A `[horizon]` key with a value it cannot take.
+#[derive(Debug, Clone, PartialEq)]
+pub struct InvalidKey {
+    pub key: String,
+    pub expected: String,
+    pub value: f64,
 }
 
 impl HorizonConfig {
@@ -64,23 +134,83 @@ impl HorizonConfig {
         (self.window_s * 1000.0).round() as i64
     }
 
-    pub fn lookahead_ms(&self) -> i64 {
-        (self.lookahead_s * 1000.0).round() as i64
+    pub fn replan_ms(&self) -> i64 {
+        (self.replan_s * 1000.0).round() as i64
     }
 
-    /// The window holding a time.
-    pub fn window_of(&self, t_ms: i64) -> i64 {
-        t_ms.div_euclid(self.window_ms())
+    /// The first cadence epoch at or after `t`.
+    pub fn cadence_at_or_after(&self, t_ms: i64) -> i64 {
+        let step = self.replan_ms();
+        t_ms.div_euclid(step) * step + if t_ms.rem_euclid(step) == 0 { 0 } else { step }
     }
 
-    /// When window `k` is sealed.
-    pub fn seal_time(&self, k: i64) -> i64 {
-        k * self.window_ms() - self.lookahead_ms()
+    /// The first cadence epoch strictly after `t`.
+    pub fn cadence_after(&self, t_ms: i64) -> i64 {
+        self.cadence_at_or_after(t_ms + 1)
     }
 
-    /// The first window still open at bus time `t` (its seal time lies after `t`).
-    pub fn first_open(&self, t_ms: i64) -> i64 {
-        (t_ms + self.lookahead_ms()).div_euclid(self.window_ms()) + 1
+    pub fn min_lead(&self) -> LeadSpec {
+        LeadSpec {
+            arrival_ms: self.min_lead_s.ms(OperationKind::Arrival),
+            departure_ms: self.min_lead_s.ms(OperationKind::Departure),
+        }
+    }
+
+    /// Checks every key; the first bad one is named.
+    pub fn validate(&self) -> Result<(), InvalidKey> {
+        let bad = |key: &str, expected: &str, value: f64| {
+            Err(InvalidKey {
+                key: format!("horizon.{key}"),
+                expected: expected.into(),
+                value,
+            })
+        };
+        let finite_positive = |v: f64| v.is_finite() && v > 0.0;
+        if !finite_positive(self.replan_s) || self.replan_ms() < 1 {
+            return bad("replan_s", "a positive number of seconds", self.replan_s);
+        }
+        if !finite_positive(self.window_s) {
+            return bad("window_s", "a positive number of seconds", self.window_s);
+        }
+        for op in [OperationKind::Arrival, OperationKind::Departure] {
+            let name = match op {
+                OperationKind::Arrival => "arrival",
+                OperationKind::Departure => "departure",
+            };
+            let (lead, freeze) = (self.min_lead_s.of(op), self.freeze_s.of(op));
+            if !(lead.is_finite() && lead >= 0.0) {
+                return bad(&format!("min_lead_s.{name}"), "seconds ≥ 0", lead);
+            }
+            if !(freeze.is_finite() && freeze >= lead) {
+                return bad(
+                    &format!("freeze_s.{name}"),
+                    &format!("seconds ≥ min_lead_s.{name} ({lead})"),
+                    freeze,
+                );
+            }
+            if self.window_s < freeze {
+                return bad(
+                    "window_s",
+                    &format!("a planning horizon ≥ freeze_s.{name} ({freeze})"),
+                    self.window_s,
+                );
+            }
+        }
+        let s = &self.stability;
+        if !(s.max_move_s >= 0.0) {
+            return bad("stability.max_move_s", "seconds ≥ 0", s.max_move_s);
+        }
+        if !(s.min_gain_s.is_finite() && s.min_gain_s >= 0.0) {
+            return bad("stability.min_gain_s", "seconds ≥ 0", s.min_gain_s);
+        }
+        if !(self.decision_timeout_s.is_finite() && self.decision_timeout_s >= 0.0) {
+            return bad(
+                "decision_timeout_s",
+                "a finite number of seconds ≥ 0",
+                self.decision_timeout_s,
+            );
+        }
+        Ok(())
     }
 
     pub fn budget(&self) -> BudgetSpec {
@@ -98,9 +228,9 @@ impl HorizonConfig {
 /// What happened to an input message.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub enum Accepted {
-    New { window: i64, late: bool },
+    New,
     Duplicate,
-    Updated { window: i64, late: bool },
+    Updated,
     Cancelled,
 }
 
@@ -118,12 +248,24 @@ fn refuse(flight: &str, reason: impl Into<String>) -> Refusal {
     }
 }
 
+/// A flight's slot in the latest recommendation that planned it.
+#[derive(Debug, Clone, PartialEq)]
+struct Planned {
+    runway: String,
+    position: u32,
+    time_ms: i64,
+}
+
 #[derive(Debug, Clone)]
 struct FlightState {
     flight: WindowFlight,
-    window: i64,
-    sealed: bool,
     announcement: FlightAnnouncement,
+    /// Announcement order: windows list their flights in it.
+    order: u64,
+    plan: Option<Planned>,
+    frozen: bool,
+    /// Counted in `late` already.
+    late_counted: bool,
 }
 
 /// Counts for progress displays and the run summary.
@@ -133,28 +275,28 @@ pub struct HorizonStats {
     pub duplicates: u64,
     pub updates: u64,
     pub cancellations: u64,
+    /// Flights first planned when their target was already inside the minimum lead.
     pub late: u64,
     pub rejected: u64,
-    pub windows_sealed: u64,
+    /// Planning windows issued.
+    pub windows: u64,
+    /// Of those, issued at once for a flight the plan could not serve in time.
+    pub urgent_windows: u64,
+    /// Cadence epochs that issued no window (nothing had changed).
+    pub epochs_skipped: u64,
+    pub frozen: u64,
+    /// Windows issued without the previous window's decision (it did not come in time).
+    pub decisions_missing: u64,
 }
 
-/// A committed operation (from a published decision).
+/// A frozen operation.
 #[derive(Debug, Clone, PartialEq)]
 struct Committed {
     slot: FrozenSlot,
     runway: usize,
 }
 
-/// A window whose flight set is fixed, waiting for the previous decision.
-#[derive(Debug, Clone)]
-struct Draft {
-    index: i64,
-    flights: Vec<String>,
-    sealed_at_ms: i64,
-    last: bool,
-}
-
-/// The rest of what a sealed window names (from config).
+/// The rest of what a planning window names (from config).
 #[derive(Debug, Clone)]
 pub struct WindowTemplate {
     pub airport: String,
@@ -170,25 +312,42 @@ pub struct WindowTemplate {
     pub reach_ms: i64,
 }
 
+/// Why an epoch is held.
+#[derive(Debug, Clone, PartialEq)]
+enum Trigger {
+    Cadence,
+    Urgent(String),
+    Final,
+}
+
 pub struct Horizon {
     config: HorizonConfig,
     template: WindowTemplate,
     classes: ClassSet,
     flights: HashMap<String, FlightState>,
-    /// Flight ids per unsealed window, in announcement order.
-    pending: BTreeMap<i64, Vec<String>>,
-    next_seal: Option<i64>,
-    drafts: std::collections::VecDeque<Draft>,
+    next_order: u64,
+    /// The next cadence epoch (None before the first input).
+    next_cadence_ms: Option<i64>,
+    /// Latest bus time seen.
+    now_ms: i64,
+    /// Input since the last window.
+    changed: bool,
+    /// A flight the plan cannot serve in time: hold an epoch as soon as possible.
+    urgent: Option<String>,
+    /// The window whose decision is outstanding.
+    awaiting: Option<i64>,
+    /// The last window was given up on.
+    missing: bool,
+    /// The latest window issued.
+    latest: Option<i64>,
     committed: Vec<Committed>,
-    decided: std::collections::BTreeSet<i64>,
-    last_sealed: Option<i64>,
     finished: bool,
     stats: HorizonStats,
 }
 
-/// The committed operations that can still constrain a block whose earliest ready time is
-/// `earliest`: those within `reach` before it, and each runway's last one. `ops` are
-/// (runway, time); returns their indices in input order.
+/// The committed operations that can still constrain flights starting at `earliest` or
+/// later: those within `reach` before it (and any after it), and each runway's last one.
+/// `ops` are (runway, time); returns their indices in input order.
 pub fn frozen_tail(ops: &[(usize, f64)], earliest: f64, reach: f64) -> Vec<usize> {
     let mut last: HashMap<usize, usize> = HashMap::new();
     for (i, &(runway, time)) in ops.iter().enumerate() {
@@ -211,12 +370,15 @@ impl Horizon {
             template,
             classes,
             flights: HashMap::new(),
-            pending: BTreeMap::new(),
-            next_seal: None,
-            drafts: Default::default(),
+            next_order: 0,
+            next_cadence_ms: None,
+            now_ms: i64::MIN,
+            changed: false,
+            urgent: None,
+            awaiting: None,
+            missing: false,
+            latest: None,
             committed: Vec::new(),
-            decided: Default::default(),
-            last_sealed: None,
             finished: false,
             stats: HorizonStats::default(),
         }
@@ -235,15 +397,228 @@ impl Horizon {
         self.stats.rejected += 1;
     }
 
-    fn open_window(&self, target_window: i64, now_ms: i64) -> (i64, bool) {
-        let first_open = self
-            .next_seal
-            .unwrap_or_else(|| self.config.first_open(now_ms));
-        if target_window >= first_open {
-            (target_window, false)
-        } else {
-            (first_open, true)
+    /// A window's decision is outstanding: hold further input until it is in.
+    pub fn awaiting(&self) -> bool {
+        self.awaiting.is_some()
+    }
+
+    /// The input ended and the last window was issued.
+    pub fn finished(&self) -> bool {
+        self.finished
+    }
+
+    /// Stops waiting for the outstanding decision (it did not come in time); the next
+    /// window says so.
+    pub fn give_up_waiting(&mut self) {
+        if self.awaiting.take().is_some() {
+            self.missing = true;
         }
+    }
+
+    /// Bus time is `t`: holds the cadence epochs up to `t` (and a pending urgent one) until
+    /// one of them issues a window, which is returned. Call again after its decision.
+    pub fn epochs_until(&mut self, t_ms: i64) -> Option<PlanningWindow> {
+        if self.awaiting() || self.finished {
+            return None;
+        }
+        if let Some(w) = self.poll() {
+            return Some(w);
+        }
+        let mut next = *self
+            .next_cadence_ms
+            .get_or_insert_with(|| self.config.cadence_at_or_after(t_ms));
+        while next <= t_ms {
+            // Nothing left to plan or freeze: the clock may jump (one line dated years
+            // ahead must not make it step through every epoch in between).
+            if self.flights.values().all(|f| f.frozen) {
+                let skipped = (t_ms - next).div_euclid(self.config.replan_ms()) + 1;
+                self.stats.epochs_skipped += skipped as u64;
+                next = self.config.cadence_after(t_ms);
+                self.changed = false;
+                break;
+            }
+            let epoch = next;
+            next = self.config.cadence_after(epoch);
+            self.next_cadence_ms = Some(next);
+            self.now_ms = self.now_ms.max(epoch);
+            if let Some(w) = self.epoch(epoch, Trigger::Cadence) {
+                return Some(w);
+            }
+        }
+        self.next_cadence_ms = Some(next);
+        self.now_ms = self.now_ms.max(t_ms);
+        None
+    }
+
+    /// Holds an epoch now for a flight the plan cannot serve in time, if one is pending.
+    pub fn poll(&mut self) -> Option<PlanningWindow> {
+        if self.awaiting() || self.finished {
+            return None;
+        }
+        let reason = self.urgent.take()?;
+        self.epoch(self.now_ms, Trigger::Urgent(reason))
+    }
+
+    /// The input ended at bus time `t` (after [`Self::epochs_until`] returned None for
+    /// it): a last window plans every flight not yet frozen, whatever its target.
+    pub fn finish(&mut self, t_ms: i64) -> Option<PlanningWindow> {
+        if self.awaiting() || self.finished {
+            return None;
+        }
+        self.now_ms = self.now_ms.max(t_ms);
+        let w = self.epoch(self.now_ms, Trigger::Final);
+        self.finished = true;
+        w
+    }
+
+    /// Freezes what the epoch reaches and issues its window (None: nothing to re-plan).
+    fn epoch(&mut self, epoch_ms: i64, trigger: Trigger) -> Option<PlanningWindow> {
+        self.freeze(epoch_ms);
+        let horizon_end = epoch_ms + self.config.window_ms();
+        let mut ids: Vec<(u64, String)> = self
+            .flights
+            .iter()
+            .filter(|(_, s)| {
+                !s.frozen
+                    && (trigger == Trigger::Final
+                        || s.plan.is_some()
+                        || s.flight.target_ms <= horizon_end)
+            })
+            .map(|(id, s)| (s.order, id.clone()))
+            .collect();
+        ids.sort();
+        let new_to_plan = ids.iter().any(|(_, id)| self.flights[id].plan.is_none());
+        if trigger == Trigger::Cadence && (ids.is_empty() || !(self.changed || new_to_plan)) {
+            self.stats.epochs_skipped += 1;
+            self.changed = false;
+            return None;
+        }
+        let lead = self.config.min_lead();
+        let mut flights = Vec::with_capacity(ids.len());
+        let mut previous = Vec::new();
+        for (_, id) in &ids {
+            let state = self.flights.get_mut(id).expect("listed");
+            let mut f = state.flight.clone();
+            f.late = f.target_ms < epoch_ms + lead.of(f.operation);
+            if f.late && !state.late_counted && state.plan.is_none() {
+                state.late_counted = true;
+                self.stats.late += 1;
+            }
+            if let Some(p) = &state.plan {
+                previous.push(SlotSpec {
+                    flight_id: id.clone(),
+                    operation: f.operation,
+                    runway: p.runway.clone(),
+                    position: p.position,
+                    time_ms: p.time_ms,
+                });
+            }
+            flights.push(f);
+        }
+        let earliest = epoch_ms + lead.arrival_ms.min(lead.departure_ms);
+        let ops: Vec<(usize, f64)> = self
+            .committed
+            .iter()
+            .map(|c| (c.runway, c.slot.time_ms as f64))
+            .collect();
+        let frozen = frozen_tail(&ops, earliest as f64, self.template.reach_ms as f64)
+            .into_iter()
+            .map(|i| self.committed[i].slot.clone())
+            .collect();
+        let index = self.latest.map_or(0, |k| k + 1);
+        let t = &self.template;
+        let window = PlanningWindow {
+            header: Header::at(epoch_ms),
+            airport: t.airport.clone(),
+            scenario: t.scenario,
+            index,
+            start_ms: epoch_ms,
+            end_ms: horizon_end,
+            deadline_ms: epoch_ms + self.config.replan_ms(),
+            runways: t.runways.clone(),
+            flights,
+            frozen,
+            previous,
+            min_lead: lead,
+            trigger: match &trigger {
+                Trigger::Cadence => "cadence".into(),
+                Trigger::Urgent(why) => why.clone(),
+                Trigger::Final => "input ended".into(),
+            },
+            config_digest: t.config_digest.clone(),
+            seed: crate::traffic::stream_seed(t.seed, index as u64),
+            budget: t.budget,
+            method: t.method.clone(),
+            previous_decision_missing: std::mem::take(&mut self.missing),
+            last: trigger == Trigger::Final,
+        };
+        if window.previous_decision_missing {
+            self.stats.decisions_missing += 1;
+        }
+        if matches!(trigger, Trigger::Urgent(_)) {
+            self.stats.urgent_windows += 1;
+        }
+        self.stats.windows += 1;
+        self.latest = Some(index);
+        self.awaiting = Some(index);
+        self.changed = false;
+        self.urgent = None;
+        self.prune(epoch_ms);
+        Some(window)
+    }
+
+    /// Flights whose recommended slot is within their freeze horizon of the epoch freeze.
+    fn freeze(&mut self, epoch_ms: i64) {
+        let mut newly: Vec<(u64, String)> = Vec::new();
+        for (id, s) in &self.flights {
+            if let (false, Some(p)) = (s.frozen, &s.plan)
+                && p.time_ms - epoch_ms <= self.config.freeze_s.ms(s.flight.operation)
+            {
+                newly.push((s.order, id.clone()));
+            }
+        }
+        newly.sort();
+        for (_, id) in newly {
+            let s = self.flights.get_mut(&id).expect("listed");
+            let p = s.plan.clone().expect("planned");
+            s.frozen = true;
+            self.stats.frozen += 1;
+            let runway = self
+                .template
+                .runways
+                .iter()
+                .position(|r| r.id == p.runway)
+                .expect("decisions name configured runways");
+            self.committed.push(Committed {
+                slot: FrozenSlot {
+                    flight_id: id,
+                    operation: s.flight.operation,
+                    wake_class: s.flight.wake_class.clone(),
+                    runway: p.runway,
+                    time_ms: p.time_ms,
+                },
+                runway,
+            });
+        }
+    }
+
+    /// Keeps memory bounded over a long day: frozen operations that can no longer
+    /// constrain anything, and frozen flights an hour past their slot, are dropped.
+    fn prune(&mut self, epoch_ms: i64) {
+        let reach = self.template.reach_ms;
+        let ops: Vec<(usize, f64)> = self
+            .committed
+            .iter()
+            .map(|c| (c.runway, c.slot.time_ms as f64))
+            .collect();
+        let keep = frozen_tail(&ops, (epoch_ms - 4 * reach) as f64, 0.0);
+        self.committed = keep
+            .into_iter()
+            .map(|i| self.committed[i].clone())
+            .collect();
+        self.flights.retain(|_, s| {
+            !(s.frozen && s.plan.as_ref().is_some_and(|p| p.time_ms < epoch_ms - 3_600_000))
+        });
     }
 
     /// Checks an announcement's fields.
@@ -307,34 +682,65 @@ impl Horizon {
         })
     }
 
-    fn unplace(&mut self, id: &str, window: i64) {
-        if let Some(list) = self.pending.get_mut(&window) {
-            list.retain(|f| f != id);
-        }
+    fn frozen_refusal(&self, id: &str, what: &str) -> Option<Refusal> {
+        let s = self.flights.get(id)?;
+        let p = s.plan.as_ref().filter(|_| s.frozen)?;
+        Some(refuse(
+            id,
+            format!(
+                "{what} after the flight froze (slot {} on runway {}, bus time {})",
+                crate::nodes::run::format_utc(p.time_ms),
+                p.runway,
+                crate::nodes::run::format_utc(self.now_ms.max(0)),
+            ),
+        ))
     }
 
-    /// Keeps a flight in `window` (taking it out of `previous` first).
-    fn store(
-        &mut self,
-        flight: WindowFlight,
-        window: i64,
-        announcement: FlightAnnouncement,
-        previous: Option<i64>,
-    ) {
+    /// Stores new data for a flight; drops its plan if the plan no longer serves it and
+    /// asks for an epoch at once if waiting for the next one would be too late.
+    fn store(&mut self, flight: WindowFlight, announcement: FlightAnnouncement) {
         let id = flight.flight_id.clone();
-        if let Some(old) = previous {
-            self.unplace(&id, old);
+        let order = match self.flights.get(&id) {
+            Some(s) => s.order,
+            None => {
+                self.next_order += 1;
+                self.next_order
+            }
+        };
+        let previous = self.flights.remove(&id);
+        let plan = previous
+            .as_ref()
+            .and_then(|s| s.plan.clone())
+            .filter(|p| p.time_ms >= flight.ready_ms && p.time_ms <= flight.due_ms);
+        let next_cadence = self
+            .next_cadence_ms
+            .unwrap_or_else(|| self.config.cadence_after(self.now_ms));
+        let in_horizon = flight.target_ms <= self.now_ms + self.config.window_ms();
+        let estimate = plan.as_ref().map_or(flight.target_ms, |p| p.time_ms);
+        let too_late_for_cadence =
+            estimate - next_cadence <= self.config.freeze_s.ms(flight.operation);
+        if in_horizon && plan.is_none() && too_late_for_cadence && self.urgent.is_none() {
+            self.urgent = Some(format!("flight {id} cannot wait for the next epoch"));
         }
-        self.pending.entry(window).or_default().push(id.clone());
         self.flights.insert(
             id,
             FlightState {
                 flight,
-                window,
-                sealed: false,
                 announcement,
+                order,
+                plan,
+                frozen: false,
+                late_counted: previous.is_some_and(|s| s.late_counted),
             },
         );
+        self.changed = true;
+    }
+
+    fn note_time(&mut self, t_ms: i64) {
+        self.now_ms = self.now_ms.max(t_ms);
+        if self.next_cadence_ms.is_none() {
+            self.next_cadence_ms = Some(self.config.cadence_at_or_after(t_ms));
+        }
     }
 
     pub fn on_announcement(&mut self, a: &FlightAnnouncement) -> Result<Accepted, Refusal> {
@@ -346,41 +752,30 @@ impl Horizon {
     }
 
     fn accept_announcement(&mut self, a: &FlightAnnouncement) -> Result<Accepted, Refusal> {
-        let mut flight = self.validate(a)?;
-        let now = a.header.bus_time_ms;
-        let (window, late) = self.open_window(self.config.window_of(flight.target_ms), now);
-        flight.late = late;
-        if let Some(existing) = self.flights.get(&flight.flight_id) {
-            let same = {
-                let mut x = existing.announcement.clone();
-                x.header = a.header;
-                x.source = a.source.clone();
-                x == *a
-            };
-            if same {
-                self.stats.duplicates += 1;
-                return Ok(Accepted::Duplicate);
-            }
-            if existing.sealed {
-                return Err(refuse(
-                    &flight.flight_id,
-                    format!(
-                        "announced again with different data after its window {} was sealed",
-                        existing.window
-                    ),
-                ));
-            }
-            let old = existing.window;
-            self.store(flight, window, a.clone(), Some(old));
-            self.stats.updates += 1;
-            return Ok(Accepted::Updated { window, late });
+        self.note_time(a.header.bus_time_ms);
+        let flight = self.validate(a)?;
+        let Some(existing) = self.flights.get(&flight.flight_id) else {
+            self.store(flight, a.clone());
+            self.stats.flights += 1;
+            return Ok(Accepted::New);
+        };
+        let same = {
+            let mut x = existing.announcement.clone();
+            x.header = a.header;
+            x.source = a.source.clone();
+            x == *a
+        };
+        if same {
+            self.stats.duplicates += 1;
+            return Ok(Accepted::Duplicate);
         }
-        self.store(flight, window, a.clone(), None);
-        self.stats.flights += 1;
-        if late {
-            self.stats.late += 1;
+        if let Some(r) = self.frozen_refusal(&flight.flight_id, "announced again with new data")
+        {
+            return Err(r);
         }
-        Ok(Accepted::New { window, late })
+        self.store(flight, a.clone());
+        self.stats.updates += 1;
+        Ok(Accepted::Updated)
     }
 
     pub fn on_update(&mut self, u: &FlightUpdate) -> Result<Accepted, Refusal> {
@@ -392,14 +787,12 @@ impl Horizon {
     }
 
     fn accept_update(&mut self, u: &FlightUpdate) -> Result<Accepted, Refusal> {
+        self.note_time(u.header.bus_time_ms);
         let Some(state) = self.flights.get(&u.flight_id) else {
             return Err(refuse(&u.flight_id, "update for a flight never announced"));
         };
-        if state.sealed {
-            return Err(refuse(
-                &u.flight_id,
-                format!("update after its window {} was sealed", state.window),
-            ));
+        if let Some(r) = self.frozen_refusal(&u.flight_id, "update") {
+            return Err(r);
         }
         let mut a = state.announcement.clone();
         a.header = u.header;
@@ -412,35 +805,28 @@ impl Horizon {
         if u.due_ms.is_some() {
             a.due_ms = u.due_ms;
         }
-        let mut flight = self.validate(&a)?;
-        let (window, late) = self.open_window(
-            self.config.window_of(flight.target_ms),
-            u.header.bus_time_ms,
-        );
-        flight.late = late || state.flight.late;
-        let old = state.window;
-        self.store(flight, window, a, Some(old));
+        let flight = self.validate(&a)?;
+        self.store(flight, a);
         self.stats.updates += 1;
-        Ok(Accepted::Updated { window, late })
+        Ok(Accepted::Updated)
     }
 
     pub fn on_cancel(&mut self, c: &FlightCancellation) -> Result<Accepted, Refusal> {
+        self.note_time(c.header.bus_time_ms);
         let result = match self.flights.get(&c.flight_id) {
             None => Err(refuse(
                 &c.flight_id,
                 "cancellation of a flight never announced",
             )),
-            Some(s) if s.sealed => Err(refuse(
-                &c.flight_id,
-                format!("cancellation after its window {} was sealed", s.window),
-            )),
-            Some(s) => {
-                let window = s.window;
-                self.unplace(&c.flight_id, window);
-                self.flights.remove(&c.flight_id);
-                self.stats.cancellations += 1;
-                Ok(Accepted::Cancelled)
-            }
+            Some(_) => match self.frozen_refusal(&c.flight_id, "cancellation") {
+                Some(r) => Err(r),
+                None => {
+                    self.flights.remove(&c.flight_id);
+                    self.changed = true;
+                    self.stats.cancellations += 1;
+                    Ok(Accepted::Cancelled)
+                }
+            },
         };
         if result.is_err() {
             self.stats.rejected += 1;
@@ -448,174 +834,32 @@ impl Horizon {
         result
     }
 
-    /// Bus time moved to `t`: fixes the flight sets of every window whose seal time has come.
-    /// Returns how many windows became due.
-    pub fn advance(&mut self, t_ms: i64) -> usize {
-        if self.finished {
-            return 0;
-        }
-        let mut next = *self
-            .next_seal
-            .get_or_insert_with(|| self.config.first_open(t_ms));
-        let mut due = 0;
-        while self.config.seal_time(next) <= t_ms {
-            self.draft(next, t_ms, false);
-            next += 1;
-            due += 1;
-        }
-        self.next_seal = Some(next);
-        due
-    }
-
-    fn draft(&mut self, index: i64, at_ms: i64, last: bool) {
-        let flights = self.pending.remove(&index).unwrap_or_default();
-        for id in &flights {
-            if let Some(s) = self.flights.get_mut(id) {
-                s.sealed = true;
-            }
-        }
-        self.drafts.push_back(Draft {
-            index,
-            flights,
-            sealed_at_ms: at_ms,
-            last,
-        });
-    }
-
-    /// The input ended at bus time `t`: every window still holding flights becomes due, the
-    /// last one marked `last` (an empty last window when none holds any).
-    pub fn finish(&mut self, t_ms: i64) -> usize {
-        if self.finished {
-            return 0;
-        }
-        self.advance(t_ms);
-        let mut due = 0;
-        let windows: Vec<i64> = self.pending.keys().copied().collect();
-        let last_index = windows.last().copied().unwrap_or_else(|| {
-            self.next_seal
-                .unwrap_or_else(|| self.config.first_open(t_ms))
-        });
-        for k in windows {
-            self.draft(k, t_ms, k == last_index);
-            due += 1;
-        }
-        if due == 0 {
-            match self.drafts.back_mut() {
-                Some(d) => d.last = true,
-                None => {
-                    self.draft(last_index, t_ms, true);
-                    due += 1;
-                }
-            }
-        }
-        self.finished = true;
-        due
-    }
-
-    /// Windows due but not yet sealed.
-    pub fn waiting(&self) -> usize {
-        self.drafts.len()
-    }
-
-    /// Whether the next due window may be sealed now: the window sealed before it has its
-    /// decision (or there was none).
-    pub fn can_seal(&self) -> bool {
-        !self.drafts.is_empty() && self.last_sealed.is_none_or(|k| self.decided.contains(&k))
-    }
-
-    /// Seals the next due window; `force` seals it without the previous decision.
-    pub fn seal_next(&mut self, force: bool) -> Option<SealedWindow> {
-        if !(self.can_seal() || (force && !self.drafts.is_empty())) {
-            return None;
-        }
-        let missing = !self.can_seal();
-        let draft = self.drafts.pop_front()?;
-        let flights: Vec<WindowFlight> = draft
-            .flights
-            .iter()
-            .filter_map(|id| self.flights.get(id).map(|s| s.flight.clone()))
-            .collect();
-        let earliest = flights
-            .iter()
-            .map(|f| f.ready_ms)
-            .min()
-            .unwrap_or(draft.index * self.config.window_ms());
-        let ops: Vec<(usize, f64)> = self
-            .committed
-            .iter()
-            .map(|c| (c.runway, c.slot.time_ms as f64))
-            .collect();
-        let frozen = frozen_tail(&ops, earliest as f64, self.template.reach_ms as f64)
-            .into_iter()
-            .map(|i| self.committed[i].slot.clone())
-            .collect();
-        let start = draft.index * self.config.window_ms();
-        let t = &self.template;
-        self.last_sealed = Some(draft.index);
-        self.stats.windows_sealed += 1;
-        Some(SealedWindow {
-            header: Header::at(draft.sealed_at_ms),
-            airport: t.airport.clone(),
-            scenario: t.scenario,
-            index: draft.index,
-            start_ms: start,
-            end_ms: start + self.config.window_ms(),
-            deadline_ms: start,
-            runways: t.runways.clone(),
-            flights,
-            frozen,
-            config_digest: t.config_digest.clone(),
-            seed: crate::traffic::stream_seed(t.seed, draft.index as u64),
-            budget: t.budget,
-            method: t.method.clone(),
-            previous_decision_missing: missing,
-            last: draft.last,
-        })
-    }
-
-    /// A decision was published: its slots become committed operations.
+    /// A decision was published: its slots become the flights' plans. Only the decision of
+    /// the latest window counts (a late answer to a window given up on is ignored).
     pub fn on_decision(&mut self, r: &RecommendedSchedule) {
-        if !self.decided.insert(r.window_index) {
+        if Some(r.window_index) != self.latest {
             return;
         }
         for s in &r.slots {
-            let Some(runway) = self.template.runways.iter().position(|x| x.id == s.runway) else {
-                continue;
-            };
-            let wake_class = self
-                .flights
-                .get(&s.flight_id)
-                .map(|f| f.flight.wake_class.clone())
-                .unwrap_or_default();
-            self.committed.push(Committed {
-                slot: FrozenSlot {
-                    flight_id: s.flight_id.clone(),
-                    operation: s.operation,
-                    wake_class,
+            if let Some(state) = self.flights.get_mut(&s.flight_id)
+                && !state.frozen
+            {
+                state.plan = Some(Planned {
                     runway: s.runway.clone(),
+                    position: s.position,
                     time_ms: s.time_ms,
-                },
-                runway,
-            });
+                });
+            }
         }
-        // Keep memory bounded over a long day: only recent operations can constrain.
-        if let Some(latest) = self.committed.iter().map(|c| c.slot.time_ms).max() {
-            let horizon = latest - 4 * self.template.reach_ms - self.config.window_ms();
-            let ops: Vec<(usize, f64)> = self
-                .committed
-                .iter()
-                .map(|c| (c.runway, c.slot.time_ms as f64))
-                .collect();
-            let keep = frozen_tail(&ops, horizon as f64, 0.0);
-            let kept: Vec<Committed> = keep
-                .into_iter()
-                .map(|i| self.committed[i].clone())
-                .collect();
-            self.committed = kept;
+        if self.awaiting == Some(r.window_index) {
+            self.awaiting = None;
         }
     }
 
-    pub fn decided(&self, window: i64) -> bool {
-        self.decided.contains(&window)
+    /// The frozen slot of a flight, if it froze.
+    pub fn frozen_slot(&self, flight_id: &str) -> Option<(String, i64)> {
+        let s = self.flights.get(flight_id)?;
+        let p = s.plan.as_ref().filter(|_| s.frozen)?;
+        Some((p.runway.clone(), p.time_ms))
     }
 }

@@ -6,6 +6,7 @@
 //! project documents) draws the whole system; the modules below are its foundation.
 
 pub mod adapters;
+pub mod advice;
 pub mod airport;
 pub mod audit;
 pub mod bench;

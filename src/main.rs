@@ -283,7 +283,7 @@ fn adapter_options(
 
 #[derive(Subcommand)]
 enum NodeCommand {
-    /// Flight announcements in, sealed windows out.
+    /// Flight announcements in, planning windows out.
     Horizon {
         #[command(flatten)]
         bus: BusArgs,
@@ -1253,6 +1253,7 @@ fn request_for(
         seed,
         budget: budget.resolve(config)?,
         laws,
+        warm: None,
     })
 }
 

@@ -11,7 +11,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::config::RosaConfig;
 use crate::heuristics::{fcfs, greedy};
-use crate::model::Instance;
+use crate::model::{Instance, Schedule};
 use crate::problems::runway::{Prepared, RunwayProblem, RunwaySettings, RunwaySolution, Scoring};
 use crate::search::pareto::non_dominated_sort;
 use crate::search::{Budget, Problem, SedrParams, run};
@@ -94,16 +94,24 @@ fn engine_budget(budget: SearchBudget) -> Budget {
     }
 }
 
-/// Greedy and FCFS schedules under `policy`: where diversification starts.
+/// Greedy and FCFS schedules under `policy`, and the warm start's sequences timed under it:
+/// where diversification starts (greedy first).
 fn seed_timetables(
     instance: &Instance,
     config: &RosaConfig,
     policy: TimingPolicy,
-) -> [Timetable; 2] {
-    [
+    warm: Option<&Schedule>,
+) -> Vec<Timetable> {
+    let mut seeds = vec![
         greedy(instance, &config.greedy, policy),
         fcfs(instance, policy),
-    ]
+    ];
+    let timed = warm.and_then(|w| {
+        crate::timetable::timetable_sequences(instance, &w.sequences(instance.runways.len()), policy)
+            .ok()
+    });
+    seeds.extend(timed);
+    seeds
 }
 
 /// Deterministic baseline: one objective (total |t − δ|, or the OR-Library cost when
@@ -114,9 +122,10 @@ pub fn deterministic(
     config: &RosaConfig,
     seed: u64,
     budget: SearchBudget,
+    warm: Option<&Schedule>,
 ) -> (Timetable, SearchReport) {
     let policy = TimingPolicy::NotBeforeTarget;
-    let seeds = seed_timetables(instance, config, policy);
+    let seeds = seed_timetables(instance, config, policy, warm);
     let scoring = if et_cost {
         Scoring::EtCost
     } else {
@@ -127,7 +136,7 @@ pub fn deterministic(
         scoring,
         policy,
         settings(config),
-        &[&seeds[0].schedule, &seeds[1].schedule],
+        &seeds.iter().map(|t| &t.schedule).collect::<Vec<_>>(),
     );
     let mut params = config.optimizer.search.clone();
     params.sedr = None;
@@ -259,10 +268,11 @@ pub fn sbo(
     config: &RosaConfig,
     seed: u64,
     budget: SearchBudget,
+    warm: Option<&Schedule>,
 ) -> (Timetable, SearchReport) {
     let started = Instant::now();
     let policy = TimingPolicy::Earliest;
-    let seeds = seed_timetables(instance, config, policy);
+    let seeds = seed_timetables(instance, config, policy, warm);
     let antithetic = config.simulation.antithetic;
     let per_sample = if antithetic { 2 } else { 1 };
     let problem = RunwayProblem::new(
@@ -274,7 +284,7 @@ pub fn sbo(
         },
         policy,
         settings(config),
-        &[&seeds[0].schedule, &seeds[1].schedule],
+        &seeds.iter().map(|t| &t.schedule).collect::<Vec<_>>(),
     );
     let mut params = config.optimizer.search.clone();
     params.sedr = Some(SedrParams {

@@ -594,6 +594,41 @@ pub fn study_bench_table(rows: &[crate::bench::StudyBenchRow]) -> String {
 }
 
 /// `rosa run` without `--json`.
+/// The advice rows of the run and audit tables.
+pub fn advice_rows(out: &mut String, a: &crate::advice::AdviceReport) {
+    let v = |x: Option<f64>| x.map_or("—".to_string(), |x| format!("{x:.0}"));
+    let mut row = |k: &str, value: String| *out += &format!("{k:<34} {value}\n");
+    row(
+        "slots planned before their advice",
+        format!(
+            "{} of {} judged ({} below the minimum lead)",
+            a.planned_before_decision, a.judged_slots, a.below_min_lead
+        ),
+    );
+    row(
+        "advice lead p5 / p50 / p95",
+        format!("{} / {} / {} s", v(a.lead_s.p5), v(a.lead_s.p50), v(a.lead_s.p95)),
+    );
+    row(
+        "wait for first advice p50/p95/max",
+        format!(
+            "{} / {} / {} s",
+            v(a.first_advice_wait_s.p50),
+            v(a.first_advice_wait_s.p95),
+            v(a.first_advice_wait_s.max)
+        ),
+    );
+    row(
+        "revisions (over 1 min)",
+        format!("{} ({})", a.revisions, a.revisions_over_60_s),
+    );
+    row("frozen slots changed", a.frozen_changes.to_string());
+    row(
+        "flights never advised",
+        format!("{} of {}", a.never_advised, a.flights_announced),
+    );
+}
+
 pub fn run_table(s: &crate::nodes::run::RunSummary) -> String {
     let time = |ms: Option<i64>| ms.map_or("—".to_string(), crate::nodes::run::format_utc);
     let budget = match (s.budget.evaluations, s.budget.wall_ms) {
@@ -614,15 +649,16 @@ pub fn run_table(s: &crate::nodes::run::RunSummary) -> String {
         format!("{} / {budget}", s.method),
     );
     row(&mut out, "windows decided", s.windows.to_string());
-    row(&mut out, "flights scheduled", s.flights.to_string());
+    row(&mut out, "flights advised", s.flights.to_string());
     row(
         &mut out,
         "schedules published",
         s.schedules_published.to_string(),
     );
+    advice_rows(&mut out, &s.advice);
     row(
         &mut out,
-        "late announcements (next window)",
+        "late (could not be served in time)",
         s.late_flights.to_string(),
     );
     row(&mut out, "planned after due time", s.due_missed.to_string());
@@ -651,7 +687,7 @@ pub fn run_table(s: &crate::nodes::run::RunSummary) -> String {
     );
     row(
         &mut out,
-        "seal → publication latency",
+        "window → publication latency",
         format!(
             "p50 {:.0} ms, p99 {:.0} ms",
             s.timing.latency_ms_p50, s.timing.latency_ms_p99
@@ -683,6 +719,8 @@ pub fn audit_table(r: &crate::audit::AuditReport) -> String {
         r.missed_deadlines,
         r.undecided_windows
     );
+    advice_rows(&mut out, &r.advice);
+    out += "\n";
     out += &format!(
         "{:>9} {:<21} {:>7} {:>5} {:>6} {:<14} {:>6} {:>9} {:>8} {:>5}\n",
         "window", "start", "flights", "late", "frozen", "method", "pareto", "evals", "ms", "due!"

@@ -9,7 +9,7 @@ use std::time::Instant;
 use crate::checker::{Violation, check};
 use crate::config::RosaConfig;
 use crate::heuristics::{fcfs, greedy};
-use crate::model::Instance;
+use crate::model::{Instance, Schedule};
 use crate::objectives::{Objectives, evaluate};
 use crate::optimizer::{SearchBudget, SearchReport, deterministic, sbo};
 use crate::sim::model::SimLaws;
@@ -49,6 +49,8 @@ pub struct Request {
     pub seed: u64,
     pub budget: SearchBudget,
     pub laws: Option<Arc<SimLaws>>,
+    /// A schedule of the instance the searches also start from (the previous plan).
+    pub warm: Option<Schedule>,
 }
 
 impl Request {
@@ -63,6 +65,7 @@ impl Request {
                 wall_ms: None,
             },
             laws: None,
+            warm: None,
         }
     }
 }
@@ -168,12 +171,20 @@ pub fn solve(
                 config,
                 request.seed,
                 request.budget,
+                request.warm.as_ref(),
             );
             (t, Some(r))
         }
         Method::Sbo => {
             let laws = request.laws.clone().expect("SbO needs the simulation laws");
-            let (t, r) = sbo(instance, laws, config, request.seed, request.budget);
+            let (t, r) = sbo(
+                instance,
+                laws,
+                config,
+                request.seed,
+                request.budget,
+                request.warm.as_ref(),
+            );
             (t, Some(r))
         }
     };

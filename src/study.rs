@@ -358,6 +358,7 @@ pub fn run_study(
                 seed: stream_seed(params.seed, 0x51D0 + k as u64),
                 budget: params.budget,
                 laws: Some(laws.clone()),
+                warm: None,
             };
             let (compute_s, report) = solve_block(
                 &day,

@@ -132,7 +132,7 @@ fn assert_scene(summary: &serde_json::Value, rec: &BTreeMap<String, Vec<Vec<u8>>
         "{reasons:?}"
     );
 
-    // JetBlue landed at National after its window was sealed: the horizon manager refused
+    // JetBlue landed at National after it was inside its freeze horizon: the horizon manager refused
     // the cancellation, on record with the reason, and the flight keeps its slot.
     let rejected: Vec<Rejected> = all(rec, "errors");
     assert_eq!(rejected.len(), 1);
@@ -142,7 +142,7 @@ fn assert_scene(summary: &serde_json::Value, rec: &BTreeMap<String, Vec<Vec<u8>>
         "{}",
         rejected[0].reason
     );
-    assert_eq!(summary["adapter"]["tracker"]["cancelled_after_seal"], 1);
+    assert_eq!(summary["adapter"]["tracker"]["cancelled_after_freeze"], 1);
 
     // Every flight not cancelled in time is scheduled exactly once.
     let schedules: Vec<RecommendedSchedule> = all(rec, "schedule/recommended");
@@ -529,7 +529,7 @@ fn a_quiet_live_feed_still_has_its_windows_sealed_on_time() {
         .map(Result::unwrap)
         .find(|m| {
             m.key.ends_with("horizon/window")
-                && decode::<rosa::bus::messages::SealedWindow>(&m.data)
+                && decode::<rosa::bus::messages::PlanningWindow>(&m.data)
                     .is_ok_and(|w| w.header.bus_time_ms == seal_ms)
         })
         .expect("window 17:00 sealed at 16:55");

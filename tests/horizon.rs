@@ -1,17 +1,21 @@
-//! The horizon manager's rules without a bus, and the codec: windows by target time, sealing
-//! by bus time, late flights moved on (never dropped), duplicates, updates, cancellations,
-//! frozen tails, and what the codec refuses.
+//! The horizon manager's rules without a bus, and the codec: decision epochs on bus time,
+//! the planning horizon, flights that cannot wait, freezing (frozen slots never move, later
+//! updates are refused), the minimum lead (clamped, checked, late flights flagged), and
+//! what the codec refuses.
 
 use rosa::bus::messages::*;
 use rosa::bus::{CodecError, decode, encode};
 use rosa::config::RosaConfig;
+use rosa::decide::{DecisionContext, decide, window_instance};
 use rosa::horizon::{Accepted, Horizon, frozen_tail};
 
-const W: i64 = 1_200_000; // 20 min
-const L: i64 = 300_000; // 5 min look-ahead
+const MIN: i64 = 60_000;
+/// A bus time on the cadence grid (the day of the shipped replay).
+const T0: i64 = 1_781_000_000_000 - 1_781_000_000_000 % (60 * MIN);
 
-fn horizon() -> Horizon {
-    let config = RosaConfig::default();
+fn setup() -> (Horizon, DecisionContext) {
+    let mut config = RosaConfig::default();
+    config.horizon.method = "greedy".into();
     let airport = config.airport("iad", None).unwrap();
     let (template, classes) = rosa::nodes::run::window_template(
         &config,
@@ -23,7 +27,12 @@ fn horizon() -> Horizon {
         },
     )
     .unwrap();
-    Horizon::new(config.horizon.clone(), template, classes)
+    let h = Horizon::new(config.horizon.clone(), template, classes);
+    (h, DecisionContext::new(config, airport))
+}
+
+fn horizon() -> Horizon {
+    setup().0
 }
 
 fn arrival(id: &str, now: i64, target: i64) -> FlightAnnouncement {
@@ -36,224 +45,224 @@ fn arrival(id: &str, now: i64, target: i64) -> FlightAnnouncement {
         wake_class: "L".into(),
         wake_class_assumed: false,
         system_arrival_ms: now,
-        ready_ms: target - 60_000,
+        ready_ms: target - MIN,
         target_ms: target,
         due_ms: None,
         source: "test".into(),
     }
 }
 
-/// Window 10 of the day: [10 W, 11 W), sealed at 10 W − L.
-fn w(k: i64) -> i64 {
-    k * W
+fn ids(w: &PlanningWindow) -> Vec<&str> {
+    w.flights.iter().map(|f| f.flight_id.as_str()).collect()
+}
+
+fn slot<'a>(r: &'a RecommendedSchedule, id: &str) -> &'a SlotSpec {
+    r.slots.iter().find(|s| s.flight_id == id).unwrap()
+}
+
+/// Decides the window and feeds the decision back.
+fn answer(h: &mut Horizon, ctx: &DecisionContext, w: &PlanningWindow) -> RecommendedSchedule {
+    let r = decide(w, ctx).unwrap();
+    h.on_decision(&r);
+    assert!(!h.awaiting());
+    r
 }
 
 #[test]
-fn flights_go_to_the_window_of_their_target_and_late_ones_to_the_next_open_one() {
-    let mut h = horizon();
-    let t0 = w(10) - L - 60_000; // one minute before window 10 seals
-    h.advance(t0);
-    assert_eq!(
-        h.on_announcement(&arrival("A1", t0, w(10) + 100_000)),
-        Ok(Accepted::New {
-            window: 10,
-            late: false
-        })
-    );
-    assert_eq!(
-        h.on_announcement(&arrival("A2", t0, w(11) + 5_000)),
-        Ok(Accepted::New {
-            window: 11,
-            late: false
-        })
-    );
-    // Window 10 seals; A3 targets window 10 but comes after: it goes to window 11, flagged.
-    assert_eq!(h.advance(w(10) - L), 1);
-    let t1 = w(10) - L + 1;
-    assert_eq!(
-        h.on_announcement(&arrival("A3", t1, w(10) + 600_000)),
-        Ok(Accepted::New {
-            window: 11,
-            late: true
-        })
-    );
-    let first = h.seal_next(false).expect("window 10 is due");
-    assert_eq!(first.index, 10);
-    assert_eq!(first.start_ms, w(10));
-    assert_eq!(first.flights.len(), 1);
-    assert_eq!(first.flights[0].flight_id, "A1");
-    assert_eq!(first.flights[0].due_ms, w(10) + 100_000 + 600_000);
-    // Window 11 is not due yet, and would wait for window 10's decision anyway.
-    assert!(h.seal_next(false).is_none());
-    h.advance(w(11) - L);
-    assert!(
-        !h.can_seal(),
-        "window 11 must wait for window 10's decision"
-    );
-    let decision = RecommendedSchedule {
-        header: Header::at(first.header.bus_time_ms),
-        window_index: 10,
-        window_start_ms: w(10),
-        method: "greedy".into(),
-        slots: vec![SlotSpec {
-            flight_id: "A1".into(),
-            operation: OperationKind::Arrival,
-            runway: "19C".into(),
-            position: 1,
-            time_ms: w(10) + 100_000,
-        }],
-        objectives: ObjectivesSpec {
-            makespan_s: 100.0,
-            unfairness: 0.0,
-            total_deviation_s: 0.0,
-            mean_delay_s: 0.0,
-        },
-        fcfs_objectives: ObjectivesSpec {
-            makespan_s: 100.0,
-            unfairness: 0.0,
-            total_deviation_s: 0.0,
-            mean_delay_s: 0.0,
-        },
-        pareto: vec![],
-        stats: SolverStats {
-            evaluations: 0,
-            candidates: 0,
-            sim_replications: 0,
-            compute_ms: 1.0,
-            deadline_met: true,
-            fell_back: false,
-        },
-        provenance: Provenance {
-            code_version: "t".into(),
-            config_digest: "d".into(),
-            seed: 0,
-            budget: first.budget,
-            reproducible: true,
-            checker_passed: true,
-        },
-        late_flights: vec![],
-        late_announced: vec![],
-        last: false,
-    };
-    h.on_decision(&decision);
-    let second = h
-        .seal_next(false)
-        .expect("window 11 is sealed once 10 is decided");
-    assert!(!second.previous_decision_missing);
-    let ids: Vec<&str> = second
-        .flights
-        .iter()
-        .map(|f| f.flight_id.as_str())
-        .collect();
-    assert_eq!(ids, ["A2", "A3"]);
-    assert!(second.flights[1].late && !second.flights[0].late);
-    // The frozen tail holds window 10's operation.
-    assert_eq!(second.frozen.len(), 1);
-    assert_eq!(second.frozen[0].flight_id, "A1");
-    assert_eq!(second.frozen[0].wake_class, "L");
-    assert_eq!(h.stats().late, 1);
-    assert_eq!(h.stats().flights, 3);
+fn flights_in_the_horizon_are_planned_at_the_next_epoch_and_later_ones_wait() {
+    let (mut h, ctx) = setup();
+    assert!(h.epochs_until(T0).is_none());
+    h.on_announcement(&arrival("A1", T0 + 1_000, T0 + 19 * MIN))
+        .unwrap();
+    h.on_announcement(&arrival("A2", T0 + 2_000, T0 + 25 * MIN))
+        .unwrap();
+    // Nothing is urgent: the first window comes at the next cadence epoch.
+    assert!(h.poll().is_none());
+    let w0 = h.epochs_until(T0 + MIN).expect("an epoch at T0 + 1 min");
+    assert_eq!(w0.header.bus_time_ms, T0 + MIN);
+    assert_eq!((w0.index, w0.trigger.as_str()), (0, "cadence"));
+    assert_eq!(ids(&w0), ["A1"], "A2's target lies beyond the 20-minute horizon");
+    assert!(w0.previous.is_empty());
+    // One window at a time: nothing more until its decision is in.
+    assert!(h.awaiting());
+    assert!(h.epochs_until(T0 + 10 * MIN).is_none());
+    let r0 = answer(&mut h, &ctx, &w0);
+    assert!(slot(&r0, "A1").time_ms >= T0 + MIN + 300_000);
+    // Nothing changed at T0 + 2..4 min; at T0 + 5 min A2 enters the horizon.
+    let w1 = h.epochs_until(T0 + 10 * MIN).expect("A2 enters the horizon");
+    assert_eq!(w1.header.bus_time_ms, T0 + 5 * MIN);
+    assert_eq!(ids(&w1), ["A1", "A2"]);
+    assert_eq!(w1.previous, vec![slot(&r0, "A1").clone()]);
+    // T0 itself (nothing announced yet) and T0 + 2..4 min (nothing changed).
+    assert_eq!(h.stats().epochs_skipped, 4);
 }
 
 #[test]
-fn duplicates_are_idempotent_and_updates_apply_until_sealing() {
-    let mut h = horizon();
-    let t0 = w(20) - 2 * W;
-    h.advance(t0);
-    let a = arrival("B1", t0, w(20) + 60_000);
-    assert!(matches!(h.on_announcement(&a), Ok(Accepted::New { .. })));
-    let mut again = a.clone();
-    again.header.bus_time_ms += 5;
-    again.source = "another feed".into();
-    assert_eq!(h.on_announcement(&again), Ok(Accepted::Duplicate));
-    // A changed announcement before sealing is an update (and may move windows).
-    let mut moved = a.clone();
-    moved.target_ms = w(21) + 60_000;
-    moved.ready_ms = moved.target_ms - 60_000;
+fn a_flight_the_plan_cannot_serve_in_time_gets_an_epoch_at_once() {
+    let (mut h, ctx) = setup();
+    h.epochs_until(T0);
+    // Landing in 8 minutes: by the next cadence epoch it would be inside its freeze horizon.
+    h.on_announcement(&arrival("A1", T0 + 5_000, T0 + 8 * MIN))
+        .unwrap();
+    let w = h.poll().expect("an epoch at once");
+    assert_eq!(w.header.bus_time_ms, T0 + 5_000);
+    assert!(w.trigger.contains("A1"), "{}", w.trigger);
+    assert_eq!(h.stats().urgent_windows, 1);
+    let r = answer(&mut h, &ctx, &w);
+    assert!(slot(&r, "A1").time_ms >= T0 + 5_000 + 300_000);
+}
+
+#[test]
+fn frozen_flights_never_move_and_later_changes_are_refused() {
+    let (mut h, ctx) = setup();
+    h.epochs_until(T0);
+    h.on_announcement(&arrival("A1", T0, T0 + 14 * MIN)).unwrap();
+    let w0 = h.epochs_until(T0 + MIN).unwrap();
+    let planned = slot(&answer(&mut h, &ctx, &w0), "A1").clone();
+    // A new flight at every epoch makes every epoch re-plan; A1 freezes once its slot is
+    // within 10 minutes of one.
+    let mut frozen_at = None;
+    for k in 2..20 {
+        let now = T0 + k * MIN - 1;
+        let id = format!("B{k}");
+        h.on_announcement(&arrival(&id, now, now + 19 * MIN)).unwrap();
+        let Some(w) = h.epochs_until(T0 + k * MIN) else {
+            continue;
+        };
+        if let Some(z) = w.frozen.iter().find(|z| z.flight_id == "A1") {
+            frozen_at.get_or_insert(w.header.bus_time_ms);
+            assert_eq!((z.runway.as_str(), z.time_ms), (planned.runway.as_str(), planned.time_ms));
+            assert!(!ids(&w).contains(&"A1"));
+        } else if frozen_at.is_none() {
+            assert!(planned.time_ms - w.header.bus_time_ms > 600_000);
+        }
+        let r = answer(&mut h, &ctx, &w);
+        assert!(r.slots.iter().all(|s| s.flight_id != "A1" || frozen_at.is_none()));
+    }
+    let frozen_at = frozen_at.expect("A1 froze");
+    assert!(planned.time_ms - frozen_at <= 600_000);
     assert_eq!(
-        h.on_announcement(&moved),
-        Ok(Accepted::Updated {
-            window: 21,
-            late: false
-        })
+        h.frozen_slot("A1"),
+        Some((planned.runway.clone(), planned.time_ms))
     );
-    let u = FlightUpdate {
-        header: Header::at(t0 + 10),
-        flight_id: "B1".into(),
-        ready_ms: Some(w(20) + 10_000),
-        target_ms: Some(w(20) + 30_000),
+    // Updates, cancellations and new data after freezing are refused with the reason.
+    let now = T0 + 20 * MIN;
+    let update = FlightUpdate {
+        header: Header::at(now),
+        flight_id: "A1".into(),
+        ready_ms: None,
+        target_ms: Some(planned.time_ms + 60_000),
         due_ms: None,
         source: "test".into(),
     };
-    assert_eq!(
-        h.on_update(&u),
-        Ok(Accepted::Updated {
-            window: 20,
-            late: false
-        })
-    );
-    let unknown = FlightUpdate {
-        flight_id: "NOPE".into(),
-        ..u.clone()
-    };
-    assert!(
-        h.on_update(&unknown)
-            .unwrap_err()
-            .reason
-            .contains("never announced")
-    );
-    // Cancel another flight before sealing.
-    let c1 = arrival("B2", t0, w(20) + 90_000);
-    h.on_announcement(&c1).unwrap();
+    let refusal = h.on_update(&update).unwrap_err();
+    assert_eq!(refusal.flight_id.as_deref(), Some("A1"));
+    assert!(refusal.reason.contains("update after the flight froze"), "{}", refusal.reason);
     let cancel = FlightCancellation {
-        header: Header::at(t0 + 20),
-        flight_id: "B2".into(),
+        header: Header::at(now),
+        flight_id: "A1".into(),
+        reason: "test".into(),
+        source: "test".into(),
+    };
+    assert!(h.on_cancel(&cancel).unwrap_err().reason.contains("froze"));
+    let mut again = arrival("A1", now, T0 + 30 * MIN);
+    again.ready_ms = T0 + 29 * MIN;
+    assert!(h.on_announcement(&again).unwrap_err().reason.contains("froze"));
+    assert_eq!(h.frozen_slot("A1").unwrap().1, planned.time_ms);
+}
+
+#[test]
+fn a_flight_inside_the_minimum_lead_is_planned_after_it_and_flagged_late() {
+    let (mut h, ctx) = setup();
+    h.epochs_until(T0);
+    // Announced 30 s before its target, already in the past at the next epoch.
+    let mut a = arrival("L1", T0 + 10_000, T0 + 40_000);
+    a.ready_ms = T0 + 10_000;
+    h.on_announcement(&a).unwrap();
+    let w = h.poll().expect("urgent");
+    assert!(w.flights[0].late);
+    let r = answer(&mut h, &ctx, &w);
+    let epoch = w.header.bus_time_ms;
+    assert!(slot(&r, "L1").time_ms >= epoch + 300_000);
+    let late = r.late.iter().find(|l| l.flight_id == "L1").expect("flagged");
+    assert!(late.reason.contains("inside the minimum lead"), "{}", late.reason);
+    assert_eq!(r.late_announced, ["L1"]);
+    assert_eq!(h.stats().late, 1);
+    // The checker refuses a slot inside the lead: the window's instance starts the flight
+    // no earlier than the epoch plus the lead.
+    let instance = window_instance(&w, &ctx.airport).unwrap();
+    assert!((instance.flights[0].ready_s - 300.0).abs() < 1e-9);
+    let mut schedule = rosa::model::Schedule {
+        slots: vec![rosa::model::Slot {
+            flight: 0,
+            runway: instance.runway_index(&slot(&r, "L1").runway).unwrap(),
+            position: 0,
+            time_s: 100.0,
+        }],
+    };
+    let violations = rosa::checker::check(&instance, &schedule);
+    assert!(
+        violations.iter().any(|v| v.to_string().contains("ready")),
+        "{violations:?}"
+    );
+    schedule.slots[0].time_s = 300.0;
+    assert!(rosa::checker::check(&instance, &schedule).is_empty());
+}
+
+#[test]
+fn duplicates_are_idempotent_and_updates_apply_until_freezing() {
+    let (mut h, ctx) = setup();
+    h.epochs_until(T0);
+    let a = arrival("B1", T0, T0 + 18 * MIN);
+    assert_eq!(h.on_announcement(&a), Ok(Accepted::New));
+    let mut dup = a.clone();
+    dup.header = Header::at(T0 + 500);
+    dup.source = "other receiver".into();
+    assert_eq!(h.on_announcement(&dup), Ok(Accepted::Duplicate));
+    let w = h.epochs_until(T0 + MIN).unwrap();
+    let r = answer(&mut h, &ctx, &w);
+    assert!(slot(&r, "B1").time_ms >= T0 + 17 * MIN);
+    // An update that the plan no longer serves (ready after the planned slot) is re-planned
+    // at once if it could not wait: here it can (16 min ahead).
+    let u = FlightUpdate {
+        header: Header::at(T0 + MIN + 1),
+        flight_id: "B1".into(),
+        ready_ms: Some(T0 + 19 * MIN),
+        target_ms: Some(T0 + 20 * MIN),
+        due_ms: None,
+        source: "test".into(),
+    };
+    assert_eq!(h.on_update(&u), Ok(Accepted::Updated));
+    assert!(h.poll().is_none());
+    let w = h.epochs_until(T0 + 2 * MIN).expect("the update is re-planned");
+    assert!(w.previous.is_empty(), "the old slot no longer serves B1");
+    assert_eq!(w.flights[0].target_ms, T0 + 20 * MIN);
+    let r = answer(&mut h, &ctx, &w);
+    assert!(slot(&r, "B1").time_ms >= T0 + 19 * MIN);
+    // Cancelled before freezing: gone from the next window.
+    h.on_announcement(&arrival("B2", T0 + 2 * MIN, T0 + 19 * MIN)).unwrap();
+    let c = FlightCancellation {
+        header: Header::at(T0 + 2 * MIN + 1),
+        flight_id: "B1".into(),
         reason: "diverted".into(),
         source: "test".into(),
     };
-    assert_eq!(h.on_cancel(&cancel), Ok(Accepted::Cancelled));
-    h.advance(w(20) - L);
-    let sealed = h.seal_next(false).unwrap();
-    // Windows 19.. before were empty and sealed first in order; find window 20.
-    let mut all = vec![sealed];
-    while let Some(s) = h.seal_next(true) {
-        all.push(s);
-    }
-    let w20 = all.iter().find(|s| s.index == 20).unwrap();
-    assert_eq!(w20.flights.len(), 1);
-    assert_eq!(w20.flights[0].target_ms, w(20) + 30_000);
-    // After sealing: updates, cancellations and changed announcements are refused with the reason.
-    assert!(h.on_update(&u).unwrap_err().reason.contains("sealed"));
-    let cancel_b1 = FlightCancellation {
-        flight_id: "B1".into(),
-        ..cancel
-    };
-    assert!(
-        h.on_cancel(&cancel_b1)
-            .unwrap_err()
-            .reason
-            .contains("sealed")
-    );
-    assert!(
-        h.on_announcement(&moved)
-            .unwrap_err()
-            .reason
-            .contains("sealed")
-    );
-    assert_eq!(h.stats().rejected, 4);
+    assert_eq!(h.on_cancel(&c), Ok(Accepted::Cancelled));
+    let w = h.epochs_until(T0 + 3 * MIN).unwrap();
+    assert_eq!(ids(&w), ["B2"]);
+    let s = h.stats();
+    assert_eq!((s.flights, s.duplicates, s.updates, s.cancellations), (2, 1, 1, 1));
 }
 
 #[test]
 fn bad_announcements_are_refused_with_the_flight_and_the_reason() {
     let mut h = horizon();
-    let t0 = w(30) - 2 * W;
-    h.advance(t0);
-    let mut unknown_class = arrival("C1", t0, w(30));
+    let mut unknown_class = arrival("C1", T0, T0 + 10 * MIN);
     unknown_class.wake_class = "SUPER".into();
     let r = h.on_announcement(&unknown_class).unwrap_err();
     assert_eq!(r.flight_id.as_deref(), Some("C1"));
     assert!(r.reason.contains("wake_class \"SUPER\""), "{}", r.reason);
-    let mut times = arrival("C2", t0, w(30));
+    let mut times = arrival("C2", T0, T0 + 10 * MIN);
     times.ready_ms = times.target_ms + 700_000;
     assert!(
         h.on_announcement(&times)
@@ -261,7 +270,7 @@ fn bad_announcements_are_refused_with_the_flight_and_the_reason() {
             .reason
             .contains("ready_ms is after the due time")
     );
-    let mut empty = arrival(" ", t0, w(30));
+    let mut empty = arrival(" ", T0, T0 + 10 * MIN);
     empty.flight_id = "  ".into();
     assert!(
         h.on_announcement(&empty)
@@ -274,29 +283,52 @@ fn bad_announcements_are_refused_with_the_flight_and_the_reason() {
 }
 
 #[test]
-fn finishing_seals_every_window_with_flights_and_marks_the_last() {
-    let mut h = horizon();
-    let t0 = w(40) - 2 * W;
-    h.advance(t0);
-    h.on_announcement(&arrival("D1", t0, w(40) + 1_000))
-        .unwrap();
-    h.on_announcement(&arrival("D2", t0, w(42) + 1_000))
-        .unwrap();
-    h.finish(t0 + 1);
-    let mut sealed = Vec::new();
-    while let Some(s) = h.seal_next(true) {
-        sealed.push(s);
+fn the_end_of_the_input_plans_every_flight_left_and_a_jump_in_time_is_cheap() {
+    let (mut h, ctx) = setup();
+    h.epochs_until(T0);
+    h.on_announcement(&arrival("D1", T0, T0 + 15 * MIN)).unwrap();
+    h.on_announcement(&arrival("D2", T0, T0 + 45 * MIN)).unwrap();
+    let w = h.epochs_until(T0 + MIN).unwrap();
+    assert_eq!(ids(&w), ["D1"]);
+    answer(&mut h, &ctx, &w);
+    // One message dated ten years ahead: the epochs up to it still come in order (D1
+    // freezes, D2 enters the horizon at T0 + 25 min and freezes later); then nothing is left
+    // and the clock jumps instead of stepping through every epoch in between.
+    let far = T0 + 10 * 365 * 24 * 60 * MIN;
+    let w = h.epochs_until(far).unwrap();
+    assert_eq!(w.header.bus_time_ms, T0 + 25 * MIN);
+    assert_eq!(ids(&w), ["D2"]);
+    assert!(h.frozen_slot("D1").is_some());
+    answer(&mut h, &ctx, &w);
+    assert!(h.epochs_until(far).is_none(), "D2 freezes; nothing is left to plan");
+    assert!(h.frozen_slot("D2").is_some());
+    assert!(h.stats().epochs_skipped > 5_000_000);
+    let w = h.finish(far).expect("a last window");
+    assert!(w.last && w.flights.is_empty());
+    assert!(h.finished());
+}
+
+#[test]
+fn horizon_settings_that_cannot_work_exit_naming_the_key() {
+    for (text, key) in [
+        ("[horizon]\nreplan_s = 0.0\n", "horizon.replan_s"),
+        ("[horizon]\nfreeze_s = { arrival = -1.0, departure = 300.0 }\n", "horizon.freeze_s.arrival"),
+        ("[horizon]\nmin_lead_s = { arrival = -5.0, departure = 120.0 }\n", "horizon.min_lead_s.arrival"),
+        ("[horizon]\nmin_lead_s = { arrival = 300.0, departure = 400.0 }\n", "horizon.freeze_s.departure"),
+        ("[horizon]\nwindow_s = 500.0\n", "horizon.window_s"),
+        ("[horizon]\ndecision_timeout_s = inf\n", "horizon.decision_timeout_s"),
+    ] {
+        let e = RosaConfig::from_toml(text, "test.toml").unwrap_err().to_string();
+        assert!(e.contains(key), "{text}: {e}");
     }
-    let with_flights: Vec<i64> = sealed
-        .iter()
-        .filter(|s| !s.flights.is_empty())
-        .map(|s| s.index)
-        .collect();
-    assert_eq!(with_flights, [40, 42]);
-    assert!(sealed.last().unwrap().last);
-    assert_eq!(sealed.iter().filter(|s| s.last).count(), 1);
-    // Forced seals say the previous decision was missing.
-    assert!(sealed[1..].iter().all(|s| s.previous_decision_missing));
+}
+
+#[test]
+fn the_shipped_horizon_and_day_settings_are_the_compiled_defaults() {
+    let shipped = RosaConfig::from_toml(rosa::config::DEFAULT_ROSA_TOML, "rosa.toml").unwrap();
+    let defaults = RosaConfig::default();
+    assert_eq!(shipped.horizon, defaults.horizon);
+    assert_eq!(shipped.day, defaults.day);
 }
 
 #[test]

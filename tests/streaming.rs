@@ -69,8 +69,8 @@ impl Recorded {
 fn assert_checker_clean(rec: &Recorded) {
     let config = rosa::config::RosaConfig::default();
     let airport = config.airport("iad", None).unwrap();
-    let windows: HashMap<i64, SealedWindow> = rec
-        .all::<SealedWindow>("horizon/window")
+    let windows: HashMap<i64, PlanningWindow> = rec
+        .all::<PlanningWindow>("horizon/window")
         .into_iter()
         .map(|w| (w.index, w))
         .collect();
@@ -104,7 +104,7 @@ fn assert_checker_clean(rec: &Recorded) {
 }
 
 #[test]
-fn run_schedules_every_announced_flight_exactly_once_and_records_everything() {
+fn every_flight_is_advised_ahead_of_time_and_frozen_slots_never_move() {
     let dir = tempfile::tempdir().unwrap();
     let record = path(&dir, "run.mcap");
     let summary = run(DAY, &record, "5400", &[]);
@@ -115,19 +115,72 @@ fn run_schedules_every_announced_flight_exactly_once_and_records_everything() {
         "{} flights in 90 minutes",
         announced.len()
     );
-    let mut slots: HashMap<String, usize> = HashMap::new();
+    let windows: HashMap<i64, PlanningWindow> = rec
+        .all::<PlanningWindow>("horizon/window")
+        .into_iter()
+        .map(|w| (w.index, w))
+        .collect();
     let decisions: Vec<RecommendedSchedule> = rec.all("schedule/recommended");
+    // Read from the messages themselves: every slot a recommendation gives for the first
+    // time or changes lies at least the minimum lead after the recommendation; a flight
+    // waits for its first advice at most one cadence step (60 s) once its target is within
+    // the 20-minute horizon; frozen slots are the last advice given and never move.
+    let first_seen: HashMap<&str, i64> = announced
+        .iter()
+        .rev()
+        .map(|a| (a.flight_id.as_str(), a.header.bus_time_ms))
+        .collect();
+    let target: HashMap<&str, i64> = announced
+        .iter()
+        .map(|a| (a.flight_id.as_str(), a.target_ms))
+        .collect();
+    let mut last: HashMap<&str, (&str, i64)> = HashMap::new();
+    let mut frozen: HashMap<&str, (&str, i64)> = HashMap::new();
+    let mut judged = 0;
     for d in &decisions {
+        let w = &windows[&d.window_index];
+        assert_eq!(d.header.bus_time_ms, w.header.bus_time_ms);
+        for z in &w.frozen {
+            let key = (z.runway.as_str(), z.time_ms);
+            assert_eq!(last.get(z.flight_id.as_str()), Some(&key), "frozen {} moved", z.flight_id);
+            assert!(frozen.insert(&z.flight_id, key).is_none_or(|k| k == key));
+        }
+        let now = d.header.bus_time_ms;
         for s in &d.slots {
-            *slots.entry(s.flight_id.clone()).or_default() += 1;
+            let id = s.flight_id.as_str();
+            assert!(!frozen.contains_key(id), "frozen {id} advised again in window {}", d.window_index);
+            let key = (s.runway.as_str(), s.time_ms);
+            if last.get(id) != Some(&key) {
+                judged += 1;
+                assert!(
+                    s.time_ms - now >= w.min_lead.of(s.operation),
+                    "{id}: slot {} ms after its advice",
+                    s.time_ms - now
+                );
+            }
+            if !last.contains_key(id) {
+                let plannable_from = first_seen[id].max(target[id] - 1_200_000);
+                assert!(
+                    now - plannable_from <= 60_000,
+                    "{id} waited {} ms for its first advice",
+                    now - plannable_from
+                );
+            }
+            last.insert(id, key);
         }
     }
+    assert!(judged >= announced.len());
     for a in &announced {
-        assert_eq!(slots.get(&a.flight_id), Some(&1), "flight {}", a.flight_id);
+        assert!(last.contains_key(a.flight_id.as_str()), "{} never advised", a.flight_id);
     }
-    assert_eq!(slots.len(), announced.len());
     assert_checker_clean(&rec);
     // The summary agrees with the recording.
+    let advice = &summary["advice"];
+    assert_eq!(advice["planned_before_decision"], 0);
+    assert_eq!(advice["below_min_lead"], 0);
+    assert_eq!(advice["frozen_changes"], 0);
+    assert_eq!(advice["judged_slots"], judged);
+    assert_eq!(advice["never_advised"], 0);
     assert_eq!(summary["flights"], announced.len());
     assert_eq!(summary["schedules_published"], decisions.len());
     assert_eq!(summary["windows"], rec.count("horizon/window"));
@@ -135,6 +188,7 @@ fn run_schedules_every_announced_flight_exactly_once_and_records_everything() {
     assert_eq!(summary["recording"], record);
     assert_eq!(rec.count("schedule/pareto"), decisions.len());
     assert!(rec.count("clock") > 0);
+    assert!(rec.count("flight-update") > 0, "departure estimates are updated at pushback");
     assert_eq!(decisions.iter().filter(|d| d.last).count(), 1);
     let total: usize = rec.by_topic.values().map(Vec::len).sum();
     assert_eq!(summary["recorded_messages"], total);

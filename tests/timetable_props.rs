@@ -495,7 +495,7 @@ proptest! {
         config.optimizer.max_position_shift = mps;
         let budget = SearchBudget { evaluations: Some(150), wall_ms: None };
         for (method, objective) in [(Method::Deterministic, Objective::Deviation), (Method::Sbo, Objective::Makespan)] {
-            let request = Request { method, objective, seed, budget, laws: Some(iad_laws()) };
+            let request = Request { method, objective, seed, budget, laws: Some(iad_laws()), warm: None };
             let outcome = solve(&instance, &request, &config).expect("the solver's result passes the checker");
             assert_clean(&instance, &outcome.timetable);
             let search = outcome.search.as_ref().unwrap();

@@ -118,7 +118,7 @@ pub struct AdapterConfig {
     pub turnaround_s: f64,
     /// An announced arrival this far beyond the terminal ring, airborne, has left (cancelled).
     pub exit_margin_nm: f64,
-    /// Raw lines per recorded feed batch (a batch also closes at every seal tick).
+    /// Raw lines per recorded feed batch (a batch also closes at every epoch tick).
     pub raw_batch_lines: usize,
     /// Reconnection backoff for TCP feeds: first wait, doubling up to the maximum.
     pub reconnect_initial_ms: u64,

@@ -11,8 +11,9 @@
 //!   taxi). A track that landed less than `turnaround_s` ago is not a departure.
 //! - **Update** when an estimate moves by more than `update_threshold_s`; **cancellation**
 //!   when a track is lost for `lost_timeout_s`, or an arrival lands elsewhere or leaves the
-//!   terminal area. Updates are not sent once the flight's window is sealed (the horizon
-//!   would refuse them; counted); cancellations are, so the refusal is on record.
+//!   terminal area. Updates are not sent once the flight is inside its freeze horizon
+//!   (estimated from its target: the horizon would refuse them; counted); cancellations
+//!   are, so the refusal is on record.
 //!
 //! Everything runs on the feed's clock: the same lines give the same flights.
 
@@ -50,10 +51,11 @@ pub struct TrackerStats {
     pub cancellations: u64,
     pub landed: u64,
     pub took_off: u64,
-    /// Updates not sent because the flight's window was already sealed.
-    pub suppressed_after_seal: u64,
-    /// Cancellations of flights whose window was already sealed (the horizon refuses them).
-    pub cancelled_after_seal: u64,
+    /// Updates not sent because the flight was already inside its freeze horizon.
+    pub suppressed_after_freeze: u64,
+    /// Cancellations of flights already inside their freeze horizon (the horizon refuses
+    /// those it froze).
+    pub cancelled_after_freeze: u64,
     /// Tracks that crossed the ring inbound but were too high, climbing or pointed away.
     pub overflights_ignored: u64,
     /// Ground tracks seen outside the airport.
@@ -72,8 +74,8 @@ struct Announced {
     system_arrival_ms: i64,
     /// The estimate last published.
     target_ms: i64,
-    /// Bus time at which its window is sealed.
-    seal_ms: i64,
+    /// Bus time from which the horizon freezes it (its target less the freeze horizon).
+    freeze_ms: i64,
     /// Reached its holding area (departures).
     at_holding: bool,
 }
@@ -282,10 +284,9 @@ impl Tracker {
         }
     }
 
-    /// The seal time of the window a flight with this target lands in at bus time `now`.
-    fn seal_ms(&self, target_ms: i64, now: i64) -> i64 {
-        let h = &self.horizon;
-        h.seal_time(h.window_of(target_ms).max(h.first_open(now)))
+    /// When the horizon freezes a flight with this target (its slot is near its target).
+    fn freeze_ms(&self, operation: Operation, target_ms: i64) -> i64 {
+        target_ms - self.horizon.freeze_s.ms(operation.into())
     }
 
     /// The earliest runway time, derived as for generated traffic: an arrival flying the
@@ -336,14 +337,14 @@ impl Tracker {
             due_ms: None,
             source: self.source.clone(),
         }));
-        let seal_ms = self.seal_ms(target, now);
+        let freeze_ms = self.freeze_ms(operation, target);
         self.tracks.get_mut(&icao24).expect("tracked").flight = Some(Announced {
             flight_id,
             operation,
             class,
             system_arrival_ms: entry,
             target_ms: target,
-            seal_ms,
+            freeze_ms,
             at_holding,
         });
     }
@@ -586,17 +587,17 @@ impl Tracker {
         self.maybe_update(icao24, now, estimate, events);
     }
 
-    /// Publishes a new estimate if it moved enough and the window is still open.
+    /// Publishes a new estimate if it moved enough and the flight is not frozen yet.
     fn maybe_update(&mut self, icao24: u32, now: i64, estimate: i64, events: &mut Vec<TrackEvent>) {
         let threshold_ms = (self.config.update_threshold_s * 1000.0) as i64;
-        let seal = {
+        let freeze = {
             let f = self.tracks[&icao24].flight.as_ref().expect("announced");
             if (estimate - f.target_ms).abs() <= threshold_ms {
                 return;
             }
-            f.seal_ms
+            f.freeze_ms
         };
-        if now >= seal {
+        if now >= freeze {
             // Count once per estimate that could not be sent, then keep quiet.
             let f = self
                 .tracks
@@ -604,17 +605,18 @@ impl Tracker {
                 .and_then(|t| t.flight.as_mut())
                 .expect("announced");
             f.target_ms = estimate;
-            self.stats.suppressed_after_seal += 1;
+            self.stats.suppressed_after_freeze += 1;
             return;
         }
-        let new_seal = self.seal_ms(estimate, now);
+        let operation = self.tracks[&icao24].flight.as_ref().expect("announced").operation;
+        let target_freeze = self.freeze_ms(operation, estimate);
         let f = self
             .tracks
             .get_mut(&icao24)
             .and_then(|t| t.flight.as_mut())
             .expect("announced");
         f.target_ms = estimate;
-        f.seal_ms = new_seal;
+        f.freeze_ms = target_freeze;
         let (flight_id, operation, entry) = (f.flight_id.clone(), f.operation, f.system_arrival_ms);
         self.stats.updates += 1;
         events.push(TrackEvent::Update(FlightUpdate {
@@ -628,11 +630,11 @@ impl Tracker {
         }));
     }
 
-    /// Cancellations go out even after sealing: the horizon manager refuses them, but the
+    /// Cancellations go out even after freezing: the horizon manager refuses them, but the
     /// refusal is on record and the slot is known to be free.
     fn cancel(&mut self, f: &Announced, now: i64, reason: String, events: &mut Vec<TrackEvent>) {
-        if now >= f.seal_ms {
-            self.stats.cancelled_after_seal += 1;
+        if now >= f.freeze_ms {
+            self.stats.cancelled_after_freeze += 1;
         }
         self.stats.cancellations += 1;
         events.push(TrackEvent::Cancel(FlightCancellation {

@@ -22,7 +22,7 @@ fn decoded(topic: Topic, data: &[u8]) -> Result<Value, String> {
         Topic::FlightArrival => as_json::<FlightAnnouncement>(data),
         Topic::FlightUpdate => as_json::<FlightUpdate>(data),
         Topic::FlightCancel => as_json::<FlightCancellation>(data),
-        Topic::Window => as_json::<SealedWindow>(data),
+        Topic::Window => as_json::<PlanningWindow>(data),
         Topic::Recommended => as_json::<RecommendedSchedule>(data),
         Topic::Pareto => as_json::<ParetoSet>(data),
         Topic::Errors => as_json::<Rejected>(data),

@@ -16,10 +16,10 @@ use serde::Serialize;
 use crate::airport::Airport;
 use crate::bus::Keys;
 use crate::bus::keys::Topic;
-use crate::bus::messages::{FlightAnnouncement, RecommendedSchedule, Rejected, SealedWindow};
+use crate::bus::messages::{FlightAnnouncement, RecommendedSchedule, Rejected, PlanningWindow};
 use crate::checker::{Violation, check};
 use crate::config::RosaConfig;
-use crate::decide::{DecisionContext, decide, window_instance};
+use crate::decide::{DecisionContext, announced_instance, decide, window_instance};
 use crate::model::{Instance, Schedule, Slot};
 use read::Loaded;
 
@@ -28,7 +28,7 @@ use read::Loaded;
 pub struct Contents {
     pub airport: Option<String>,
     pub announcements: Vec<FlightAnnouncement>,
-    pub windows: Vec<SealedWindow>,
+    pub windows: Vec<PlanningWindow>,
     pub decisions: Vec<RecommendedSchedule>,
     pub rejects: Vec<Rejected>,
     /// Messages on rosa topics that did not decode (per topic), e.g. recorded bad input.
@@ -156,13 +156,16 @@ pub struct AuditReport {
     pub redecided_identical: Option<usize>,
     pub redecided_total: Option<usize>,
     pub kpis: Option<BTreeMap<String, DayKpis>>,
+    /// Whether the advice came in time, judged from the recorded messages.
+    pub advice: crate::advice::AdviceReport,
     /// Whose configuration the audit ran under: "recording" (the `rosa-config` record the
     /// recording holds) or "current" (the one given to rosa).
     pub config_source: String,
 }
 
 /// Flights and runways of the whole recorded day as one instance (times in seconds from
-/// the first window's start), and the recommended slots on it.
+/// the first window's start, announced times without any lead), and each flight's final
+/// recommended slot on it.
 pub fn joined_day(
     contents: &Contents,
     airport: &Airport,
@@ -183,19 +186,25 @@ pub fn joined_day(
             }
         }
     }
-    let day = SealedWindow {
+    let day = PlanningWindow {
         flights,
         frozen: Vec::new(),
         index: first.index,
         start_ms: first.start_ms,
         ..first.clone()
     };
-    let instance = window_instance(&day, airport).map_err(|e| e.to_string())?;
+    let instance = announced_instance(&day, airport).map_err(|e| e.to_string())?;
     let mut slots = Vec::new();
     let mut position: HashMap<usize, usize> = HashMap::new();
-    let mut all: Vec<&crate::bus::messages::SlotSpec> =
-        contents.decisions.iter().flat_map(|d| &d.slots).collect();
-    all.sort_by_key(|s| s.time_ms);
+    // Each flight's last recommended slot: the one it froze at (or the last advice).
+    let mut last: HashMap<&str, &crate::bus::messages::SlotSpec> = HashMap::new();
+    for d in &contents.decisions {
+        for s in &d.slots {
+            last.insert(s.flight_id.as_str(), s);
+        }
+    }
+    let mut all: Vec<&crate::bus::messages::SlotSpec> = last.into_values().collect();
+    all.sort_by(|a, b| a.time_ms.cmp(&b.time_ms).then(a.runway.cmp(&b.runway)));
     for s in all {
         let (Some(flight), Some(runway)) = (
             instance.flight_index(&s.flight_id),
@@ -221,7 +230,7 @@ pub fn joined_day(
 
 /// The checker on one decision against its window; due-time misses the decision reported
 /// are not findings.
-fn verify_decision(w: &SealedWindow, d: &RecommendedSchedule, airport: &Airport) -> Vec<String> {
+fn verify_decision(w: &PlanningWindow, d: &RecommendedSchedule, airport: &Airport) -> Vec<String> {
     let instance = match window_instance(w, airport) {
         Ok(i) => i,
         Err(e) => return vec![format!("the window does not make an instance: {e}")],
@@ -341,7 +350,7 @@ pub fn audit(
         .collect();
     let mut findings = Vec::new();
     if options.verify {
-        let by_index: HashMap<i64, &SealedWindow> =
+        let by_index: HashMap<i64, &PlanningWindow> =
             c.windows.iter().map(|w| (w.index, w)).collect();
         for d in &c.decisions {
             match by_index.get(&d.window_index) {
@@ -384,13 +393,13 @@ pub fn audit(
         digests.dedup();
         r.config_differs = digests.iter().any(|d| *d != r.config_digest_now);
         r.config_digest_recorded = digests;
-        let recorded: Vec<(&SealedWindow, &RecommendedSchedule)> = c
+        let recorded: Vec<(&PlanningWindow, &RecommendedSchedule)> = c
             .windows
             .iter()
             .filter_map(|w| decided.get(&w.index).map(|d| (w, *d)))
             .collect();
         r.total = recorded.len();
-        let reproducible: Vec<(&SealedWindow, &RecommendedSchedule)> = recorded
+        let reproducible: Vec<(&PlanningWindow, &RecommendedSchedule)> = recorded
             .into_iter()
             .filter(|(w, _)| w.budget.evaluations.is_some() && w.budget.wall_ms.is_none())
             .collect();
@@ -445,7 +454,14 @@ pub fn audit(
         .iter()
         .flat_map(|d| d.slots.iter().map(|s| s.flight_id.as_str()))
         .collect();
+    let announced: Vec<(String, i64)> = c
+        .announcements
+        .iter()
+        .map(|a| (a.flight_id.clone(), a.header.bus_time_ms))
+        .collect();
+    let advice = crate::advice::judge(&announced, &c.windows, &c.decisions);
     Ok(AuditReport {
+        advice,
         file: loaded.path.clone(),
         airport: c.airport.clone(),
         decisions: c.decisions.len(),

@@ -56,7 +56,7 @@ impl Topic {
             Topic::FlightArrival => "rosa::bus::messages::FlightAnnouncement",
             Topic::FlightUpdate => "rosa::bus::messages::FlightUpdate",
             Topic::FlightCancel => "rosa::bus::messages::FlightCancellation",
-            Topic::Window => "rosa::bus::messages::SealedWindow",
+            Topic::Window => "rosa::bus::messages::PlanningWindow",
             Topic::Recommended => "rosa::bus::messages::RecommendedSchedule",
             Topic::Pareto => "rosa::bus::messages::ParetoSet",
             Topic::Errors => "rosa::bus::messages::Rejected",

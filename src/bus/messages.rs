@@ -5,7 +5,7 @@
 use serde::{Deserialize, Serialize};
 
 /// The version of every message type below; bump it when any of them changes shape.
-pub const SCHEMA_VERSION: u16 = 1;
+pub const SCHEMA_VERSION: u16 = 2;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub struct Header {
@@ -123,11 +123,13 @@ pub struct WindowFlight {
     pub ready_ms: i64,
     pub target_ms: i64,
     pub due_ms: i64,
-    /// Announced after the window its target belongs to was sealed.
+    /// Its target lies inside the minimum lead of this epoch: it cannot be served at its
+    /// target (it is planned at the earliest feasible time after the lead).
     pub late: bool,
 }
 
-/// An operation committed by an earlier window that can still constrain this one.
+/// A frozen operation (its runway and time never change) that can still constrain the
+/// window's flights.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct FrozenSlot {
     pub flight_id: String,
@@ -144,27 +146,57 @@ pub struct BudgetSpec {
     pub wall_ms: Option<u64>,
 }
 
-/// Everything the optimizer needs to decide a window, and nothing else: with an evaluation
-/// budget the decision is a pure function of this message (and the config it names).
+/// The minimum lead per operation type: no slot is recommended earlier than the epoch plus
+/// this (the time a controller needs to pass the instruction).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub struct LeadSpec {
+    pub arrival_ms: i64,
+    pub departure_ms: i64,
+}
+
+impl LeadSpec {
+    pub fn of(&self, op: OperationKind) -> i64 {
+        match op {
+            OperationKind::Arrival => self.arrival_ms,
+            OperationKind::Departure => self.departure_ms,
+        }
+    }
+}
+
+/// One decision epoch of the re-planning horizon: everything the optimizer needs, and
+/// nothing else — with an evaluation budget the decision is a pure function of this
+/// message (and the config it names).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct SealedWindow {
+pub struct PlanningWindow {
+    /// Its bus time is the epoch.
     pub header: Header,
     pub airport: String,
     pub scenario: u32,
-    /// Window number: `start_ms / window length`.
+    /// Epoch number of the horizon manager (0, 1, …).
     pub index: i64,
+    /// The epoch (instance times count from here).
     pub start_ms: i64,
+    /// The end of the planning horizon (epoch + `horizon.window_s`).
     pub end_ms: i64,
-    /// The recommendation is due by this bus time (the window's start).
+    /// The recommendation is due by this bus time (the next cadence epoch).
     pub deadline_ms: i64,
     pub runways: Vec<RunwaySpec>,
+    /// The flights to plan: announced, not frozen, target within the horizon (or planned
+    /// before).
     pub flights: Vec<WindowFlight>,
+    /// Frozen operations that can constrain them (fixed in time).
     pub frozen: Vec<FrozenSlot>,
+    /// The previous recommendation's slots of these flights (warm start, stability).
+    pub previous: Vec<SlotSpec>,
+    pub min_lead: LeadSpec,
+    /// Why the epoch was held: "cadence", a flight the plan could not serve in time, or
+    /// "input ended".
+    pub trigger: String,
     pub config_digest: String,
     pub seed: u64,
     pub budget: BudgetSpec,
     pub method: String,
-    /// Sealed without the previous window's decision (it did not arrive in time).
+    /// Issued without the previous window's decision (it did not arrive in time).
     pub previous_decision_missing: bool,
     /// No window follows (the input ended).
     pub last: bool,
@@ -175,7 +207,7 @@ pub struct SlotSpec {
     pub flight_id: String,
     pub operation: OperationKind,
     pub runway: String,
-    /// 1-based position in the runway's sequence within the window.
+    /// 1-based position in the runway's sequence within the window's flights.
     pub position: u32,
     pub time_ms: i64,
 }
@@ -203,7 +235,7 @@ pub struct SolverStats {
     pub sim_replications: u64,
     /// Wall-clock milliseconds from receiving the window to the decision.
     pub compute_ms: f64,
-    /// The decision took no longer than the window's look-ahead.
+    /// The decision took no longer than the window allows (until its deadline).
     pub deadline_met: bool,
     /// The search's result was not used (it failed or found nothing acceptable); the
     /// greedy schedule was published.
@@ -223,7 +255,15 @@ pub struct Provenance {
     pub checker_passed: bool,
 }
 
-/// The optimizer's recommendation for one window.
+/// A flight that cannot be served in time, and why.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct LateFlight {
+    pub flight_id: String,
+    pub reason: String,
+}
+
+/// The optimizer's recommendation for one window: a slot for every flight of the window,
+/// none earlier than the epoch plus the minimum lead.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct RecommendedSchedule {
     pub header: Header,
@@ -239,8 +279,15 @@ pub struct RecommendedSchedule {
     pub provenance: Provenance,
     /// Flights that cannot start by their due time (placed all the same, reported).
     pub late_flights: Vec<String>,
-    /// Flights that came in late to this window (announced after their own window sealed).
+    /// Flights whose target lies inside the minimum lead (planned after it).
     pub late_announced: Vec<String>,
+    /// Every flight that cannot be served in time (at its target, or by its due time),
+    /// with the reason.
+    pub late: Vec<LateFlight>,
+    /// Flights of the previous recommendation whose runway or time this one changes.
+    pub revisions: u32,
+    /// The stability rule kept the previous plan (re-timed) instead of the search's.
+    pub kept_previous: bool,
     /// The window was the last one.
     pub last: bool,
 }
@@ -268,7 +315,7 @@ pub struct Rejected {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub struct ClockTick {
     pub header: Header,
-    /// The input has ended: seal whatever is left.
+    /// The input has ended: plan whatever is left.
     pub final_tick: bool,
 }
 

@@ -55,7 +55,8 @@ pub struct AdapterStats {
     pub raw_batches: u64,
     pub first_ms: Option<i64>,
     pub last_ms: Option<i64>,
-    pub windows_waited: u64,
+    /// Clock ticks published at decision epochs.
+    pub epochs_ticked: u64,
     pub decisions_missed: u64,
 }
 
@@ -169,7 +170,7 @@ pub async fn run(
     };
     let mut events = Vec::new();
     // A live feed's time is the wall clock's: when it goes quiet, bus time goes on from the
-    // last line so windows are still sealed and lost tracks still cancelled.
+    // last line so epochs are still held and lost tracks still cancelled.
     let mut last_line: Option<(std::time::Instant, i64)> = None;
     loop {
         let line = if options.pacing == Pacing::Live {
@@ -178,7 +179,7 @@ pub async fn run(
                 _ = tokio::time::sleep(IDLE_TICK) => {
                     if let Some((wall, feed_ms)) = last_line {
                         let t = feed_ms + wall.elapsed().as_millis() as i64;
-                        if clock.next_seal_ms().is_some_and(|s| t >= s) {
+                        if clock.next_tick_ms().is_some_and(|s| t >= s) {
                             batch.flush(session, keys, clock.bus_ms().unwrap_or(t)).await?;
                         }
                         clock.advance_to(t).await?;
@@ -240,8 +241,8 @@ pub async fn run(
             Ok(None) => stats.other_lines += 1,
             Ok(Some(observation)) => {
                 let t = observation.time_ms;
-                // Flush the raw lines before a seal tick, so a window's input precedes it.
-                if clock.next_seal_ms().is_some_and(|s| t >= s) || batch.lines.len() >= batch.limit
+                // Flush the raw lines before an epoch tick, so a window's input precedes it.
+                if clock.next_tick_ms().is_some_and(|s| t >= s) || batch.lines.len() >= batch.limit
                 {
                     batch.flush(session, keys, bus_ms.max(t)).await?;
                 }
@@ -262,7 +263,7 @@ pub async fn run(
     stats.source = reader.stats.clone();
     stats.tracker = tracker.stats().clone();
     stats.raw_batches = batch.sent;
-    stats.windows_waited = clock.windows_waited;
+    stats.epochs_ticked = clock.epochs_ticked;
     stats.decisions_missed = clock.decisions_missed;
     Ok(stats)
 }

@@ -1,13 +1,13 @@
 //! The bus clock an input node (replay, surveillance adapter) drives: it publishes a clock
-//! tick at every window's seal time its input passes and, when pacing allows, keeps the
-//! input in step with the pipeline.
+//! tick at every decision epoch (`horizon.replan_s`) its input passes, so the horizon
+//! manager re-plans on time when the input is quiet, and paces the input.
 //!
-//! - `Max`: as fast as the pipeline allows; at every seal tick it waits for that window's
-//!   decision before going on, so decisions do not depend on speed.
+//! - `Max`: as fast as the pipeline allows. The horizon manager holds input while a
+//!   decision is outstanding, so decisions do not depend on speed; at the end the clock
+//!   waits for the last decision (as long as decisions keep coming).
 //! - `Rate(r)`: `r` bus seconds per wall second.
-//! - `Live`: the input is real time already (a live feed); no sleeping, no waiting.
+//! - `Live`: the input is real time already (a live feed); no sleeping.
 
-use std::collections::BTreeSet;
 use std::time::{Duration, Instant};
 
 use zenoh::Session;
@@ -33,12 +33,12 @@ pub struct BusClock<'a> {
     pacing: Pacing,
     decision_timeout: Duration,
     decisions: Inbox,
-    decided: BTreeSet<i64>,
     last_decided: bool,
     /// Bus time of the last tick or input.
     bus_ms: Option<i64>,
     started: Option<(Instant, i64)>,
-    pub windows_waited: u64,
+    /// Clock ticks published at decision epochs.
+    pub epochs_ticked: u64,
     pub decisions_missed: u64,
 }
 
@@ -58,11 +58,10 @@ impl<'a> BusClock<'a> {
             pacing,
             decision_timeout,
             decisions,
-            decided: BTreeSet::new(),
             last_decided: false,
             bus_ms: None,
             started: None,
-            windows_waited: 0,
+            epochs_ticked: 0,
             decisions_missed: 0,
         })
     }
@@ -71,24 +70,25 @@ impl<'a> BusClock<'a> {
         self.bus_ms
     }
 
-    /// The next seal time after the current bus time (None before the first input).
-    pub fn next_seal_ms(&self) -> Option<i64> {
-        self.bus_ms
-            .map(|t| self.horizon.seal_time(self.horizon.first_open(t)))
+    /// The next epoch tick after the current bus time (None before the first input).
+    pub fn next_tick_ms(&self) -> Option<i64> {
+        self.bus_ms.map(|t| self.horizon.cadence_after(t))
     }
 
     fn note(&mut self, payload: &[u8]) {
         if let Ok(r) = decode::<RecommendedSchedule>(payload) {
-            self.decided.insert(r.window_index);
             self.last_decided |= r.last;
         }
     }
 
+    /// Waits until `done`, for as long as decisions keep coming: the timeout counts from
+    /// the last decision seen.
     async fn wait_for(&mut self, done: impl Fn(&Self) -> bool) -> bool {
-        let deadline = Instant::now() + self.decision_timeout;
+        let mut deadline = Instant::now() + self.decision_timeout;
         loop {
             while let Ok(m) = self.decisions.rx.try_recv() {
                 self.note(&m.payload);
+                deadline = Instant::now() + self.decision_timeout;
             }
             if done(self) {
                 return true;
@@ -98,7 +98,10 @@ impl<'a> BusClock<'a> {
                 return false;
             }
             match tokio::time::timeout(left, self.decisions.rx.recv()).await {
-                Ok(Some(m)) => self.note(&m.payload),
+                Ok(Some(m)) => {
+                    self.note(&m.payload);
+                    deadline = Instant::now() + self.decision_timeout;
+                }
                 Ok(None) | Err(_) => return false,
             }
         }
@@ -112,8 +115,9 @@ impl<'a> BusClock<'a> {
         publish(self.session, &self.keys.key(Topic::Clock), encode(&tick)).await
     }
 
-    /// Moves bus time to `t`: paces (with a rate), ticks at every seal time passed and, at
-    /// full speed, waits for each such window's decision. Time never goes back.
+    /// Moves bus time to `t`: paces (with a rate) and ticks at every epoch passed (one
+    /// tick for a jump over many quiet epochs: the horizon manager holds each epoch it needs
+    /// from any later time). Time never goes back.
     pub async fn advance_to(&mut self, t_ms: i64) -> Result<(), BusError> {
         let Some(prev) = self.bus_ms else {
             self.bus_ms = Some(t_ms);
@@ -125,23 +129,27 @@ impl<'a> BusClock<'a> {
                 wall0 + Duration::from_secs_f64(((t_ms - bus0).max(0) as f64 / 1000.0) / rate);
             tokio::time::sleep_until(due.into()).await;
         }
-        let mut k = self.horizon.first_open(prev);
-        while self.horizon.seal_time(k) <= t_ms {
-            self.tick(self.horizon.seal_time(k), false).await?;
-            if self.pacing == Pacing::Max {
-                self.windows_waited += 1;
-                if !self.wait_for(|c| c.decided.contains(&k)).await {
-                    self.decisions_missed += 1;
-                    tracing::warn!(window = k, "no decision within the timeout; going on");
-                }
+        let next = self.horizon.cadence_after(prev);
+        if next <= t_ms {
+            let last = t_ms.div_euclid(self.horizon.replan_ms()) * self.horizon.replan_ms();
+            // Every epoch passed, unless the jump is long (then the last one stands for all).
+            let step = self.horizon.replan_ms();
+            let first = if (last - next) / step > 64 { last } else { next };
+            let mut k = first;
+            while k <= last {
+                self.tick(k, false).await?;
+                self.epochs_ticked += 1;
+                k += step;
             }
-            k += 1;
         }
         self.bus_ms = Some(t_ms.max(prev));
+        while let Ok(m) = self.decisions.rx.try_recv() {
+            self.note(&m.payload);
+        }
         Ok(())
     }
 
-    /// The input has ended: a final tick (the horizon seals what is left), then the wait
+    /// The input has ended: a final tick (the horizon plans what is left), then the wait
     /// for the last decision.
     pub async fn finish(&mut self) -> Result<(), BusError> {
         let end = self.bus_ms.unwrap_or(0);

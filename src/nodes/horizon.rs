@@ -1,24 +1,27 @@
 //! The horizon-manager node: flight announcements, updates, cancellations and clock ticks
-//! in; sealed windows out. Decisions are read back to build each window's frozen tail; a
-//! window is sealed once the previous window's decision is in (or after
-//! `horizon.decision_timeout_s` without it, flagged).
+//! in; planning windows out. Decisions are read back as the flights' plans. Input is taken
+//! strictly in order, and while a window's decision is outstanding the input waits (for at
+//! most `horizon.decision_timeout_s`, then the next window says the decision is missing),
+//! so the windows do not depend on how fast the input comes or the optimizer answers.
 
+use std::collections::VecDeque;
 use std::time::{Duration, Instant};
 
 use zenoh::Session;
 
 use crate::bus::keys::{Keys, Topic};
 use crate::bus::messages::{
-    ClockTick, FlightAnnouncement, FlightCancellation, FlightUpdate, RecommendedSchedule,
+    ClockTick, FlightAnnouncement, FlightCancellation, FlightUpdate, PlanningWindow,
+    RecommendedSchedule,
 };
 use crate::bus::session::{BusError, publish};
 use crate::bus::{decode, encode};
 use crate::horizon::{Horizon, HorizonStats, Refusal};
-use crate::nodes::{Inbox, reject, rejection};
+use crate::nodes::{Incoming, Inbox, reject, rejection};
 
 const NODE: &str = "horizon";
 
-/// Runs until the last window is sealed (the input ended) or `stop` fires.
+/// Runs until the last window is issued (the input ended) or `stop` fires.
 pub async fn run(
     session: Session,
     keys: Keys,
@@ -34,68 +37,90 @@ pub async fn run(
     ];
     let mut inbox = Inbox::subscribe(&session, &inputs.map(|t| keys.key(t))).await?;
     let _token = crate::nodes::announce_node(&session, &keys, NODE).await?;
-    let timeout = Duration::from_secs_f64(horizon.config().decision_timeout_s.max(0.0));
+    let timeout = Duration::from_secs_f64(horizon.config().decision_timeout_s);
+    let mut queue: VecDeque<Incoming> = VecDeque::new();
     let mut waiting_since: Option<Instant> = None;
     let mut bus_time = i64::MIN;
-    let mut last_sealed = false;
-    while !last_sealed {
-        let incoming = tokio::select! {
-            m = inbox.rx.recv() => m,
-            _ = tokio::time::sleep(Duration::from_millis(100)), if horizon.waiting() > 0 => None,
-            _ = stop.changed() => break,
-        };
-        if let Some(m) = incoming {
-            let topic = keys.topic_of(&m.key);
-            if let Some(t) = topic.filter(|t| *t != Topic::Recommended) {
-                if let Ok(h) = crate::bus::codec::header(&m.payload) {
-                    bus_time = bus_time.max(h.bus_time_ms);
-                    horizon.advance(bus_time);
-                }
-                let outcome = apply(&mut horizon, t, &m.payload, bus_time);
-                if let Err(refusal) = outcome {
-                    reject(
-                        &session,
-                        &keys,
-                        rejection(
-                            NODE,
-                            bus_time.max(0),
-                            &m.key,
-                            refusal.flight_id,
-                            refusal.reason,
-                            m.payload,
-                        ),
-                    )
-                    .await?;
-                }
-            } else if topic == Some(Topic::Recommended) {
-                if let Ok(r) = decode::<RecommendedSchedule>(&m.payload) {
-                    horizon.on_decision(&r);
-                }
-            }
-        }
-        // Seal what can be sealed; force after the timeout.
-        loop {
-            let force = waiting_since.is_some_and(|t| t.elapsed() >= timeout);
-            let Some(window) = horizon.seal_next(force) else {
+    while !horizon.finished() {
+        // Take queued input in order until a window is issued.
+        while !horizon.awaiting() && !horizon.finished() {
+            if let Some(w) = horizon.poll() {
+                issue(&session, &keys, &w).await?;
                 break;
-            };
-            if window.previous_decision_missing {
-                tracing::warn!(
-                    window = window.index,
-                    "sealed without the previous window's decision"
-                );
             }
-            waiting_since = None;
-            last_sealed = window.last;
-            publish(&session, &keys.key(Topic::Window), encode(&window)).await?;
+            let Some(m) = queue.front() else { break };
+            let topic = keys.topic_of(&m.key);
+            let time = crate::bus::codec::header(&m.payload).map(|h| h.bus_time_ms);
+            if let Ok(t) = time {
+                bus_time = bus_time.max(t);
+            }
+            if let Some(w) = horizon.epochs_until(bus_time) {
+                issue(&session, &keys, &w).await?;
+                break;
+            }
+            let m = queue.pop_front().expect("front");
+            let outcome = match topic {
+                Some(t) => apply(&mut horizon, t, &m.payload, bus_time),
+                None => Ok(None),
+            };
+            match outcome {
+                Ok(Some(w)) => {
+                    issue(&session, &keys, &w).await?;
+                    break;
+                }
+                Ok(None) => {}
+                Err(refusal) => {
+                    let r = rejection(
+                        NODE,
+                        bus_time.max(0),
+                        &m.key,
+                        refusal.flight_id,
+                        refusal.reason,
+                        m.payload,
+                    );
+                    reject(&session, &keys, r).await?;
+                }
+            }
         }
-        if horizon.waiting() > 0 {
+        if horizon.finished() {
+            break;
+        }
+        if horizon.awaiting() {
             waiting_since.get_or_insert_with(Instant::now);
         } else {
             waiting_since = None;
         }
+        let wait = waiting_since.map(|t| timeout.saturating_sub(t.elapsed()));
+        let incoming = tokio::select! {
+            m = inbox.rx.recv() => match m { Some(m) => Some(m), None => break },
+            _ = tokio::time::sleep(wait.unwrap_or(Duration::from_secs(3600))), if wait.is_some() => None,
+            _ = stop.changed() => break,
+        };
+        match incoming {
+            Some(m) if keys.topic_of(&m.key) == Some(Topic::Recommended) => {
+                if let Ok(r) = decode::<RecommendedSchedule>(&m.payload) {
+                    horizon.on_decision(&r);
+                }
+            }
+            Some(m) => queue.push_back(m),
+            None => {
+                tracing::warn!("no decision within the timeout; going on without it");
+                horizon.give_up_waiting();
+                waiting_since = None;
+            }
+        }
     }
     Ok(horizon.stats())
+}
+
+async fn issue(session: &Session, keys: &Keys, w: &PlanningWindow) -> Result<(), BusError> {
+    if w.previous_decision_missing {
+        tracing::warn!(
+            window = w.index,
+            "issued without the previous window's decision"
+        );
+    }
+    publish(session, &keys.key(Topic::Window), encode(w)).await
 }
 
 /// Decodes an input; a message that does not decode is counted as rejected.
@@ -112,33 +137,35 @@ fn decoded<T: serde::de::DeserializeOwned>(
     })
 }
 
-/// Applies one input message; a refusal says why (and for which flight).
+/// Applies one input message; a refusal says why (and for which flight). The input's end
+/// returns the last window.
 fn apply(
     horizon: &mut Horizon,
     topic: Topic,
     payload: &[u8],
     bus_time: i64,
-) -> Result<(), Refusal> {
+) -> Result<Option<PlanningWindow>, Refusal> {
     match topic {
         Topic::FlightArrival => {
             let a: FlightAnnouncement = decoded(horizon, payload)?;
-            horizon.on_announcement(&a).map(|_| ())
+            horizon.on_announcement(&a).map(|_| None)
         }
         Topic::FlightUpdate => {
             let u: FlightUpdate = decoded(horizon, payload)?;
-            horizon.on_update(&u).map(|_| ())
+            horizon.on_update(&u).map(|_| None)
         }
         Topic::FlightCancel => {
             let c: FlightCancellation = decoded(horizon, payload)?;
-            horizon.on_cancel(&c).map(|_| ())
+            horizon.on_cancel(&c).map(|_| None)
         }
         Topic::Clock => {
             let c: ClockTick = decoded(horizon, payload)?;
-            if c.final_tick {
-                horizon.finish(bus_time.max(c.header.bus_time_ms));
-            }
-            Ok(())
+            Ok(if c.final_tick {
+                horizon.finish(bus_time.max(c.header.bus_time_ms))
+            } else {
+                None
+            })
         }
-        _ => Ok(()),
+        _ => Ok(None),
     }
 }

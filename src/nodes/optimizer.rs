@@ -1,4 +1,4 @@
-//! The optimizer node: sealed windows in, recommended schedules and their Pareto sets out
+//! The optimizer node: planning windows in, recommended schedules and their Pareto sets out
 //! (with `CongestionControl::Block`), each only after the independent checker passed it.
 //! Windows are decided one at a time, in order, on a blocking thread.
 
@@ -7,7 +7,7 @@ use std::sync::Arc;
 use zenoh::Session;
 
 use crate::bus::keys::{Keys, Topic};
-use crate::bus::messages::{ParetoSet, RecommendedSchedule, SealedWindow};
+use crate::bus::messages::{ParetoSet, RecommendedSchedule, PlanningWindow};
 use crate::bus::session::{BusError, publish};
 use crate::bus::{decode, encode};
 use crate::decide::{DecisionContext, decide};
@@ -38,7 +38,7 @@ pub async fn run(
             m = inbox.rx.recv() => match m { Some(m) => m, None => break },
             _ = stop.changed() => break,
         };
-        let window: SealedWindow = match decode(&m.payload) {
+        let window: PlanningWindow = match decode(&m.payload) {
             Ok(w) => w,
             Err(e) => {
                 stats.failed += 1;

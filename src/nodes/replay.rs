@@ -1,9 +1,9 @@
 //! The replay node: publishes a recording's input channels on the bus in bus-time order.
 //! `rate` paces it against the wall clock (2.0 = twice as fast); without a rate (`--max`) it
-//! goes as fast as the pipeline allows: at every window's seal time it publishes a clock
-//! tick and waits for that window's decision before going on, so the decisions do not
-//! depend on the speed. At the end it publishes a final tick (the horizon seals what is
-//! left) and waits for the last decision.
+//! goes as fast as the pipeline allows. It publishes a clock tick at every decision epoch it
+//! passes (the horizon manager holds its input while a decision is outstanding, so the
+//! decisions do not depend on the speed). At the end it publishes a final tick (the horizon
+//! plans what is left) and waits for the last decision.
 
 use std::collections::BTreeSet;
 use std::path::PathBuf;
@@ -46,7 +46,8 @@ pub struct ReplayStats {
     pub skipped: u64,
     pub first_ms: Option<i64>,
     pub last_ms: Option<i64>,
-    pub windows_waited: u64,
+    /// Clock ticks published at decision epochs.
+    pub epochs_ticked: u64,
     pub decisions_missed: u64,
     /// The file ended in the middle of a record (everything before it was published).
     pub truncated: Option<String>,
@@ -240,7 +241,7 @@ pub async fn run(
         shift_ms += (span / w + 2) * w;
     }
     clock.finish().await?;
-    stats.windows_waited = clock.windows_waited;
+    stats.epochs_ticked = clock.epochs_ticked;
     stats.decisions_missed = clock.decisions_missed;
     Ok(stats)
 }

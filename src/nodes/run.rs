@@ -11,7 +11,9 @@ use zenoh::Session;
 
 use crate::airport::Airport;
 use crate::bus::keys::{Keys, Topic};
-use crate::bus::messages::{BudgetSpec, RecommendedSchedule, RunwaySpec, SealedWindow};
+use crate::bus::messages::{
+    BudgetSpec, FlightAnnouncement, PlanningWindow, RecommendedSchedule, RunwaySpec,
+};
 use crate::bus::session::BusError;
 use crate::config::RosaConfig;
 use crate::decide::DecisionContext;
@@ -118,12 +120,14 @@ pub struct Timing {
 /// `rosa run`'s summary.
 #[derive(Debug, Clone, Serialize)]
 pub struct RunSummary {
+    /// Planning windows decided.
     pub windows: u64,
+    /// Flights advised.
     pub flights: u64,
     pub schedules_published: u64,
-    /// Flights announced after their window was sealed (moved to the next window).
+    /// Flights that could not be served in time (`advice.late` says why).
     pub late_flights: u64,
-    /// Flights whose planned start misses their due time.
+    /// Flights whose final slot misses their due time.
     pub due_missed: u64,
     pub rejected: u64,
     pub fell_back: u64,
@@ -136,6 +140,8 @@ pub struct RunSummary {
     pub mean_delay_s: f64,
     pub fcfs_mean_delay_s: f64,
     pub timing: Timing,
+    /// Whether the advice came in time, judged from the messages.
+    pub advice: crate::advice::AdviceReport,
     pub budget: BudgetSpec,
     pub method: String,
     pub bus_start_ms: Option<i64>,
@@ -165,8 +171,10 @@ fn percentile(sorted: &[f64], q: f64) -> f64 {
 /// What the run watches on the bus.
 struct Monitor {
     inbox: Inbox,
-    sealed_at: HashMap<i64, Instant>,
+    issued_at: HashMap<i64, Instant>,
     latencies: Vec<f64>,
+    announced: Vec<(String, i64)>,
+    windows: Vec<PlanningWindow>,
     decisions: Vec<RecommendedSchedule>,
     rejected: u64,
     last_seen: bool,
@@ -175,14 +183,20 @@ struct Monitor {
 impl Monitor {
     fn take(&mut self, keys: &Keys, m: crate::nodes::Incoming) {
         match keys.topic_of(&m.key) {
+            Some(Topic::FlightArrival) => {
+                if let Ok(a) = crate::bus::decode::<FlightAnnouncement>(&m.payload) {
+                    self.announced.push((a.flight_id, a.header.bus_time_ms));
+                }
+            }
             Some(Topic::Window) => {
-                if let Ok(w) = crate::bus::decode::<SealedWindow>(&m.payload) {
-                    self.sealed_at.insert(w.index, Instant::now());
+                if let Ok(w) = crate::bus::decode::<PlanningWindow>(&m.payload) {
+                    self.issued_at.insert(w.index, Instant::now());
+                    self.windows.push(w);
                 }
             }
             Some(Topic::Recommended) => {
                 if let Ok(r) = crate::bus::decode::<RecommendedSchedule>(&m.payload) {
-                    if let Some(t) = self.sealed_at.get(&r.window_index) {
+                    if let Some(t) = self.issued_at.get(&r.window_index) {
                         self.latencies.push(t.elapsed().as_secs_f64() * 1e3);
                     }
                     self.last_seen |= r.last;
@@ -211,11 +225,19 @@ pub async fn run(
     let mut monitor = Monitor {
         inbox: Inbox::subscribe(
             &session,
-            &[Topic::Window, Topic::Recommended, Topic::Errors].map(|t| keys.key(t)),
+            &[
+                Topic::FlightArrival,
+                Topic::Window,
+                Topic::Recommended,
+                Topic::Errors,
+            ]
+            .map(|t| keys.key(t)),
         )
         .await?,
-        sealed_at: HashMap::new(),
+        issued_at: HashMap::new(),
         latencies: Vec::new(),
+        announced: Vec::new(),
+        windows: Vec::new(),
         decisions: Vec::new(),
         rejected: 0,
         last_seen: false,
@@ -334,14 +356,14 @@ pub async fn run(
             }
         }
         if let Some(bar) = &bar {
-            let flights: usize = monitor.decisions.iter().map(|d| d.slots.len()).sum();
+            let flights = monitor.announced.len();
             let bus = monitor
                 .decisions
                 .last()
                 .map(|d| format_utc(d.window_start_ms))
                 .unwrap_or_default();
             bar.set_message(format!(
-                "bus {bus} · windows decided {} · flights scheduled {flights} · rejects {}",
+                "bus {bus} · windows decided {} · flights announced {flights} · rejects {}",
                 monitor.decisions.len(),
                 monitor.rejected
             ));
@@ -424,22 +446,30 @@ fn summarise(
         })
         .sum::<f64>()
         / n;
-    let flights: u64 = d.iter().map(|r| r.slots.len() as u64).sum();
+    let slots: u64 = d.iter().map(|r| r.slots.len() as u64).sum();
     let weighted = |f: fn(&RecommendedSchedule) -> f64| {
         with_flights
             .iter()
             .map(|r| f(r) * r.slots.len() as f64)
             .sum::<f64>()
-            / flights.max(1) as f64
+            / slots.max(1) as f64
     };
+    let advice = crate::advice::judge(&monitor.announced, &monitor.windows, d);
+    // Each flight's final slot misses its due time when its last recommendation says so.
+    let mut final_late: HashMap<&str, bool> = HashMap::new();
+    for r in d {
+        for s in &r.slots {
+            final_late.insert(&s.flight_id, r.late_flights.contains(&s.flight_id));
+        }
+    }
     let compute: Vec<f64> = d.iter().map(|r| r.stats.compute_ms).collect();
     monitor.latencies.sort_by(f64::total_cmp);
     RunSummary {
         windows: d.len() as u64,
-        flights,
+        flights: advice.flights_advised,
         schedules_published: d.len() as u64,
-        late_flights: d.iter().map(|r| r.late_announced.len() as u64).sum(),
-        due_missed: d.iter().map(|r| r.late_flights.len() as u64).sum(),
+        late_flights: advice.late.len() as u64,
+        due_missed: final_late.values().filter(|l| **l).count() as u64,
         rejected: monitor.rejected,
         fell_back: d.iter().filter(|r| r.stats.fell_back).count() as u64,
         deadlines_missed: d.iter().filter(|r| !r.stats.deadline_met).count() as u64,
@@ -455,6 +485,7 @@ fn summarise(
             latency_ms_p99: percentile(&monitor.latencies, 0.99),
             latency_ms_max: monitor.latencies.last().copied().unwrap_or(0.0),
         },
+        advice,
         budget,
         method,
         bus_start_ms: adapter.as_ref().map_or(replay.first_ms, |a| a.first_ms),
