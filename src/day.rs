@@ -317,7 +317,10 @@ pub fn events(
                         let shift = |v: i64| v + (error * 1000.0).round() as i64;
                         // Known before it reaches the holding area, with the first estimate.
                         announcement.header = Header::at(ms(t - lead).min(ms(entry)));
-                        announcement.system_arrival_ms = shift(announcement.system_arrival_ms);
+                        // The holding-area arrival estimate never after the real one: the
+                        // pushback update moves ready, not the system arrival.
+                        announcement.system_arrival_ms =
+                            shift(announcement.system_arrival_ms).min(ms(entry));
                         announcement.ready_ms = shift(announcement.ready_ms);
                         announcement.target_ms = shift(target_ms);
                         announcement.due_ms = Some(shift(target_ms) + max_delay_ms);

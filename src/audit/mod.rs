@@ -3,6 +3,7 @@
 //! day, every evaluation-budgeted decision re-made and compared bit for bit, and the day's
 //! KPIs by simulation against FCFS on the same traffic.
 
+pub mod baseline;
 pub mod export;
 pub mod html;
 pub mod info;
@@ -31,6 +32,9 @@ pub struct Contents {
     pub windows: Vec<PlanningWindow>,
     pub decisions: Vec<RecommendedSchedule>,
     pub rejects: Vec<Rejected>,
+    /// The horizon manager's input (announcements, updates, cancellations, clock ticks),
+    /// in recorded order.
+    pub inputs: Vec<baseline::Input>,
     /// Messages on rosa topics that did not decode (per topic), e.g. recorded bad input.
     pub undecodable: BTreeMap<String, usize>,
 }
@@ -63,8 +67,20 @@ pub fn contents(loaded: &Loaded) -> Contents {
             continue;
         };
         let ok = match topic {
-            Topic::FlightArrival => crate::bus::decode(&e.data)
-                .map(|m| c.announcements.push(m))
+            Topic::FlightArrival => crate::bus::decode::<FlightAnnouncement>(&e.data)
+                .map(|m| {
+                    c.inputs.push(baseline::Input::Announcement(m.clone()));
+                    c.announcements.push(m)
+                })
+                .is_ok(),
+            Topic::FlightUpdate => crate::bus::decode(&e.data)
+                .map(|m| c.inputs.push(baseline::Input::Update(m)))
+                .is_ok(),
+            Topic::FlightCancel => crate::bus::decode(&e.data)
+                .map(|m| c.inputs.push(baseline::Input::Cancel(m)))
+                .is_ok(),
+            Topic::Clock => crate::bus::decode(&e.data)
+                .map(|m| c.inputs.push(baseline::Input::Tick(m)))
                 .is_ok(),
             Topic::Window => crate::bus::decode(&e.data)
                 .map(|m| c.windows.push(m))
@@ -194,17 +210,27 @@ pub fn joined_day(
         ..first.clone()
     };
     let instance = announced_instance(&day, airport).map_err(|e| e.to_string())?;
-    let mut slots = Vec::new();
-    let mut position: HashMap<usize, usize> = HashMap::new();
-    // Each flight's last recommended slot: the one it froze at (or the last advice).
+    let schedule = final_schedule(&instance, &contents.decisions, first.start_ms)?;
+    Ok(Some((instance, schedule)))
+}
+
+/// Each flight's last recommended slot (the one it froze at, or the last advice given) as a
+/// schedule of the joined day; times in seconds from `origin_ms`.
+pub fn final_schedule(
+    instance: &Instance,
+    decisions: &[RecommendedSchedule],
+    origin_ms: i64,
+) -> Result<Schedule, String> {
     let mut last: HashMap<&str, &crate::bus::messages::SlotSpec> = HashMap::new();
-    for d in &contents.decisions {
+    for d in decisions {
         for s in &d.slots {
             last.insert(s.flight_id.as_str(), s);
         }
     }
     let mut all: Vec<&crate::bus::messages::SlotSpec> = last.into_values().collect();
     all.sort_by(|a, b| a.time_ms.cmp(&b.time_ms).then(a.runway.cmp(&b.runway)));
+    let mut slots = Vec::new();
+    let mut position: HashMap<usize, usize> = HashMap::new();
     for s in all {
         let (Some(flight), Some(runway)) = (
             instance.flight_index(&s.flight_id),
@@ -220,12 +246,12 @@ pub fn joined_day(
             flight,
             runway,
             position: *p,
-            time_s: (s.time_ms - first.start_ms) as f64 / 1000.0,
+            time_s: (s.time_ms - origin_ms) as f64 / 1000.0,
         });
         *p += 1;
     }
     slots.sort_by_key(|s| s.flight);
-    Ok(Some((instance, Schedule { slots })))
+    Ok(Schedule { slots })
 }
 
 /// The checker on one decision against its window; due-time misses the decision reported
@@ -429,19 +455,22 @@ pub fn audit(
     });
     let kpis = if options.kpis {
         match joined_day(&c, airport)? {
-            Some((instance, schedule)) if !schedule.slots.is_empty() => {
+            Some((instance, schedule)) if schedule.slots.len() == instance.flights.len() => {
                 let origin = c.windows[0].start_ms;
-                let fcfs =
-                    crate::heuristics::fcfs(&instance, crate::timetable::TimingPolicy::Earliest);
+                // The tower without rosa: FCFS at the same epochs with the same information.
+                let fcfs_decisions = baseline::replan(&c.inputs, config, airport, "fcfs")?;
+                let fcfs = final_schedule(&instance, &fcfs_decisions, origin)?;
                 let mut out = BTreeMap::new();
                 out.insert(
                     "rosa".to_string(),
                     kpis(&instance, &schedule, airport, config, origin),
                 );
-                out.insert(
-                    "fcfs".to_string(),
-                    kpis(&instance, &fcfs.schedule, airport, config, origin),
-                );
+                if fcfs.slots.len() == instance.flights.len() {
+                    out.insert(
+                        "fcfs".to_string(),
+                        kpis(&instance, &fcfs, airport, config, origin),
+                    );
+                }
                 Some(out)
             }
             _ => None,
