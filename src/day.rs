@@ -253,8 +253,8 @@ pub fn events(
     // The announcement times draw from a stream of their own: the traffic is the same
     // whatever they are.
     let mut lead_rng = StdRng::seed_from_u64(stream_seed(seed, 13));
-    let estimate_error = Normal::new(0.0, day.departure_estimate_sd_s.max(1e-9))
-        .map_err(|e| e.to_string())?;
+    let estimate_error =
+        Normal::new(0.0, day.departure_estimate_sd_s.max(1e-9)).map_err(|e| e.to_string())?;
     let max_error = 3.0 * day.departure_estimate_sd_s;
     let max_delay_ms = (config.scheduling.max_delay_s * 1000.0).round() as i64;
     let mut out = Vec::new();

@@ -10,17 +10,16 @@ use std::time::Instant;
 use crate::airport::Airport;
 use crate::bus::messages::{
     Header, LateFlight, ObjectivesSpec, ParetoSpec, PlanningWindow, Provenance,
-    RecommendedSchedule, SlotSpec,
-    SolverStats,
+    RecommendedSchedule, SlotSpec, SolverStats,
 };
 use crate::checker::check;
 use crate::config::RosaConfig;
 use crate::model::{Flight, FrozenOp, Instance, Runway, Schedule, Slot};
-use crate::timetable::Timetable;
 use crate::objectives::Objectives;
 use crate::optimizer::SearchBudget;
 use crate::sim::model::SimLaws;
 use crate::solve::{Method, Objective, Request, solve};
+use crate::timetable::Timetable;
 
 /// What every decision needs besides the window.
 pub struct DecisionContext {
@@ -94,10 +93,7 @@ pub fn window_instance(w: &PlanningWindow, airport: &Airport) -> Result<Instance
 
 /// The window's flights with their announced times, no lead applied (the joined day of an
 /// audit).
-pub fn announced_instance(
-    w: &PlanningWindow,
-    airport: &Airport,
-) -> Result<Instance, DecideError> {
+pub fn announced_instance(w: &PlanningWindow, airport: &Airport) -> Result<Instance, DecideError> {
     instance_of(w, airport, false)
 }
 
@@ -205,7 +201,9 @@ fn warm_start(w: &PlanningWindow, instance: &Instance, greedy: &Schedule) -> Opt
             .iter()
             .find(|p| p.flight_id == instance.flights[flight].id)
             .and_then(|p| Some((instance.runway_index(&p.runway)?, p.time_ms)))
-            .filter(|&(runway, _)| instance.runways[runway].takes(instance.flights[flight].operation));
+            .filter(|&(runway, _)| {
+                instance.runways[runway].takes(instance.flights[flight].operation)
+            });
         keyed.push(match previous {
             Some((runway, time_ms)) => (flight, runway, to_s(time_ms, w.start_ms)),
             None => (flight, fallback.runway, fallback.time_s),
@@ -262,7 +260,7 @@ fn late_reasons(w: &PlanningWindow, instance: &Instance, timetable: &Timetable) 
     let mut late = Vec::new();
     for f in &w.flights {
         let earliest = w.start_ms + w.min_lead.of(f.operation);
-        if f.target_ms < earliest {
+        if f.late {
             late.push(LateFlight {
                 flight_id: f.flight_id.clone(),
                 reason: format!(
@@ -299,7 +297,10 @@ fn objectives_spec(o: &Objectives) -> ObjectivesSpec {
 }
 
 /// Decides a planning window.
-pub fn decide(w: &PlanningWindow, ctx: &DecisionContext) -> Result<RecommendedSchedule, DecideError> {
+pub fn decide(
+    w: &PlanningWindow,
+    ctx: &DecisionContext,
+) -> Result<RecommendedSchedule, DecideError> {
     let started = Instant::now();
     let instance = window_instance(w, &ctx.airport)?;
     let unsafe_err = |e: crate::solve::UnsafeSchedule| DecideError::Unsafe {
@@ -391,8 +392,11 @@ pub fn decide(w: &PlanningWindow, ctx: &DecisionContext) -> Result<RecommendedSc
         None => (outcome.timetable.clone(), outcome.objectives),
     };
     // The gate at the point of publication (solve checked it too; this is what goes out).
-    let remaining =
-        crate::solve::unexplained(&instance, &timetable, &check(&instance, &timetable.schedule));
+    let remaining = crate::solve::unexplained(
+        &instance,
+        &timetable,
+        &check(&instance, &timetable.schedule),
+    );
     if !remaining.is_empty() {
         return Err(DecideError::Unsafe {
             window: w.index,

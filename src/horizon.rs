@@ -22,9 +22,8 @@ use std::collections::HashMap;
 use serde::{Deserialize, Serialize};
 
 use crate::bus::messages::{
-    BudgetSpec, FlightAnnouncement, FlightCancellation, FlightUpdate, FrozenSlot, Header,
-    LeadSpec, OperationKind, PlanningWindow, RecommendedSchedule, RunwaySpec, SlotSpec,
-    WindowFlight,
+    BudgetSpec, FlightAnnouncement, FlightCancellation, FlightUpdate, FrozenSlot, Header, LeadSpec,
+    OperationKind, PlanningWindow, RecommendedSchedule, RunwaySpec, SlotSpec, WindowFlight,
 };
 use crate::model::ClassSet;
 
@@ -197,7 +196,7 @@ impl HorizonConfig {
             }
         }
         let s = &self.stability;
-        if !(s.max_move_s >= 0.0) {
+        if s.max_move_s.is_nan() || s.max_move_s < 0.0 {
             return bad("stability.max_move_s", "seconds ≥ 0", s.max_move_s);
         }
         if !(s.min_gain_s.is_finite() && s.min_gain_s >= 0.0) {
@@ -499,8 +498,9 @@ impl Horizon {
         for (_, id) in &ids {
             let state = self.flights.get_mut(id).expect("listed");
             let mut f = state.flight.clone();
-            f.late = f.target_ms < epoch_ms + lead.of(f.operation);
-            if f.late && !state.late_counted && state.plan.is_none() {
+            // Late: its first advice cannot come the minimum lead before its target.
+            f.late = state.plan.is_none() && f.target_ms < epoch_ms + lead.of(f.operation);
+            if f.late && !state.late_counted {
                 state.late_counted = true;
                 self.stats.late += 1;
             }
@@ -617,7 +617,10 @@ impl Horizon {
             .map(|i| self.committed[i].clone())
             .collect();
         self.flights.retain(|_, s| {
-            !(s.frozen && s.plan.as_ref().is_some_and(|p| p.time_ms < epoch_ms - 3_600_000))
+            !(s.frozen
+                && s.plan
+                    .as_ref()
+                    .is_some_and(|p| p.time_ms < epoch_ms - 3_600_000))
         });
     }
 
@@ -769,8 +772,7 @@ impl Horizon {
             self.stats.duplicates += 1;
             return Ok(Accepted::Duplicate);
         }
-        if let Some(r) = self.frozen_refusal(&flight.flight_id, "announced again with new data")
-        {
+        if let Some(r) = self.frozen_refusal(&flight.flight_id, "announced again with new data") {
             return Err(r);
         }
         self.store(flight, a.clone());

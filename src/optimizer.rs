@@ -107,8 +107,12 @@ fn seed_timetables(
         fcfs(instance, policy),
     ];
     let timed = warm.and_then(|w| {
-        crate::timetable::timetable_sequences(instance, &w.sequences(instance.runways.len()), policy)
-            .ok()
+        crate::timetable::timetable_sequences(
+            instance,
+            &w.sequences(instance.runways.len()),
+            policy,
+        )
+        .ok()
     });
     seeds.extend(timed);
     seeds

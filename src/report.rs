@@ -607,7 +607,12 @@ pub fn advice_rows(out: &mut String, a: &crate::advice::AdviceReport) {
     );
     row(
         "advice lead p5 / p50 / p95",
-        format!("{} / {} / {} s", v(a.lead_s.p5), v(a.lead_s.p50), v(a.lead_s.p95)),
+        format!(
+            "{} / {} / {} s",
+            v(a.lead_s.p5),
+            v(a.lead_s.p50),
+            v(a.lead_s.p95)
+        ),
     );
     row(
         "wait for first advice p50/p95/max",

@@ -81,7 +81,11 @@ fn flights_in_the_horizon_are_planned_at_the_next_epoch_and_later_ones_wait() {
     let w0 = h.epochs_until(T0 + MIN).expect("an epoch at T0 + 1 min");
     assert_eq!(w0.header.bus_time_ms, T0 + MIN);
     assert_eq!((w0.index, w0.trigger.as_str()), (0, "cadence"));
-    assert_eq!(ids(&w0), ["A1"], "A2's target lies beyond the 20-minute horizon");
+    assert_eq!(
+        ids(&w0),
+        ["A1"],
+        "A2's target lies beyond the 20-minute horizon"
+    );
     assert!(w0.previous.is_empty());
     // One window at a time: nothing more until its decision is in.
     assert!(h.awaiting());
@@ -89,7 +93,9 @@ fn flights_in_the_horizon_are_planned_at_the_next_epoch_and_later_ones_wait() {
     let r0 = answer(&mut h, &ctx, &w0);
     assert!(slot(&r0, "A1").time_ms >= T0 + MIN + 300_000);
     // Nothing changed at T0 + 2..4 min; at T0 + 5 min A2 enters the horizon.
-    let w1 = h.epochs_until(T0 + 10 * MIN).expect("A2 enters the horizon");
+    let w1 = h
+        .epochs_until(T0 + 10 * MIN)
+        .expect("A2 enters the horizon");
     assert_eq!(w1.header.bus_time_ms, T0 + 5 * MIN);
     assert_eq!(ids(&w1), ["A1", "A2"]);
     assert_eq!(w1.previous, vec![slot(&r0, "A1").clone()]);
@@ -116,7 +122,8 @@ fn a_flight_the_plan_cannot_serve_in_time_gets_an_epoch_at_once() {
 fn frozen_flights_never_move_and_later_changes_are_refused() {
     let (mut h, ctx) = setup();
     h.epochs_until(T0);
-    h.on_announcement(&arrival("A1", T0, T0 + 14 * MIN)).unwrap();
+    h.on_announcement(&arrival("A1", T0, T0 + 14 * MIN))
+        .unwrap();
     let w0 = h.epochs_until(T0 + MIN).unwrap();
     let planned = slot(&answer(&mut h, &ctx, &w0), "A1").clone();
     // A new flight at every epoch makes every epoch re-plan; A1 freezes once its slot is
@@ -125,19 +132,27 @@ fn frozen_flights_never_move_and_later_changes_are_refused() {
     for k in 2..20 {
         let now = T0 + k * MIN - 1;
         let id = format!("B{k}");
-        h.on_announcement(&arrival(&id, now, now + 19 * MIN)).unwrap();
+        h.on_announcement(&arrival(&id, now, now + 19 * MIN))
+            .unwrap();
         let Some(w) = h.epochs_until(T0 + k * MIN) else {
             continue;
         };
         if let Some(z) = w.frozen.iter().find(|z| z.flight_id == "A1") {
             frozen_at.get_or_insert(w.header.bus_time_ms);
-            assert_eq!((z.runway.as_str(), z.time_ms), (planned.runway.as_str(), planned.time_ms));
+            assert_eq!(
+                (z.runway.as_str(), z.time_ms),
+                (planned.runway.as_str(), planned.time_ms)
+            );
             assert!(!ids(&w).contains(&"A1"));
         } else if frozen_at.is_none() {
             assert!(planned.time_ms - w.header.bus_time_ms > 600_000);
         }
         let r = answer(&mut h, &ctx, &w);
-        assert!(r.slots.iter().all(|s| s.flight_id != "A1" || frozen_at.is_none()));
+        assert!(
+            r.slots
+                .iter()
+                .all(|s| s.flight_id != "A1" || frozen_at.is_none())
+        );
     }
     let frozen_at = frozen_at.expect("A1 froze");
     assert!(planned.time_ms - frozen_at <= 600_000);
@@ -157,7 +172,11 @@ fn frozen_flights_never_move_and_later_changes_are_refused() {
     };
     let refusal = h.on_update(&update).unwrap_err();
     assert_eq!(refusal.flight_id.as_deref(), Some("A1"));
-    assert!(refusal.reason.contains("update after the flight froze"), "{}", refusal.reason);
+    assert!(
+        refusal.reason.contains("update after the flight froze"),
+        "{}",
+        refusal.reason
+    );
     let cancel = FlightCancellation {
         header: Header::at(now),
         flight_id: "A1".into(),
@@ -167,7 +186,12 @@ fn frozen_flights_never_move_and_later_changes_are_refused() {
     assert!(h.on_cancel(&cancel).unwrap_err().reason.contains("froze"));
     let mut again = arrival("A1", now, T0 + 30 * MIN);
     again.ready_ms = T0 + 29 * MIN;
-    assert!(h.on_announcement(&again).unwrap_err().reason.contains("froze"));
+    assert!(
+        h.on_announcement(&again)
+            .unwrap_err()
+            .reason
+            .contains("froze")
+    );
     assert_eq!(h.frozen_slot("A1").unwrap().1, planned.time_ms);
 }
 
@@ -184,8 +208,16 @@ fn a_flight_inside_the_minimum_lead_is_planned_after_it_and_flagged_late() {
     let r = answer(&mut h, &ctx, &w);
     let epoch = w.header.bus_time_ms;
     assert!(slot(&r, "L1").time_ms >= epoch + 300_000);
-    let late = r.late.iter().find(|l| l.flight_id == "L1").expect("flagged");
-    assert!(late.reason.contains("inside the minimum lead"), "{}", late.reason);
+    let late = r
+        .late
+        .iter()
+        .find(|l| l.flight_id == "L1")
+        .expect("flagged");
+    assert!(
+        late.reason.contains("inside the minimum lead"),
+        "{}",
+        late.reason
+    );
     assert_eq!(r.late_announced, ["L1"]);
     assert_eq!(h.stats().late, 1);
     // The checker refuses a slot inside the lead: the window's instance starts the flight
@@ -234,13 +266,16 @@ fn duplicates_are_idempotent_and_updates_apply_until_freezing() {
     };
     assert_eq!(h.on_update(&u), Ok(Accepted::Updated));
     assert!(h.poll().is_none());
-    let w = h.epochs_until(T0 + 2 * MIN).expect("the update is re-planned");
+    let w = h
+        .epochs_until(T0 + 2 * MIN)
+        .expect("the update is re-planned");
     assert!(w.previous.is_empty(), "the old slot no longer serves B1");
     assert_eq!(w.flights[0].target_ms, T0 + 20 * MIN);
     let r = answer(&mut h, &ctx, &w);
     assert!(slot(&r, "B1").time_ms >= T0 + 19 * MIN);
     // Cancelled before freezing: gone from the next window.
-    h.on_announcement(&arrival("B2", T0 + 2 * MIN, T0 + 19 * MIN)).unwrap();
+    h.on_announcement(&arrival("B2", T0 + 2 * MIN, T0 + 19 * MIN))
+        .unwrap();
     let c = FlightCancellation {
         header: Header::at(T0 + 2 * MIN + 1),
         flight_id: "B1".into(),
@@ -251,7 +286,10 @@ fn duplicates_are_idempotent_and_updates_apply_until_freezing() {
     let w = h.epochs_until(T0 + 3 * MIN).unwrap();
     assert_eq!(ids(&w), ["B2"]);
     let s = h.stats();
-    assert_eq!((s.flights, s.duplicates, s.updates, s.cancellations), (2, 1, 1, 1));
+    assert_eq!(
+        (s.flights, s.duplicates, s.updates, s.cancellations),
+        (2, 1, 1, 1)
+    );
 }
 
 #[test]
@@ -286,8 +324,10 @@ fn bad_announcements_are_refused_with_the_flight_and_the_reason() {
 fn the_end_of_the_input_plans_every_flight_left_and_a_jump_in_time_is_cheap() {
     let (mut h, ctx) = setup();
     h.epochs_until(T0);
-    h.on_announcement(&arrival("D1", T0, T0 + 15 * MIN)).unwrap();
-    h.on_announcement(&arrival("D2", T0, T0 + 45 * MIN)).unwrap();
+    h.on_announcement(&arrival("D1", T0, T0 + 15 * MIN))
+        .unwrap();
+    h.on_announcement(&arrival("D2", T0, T0 + 45 * MIN))
+        .unwrap();
     let w = h.epochs_until(T0 + MIN).unwrap();
     assert_eq!(ids(&w), ["D1"]);
     answer(&mut h, &ctx, &w);
@@ -300,7 +340,10 @@ fn the_end_of_the_input_plans_every_flight_left_and_a_jump_in_time_is_cheap() {
     assert_eq!(ids(&w), ["D2"]);
     assert!(h.frozen_slot("D1").is_some());
     answer(&mut h, &ctx, &w);
-    assert!(h.epochs_until(far).is_none(), "D2 freezes; nothing is left to plan");
+    assert!(
+        h.epochs_until(far).is_none(),
+        "D2 freezes; nothing is left to plan"
+    );
     assert!(h.frozen_slot("D2").is_some());
     assert!(h.stats().epochs_skipped > 5_000_000);
     let w = h.finish(far).expect("a last window");
@@ -312,13 +355,27 @@ fn the_end_of_the_input_plans_every_flight_left_and_a_jump_in_time_is_cheap() {
 fn horizon_settings_that_cannot_work_exit_naming_the_key() {
     for (text, key) in [
         ("[horizon]\nreplan_s = 0.0\n", "horizon.replan_s"),
-        ("[horizon]\nfreeze_s = { arrival = -1.0, departure = 300.0 }\n", "horizon.freeze_s.arrival"),
-        ("[horizon]\nmin_lead_s = { arrival = -5.0, departure = 120.0 }\n", "horizon.min_lead_s.arrival"),
-        ("[horizon]\nmin_lead_s = { arrival = 300.0, departure = 400.0 }\n", "horizon.freeze_s.departure"),
+        (
+            "[horizon]\nfreeze_s = { arrival = -1.0, departure = 300.0 }\n",
+            "horizon.freeze_s.arrival",
+        ),
+        (
+            "[horizon]\nmin_lead_s = { arrival = -5.0, departure = 120.0 }\n",
+            "horizon.min_lead_s.arrival",
+        ),
+        (
+            "[horizon]\nmin_lead_s = { arrival = 300.0, departure = 400.0 }\n",
+            "horizon.freeze_s.departure",
+        ),
         ("[horizon]\nwindow_s = 500.0\n", "horizon.window_s"),
-        ("[horizon]\ndecision_timeout_s = inf\n", "horizon.decision_timeout_s"),
+        (
+            "[horizon]\ndecision_timeout_s = inf\n",
+            "horizon.decision_timeout_s",
+        ),
     ] {
-        let e = RosaConfig::from_toml(text, "test.toml").unwrap_err().to_string();
+        let e = RosaConfig::from_toml(text, "test.toml")
+            .unwrap_err()
+            .to_string();
         assert!(e.contains(key), "{text}: {e}");
     }
 }

@@ -107,14 +107,11 @@ fn assert_checker_clean(rec: &Recorded) {
 fn every_flight_is_advised_ahead_of_time_and_frozen_slots_never_move() {
     let dir = tempfile::tempdir().unwrap();
     let record = path(&dir, "run.mcap");
-    let summary = run(DAY, &record, "5400", &[]);
+    // The whole shipped day.
+    let summary = run(DAY, &record, "100000", &[]);
     let rec = Recorded::read(&record);
     let announced: Vec<FlightAnnouncement> = rec.all("flight-arrival");
-    assert!(
-        announced.len() > 100,
-        "{} flights in 90 minutes",
-        announced.len()
-    );
+    assert_eq!(announced.len(), 1799);
     let windows: HashMap<i64, PlanningWindow> = rec
         .all::<PlanningWindow>("horizon/window")
         .into_iter()
@@ -142,13 +139,22 @@ fn every_flight_is_advised_ahead_of_time_and_frozen_slots_never_move() {
         assert_eq!(d.header.bus_time_ms, w.header.bus_time_ms);
         for z in &w.frozen {
             let key = (z.runway.as_str(), z.time_ms);
-            assert_eq!(last.get(z.flight_id.as_str()), Some(&key), "frozen {} moved", z.flight_id);
+            assert_eq!(
+                last.get(z.flight_id.as_str()),
+                Some(&key),
+                "frozen {} moved",
+                z.flight_id
+            );
             assert!(frozen.insert(&z.flight_id, key).is_none_or(|k| k == key));
         }
         let now = d.header.bus_time_ms;
         for s in &d.slots {
             let id = s.flight_id.as_str();
-            assert!(!frozen.contains_key(id), "frozen {id} advised again in window {}", d.window_index);
+            assert!(
+                !frozen.contains_key(id),
+                "frozen {id} advised again in window {}",
+                d.window_index
+            );
             let key = (s.runway.as_str(), s.time_ms);
             if last.get(id) != Some(&key) {
                 judged += 1;
@@ -171,7 +177,11 @@ fn every_flight_is_advised_ahead_of_time_and_frozen_slots_never_move() {
     }
     assert!(judged >= announced.len());
     for a in &announced {
-        assert!(last.contains_key(a.flight_id.as_str()), "{} never advised", a.flight_id);
+        assert!(
+            last.contains_key(a.flight_id.as_str()),
+            "{} never advised",
+            a.flight_id
+        );
     }
     assert_checker_clean(&rec);
     // The summary agrees with the recording.
@@ -188,7 +198,10 @@ fn every_flight_is_advised_ahead_of_time_and_frozen_slots_never_move() {
     assert_eq!(summary["recording"], record);
     assert_eq!(rec.count("schedule/pareto"), decisions.len());
     assert!(rec.count("clock") > 0);
-    assert!(rec.count("flight-update") > 0, "departure estimates are updated at pushback");
+    assert!(
+        rec.count("flight-update") > 0,
+        "departure estimates are updated at pushback"
+    );
     assert_eq!(decisions.iter().filter(|d| d.last).count(), 1);
     let total: usize = rec.by_topic.values().map(Vec::len).sum();
     assert_eq!(summary["recorded_messages"], total);

@@ -608,7 +608,11 @@ impl Tracker {
             self.stats.suppressed_after_freeze += 1;
             return;
         }
-        let operation = self.tracks[&icao24].flight.as_ref().expect("announced").operation;
+        let operation = self.tracks[&icao24]
+            .flight
+            .as_ref()
+            .expect("announced")
+            .operation;
         let target_freeze = self.freeze_ms(operation, estimate);
         let f = self
             .tracks

@@ -53,17 +53,18 @@ pub fn replan(
     let ctx = DecisionContext::new(config, airport.clone());
     let mut decisions = Vec::new();
     // Takes the window `step` issues, if any, decides it and feeds the decision back.
-    let mut answer = |horizon: &mut Horizon,
-                      step: &dyn Fn(&mut Horizon) -> Option<crate::bus::messages::PlanningWindow>|
-     -> Result<bool, String> {
-        let Some(w) = step(horizon) else {
-            return Ok(false);
+    let mut answer =
+        |horizon: &mut Horizon,
+         step: &dyn Fn(&mut Horizon) -> Option<crate::bus::messages::PlanningWindow>|
+         -> Result<bool, String> {
+            let Some(w) = step(horizon) else {
+                return Ok(false);
+            };
+            let d = decide(&w, &ctx).map_err(|e| e.to_string())?;
+            horizon.on_decision(&d);
+            decisions.push(d);
+            Ok(true)
         };
-        let d = decide(&w, &ctx).map_err(|e| e.to_string())?;
-        horizon.on_decision(&d);
-        decisions.push(d);
-        Ok(true)
-    };
     let mut bus_time = i64::MIN;
     let mut ended = false;
     for input in inputs {

@@ -17,7 +17,7 @@ use serde::Serialize;
 use crate::airport::Airport;
 use crate::bus::Keys;
 use crate::bus::keys::Topic;
-use crate::bus::messages::{FlightAnnouncement, RecommendedSchedule, Rejected, PlanningWindow};
+use crate::bus::messages::{FlightAnnouncement, PlanningWindow, RecommendedSchedule, Rejected};
 use crate::checker::{Violation, check};
 use crate::config::RosaConfig;
 use crate::decide::{DecisionContext, announced_instance, decide, window_instance};

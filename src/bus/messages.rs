@@ -123,8 +123,9 @@ pub struct WindowFlight {
     pub ready_ms: i64,
     pub target_ms: i64,
     pub due_ms: i64,
-    /// Its target lies inside the minimum lead of this epoch: it cannot be served at its
-    /// target (it is planned at the earliest feasible time after the lead).
+    /// Not advised before, and its target lies inside the minimum lead of this epoch: it
+    /// cannot be served at its target (it is planned at the earliest feasible time after
+    /// the lead).
     pub late: bool,
 }
 

@@ -134,7 +134,11 @@ impl<'a> BusClock<'a> {
             let last = t_ms.div_euclid(self.horizon.replan_ms()) * self.horizon.replan_ms();
             // Every epoch passed, unless the jump is long (then the last one stands for all).
             let step = self.horizon.replan_ms();
-            let first = if (last - next) / step > 64 { last } else { next };
+            let first = if (last - next) / step > 64 {
+                last
+            } else {
+                next
+            };
             let mut k = first;
             while k <= last {
                 self.tick(k, false).await?;

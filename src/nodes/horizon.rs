@@ -17,7 +17,7 @@ use crate::bus::messages::{
 use crate::bus::session::{BusError, publish};
 use crate::bus::{decode, encode};
 use crate::horizon::{Horizon, HorizonStats, Refusal};
-use crate::nodes::{Incoming, Inbox, reject, rejection};
+use crate::nodes::{Inbox, Incoming, reject, rejection};
 
 const NODE: &str = "horizon";
 

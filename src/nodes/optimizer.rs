@@ -7,7 +7,7 @@ use std::sync::Arc;
 use zenoh::Session;
 
 use crate::bus::keys::{Keys, Topic};
-use crate::bus::messages::{ParetoSet, RecommendedSchedule, PlanningWindow};
+use crate::bus::messages::{ParetoSet, PlanningWindow, RecommendedSchedule};
 use crate::bus::session::{BusError, publish};
 use crate::bus::{decode, encode};
 use crate::decide::{DecisionContext, decide};
