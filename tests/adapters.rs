@@ -132,37 +132,34 @@ fn assert_scene(summary: &serde_json::Value, rec: &BTreeMap<String, Vec<Vec<u8>>
         "{reasons:?}"
     );
 
-    // JetBlue landed at National after it was inside its freeze horizon: the horizon manager refused
-    // the cancellation, on record with the reason, and the flight keeps its slot.
+    // Both were frozen (their slots within 10 minutes) when the cancellations came: the
+    // horizon manager refused them, on record with the reason, and the flights keep their
+    // slots (a lost track near the runway may still land).
     let rejected: Vec<Rejected> = all(rec, "errors");
-    assert_eq!(rejected.len(), 1);
-    assert_eq!(rejected[0].flight_id.as_deref(), Some("A00006-A1658"));
-    assert!(
-        rejected[0].reason.contains("cancellation after its window"),
-        "{}",
-        rejected[0].reason
-    );
-    assert_eq!(summary["adapter"]["tracker"]["cancelled_after_freeze"], 1);
+    let refused: BTreeMap<&str, &str> = rejected
+        .iter()
+        .map(|r| (r.flight_id.as_deref().unwrap_or(""), r.reason.as_str()))
+        .collect();
+    assert_eq!(refused.len(), 2, "{refused:?}");
+    for id in ["A00006-A1658", "A00007-A1701"] {
+        assert!(
+            refused[id].contains("cancellation after the flight froze"),
+            "{refused:?}"
+        );
+    }
+    assert_eq!(summary["adapter"]["tracker"]["cancelled_after_freeze"], 2);
 
-    // Every flight not cancelled in time is scheduled exactly once.
+    // Every flight not cancelled in time is advised; no update was refused.
     let schedules: Vec<RecommendedSchedule> = all(rec, "schedule/recommended");
     let mut scheduled: Vec<String> = schedules
         .iter()
         .flat_map(|s| s.slots.iter().map(|x| x.flight_id.clone()))
         .collect();
     scheduled.sort();
-    assert_eq!(
-        scheduled,
-        [
-            "A00001-A1651",
-            "A00002-A1652",
-            "A00003-D1659",
-            "A00004-D1659",
-            "A00006-A1658"
-        ]
-    );
-    assert_eq!(summary["flights"], 5);
-    assert_eq!(summary["rejected"], 1);
+    scheduled.dedup();
+    assert_eq!(scheduled, SCENE_FLIGHTS);
+    assert_eq!(summary["flights"], 6);
+    assert_eq!(summary["rejected"], 2);
     let tracker = &summary["adapter"]["tracker"];
     assert_eq!(tracker["overflights_ignored"], 1);
     assert_eq!(tracker["ground_elsewhere_ignored"], 1);

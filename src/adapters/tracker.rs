@@ -11,9 +11,9 @@
 //!   taxi). A track that landed less than `turnaround_s` ago is not a departure.
 //! - **Update** when an estimate moves by more than `update_threshold_s`; **cancellation**
 //!   when a track is lost for `lost_timeout_s`, or an arrival lands elsewhere or leaves the
-//!   terminal area. Updates are not sent once the flight is inside its freeze horizon
-//!   (estimated from its target: the horizon would refuse them; counted); cancellations
-//!   are, so the refusal is on record.
+//!   terminal area. Updates are not sent once the horizon may have frozen the flight (its
+//!   ready time less the freeze horizon: the horizon would refuse them; counted);
+//!   cancellations are, so the refusal is on record.
 //!
 //! Everything runs on the feed's clock: the same lines give the same flights.
 
@@ -284,9 +284,10 @@ impl Tracker {
         }
     }
 
-    /// When the horizon freezes a flight with this target (its slot is near its target).
-    fn freeze_ms(&self, operation: Operation, target_ms: i64) -> i64 {
-        target_ms - self.horizon.freeze_s.ms(operation.into())
+    /// The earliest the horizon can freeze a flight: its slot is never before its ready time,
+    /// and it freezes `freeze_s` before its slot.
+    fn freeze_ms(&self, operation: Operation, entry: i64, target_ms: i64) -> i64 {
+        self.ready_ms(operation, entry, target_ms) - self.horizon.freeze_s.ms(operation.into())
     }
 
     /// The earliest runway time, derived as for generated traffic: an arrival flying the
@@ -337,7 +338,7 @@ impl Tracker {
             due_ms: None,
             source: self.source.clone(),
         }));
-        let freeze_ms = self.freeze_ms(operation, target);
+        let freeze_ms = self.freeze_ms(operation, entry, target);
         self.tracks.get_mut(&icao24).expect("tracked").flight = Some(Announced {
             flight_id,
             operation,
@@ -608,12 +609,11 @@ impl Tracker {
             self.stats.suppressed_after_freeze += 1;
             return;
         }
-        let operation = self.tracks[&icao24]
-            .flight
-            .as_ref()
-            .expect("announced")
-            .operation;
-        let target_freeze = self.freeze_ms(operation, estimate);
+        let (operation, entry) = {
+            let f = self.tracks[&icao24].flight.as_ref().expect("announced");
+            (f.operation, f.system_arrival_ms)
+        };
+        let target_freeze = self.freeze_ms(operation, entry, estimate);
         let f = self
             .tracks
             .get_mut(&icao24)
