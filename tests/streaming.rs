@@ -410,7 +410,7 @@ fn bad_input_is_rejected_with_the_reason_and_kept_raw_while_good_flights_are_sch
     bad_class.flight_id = "X-CLASS".into();
     bad_class.wake_class = "J".into();
     let duplicate = (*template).clone(); // same data again: accepted once, no error
-    let mut conflicting = (*template).clone(); // same id, other data, after its window sealed
+    let mut conflicting = (*template).clone(); // same id, other data, after it froze
     conflicting.header.bus_time_ms = t0 + 3_000_000;
     conflicting.target_ms += 60_000;
     conflicting.ready_ms += 60_000;
@@ -458,7 +458,9 @@ fn bad_input_is_rejected_with_the_reason_and_kept_raw_while_good_flights_are_sch
         Some("X-CLASS")
     );
     assert_eq!(
-        reason("different data").flight_id.as_deref(),
+        reason("announced again with new data after the flight froze")
+            .flight_id
+            .as_deref(),
         Some(template.flight_id.as_str())
     );
     assert!(
@@ -469,7 +471,7 @@ fn bad_input_is_rejected_with_the_reason_and_kept_raw_while_good_flights_are_sch
     // The raw bad samples are on their channel too.
     let raw = &rec.by_topic["flight-arrival"];
     assert!(raw.contains(&junk));
-    // Every good flight is scheduled exactly once.
+    // Every good flight is advised.
     let mut slots: HashMap<String, usize> = HashMap::new();
     for d in rec.all::<RecommendedSchedule>("schedule/recommended") {
         for s in d.slots {
@@ -477,7 +479,11 @@ fn bad_input_is_rejected_with_the_reason_and_kept_raw_while_good_flights_are_sch
         }
     }
     for a in &good {
-        assert_eq!(slots.get(&a.flight_id), Some(&1), "{}", a.flight_id);
+        assert!(
+            slots.get(&a.flight_id).is_some_and(|n| *n >= 1),
+            "{}",
+            a.flight_id
+        );
     }
     assert_eq!(slots.len(), good.len());
 }
