@@ -14,7 +14,7 @@ use crate::bus::messages::{
 };
 use crate::checker::check;
 use crate::config::RosaConfig;
-use crate::model::{Flight, FrozenOp, Instance, Runway, Schedule, Slot};
+use crate::model::{Flight, FrozenOp, Instance, Runway, Schedule};
 use crate::objectives::Objectives;
 use crate::optimizer::SearchBudget;
 use crate::sim::model::SimLaws;
@@ -209,23 +209,7 @@ fn warm_start(w: &PlanningWindow, instance: &Instance, greedy: &Schedule) -> Opt
             None => (flight, fallback.runway, fallback.time_s),
         });
     }
-    keyed.sort_by(|a, b| a.2.total_cmp(&b.2).then(a.0.cmp(&b.0)));
-    let mut next_position = vec![0usize; instance.runways.len()];
-    let mut slots: Vec<Slot> = keyed
-        .into_iter()
-        .map(|(flight, runway, time_s)| {
-            let position = next_position[runway];
-            next_position[runway] += 1;
-            Slot {
-                flight,
-                runway,
-                position,
-                time_s,
-            }
-        })
-        .collect();
-    slots.sort_by_key(|s| s.flight);
-    Some(Schedule { slots })
+    Some(Schedule::from_timed(instance.runways.len(), &keyed))
 }
 
 /// The largest move (seconds) of a previously advised flight between its previous slot and

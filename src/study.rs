@@ -15,7 +15,7 @@ use serde::Serialize;
 use crate::airport::Airport;
 use crate::checker::check;
 use crate::config::RosaConfig;
-use crate::model::{FrozenOp, Instance, Schedule, Slot};
+use crate::model::{FrozenOp, Instance, Schedule};
 use crate::optimizer::{ParetoPoint, SearchBudget};
 use crate::sim::metrics::{METRICS, Summary, summarise};
 use crate::sim::model::SimLaws;
@@ -233,24 +233,7 @@ fn block(
 
 /// The joined day's schedule from the committed operations (positions by start time).
 fn joined_schedule(day: &Instance, committed: &[(usize, usize, f64)]) -> Schedule {
-    let mut by_time: Vec<(usize, usize, f64)> = committed.to_vec();
-    by_time.sort_by(|a, b| a.2.total_cmp(&b.2).then(a.0.cmp(&b.0)));
-    let mut next = vec![0usize; day.runways.len()];
-    let mut slots: Vec<Slot> = by_time
-        .into_iter()
-        .map(|(flight, runway, time_s)| {
-            let position = next[runway];
-            next[runway] += 1;
-            Slot {
-                flight,
-                runway,
-                position,
-                time_s,
-            }
-        })
-        .collect();
-    slots.sort_by_key(|s| s.flight);
-    Schedule { slots }
+    Schedule::from_timed(day.runways.len(), committed)
 }
 
 /// Solves `flights` of `day` with `request`, behind `committed`, and commits the result.

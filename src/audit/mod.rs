@@ -227,11 +227,8 @@ pub fn final_schedule(
             last.insert(s.flight_id.as_str(), s);
         }
     }
-    let mut all: Vec<&crate::bus::messages::SlotSpec> = last.into_values().collect();
-    all.sort_by(|a, b| a.time_ms.cmp(&b.time_ms).then(a.runway.cmp(&b.runway)));
-    let mut slots = Vec::new();
-    let mut position: HashMap<usize, usize> = HashMap::new();
-    for s in all {
+    let mut timed = Vec::with_capacity(last.len());
+    for s in last.into_values() {
         let (Some(flight), Some(runway)) = (
             instance.flight_index(&s.flight_id),
             instance.runway_index(&s.runway),
@@ -241,17 +238,9 @@ pub fn final_schedule(
                 s.flight_id, s.runway
             ));
         };
-        let p = position.entry(runway).or_default();
-        slots.push(Slot {
-            flight,
-            runway,
-            position: *p,
-            time_s: (s.time_ms - origin_ms) as f64 / 1000.0,
-        });
-        *p += 1;
+        timed.push((flight, runway, (s.time_ms - origin_ms) as f64 / 1000.0));
     }
-    slots.sort_by_key(|s| s.flight);
-    Ok(Schedule { slots })
+    Ok(Schedule::from_timed(instance.runways.len(), &timed))
 }
 
 /// The checker on one decision against its window; due-time misses the decision reported

@@ -22,6 +22,29 @@ pub struct Schedule {
 }
 
 impl Schedule {
+    /// A schedule from (flight, runway, start) triples: positions on each runway by start
+    /// time (ties by flight index); slots in flight order.
+    pub fn from_timed(runways: usize, timed: &[(usize, usize, Seconds)]) -> Schedule {
+        let mut by_time = timed.to_vec();
+        by_time.sort_by(|a, b| a.2.total_cmp(&b.2).then(a.0.cmp(&b.0)));
+        let mut next = vec![0usize; runways];
+        let mut slots: Vec<Slot> = by_time
+            .into_iter()
+            .map(|(flight, runway, time_s)| {
+                let position = next[runway];
+                next[runway] += 1;
+                Slot {
+                    flight,
+                    runway,
+                    position,
+                    time_s,
+                }
+            })
+            .collect();
+        slots.sort_by_key(|s| s.flight);
+        Schedule { slots }
+    }
+
     /// The flights of each runway in position order.
     pub fn sequences(&self, runways: usize) -> Vec<Vec<usize>> {
         let mut per_runway: Vec<Vec<&Slot>> = vec![Vec::new(); runways];
