@@ -5,7 +5,7 @@
 //! often advised slots moved; whether a frozen slot ever changed; and which flights could
 //! not be served in time, with the reason. `rosa run` and `rosa audit` both report it.
 
-use std::collections::HashMap;
+use std::collections::{HashMap, HashSet};
 
 use serde::Serialize;
 
@@ -50,7 +50,7 @@ pub struct AdviceReport {
     pub frozen_changes: u64,
     /// Flights that could not be served in time, with the first reason given.
     pub late: Vec<LateFlight>,
-    /// Leads of every judged slot, seconds, for histograms.
+    /// Leads of every judged slot, seconds (the audit report's histogram).
     #[serde(skip)]
     pub leads: Vec<f64>,
 }
@@ -86,7 +86,7 @@ pub fn judge(
     let mut last: HashMap<&str, (&str, i64)> = HashMap::new();
     let mut frozen: HashMap<&str, (&str, i64)> = HashMap::new();
     let mut waits = Vec::new();
-    let mut late_seen: HashMap<&str, ()> = HashMap::new();
+    let mut late_seen: HashSet<&str> = HashSet::new();
     for d in ordered {
         let window = by_index.get(&d.window_index);
         if let Some(w) = window {
@@ -137,7 +137,7 @@ pub fn judge(
             last.insert(id, key);
         }
         for l in &d.late {
-            if late_seen.insert(l.flight_id.as_str(), ()).is_none() {
+            if late_seen.insert(l.flight_id.as_str()) {
                 report.late.push(l.clone());
             }
         }

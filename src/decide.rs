@@ -249,10 +249,10 @@ fn late_reasons(w: &PlanningWindow, instance: &Instance, timetable: &Timetable) 
                 flight_id: f.flight_id.clone(),
                 reason: format!(
                     "its target {} is {:.0} s after the recommendation, inside the minimum lead of {:.0} s: planned from {}",
-                    crate::nodes::run::format_utc(f.target_ms),
+                    crate::utc::format_utc(f.target_ms),
                     (f.target_ms - w.start_ms) as f64 / 1000.0,
                     w.min_lead.of(f.operation) as f64 / 1000.0,
-                    crate::nodes::run::format_utc(earliest)
+                    crate::utc::format_utc(earliest)
                 ),
             });
         }

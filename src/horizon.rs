@@ -692,9 +692,9 @@ impl Horizon {
             id,
             format!(
                 "{what} after the flight froze (slot {} on runway {}, bus time {})",
-                crate::nodes::run::format_utc(p.time_ms),
+                crate::utc::format_utc(p.time_ms),
                 p.runway,
-                crate::nodes::run::format_utc(self.now_ms.max(0)),
+                crate::utc::format_utc(self.now_ms.max(0)),
             ),
         ))
     }

@@ -34,3 +34,4 @@ pub mod solve;
 pub mod study;
 pub mod timetable;
 pub mod traffic;
+pub mod utc;

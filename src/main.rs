@@ -904,8 +904,8 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
                 "wrote {} arrivals and {} departures ({} to {}) to {}",
                 summary.arrivals,
                 summary.departures,
-                rosa::nodes::run::format_utc(summary.first_ms),
-                rosa::nodes::run::format_utc(summary.last_ms),
+                rosa::utc::format_utc(summary.first_ms),
+                rosa::utc::format_utc(summary.last_ms),
                 out.display()
             );
             Ok(ExitCode::SUCCESS)

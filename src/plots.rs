@@ -251,6 +251,66 @@ pub fn throughput_chart(
     finish(&mut chart, &root)
 }
 
+/// How often values fall in each bin of `bin_width` (from the bin holding the smallest), as
+/// bars; a dashed line marks `mark` (e.g. the minimum lead).
+pub fn histogram_chart(
+    path: &Path,
+    title: &str,
+    x_desc: &str,
+    values: &[f64],
+    bin_width: f64,
+    mark: Option<f64>,
+) -> PlotResult<()> {
+    let lo = values.iter().copied().fold(f64::INFINITY, f64::min);
+    let hi = values.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let (lo, hi) = if lo.is_finite() {
+        ((lo / bin_width).floor() * bin_width, hi)
+    } else {
+        (0.0, bin_width)
+    };
+    let bins = (((hi - lo) / bin_width).floor() as usize + 1).max(1);
+    let mut counts = vec![0usize; bins];
+    for v in values {
+        counts[(((v - lo) / bin_width) as usize).min(bins - 1)] += 1;
+    }
+    let x0 = mark.map_or(lo, |m| m.min(lo));
+    let x1 = lo + bins as f64 * bin_width;
+    let top = counts.iter().copied().max().unwrap_or(1).max(1) as f64 * 1.1;
+    let root = SVGBackend::new(path, (760, 420)).into_drawing_area();
+    root.fill(&WHITE)?;
+    let mut chart = ChartBuilder::on(&root)
+        .caption(title, ("sans-serif", 18))
+        .margin(15)
+        .x_label_area_size(40)
+        .y_label_area_size(55)
+        .build_cartesian_2d(x0..x1, 0.0..top)?;
+    chart
+        .configure_mesh()
+        .disable_x_mesh()
+        .x_desc(x_desc)
+        .y_desc("count")
+        .draw()?;
+    chart.draw_series(counts.iter().enumerate().map(|(k, &c)| {
+        let x = lo + k as f64 * bin_width;
+        Rectangle::new(
+            [(x, 0.0), (x + bin_width * 0.9, c as f64)],
+            PALETTE[0].filled(),
+        )
+    }))?;
+    if let Some(m) = mark {
+        chart
+            .draw_series(DashedLineSeries::new(
+                vec![(m, 0.0), (m, top)],
+                6,
+                4,
+                PALETTE[1].stroke_width(2),
+            ))?
+            .label("minimum lead")
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], PALETTE[1]));
+    }
+    finish(&mut chart, &root)
+}
+
 /// Writes every plot of the study into `dir` (created if missing); returns the files.
 pub fn study_plots(study: &Study, dir: &Path) -> PlotResult<Vec<PathBuf>> {
     std::fs::create_dir_all(dir)?;

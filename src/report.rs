@@ -635,7 +635,7 @@ pub fn advice_rows(out: &mut String, a: &crate::advice::AdviceReport) {
 }
 
 pub fn run_table(s: &crate::nodes::run::RunSummary) -> String {
-    let time = |ms: Option<i64>| ms.map_or("—".to_string(), crate::nodes::run::format_utc);
+    let time = |ms: Option<i64>| ms.map_or("—".to_string(), crate::utc::format_utc);
     let budget = match (s.budget.evaluations, s.budget.wall_ms) {
         (Some(e), _) => format!("{e} evaluations per window (reproducible)"),
         (None, Some(ms)) => format!("{ms} ms per window (wall clock)"),

@@ -93,6 +93,14 @@ fn info_and_audit_agree_with_the_recording_and_every_decision_is_reproduced() {
     assert_eq!(r["identical"], c.decisions.len(), "{r}");
     assert_eq!(r["config_digest_recorded"][0], r["config_digest_now"]);
     assert_eq!(a["redecided_identical"], a["redecided_total"]);
+    // The advice, judged from the recorded messages: in time, frozen slots unmoved.
+    let advice = &a["advice"];
+    assert_eq!(advice["flights_announced"], c.announcements.len());
+    assert_eq!(advice["never_advised"], 0);
+    assert_eq!(advice["planned_before_decision"], 0);
+    assert_eq!(advice["below_min_lead"], 0);
+    assert_eq!(advice["frozen_changes"], 0);
+    assert!(advice["judged_slots"].as_u64().unwrap() >= c.announcements.len() as u64);
     for who in ["rosa", "fcfs"] {
         assert!(a["kpis"][who]["makespan_s"].is_number());
         assert!(a["kpis"][who]["avg_landing_delay_s"].is_number());
@@ -171,10 +179,15 @@ fn the_html_report_renders_with_every_plot() {
         "Delay over the day",
         "Arrivals vs departures per hour",
         "Runway Gantt chart",
+        "Advice lead times",
     ] {
         assert!(html.contains(title), "missing {title}");
     }
-    assert_eq!(html.matches("<svg").count(), 4, "the plots are inline");
+    assert_eq!(html.matches("<svg").count(), 5, "the plots are inline");
+    assert!(
+        html.contains("id=\"advice\">0 of "),
+        "no slot planned before its advice"
+    );
     assert!(html.contains("id=\"violations\">0 violation(s)"));
     let Some(browser) = chromium() else {
         eprintln!("skipping the rendering: no chromium");

@@ -135,6 +135,6 @@ fn rfc3339_ms(t: &str) -> Result<i64, LineError> {
     {
         return Err(bad());
     }
-    let days = crate::day::days_from_civil(y, m, dd);
+    let days = crate::utc::days_from_civil(y, m, dd);
     Ok((days * 86_400 + h * 3600 + mi * 60) * 1000 + (s * 1000.0).round() as i64)
 }

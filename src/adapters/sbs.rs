@@ -136,7 +136,7 @@ fn time_ms(date: &str, time: &str, utc_offset_min: i32) -> Result<i64, LineError
         .ok()
         .filter(|s: &f64| (0.0..61.0).contains(s))
         .ok_or_else(bad_time)?;
-    let days = crate::day::days_from_civil(y, m, dd);
+    let days = crate::utc::days_from_civil(y, m, dd);
     let local_ms =
         ((days * 86_400 + h * 3600 + mi * 60) * 1000) + (seconds * 1000.0).round() as i64;
     Ok(local_ms - utc_offset_min as i64 * 60_000)
@@ -147,7 +147,7 @@ pub fn format(o: &Observation, transmission: u8, utc_offset_min: i32) -> String 
     let local = o.time_ms + utc_offset_min as i64 * 60_000;
     let secs = local.div_euclid(1000);
     let (days, rem) = (secs.div_euclid(86_400), secs.rem_euclid(86_400));
-    let (y, m, d) = crate::day::civil_from_days(days);
+    let (y, m, d) = crate::utc::civil_from_days(days);
     let date = format!("{y:04}/{m:02}/{d:02}");
     let time = format!(
         "{:02}:{:02}:{:02}.{:03}",

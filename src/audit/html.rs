@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 
 use crate::audit::{AuditReport, Contents};
 use crate::model::{Instance, Operation, Schedule};
-use crate::plots::{Bar, fronts_chart, gantt_chart, line_chart, throughput_chart};
+use crate::plots::{Bar, fronts_chart, gantt_chart, histogram_chart, line_chart, throughput_chart};
 
 fn esc(s: &str) -> String {
     s.replace('&', "&amp;")
@@ -44,6 +44,23 @@ pub fn write_report(
         &fronts,
     )?;
     plots.push(("Pareto fronts per window", path));
+    // Lead of every first or changed slot: how long before the slot the advice came.
+    let min_lead = contents
+        .windows
+        .iter()
+        .map(|w| w.min_lead.arrival_ms.min(w.min_lead.departure_ms))
+        .min()
+        .map(|ms| ms as f64 / 1000.0);
+    let path = dir.join("lead.svg");
+    histogram_chart(
+        &path,
+        "Advice lead: slot time − recommendation time (first and changed slots)",
+        "lead, s (30-second bins)",
+        &report.advice.leads,
+        30.0,
+        min_lead,
+    )?;
+    plots.push(("Advice lead times", path));
     if let Some(k) = &report.kpis {
         let series: Vec<(String, Vec<(f64, f64)>)> = k
             .iter()
@@ -104,6 +121,33 @@ pub fn write_report(
         report.missed_deadlines,
         report.undecided_windows
     );
+    let a = &report.advice;
+    let v = |x: Option<f64>| x.map_or("—".to_string(), |x| format!("{x:.0}"));
+    html += &format!(
+        "<h2>Advice in time</h2><p id=\"advice\">{} of {} judged slots planned before their recommendation ({} below the minimum lead) · lead p5 / p50 / p95 {} / {} / {} s · wait for first advice p50 / p95 / max {} / {} / {} s · {} revisions ({} over 1 min) · {} frozen slots changed · {} of {} announced flights never advised · {} late</p>\n",
+        a.planned_before_decision,
+        a.judged_slots,
+        a.below_min_lead,
+        v(a.lead_s.p5),
+        v(a.lead_s.p50),
+        v(a.lead_s.p95),
+        v(a.first_advice_wait_s.p50),
+        v(a.first_advice_wait_s.p95),
+        v(a.first_advice_wait_s.max),
+        a.revisions,
+        a.revisions_over_60_s,
+        a.frozen_changes,
+        a.never_advised,
+        a.flights_announced,
+        a.late.len()
+    );
+    if !a.late.is_empty() {
+        html += "<ul>";
+        for l in &a.late {
+            html += &format!("<li>{}: {}</li>", esc(&l.flight_id), esc(&l.reason));
+        }
+        html += "</ul>\n";
+    }
     if let Some(v) = report.separation_violations {
         let class = if v > 0 { " class=\"bad\"" } else { "" };
         html += &format!(

@@ -318,7 +318,7 @@ fn kpis(
         metrics,
         throughput_per_hour: hours
             .into_iter()
-            .map(|(h, (a, d))| (crate::nodes::run::format_utc(h * 3_600_000), a, d))
+            .map(|(h, (a, d))| (crate::utc::format_utc(h * 3_600_000), a, d))
             .collect(),
     }
 }
@@ -346,7 +346,7 @@ pub fn audit(
             let d = decided.get(&w.index);
             WindowAudit {
                 index: w.index,
-                start_utc: crate::nodes::run::format_utc(w.start_ms),
+                start_utc: crate::utc::format_utc(w.start_ms),
                 flights: w.flights.len(),
                 late_announced: w.flights.iter().filter(|f| f.late).count(),
                 frozen: w.frozen.len(),

@@ -497,18 +497,7 @@ fn summarise(
     }
 }
 
-/// `2026-12-13T07:00:00Z` from epoch milliseconds.
-pub fn format_utc(ms: i64) -> String {
-    let secs = ms.div_euclid(1000);
-    let (days, rem) = (secs.div_euclid(86_400), secs.rem_euclid(86_400));
-    let (y, m, d) = crate::day::civil_from_days(days);
-    format!(
-        "{y:04}-{m:02}-{d:02}T{:02}:{:02}:{:02}Z",
-        rem / 3600,
-        rem / 60 % 60,
-        rem % 60
-    )
-}
+use crate::utc::format_utc;
 
 /// A file name for a new recording: `runs/20261213T150301Z.mcap`.
 pub fn default_recording(dir: &str) -> PathBuf {
