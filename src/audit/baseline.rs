@@ -1,7 +1,7 @@
 //! The tower without rosa, for the audit's day KPIs: the recorded input played again
 //! through the same re-planning horizon (same epochs, freeze and minimum lead, same
-//! information at each epoch), every window decided by another method — FCFS — offline
-//! and without a bus. Comparing its final slots with rosa's measures what the optimizer
+//! information at each epoch), every window decided by another method — FCFS, without
+//! rosa's stability rule — offline and without a bus. Comparing its final slots with rosa's measures what the optimizer
 //! added, not what full knowledge of the day would have.
 
 use crate::airport::Airport;
@@ -42,6 +42,8 @@ pub fn replan(
 ) -> Result<Vec<RecommendedSchedule>, String> {
     let mut config = config.clone();
     config.horizon.method = method.to_owned();
+    // The tower re-sequences as it learns; rosa's stability rule is part of rosa's advice.
+    config.horizon.stability.max_move_s = f64::INFINITY;
     let budget = config.horizon.budget();
     let (template, classes) = crate::nodes::run::window_template(
         &config,
