@@ -9,7 +9,7 @@ use std::time::Instant;
 
 use crate::airport::Airport;
 use crate::bus::messages::{
-    Header, LateFlight, ObjectivesSpec, ParetoSpec, PlanningWindow, Provenance,
+    FrozenSlot, Header, LateFlight, ObjectivesSpec, ParetoSpec, PlanningWindow, Provenance,
     RecommendedSchedule, SlotSpec, SolverStats,
 };
 use crate::checker::check;
@@ -19,7 +19,7 @@ use crate::objectives::Objectives;
 use crate::optimizer::SearchBudget;
 use crate::sim::model::SimLaws;
 use crate::solve::{Method, Objective, Request, solve};
-use crate::timetable::Timetable;
+use crate::timetable::{Timetable, TimingPolicy};
 
 /// What every decision needs besides the window.
 pub struct DecisionContext {
@@ -239,6 +239,67 @@ fn moves(w: &PlanningWindow, instance: &Instance, schedule: &Schedule) -> (f64, 
     (largest, moved)
 }
 
+/// The previous advice held: every advised flight at exactly its previous slot (as a fixed
+/// operation), the flights new to the plan placed around them by the greedy rule. None when
+/// that plan does not pass the checker whole (an advised slot no longer fits, or a flight
+/// would miss its due time).
+fn held_plan(
+    w: &PlanningWindow,
+    instance: &Instance,
+    ctx: &DecisionContext,
+) -> Option<(Timetable, Objectives)> {
+    if w.previous.is_empty() {
+        return None;
+    }
+    let advised = |id: &str| w.previous.iter().find(|p| p.flight_id == id);
+    let mut rest = w.clone();
+    rest.flights.retain(|f| advised(&f.flight_id).is_none());
+    for p in &w.previous {
+        let f = w.flights.iter().find(|f| f.flight_id == p.flight_id)?;
+        rest.frozen.push(FrozenSlot {
+            flight_id: p.flight_id.clone(),
+            operation: p.operation,
+            wake_class: f.wake_class.clone(),
+            runway: p.runway.clone(),
+            time_ms: p.time_ms,
+        });
+    }
+    let around = if rest.flights.is_empty() {
+        None
+    } else {
+        let sub = window_instance(&rest, &ctx.airport).ok()?;
+        let t = crate::heuristics::greedy(&sub, &ctx.config.greedy, TimingPolicy::Earliest);
+        Some((sub, t))
+    };
+    let mut timed = Vec::with_capacity(instance.flights.len());
+    for (flight, f) in instance.flights.iter().enumerate() {
+        let (runway, time_s) = match (advised(&f.id), &around) {
+            (Some(p), _) => (
+                instance.runway_index(&p.runway)?,
+                to_s(p.time_ms, w.start_ms),
+            ),
+            (None, Some((sub, t))) => {
+                let slot = t.schedule.slot_of(sub.flight_index(&f.id)?)?;
+                (slot.runway, slot.time_s)
+            }
+            (None, None) => return None,
+        };
+        timed.push((flight, runway, time_s));
+    }
+    let schedule = Schedule::from_timed(instance.runways.len(), &timed);
+    if !check(instance, &schedule).is_empty() {
+        return None;
+    }
+    let objectives = crate::objectives::evaluate(instance, &schedule);
+    Some((
+        Timetable {
+            schedule,
+            late: Vec::new(),
+        },
+        objectives,
+    ))
+}
+
 /// Why each flight of the decision cannot be served in time.
 fn late_reasons(w: &PlanningWindow, instance: &Instance, timetable: &Timetable) -> Vec<LateFlight> {
     let mut late = Vec::new();
@@ -326,7 +387,7 @@ pub fn decide(
         seed: w.seed,
         budget,
         laws: Some(ctx.laws.clone()),
-        warm: warm.clone(),
+        warm,
     };
     let searched = if instance.flights.is_empty() || !method.searches() {
         None
@@ -354,22 +415,19 @@ pub fn decide(
     // Stability: a plan that moves an advised flight far must earn it, else the previous
     // plan (re-timed, new flights added) stands.
     let stability = &ctx.config.horizon.stability;
-    let kept = warm.and_then(|warm| {
+    let kept = {
         let (largest, _) = moves(w, &instance, &outcome.timetable.schedule);
         if largest <= stability.max_move_s {
-            return None;
+            None
+        } else {
+            held_plan(w, &instance, ctx).filter(|(_, held)| {
+                // Total planned delay the search's plan saves over holding the advice.
+                let n = instance.flights.len() as f64;
+                let gain = (held.mean_delay_s - outcome.objectives.mean_delay_s) * n;
+                gain < stability.min_gain_s
+            })
         }
-        let kept = crate::timetable::timetable_sequences(
-            &instance,
-            &warm.sequences(instance.runways.len()),
-            objective.timing(),
-        )
-        .ok()?;
-        let kept_objectives = crate::objectives::evaluate(&instance, &kept.schedule);
-        let gain = kept_objectives.makespan_s - outcome.objectives.makespan_s;
-        let no_worse_on_due = kept.late.len() <= outcome.timetable.late.len();
-        (gain < stability.min_gain_s && no_worse_on_due).then_some((kept, kept_objectives))
-    });
+    };
     let kept_previous = kept.is_some();
     let (timetable, objectives) = match kept {
         Some((t, o)) => (t, o),

@@ -52,10 +52,12 @@ impl PerOperation {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct StabilityConfig {
-    /// A new plan that moves an advised flight by more than this (seconds) …
+    /// A new plan that moves an advised flight by more than this (seconds; a runway change
+    /// counts as more) …
     pub max_move_s: f64,
-    /// … is published only if it shortens the plan's makespan by at least this much;
-    /// otherwise the previous plan is kept (re-timed, new flights added).
+    /// … is published only if it saves at least this much total planned delay (seconds,
+    /// summed over the window's flights) against holding the advice: every advised flight at
+    /// its previous slot, the new ones placed around them by the greedy rule.
     pub min_gain_s: f64,
 }
 
@@ -63,7 +65,7 @@ impl Default for StabilityConfig {
     fn default() -> Self {
         StabilityConfig {
             max_move_s: 120.0,
-            min_gain_s: 30.0,
+            min_gain_s: 300.0,
         }
     }
 }

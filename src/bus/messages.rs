@@ -287,7 +287,8 @@ pub struct RecommendedSchedule {
     pub late: Vec<LateFlight>,
     /// Flights of the previous recommendation whose runway or time this one changes.
     pub revisions: u32,
-    /// The stability rule kept the previous plan (re-timed) instead of the search's.
+    /// The stability rule held the previous advice (new flights placed around it) instead
+    /// of the search's plan.
     pub kept_previous: bool,
     /// The window was the last one.
     pub last: bool,
