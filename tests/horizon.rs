@@ -293,6 +293,37 @@ fn duplicates_are_idempotent_and_updates_apply_until_freezing() {
 }
 
 #[test]
+fn a_far_move_of_advised_flights_must_save_enough_delay_or_the_advice_is_held() {
+    let (mut h, ctx) = setup();
+    h.epochs_until(T0);
+    h.on_announcement(&arrival("S1", T0, T0 + 15 * MIN))
+        .unwrap();
+    h.on_announcement(&arrival("S2", T0, T0 + 16 * MIN))
+        .unwrap();
+    let mut w = h.epochs_until(T0 + MIN).unwrap();
+    let fresh = decide(&w, &ctx).unwrap();
+    assert!(!fresh.kept_previous);
+    // Say the previous advice had S1 200 s later than the plan now found (S2 unchanged):
+    // moving it back saves 200 s of delay, less than min_gain_s (300): the advice is held.
+    let mut held_slot = slot(&fresh, "S1").clone();
+    held_slot.time_ms += 200_000;
+    w.previous = vec![held_slot.clone(), slot(&fresh, "S2").clone()];
+    let r = decide(&w, &ctx).unwrap();
+    assert!(r.kept_previous);
+    assert_eq!(slot(&r, "S1").time_ms, held_slot.time_ms);
+    assert_eq!(slot(&r, "S2").time_ms, slot(&fresh, "S2").time_ms);
+    assert_eq!(r.revisions, 0);
+    // With a lower bar the better plan goes out, and the move is counted.
+    let mut lax = ctx.config.clone();
+    lax.horizon.stability.min_gain_s = 100.0;
+    let lax = DecisionContext::new(lax, ctx.airport.clone());
+    let r = decide(&w, &lax).unwrap();
+    assert!(!r.kept_previous);
+    assert_eq!(slot(&r, "S1").time_ms, slot(&fresh, "S1").time_ms);
+    assert_eq!(r.revisions, 1);
+}
+
+#[test]
 fn bad_announcements_are_refused_with_the_flight_and_the_reason() {
     let mut h = horizon();
     let mut unknown_class = arrival("C1", T0, T0 + 10 * MIN);
