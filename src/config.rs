@@ -149,6 +149,14 @@ pub struct OptimizerConfig {
     pub move_span: usize,
     /// Constrained position shifting (|shift| ≤ this); absent = off.
     pub max_position_shift: Option<usize>,
+    /// No flight planned later than its FCFS start plus this (seconds, per operation type);
+    /// absent = off. Not a key of `[optimizer]`: the horizon sets it (`horizon.…`).
+    #[serde(skip)]
+    pub max_delay_over_fcfs_s: Option<crate::horizon::PerOperation>,
+    /// Weight of a second of landing delay against one of take-off delay in "mean-delay";
+    /// set by the horizon like the cap.
+    #[serde(skip)]
+    pub arrival_delay_weight: f64,
     /// Replications re-scoring the final Pareto candidates on fresh streams.
     pub final_replications: u64,
     /// Engine parameters for runway schedules (SEDR comes from `[sedr]`).
@@ -164,6 +172,8 @@ impl Default for OptimizerConfig {
             penalty_s: 3600.0,
             move_span: 4,
             max_position_shift: None,
+            max_delay_over_fcfs_s: None,
+            arrival_delay_weight: 1.0,
             final_replications: 20,
             search: crate::search::SearchParams {
                 population: 120,

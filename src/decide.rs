@@ -23,6 +23,7 @@ use crate::timetable::{Timetable, TimingPolicy};
 
 /// What every decision needs besides the window.
 pub struct DecisionContext {
+    /// The configuration, its optimizer with the horizon's planning policy applied.
     pub config: RosaConfig,
     pub airport: Airport,
     pub laws: Arc<SimLaws>,
@@ -30,9 +31,13 @@ pub struct DecisionContext {
 }
 
 impl DecisionContext {
-    pub fn new(config: RosaConfig, airport: Airport) -> DecisionContext {
+    pub fn new(mut config: RosaConfig, airport: Airport) -> DecisionContext {
         let laws = Arc::new(SimLaws::new(&airport));
         let config_digest = config_digest(&config, &airport);
+        // The horizon's planning policy, for the searches of its windows only (the study's
+        // one-window protocol keeps the optimizer as it is).
+        config.optimizer.arrival_delay_weight = config.horizon.arrival_delay_weight;
+        config.optimizer.max_delay_over_fcfs_s = config.horizon.max_delay_over_fcfs_s;
         DecisionContext {
             config,
             airport,
@@ -240,13 +245,14 @@ fn moves(w: &PlanningWindow, instance: &Instance, schedule: &Schedule) -> (f64, 
 }
 
 /// The previous advice held: every advised flight at exactly its previous slot (as a fixed
-/// operation), the flights new to the plan placed around them by the greedy rule. None when
-/// that plan does not pass the checker whole (an advised slot no longer fits, or a flight
-/// would miss its due time).
+/// operation), the flights new to the plan placed around them by the window's method (the
+/// same request; greedy where the search finds nothing). None when that plan does not pass
+/// the checker whole (an advised slot no longer fits, or a flight would miss its due time).
 fn held_plan(
     w: &PlanningWindow,
     instance: &Instance,
     ctx: &DecisionContext,
+    request: &Request,
 ) -> Option<(Timetable, Objectives)> {
     if w.previous.is_empty() {
         return None;
@@ -268,7 +274,14 @@ fn held_plan(
         None
     } else {
         let sub = window_instance(&rest, &ctx.airport).ok()?;
-        let t = crate::heuristics::greedy(&sub, &ctx.config.greedy, TimingPolicy::Earliest);
+        let request = Request {
+            warm: None,
+            ..request.clone()
+        };
+        let t = match solve(&sub, &request, &ctx.config) {
+            Ok(o) if o.feasible() => o.timetable,
+            _ => crate::heuristics::greedy(&sub, &ctx.config.greedy, TimingPolicy::Earliest),
+        };
         Some((sub, t))
     };
     let mut timed = Vec::with_capacity(instance.flights.len());
@@ -420,7 +433,7 @@ pub fn decide(
         if largest <= stability.max_move_s {
             None
         } else {
-            held_plan(w, &instance, ctx).filter(|(_, held)| {
+            held_plan(w, &instance, ctx, &request).filter(|(_, held)| {
                 // Total planned delay the search's plan saves over holding the advice.
                 let n = instance.flights.len() as f64;
                 let gain = (held.mean_delay_s - outcome.objectives.mean_delay_s) * n;

@@ -57,7 +57,7 @@ pub struct StabilityConfig {
     pub max_move_s: f64,
     /// … is published only if it saves at least this much total planned delay (seconds,
     /// summed over the window's flights) against holding the advice: every advised flight at
-    /// its previous slot, the new ones placed around them by the greedy rule.
+    /// its previous slot, the new ones placed around them by the window's method.
     pub min_gain_s: f64,
 }
 
@@ -65,7 +65,7 @@ impl Default for StabilityConfig {
     fn default() -> Self {
         StabilityConfig {
             max_move_s: 120.0,
-            min_gain_s: 300.0,
+            min_gain_s: 0.0,
         }
     }
 }
@@ -83,6 +83,13 @@ pub struct HorizonConfig {
     /// No slot is recommended earlier than its epoch plus this (per operation type).
     pub min_lead_s: PerOperation,
     pub stability: StabilityConfig,
+    /// What the search weighs a second of landing delay at against one of take-off delay:
+    /// an aircraft held in the air burns several times what one waiting at the holding point
+    /// does, and without it the search buys take-off delay with landing delay.
+    pub arrival_delay_weight: f64,
+    /// No flight planned later than the window's FCFS plan has it plus this (per operation
+    /// type; absent = no cap): a re-sequence may not make one flight pay for the others.
+    pub max_delay_over_fcfs_s: Option<PerOperation>,
     /// The airport scenario whose runway configuration is in use.
     pub scenario: u32,
     /// What the optimizer runs: "sbo", "deterministic", "greedy" or "fcfs".
@@ -112,6 +119,11 @@ impl Default for HorizonConfig {
                 departure: 120.0,
             },
             stability: StabilityConfig::default(),
+            arrival_delay_weight: 2.0,
+            max_delay_over_fcfs_s: Some(PerOperation {
+                arrival: 60.0,
+                departure: 30.0,
+            }),
             scenario: 2,
             method: "sbo".into(),
             seed: 1,
@@ -203,6 +215,24 @@ impl HorizonConfig {
         }
         if !(s.min_gain_s.is_finite() && s.min_gain_s >= 0.0) {
             return bad("stability.min_gain_s", "seconds ≥ 0", s.min_gain_s);
+        }
+        if !finite_positive(self.arrival_delay_weight) {
+            return bad(
+                "arrival_delay_weight",
+                "a finite number > 0",
+                self.arrival_delay_weight,
+            );
+        }
+        if let Some(cap) = &self.max_delay_over_fcfs_s {
+            for (name, value) in [("arrival", cap.arrival), ("departure", cap.departure)] {
+                if !(value.is_finite() && value >= 0.0) {
+                    return bad(
+                        &format!("max_delay_over_fcfs_s.{name}"),
+                        "seconds ≥ 0",
+                        value,
+                    );
+                }
+            }
         }
         if !(self.decision_timeout_s.is_finite() && self.decision_timeout_s >= 0.0) {
             return bad(

@@ -83,7 +83,23 @@ fn settings(config: &RosaConfig) -> RunwaySettings {
         throughput: config.optimizer.throughput,
         move_span: config.optimizer.move_span,
         max_position_shift: config.optimizer.max_position_shift,
+        arrival_delay_weight: config.optimizer.arrival_delay_weight,
         penalty_s: config.optimizer.penalty_s,
+    }
+}
+
+/// The problem with `optimizer.max_delay_over_fcfs_s` applied against the FCFS seed.
+fn capped<'a>(
+    problem: RunwayProblem<'a>,
+    seeds: &[Timetable],
+    config: &RosaConfig,
+) -> RunwayProblem<'a> {
+    match config.optimizer.max_delay_over_fcfs_s {
+        Some(cap) => problem.with_delay_cap_over_fcfs(&seeds[FCFS_SEED].schedule, |op| match op {
+            crate::model::Operation::Arrival => cap.arrival,
+            crate::model::Operation::Departure => cap.departure,
+        }),
+        None => problem,
     }
 }
 
@@ -96,6 +112,9 @@ fn engine_budget(budget: SearchBudget) -> Budget {
 
 /// Greedy and FCFS schedules under `policy`, and the warm start's sequences timed under it:
 /// where diversification starts (greedy first).
+/// Where the FCFS schedule is among the seeds.
+const FCFS_SEED: usize = 1;
+
 fn seed_timetables(
     instance: &Instance,
     config: &RosaConfig,
@@ -106,6 +125,7 @@ fn seed_timetables(
         greedy(instance, &config.greedy, policy),
         fcfs(instance, policy),
     ];
+    debug_assert_eq!(FCFS_SEED, 1);
     let timed = warm.and_then(|w| {
         crate::timetable::timetable_sequences(
             instance,
@@ -135,12 +155,16 @@ pub fn deterministic(
     } else {
         Scoring::Deviation
     };
-    let problem = RunwayProblem::new(
-        instance,
-        scoring,
-        policy,
-        settings(config),
-        &seeds.iter().map(|t| &t.schedule).collect::<Vec<_>>(),
+    let problem = capped(
+        RunwayProblem::new(
+            instance,
+            scoring,
+            policy,
+            settings(config),
+            &seeds.iter().map(|t| &t.schedule).collect::<Vec<_>>(),
+        ),
+        &seeds,
+        config,
     );
     let mut params = config.optimizer.search.clone();
     params.sedr = None;
@@ -279,16 +303,20 @@ pub fn sbo(
     let seeds = seed_timetables(instance, config, policy, warm);
     let antithetic = config.simulation.antithetic;
     let per_sample = if antithetic { 2 } else { 1 };
-    let problem = RunwayProblem::new(
-        instance,
-        Scoring::Simulated {
-            laws: laws.clone(),
-            seed: stream_seed(seed, 0x5B0),
-            antithetic,
-        },
-        policy,
-        settings(config),
-        &seeds.iter().map(|t| &t.schedule).collect::<Vec<_>>(),
+    let problem = capped(
+        RunwayProblem::new(
+            instance,
+            Scoring::Simulated {
+                laws: laws.clone(),
+                seed: stream_seed(seed, 0x5B0),
+                antithetic,
+            },
+            policy,
+            settings(config),
+            &seeds.iter().map(|t| &t.schedule).collect::<Vec<_>>(),
+        ),
+        &seeds,
+        config,
     );
     let mut params = config.optimizer.search.clone();
     params.sedr = Some(SedrParams {

@@ -16,6 +16,10 @@ const T0: i64 = 1_781_000_000_000 - 1_781_000_000_000 % (60 * MIN);
 fn setup() -> (Horizon, DecisionContext) {
     let mut config = RosaConfig::default();
     config.horizon.method = "greedy".into();
+    setup_with(config)
+}
+
+fn setup_with(config: RosaConfig) -> (Horizon, DecisionContext) {
     let airport = config.airport("iad", None).unwrap();
     let (template, classes) = rosa::nodes::run::window_template(
         &config,
@@ -295,6 +299,9 @@ fn duplicates_are_idempotent_and_updates_apply_until_freezing() {
 #[test]
 fn a_far_move_of_advised_flights_must_save_enough_delay_or_the_advice_is_held() {
     let (mut h, ctx) = setup();
+    let mut strict = ctx.config.clone();
+    strict.horizon.stability.min_gain_s = 300.0;
+    let strict = DecisionContext::new(strict, ctx.airport.clone());
     h.epochs_until(T0);
     h.on_announcement(&arrival("S1", T0, T0 + 15 * MIN))
         .unwrap();
@@ -308,16 +315,14 @@ fn a_far_move_of_advised_flights_must_save_enough_delay_or_the_advice_is_held() 
     let mut held_slot = slot(&fresh, "S1").clone();
     held_slot.time_ms += 200_000;
     w.previous = vec![held_slot.clone(), slot(&fresh, "S2").clone()];
-    let r = decide(&w, &ctx).unwrap();
+    let r = decide(&w, &strict).unwrap();
     assert!(r.kept_previous);
     assert_eq!(slot(&r, "S1").time_ms, held_slot.time_ms);
     assert_eq!(slot(&r, "S2").time_ms, slot(&fresh, "S2").time_ms);
     assert_eq!(r.revisions, 0);
-    // With a lower bar the better plan goes out, and the move is counted.
-    let mut lax = ctx.config.clone();
-    lax.horizon.stability.min_gain_s = 100.0;
-    let lax = DecisionContext::new(lax, ctx.airport.clone());
-    let r = decide(&w, &lax).unwrap();
+    // With a lower bar (the default, 0 s: a far move must not cost delay) the better plan
+    // goes out, and the move is counted.
+    let r = decide(&w, &ctx).unwrap();
     assert!(!r.kept_previous);
     assert_eq!(slot(&r, "S1").time_ms, slot(&fresh, "S1").time_ms);
     assert_eq!(r.revisions, 1);
@@ -402,6 +407,19 @@ fn horizon_settings_that_cannot_work_exit_naming_the_key() {
         (
             "[horizon]\ndecision_timeout_s = inf\n",
             "horizon.decision_timeout_s",
+        ),
+        (
+            "[horizon]\narrival_delay_weight = 0.0\n",
+            "horizon.arrival_delay_weight",
+        ),
+        (
+            "[horizon]\nmax_delay_over_fcfs_s = { arrival = 60.0, departure = -1.0 }\n",
+            "horizon.max_delay_over_fcfs_s.departure",
+        ),
+        // The planning policy belongs to the horizon, not to the study's optimizer.
+        (
+            "[optimizer]\narrival_delay_weight = 2.0\n",
+            "arrival_delay_weight",
         ),
     ] {
         let e = RosaConfig::from_toml(text, "test.toml")
@@ -510,5 +528,50 @@ fn a_study_job_carries_the_shipped_config_and_airport_exactly() {
     assert_eq!(
         rosa::decide::config_digest(&back.config, &rebuilt),
         job.config_digest
+    );
+}
+
+#[test]
+fn no_flight_is_planned_later_than_the_windows_fcfs_plan_plus_the_cap() {
+    // A bunch of arrivals alternating Heavy and Small: re-sequencing them saves separation
+    // (Small behind Heavy costs most) at the expense of the Smalls.
+    let mut config = RosaConfig::default();
+    config.horizon.method = "sbo".into();
+    let (mut h, ctx) = setup_with(config.clone());
+    let airport = ctx.airport.clone();
+    h.epochs_until(T0);
+    for k in 0..16 {
+        let mut a = arrival(&format!("B{k}"), T0, T0 + 12 * MIN + k * 20_000);
+        a.wake_class = if k % 2 == 0 { "H" } else { "S" }.into();
+        h.on_announcement(&a).unwrap();
+    }
+    let w = h.epochs_until(T0 + MIN).unwrap();
+    let instance = window_instance(&w, &airport).unwrap();
+    let fcfs = rosa::heuristics::fcfs(&instance, rosa::timetable::TimingPolicy::Earliest);
+    // The most any flight is planned after its FCFS slot.
+    let worst_over_fcfs = |r: &RecommendedSchedule| {
+        r.slots
+            .iter()
+            .map(|s| {
+                let f = instance.flight_index(&s.flight_id).unwrap();
+                let own = w.start_ms + (fcfs.schedule.slot_of(f).unwrap().time_s * 1e3) as i64;
+                s.time_ms - own
+            })
+            .max()
+            .unwrap()
+    };
+    let capped = decide(&w, &ctx).unwrap();
+    assert!(!capped.stats.fell_back);
+    assert!(
+        worst_over_fcfs(&capped) <= 60_000,
+        "{}",
+        worst_over_fcfs(&capped)
+    );
+    config.horizon.max_delay_over_fcfs_s = None;
+    let free = decide(&w, &DecisionContext::new(config, airport)).unwrap();
+    assert!(
+        worst_over_fcfs(&free) > 60_000,
+        "{}",
+        worst_over_fcfs(&free)
     );
 }

@@ -331,6 +331,7 @@ fn a_transplant_changes_only_its_own_independent_runway_group() {
         throughput: Throughput::Makespan,
         move_span: 3,
         max_position_shift: None,
+        arrival_delay_weight: 1.0,
         penalty_s: 3600.0,
     };
     let problem = RunwayProblem::new(
@@ -437,7 +438,7 @@ proptest! {
         use rosa::search::{FrequencyMemory, Problem};
         let g = greedy(&instance, &GreedyConfig::default(), TimingPolicy::Earliest);
         let f = fcfs(&instance, TimingPolicy::Earliest);
-        let settings = RunwaySettings { throughput: rosa::problems::runway::Throughput::Makespan, move_span: 3, max_position_shift: None, penalty_s: 3600.0 };
+        let settings = RunwaySettings { throughput: rosa::problems::runway::Throughput::Makespan, move_span: 3, max_position_shift: None, arrival_delay_weight: 1.0, penalty_s: 3600.0 };
         let problem = RunwayProblem::new(&instance, Scoring::Deviation, TimingPolicy::Earliest, settings, &[&g.schedule, &f.schedule]);
         let mut rng = rand::rngs::StdRng::seed_from_u64(seed);
         let memory = FrequencyMemory::default();
@@ -486,13 +487,15 @@ proptest! {
     }
 
     /// The search methods return checker-clean schedules no worse than their seeds on their
-    /// own objective, and never one that breaks a configured position-shift limit.
+    /// own objective, and never one that breaks a configured position-shift limit or starts a
+    /// flight later than FCFS would plus the configured delay cap.
     #[test]
-    fn search_methods_pass_the_checker(instance in instance_strategy(), seed in any::<u64>(), mps in proptest::option::of(1usize..4)) {
+    fn search_methods_pass_the_checker(instance in instance_strategy(), seed in any::<u64>(), mps in proptest::option::of(1usize..4), cap in proptest::option::of((0.0f64..240.0, 0.0f64..240.0))) {
         use rosa::optimizer::SearchBudget;
         use rosa::solve::{Method, Objective, Request, solve};
         let mut config = search_config();
         config.optimizer.max_position_shift = mps;
+        config.optimizer.max_delay_over_fcfs_s = cap.map(|(arrival, departure)| rosa::horizon::PerOperation { arrival, departure });
         let budget = SearchBudget { evaluations: Some(150), wall_ms: None };
         for (method, objective) in [(Method::Deterministic, Objective::Deviation), (Method::Sbo, Objective::Makespan)] {
             let request = Request { method, objective, seed, budget, laws: Some(iad_laws()), warm: None };
@@ -508,8 +511,17 @@ proptest! {
                 let shifts = rosa::objectives::position_shifts(&instance, &outcome.timetable.schedule);
                 prop_assert!(shifts.iter().all(|s| s.unsigned_abs() as usize <= limit), "shift beyond {limit}: {shifts:?}");
             }
+            if let Some((arrival_cap, departure_cap)) = cap {
+                let policy = if method == Method::Sbo { TimingPolicy::Earliest } else { TimingPolicy::NotBeforeTarget };
+                let reference = fcfs(&instance, policy).schedule;
+                for s in &outcome.timetable.schedule.slots {
+                    let own = reference.slot_of(s.flight).unwrap().time_s;
+                    let cap = match instance.flights[s.flight].operation { rosa::model::Operation::Arrival => arrival_cap, rosa::model::Operation::Departure => departure_cap };
+                    prop_assert!(s.time_s <= own + cap + 1e-6, "{} at {} s, FCFS {} s + cap {}", instance.flights[s.flight].id, s.time_s, own, cap);
+                }
+            }
             prop_assert_eq!(search.pareto.iter().filter(|p| p.recommended).count(), 1);
-            if method == Method::Deterministic && mps.is_none() {
+            if method == Method::Deterministic && mps.is_none() && cap.is_none() {
                 let seeds = [greedy(&instance, &config.greedy, TimingPolicy::NotBeforeTarget), fcfs(&instance, TimingPolicy::NotBeforeTarget)];
                 for s in seeds.iter().filter(|s| s.is_feasible()) {
                     let own = rosa::objectives::evaluate(&instance, &s.schedule).total_deviation_s;

@@ -154,6 +154,9 @@ pub struct RunwaySettings {
     pub move_span: usize,
     /// Constrained position shifting: |realised − FCFS position| ≤ this, when set.
     pub max_position_shift: Option<usize>,
+    /// A second of landing delay against a second of take-off delay in the mean-delay
+    /// throughput (airborne holding burns more than a wait at the holding point).
+    pub arrival_delay_weight: f64,
     /// Added to the makespan (and its square to the unfairness or cost) per offending flight
     /// or infeasible replication.
     pub penalty_s: f64,
@@ -177,6 +180,9 @@ pub struct RunwayProblem<'a> {
     /// Preparations timed so far and their total nanoseconds (whether batches are worth
     /// handing to other threads; the results never depend on it).
     prepare_timing: (AtomicU64, AtomicU64),
+    /// Per flight: the latest start the delay cap allows (its FCFS start plus the cap);
+    /// empty when there is no cap.
+    latest_over_fcfs: Vec<f64>,
 }
 
 /// Preparations timed before deciding, and the mean a preparation must take for a batch to
@@ -191,11 +197,13 @@ const PARALLEL_PREPARE_NS: u64 = 80_000;
 pub struct Rejection {
     pub late: usize,
     pub over_shift: usize,
+    /// Flights later than their FCFS start plus `max_delay_over_fcfs_s`.
+    pub over_fcfs: usize,
 }
 
 impl Rejection {
     pub fn count(&self) -> usize {
-        self.late + self.over_shift
+        self.late + self.over_shift + self.over_fcfs
     }
 }
 
@@ -233,6 +241,7 @@ impl<'a> RunwayProblem<'a> {
             .collect();
         let groups = runway_groups(instance, &runways_for);
         RunwayProblem {
+            latest_over_fcfs: Vec::new(),
             instance,
             scoring,
             policy,
@@ -360,7 +369,11 @@ impl<'a> RunwayProblem<'a> {
     pub fn throughput(&self, m: &RepMetrics) -> f64 {
         match self.settings.throughput {
             Throughput::Makespan => m.makespan_s,
-            Throughput::MeanDelay => self.mean_delay(m),
+            Throughput::MeanDelay => {
+                let (a, d) = self.operations;
+                let w = self.settings.arrival_delay_weight;
+                (m.avg_landing_delay_s * a * w + m.avg_takeoff_delay_s * d) / (a * w + d).max(1.0)
+            }
         }
     }
 
@@ -384,6 +397,22 @@ impl<'a> RunwayProblem<'a> {
         }
     }
 
+    /// Rejects every candidate that starts a flight later than in `fcfs` (the instance's
+    /// first-come-first-served schedule) plus `cap_s` of its operation: a re-sequence may
+    /// not buy the window's mean delay with one flight's long wait. FCFS itself passes.
+    pub fn with_delay_cap_over_fcfs(
+        mut self,
+        fcfs: &Schedule,
+        cap_s: impl Fn(crate::model::Operation) -> f64,
+    ) -> Self {
+        self.latest_over_fcfs = vec![f64::INFINITY; self.instance.flights.len()];
+        for s in &fcfs.slots {
+            let operation = self.instance.flights[s.flight].operation;
+            self.latest_over_fcfs[s.flight] = s.time_s + cap_s(operation);
+        }
+        self
+    }
+
     /// Scores a timetable of the instance (from a candidate, or a seed schedule as the
     /// constructive method timed it): its objectives, why it is rejected if it is, and its
     /// simulation model if it is not.
@@ -402,9 +431,20 @@ impl<'a> RunwayProblem<'a> {
                 .filter(|d| d.unsigned_abs() as usize > mps)
                 .count()
         });
+        let over_fcfs = if self.latest_over_fcfs.is_empty() {
+            0
+        } else {
+            timetable
+                .schedule
+                .slots
+                .iter()
+                .filter(|s| s.time_s > self.latest_over_fcfs[s.flight] + 1e-6)
+                .count()
+        };
         let rejection = Rejection {
             late: timetable.late.len(),
             over_shift,
+            over_fcfs,
         };
         let model = match &self.scoring {
             Scoring::Simulated { laws, .. } if rejection.count() == 0 => Some(
