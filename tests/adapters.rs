@@ -12,7 +12,8 @@ use common::{free_port, json, refused, rosa, spawn, stderr};
 use rosa::adapters::{jsonl, sbs};
 use rosa::bus::decode;
 use rosa::bus::messages::{
-    FeedBatch, FlightAnnouncement, FlightCancellation, RecommendedSchedule, Rejected,
+    FeedBatch, FlightAnnouncement, FlightCancellation, FlightUpdate, OperationKind,
+    RecommendedSchedule, Rejected,
 };
 use rosa::recording::RecordingReader;
 
@@ -26,8 +27,8 @@ const DB: &str = "tests/data/aircraft-db.csv";
 const SCENE_FLIGHTS: [&str; 6] = [
     "A00001-A1651",
     "A00002-A1652",
-    "A00003-D1659",
-    "A00004-D1659",
+    "A00003-D1652",
+    "A00004-D1656",
     "A00006-A1658",
     "A00007-A1701",
 ];
@@ -90,13 +91,13 @@ fn assert_scene(summary: &serde_json::Value, rec: &BTreeMap<String, Vec<Vec<u8>>
         .iter()
         .map(|a| (a.flight_id.as_str(), a))
         .collect();
-    assert_eq!(by_id["A00003-D1659"].wake_class, "H", "a B772 is Heavy");
-    assert!(!by_id["A00003-D1659"].wake_class_assumed);
+    assert_eq!(by_id["A00003-D1652"].wake_class, "H", "a B772 is Heavy");
+    assert!(!by_id["A00003-D1652"].wake_class_assumed);
     assert_eq!(by_id["A00001-A1651"].callsign.as_deref(), Some("UAL1234"));
     assert_eq!(by_id["A00001-A1651"].icao_type.as_deref(), Some("B738"));
     // N123AB's type is not known anywhere: the default class, flagged.
-    assert_eq!(by_id["A00004-D1659"].wake_class, "L");
-    assert!(by_id["A00004-D1659"].wake_class_assumed);
+    assert_eq!(by_id["A00004-D1656"].wake_class, "L");
+    assert!(by_id["A00004-D1656"].wake_class_assumed);
 
     // UAL1234 enters the ring 40 NM north-north-west; it lands on 19C or 19L via a gate
     // 5 NM north: about 39 NM of approach at the Large class's nominal speeds.
@@ -110,12 +111,16 @@ fn assert_scene(summary: &serde_json::Value, rec: &BTreeMap<String, Vec<Vec<u8>>
         "UAL1234: entry to landing {lead_s:.0} s, nominal approach {approach_s:.0} s"
     );
     assert!(ual.system_arrival_ms <= ual.ready_ms && ual.ready_ms <= ual.target_ms);
-    // The departure is announced at its holding area: take-off after the roll-out taxi.
-    let aal = by_id["A00003-D1659"];
-    assert_eq!(
-        aal.ready_ms - aal.system_arrival_ms,
-        (airport.holding_to_roll_s() * 1000.0).round() as i64
-    );
+    // The departure is announced when it starts to taxi (the default trigger): its holding
+    // area (system arrival) is still a taxi ahead, take-off the roll-out taxi after that.
+    let aal = by_id["A00003-D1652"];
+    let holding_to_roll_ms = (airport.holding_to_roll_s() * 1000.0).round() as i64;
+    assert_eq!(aal.ready_ms - aal.system_arrival_ms, holding_to_roll_ms);
+    let taxi_ahead_ms = aal.system_arrival_ms - aal.header.bus_time_ms;
+    assert!(taxi_ahead_ms > 60_000, "{taxi_ahead_ms} ms");
+    // Reaching the holding area updates it.
+    let updates: Vec<FlightUpdate> = all(rec, "flight-update");
+    assert!(updates.iter().any(|u| u.flight_id == "A00003-D1652"));
 
     let cancelled: Vec<FlightCancellation> = all(rec, "flight-cancel");
     let reasons: BTreeMap<&str, &str> = cancelled
@@ -191,6 +196,72 @@ fn an_sbs_capture_becomes_scheduled_flights() {
     assert_scene(&summary, &rec);
     assert_raw_recorded(&rec, SCENE_SBS);
     assert_eq!(summary["adapter"]["malformed_lines"], 0);
+}
+
+#[test]
+fn the_holding_area_trigger_announces_departures_later_with_less_lead() {
+    // The shipped config with the other trigger, its airports beside it.
+    let dir = tempfile::tempdir().unwrap();
+    let text = std::fs::read_to_string("config/rosa.toml").unwrap();
+    let changed = text.replace(
+        "departure_trigger = \"taxi-start\"",
+        "departure_trigger = \"holding-area\"",
+    );
+    assert_ne!(text, changed);
+    std::fs::write(dir.path().join("rosa.toml"), changed).unwrap();
+    std::fs::create_dir(dir.path().join("airports")).unwrap();
+    std::fs::copy(
+        "config/airports/iad.toml",
+        dir.path().join("airports/iad.toml"),
+    )
+    .unwrap();
+    let config = dir.path().join("rosa.toml");
+    let mut args = SCENE_ARGS.to_vec();
+    args.extend(["--config", config.to_str().unwrap()]);
+    let (_, late) = run_feed("--sbs", SCENE_SBS, &args);
+    let (_, early) = run_feed("--sbs", SCENE_SBS, &SCENE_ARGS);
+    let airport = rosa::config::RosaConfig::default()
+        .airport("iad", None)
+        .unwrap();
+    let holding_to_roll_ms = (airport.holding_to_roll_s() * 1000.0).round() as i64;
+    // Each departure's first recommendation: how far ahead of its slot it came.
+    let first_leads = |rec: &BTreeMap<String, Vec<Vec<u8>>>| {
+        let departures: Vec<FlightAnnouncement> = all(rec, "flight-arrival");
+        let departures: Vec<&FlightAnnouncement> = departures
+            .iter()
+            .filter(|a| a.operation == OperationKind::Departure)
+            .collect();
+        let schedules: Vec<RecommendedSchedule> = all(rec, "schedule/recommended");
+        departures
+            .iter()
+            .map(|d| {
+                schedules
+                    .iter()
+                    .find_map(|s| {
+                        let slot = s.slots.iter().find(|x| x.flight_id == d.flight_id)?;
+                        Some(slot.time_ms - s.header.bus_time_ms)
+                    })
+                    .unwrap()
+            })
+            .collect::<Vec<i64>>()
+    };
+    let late_announced: Vec<FlightAnnouncement> = all(&late, "flight-arrival");
+    let aal = late_announced
+        .iter()
+        .find(|a| a.flight_id.starts_with("A00003-D"))
+        .unwrap();
+    assert_eq!(
+        aal.flight_id, "A00003-D1659",
+        "announced at the holding area"
+    );
+    assert_eq!(aal.ready_ms - aal.system_arrival_ms, holding_to_roll_ms);
+    assert!(aal.system_arrival_ms - aal.header.bus_time_ms < 60_000);
+    let (late_leads, early_leads) = (first_leads(&late), first_leads(&early));
+    assert_eq!((late_leads.len(), early_leads.len()), (2, 2));
+    assert!(
+        late_leads.iter().max() < early_leads.iter().min(),
+        "holding area {late_leads:?}, taxi start {early_leads:?}"
+    );
 }
 
 #[test]

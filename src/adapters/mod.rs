@@ -86,7 +86,8 @@ impl FeedFormat {
     }
 }
 
-/// When a departure is announced.
+/// When a departure is announced. Taxi start is the default: on the test captures it gives
+/// the first advice 273 and 372 s ahead where the holding area gives 120 s (the minimum lead).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum DepartureTrigger {
@@ -132,7 +133,7 @@ impl Default for AdapterConfig {
             aircraft_db: String::new(),
             update_threshold_s: 30.0,
             lost_timeout_s: 120.0,
-            departure_trigger: DepartureTrigger::HoldingArea,
+            departure_trigger: DepartureTrigger::TaxiStart,
             taxi_start_kts: 5.0,
             max_taxi_kts: 40.0,
             turnaround_s: 1200.0,
