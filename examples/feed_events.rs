@@ -16,7 +16,8 @@ fn main() -> anyhow::Result<()> {
     };
     let config = rosa::config::RosaConfig::discover()?;
     let airport = config.airport(&config.traffic.airport, None)?;
-    let mut tracker = Tracker::new(&config, &airport, db, "example").map_err(anyhow::Error::msg)?;
+    let mut tracker = Tracker::new(config.adapter_settings(), &airport, db, "example")
+        .map_err(anyhow::Error::msg)?;
     let mut events = Vec::new();
     for (i, line) in std::fs::read_to_string(&args[1])?.lines().enumerate() {
         match format.parse(line, offset) {

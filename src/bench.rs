@@ -4,12 +4,13 @@
 //! the data directory's README table (`| airlandN | planes | 1 runway | 2 runways | … |`), so
 //! nothing here is hard-coded.
 
-use serde::{Deserialize, Serialize};
+use serde::Serialize;
 use std::path::Path;
 
 use crate::config::RosaConfig;
 use crate::io::{Format, LoadError, load_instance};
 use crate::solve::{Method, Objective, Request, solve};
+pub use crate::study::{SeedOutcome, seed_outcome};
 
 #[derive(Debug, Clone, Serialize)]
 pub struct MethodResult {
@@ -410,65 +411,6 @@ pub struct StudyBenchRow {
     pub floor: Option<f64>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub floor_vs_fcfs_pct: Option<f64>,
-}
-
-/// What one (scenario, seed) study contributes to the bench table: computed here or by a
-/// study worker on the bus (`nodes::study`), and the same bit for bit under an evaluation
-/// budget.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct SeedOutcome {
-    pub scenario: u32,
-    pub seed: u64,
-    /// Per `TABLE_METRICS` entry and then compute seconds per window: the mean of
-    /// `[fcfs, deterministic, sbo]` (NaN where a method lacks the metric).
-    pub values: Vec<[f64; 3]>,
-    /// Per `TABLE_METRICS` entry: the floor, where the metric has one.
-    pub floors: Vec<Option<f64>>,
-    /// Per `TABLE_METRICS` entry: SbO − FCFS and SbO − deterministic as `[mean, ci95]`.
-    pub differences: Vec<[[f64; 2]; 2]>,
-}
-
-/// One seed of one scenario: the study run and reduced to what the bench table needs.
-pub fn seed_outcome(
-    config: &RosaConfig,
-    airport: &crate::airport::Airport,
-    scenario: u32,
-    seed: u64,
-    replications: u64,
-    budget: crate::optimizer::SearchBudget,
-) -> Result<SeedOutcome, crate::study::StudyError> {
-    use crate::study::{METHODS, StudyParams, TABLE_METRICS, run_study};
-    let params = StudyParams {
-        scenario,
-        seed,
-        replications,
-        budget,
-        window_s: config.traffic.window_s,
-    };
-    let study = run_study(config, airport, &params)?;
-    debug_assert_eq!(METHODS.len(), 3);
-    let (fcfs, det, sbo) = (&study.methods[0], &study.methods[1], &study.methods[2]);
-    let per_method =
-        |read: &dyn Fn(&crate::study::MethodResult) -> f64| [read(fcfs), read(det), read(sbo)];
-    let mut values: Vec<[f64; 3]> = TABLE_METRICS
-        .iter()
-        .map(|metric| per_method(&|m| m.summary(metric).map_or(f64::NAN, |s| s.mean)))
-        .collect();
-    values.push(per_method(&|m| m.compute_s_per_window()));
-    let pair = |base, metric: &str| {
-        sbo.difference(base, metric)
-            .map_or([f64::NAN; 2], |d| [d.mean, d.ci95])
-    };
-    Ok(SeedOutcome {
-        scenario,
-        seed,
-        values,
-        floors: TABLE_METRICS.iter().map(|m| study.floor(m)).collect(),
-        differences: TABLE_METRICS
-            .iter()
-            .map(|m| [pair(fcfs, m), pair(det, m)])
-            .collect(),
-    })
 }
 
 /// Runs the study for each scenario and seeds `1..=seeds`, here; `on_seed` sees each

@@ -1,115 +1,20 @@
-//! rosa's own settings (`config/rosa.toml`): scheduling limits, the greedy rule's parameters
-//! and the synthetic-traffic generator. Unknown keys are errors; missing keys take defaults.
+//! rosa's settings (`config/rosa.toml`): the core's sections (`settings::CoreConfig`) and
+//! the streaming system's — the horizon, the bus, the day generator, `rosa run` and the
+//! adapters, each section owned by its feature. Unknown keys are errors; missing keys take
+//! defaults; the file's layout is flat (one table per section).
 
 use serde::{Deserialize, Serialize};
+use std::ops::{Deref, DerefMut};
 use std::path::{Path, PathBuf};
 
-use crate::airport::{Airport, ConfigError};
+use crate::airport::ConfigError;
+pub use crate::settings::{
+    CoreConfig, DEFAULT_IAD_TOML, DueTerm, FcfsTiming, GreedyConfig, InvalidKey, OptimizerConfig,
+    PerOperation, SchedulingConfig, SedrConfig, SimulationConfig, StudyConfig, TrafficConfig,
+};
 
 /// The defaults shipped in `config/rosa.toml`, compiled in so the binary works anywhere.
 pub const DEFAULT_ROSA_TOML: &str = include_str!("../config/rosa.toml");
-/// The shipped IAD airport file, compiled in as the fallback for `airport = "iad"`.
-pub const DEFAULT_IAD_TOML: &str = include_str!("../config/airports/iad.toml");
-
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct SchedulingConfig {
-    pub max_delay_s: f64,
-}
-
-impl Default for SchedulingConfig {
-    fn default() -> Self {
-        SchedulingConfig { max_delay_s: 600.0 }
-    }
-}
-
-/// Which time plays d_j in the greedy rule's due-date term.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum DueTerm {
-    Target,
-    Due,
-}
-
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct GreedyConfig {
-    pub k1: f64,
-    pub k2: f64,
-    pub k3: f64,
-    pub due_term: DueTerm,
-}
-
-impl Default for GreedyConfig {
-    fn default() -> Self {
-        GreedyConfig {
-            k1: 2.0,
-            k2: 0.75,
-            k3: 1.7,
-            due_term: DueTerm::Target,
-        }
-    }
-}
-
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct TrafficConfig {
-    pub airport: String,
-    pub period_s: f64,
-    pub margin_s: f64,
-    pub window_s: f64,
-    pub arrival_max_speedup: f64,
-    pub departure_ready_margin_s: f64,
-}
-
-impl Default for TrafficConfig {
-    fn default() -> Self {
-        TrafficConfig {
-            airport: "iad".into(),
-            period_s: 3600.0,
-            margin_s: 1800.0,
-            window_s: 1200.0,
-            arrival_max_speedup: 0.10,
-            departure_ready_margin_s: 120.0,
-        }
-    }
-}
-
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct SimulationConfig {
-    pub replications: u64,
-    pub seed: u64,
-    pub antithetic: bool,
-}
-
-impl Default for SimulationConfig {
-    fn default() -> Self {
-        SimulationConfig {
-            replications: 50,
-            seed: 1,
-            antithetic: true,
-        }
-    }
-}
-
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct SedrConfig {
-    pub t_min: u64,
-    pub cap: u64,
-    pub threshold: f64,
-}
-
-impl Default for SedrConfig {
-    fn default() -> Self {
-        SedrConfig {
-            t_min: 10,
-            cap: 50,
-            threshold: 0.05,
-        }
-    }
-}
 
 /// `rosa run` and the recorder.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -133,93 +38,97 @@ impl Default for RunConfig {
     }
 }
 
-/// The search-based runway methods (`--method deterministic|sbo`).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct OptimizerConfig {
-    /// SbO's first objective: "makespan" (SPEC §1) or "mean-delay".
-    pub throughput: crate::problems::runway::Throughput,
-    /// Wall-clock budget per window when no evaluation budget is given.
-    pub budget_ms: u64,
-    /// Weights of the normalised (makespan, unfairness) choosing the recommended schedule.
-    pub recommend_weights: [f64; 2],
-    /// Penalty per offending flight or infeasible replication (seconds on the makespan).
-    pub penalty_s: f64,
-    /// How many positions of its runway's sequence a move takes a flight at most.
-    pub move_span: usize,
-    /// Constrained position shifting (|shift| ≤ this); absent = off.
-    pub max_position_shift: Option<usize>,
-    /// No flight planned later than its FCFS start plus this (seconds, per operation type);
-    /// absent = off. Not a key of `[optimizer]`: the horizon sets it (`horizon.…`).
-    #[serde(skip)]
-    pub max_delay_over_fcfs_s: Option<crate::horizon::PerOperation>,
-    /// Weight of a second of landing delay against one of take-off delay in "mean-delay";
-    /// set by the horizon like the cap.
-    #[serde(skip)]
-    pub arrival_delay_weight: f64,
-    /// Replications re-scoring the final Pareto candidates on fresh streams.
-    pub final_replications: u64,
-    /// Engine parameters for runway schedules (SEDR comes from `[sedr]`).
-    pub search: crate::search::SearchParams,
-}
-
-impl Default for OptimizerConfig {
-    fn default() -> Self {
-        OptimizerConfig {
-            throughput: crate::problems::runway::Throughput::MeanDelay,
-            budget_ms: 5000,
-            recommend_weights: [0.75, 0.25],
-            penalty_s: 3600.0,
-            move_span: 4,
-            max_position_shift: None,
-            max_delay_over_fcfs_s: None,
-            arrival_delay_weight: 1.0,
-            final_replications: 20,
-            search: crate::search::SearchParams {
-                population: 120,
-                refset: 22,
-                refset_diverse: 11,
-                tabu_threshold: 6,
-                tabu_tenure: 6,
-                threshold_distance: 14.0,
-                archive: 45,
-                neighbours: 4,
-                local_search_steps: 10,
-                tabu_max_iterations: None,
-                improve_combined: true,
-                sedr: None,
-            },
-        }
-    }
-}
-
-/// `rosa study` and `rosa bench study`.
+/// The whole configuration: the core's sections (reached through `Deref`, so
+/// `config.optimizer` reads as before) and the streaming system's.
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct StudyConfig {
-    /// When the FCFS baseline plans each flight (SPEC §4.1 leaves "earliest feasible" open).
-    pub fcfs_timing: crate::study::FcfsTiming,
-}
-
-#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
+#[serde(from = "RosaToml", into = "RosaToml")]
 pub struct RosaConfig {
-    pub scheduling: SchedulingConfig,
-    pub greedy: GreedyConfig,
-    pub traffic: TrafficConfig,
-    pub simulation: SimulationConfig,
-    pub sedr: SedrConfig,
-    pub search: crate::search::SearchParams,
-    pub optimizer: OptimizerConfig,
+    pub core: CoreConfig,
     pub horizon: crate::horizon::HorizonConfig,
     pub bus: crate::bus::session::BusConfig,
     pub day: crate::day::DayConfig,
     pub run: RunConfig,
     pub adapter: crate::adapters::AdapterConfig,
-    pub study: StudyConfig,
-    /// Directory holding `airports/`; None = the shipped defaults compiled into the binary.
+}
+
+impl Deref for RosaConfig {
+    type Target = CoreConfig;
+    fn deref(&self) -> &CoreConfig {
+        &self.core
+    }
+}
+
+impl DerefMut for RosaConfig {
+    fn deref_mut(&mut self) -> &mut CoreConfig {
+        &mut self.core
+    }
+}
+
+/// rosa.toml as written: one flat table per section, in this order (the order serialised
+/// configs and their digests have always had).
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+struct RosaToml {
+    scheduling: SchedulingConfig,
+    greedy: GreedyConfig,
+    traffic: TrafficConfig,
+    simulation: SimulationConfig,
+    sedr: SedrConfig,
+    search: crate::search::SearchParams,
+    optimizer: OptimizerConfig,
+    horizon: crate::horizon::HorizonConfig,
+    bus: crate::bus::session::BusConfig,
+    day: crate::day::DayConfig,
+    run: RunConfig,
+    adapter: crate::adapters::AdapterConfig,
+    study: StudyConfig,
     #[serde(skip)]
-    pub dir: Option<PathBuf>,
+    dir: Option<PathBuf>,
+}
+
+impl From<RosaToml> for RosaConfig {
+    fn from(t: RosaToml) -> RosaConfig {
+        RosaConfig {
+            core: CoreConfig {
+                scheduling: t.scheduling,
+                greedy: t.greedy,
+                traffic: t.traffic,
+                simulation: t.simulation,
+                sedr: t.sedr,
+                search: t.search,
+                optimizer: t.optimizer,
+                study: t.study,
+                dir: t.dir,
+            },
+            horizon: t.horizon,
+            bus: t.bus,
+            day: t.day,
+            run: t.run,
+            adapter: t.adapter,
+        }
+    }
+}
+
+impl From<RosaConfig> for RosaToml {
+    fn from(c: RosaConfig) -> RosaToml {
+        let core = c.core;
+        RosaToml {
+            scheduling: core.scheduling,
+            greedy: core.greedy,
+            traffic: core.traffic,
+            simulation: core.simulation,
+            sedr: core.sedr,
+            search: core.search,
+            optimizer: core.optimizer,
+            horizon: c.horizon,
+            bus: c.bus,
+            day: c.day,
+            run: c.run,
+            adapter: c.adapter,
+            study: core.study,
+            dir: core.dir,
+        }
+    }
 }
 
 impl RosaConfig {
@@ -255,187 +164,25 @@ impl RosaConfig {
         }
     }
 
+    /// The sections the adapters read.
+    pub fn adapter_settings(&self) -> crate::adapters::AdapterSettings<'_> {
+        crate::adapters::AdapterSettings {
+            adapter: &self.adapter,
+            horizon: &self.horizon,
+            traffic: &self.traffic,
+        }
+    }
+
+    /// Checks every section; the error names the file and the key.
     pub fn validate(&self, file: &str) -> Result<(), ConfigError> {
-        let fail = |key: &str, expected: &str, value: f64| {
-            Err(ConfigError::Invalid {
-                file: file.to_owned(),
-                key: key.to_owned(),
-                expected: format!("{expected}, found {value}"),
-            })
+        let named = |e: InvalidKey| ConfigError::Invalid {
+            file: file.to_owned(),
+            key: e.key,
+            expected: format!("{}, found {}", e.expected, e.value),
         };
-        let checks: [(&str, f64, bool); 9] = [
-            (
-                "scheduling.max_delay_s",
-                self.scheduling.max_delay_s,
-                self.scheduling.max_delay_s >= 0.0,
-            ),
-            ("greedy.k1", self.greedy.k1, self.greedy.k1 > 0.0),
-            ("greedy.k2", self.greedy.k2, self.greedy.k2 > 0.0),
-            ("greedy.k3", self.greedy.k3, self.greedy.k3 > 0.0),
-            (
-                "traffic.period_s",
-                self.traffic.period_s,
-                self.traffic.period_s > 0.0,
-            ),
-            (
-                "traffic.margin_s",
-                self.traffic.margin_s,
-                self.traffic.margin_s >= 0.0,
-            ),
-            (
-                "traffic.window_s",
-                self.traffic.window_s,
-                self.traffic.window_s > 0.0,
-            ),
-            (
-                "traffic.arrival_max_speedup",
-                self.traffic.arrival_max_speedup,
-                self.traffic.arrival_max_speedup >= 0.0,
-            ),
-            (
-                "traffic.departure_ready_margin_s",
-                self.traffic.departure_ready_margin_s,
-                self.traffic.departure_ready_margin_s >= 0.0,
-            ),
-        ];
-        if let Err(e) = self.horizon.validate() {
-            return fail(&e.key, &e.expected, e.value);
-        }
-        if self.simulation.replications == 0 {
-            return fail("simulation.replications", "at least 1", 0.0);
-        }
-        if self.sedr.t_min == 0 || self.sedr.cap < self.sedr.t_min {
-            return fail(
-                "sedr.cap",
-                &format!("t_min ≥ 1 and cap ≥ t_min ({})", self.sedr.t_min),
-                self.sedr.cap as f64,
-            );
-        }
-        if !(self.sedr.threshold.is_finite() && self.sedr.threshold > 0.0) {
-            return fail("sedr.threshold", "a finite number > 0", self.sedr.threshold);
-        }
-        let o = &self.optimizer;
-        if !(o.penalty_s.is_finite() && o.penalty_s > 0.0) {
-            return fail("optimizer.penalty_s", "a finite number > 0", o.penalty_s);
-        }
-        if o.recommend_weights
-            .iter()
-            .any(|w| !w.is_finite() || *w < 0.0)
-        {
-            return fail(
-                "optimizer.recommend_weights",
-                "two finite numbers ≥ 0",
-                o.recommend_weights[0].min(o.recommend_weights[1]),
-            );
-        }
-        if o.final_replications == 0 || o.budget_ms == 0 {
-            return fail(
-                "optimizer.final_replications / budget_ms",
-                "at least 1",
-                0.0,
-            );
-        }
-        for (key, value, ok) in checks {
-            if !value.is_finite() || !ok {
-                let expected = if key.starts_with("greedy")
-                    || key.ends_with("period_s")
-                    || key.ends_with("window_s")
-                {
-                    "a finite number > 0"
-                } else {
-                    "a finite number ≥ 0"
-                };
-                return fail(key, expected, value);
-            }
-        }
-        let a = &self.adapter;
-        let positive = [
-            ("adapter.update_threshold_s", a.update_threshold_s),
-            ("adapter.lost_timeout_s", a.lost_timeout_s),
-            ("adapter.taxi_start_kts", a.taxi_start_kts),
-            ("adapter.max_taxi_kts", a.max_taxi_kts),
-            ("adapter.exit_margin_nm", a.exit_margin_nm),
-        ];
-        for (key, value) in positive {
-            if !(value.is_finite() && value > 0.0) {
-                return fail(key, "a finite number > 0", value);
-            }
-        }
-        if !(a.turnaround_s.is_finite() && a.turnaround_s >= 0.0) {
-            return fail(
-                "adapter.turnaround_s",
-                "a finite number ≥ 0",
-                a.turnaround_s,
-            );
-        }
-        if a.max_taxi_kts <= a.taxi_start_kts {
-            return fail(
-                "adapter.max_taxi_kts",
-                &format!("more than taxi_start_kts ({})", a.taxi_start_kts),
-                a.max_taxi_kts,
-            );
-        }
-        if !(-14 * 60..=14 * 60).contains(&a.sbs_utc_offset_minutes) {
-            return fail(
-                "adapter.sbs_utc_offset_minutes",
-                "an offset within ±840 minutes",
-                a.sbs_utc_offset_minutes as f64,
-            );
-        }
-        if a.raw_batch_lines == 0 || a.reconnect_initial_ms == 0 {
-            return fail(
-                "adapter.raw_batch_lines / reconnect_initial_ms",
-                "at least 1",
-                0.0,
-            );
-        }
+        self.core.validate(file)?;
+        self.horizon.validate().map_err(named)?;
+        self.adapter.validate().map_err(named)?;
         Ok(())
-    }
-
-    /// Loads an airport by name (`airports/<name>.toml` beside this config) or by path
-    /// (anything ending in `.toml`, relative to `relative_to` when given).
-    pub fn airport(&self, name: &str, relative_to: Option<&Path>) -> Result<Airport, ConfigError> {
-        let (text, file) = self.airport_text(name, relative_to)?;
-        Airport::from_toml(&text, &file)
-    }
-
-    /// The TOML text `airport` would load, and the file it names in errors (a study job
-    /// carries both, so that a worker needs no files of its own).
-    pub fn airport_text(
-        &self,
-        name: &str,
-        relative_to: Option<&Path>,
-    ) -> Result<(String, String), ConfigError> {
-        let path = if name.ends_with(".toml") {
-            match relative_to {
-                Some(dir) => dir.join(name),
-                None => PathBuf::from(name),
-            }
-        } else {
-            match &self.dir {
-                Some(dir) => dir.join("airports").join(format!("{name}.toml")),
-                None if name == "iad" => {
-                    return Ok((
-                        DEFAULT_IAD_TOML.to_owned(),
-                        "<built-in airports/iad.toml>".to_owned(),
-                    ));
-                }
-                None => {
-                    return Err(ConfigError::Invalid {
-                        file: "<built-in rosa.toml>".into(),
-                        key: "airport".into(),
-                        expected: format!(
-                            "a shipped airport (iad) or a path to a .toml file, found \"{name}\""
-                        ),
-                    });
-                }
-            }
-        };
-        let file = path.display().to_string();
-        let text = std::fs::read_to_string(&path).map_err(|source| ConfigError::Io {
-            file: file.clone(),
-            source,
-        })?;
-        Ok((text, file))
     }
 }

@@ -20,9 +20,9 @@ use serde::{Deserialize, Serialize};
 use crate::airport::Airport;
 use crate::bus::keys::{Keys, Topic};
 use crate::bus::messages::{FlightAnnouncement, FlightUpdate, Header, OperationKind};
-use crate::config::RosaConfig;
 use crate::model::{Operation, WakeClass};
 use crate::recording::{RecordingError, RecordingWriter, ms_to_ns};
+use crate::settings::CoreConfig;
 use crate::traffic::{entry_and_ready, stream_seed};
 use crate::utc::days_from_civil;
 
@@ -189,12 +189,13 @@ fn check_range(name: &str, [lo, hi]: [f64; 2]) -> Result<(), String> {
 
 /// The day's announcements and updates, in bus-time order.
 pub fn events(
-    config: &RosaConfig,
+    settings: &DayConfig,
+    core: &CoreConfig,
     airport: &Airport,
     date: (i64, u32, u32),
     seed: u64,
 ) -> Result<Vec<DayEvent>, String> {
-    let day = &config.day;
+    let day = settings;
     check_range("departure_lead_s", day.departure_lead_s)?;
     check_range("pushback_lead_s", day.pushback_lead_s)?;
     if !(day.departure_estimate_sd_s.is_finite() && day.departure_estimate_sd_s >= 0.0) {
@@ -232,7 +233,7 @@ pub fn events(
     let estimate_error =
         Normal::new(0.0, day.departure_estimate_sd_s.max(1e-9)).map_err(|e| e.to_string())?;
     let max_error = 3.0 * day.departure_estimate_sd_s;
-    let max_delay_ms = (config.scheduling.max_delay_s * 1000.0).round() as i64;
+    let max_delay_ms = (core.scheduling.max_delay_s * 1000.0).round() as i64;
     let mut out = Vec::new();
     for (op, rates, stream, prefix) in [
         (Operation::Arrival, &day.arrivals_per_hour, 11, "A"),
@@ -257,7 +258,7 @@ pub fn events(
                 let types = TYPES.get(class.index()).copied().unwrap_or(&["ZZZZ"]);
                 let icao_type = types[rng.random_range(0..types.len())];
                 let airline = AIRLINES[rng.random_range(0..AIRLINES.len())];
-                let (entry, ready) = entry_and_ready(airport, &config.traffic, op, class, t);
+                let (entry, ready) = entry_and_ready(airport, &core.traffic, op, class, t);
                 let ms = |s: f64| midnight + (s * 1000.0).round() as i64;
                 let target_ms = ms(t);
                 let flight_id = format!("{prefix}{number:04}");
@@ -338,7 +339,8 @@ pub enum DayError {
 
 /// Writes the day to `out` as MCAP.
 pub fn generate(
-    config: &RosaConfig,
+    settings: &DayConfig,
+    core: &CoreConfig,
     airport: &Airport,
     airport_name: &str,
     date_text: &str,
@@ -346,7 +348,7 @@ pub fn generate(
     out: &Path,
 ) -> Result<DaySummary, DayError> {
     let date = parse_date(date_text).map_err(DayError::Input)?;
-    let list = events(config, airport, date, seed).map_err(DayError::Input)?;
+    let list = events(settings, core, airport, date, seed).map_err(DayError::Input)?;
     let keys = Keys::new(airport_name);
     let mut meta = BTreeMap::new();
     meta.insert("airport".to_string(), airport_name.to_string());
@@ -378,7 +380,7 @@ pub fn generate(
     };
     Ok(DaySummary {
         date: date_text.to_string(),
-        origin_utc_ms: local_midnight_ms(&config.day, date),
+        origin_utc_ms: local_midnight_ms(settings, date),
         arrivals: count(OperationKind::Arrival),
         departures: count(OperationKind::Departure),
         updates: list

@@ -56,7 +56,7 @@ pub enum DecideError {
 }
 
 /// A stable digest of everything in the configuration that shapes a decision.
-pub fn config_digest(config: &RosaConfig, airport: &Airport) -> String {
+pub fn config_digest(config: &impl serde::Serialize, airport: &Airport) -> String {
     let text = format!(
         "{}\n{:?}",
         serde_json::to_string(config).expect("config serialises"),

@@ -27,26 +27,7 @@ use crate::bus::messages::{
 };
 use crate::model::ClassSet;
 
-/// A duration per operation type (seconds).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct PerOperation {
-    pub arrival: f64,
-    pub departure: f64,
-}
-
-impl PerOperation {
-    pub fn of(&self, op: OperationKind) -> f64 {
-        match op {
-            OperationKind::Arrival => self.arrival,
-            OperationKind::Departure => self.departure,
-        }
-    }
-
-    pub fn ms(&self, op: OperationKind) -> i64 {
-        (self.of(op) * 1000.0).round() as i64
-    }
-}
+pub use crate::settings::PerOperation;
 
 /// When a re-plan may move flights that were advised before.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -134,13 +115,7 @@ impl Default for HorizonConfig {
     }
 }
 
-/// A `[horizon]` key with a value it cannot take.
-#[derive(Debug, Clone, PartialEq)]
-pub struct InvalidKey {
-    pub key: String,
-    pub expected: String,
-    pub value: f64,
-}
+pub use crate::settings::InvalidKey;
 
 impl HorizonConfig {
     pub fn window_ms(&self) -> i64 {
@@ -376,24 +351,6 @@ pub struct Horizon {
     stats: HorizonStats,
 }
 
-/// The committed operations that can still constrain flights starting at `earliest` or
-/// later: those within `reach` before it (and any after it), and each runway's last one.
-/// `ops` are (runway, time); returns their indices in input order.
-pub fn frozen_tail(ops: &[(usize, f64)], earliest: f64, reach: f64) -> Vec<usize> {
-    let mut last: HashMap<usize, usize> = HashMap::new();
-    for (i, &(runway, time)) in ops.iter().enumerate() {
-        match last.get(&runway) {
-            Some(&j) if ops[j].1 > time => {}
-            _ => {
-                last.insert(runway, i);
-            }
-        }
-    }
-    (0..ops.len())
-        .filter(|&i| ops[i].1 + reach > earliest || last.get(&ops[i].0) == Some(&i))
-        .collect()
-}
-
 impl Horizon {
     pub fn new(config: HorizonConfig, template: WindowTemplate, classes: ClassSet) -> Horizon {
         Horizon {
@@ -553,10 +510,11 @@ impl Horizon {
             .iter()
             .map(|c| (c.runway, c.slot.time_ms as f64))
             .collect();
-        let frozen = frozen_tail(&ops, earliest as f64, self.template.reach_ms as f64)
-            .into_iter()
-            .map(|i| self.committed[i].slot.clone())
-            .collect();
+        let frozen =
+            crate::model::frozen_tail(&ops, earliest as f64, self.template.reach_ms as f64)
+                .into_iter()
+                .map(|i| self.committed[i].slot.clone())
+                .collect();
         let index = self.latest.map_or(0, |k| k + 1);
         let t = &self.template;
         let window = PlanningWindow {
@@ -643,7 +601,7 @@ impl Horizon {
             .iter()
             .map(|c| (c.runway, c.slot.time_ms as f64))
             .collect();
-        let keep = frozen_tail(&ops, (epoch_ms - 4 * reach) as f64, 0.0);
+        let keep = crate::model::frozen_tail(&ops, (epoch_ms - 4 * reach) as f64, 0.0);
         self.committed = keep
             .into_iter()
             .map(|i| self.committed[i].clone())

@@ -29,6 +29,7 @@ pub mod recording;
 pub mod report;
 pub mod retime;
 pub mod search;
+pub mod settings;
 pub mod sim;
 pub mod solve;
 pub mod study;

@@ -895,11 +895,12 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         }) => {
             let name = airport.unwrap_or_else(|| config.traffic.airport.clone());
             let airport = config.airport(&name, None).map_err(bad)?;
-            let summary = rosa::day::generate(&config, &airport, &name, &date, seed, &out)
-                .map_err(|e| match e {
-                    rosa::day::DayError::Input(m) => bad(m),
-                    other => anyhow::Error::from(other),
-                })?;
+            let summary =
+                rosa::day::generate(&config.day, &config, &airport, &name, &date, seed, &out)
+                    .map_err(|e| match e {
+                        rosa::day::DayError::Input(m) => bad(m),
+                        other => anyhow::Error::from(other),
+                    })?;
             eprintln!(
                 "wrote {} arrivals and {} departures ({} to {}) to {}",
                 summary.arrivals,
@@ -1045,17 +1046,28 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
             }
             let name = config.traffic.airport.clone();
             let airport = config.airport(&name, None).map_err(bad)?;
-            let (lines, aircraft) =
-                rosa::adapters::bench::capture(&config, &airport, hours, [a, d, o], seed)
-                    .map_err(bad)?;
+            let (lines, aircraft) = rosa::adapters::bench::capture(
+                config.horizon.scenario,
+                &airport,
+                hours,
+                [a, d, o],
+                seed,
+            )
+            .map_err(bad)?;
             if let Some(path) = &out {
                 let mut text = lines.join("\r\n");
                 text.push_str("\r\n");
                 std::fs::write(path, text)
                     .map_err(|e| anyhow::anyhow!("writing {}: {e}", path.display()))?;
             }
-            let result = rosa::adapters::bench::run(&config, &airport, &lines, aircraft, rounds)
-                .map_err(bad)?;
+            let result = rosa::adapters::bench::run(
+                config.adapter_settings(),
+                &airport,
+                &lines,
+                aircraft,
+                rounds,
+            )
+            .map_err(bad)?;
             emit(json, &result, || report::adapter_bench_table(&result))?;
             Ok(ExitCode::SUCCESS)
         }
@@ -1830,14 +1842,15 @@ fn shared_study(
             )));
         }
     }
-    let config_digest = rosa::decide::config_digest(&config, airport);
+    // A study depends on the core's settings only; the job carries those.
+    let config_digest = rosa::decide::config_digest(&config.core, airport);
     let mut jobs = Vec::new();
     for &scenario in scenarios {
         for seed in 1..=seeds {
             jobs.push(rosa::bus::messages::StudyJob {
                 header: rosa::bus::messages::Header::now(),
                 job: jobs.len() as u64,
-                config: config.clone(),
+                config: config.core.clone(),
                 airport_toml: airport_toml.clone(),
                 airport_file: airport_file.clone(),
                 config_digest: config_digest.clone(),

@@ -9,12 +9,12 @@ use std::time::{Duration, Instant};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use crate::config::RosaConfig;
 use crate::heuristics::{fcfs, greedy};
 use crate::model::{Instance, Schedule};
 use crate::problems::runway::{Prepared, RunwayProblem, RunwaySettings, RunwaySolution, Scoring};
 use crate::search::pareto::non_dominated_sort;
 use crate::search::{Budget, Problem, SedrParams, run};
+use crate::settings::CoreConfig;
 use crate::sim::engine::Scratch;
 use crate::sim::metrics::RepMetrics;
 use crate::sim::model::SimLaws;
@@ -78,7 +78,7 @@ pub struct SearchReport {
     pub fell_back: bool,
 }
 
-fn settings(config: &RosaConfig) -> RunwaySettings {
+fn settings(config: &CoreConfig) -> RunwaySettings {
     RunwaySettings {
         throughput: config.optimizer.throughput,
         move_span: config.optimizer.move_span,
@@ -92,7 +92,7 @@ fn settings(config: &RosaConfig) -> RunwaySettings {
 fn capped<'a>(
     problem: RunwayProblem<'a>,
     seeds: &[Timetable],
-    config: &RosaConfig,
+    config: &CoreConfig,
 ) -> RunwayProblem<'a> {
     match config.optimizer.max_delay_over_fcfs_s {
         Some(cap) => problem.with_delay_cap_over_fcfs(&seeds[FCFS_SEED].schedule, |op| match op {
@@ -117,7 +117,7 @@ const FCFS_SEED: usize = 1;
 
 fn seed_timetables(
     instance: &Instance,
-    config: &RosaConfig,
+    config: &CoreConfig,
     policy: TimingPolicy,
     warm: Option<&Schedule>,
 ) -> Vec<Timetable> {
@@ -143,7 +143,7 @@ fn seed_timetables(
 pub fn deterministic(
     instance: &Instance,
     et_cost: bool,
-    config: &RosaConfig,
+    config: &CoreConfig,
     seed: u64,
     budget: SearchBudget,
     warm: Option<&Schedule>,
@@ -293,7 +293,7 @@ pub fn recommend(points: &[[f64; 2]], weights: [f64; 2]) -> Option<usize> {
 pub fn sbo(
     instance: &Instance,
     laws: Arc<SimLaws>,
-    config: &RosaConfig,
+    config: &CoreConfig,
     seed: u64,
     budget: SearchBudget,
     warm: Option<&Schedule>,

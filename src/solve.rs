@@ -7,11 +7,11 @@ use std::sync::Arc;
 use std::time::Instant;
 
 use crate::checker::{Violation, check};
-use crate::config::RosaConfig;
 use crate::heuristics::{fcfs, greedy};
 use crate::model::{Instance, Schedule};
 use crate::objectives::{Objectives, evaluate};
 use crate::optimizer::{SearchBudget, SearchReport, deterministic, sbo};
+use crate::settings::CoreConfig;
 use crate::sim::model::SimLaws;
 use crate::timetable::{Timetable, TimingPolicy};
 
@@ -157,7 +157,7 @@ pub fn unexplained(
 pub fn solve(
     instance: &Instance,
     request: &Request,
-    config: &RosaConfig,
+    config: &CoreConfig,
 ) -> Result<Outcome, UnsafeSchedule> {
     let started = Instant::now();
     let (method, objective) = (request.method, request.objective);

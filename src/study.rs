@@ -10,13 +10,13 @@
 
 use std::sync::Arc;
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use crate::airport::Airport;
 use crate::checker::check;
-use crate::config::RosaConfig;
 use crate::model::{FrozenOp, Instance, Schedule};
 use crate::optimizer::{ParetoPoint, SearchBudget};
+use crate::settings::CoreConfig;
 use crate::sim::metrics::{METRICS, Summary, summarise};
 use crate::sim::model::SimLaws;
 use crate::sim::{Evaluation, SimModel, Simulator, evaluate};
@@ -59,19 +59,7 @@ pub fn published(scenario: u32) -> Option<[[f64; 7]; 3]> {
     }
 }
 
-/// When the FCFS baseline plans each flight. SPEC §4.1's "earliest feasible time" read as the
-/// flight's ready time asks every arrival to fly its approach faster and every departure to go
-/// early whenever the runway allows — already an optimisation. "target" is what a tower does
-/// without a planner: the FCFS order, nobody before its estimate.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, serde::Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum FcfsTiming {
-    /// From the ready time (the default, SPEC §4.1).
-    #[default]
-    Earliest,
-    /// Never before the target.
-    Target,
-}
+pub use crate::settings::FcfsTiming;
 
 impl FcfsTiming {
     /// The objective whose timing policy FCFS's timetable follows.
@@ -222,7 +210,7 @@ fn block(
         .fold(f64::INFINITY, f64::min);
     let ops: Vec<(usize, f64)> = committed.iter().map(|c| (c.1, c.2)).collect();
     let relevant: Vec<(usize, usize, f64)> =
-        crate::horizon::frozen_tail(&ops, earliest, day.reach_s())
+        crate::model::frozen_tail(&ops, earliest, day.reach_s())
             .into_iter()
             .map(|i| committed[i])
             .collect();
@@ -242,7 +230,7 @@ fn solve_block(
     flights: &[usize],
     committed: &mut Vec<(usize, usize, f64)>,
     request: &Request,
-    config: &RosaConfig,
+    config: &CoreConfig,
     name: String,
 ) -> Result<(f64, Option<crate::optimizer::SearchReport>), StudyError> {
     if flights.is_empty() {
@@ -260,7 +248,7 @@ fn solve_block(
 
 /// Runs the study.
 pub fn run_study(
-    config: &RosaConfig,
+    config: &CoreConfig,
     airport: &Airport,
     params: &StudyParams,
 ) -> Result<Study, StudyError> {
@@ -398,5 +386,62 @@ pub fn run_study(
         day,
         in_period,
         methods,
+    })
+}
+
+/// What one (scenario, seed) study contributes to the bench table: computed here or by a
+/// study worker on the bus (`nodes::study`), and the same bit for bit under an evaluation
+/// budget.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SeedOutcome {
+    pub scenario: u32,
+    pub seed: u64,
+    /// Per `TABLE_METRICS` entry and then compute seconds per window: the mean of
+    /// `[fcfs, deterministic, sbo]` (NaN where a method lacks the metric).
+    pub values: Vec<[f64; 3]>,
+    /// Per `TABLE_METRICS` entry: the floor, where the metric has one.
+    pub floors: Vec<Option<f64>>,
+    /// Per `TABLE_METRICS` entry: SbO − FCFS and SbO − deterministic as `[mean, ci95]`.
+    pub differences: Vec<[[f64; 2]; 2]>,
+}
+
+/// One seed of one scenario: the study run and reduced to what the bench table needs.
+pub fn seed_outcome(
+    config: &CoreConfig,
+    airport: &crate::airport::Airport,
+    scenario: u32,
+    seed: u64,
+    replications: u64,
+    budget: crate::optimizer::SearchBudget,
+) -> Result<SeedOutcome, StudyError> {
+    let params = StudyParams {
+        scenario,
+        seed,
+        replications,
+        budget,
+        window_s: config.traffic.window_s,
+    };
+    let study = run_study(config, airport, &params)?;
+    debug_assert_eq!(METHODS.len(), 3);
+    let (fcfs, det, sbo) = (&study.methods[0], &study.methods[1], &study.methods[2]);
+    let per_method = |read: &dyn Fn(&MethodResult) -> f64| [read(fcfs), read(det), read(sbo)];
+    let mut values: Vec<[f64; 3]> = TABLE_METRICS
+        .iter()
+        .map(|metric| per_method(&|m| m.summary(metric).map_or(f64::NAN, |s| s.mean)))
+        .collect();
+    values.push(per_method(&|m| m.compute_s_per_window()));
+    let pair = |base, metric: &str| {
+        sbo.difference(base, metric)
+            .map_or([f64::NAN; 2], |d| [d.mean, d.ci95])
+    };
+    Ok(SeedOutcome {
+        scenario,
+        seed,
+        values,
+        floors: TABLE_METRICS.iter().map(|m| study.floor(m)).collect(),
+        differences: TABLE_METRICS
+            .iter()
+            .map(|m| [pair(fcfs, m), pair(det, m)])
+            .collect(),
     })
 }

@@ -13,8 +13,8 @@ use rand::rngs::StdRng;
 use rand_distr::{Distribution, Exp, weighted::WeightedIndex};
 
 use crate::airport::{Airport, Scenario};
-use crate::config::RosaConfig;
 use crate::model::{Flight, Instance, Operation, WakeClass, Window};
+use crate::settings::CoreConfig;
 use crate::sim::random::mix64;
 
 /// An independent stream per purpose, derived from the user's seed.
@@ -30,7 +30,7 @@ fn round_tenth(t: f64) -> f64 {
 /// area) and the earliest it can use the runway.
 pub fn entry_and_ready(
     airport: &Airport,
-    traffic: &crate::config::TrafficConfig,
+    traffic: &crate::settings::TrafficConfig,
     operation: Operation,
     class: WakeClass,
     target: f64,
@@ -56,7 +56,7 @@ pub fn entry_and_ready(
 pub fn generate(
     airport: &Airport,
     scenario: &Scenario,
-    config: &RosaConfig,
+    config: &CoreConfig,
     seed: u64,
     window: Option<u32>,
 ) -> Result<Instance, String> {

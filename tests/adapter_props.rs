@@ -101,7 +101,7 @@ proptest! {
             [arrivals, departures, overflights],
             seed,
         );
-        let mut tracker = Tracker::new(&config, &airport, AircraftDb::default(), "prop").unwrap();
+        let mut tracker = Tracker::new(config.adapter_settings(), &airport, AircraftDb::default(), "prop").unwrap();
         let mut events = Vec::new();
         for line in synthetic::sbs_lines(&flights, 0) {
             let o = sbs::parse(&line, 0).unwrap().unwrap();

@@ -629,7 +629,7 @@ fn an_aircraft_that_lands_turns_around_and_flies_again_makes_new_flights() {
         silent_after_s: None,
     };
     let mut tracker = Tracker::new(
-        &config,
+        config.adapter_settings(),
         &airport,
         rosa::adapters::aircraft_db::AircraftDb::default(),
         "test",

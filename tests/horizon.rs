@@ -7,7 +7,8 @@ use rosa::bus::messages::*;
 use rosa::bus::{CodecError, decode, encode};
 use rosa::config::RosaConfig;
 use rosa::decide::{DecisionContext, decide, window_instance};
-use rosa::horizon::{Accepted, Horizon, frozen_tail};
+use rosa::horizon::{Accepted, Horizon};
+use rosa::model::frozen_tail;
 
 const MIN: i64 = 60_000;
 /// A bus time on the cadence grid (the day of the shipped replay).
@@ -503,10 +504,10 @@ fn a_study_job_carries_the_shipped_config_and_airport_exactly() {
     let job = StudyJob {
         header: Header::at(5),
         job: 3,
-        config: config.clone(),
+        config: config.core.clone(),
         airport_toml,
         airport_file,
-        config_digest: rosa::decide::config_digest(&config, &airport),
+        config_digest: rosa::decide::config_digest(&config.core, &airport),
         scenario: 2,
         seed: 4,
         replications: 50,

@@ -45,7 +45,7 @@ fn small_budgets_find_the_front_of_noise_free_problems() {
 /// The benchmark tuning shipped in `config/rosa.toml` (`[search]`).
 fn shipped_params() -> SearchParams {
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("config/rosa.toml");
-    rosa::config::RosaConfig::load(&path).unwrap().search
+    rosa::config::RosaConfig::load(&path).unwrap().core.search
 }
 
 #[test]

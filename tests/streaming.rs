@@ -826,7 +826,7 @@ fn a_study_worker_refuses_bad_jobs_with_the_reason_and_keeps_serving() {
     let job = StudyJob {
         header: Header::at(0),
         job: 7,
-        config: config.clone(),
+        config: config.core.clone(),
         airport_toml,
         airport_file,
         config_digest: "0000000000000000".into(),

@@ -8,8 +8,8 @@ use serde::Serialize;
 use super::aircraft_db::AircraftDb;
 use super::tracker::Tracker;
 use super::{FeedFormat, synthetic};
+use crate::adapters::AdapterSettings;
 use crate::airport::Airport;
-use crate::config::RosaConfig;
 
 #[derive(Debug, Clone, Serialize)]
 pub struct AdapterBench {
@@ -30,7 +30,7 @@ pub struct AdapterBench {
 /// The synthetic capture: `hours` of traffic at `per_hour` (arrivals, departures,
 /// overflights), as SBS lines.
 pub fn capture(
-    config: &RosaConfig,
+    scenario: u32,
     airport: &Airport,
     hours: f64,
     per_hour: [f64; 3],
@@ -41,7 +41,7 @@ pub fn capture(
         .as_ref()
         .ok_or("the airport has no [surveillance] section")?;
     let scenario = airport
-        .scenario(config.horizon.scenario)
+        .scenario(scenario)
         .ok_or("horizon.scenario names no scenario")?;
     let start_ms = 1_797_267_000_000; // 2026-12-14T16:50:00Z
     let flights = synthetic::busy_traffic(
@@ -58,7 +58,7 @@ pub fn capture(
 
 /// Times parsing alone, then parsing and tracking, over `lines` (best of `rounds`).
 pub fn run(
-    config: &RosaConfig,
+    config: AdapterSettings,
     airport: &Airport,
     lines: &[String],
     aircraft: usize,

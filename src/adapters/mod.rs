@@ -97,6 +97,15 @@ pub enum DepartureTrigger {
     TaxiStart,
 }
 
+/// What the adapters read of rosa.toml: their own section, the horizon's (the scenario in
+/// use, the freeze horizons) and the traffic model's margins they estimate with.
+#[derive(Debug, Clone, Copy)]
+pub struct AdapterSettings<'a> {
+    pub adapter: &'a AdapterConfig,
+    pub horizon: &'a crate::horizon::HorizonConfig,
+    pub traffic: &'a crate::settings::TrafficConfig,
+}
+
 /// `[adapter]` in rosa.toml.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -124,6 +133,61 @@ pub struct AdapterConfig {
     /// Reconnection backoff for TCP feeds: first wait, doubling up to the maximum.
     pub reconnect_initial_ms: u64,
     pub reconnect_max_ms: u64,
+}
+
+impl AdapterConfig {
+    /// Checks the section; the error names the key.
+    pub fn validate(&self) -> Result<(), crate::settings::InvalidKey> {
+        let bad = |key: &str, expected: &str, value: f64| {
+            Err(crate::settings::InvalidKey {
+                key: key.to_owned(),
+                expected: expected.to_owned(),
+                value,
+            })
+        };
+        let a = self;
+        let positive = [
+            ("adapter.update_threshold_s", a.update_threshold_s),
+            ("adapter.lost_timeout_s", a.lost_timeout_s),
+            ("adapter.taxi_start_kts", a.taxi_start_kts),
+            ("adapter.max_taxi_kts", a.max_taxi_kts),
+            ("adapter.exit_margin_nm", a.exit_margin_nm),
+        ];
+        for (key, value) in positive {
+            if !(value.is_finite() && value > 0.0) {
+                return bad(key, "a finite number > 0", value);
+            }
+        }
+        if !(a.turnaround_s.is_finite() && a.turnaround_s >= 0.0) {
+            return bad(
+                "adapter.turnaround_s",
+                "a finite number ≥ 0",
+                a.turnaround_s,
+            );
+        }
+        if a.max_taxi_kts <= a.taxi_start_kts {
+            return bad(
+                "adapter.max_taxi_kts",
+                &format!("more than taxi_start_kts ({})", a.taxi_start_kts),
+                a.max_taxi_kts,
+            );
+        }
+        if !(-14 * 60..=14 * 60).contains(&a.sbs_utc_offset_minutes) {
+            return bad(
+                "adapter.sbs_utc_offset_minutes",
+                "an offset within ±840 minutes",
+                a.sbs_utc_offset_minutes as f64,
+            );
+        }
+        if a.raw_batch_lines == 0 || a.reconnect_initial_ms == 0 {
+            return bad(
+                "adapter.raw_batch_lines / reconnect_initial_ms",
+                "at least 1",
+                0.0,
+            );
+        }
+        Ok(())
+    }
 }
 
 impl Default for AdapterConfig {

@@ -23,12 +23,12 @@ use serde::Serialize;
 
 use super::aircraft_db::AircraftDb;
 use super::{AdapterConfig, DepartureTrigger, Observation};
+use crate::adapters::AdapterSettings;
 use crate::airport::surveillance::{
     LatLon, RunwayEndGeo, Surveillance, angle_between, bearing_deg, destination, distance_nm,
 };
 use crate::airport::{Airport, Segment};
 use crate::bus::messages::{FlightAnnouncement, FlightCancellation, FlightUpdate, Header};
-use crate::config::RosaConfig;
 use crate::horizon::HorizonConfig;
 use crate::model::{Operation, WakeClass};
 
@@ -136,7 +136,7 @@ impl Tracker {
     /// A tracker for the configured airport and scenario; `source` names the feed on every
     /// message.
     pub fn new(
-        config: &RosaConfig,
+        config: AdapterSettings,
         airport: &Airport,
         db: AircraftDb,
         source: &str,
@@ -287,7 +287,7 @@ impl Tracker {
     /// The earliest the horizon can freeze a flight: its slot is never before its ready time,
     /// and it freezes `freeze_s` before its slot.
     fn freeze_ms(&self, operation: Operation, entry: i64, target_ms: i64) -> i64 {
-        self.ready_ms(operation, entry, target_ms) - self.horizon.freeze_s.ms(operation.into())
+        self.ready_ms(operation, entry, target_ms) - self.horizon.freeze_s.ms(operation)
     }
 
     /// The earliest runway time, derived as for generated traffic: an arrival flying the

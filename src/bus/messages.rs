@@ -346,7 +346,7 @@ pub struct StudyJob {
     pub header: Header,
     /// The coordinator's number for this job (its replies name it).
     pub job: u64,
-    pub config: crate::config::RosaConfig,
+    pub config: crate::settings::CoreConfig,
     pub airport_toml: String,
     /// Where the airport text came from (named in the worker's errors).
     pub airport_file: String,
@@ -365,7 +365,7 @@ pub struct StudyDone {
     pub worker: String,
     /// Wall seconds the worker spent on the job.
     pub wall_s: f64,
-    pub outcome: crate::bench::SeedOutcome,
+    pub outcome: crate::study::SeedOutcome,
 }
 
 /// A study worker's refusal of a job (bad bytes, a config that did not arrive intact, an

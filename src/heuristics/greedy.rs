@@ -12,8 +12,8 @@
 //! ties go to the earlier FCFS rank. A deadline guard (below) keeps the rule from pushing
 //! another flight past a due time it could still meet.
 
-use crate::config::{DueTerm, GreedyConfig};
 use crate::model::{Instance, OpRef};
+use crate::settings::{DueTerm, GreedyConfig};
 use crate::timetable::{TIME_EPS, Timetable, TimetableBuilder, TimingPolicy};
 
 /// Mean separation over all ordered pairs of distinct flights as if on one runway (1 s when

@@ -10,8 +10,8 @@ use std::fmt;
 use std::path::Path;
 
 use crate::airport::ConfigError;
-use crate::config::RosaConfig;
 use crate::model::Instance;
+use crate::settings::CoreConfig;
 
 /// Malformed input: where and why.
 #[derive(Debug, Clone, PartialEq)]
@@ -76,7 +76,7 @@ pub fn load_instance(
     path: &Path,
     format: Format,
     runways: Option<usize>,
-    config: &RosaConfig,
+    config: &CoreConfig,
 ) -> Result<Instance, LoadError> {
     let file = path.display().to_string();
     let text = std::fs::read_to_string(path)

@@ -21,11 +21,11 @@ use std::path::Path;
 
 use super::{InputError, LoadError};
 use crate::airport::Airport;
-use crate::config::RosaConfig;
 use crate::model::{
     ClassSet, CostWeights, Flight, FrozenOp, Instance, Operation, Runway, SeparationModel,
     WakeClass, parse_operations,
 };
+use crate::settings::CoreConfig;
 
 pub const FORMAT_VERSION: u32 = 1;
 
@@ -126,7 +126,7 @@ pub fn parse(
     text: &str,
     file: &str,
     dir: Option<&Path>,
-    config: &RosaConfig,
+    config: &CoreConfig,
 ) -> Result<Instance, LoadError> {
     let raw: RawInstance = serde_json::from_str(text)
         .map_err(|e| InputError::new(file, Some(e.line()), None, e.to_string()))?;

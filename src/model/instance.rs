@@ -399,3 +399,20 @@ impl Instance {
         !self.flights.is_empty() && self.flights.iter().all(|f| f.cost.is_some())
     }
 }
+/// The committed operations that can still constrain flights starting at `earliest` or
+/// later: those within `reach` before it (and any after it), and each runway's last one.
+/// `ops` are (runway, time); returns their indices in input order.
+pub fn frozen_tail(ops: &[(usize, f64)], earliest: f64, reach: f64) -> Vec<usize> {
+    let mut last: std::collections::HashMap<usize, usize> = std::collections::HashMap::new();
+    for (i, &(runway, time)) in ops.iter().enumerate() {
+        match last.get(&runway) {
+            Some(&j) if ops[j].1 > time => {}
+            _ => {
+                last.insert(runway, i);
+            }
+        }
+    }
+    (0..ops.len())
+        .filter(|&i| ops[i].1 + reach > earliest || last.get(&ops[i].0) == Some(&i))
+        .collect()
+}

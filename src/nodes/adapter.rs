@@ -84,7 +84,7 @@ pub fn tracker_for(
         Some(path) => AircraftDb::load(&path).map_err(|e| AdapterError::Setup(e.to_string()))?,
         None => AircraftDb::default(),
     };
-    Tracker::new(config, airport, db, source).map_err(AdapterError::Setup)
+    Tracker::new(config.adapter_settings(), airport, db, source).map_err(AdapterError::Setup)
 }
 
 struct Batcher {
