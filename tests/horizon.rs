@@ -431,11 +431,14 @@ fn horizon_settings_that_cannot_work_exit_naming_the_key() {
 }
 
 #[test]
-fn the_shipped_horizon_and_day_settings_are_the_compiled_defaults() {
+fn the_shipped_settings_are_the_compiled_defaults() {
     let shipped = RosaConfig::from_toml(rosa::config::DEFAULT_ROSA_TOML, "rosa.toml").unwrap();
-    let defaults = RosaConfig::default();
-    assert_eq!(shipped.horizon, defaults.horizon);
-    assert_eq!(shipped.day, defaults.day);
+    let mut defaults = RosaConfig::default();
+    // `[search]` alone differs: the file holds the published benchmark tuning, the compiled
+    // default is the engine's own (the benchmark functions use it).
+    assert_ne!(shipped.search, defaults.search);
+    defaults.core.search = shipped.search.clone();
+    assert_eq!(shipped, defaults);
 }
 
 #[test]
