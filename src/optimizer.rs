@@ -95,10 +95,7 @@ fn capped<'a>(
     config: &CoreConfig,
 ) -> RunwayProblem<'a> {
     match config.optimizer.max_delay_over_fcfs_s {
-        Some(cap) => problem.with_delay_cap_over_fcfs(&seeds[FCFS_SEED].schedule, |op| match op {
-            crate::model::Operation::Arrival => cap.arrival,
-            crate::model::Operation::Departure => cap.departure,
-        }),
+        Some(cap) => problem.with_delay_cap_over_fcfs(&seeds[FCFS_SEED].schedule, |op| cap.of(op)),
         None => problem,
     }
 }
@@ -121,11 +118,11 @@ fn seed_timetables(
     policy: TimingPolicy,
     warm: Option<&Schedule>,
 ) -> Vec<Timetable> {
+    // Greedy first (diversification starts from it), FCFS at `FCFS_SEED`.
     let mut seeds = vec![
         greedy(instance, &config.greedy, policy),
         fcfs(instance, policy),
     ];
-    debug_assert_eq!(FCFS_SEED, 1);
     let timed = warm.and_then(|w| {
         crate::timetable::timetable_sequences(
             instance,
