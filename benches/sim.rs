@@ -4,11 +4,11 @@
 use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
 
-use rosa::config::RosaConfig;
-use rosa::heuristics::greedy;
-use rosa::sim::random::Stream;
-use rosa::sim::{Scratch, SimModel, Simulator};
-use rosa::timetable::{TimingPolicy, timetable_sequences};
+use rosa_core::heuristics::greedy;
+use rosa_core::sim::random::Stream;
+use rosa_core::sim::{Scratch, SimModel, Simulator};
+use rosa_core::timetable::{TimingPolicy, timetable_sequences};
+use rosa_stream::config::RosaConfig;
 
 fn benches(c: &mut Criterion) {
     let config = RosaConfig::load(std::path::Path::new(concat!(
@@ -16,7 +16,7 @@ fn benches(c: &mut Criterion) {
         "/config/rosa.toml"
     )))
     .unwrap();
-    let (window, airport, schedule) = rosa::bench::sim_window(&config, 50, 1).unwrap();
+    let (window, airport, schedule) = rosa_core::bench::sim_window(&config, 50, 1).unwrap();
     let model = SimModel::new(&window, &schedule, &airport).unwrap();
     let sim = Simulator::new(&window, &model);
     let mut scratch = Scratch::default();

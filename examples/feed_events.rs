@@ -1,6 +1,6 @@
 //! Prints the flight events the tracker makes of a capture: `cargo run --example
 //! feed_events -- FILE [sbs|jsonl] [UTC offset minutes] [aircraft db]`.
-use rosa::adapters::{FeedFormat, aircraft_db::AircraftDb, tracker::Tracker};
+use rosa_stream::adapters::{FeedFormat, aircraft_db::AircraftDb, tracker::Tracker};
 
 fn main() -> anyhow::Result<()> {
     let args: Vec<String> = std::env::args().collect();
@@ -14,7 +14,7 @@ fn main() -> anyhow::Result<()> {
         Some(p) => AircraftDb::load(std::path::Path::new(p))?,
         None => AircraftDb::default(),
     };
-    let config = rosa::config::RosaConfig::discover()?;
+    let config = rosa_stream::config::RosaConfig::discover()?;
     let airport = config.airport(&config.traffic.airport, None)?;
     let mut tracker = Tracker::new(config.adapter_settings(), &airport, db, "example")
         .map_err(anyhow::Error::msg)?;

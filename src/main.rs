@@ -8,14 +8,16 @@ use std::process::ExitCode;
 use anyhow::Context;
 use clap::{Args, Parser, Subcommand, ValueEnum};
 
-use rosa::checker::check;
-use rosa::config::RosaConfig;
-use rosa::io::{Format, InputError, LoadError, load_instance, rosa_json, schedule_file};
-use rosa::model::{Instance, Schedule};
-use rosa::optimizer::SearchBudget;
-use rosa::sim::{SimModel, Simulator, evaluate};
-use rosa::solve::{Method, Objective, Request, solve};
-use rosa::{bench, report, traffic};
+use rosa::report;
+use rosa_core::bench;
+use rosa_core::checker::check;
+use rosa_core::io::{Format, InputError, LoadError, load_instance, rosa_json, schedule_file};
+use rosa_core::model::{Instance, Schedule};
+use rosa_core::optimizer::SearchBudget;
+use rosa_core::sim::{SimModel, Simulator, evaluate};
+use rosa_core::solve::{Method, Objective, Request, solve};
+use rosa_core::traffic;
+use rosa_stream::config::RosaConfig;
 
 #[derive(Parser)]
 #[command(name = "rosa", version, about = "Runway Operations Scheduling Advisor")]
@@ -234,14 +236,14 @@ struct AdapterArgs {
 
 /// Adapter options from a format, a source spec (FILE, `-`, tcp://HOST:PORT) and a rate.
 fn adapter_options(
-    format: rosa::adapters::FeedFormat,
+    format: rosa_stream::adapters::FeedFormat,
     spec: &str,
     rate: Option<f64>,
     tuning: &FeedTuning,
-) -> anyhow::Result<rosa::nodes::adapter::AdapterOptions> {
+) -> anyhow::Result<rosa_nodes::adapter::AdapterOptions> {
     let (aircraft_db, give_up_after) = (tuning.aircraft_db.clone(), tuning.give_up_after);
-    use rosa::adapters::source::LineSource;
-    use rosa::nodes::clock::Pacing;
+    use rosa_nodes::clock::Pacing;
+    use rosa_nodes::source::LineSource;
     let source = match spec.strip_prefix("tcp://") {
         Some(address) => {
             if !address.contains(':') {
@@ -272,7 +274,7 @@ fn adapter_options(
     {
         return Err(bad(format!("{}: no such aircraft database", db.display())));
     }
-    Ok(rosa::nodes::adapter::AdapterOptions {
+    Ok(rosa_nodes::adapter::AdapterOptions {
         format,
         source,
         pacing,
@@ -869,11 +871,11 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
                     airport.source.display()
                 ))
             })?;
-            let start_ms = rosa::adapters::jsonl::parse_time(&start).map_err(bad)?;
-            let flights = rosa::adapters::synthetic::demo_scene(geo, start_ms);
+            let start_ms = rosa_stream::adapters::jsonl::parse_time(&start).map_err(bad)?;
+            let flights = rosa_stream::adapters::synthetic::demo_scene(geo, start_ms);
             let lines = match format.as_str() {
-                "jsonl" => rosa::adapters::synthetic::jsonl_lines(&flights),
-                _ => rosa::adapters::synthetic::sbs_lines(&flights, utc_offset_minutes),
+                "jsonl" => rosa_stream::adapters::synthetic::jsonl_lines(&flights),
+                _ => rosa_stream::adapters::synthetic::sbs_lines(&flights, utc_offset_minutes),
             };
             let mut text = lines.join("\r\n");
             text.push_str("\r\n");
@@ -895,24 +897,31 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         }) => {
             let name = airport.unwrap_or_else(|| config.traffic.airport.clone());
             let airport = config.airport(&name, None).map_err(bad)?;
-            let summary =
-                rosa::day::generate(&config.day, &config, &airport, &name, &date, seed, &out)
-                    .map_err(|e| match e {
-                        rosa::day::DayError::Input(m) => bad(m),
-                        other => anyhow::Error::from(other),
-                    })?;
+            let summary = rosa_stream::day::generate(
+                &config.day,
+                &config,
+                &airport,
+                &name,
+                &date,
+                seed,
+                &out,
+            )
+            .map_err(|e| match e {
+                rosa_stream::day::DayError::Input(m) => bad(m),
+                other => anyhow::Error::from(other),
+            })?;
             eprintln!(
                 "wrote {} arrivals and {} departures ({} to {}) to {}",
                 summary.arrivals,
                 summary.departures,
-                rosa::utc::format_utc(summary.first_ms),
-                rosa::utc::format_utc(summary.last_ms),
+                rosa_core::utc::format_utc(summary.first_ms),
+                rosa_core::utc::format_utc(summary.last_ms),
                 out.display()
             );
             Ok(ExitCode::SUCCESS)
         }
         Command::Bench(BenchCommand::Score { problem, solutions }) => {
-            use rosa::problems::benchmarks::{Function, Quality};
+            use rosa_core::problems::benchmarks::{Function, Quality};
             let function = Function::parse(&problem).ok_or_else(|| {
                 bad(format!(
                     "--problem: unknown problem \"{problem}\" (known: {})",
@@ -946,7 +955,7 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
                 .iter()
                 .map(|r| quality.normalised_hv(&truth(r)))
                 .collect();
-            let (mean, sd) = rosa::sim::metrics::mean_sd(&ratios);
+            let (mean, sd) = rosa_core::sim::metrics::mean_sd(&ratios);
             let value = serde_json::json!({
                 "problem": problem, "runs": runs.len(), "hv_ratio_mean": mean, "hv_ratio_sd": sd,
                 "hv_raw_mean": raw.iter().sum::<f64>() / raw.len().max(1) as f64, "ratios": ratios,
@@ -962,7 +971,7 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
             seed,
             json,
         }) => {
-            use rosa::problems::benchmarks::Function;
+            use rosa_core::problems::benchmarks::Function;
             let names: Vec<&str> = if problem == "all" {
                 Function::NAMES.to_vec()
             } else {
@@ -1046,7 +1055,7 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
             }
             let name = config.traffic.airport.clone();
             let airport = config.airport(&name, None).map_err(bad)?;
-            let (lines, aircraft) = rosa::adapters::bench::capture(
+            let (lines, aircraft) = rosa_stream::adapters::bench::capture(
                 config.horizon.scenario,
                 &airport,
                 hours,
@@ -1060,7 +1069,7 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
                 std::fs::write(path, text)
                     .map_err(|e| anyhow::anyhow!("writing {}: {e}", path.display()))?;
             }
-            let result = rosa::adapters::bench::run(
+            let result = rosa_stream::adapters::bench::run(
                 config.adapter_settings(),
                 &airport,
                 &lines,
@@ -1080,12 +1089,12 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
                 std::env::temp_dir()
                     .join(format!("rosa-bench-recorder-{}.mcap", std::process::id()))
             });
-            let keys = rosa::bus::Keys::new(&config.traffic.airport);
+            let keys = rosa_bus::Keys::new(&config.traffic.airport);
             let result = runtime()?.block_on(async {
                 let mut bus = config.bus.clone();
                 bus.listen.clear();
-                let session = rosa::bus::session::open(&bus).await?;
-                let r = rosa::nodes::recorder::bench(&session, &keys, &path, messages).await;
+                let session = rosa_nodes::session::open(&bus).await?;
+                let r = rosa_nodes::recorder::bench(&session, &keys, &path, messages).await;
                 let _ = session.close().await;
                 anyhow::Ok(r?)
             })?;
@@ -1242,7 +1251,7 @@ fn laws_for(
     instance: &Instance,
     instance_path: &Path,
     config: &RosaConfig,
-) -> anyhow::Result<(String, rosa::airport::Airport)> {
+) -> anyhow::Result<(String, rosa_core::airport::Airport)> {
     let name = airport
         .map(str::to_owned)
         .or_else(|| instance.airport.clone())
@@ -1256,7 +1265,7 @@ fn request_for(
     objective: Objective,
     seed: u64,
     budget: BudgetArgs,
-    laws: Option<std::sync::Arc<rosa::sim::model::SimLaws>>,
+    laws: Option<std::sync::Arc<rosa_core::sim::model::SimLaws>>,
     config: &RosaConfig,
 ) -> anyhow::Result<Request> {
     Ok(Request {
@@ -1280,7 +1289,7 @@ fn optimize(args: OptimizeArgs, config: &RosaConfig) -> anyhow::Result<ExitCode>
             &args.instance.instance,
             config,
         )?;
-        Some(std::sync::Arc::new(rosa::sim::model::SimLaws::new(
+        Some(std::sync::Arc::new(rosa_core::sim::model::SimLaws::new(
             &airport,
         )))
     } else {
@@ -1343,7 +1352,7 @@ fn simulate(args: SimulateArgs, config: &RosaConfig) -> anyhow::Result<ExitCode>
         None => {
             let method = method_of(args.method);
             let objective = objective_of(args.objective, method, &instance)?;
-            let laws = std::sync::Arc::new(rosa::sim::model::SimLaws::new(&airport));
+            let laws = std::sync::Arc::new(rosa_core::sim::model::SimLaws::new(&airport));
             let request = request_for(
                 method,
                 objective,
@@ -1410,7 +1419,7 @@ fn audit(
         )));
     }
     // The configuration the recording was made with, when it holds it.
-    let recorded = match rosa::recorded_config::load(&loaded.metadata) {
+    let recorded = match rosa_stream::recorded_config::load(&loaded.metadata) {
         Some(Ok(found)) if !current_config => Some(found),
         Some(Err(e)) => {
             eprintln!(
@@ -1462,7 +1471,7 @@ fn audit(
 fn current_airport(
     loaded: &rosa::audit::read::Loaded,
     config: &RosaConfig,
-) -> anyhow::Result<rosa::airport::Airport> {
+) -> anyhow::Result<rosa_core::airport::Airport> {
     let recorded_airport = rosa::audit::airport_of(loaded);
     let name = recorded_airport
         .clone()
@@ -1486,17 +1495,17 @@ fn runtime() -> anyhow::Result<tokio::runtime::Runtime> {
         .build()?)
 }
 
-fn topics_of(names: &[String]) -> anyhow::Result<Vec<rosa::bus::Topic>> {
+fn topics_of(names: &[String]) -> anyhow::Result<Vec<rosa_bus::Topic>> {
     names
         .iter()
         .map(|n| {
-            rosa::bus::Topic::ALL
+            rosa_bus::Topic::ALL
                 .into_iter()
                 .find(|t| t.suffix() == n.trim())
                 .ok_or_else(|| {
                     bad(format!(
                         "--topics: unknown topic \"{n}\" (known: {})",
-                        rosa::bus::Topic::ALL.map(|t| t.suffix()).join(", ")
+                        rosa_bus::Topic::ALL.map(|t| t.suffix()).join(", ")
                     ))
                 })
         })
@@ -1506,7 +1515,7 @@ fn topics_of(names: &[String]) -> anyhow::Result<Vec<rosa::bus::Topic>> {
 fn replay_options(
     args: &ReplayArgs,
     config: &RosaConfig,
-) -> anyhow::Result<rosa::nodes::replay::ReplayOptions> {
+) -> anyhow::Result<rosa_nodes::replay::ReplayOptions> {
     if let Some(r) = args.rate
         && !(r.is_finite() && r > 0.0)
     {
@@ -1520,7 +1529,7 @@ fn replay_options(
         return Err(bad(format!("{}: no such replay file", file.display())));
     }
     // Refuse what is not MCAP before any node starts.
-    rosa::recording::RecordingReader::open(&file).map_err(bad)?;
+    rosa_bus::recording::RecordingReader::open(&file).map_err(bad)?;
     replay_settings(args, config, file)
 }
 
@@ -1529,8 +1538,8 @@ fn replay_settings(
     args: &ReplayArgs,
     config: &RosaConfig,
     file: PathBuf,
-) -> anyhow::Result<rosa::nodes::replay::ReplayOptions> {
-    Ok(rosa::nodes::replay::ReplayOptions {
+) -> anyhow::Result<rosa_nodes::replay::ReplayOptions> {
+    Ok(rosa_nodes::replay::ReplayOptions {
         file,
         rate: args.rate,
         start_offset_s: args.start_offset,
@@ -1548,12 +1557,12 @@ fn replay_settings(
 fn window_budget(
     args: BudgetArgs,
     config: &RosaConfig,
-) -> anyhow::Result<rosa::bus::messages::BudgetSpec> {
+) -> anyhow::Result<rosa_bus::messages::BudgetSpec> {
     if args.budget_evals.is_none() && args.budget_ms.is_none() {
         return Ok(config.horizon.budget());
     }
     let b = args.resolve(config)?;
-    Ok(rosa::bus::messages::BudgetSpec {
+    Ok(rosa_bus::messages::BudgetSpec {
         evaluations: b.evaluations,
         wall_ms: b.wall_ms,
     })
@@ -1568,8 +1577,8 @@ fn run_all(args: RunArgs, mut config: RosaConfig) -> anyhow::Result<ExitCode> {
     let airport = config.airport(&name, None).map_err(bad)?;
     args.feed.tuning.apply(&mut config);
     let feed = match (&args.feed.sbs, &args.feed.jsonl) {
-        (Some(spec), _) => Some((rosa::adapters::FeedFormat::Sbs, spec)),
-        (None, Some(spec)) => Some((rosa::adapters::FeedFormat::Jsonl, spec)),
+        (Some(spec), _) => Some((rosa_stream::adapters::FeedFormat::Sbs, spec)),
+        (None, Some(spec)) => Some((rosa_stream::adapters::FeedFormat::Jsonl, spec)),
         (None, None) => None,
     };
     let feed = match feed {
@@ -1585,7 +1594,7 @@ fn run_all(args: RunArgs, mut config: RosaConfig) -> anyhow::Result<ExitCode> {
         Some(_) => replay_settings(&args.replay, &config, PathBuf::new())?,
         None => replay_options(&args.replay, &config)?,
     };
-    let options = rosa::nodes::run::RunOptions {
+    let options = rosa_nodes::run::RunOptions {
         feed,
         replay,
         record: if args.no_record {
@@ -1594,7 +1603,7 @@ fn run_all(args: RunArgs, mut config: RosaConfig) -> anyhow::Result<ExitCode> {
             Some(
                 args.record
                     .clone()
-                    .unwrap_or_else(|| rosa::nodes::run::default_recording(&config.run.record_dir)),
+                    .unwrap_or_else(|| rosa_nodes::run::default_recording(&config.run.record_dir)),
             )
         },
         budget: window_budget(args.budget, &config)?,
@@ -1604,9 +1613,8 @@ fn run_all(args: RunArgs, mut config: RosaConfig) -> anyhow::Result<ExitCode> {
             .map(|s| std::time::Duration::from_secs_f64(s.max(0.0))),
     };
     let summary = runtime()?.block_on(async {
-        let session = rosa::bus::session::open(&config.bus).await?;
-        let summary =
-            rosa::nodes::run::run(session.clone(), &config, airport, &name, options).await;
+        let session = rosa_nodes::session::open(&config.bus).await?;
+        let summary = rosa_nodes::run::run(session.clone(), &config, airport, &name, options).await;
         let _ = session.close().await;
         anyhow::Ok(summary?)
     })?;
@@ -1615,7 +1623,7 @@ fn run_all(args: RunArgs, mut config: RosaConfig) -> anyhow::Result<ExitCode> {
 }
 
 fn run_node(node: NodeCommand, mut config: RosaConfig) -> anyhow::Result<ExitCode> {
-    use rosa::bus::keys::Keys;
+    use rosa_bus::keys::Keys;
     let name = config.traffic.airport.clone();
     let airport = config.airport(&name, None).map_err(bad)?;
     let keys = Keys::new(&name);
@@ -1626,12 +1634,14 @@ fn run_node(node: NodeCommand, mut config: RosaConfig) -> anyhow::Result<ExitCod
             bus.apply(&mut config);
             let budget = window_budget(budget, &config)?;
             let (template, classes) =
-                rosa::nodes::run::window_template(&config, &airport, &name, budget).map_err(bad)?;
-            let horizon = rosa::horizon::Horizon::new(config.horizon.clone(), template, classes);
+                rosa_stream::template::window_template(&config, &airport, &name, budget)
+                    .map_err(bad)?;
+            let horizon =
+                rosa_stream::horizon::Horizon::new(config.horizon.clone(), template, classes);
             let stats = rt.block_on(async {
-                let session = rosa::bus::session::open(&config.bus).await?;
+                let session = rosa_nodes::session::open(&config.bus).await?;
                 let (_stop, rx) = tokio::sync::watch::channel(false);
-                let stats = rosa::nodes::horizon::run(session.clone(), keys, horizon, rx).await?;
+                let stats = rosa_nodes::horizon::run(session.clone(), keys, horizon, rx).await?;
                 let _ = session.close().await;
                 anyhow::Ok(stats)
             })?;
@@ -1639,12 +1649,14 @@ fn run_node(node: NodeCommand, mut config: RosaConfig) -> anyhow::Result<ExitCod
         }
         NodeCommand::Optimizer { bus } => {
             bus.apply(&mut config);
-            let ctx =
-                std::sync::Arc::new(rosa::decide::DecisionContext::new(config.clone(), airport));
+            let ctx = std::sync::Arc::new(rosa_stream::decide::DecisionContext::new(
+                config.clone(),
+                airport,
+            ));
             let stats = rt.block_on(async {
-                let session = rosa::bus::session::open(&config.bus).await?;
+                let session = rosa_nodes::session::open(&config.bus).await?;
                 let (_stop, rx) = tokio::sync::watch::channel(false);
-                let stats = rosa::nodes::optimizer::run(session.clone(), keys, ctx, rx).await?;
+                let stats = rosa_nodes::optimizer::run(session.clone(), keys, ctx, rx).await?;
                 let _ = session.close().await;
                 anyhow::Ok(stats)
             })?;
@@ -1661,14 +1673,14 @@ fn run_node(node: NodeCommand, mut config: RosaConfig) -> anyhow::Result<ExitCod
             bus.apply(&mut config);
             let flush = std::time::Duration::from_millis(config.run.flush_ms.max(1));
             let count = rt.block_on(async {
-                let session = rosa::bus::session::open(&config.bus).await?;
+                let session = rosa_nodes::session::open(&config.bus).await?;
                 let mut meta = std::collections::BTreeMap::new();
                 meta.insert("airport".to_string(), name.to_lowercase());
                 meta.insert(
                     "code_version".to_string(),
                     env!("CARGO_PKG_VERSION").to_string(),
                 );
-                let recorder = rosa::nodes::recorder::Recorder::start(
+                let recorder = rosa_nodes::recorder::Recorder::start(
                     &session,
                     &keys,
                     &out,
@@ -1678,13 +1690,13 @@ fn run_node(node: NodeCommand, mut config: RosaConfig) -> anyhow::Result<ExitCod
                 .await?;
                 eprintln!("recording {} to {}", keys.all(), out.display());
                 if stop_after_last {
-                    let mut inbox = rosa::nodes::Inbox::subscribe(
+                    let mut inbox = rosa_nodes::Inbox::subscribe(
                         &session,
-                        &[keys.key(rosa::bus::Topic::Recommended)],
+                        &[keys.key(rosa_bus::Topic::Recommended)],
                     )
                     .await?;
                     while let Some(m) = inbox.rx.recv().await {
-                        if rosa::bus::decode::<rosa::bus::messages::RecommendedSchedule>(&m.payload)
+                        if rosa_bus::decode::<rosa_bus::messages::RecommendedSchedule>(&m.payload)
                             .is_ok_and(|r| r.last)
                         {
                             break;
@@ -1703,15 +1715,15 @@ fn run_node(node: NodeCommand, mut config: RosaConfig) -> anyhow::Result<ExitCod
         NodeCommand::StudyWorker { bus } => {
             bus.apply(&mut config);
             let stats = rt.block_on(async {
-                let session = rosa::bus::session::open(&config.bus).await?;
+                let session = rosa_nodes::session::open(&config.bus).await?;
                 let (stop, rx) = tokio::sync::watch::channel(false);
                 tokio::spawn(async move {
                     if tokio::signal::ctrl_c().await.is_ok() {
                         let _ = stop.send(true);
                     }
                 });
-                let stats = rosa::nodes::study::serve(session.clone(), keys, rx, |event| {
-                    use rosa::nodes::study::WorkerEvent;
+                let stats = rosa_nodes::study::serve(session.clone(), keys, rx, |event| {
+                    use rosa_nodes::study::WorkerEvent;
                     match event {
                         WorkerEvent::Ready { worker } => eprintln!("study worker {worker} ready"),
                         WorkerEvent::Started {
@@ -1735,9 +1747,9 @@ fn run_node(node: NodeCommand, mut config: RosaConfig) -> anyhow::Result<ExitCod
         }
         NodeCommand::AdapterSbs { adapter } | NodeCommand::AdapterJsonl { adapter } => {
             let format = if sbs_node {
-                rosa::adapters::FeedFormat::Sbs
+                rosa_stream::adapters::FeedFormat::Sbs
             } else {
-                rosa::adapters::FeedFormat::Jsonl
+                rosa_stream::adapters::FeedFormat::Jsonl
             };
             run_adapter(format, adapter, config, &airport, &keys, &rt)?
         }
@@ -1749,11 +1761,11 @@ fn run_node(node: NodeCommand, mut config: RosaConfig) -> anyhow::Result<ExitCod
             bus.apply(&mut config);
             let options = replay_options(&replay, &config)?;
             let stats = rt.block_on(async {
-                let session = rosa::bus::session::open(&config.bus).await?;
-                if !rosa::nodes::replay::wait_for_subscribers(&session, &keys, std::time::Duration::from_secs_f64(wait_for_subscribers.max(0.0))).await? {
+                let session = rosa_nodes::session::open(&config.bus).await?;
+                if !rosa_nodes::replay::wait_for_subscribers(&session, &keys, std::time::Duration::from_secs_f64(wait_for_subscribers.max(0.0))).await? {
                     eprintln!("rosa: warning: nobody subscribes to the flight announcements; replaying anyway");
                 }
-                let stats = rosa::nodes::replay::run(&session, &keys, &options).await?;
+                let stats = rosa_nodes::replay::run(&session, &keys, &options).await?;
                 let _ = session.close().await;
                 anyhow::Ok(stats)
             })?;
@@ -1764,11 +1776,11 @@ fn run_node(node: NodeCommand, mut config: RosaConfig) -> anyhow::Result<ExitCod
 }
 
 fn run_adapter(
-    format: rosa::adapters::FeedFormat,
+    format: rosa_stream::adapters::FeedFormat,
     args: AdapterArgs,
     mut config: RosaConfig,
-    airport: &rosa::airport::Airport,
-    keys: &rosa::bus::keys::Keys,
+    airport: &rosa_core::airport::Airport,
+    keys: &rosa_bus::keys::Keys,
     rt: &tokio::runtime::Runtime,
 ) -> anyhow::Result<()> {
     BusArgs {
@@ -1784,7 +1796,7 @@ fn run_adapter(
     };
     let options = adapter_options(format, &spec, args.rate, &args.tuning)?;
     // Refuse a config the tracker cannot use before touching the bus.
-    let tracker = rosa::nodes::adapter::tracker_for(
+    let tracker = rosa_nodes::adapter::tracker_for(
         &config,
         airport,
         options.aircraft_db.as_deref(),
@@ -1792,12 +1804,12 @@ fn run_adapter(
     )
     .map_err(bad)?;
     let stats = rt.block_on(async {
-        let session = rosa::bus::session::open(&config.bus).await?;
+        let session = rosa_nodes::session::open(&config.bus).await?;
         let wait = std::time::Duration::from_secs_f64(args.wait_for_subscribers.max(0.0));
-        if !rosa::nodes::replay::wait_for_subscribers(&session, keys, wait).await? {
+        if !rosa_nodes::replay::wait_for_subscribers(&session, keys, wait).await? {
             eprintln!("rosa: warning: the horizon manager and optimizer are not up; going on");
         }
-        let stats = rosa::nodes::adapter::run(&session, keys, &config, tracker, &options).await?;
+        let stats = rosa_nodes::adapter::run(&session, keys, &config, tracker, &options).await?;
         let _ = session.close().await;
         anyhow::Ok(stats)
     })?;
@@ -1815,11 +1827,11 @@ fn shared_study(
     scenarios: &[u32],
     seeds: u64,
     replications: u64,
-    budget: rosa::optimizer::SearchBudget,
-    airport: &rosa::airport::Airport,
+    budget: rosa_core::optimizer::SearchBudget,
+    airport: &rosa_core::airport::Airport,
     bar: &indicatif::ProgressBar,
 ) -> anyhow::Result<Vec<bench::StudyBenchRow>> {
-    use rosa::nodes::study::DispatchEvent;
+    use rosa_nodes::study::DispatchEvent;
     let seconds = |name: &str, s: f64| {
         (s.is_finite() && s > 0.0)
             .then(|| std::time::Duration::from_secs_f64(s))
@@ -1843,12 +1855,12 @@ fn shared_study(
         }
     }
     // A study depends on the core's settings only; the job carries those.
-    let config_digest = rosa::decide::config_digest(&config.core, airport);
+    let config_digest = rosa_stream::decide::config_digest(&config.core, airport);
     let mut jobs = Vec::new();
     for &scenario in scenarios {
         for seed in 1..=seeds {
-            jobs.push(rosa::bus::messages::StudyJob {
-                header: rosa::bus::messages::Header::now(),
+            jobs.push(rosa_bus::messages::StudyJob {
+                header: rosa_bus::messages::Header::now(),
                 job: jobs.len() as u64,
                 config: config.core.clone(),
                 airport_toml: airport_toml.clone(),
@@ -1861,10 +1873,10 @@ fn shared_study(
             });
         }
     }
-    let keys = rosa::bus::keys::Keys::new(&name);
+    let keys = rosa_bus::keys::Keys::new(&name);
     let outcomes = runtime()?.block_on(async {
-        let session = rosa::bus::session::open(&config.bus).await?;
-        let outcomes = rosa::nodes::study::dispatch(
+        let session = rosa_nodes::session::open(&config.bus).await?;
+        let outcomes = rosa_nodes::study::dispatch(
             &session,
             &keys,
             jobs,
@@ -1884,15 +1896,15 @@ fn shared_study(
         outcomes
     });
     let outcomes = outcomes.map_err(|e| match e {
-        rosa::nodes::study::DispatchError::Refused { .. } => bad(e),
+        rosa_nodes::study::DispatchError::Refused { .. } => bad(e),
         other => anyhow::Error::from(other),
     })?;
     Ok(bench::study_rows(scenarios, &outcomes))
 }
 
 /// The coordinator's log line for a step of a shared study.
-fn describe(event: &rosa::nodes::study::DispatchEvent) -> String {
-    use rosa::nodes::study::DispatchEvent;
+fn describe(event: &rosa_nodes::study::DispatchEvent) -> String {
+    use rosa_nodes::study::DispatchEvent;
     match event {
         DispatchEvent::Found { workers } => format!("study workers: {}", workers.join(", ")),
         DispatchEvent::Joined { worker } => format!("study worker {worker} joined"),
@@ -1931,10 +1943,10 @@ fn seeds_bar(total: u64) -> indicatif::ProgressBar {
 }
 
 /// Bad study input is the user's (exit 2); an unsafe schedule is rosa's (exit 1).
-fn study_error(e: rosa::study::StudyError) -> anyhow::Error {
+fn study_error(e: rosa_core::study::StudyError) -> anyhow::Error {
     match e {
-        rosa::study::StudyError::Input(m) => bad(m),
-        rosa::study::StudyError::Unsafe(u) => anyhow::Error::from(u),
+        rosa_core::study::StudyError::Input(m) => bad(m),
+        rosa_core::study::StudyError::Unsafe(u) => anyhow::Error::from(u),
     }
 }
 
@@ -1953,14 +1965,14 @@ fn study(args: StudyArgs, config: &RosaConfig) -> anyhow::Result<ExitCode> {
         .clone()
         .unwrap_or_else(|| config.traffic.airport.clone());
     let airport = config.airport(&name, None).map_err(bad)?;
-    let params = rosa::study::StudyParams {
+    let params = rosa_core::study::StudyParams {
         scenario: args.scenario,
         seed: args.seed,
         replications: args.reps,
         budget: args.budget.resolve(config)?,
         window_s: args.window_minutes * 60.0,
     };
-    let study = rosa::study::run_study(config, &airport, &params).map_err(study_error)?;
+    let study = rosa_core::study::run_study(config, &airport, &params).map_err(study_error)?;
     if let Some(dir) = &args.plots {
         let written = rosa::plots::study_plots(&study, dir)
             .map_err(|e| anyhow::anyhow!("writing plots to {}: {e}", dir.display()))?;

@@ -8,9 +8,9 @@ use plotters::coord::Shift;
 use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 
-use crate::model::Operation;
-use crate::optimizer::ParetoPoint;
-use crate::study::Study;
+use rosa_core::model::Operation;
+use rosa_core::optimizer::ParetoPoint;
+use rosa_core::study::Study;
 
 pub type PlotResult<T> = Result<T, Box<dyn std::error::Error>>;
 
@@ -319,7 +319,7 @@ pub fn study_plots(study: &Study, dir: &Path) -> PlotResult<Vec<PathBuf>> {
     let fronts: Vec<Front> = study
         .methods
         .iter()
-        .filter(|m| m.method == crate::solve::Method::Sbo)
+        .filter(|m| m.method == rosa_core::solve::Method::Sbo)
         .flat_map(|m| &m.windows)
         .map(|w| {
             (

@@ -3,11 +3,11 @@
 
 use serde_json::{Value, json};
 
-use crate::bench::AirlandRow;
-use crate::checker::Violation;
-use crate::io::schedule_file::records;
-use crate::model::Instance;
-use crate::solve::Outcome;
+use rosa_core::bench::AirlandRow;
+use rosa_core::checker::Violation;
+use rosa_core::io::schedule_file::records;
+use rosa_core::model::Instance;
+use rosa_core::solve::Outcome;
 
 /// `rosa optimize --json`.
 pub fn outcome_json(instance: &Instance, outcome: &Outcome, seed: u64) -> Value {
@@ -219,7 +219,7 @@ pub fn evaluation_json(
     instance: &Instance,
     source: &str,
     airport: &str,
-    evaluation: &crate::sim::Evaluation,
+    evaluation: &rosa_core::sim::Evaluation,
     deterministic: bool,
     threads: usize,
 ) -> Value {
@@ -255,7 +255,7 @@ pub fn evaluation_json(
         })).collect::<Vec<_>>(),
         "utilisation_5min": {
             "origin_s": evaluation.utilisation_origin_s,
-            "bin_s": crate::sim::runner::UTILISATION_BIN_S,
+            "bin_s": rosa_core::sim::runner::UTILISATION_BIN_S,
             "runways": instance.runways.iter().zip(&evaluation.utilisation).map(|(r, bins)| json!({ "runway": r.id, "occupied_fraction": bins })).collect::<Vec<_>>(),
         },
     })
@@ -265,7 +265,7 @@ pub fn evaluation_json(
 pub fn evaluation_table(
     instance: &Instance,
     source: &str,
-    evaluation: &crate::sim::Evaluation,
+    evaluation: &rosa_core::sim::Evaluation,
     deterministic: bool,
 ) -> String {
     let mut out = format!(
@@ -304,7 +304,7 @@ pub fn evaluation_table(
 }
 
 /// `rosa bench sim` without `--json`.
-pub fn sim_bench_text(b: &crate::bench::SimBench) -> String {
+pub fn sim_bench_text(b: &rosa_core::bench::SimBench) -> String {
     format!(
         "simulation of a {}-aircraft IAD window, {} replications (antithetic pairs)\n\
          one thread:   {:>10.0} replications/s  ({:.0} aircraft-replications/s, {:.0} events/replication, {:.1} ns/event)\n\
@@ -321,7 +321,7 @@ pub fn sim_bench_text(b: &crate::bench::SimBench) -> String {
 }
 
 /// `rosa bench moo` table.
-pub fn moo_table(rows: &[crate::bench::MooRow]) -> String {
+pub fn moo_table(rows: &[rosa_core::bench::MooRow]) -> String {
     let mut out = format!(
         "{:<8} {:>6} {:>5} {:>7} {:>9} {:>8} {:>8} {:>8} {:>10}\n",
         "problem", "σ²", "runs", "evals", "HV ratio", "± sd", "raw HV", "archive", "ms/run"
@@ -344,7 +344,7 @@ pub fn moo_table(rows: &[crate::bench::MooRow]) -> String {
 }
 
 /// `rosa study --json`.
-pub fn study_json(study: &crate::study::Study) -> Value {
+pub fn study_json(study: &rosa_core::study::Study) -> Value {
     let p = &study.params;
     let mut methods = serde_json::Map::new();
     for m in &study.methods {
@@ -363,7 +363,7 @@ pub fn study_json(study: &crate::study::Study) -> Value {
         entry.insert("day_violations".into(), json!(m.day_violations));
         if let Some(fcfs) = study.methods.first().filter(|f| f.method != m.method) {
             let mut diffs = serde_json::Map::new();
-            for name in crate::study::TABLE_METRICS {
+            for name in rosa_core::study::TABLE_METRICS {
                 if let Some(d) = m.difference(fcfs, name) {
                     diffs.insert(name.into(), json!({"mean": d.mean, "ci95": d.ci95}));
                 }
@@ -372,11 +372,11 @@ pub fn study_json(study: &crate::study::Study) -> Value {
         }
         methods.insert(m.method.name().to_string(), Value::Object(entry));
     }
-    let published = crate::study::published(p.scenario).map(|rows| {
+    let published = rosa_core::study::published(p.scenario).map(|rows| {
         let mut out = serde_json::Map::new();
-        for (m, row) in crate::study::METHODS.iter().zip(rows) {
+        for (m, row) in rosa_core::study::METHODS.iter().zip(rows) {
             let mut entry = serde_json::Map::new();
-            for (k, name) in crate::study::TABLE_METRICS.iter().enumerate() {
+            for (k, name) in rosa_core::study::TABLE_METRICS.iter().enumerate() {
                 entry.insert(name.to_string(), json!(row[k]));
             }
             entry.insert("compute_s_per_window".into(), json!(row[6]));
@@ -394,7 +394,7 @@ pub fn study_json(study: &crate::study::Study) -> Value {
         "fcfs_timing": study.fcfs_timing,
         "flights": study.day.flights.len(),
         "flights_in_period": study.in_period.iter().filter(|x| **x).count(),
-        "floors": crate::study::FLOOR_METRICS
+        "floors": rosa_core::study::FLOOR_METRICS
             .iter()
             .map(|m| (m.to_string(), json!(study.floor(m))))
             .collect::<serde_json::Map<_, _>>(),
@@ -406,7 +406,7 @@ pub fn study_json(study: &crate::study::Study) -> Value {
 /// The hour's flights, each with every method's plan (runway, position, planned start) and
 /// the mean simulated delay over the replications: which flights a method moved, and what it
 /// cost them.
-fn study_per_flight(study: &crate::study::Study) -> Value {
+fn study_per_flight(study: &rosa_core::study::Study) -> Value {
     let day = &study.day;
     let rows: Vec<Value> = day
         .flights
@@ -437,7 +437,7 @@ fn study_per_flight(study: &crate::study::Study) -> Value {
 }
 
 /// `rosa study` without `--json`: the SPEC §5 table, rosa beside the published figures.
-pub fn study_table(study: &crate::study::Study) -> String {
+pub fn study_table(study: &rosa_core::study::Study) -> String {
     let p = &study.params;
     let budget = match (p.budget.evaluations, p.budget.wall_ms) {
         (Some(e), Some(ms)) => format!("{e} evaluations or {ms} ms"),
@@ -456,11 +456,11 @@ pub fn study_table(study: &crate::study::Study) -> String {
         p.replications,
         budget,
         match study.fcfs_timing {
-            crate::study::FcfsTiming::Earliest => "from ready times",
-            crate::study::FcfsTiming::Target => "never before targets",
+            rosa_core::study::FcfsTiming::Earliest => "from ready times",
+            rosa_core::study::FcfsTiming::Target => "never before targets",
         }
     );
-    let published = crate::study::published(p.scenario);
+    let published = rosa_core::study::published(p.scenario);
     out += &format!(
         "{:<22} {:>10} {:>10} {:>10}",
         "metric", "FCFS", "det", "SbO"
@@ -469,14 +469,14 @@ pub fn study_table(study: &crate::study::Study) -> String {
         out += &format!(" │ {:>10} {:>10} {:>10}", "pub FCFS", "pub det", "pub SbO");
     }
     out += "\n";
-    let value = |m: &crate::study::MethodResult, name: &str| {
+    let value = |m: &rosa_core::study::MethodResult, name: &str| {
         if name == "compute_s_per_window" {
             m.compute_s_per_window()
         } else {
             m.summary(name).map_or(f64::NAN, |s| s.mean)
         }
     };
-    let names: Vec<&str> = crate::study::TABLE_METRICS
+    let names: Vec<&str> = rosa_core::study::TABLE_METRICS
         .iter()
         .copied()
         .chain(["compute_s_per_window"])
@@ -522,7 +522,7 @@ pub fn study_table(study: &crate::study::Study) -> String {
             out += "\n";
         }
         out += "\nfloors (every flight unimpeded on the same draws; no schedule measures lower):\n";
-        for name in crate::study::FLOOR_METRICS {
+        for name in rosa_core::study::FLOOR_METRICS {
             let (floor, base) = (study.floor(name).unwrap_or(f64::NAN), value(fcfs, name));
             out += &format!(
                 "{name:<24} {floor:>9.1}   {:+.1}% vs FCFS at best\n",
@@ -545,7 +545,7 @@ pub fn study_table(study: &crate::study::Study) -> String {
 
 /// `rosa bench study` without `--json`. "sig b/w": seeds where SbO is better / worse than the
 /// peer beyond the 95 % interval of the paired difference.
-pub fn study_bench_table(rows: &[crate::bench::StudyBenchRow]) -> String {
+pub fn study_bench_table(rows: &[rosa_core::bench::StudyBenchRow]) -> String {
     let mut out = format!(
         "{:<3} {:<22} {:>5} {:>10} {:>10} {:>10} {:>9} {:>9} {:>11} {:>9} {:>13} {:>12} {:>11}\n",
         "sc",
@@ -595,7 +595,7 @@ pub fn study_bench_table(rows: &[crate::bench::StudyBenchRow]) -> String {
 
 /// `rosa run` without `--json`.
 /// The advice rows of the run and audit tables.
-pub fn advice_rows(out: &mut String, a: &crate::advice::AdviceReport) {
+pub fn advice_rows(out: &mut String, a: &rosa_stream::advice::AdviceReport) {
     let v = |x: Option<f64>| x.map_or("—".to_string(), |x| format!("{x:.0}"));
     let mut row = |k: &str, value: String| *out += &format!("{k:<34} {value}\n");
     row(
@@ -634,8 +634,8 @@ pub fn advice_rows(out: &mut String, a: &crate::advice::AdviceReport) {
     );
 }
 
-pub fn run_table(s: &crate::nodes::run::RunSummary) -> String {
-    let time = |ms: Option<i64>| ms.map_or("—".to_string(), crate::utc::format_utc);
+pub fn run_table(s: &rosa_nodes::run::RunSummary) -> String {
+    let time = |ms: Option<i64>| ms.map_or("—".to_string(), rosa_core::utc::format_utc);
     let budget = match (s.budget.evaluations, s.budget.wall_ms) {
         (Some(e), _) => format!("{e} evaluations per window (reproducible)"),
         (None, Some(ms)) => format!("{ms} ms per window (wall clock)"),
@@ -783,7 +783,7 @@ pub fn audit_table(r: &crate::audit::AuditReport) -> String {
     if let Some(k) = &r.kpis {
         out += "\nday KPIs by simulation (means over replications)\n";
         out += &format!("{:<22} {:>10} {:>10}\n", "metric", "rosa", "FCFS");
-        for n in crate::study::TABLE_METRICS {
+        for n in rosa_core::study::TABLE_METRICS {
             out += &format!(
                 "{n:<22} {:>10.1} {:>10.1}\n",
                 k.get("rosa")
@@ -807,7 +807,7 @@ pub fn audit_table(r: &crate::audit::AuditReport) -> String {
 }
 
 /// `rosa bench adapter`'s table.
-pub fn adapter_bench_table(r: &crate::adapters::bench::AdapterBench) -> String {
+pub fn adapter_bench_table(r: &rosa_stream::adapters::bench::AdapterBench) -> String {
     format!(
         "{} SBS lines ({} aircraft, {:.1} MB)\n\
          parse only        {:>12.0} lines/s ({:.3} s)\n\

@@ -5,11 +5,11 @@
 use std::collections::{BTreeMap, BTreeSet};
 
 use proptest::prelude::*;
-use rosa::adapters::aircraft_db::AircraftDb;
-use rosa::adapters::tracker::{TrackEvent, Tracker};
-use rosa::adapters::{Observation, jsonl, sbs, synthetic};
-use rosa::bus::messages::OperationKind;
-use rosa::config::RosaConfig;
+use rosa_bus::messages::OperationKind;
+use rosa_stream::adapters::aircraft_db::AircraftDb;
+use rosa_stream::adapters::tracker::{TrackEvent, Tracker};
+use rosa_stream::adapters::{Observation, jsonl, sbs, synthetic};
+use rosa_stream::config::RosaConfig;
 
 fn observation() -> impl Strategy<Value = Observation> {
     (
@@ -87,7 +87,7 @@ proptest! {
     ) {
         let mut config = RosaConfig::default();
         if trigger_taxi {
-            config.adapter.departure_trigger = rosa::adapters::DepartureTrigger::TaxiStart;
+            config.adapter.departure_trigger = rosa_stream::adapters::DepartureTrigger::TaxiStart;
         }
         let airport = config.airport("iad", None).unwrap();
         let geo = airport.surveillance.clone().unwrap();

@@ -9,13 +9,13 @@ use std::io::Write;
 use std::path::Path;
 
 use common::{free_port, json, refused, rosa, spawn, stderr};
-use rosa::adapters::{jsonl, sbs};
-use rosa::bus::decode;
-use rosa::bus::messages::{
+use rosa_bus::decode;
+use rosa_bus::messages::{
     FeedBatch, FlightAnnouncement, FlightCancellation, FlightUpdate, OperationKind,
     RecommendedSchedule, Rejected,
 };
-use rosa::recording::RecordingReader;
+use rosa_bus::recording::RecordingReader;
+use rosa_stream::adapters::{jsonl, sbs};
 
 const SCENE_SBS: &str = "tests/data/iad-scene.sbs";
 const SCENE_JSONL: &str = "tests/data/iad-scene.jsonl";
@@ -101,7 +101,7 @@ fn assert_scene(summary: &serde_json::Value, rec: &BTreeMap<String, Vec<Vec<u8>>
 
     // UAL1234 enters the ring 40 NM north-north-west; it lands on 19C or 19L via a gate
     // 5 NM north: about 39 NM of approach at the Large class's nominal speeds.
-    let config = rosa::config::RosaConfig::default();
+    let config = rosa_stream::config::RosaConfig::default();
     let airport = config.airport("iad", None).unwrap();
     let approach_s = airport.approach_s(airport.classes.lookup("L").unwrap());
     let ual = by_id["A00001-A1651"];
@@ -220,7 +220,7 @@ fn the_holding_area_trigger_announces_departures_later_with_less_lead() {
     args.extend(["--config", config.to_str().unwrap()]);
     let (_, late) = run_feed("--sbs", SCENE_SBS, &args);
     let (_, early) = run_feed("--sbs", SCENE_SBS, &SCENE_ARGS);
-    let airport = rosa::config::RosaConfig::default()
+    let airport = rosa_stream::config::RosaConfig::default()
         .airport("iad", None)
         .unwrap();
     let holding_to_roll_ms = (airport.holding_to_roll_s() * 1000.0).round() as i64;
@@ -433,16 +433,16 @@ fn the_airport_geography_is_validated() {
         "\"30\" = [38.9102, -77.4452]",
         "\"31\" = [38.9102, -77.4452]",
     );
-    let e = rosa::airport::Airport::from_toml(&broken, "iad.toml")
+    let e = rosa_core::airport::Airport::from_toml(&broken, "iad.toml")
         .unwrap_err()
         .to_string();
     assert!(e.contains("surveillance.thresholds.31"), "{e}");
     let twice = text.replace("B757 = [\"B752\", \"B753\"]", "B757 = [\"B752\", \"B738\"]");
-    let e = rosa::airport::Airport::from_toml(&twice, "iad.toml")
+    let e = rosa_core::airport::Airport::from_toml(&twice, "iad.toml")
         .unwrap_err()
         .to_string();
     assert!(e.contains("B738 is also listed under"), "{e}");
-    let airport = rosa::airport::Airport::from_toml(&text, "iad.toml").unwrap();
+    let airport = rosa_core::airport::Airport::from_toml(&text, "iad.toml").unwrap();
     let geo = airport.surveillance.unwrap();
     // The 01/19 runways run north-south; 19C is landed southbound.
     assert!((geo.end("19C").unwrap().course_deg - 180.0).abs() < 1.0);
@@ -576,7 +576,7 @@ fn a_quiet_live_feed_still_has_its_windows_sealed_on_time() {
         let (mut stream, _) = listener.accept().unwrap();
         stream.write_all(before.as_bytes()).unwrap();
         std::thread::sleep(std::time::Duration::from_secs(5));
-        let resumed = rosa::recording::now_ns();
+        let resumed = rosa_bus::recording::now_ns();
         stream.write_all(after.as_bytes()).unwrap();
         resumed
     });
@@ -591,13 +591,13 @@ fn a_quiet_live_feed_still_has_its_windows_sealed_on_time() {
     );
     let resumed = server.join().unwrap();
     assert_eq!(summary["adapter"]["source"]["lines"], lines.len());
-    let seal_ms = rosa::adapters::jsonl::parse_time("2026-12-14T16:55:00Z").unwrap();
+    let seal_ms = rosa_stream::adapters::jsonl::parse_time("2026-12-14T16:55:00Z").unwrap();
     let window = RecordingReader::open(&rec)
         .unwrap()
         .map(Result::unwrap)
         .find(|m| {
             m.key.ends_with("horizon/window")
-                && decode::<rosa::bus::messages::PlanningWindow>(&m.data)
+                && decode::<rosa_bus::messages::PlanningWindow>(&m.data)
                     .is_ok_and(|w| w.header.bus_time_ms == seal_ms)
         })
         .expect("window 17:00 sealed at 16:55");
@@ -610,9 +610,9 @@ fn a_quiet_live_feed_still_has_its_windows_sealed_on_time() {
 
 #[test]
 fn an_aircraft_that_lands_turns_around_and_flies_again_makes_new_flights() {
-    use rosa::adapters::synthetic::{self, Flight};
-    use rosa::adapters::tracker::{TrackEvent, Tracker};
-    let config = rosa::config::RosaConfig::default();
+    use rosa_stream::adapters::synthetic::{self, Flight};
+    use rosa_stream::adapters::tracker::{TrackEvent, Tracker};
+    let config = rosa_stream::config::RosaConfig::default();
     let airport = config.airport("iad", None).unwrap();
     let geo = airport.surveillance.clone().unwrap();
     let mut path = synthetic::arrival(&geo, "19C", 10.0, 45.0, 12_000.0);
@@ -631,7 +631,7 @@ fn an_aircraft_that_lands_turns_around_and_flies_again_makes_new_flights() {
     let mut tracker = Tracker::new(
         config.adapter_settings(),
         &airport,
-        rosa::adapters::aircraft_db::AircraftDb::default(),
+        rosa_stream::adapters::aircraft_db::AircraftDb::default(),
         "test",
     )
     .unwrap();
@@ -674,7 +674,7 @@ fn an_endless_line_is_cut_reported_and_the_feed_goes_on() {
     );
     let rejected: Vec<Rejected> = all(&rec, "errors");
     assert_eq!(rejected.len(), 1);
-    let limit = rosa::adapters::source::MAX_LINE_BYTES;
+    let limit = rosa_nodes::source::MAX_LINE_BYTES;
     assert!(
         rejected[0].reason.contains(&format!(
             "line 21: line: longer than {limit} bytes ({} more bytes dropped)",

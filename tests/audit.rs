@@ -7,7 +7,7 @@ use common::*;
 use std::borrow::Cow;
 use std::path::Path;
 
-use rosa::bus::messages::RecommendedSchedule;
+use rosa_bus::messages::RecommendedSchedule;
 
 /// A short recording made by `rosa run` (40 bus minutes of the shipped day).
 fn recording(dir: &tempfile::TempDir) -> String {
@@ -129,9 +129,9 @@ fn tamper(src: &str, dst: &str, mut edit: impl FnMut(&mut RecommendedSchedule) -
     for e in &loaded.entries {
         let mut data = e.data.clone();
         if !done && e.channel.topic.ends_with("schedule/recommended") {
-            let mut r: RecommendedSchedule = rosa::bus::decode(&data).unwrap();
+            let mut r: RecommendedSchedule = rosa_bus::decode(&data).unwrap();
             if edit(&mut r) {
-                data = rosa::bus::encode(&r);
+                data = rosa_bus::encode(&r);
                 done = true;
             }
         }

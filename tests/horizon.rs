@@ -3,12 +3,12 @@
 //! updates are refused), the minimum lead (clamped, checked, late flights flagged), and
 //! what the codec refuses.
 
-use rosa::bus::messages::*;
-use rosa::bus::{CodecError, decode, encode};
-use rosa::config::RosaConfig;
-use rosa::decide::{DecisionContext, decide, window_instance};
-use rosa::horizon::{Accepted, Horizon};
-use rosa::model::frozen_tail;
+use rosa_bus::messages::*;
+use rosa_bus::{CodecError, decode, encode};
+use rosa_core::model::frozen_tail;
+use rosa_stream::config::RosaConfig;
+use rosa_stream::decide::{DecisionContext, decide, window_instance};
+use rosa_stream::horizon::{Accepted, Horizon};
 
 const MIN: i64 = 60_000;
 /// A bus time on the cadence grid (the day of the shipped replay).
@@ -22,7 +22,7 @@ fn setup() -> (Horizon, DecisionContext) {
 
 fn setup_with(config: RosaConfig) -> (Horizon, DecisionContext) {
     let airport = config.airport("iad", None).unwrap();
-    let (template, classes) = rosa::nodes::run::window_template(
+    let (template, classes) = rosa_nodes::run::window_template(
         &config,
         &airport,
         "iad",
@@ -229,21 +229,21 @@ fn a_flight_inside_the_minimum_lead_is_planned_after_it_and_flagged_late() {
     // no earlier than the epoch plus the lead.
     let instance = window_instance(&w, &ctx.airport).unwrap();
     assert!((instance.flights[0].ready_s - 300.0).abs() < 1e-9);
-    let mut schedule = rosa::model::Schedule {
-        slots: vec![rosa::model::Slot {
+    let mut schedule = rosa_core::model::Schedule {
+        slots: vec![rosa_core::model::Slot {
             flight: 0,
             runway: instance.runway_index(&slot(&r, "L1").runway).unwrap(),
             position: 0,
             time_s: 100.0,
         }],
     };
-    let violations = rosa::checker::check(&instance, &schedule);
+    let violations = rosa_core::checker::check(&instance, &schedule);
     assert!(
         violations.iter().any(|v| v.to_string().contains("ready")),
         "{violations:?}"
     );
     schedule.slots[0].time_s = 300.0;
-    assert!(rosa::checker::check(&instance, &schedule).is_empty());
+    assert!(rosa_core::checker::check(&instance, &schedule).is_empty());
 }
 
 #[test]
@@ -432,7 +432,8 @@ fn horizon_settings_that_cannot_work_exit_naming_the_key() {
 
 #[test]
 fn the_shipped_settings_are_the_compiled_defaults() {
-    let shipped = RosaConfig::from_toml(rosa::config::DEFAULT_ROSA_TOML, "rosa.toml").unwrap();
+    let shipped =
+        RosaConfig::from_toml(rosa_stream::config::DEFAULT_ROSA_TOML, "rosa.toml").unwrap();
     let mut defaults = RosaConfig::default();
     // `[search]` alone differs: the file holds the published benchmark tuning, the compiled
     // default is the engine's own (the benchmark functions use it).
@@ -494,7 +495,7 @@ fn the_codec_round_trips_and_refuses_what_it_cannot_read() {
         final_tick: true,
     });
     assert!(decode::<FlightAnnouncement>(&tick).is_err());
-    assert_eq!(rosa::bus::codec::header(&tick).unwrap().bus_time_ms, 5);
+    assert_eq!(rosa_bus::codec::header(&tick).unwrap().bus_time_ms, 5);
 }
 
 #[test]
@@ -503,18 +504,18 @@ fn a_study_job_carries_the_shipped_config_and_airport_exactly() {
     let mut config = RosaConfig::load(&root.join("config/rosa.toml")).unwrap();
     config.optimizer.recommend_weights = [0.6, 0.4];
     let (airport_toml, airport_file) = config.airport_text("iad", None).unwrap();
-    let airport = rosa::airport::Airport::from_toml(&airport_toml, &airport_file).unwrap();
+    let airport = rosa_core::airport::Airport::from_toml(&airport_toml, &airport_file).unwrap();
     let job = StudyJob {
         header: Header::at(5),
         job: 3,
         config: config.core.clone(),
         airport_toml,
         airport_file,
-        config_digest: rosa::decide::config_digest(&config.core, &airport),
+        config_digest: rosa_stream::decide::config_digest(&config.core, &airport),
         scenario: 2,
         seed: 4,
         replications: 50,
-        budget: rosa::optimizer::SearchBudget {
+        budget: rosa_core::optimizer::SearchBudget {
             evaluations: None,
             wall_ms: Some(5000),
         },
@@ -526,11 +527,11 @@ fn a_study_job_carries_the_shipped_config_and_airport_exactly() {
     assert_eq!(back, expected);
     // What a worker rebuilds from the job is what the coordinator loaded.
     let rebuilt =
-        rosa::airport::Airport::from_toml(&back.airport_toml, &back.airport_file).unwrap();
+        rosa_core::airport::Airport::from_toml(&back.airport_toml, &back.airport_file).unwrap();
     let loaded = config.airport("iad", None).unwrap();
     assert_eq!(format!("{rebuilt:?}"), format!("{loaded:?}"));
     assert_eq!(
-        rosa::decide::config_digest(&back.config, &rebuilt),
+        rosa_stream::decide::config_digest(&back.config, &rebuilt),
         job.config_digest
     );
 }
@@ -551,7 +552,7 @@ fn no_flight_is_planned_later_than_the_windows_fcfs_plan_plus_the_cap() {
     }
     let w = h.epochs_until(T0 + MIN).unwrap();
     let instance = window_instance(&w, &airport).unwrap();
-    let fcfs = rosa::heuristics::fcfs(&instance, rosa::timetable::TimingPolicy::Earliest);
+    let fcfs = rosa_core::heuristics::fcfs(&instance, rosa_core::timetable::TimingPolicy::Earliest);
     // The most any flight is planned after its FCFS slot.
     let worst_over_fcfs = |r: &RecommendedSchedule| {
         r.slots

@@ -9,9 +9,9 @@ use std::collections::{BTreeMap, HashMap};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 
-use rosa::bus::messages::*;
-use rosa::bus::{Keys, Topic, decode, encode};
-use rosa::recording::{RecordingReader, RecordingWriter};
+use rosa_bus::messages::*;
+use rosa_bus::recording::{RecordingReader, RecordingWriter};
+use rosa_bus::{Keys, Topic, decode, encode};
 
 const DAY: &str = "replay/iad-day.mcap";
 
@@ -67,7 +67,7 @@ impl Recorded {
 
 /// Every recommendation passes the independent checker against its recorded window.
 fn assert_checker_clean(rec: &Recorded) {
-    let config = rosa::config::RosaConfig::default();
+    let config = rosa_stream::config::RosaConfig::default();
     let airport = config.airport("iad", None).unwrap();
     let windows: HashMap<i64, PlanningWindow> = rec
         .all::<PlanningWindow>("horizon/window")
@@ -76,23 +76,23 @@ fn assert_checker_clean(rec: &Recorded) {
         .collect();
     for r in rec.all::<RecommendedSchedule>("schedule/recommended") {
         let w = &windows[&r.window_index];
-        let instance = rosa::decide::window_instance(w, &airport).unwrap();
+        let instance = rosa_stream::decide::window_instance(w, &airport).unwrap();
         let slots = r
             .slots
             .iter()
-            .map(|s| rosa::model::Slot {
+            .map(|s| rosa_core::model::Slot {
                 flight: instance.flight_index(&s.flight_id).unwrap(),
                 runway: instance.runway_index(&s.runway).unwrap(),
                 position: s.position as usize - 1,
                 time_s: (s.time_ms - w.start_ms) as f64 / 1000.0,
             })
             .collect();
-        let mut schedule = rosa::model::Schedule { slots };
+        let mut schedule = rosa_core::model::Schedule { slots };
         schedule.slots.sort_by_key(|s| s.flight);
-        let violations = rosa::checker::check(&instance, &schedule);
+        let violations = rosa_core::checker::check(&instance, &schedule);
         let unexplained: Vec<_> = violations
             .iter()
-            .filter(|v| !matches!(v, rosa::checker::Violation::AfterDue { flight, .. } if r.late_flights.contains(flight)))
+            .filter(|v| !matches!(v, rosa_core::checker::Violation::AfterDue { flight, .. } if r.late_flights.contains(flight)))
             .collect();
         assert!(
             unexplained.is_empty(),
@@ -279,7 +279,7 @@ with open(sys.argv[1], "rb") as f:
     for schema, channel, message in reader.iter_messages():
         counts[channel.topic] = counts.get(channel.topic, 0) + 1
         assert channel.message_encoding == "bincode"
-        assert schema is None or schema.name.startswith("rosa::bus::messages::")
+        assert schema is None or schema.name.startswith("rosa_bus::messages::")
     stats = {summary.channels[c].topic: n for c, n in summary.statistics.channel_message_counts.items()}
     meta = [m for m in reader.iter_metadata()]
     print(json.dumps({"counts": counts, "stats": stats, "meta": [m.name for m in meta]}))
@@ -375,7 +375,7 @@ fn write_inputs(file: &str, records: &[(Topic, Vec<u8>, i64)]) {
     let keys = Keys::new("iad");
     let mut w = RecordingWriter::create(Path::new(file), BTreeMap::new()).unwrap();
     for (topic, data, t) in records {
-        let ns = rosa::recording::ms_to_ns(*t);
+        let ns = rosa_bus::recording::ms_to_ns(*t);
         w.write(&keys.key(*topic), Some(*topic), data, ns, ns)
             .unwrap();
     }
@@ -444,7 +444,7 @@ fn bad_input_is_rejected_with_the_reason_and_kept_raw_while_good_flights_are_sch
     assert!(reason("schema version 7").raw == encode(&future));
     let text = b"this is not bincode".to_vec();
     assert!(
-        rosa::bus::decode::<FlightAnnouncement>(&text)
+        rosa_bus::decode::<FlightAnnouncement>(&text)
             .unwrap_err()
             .to_string()
             .contains("not a rosa message")
@@ -817,10 +817,10 @@ fn a_study_worker_stopped_mid_job_leaves_it_at_once() {
 
 #[test]
 fn a_study_worker_refuses_bad_jobs_with_the_reason_and_keeps_serving() {
-    use rosa::bus::messages::{Header, StudyJob, StudyRefused};
+    use rosa_bus::messages::{Header, StudyJob, StudyRefused};
     let hub = format!("tcp/127.0.0.1:{}", free_port());
     let worker = study_worker(&["--listen", &hub]);
-    let config = rosa::config::RosaConfig::default();
+    let config = rosa_stream::config::RosaConfig::default();
     let keys = Keys::new(&config.traffic.airport);
     let (airport_toml, airport_file) = config.airport_text("iad", None).unwrap();
     let job = StudyJob {
@@ -833,17 +833,17 @@ fn a_study_worker_refuses_bad_jobs_with_the_reason_and_keeps_serving() {
         scenario: 1,
         seed: 1,
         replications: 10,
-        budget: rosa::optimizer::SearchBudget {
+        budget: rosa_core::optimizer::SearchBudget {
             evaluations: Some(100),
             wall_ms: None,
         },
     };
     let refusals = tokio::runtime::Runtime::new().unwrap().block_on(async {
-        let bus = rosa::bus::session::BusConfig {
+        let bus = rosa_bus::BusConfig {
             connect: vec![hub.clone()],
             ..Default::default()
         };
-        let session = rosa::bus::session::open(&bus).await.unwrap();
+        let session = rosa_nodes::session::open(&bus).await.unwrap();
         let mut refusals = Vec::new();
         for payload in [b"not a job".to_vec(), encode(&job)] {
             let replies = session

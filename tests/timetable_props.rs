@@ -2,11 +2,11 @@
 //! checker passes, the checker catches any broken gap, and timetabled starts are earliest.
 
 use proptest::prelude::*;
-use rosa::checker::{Violation, check};
-use rosa::config::GreedyConfig;
-use rosa::heuristics::{fcfs, greedy};
-use rosa::model::*;
-use rosa::timetable::{TIME_EPS, Timetable, TimingPolicy, timetable_sequences};
+use rosa_core::checker::{Violation, check};
+use rosa_core::heuristics::{fcfs, greedy};
+use rosa_core::model::*;
+use rosa_core::timetable::{TIME_EPS, Timetable, TimingPolicy, timetable_sequences};
+use rosa_stream::config::GreedyConfig;
 use std::collections::HashSet;
 
 /// A random instance: wake tables (not triangular) with random cross-runway rules, or a
@@ -279,7 +279,7 @@ proptest! {
 }
 
 /// Each flight exactly once, on a runway that takes its operation.
-fn assert_valid_solution(instance: &Instance, s: &rosa::problems::runway::RunwaySolution) {
+fn assert_valid_solution(instance: &Instance, s: &rosa_core::problems::runway::RunwaySolution) {
     let n = instance.flights.len();
     let mut seen = vec![false; n];
     for &f in &s.order {
@@ -300,31 +300,31 @@ fn assert_valid_solution(instance: &Instance, s: &rosa::problems::runway::Runway
     }
 }
 
-fn search_config() -> rosa::config::RosaConfig {
-    let mut config = rosa::config::RosaConfig::default();
+fn search_config() -> rosa_stream::config::RosaConfig {
+    let mut config = rosa_stream::config::RosaConfig::default();
     config.optimizer.search.population = 8;
     config.optimizer.search.refset = 6;
     config.optimizer.search.refset_diverse = 3;
     config
 }
 
-fn iad_laws() -> std::sync::Arc<rosa::sim::model::SimLaws> {
-    let airport = rosa::config::RosaConfig::default()
+fn iad_laws() -> std::sync::Arc<rosa_core::sim::model::SimLaws> {
+    let airport = rosa_stream::config::RosaConfig::default()
         .airport("iad", None)
         .unwrap();
-    std::sync::Arc::new(rosa::sim::model::SimLaws::new(&airport))
+    std::sync::Arc::new(rosa_core::sim::model::SimLaws::new(&airport))
 }
 
 /// IAD scenario 1 (arrivals on 19C/19L, departures on 30, all independent): two groups, and
 /// a transplant of one group changes exactly that group's timetable.
 #[test]
 fn a_transplant_changes_only_its_own_independent_runway_group() {
-    use rosa::problems::runway::{RunwayProblem, RunwaySettings, Scoring, Throughput};
-    use rosa::search::Problem;
-    let config = rosa::config::RosaConfig::default();
+    use rosa_core::problems::runway::{RunwayProblem, RunwaySettings, Scoring, Throughput};
+    use rosa_core::search::Problem;
+    let config = rosa_stream::config::RosaConfig::default();
     let airport = config.airport("iad", None).unwrap();
     let scenario = airport.scenario(1).unwrap().clone();
-    let day = rosa::traffic::generate(&airport, &scenario, &config, 3, None).unwrap();
+    let day = rosa_core::traffic::generate(&airport, &scenario, &config, 3, None).unwrap();
     let g = greedy(&day, &GreedyConfig::default(), TimingPolicy::Earliest);
     let f = fcfs(&day, TimingPolicy::Earliest);
     let settings = RunwaySettings {
@@ -341,11 +341,11 @@ fn a_transplant_changes_only_its_own_independent_runway_group() {
         settings,
         &[&g.schedule, &f.schedule],
     );
-    let group_of_flight = |s: &rosa::problems::runway::RunwaySolution, k: usize| {
+    let group_of_flight = |s: &rosa_core::problems::runway::RunwaySolution, k: usize| {
         problem.group_of(s.runway[k] as usize)
     };
     let (greedy_s, fcfs_s) = (&problem.seed_solutions()[0], &problem.seed_solutions()[1]);
-    let is_arrival = |k: usize| day.flights[k].operation == rosa::model::Operation::Arrival;
+    let is_arrival = |k: usize| day.flights[k].operation == rosa_core::model::Operation::Arrival;
     let arrivals: HashSet<usize> = (0..day.flights.len())
         .filter(|&k| is_arrival(k))
         .map(|k| group_of_flight(fcfs_s, k))
@@ -361,7 +361,7 @@ fn a_transplant_changes_only_its_own_independent_runway_group() {
     let child = problem
         .transplant(greedy_s, fcfs_s, departure_group)
         .expect("greedy and FCFS order departures differently");
-    let times = |s: &rosa::problems::runway::RunwaySolution| {
+    let times = |s: &rosa_core::problems::runway::RunwaySolution| {
         let t = problem.prepare(s).timetable;
         assert_clean(&day, &t);
         let mut by_flight = vec![0.0; day.flights.len()];
@@ -412,12 +412,12 @@ proptest! {
     /// and place, and passes the checker.
     #[test]
     fn et_cost_retiming_is_clean_and_never_worse(n in 1usize..12, runways in 1usize..3, seed in any::<u64>()) {
-        let instance = rosa::io::airland::parse(&airland_text(n, seed), "random.txt", "random", runways).unwrap();
+        let instance = rosa_core::io::airland::parse(&airland_text(n, seed), "random.txt", "random", runways).unwrap();
         let g = greedy(&instance, &GreedyConfig::default(), TimingPolicy::NotBeforeTarget);
         prop_assume!(g.is_feasible());
-        let before = rosa::objectives::evaluate(&instance, &g.schedule).et_cost.unwrap();
-        if let Some(better) = rosa::retime::retime_et_cost(&instance, &g) {
-            let after = rosa::objectives::evaluate(&instance, &better.schedule).et_cost.unwrap();
+        let before = rosa_core::objectives::evaluate(&instance, &g.schedule).et_cost.unwrap();
+        if let Some(better) = rosa_core::retime::retime_et_cost(&instance, &g) {
+            let after = rosa_core::objectives::evaluate(&instance, &better.schedule).et_cost.unwrap();
             prop_assert!(after < before);
             prop_assert_eq!(better.schedule.sequences(runways), g.schedule.sequences(runways));
             let violations = check(&instance, &better.schedule);
@@ -434,11 +434,11 @@ proptest! {
     #[test]
     fn runway_problem_solutions_are_legal(instance in instance_strategy(), seed in any::<u64>()) {
         use rand::SeedableRng;
-        use rosa::problems::runway::{RunwayProblem, RunwaySettings, Scoring};
-        use rosa::search::{FrequencyMemory, Problem};
+        use rosa_core::problems::runway::{RunwayProblem, RunwaySettings, Scoring};
+        use rosa_core::search::{FrequencyMemory, Problem};
         let g = greedy(&instance, &GreedyConfig::default(), TimingPolicy::Earliest);
         let f = fcfs(&instance, TimingPolicy::Earliest);
-        let settings = RunwaySettings { throughput: rosa::problems::runway::Throughput::Makespan, move_span: 3, max_position_shift: None, arrival_delay_weight: 1.0, penalty_s: 3600.0 };
+        let settings = RunwaySettings { throughput: rosa_core::problems::runway::Throughput::Makespan, move_span: 3, max_position_shift: None, arrival_delay_weight: 1.0, penalty_s: 3600.0 };
         let problem = RunwayProblem::new(&instance, Scoring::Deviation, TimingPolicy::Earliest, settings, &[&g.schedule, &f.schedule]);
         let mut rng = rand::rngs::StdRng::seed_from_u64(seed);
         let memory = FrequencyMemory::default();
@@ -491,11 +491,11 @@ proptest! {
     /// flight later than FCFS would plus the configured delay cap.
     #[test]
     fn search_methods_pass_the_checker(instance in instance_strategy(), seed in any::<u64>(), mps in proptest::option::of(1usize..4), cap in proptest::option::of((0.0f64..240.0, 0.0f64..240.0))) {
-        use rosa::optimizer::SearchBudget;
-        use rosa::solve::{Method, Objective, Request, solve};
+        use rosa_core::optimizer::SearchBudget;
+        use rosa_core::solve::{Method, Objective, Request, solve};
         let mut config = search_config();
         config.optimizer.max_position_shift = mps;
-        config.optimizer.max_delay_over_fcfs_s = cap.map(|(arrival, departure)| rosa::horizon::PerOperation { arrival, departure });
+        config.optimizer.max_delay_over_fcfs_s = cap.map(|(arrival, departure)| rosa_stream::horizon::PerOperation { arrival, departure });
         let budget = SearchBudget { evaluations: Some(150), wall_ms: None };
         for (method, objective) in [(Method::Deterministic, Objective::Deviation), (Method::Sbo, Objective::Makespan)] {
             let request = Request { method, objective, seed, budget, laws: Some(iad_laws()), warm: None };
@@ -508,7 +508,7 @@ proptest! {
             }
             prop_assert!(outcome.timetable.is_feasible(), "a late schedule was returned");
             if let Some(limit) = mps {
-                let shifts = rosa::objectives::position_shifts(&instance, &outcome.timetable.schedule);
+                let shifts = rosa_core::objectives::position_shifts(&instance, &outcome.timetable.schedule);
                 prop_assert!(shifts.iter().all(|s| s.unsigned_abs() as usize <= limit), "shift beyond {limit}: {shifts:?}");
             }
             if let Some((arrival_cap, departure_cap)) = cap {
@@ -516,7 +516,7 @@ proptest! {
                 let reference = fcfs(&instance, policy).schedule;
                 for s in &outcome.timetable.schedule.slots {
                     let own = reference.slot_of(s.flight).unwrap().time_s;
-                    let cap = match instance.flights[s.flight].operation { rosa::model::Operation::Arrival => arrival_cap, rosa::model::Operation::Departure => departure_cap };
+                    let cap = match instance.flights[s.flight].operation { rosa_core::model::Operation::Arrival => arrival_cap, rosa_core::model::Operation::Departure => departure_cap };
                     prop_assert!(s.time_s <= own + cap + 1e-6, "{} at {} s, FCFS {} s + cap {}", instance.flights[s.flight].id, s.time_s, own, cap);
                 }
             }
@@ -524,7 +524,7 @@ proptest! {
             if method == Method::Deterministic && mps.is_none() && cap.is_none() {
                 let seeds = [greedy(&instance, &config.greedy, TimingPolicy::NotBeforeTarget), fcfs(&instance, TimingPolicy::NotBeforeTarget)];
                 for s in seeds.iter().filter(|s| s.is_feasible()) {
-                    let own = rosa::objectives::evaluate(&instance, &s.schedule).total_deviation_s;
+                    let own = rosa_core::objectives::evaluate(&instance, &s.schedule).total_deviation_s;
                     prop_assert!(outcome.objectives.total_deviation_s <= own + 1e-6, "deterministic {} worse than its seed {}", outcome.objectives.total_deviation_s, own);
                 }
             }

@@ -4,13 +4,13 @@
 //! rosa's stability rule — offline and without a bus. Comparing its final slots with rosa's measures what the optimizer
 //! added, not what full knowledge of the day would have.
 
-use crate::airport::Airport;
-use crate::bus::messages::{
+use rosa_bus::messages::{
     ClockTick, FlightAnnouncement, FlightCancellation, FlightUpdate, RecommendedSchedule,
 };
-use crate::config::RosaConfig;
-use crate::decide::{DecisionContext, decide};
-use crate::horizon::Horizon;
+use rosa_core::airport::Airport;
+use rosa_stream::config::RosaConfig;
+use rosa_stream::decide::{DecisionContext, decide};
+use rosa_stream::horizon::Horizon;
 
 /// One input message of the horizon manager, as recorded.
 #[derive(Debug, Clone, PartialEq)]
@@ -45,28 +45,28 @@ pub fn replan(
     // The tower re-sequences as it learns; rosa's stability rule is part of rosa's advice.
     config.horizon.stability.max_move_s = f64::INFINITY;
     let budget = config.horizon.budget();
-    let (template, classes) = crate::nodes::run::window_template(
+    let (template, classes) = rosa_stream::template::window_template(
         &config,
         airport,
         &config.traffic.airport.clone(),
         budget,
-    )?;
+    )
+    .map_err(|e| e.to_string())?;
     let mut horizon = Horizon::new(config.horizon.clone(), template, classes);
     let ctx = DecisionContext::new(config, airport.clone());
     let mut decisions = Vec::new();
     // Takes the window `step` issues, if any, decides it and feeds the decision back.
-    let mut answer =
-        |horizon: &mut Horizon,
-         step: &dyn Fn(&mut Horizon) -> Option<crate::bus::messages::PlanningWindow>|
-         -> Result<bool, String> {
-            let Some(w) = step(horizon) else {
-                return Ok(false);
-            };
-            let d = decide(&w, &ctx).map_err(|e| e.to_string())?;
-            horizon.on_decision(&d);
-            decisions.push(d);
-            Ok(true)
+    let mut answer = |horizon: &mut Horizon,
+                      step: &dyn Fn(&mut Horizon) -> Option<rosa_bus::messages::PlanningWindow>|
+     -> Result<bool, String> {
+        let Some(w) = step(horizon) else {
+            return Ok(false);
         };
+        let d = decide(&w, &ctx).map_err(|e| e.to_string())?;
+        horizon.on_decision(&d);
+        decisions.push(d);
+        Ok(true)
+    };
     let mut bus_time = i64::MIN;
     let mut ended = false;
     for input in inputs {

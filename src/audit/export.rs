@@ -6,15 +6,15 @@
 use serde_json::{Value, json};
 
 use crate::audit::read::Loaded;
-use crate::bus::Keys;
-use crate::bus::keys::Topic;
-use crate::bus::messages::*;
+use rosa_bus::Keys;
+use rosa_bus::keys::Topic;
+use rosa_bus::messages::*;
 
 fn decoded(topic: Topic, data: &[u8]) -> Result<Value, String> {
     fn as_json<T: serde::de::DeserializeOwned + serde::Serialize>(
         data: &[u8],
     ) -> Result<Value, String> {
-        crate::bus::decode::<T>(data)
+        rosa_bus::decode::<T>(data)
             .map(|m| serde_json::to_value(m).expect("messages serialise"))
             .map_err(|e| e.to_string())
     }
@@ -135,7 +135,7 @@ pub fn export_feed(loaded: &Loaded, out: &mut dyn std::io::Write) -> Result<Feed
     let mut batches: Vec<FeedBatch> = Vec::new();
     for e in &loaded.entries {
         if keys.topic_of(&e.channel.topic) == Some(Topic::Feed) {
-            let b: FeedBatch = crate::bus::decode(&e.data)
+            let b: FeedBatch = rosa_bus::decode(&e.data)
                 .map_err(|err| format!("{}: a feed batch does not decode: {err}", loaded.path))?;
             batches.push(b);
         }

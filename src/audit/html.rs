@@ -4,8 +4,8 @@
 use std::path::{Path, PathBuf};
 
 use crate::audit::{AuditReport, Contents};
-use crate::model::{Instance, Operation, Schedule};
 use crate::plots::{Bar, fronts_chart, gantt_chart, histogram_chart, line_chart, throughput_chart};
+use rosa_core::model::{Instance, Operation, Schedule};
 
 fn esc(s: &str) -> String {
     s.replace('&', "&amp;")
@@ -171,7 +171,7 @@ pub fn write_report(
     }
     if let Some(k) = &report.kpis {
         html += "<h2>Day KPIs by simulation</h2><table><tr><th>metric</th><th>rosa</th><th>FCFS</th></tr>";
-        for n in crate::study::TABLE_METRICS {
+        for n in rosa_core::study::TABLE_METRICS {
             let v = |who: &str| {
                 k.get(who)
                     .and_then(|m| m.metrics.get(n))

@@ -141,7 +141,7 @@ pub fn info(loaded: &Loaded) -> Info {
 pub fn info_text(i: &Info) -> String {
     let time = |ns: Option<u64>| {
         ns.map_or("—".to_string(), |n| {
-            crate::utc::format_utc((n / 1_000_000) as i64)
+            rosa_core::utc::format_utc((n / 1_000_000) as i64)
         })
     };
     let mut out = format!(

@@ -14,15 +14,15 @@ use std::collections::{BTreeMap, HashMap};
 
 use serde::Serialize;
 
-use crate::airport::Airport;
-use crate::bus::Keys;
-use crate::bus::keys::Topic;
-use crate::bus::messages::{FlightAnnouncement, PlanningWindow, RecommendedSchedule, Rejected};
-use crate::checker::{Violation, check};
-use crate::config::RosaConfig;
-use crate::decide::{DecisionContext, announced_instance, decide, window_instance};
-use crate::model::{Instance, Schedule, Slot};
 use read::Loaded;
+use rosa_bus::Keys;
+use rosa_bus::keys::Topic;
+use rosa_bus::messages::{FlightAnnouncement, PlanningWindow, RecommendedSchedule, Rejected};
+use rosa_core::airport::Airport;
+use rosa_core::checker::{Violation, check};
+use rosa_core::model::{Instance, Schedule, Slot};
+use rosa_stream::config::RosaConfig;
+use rosa_stream::decide::{DecisionContext, announced_instance, decide, window_instance};
 
 /// The rosa messages of a recording, decoded.
 #[derive(Debug, Clone, Default)]
@@ -67,30 +67,26 @@ pub fn contents(loaded: &Loaded) -> Contents {
             continue;
         };
         let ok = match topic {
-            Topic::FlightArrival => crate::bus::decode::<FlightAnnouncement>(&e.data)
+            Topic::FlightArrival => rosa_bus::decode::<FlightAnnouncement>(&e.data)
                 .map(|m| {
                     c.inputs.push(baseline::Input::Announcement(m.clone()));
                     c.announcements.push(m)
                 })
                 .is_ok(),
-            Topic::FlightUpdate => crate::bus::decode(&e.data)
+            Topic::FlightUpdate => rosa_bus::decode(&e.data)
                 .map(|m| c.inputs.push(baseline::Input::Update(m)))
                 .is_ok(),
-            Topic::FlightCancel => crate::bus::decode(&e.data)
+            Topic::FlightCancel => rosa_bus::decode(&e.data)
                 .map(|m| c.inputs.push(baseline::Input::Cancel(m)))
                 .is_ok(),
-            Topic::Clock => crate::bus::decode(&e.data)
+            Topic::Clock => rosa_bus::decode(&e.data)
                 .map(|m| c.inputs.push(baseline::Input::Tick(m)))
                 .is_ok(),
-            Topic::Window => crate::bus::decode(&e.data)
-                .map(|m| c.windows.push(m))
-                .is_ok(),
-            Topic::Recommended => crate::bus::decode(&e.data)
+            Topic::Window => rosa_bus::decode(&e.data).map(|m| c.windows.push(m)).is_ok(),
+            Topic::Recommended => rosa_bus::decode(&e.data)
                 .map(|m| c.decisions.push(m))
                 .is_ok(),
-            Topic::Errors => crate::bus::decode(&e.data)
-                .map(|m| c.rejects.push(m))
-                .is_ok(),
+            Topic::Errors => rosa_bus::decode(&e.data).map(|m| c.rejects.push(m)).is_ok(),
             _ => true,
         };
         if !ok {
@@ -173,7 +169,7 @@ pub struct AuditReport {
     pub redecided_total: Option<usize>,
     pub kpis: Option<BTreeMap<String, DayKpis>>,
     /// Whether the advice came in time, judged from the recorded messages.
-    pub advice: crate::advice::AdviceReport,
+    pub advice: rosa_stream::advice::AdviceReport,
     /// Whose configuration the audit ran under: "recording" (the `rosa-config` record the
     /// recording holds) or "current" (the one given to rosa).
     pub config_source: String,
@@ -189,7 +185,7 @@ pub fn joined_day(
     let Some(first) = contents.windows.first() else {
         return Ok(None);
     };
-    let mut flights: Vec<crate::bus::messages::WindowFlight> = Vec::new();
+    let mut flights: Vec<rosa_bus::messages::WindowFlight> = Vec::new();
     let mut seen = HashMap::new();
     for w in &contents.windows {
         for f in &w.flights {
@@ -221,7 +217,7 @@ pub fn final_schedule(
     decisions: &[RecommendedSchedule],
     origin_ms: i64,
 ) -> Result<Schedule, String> {
-    let mut last: HashMap<&str, &crate::bus::messages::SlotSpec> = HashMap::new();
+    let mut last: HashMap<&str, &rosa_bus::messages::SlotSpec> = HashMap::new();
     for d in decisions {
         for s in &d.slots {
             last.insert(s.flight_id.as_str(), s);
@@ -288,9 +284,9 @@ fn kpis(
     origin_ms: i64,
 ) -> DayKpis {
     let model =
-        crate::sim::SimModel::new(instance, schedule, airport).expect("a complete schedule");
-    let sim = crate::sim::Simulator::new(instance, &model);
-    let e = crate::sim::evaluate(
+        rosa_core::sim::SimModel::new(instance, schedule, airport).expect("a complete schedule");
+    let sim = rosa_core::sim::Simulator::new(instance, &model);
+    let e = rosa_core::sim::evaluate(
         &sim,
         config.simulation.seed,
         config.simulation.antithetic,
@@ -306,8 +302,8 @@ fn kpis(
         let t = origin_ms + (s.time_s * 1000.0) as i64;
         let h = hours.entry(t.div_euclid(3_600_000)).or_default();
         match instance.flights[s.flight].operation {
-            crate::model::Operation::Arrival => h.0 += 1,
-            crate::model::Operation::Departure => h.1 += 1,
+            rosa_core::model::Operation::Arrival => h.0 += 1,
+            rosa_core::model::Operation::Departure => h.1 += 1,
         }
     }
     let targets: Vec<f64> = instance.flights.iter().map(|f| f.target_s).collect();
@@ -318,7 +314,7 @@ fn kpis(
         metrics,
         throughput_per_hour: hours
             .into_iter()
-            .map(|(h, (a, d))| (crate::utc::format_utc(h * 3_600_000), a, d))
+            .map(|(h, (a, d))| (rosa_core::utc::format_utc(h * 3_600_000), a, d))
             .collect(),
     }
 }
@@ -346,7 +342,7 @@ pub fn audit(
             let d = decided.get(&w.index);
             WindowAudit {
                 index: w.index,
-                start_utc: crate::utc::format_utc(w.start_ms),
+                start_utc: rosa_core::utc::format_utc(w.start_ms),
                 flights: w.flights.len(),
                 late_announced: w.flights.iter().filter(|f| f.late).count(),
                 frozen: w.frozen.len(),
@@ -477,7 +473,7 @@ pub fn audit(
         .iter()
         .map(|a| (a.flight_id.clone(), a.header.bus_time_ms))
         .collect();
-    let advice = crate::advice::judge(&announced, &c.windows, &c.decisions);
+    let advice = rosa_stream::advice::judge(&announced, &c.windows, &c.decisions);
     Ok(AuditReport {
         advice,
         file: loaded.path.clone(),

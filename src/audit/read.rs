@@ -31,7 +31,7 @@ pub struct Loaded {
 }
 
 /// Reading errors are the recording module's (a file that is missing or not MCAP).
-pub type LoadError = crate::recording::RecordingError;
+pub type LoadError = rosa_bus::recording::RecordingError;
 
 pub fn load(path: &Path) -> Result<Loaded, LoadError> {
     let shown = path.display().to_string();
@@ -58,7 +58,7 @@ pub fn load_bytes(label: &str, buf: Vec<u8>) -> Result<Loaded, LoadError> {
     let mut entries = Vec::new();
     let reader = mcap::io::MessageReader::new_with_options(
         std::io::Cursor::new(&buf[..]),
-        crate::recording::reader_options(),
+        rosa_bus::recording::reader_options(),
     );
     for m in reader {
         match m {

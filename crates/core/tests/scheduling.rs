@@ -1,0 +1,346 @@
+//! Hand-worked cases: non-triangular separations, dependent runways, frozen operations,
+//! infeasibility reasons, the FCFS order, and the objectives' arithmetic.
+
+use rosa_core::airport::Airport;
+use rosa_core::checker::{Violation, check};
+use rosa_core::model::*;
+use rosa_core::objectives::{evaluate, position_shifts};
+use rosa_core::timetable::{Cause, OpId, TimingPolicy, timetable_sequences};
+use std::path::Path;
+
+fn iad() -> Airport {
+    Airport::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("../../config/airports/iad.toml"))
+        .unwrap()
+}
+
+/// `(id, op, class, ready, target)` flights on IAD runways `ends` (each taking both
+/// operations where the airport allows).
+fn iad_instance(
+    ends: &[&str],
+    flights: &[(&str, Operation, &str, f64, f64)],
+    frozen: Vec<FrozenOp>,
+) -> Instance {
+    let a = iad();
+    let runways: Vec<Runway> = ends
+        .iter()
+        .map(|e| {
+            let (_, end) = a.find_end(e).unwrap();
+            Runway {
+                id: e.to_string(),
+                arrivals: end.arrivals,
+                departures: end.departures,
+            }
+        })
+        .collect();
+    let separation = a.separation_for(&runways).unwrap();
+    let flights: Vec<Flight> = flights
+        .iter()
+        .map(|(id, op, class, ready, target)| Flight {
+            id: id.to_string(),
+            callsign: None,
+            icao_type: None,
+            operation: *op,
+            wake_class: a.classes.lookup(class).unwrap(),
+            system_arrival_s: *ready,
+            ready_s: *ready,
+            target_s: *target,
+            due_s: target + 600.0,
+            cost: None,
+        })
+        .collect();
+    let occupancy = flights
+        .iter()
+        .map(|f| a.rot_mean_s(f.operation, f.wake_class))
+        .collect();
+    Instance::new(
+        "hand".into(),
+        a.classes.clone(),
+        runways,
+        flights,
+        frozen,
+        separation,
+        occupancy,
+        None,
+    )
+    .unwrap()
+}
+
+use Operation::{Arrival as A, Departure as D};
+
+#[test]
+fn a_follower_is_separated_from_every_earlier_operation_not_only_the_last() {
+    // Heavy arrival, small departure, small arrival on one runway: A→D 75 s, D→A 65 s, but
+    // heavy→small arrivals need 196 s, so the small arrival waits for the heavy, not the departure.
+    let inst = iad_instance(
+        &["19L"],
+        &[
+            ("H1", A, "H", 0.0, 0.0),
+            ("S1", D, "S", 0.0, 0.0),
+            ("S2", A, "S", 0.0, 0.0),
+        ],
+        vec![],
+    );
+    let tt = timetable_sequences(&inst, &[vec![0, 1, 2]], TimingPolicy::Earliest).unwrap();
+    let times: Vec<f64> = tt.schedule.slots.iter().map(|s| s.time_s).collect();
+    assert_eq!(times, vec![0.0, 75.0, 196.0]);
+    assert!(check(&inst, &tt.schedule).is_empty());
+    // A checker that looked only at the previous operation would pass 75 + 65 = 140 s: ours does not.
+    let mut short = tt.schedule.clone();
+    short.slots[2].time_s = 140.0;
+    let v = check(&inst, &short);
+    assert_eq!(
+        v,
+        vec![Violation::Separation {
+            leader: "H1".into(),
+            follower: "S2".into(),
+            required_s: 196.0,
+            actual_s: 140.0
+        }]
+    );
+}
+
+#[test]
+fn occupancy_holds_the_runway() {
+    // D→D small-small needs 60 s; a departure holds the runway 30 s: separation binds.
+    // An inline per-pair instance with zero separation shows occupancy alone.
+    let inst = Instance::new(
+        "rot".into(),
+        ClassSet::unclassified(),
+        vec![Runway {
+            id: "1".into(),
+            arrivals: true,
+            departures: false,
+        }],
+        (0..2)
+            .map(|i| Flight {
+                id: format!("f{i}"),
+                callsign: None,
+                icao_type: None,
+                operation: A,
+                wake_class: WakeClass(0),
+                system_arrival_s: 0.0,
+                ready_s: 0.0,
+                target_s: 0.0,
+                due_s: 1000.0,
+                cost: None,
+            })
+            .collect(),
+        vec![],
+        SeparationModel::PerPair {
+            flights: 2,
+            gaps: vec![0.0; 4],
+        },
+        vec![45.0, 45.0],
+        None,
+    )
+    .unwrap();
+    let tt = timetable_sequences(&inst, &[vec![1, 0]], TimingPolicy::Earliest).unwrap();
+    assert_eq!(tt.schedule.slots[0].time_s, 45.0);
+    let mut broken = tt.schedule.clone();
+    broken.slots[0].time_s = 20.0;
+    assert!(
+        matches!(&check(&inst, &broken)[..], [Violation::Occupancy { required_s, .. }] if *required_s == 45.0)
+    );
+}
+
+#[test]
+fn dependent_parallels_interleave_in_either_order_safely() {
+    // Close parallels (2000 ft): D→A counts as same runway, A→D is independent.
+    let text = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../config/airports/iad.toml"),
+    )
+    .unwrap()
+    .replace("spacing_ft = 6200", "spacing_ft = 2000");
+    let a = Airport::from_toml(&text, "close.toml").unwrap();
+    let runways = vec![
+        Runway {
+            id: "19L".into(),
+            arrivals: true,
+            departures: false,
+        },
+        Runway {
+            id: "19C".into(),
+            arrivals: false,
+            departures: true,
+        },
+    ];
+    let separation = a.separation_for(&runways).unwrap();
+    let l = a.classes.lookup("L").unwrap();
+    let flight = |id: &str, op, ready: f64| Flight {
+        id: id.into(),
+        callsign: None,
+        icao_type: None,
+        operation: op,
+        wake_class: l,
+        system_arrival_s: ready,
+        ready_s: ready,
+        target_s: ready,
+        due_s: ready + 600.0,
+        cost: None,
+    };
+    // Arrival at 100 on 19L; a departure ready at 80 on 19C must not leave within 55 s
+    // (D→A, L follower) before the arrival, and is free right after it (A→D independent).
+    let inst = Instance::new(
+        "close".into(),
+        a.classes.clone(),
+        runways,
+        vec![flight("ARR", A, 100.0), flight("DEP", D, 80.0)],
+        vec![],
+        separation,
+        vec![35.0, 40.0],
+        None,
+    )
+    .unwrap();
+    let tt = timetable_sequences(&inst, &[vec![0], vec![1]], TimingPolicy::Earliest).unwrap();
+    // The departure heads its runway at 80, before the arrival: it goes first, the arrival waits 55 s.
+    assert_eq!(tt.schedule.slots[1].time_s, 80.0);
+    assert_eq!(tt.schedule.slots[0].time_s, 135.0);
+    assert!(check(&inst, &tt.schedule).is_empty());
+    let mut broken = tt.schedule.clone();
+    broken.slots[0].time_s = 100.0;
+    assert_eq!(check(&inst, &broken).len(), 1);
+}
+
+#[test]
+fn frozen_operations_constrain_the_next_window() {
+    let a = iad();
+    let frozen = vec![FrozenOp {
+        id: "PREV".into(),
+        operation: A,
+        wake_class: a.classes.lookup("H").unwrap(),
+        runway: 0,
+        time_s: -20.0,
+        occupancy_s: 40.0,
+    }];
+    let inst = iad_instance(&["19L"], &[("S1", A, "S", 0.0, 0.0)], frozen);
+    let tt = timetable_sequences(&inst, &[vec![0]], TimingPolicy::Earliest).unwrap();
+    assert_eq!(tt.schedule.slots[0].time_s, 176.0); // −20 + 196
+    let mut broken = tt.schedule.clone();
+    broken.slots[0].time_s = 100.0;
+    assert!(
+        check(&inst, &broken)
+            .iter()
+            .any(|v| v.pair() == Some(("frozen PREV", "S1")))
+    );
+}
+
+#[test]
+fn infeasibility_names_the_flight_the_pair_and_the_gaps() {
+    let mut inst = iad_instance(
+        &["19L"],
+        &[("H1", A, "H", 0.0, 0.0), ("S2", A, "S", 0.0, 0.0)],
+        vec![],
+    );
+    inst.flights[1].due_s = 150.0;
+    let tt = timetable_sequences(&inst, &[vec![0, 1]], TimingPolicy::Earliest).unwrap();
+    assert!(!tt.is_feasible());
+    let late = &tt.late[0];
+    assert_eq!(
+        late.placement.cause,
+        Cause::Separation {
+            leader: OpId::Flight(0),
+            required_s: 196.0
+        }
+    );
+    let text = late.describe(&inst);
+    for needle in [
+        "flight S2",
+        "19L",
+        "due time 150.0",
+        "earliest is 196.0",
+        "after flight H1 requires 196.0 s",
+        "only 150.0 s remain",
+    ] {
+        assert!(text.contains(needle), "`{needle}` missing from: {text}");
+    }
+    assert!(
+        check(&inst, &tt.schedule)
+            .iter()
+            .any(|v| matches!(v, Violation::AfterDue { flight, .. } if flight == "S2"))
+    );
+}
+
+#[test]
+fn not_before_target_waits_for_the_estimate() {
+    let inst = iad_instance(&["19L"], &[("L1", A, "L", 0.0, 50.0)], vec![]);
+    let early = timetable_sequences(&inst, &[vec![0]], TimingPolicy::Earliest).unwrap();
+    let on_time = timetable_sequences(&inst, &[vec![0]], TimingPolicy::NotBeforeTarget).unwrap();
+    assert_eq!(
+        (
+            early.schedule.slots[0].time_s,
+            on_time.schedule.slots[0].time_s
+        ),
+        (0.0, 50.0)
+    );
+}
+
+#[test]
+fn fcfs_order_merges_the_two_queues_by_target() {
+    // Arrivals queue by entry time, departures by holding-area time; the queues merge by target.
+    let mut inst = iad_instance(
+        &["19L"],
+        &[
+            ("A1", A, "L", 0.0, 300.0),
+            ("A2", A, "L", 0.0, 200.0),
+            ("D1", D, "L", 0.0, 250.0),
+            ("D2", D, "L", 0.0, 100.0),
+        ],
+        vec![],
+    );
+    // A2 entered after A1 (it flies faster), D2 reached the holding area before D1.
+    let entries = [10.0, 20.0, 5.0, 1.0];
+    for (f, t) in inst.flights.iter_mut().zip(entries) {
+        f.system_arrival_s = t;
+    }
+    // Queues: arrivals A1, A2; departures D2, D1. Merge by the heads' targets:
+    // D2 (100) < A1 (300) → D2; D1 (250) < A1 (300) → D1; then A1, A2.
+    assert_eq!(inst.fcfs_order(), vec![3, 2, 0, 1]);
+}
+
+#[test]
+fn objectives_follow_their_definitions() {
+    let inst = iad_instance(
+        &["19L", "30"],
+        &[
+            ("A1", A, "L", 0.0, 100.0),
+            ("A2", A, "L", 0.0, 110.0),
+            ("D1", D, "L", 0.0, 120.0),
+        ],
+        vec![],
+    );
+    // FCFS order A1, A2, D1. Realised: A2 at 100, A1 at 169, D1 at 120 (runway 30).
+    let schedule = Schedule {
+        slots: vec![
+            Slot {
+                flight: 0,
+                runway: 0,
+                position: 1,
+                time_s: 169.0,
+            },
+            Slot {
+                flight: 1,
+                runway: 0,
+                position: 0,
+                time_s: 100.0,
+            },
+            Slot {
+                flight: 2,
+                runway: 1,
+                position: 0,
+                time_s: 120.0,
+            },
+        ],
+    };
+    assert!(check(&inst, &schedule).is_empty());
+    // Realised order A2 (100), D1 (120), A1 (169): shifts A1 +2, A2 −1, D1 −1.
+    assert_eq!(position_shifts(&inst, &schedule), vec![2, -1, -1]);
+    let o = evaluate(&inst, &schedule);
+    assert_eq!(o.makespan_s, 169.0);
+    // D1 is on time, so its shift costs nothing.
+    assert_eq!(
+        o.unfairness,
+        2.0 * 69.0f64.powi(2) + 1.0 * 10.0f64.powi(2) + 1.0 * 0.0
+    );
+    assert_eq!(o.total_deviation_s, 69.0 + 10.0 + 0.0);
+    assert_eq!(o.et_cost, None);
+}

@@ -1,0 +1,269 @@
+//! The surveillance adapter node (`rosa node adapter-sbs|adapter-jsonl`): feed lines in;
+//! flight announcements, updates, cancellations, clock ticks and the raw lines out.
+//!
+//! Bus time is the feed's: every message carries the time of the observation that caused
+//! it, and the node drives the bus clock like a replay does ([`Pacing`]). A line that cannot
+//! be parsed is counted and published on `errors` with its line number, the field and the
+//! raw bytes; it is never fatal. The raw lines themselves go out in batches on `feed/raw`,
+//! so a recording of a live day holds its input exactly.
+
+use std::time::Duration;
+
+use serde::Serialize;
+use zenoh::Session;
+
+use crate::clock::{BusClock, Pacing};
+use crate::session::{BusError, publish};
+use crate::source::{Backoff, LineReader, LineSource, SourceError, SourceStats};
+use crate::{reject, rejection};
+use rosa_bus::encode;
+use rosa_bus::keys::{Keys, Topic};
+use rosa_bus::messages::{FeedBatch, Header};
+use rosa_core::airport::Airport;
+use rosa_stream::adapters::FeedFormat;
+use rosa_stream::adapters::aircraft_db::AircraftDb;
+use rosa_stream::adapters::tracker::{TrackEvent, Tracker, TrackerStats};
+use rosa_stream::config::RosaConfig;
+
+/// How long a live feed may be quiet before bus time is moved on without it.
+const IDLE_TICK: Duration = Duration::from_secs(1);
+
+#[derive(Debug, Clone)]
+pub struct AdapterOptions {
+    pub format: FeedFormat,
+    pub source: LineSource,
+    pub pacing: Pacing,
+    /// TCP: give up after this many failed reconnection attempts in a row (None: never).
+    pub give_up_after: Option<u32>,
+    pub aircraft_db: Option<std::path::PathBuf>,
+}
+
+impl AdapterOptions {
+    /// The node's name on the bus and in messages: `adapter-sbs`, `adapter-jsonl`.
+    pub fn node_name(&self) -> String {
+        format!("adapter-{}", self.format.name())
+    }
+}
+
+#[derive(Debug, Clone, Default, Serialize)]
+pub struct AdapterStats {
+    pub source: SourceStats,
+    pub tracker: TrackerStats,
+    pub malformed_lines: u64,
+    /// Lines that are valid but say nothing about an aircraft (SBS `SEL`, `STA`, blank).
+    pub other_lines: u64,
+    pub raw_batches: u64,
+    pub first_ms: Option<i64>,
+    pub last_ms: Option<i64>,
+    /// Clock ticks published at decision epochs.
+    pub epochs_ticked: u64,
+    pub decisions_missed: u64,
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum AdapterError {
+    #[error("{0}")]
+    Setup(String),
+    #[error(transparent)]
+    Source(#[from] SourceError),
+    #[error(transparent)]
+    Bus(#[from] BusError),
+}
+
+/// The tracker for `config`'s airport and scenario, with the aircraft database named by
+/// `options` or the config.
+pub fn tracker_for(
+    config: &RosaConfig,
+    airport: &Airport,
+    aircraft_db: Option<&std::path::Path>,
+    source: &str,
+) -> Result<Tracker, AdapterError> {
+    let configured = (!config.adapter.aircraft_db.is_empty())
+        .then(|| std::path::PathBuf::from(&config.adapter.aircraft_db));
+    let db = match aircraft_db.map(std::path::Path::to_path_buf).or(configured) {
+        Some(path) => AircraftDb::load(&path).map_err(|e| AdapterError::Setup(e.to_string()))?,
+        None => AircraftDb::default(),
+    };
+    Tracker::new(config.adapter_settings(), airport, db, source).map_err(AdapterError::Setup)
+}
+
+struct Batcher {
+    adapter: String,
+    source: String,
+    first_line: u64,
+    lines: Vec<String>,
+    limit: usize,
+    sent: u64,
+}
+
+impl Batcher {
+    async fn flush(&mut self, session: &Session, keys: &Keys, bus_ms: i64) -> Result<(), BusError> {
+        if self.lines.is_empty() {
+            return Ok(());
+        }
+        let batch = FeedBatch {
+            header: Header::at(bus_ms),
+            adapter: self.adapter.clone(),
+            source: self.source.clone(),
+            first_line: self.first_line,
+            lines: std::mem::take(&mut self.lines),
+        };
+        self.sent += 1;
+        publish(session, &keys.key(Topic::Feed), encode(&batch)).await
+    }
+}
+
+/// Publishes the tracker's events in order and empties the list.
+async fn publish_events(
+    session: &Session,
+    keys: &Keys,
+    events: &mut Vec<TrackEvent>,
+) -> Result<(), BusError> {
+    for event in events.drain(..) {
+        let (topic, bytes) = match &event {
+            TrackEvent::Announce(a) => (Topic::FlightArrival, encode(a)),
+            TrackEvent::Update(u) => (Topic::FlightUpdate, encode(u)),
+            TrackEvent::Cancel(c) => (Topic::FlightCancel, encode(c)),
+        };
+        publish(session, &keys.key(topic), bytes).await?;
+    }
+    Ok(())
+}
+
+/// Reads the feed to its end (a file's end; a TCP server gone for good) and publishes what
+/// `tracker` (from [`tracker_for`], built before the bus is touched) makes of it.
+pub async fn run(
+    session: &Session,
+    keys: &Keys,
+    config: &RosaConfig,
+    mut tracker: Tracker,
+    options: &AdapterOptions,
+) -> Result<AdapterStats, AdapterError> {
+    let name = options.node_name();
+    let source_name = options.source.describe();
+    let a = &config.adapter;
+    let mut reader = LineReader::new(
+        options.source.clone(),
+        Backoff {
+            initial: Duration::from_millis(a.reconnect_initial_ms.max(1)),
+            max: Duration::from_millis(a.reconnect_max_ms.max(a.reconnect_initial_ms.max(1))),
+            give_up_after: options.give_up_after,
+        },
+    );
+    let mut clock = BusClock::new(
+        session,
+        keys,
+        config.horizon.clone(),
+        options.pacing,
+        Duration::from_secs_f64(config.horizon.decision_timeout_s.max(0.0)),
+    )
+    .await?;
+    let _token = crate::announce_node(session, keys, &name).await?;
+    let mut stats = AdapterStats::default();
+    let mut batch = Batcher {
+        adapter: name.clone(),
+        source: source_name.clone(),
+        first_line: 1,
+        lines: Vec::new(),
+        limit: a.raw_batch_lines.max(1),
+        sent: 0,
+    };
+    let mut events = Vec::new();
+    // A live feed's time is the wall clock's: when it goes quiet, bus time goes on from the
+    // last line so epochs are still held and lost tracks still cancelled.
+    let mut last_line: Option<(std::time::Instant, i64)> = None;
+    loop {
+        let line = if options.pacing == Pacing::Live {
+            tokio::select! {
+                line = reader.next() => line?,
+                _ = tokio::time::sleep(IDLE_TICK) => {
+                    if let Some((wall, feed_ms)) = last_line {
+                        let t = feed_ms + wall.elapsed().as_millis() as i64;
+                        if clock.next_tick_ms().is_some_and(|s| t >= s) {
+                            batch.flush(session, keys, clock.bus_ms().unwrap_or(t)).await?;
+                        }
+                        clock.advance_to(t).await?;
+                        tracker.advance_clock(t, &mut events);
+                        publish_events(session, keys, &mut events).await?;
+                    }
+                    continue;
+                }
+            }
+        } else {
+            reader.next().await?
+        };
+        let Some(line) = line else {
+            break;
+        };
+        if batch.lines.is_empty() {
+            batch.first_line = line.number;
+        }
+        // One UTF-8 check per line: the text goes to the batch, the parser reads it there.
+        let (text, utf8) = match std::str::from_utf8(&line.bytes) {
+            Ok(s) => (s.to_owned(), Ok(())),
+            Err(e) => (String::from_utf8_lossy(&line.bytes).into_owned(), Err(e)),
+        };
+        let parsed = match utf8 {
+            _ if line.cut_bytes > 0 => Err(rosa_stream::adapters::LineError::new(
+                "line",
+                format!(
+                    "longer than {} bytes ({} more bytes dropped)",
+                    crate::source::MAX_LINE_BYTES,
+                    line.cut_bytes
+                ),
+            )),
+            Ok(()) => options.format.parse(&text, a.sbs_utc_offset_minutes),
+            Err(e) => Err(rosa_stream::adapters::LineError::new(
+                "line",
+                format!("not UTF-8: {e}"),
+            )),
+        };
+        batch.lines.push(text);
+        let bus_ms = clock.bus_ms().unwrap_or(0);
+        match parsed {
+            Err(e) => {
+                stats.malformed_lines += 1;
+                let reason = format!("{source_name}, line {}: {e}", line.number);
+                reject(
+                    session,
+                    keys,
+                    rejection(
+                        &name,
+                        bus_ms,
+                        &keys.key(Topic::Feed),
+                        None,
+                        reason,
+                        line.bytes,
+                    ),
+                )
+                .await?;
+            }
+            Ok(None) => stats.other_lines += 1,
+            Ok(Some(observation)) => {
+                let t = observation.time_ms;
+                // Flush the raw lines before an epoch tick, so a window's input precedes it.
+                if clock.next_tick_ms().is_some_and(|s| t >= s) || batch.lines.len() >= batch.limit
+                {
+                    batch.flush(session, keys, bus_ms.max(t)).await?;
+                }
+                clock.advance_to(t).await?;
+                last_line = Some((std::time::Instant::now(), clock.bus_ms().unwrap_or(t)));
+                tracker.observe(&observation, &mut events);
+                publish_events(session, keys, &mut events).await?;
+                stats.first_ms.get_or_insert(t);
+                stats.last_ms = Some(stats.last_ms.map_or(t, |l: i64| l.max(t)));
+            }
+        }
+    }
+    let end = clock.bus_ms().unwrap_or(0);
+    batch.flush(session, keys, end).await?;
+    // What is still unresolved at the end of the feed stays announced: the horizon
+    // schedules it with the rest.
+    clock.finish().await?;
+    stats.source = reader.stats.clone();
+    stats.tracker = tracker.stats().clone();
+    stats.raw_batches = batch.sent;
+    stats.epochs_ticked = clock.epochs_ticked;
+    stats.decisions_missed = clock.decisions_missed;
+    Ok(stats)
+}

@@ -1,0 +1,448 @@
+//! `rosa run`: every node in one process on one zenoh session — recorder, optimizer, horizon
+//! manager, replay — with a progress line and a summary at the end.
+
+use std::collections::{BTreeMap, HashMap};
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+use serde::Serialize;
+use zenoh::Session;
+
+use crate::adapter::{AdapterError, AdapterOptions, AdapterStats};
+use crate::recorder::{Recorder, RecorderError};
+use crate::replay::{ReplayError, ReplayOptions, ReplayStats};
+use crate::session::BusError;
+use crate::{Inbox, optimizer};
+use rosa_bus::keys::{Keys, Topic};
+use rosa_bus::messages::{BudgetSpec, FlightAnnouncement, PlanningWindow, RecommendedSchedule};
+use rosa_core::airport::Airport;
+use rosa_stream::config::RosaConfig;
+use rosa_stream::decide::DecisionContext;
+use rosa_stream::horizon::{Horizon, HorizonStats};
+use rosa_stream::template::{TemplateError, window_template};
+
+#[derive(Debug, thiserror::Error)]
+pub enum RunError {
+    #[error("{0}")]
+    Setup(String),
+    #[error(transparent)]
+    Template(#[from] TemplateError),
+    #[error(transparent)]
+    Bus(#[from] BusError),
+    #[error(transparent)]
+    Recorder(#[from] RecorderError),
+    #[error(transparent)]
+    Replay(#[from] ReplayError),
+    #[error(transparent)]
+    Adapter(#[from] AdapterError),
+}
+
+#[derive(Debug, Clone)]
+pub struct RunOptions {
+    pub replay: ReplayOptions,
+    /// A surveillance feed instead of the replay.
+    pub feed: Option<AdapterOptions>,
+    /// Where to record (None: no recording).
+    pub record: Option<PathBuf>,
+    pub budget: BudgetSpec,
+    pub progress: bool,
+    /// Before replaying, wait this long for a subscriber in another process to the
+    /// recommended schedules (a display, a test client).
+    pub wait_remote: Option<Duration>,
+}
+
+/// Seal-to-publication latency and compute time, per window.
+#[derive(Debug, Clone, Default, Serialize)]
+pub struct Timing {
+    pub compute_ms_mean: f64,
+    pub compute_ms_max: f64,
+    pub latency_ms_p50: f64,
+    pub latency_ms_p99: f64,
+    pub latency_ms_max: f64,
+}
+
+/// `rosa run`'s summary.
+#[derive(Debug, Clone, Serialize)]
+pub struct RunSummary {
+    /// Planning windows decided.
+    pub windows: u64,
+    /// Flights advised.
+    pub flights: u64,
+    pub schedules_published: u64,
+    /// Flights that could not be served in time (`advice.late` says why).
+    pub late_flights: u64,
+    /// Flights whose final slot misses their due time.
+    pub due_missed: u64,
+    pub rejected: u64,
+    pub fell_back: u64,
+    pub deadlines_missed: u64,
+    pub recording: Option<String>,
+    pub recorded_messages: u64,
+    /// Mean over windows with flights of (FCFS − recommended) / FCFS makespan, percent.
+    pub makespan_gain_vs_fcfs_pct: f64,
+    /// Mean planned delay (start − target) of the recommended schedules and of FCFS.
+    pub mean_delay_s: f64,
+    pub fcfs_mean_delay_s: f64,
+    pub timing: Timing,
+    /// Whether the advice came in time, judged from the messages.
+    pub advice: rosa_stream::advice::AdviceReport,
+    pub budget: BudgetSpec,
+    pub method: String,
+    pub bus_start_ms: Option<i64>,
+    pub bus_end_ms: Option<i64>,
+    pub wall_s: f64,
+    pub horizon: HorizonStats,
+    pub replay: ReplayStats,
+    /// With a surveillance feed: what the adapter read and announced.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub adapter: Option<AdapterStats>,
+}
+
+/// What the input task (replay or adapter) reports.
+enum InputStats {
+    Replay(ReplayStats),
+    Adapter(AdapterStats),
+}
+
+fn percentile(sorted: &[f64], q: f64) -> f64 {
+    if sorted.is_empty() {
+        return 0.0;
+    }
+    let k = ((sorted.len() as f64 - 1.0) * q).round() as usize;
+    sorted[k.min(sorted.len() - 1)]
+}
+
+/// What the run watches on the bus.
+struct Monitor {
+    inbox: Inbox,
+    issued_at: HashMap<i64, Instant>,
+    latencies: Vec<f64>,
+    announced: Vec<(String, i64)>,
+    windows: Vec<PlanningWindow>,
+    decisions: Vec<RecommendedSchedule>,
+    rejected: u64,
+    last_seen: bool,
+}
+
+impl Monitor {
+    fn take(&mut self, keys: &Keys, m: crate::Incoming) {
+        match keys.topic_of(&m.key) {
+            Some(Topic::FlightArrival) => {
+                if let Ok(a) = rosa_bus::decode::<FlightAnnouncement>(&m.payload) {
+                    self.announced.push((a.flight_id, a.header.bus_time_ms));
+                }
+            }
+            Some(Topic::Window) => {
+                if let Ok(w) = rosa_bus::decode::<PlanningWindow>(&m.payload) {
+                    self.issued_at.insert(w.index, Instant::now());
+                    self.windows.push(w);
+                }
+            }
+            Some(Topic::Recommended) => {
+                if let Ok(r) = rosa_bus::decode::<RecommendedSchedule>(&m.payload) {
+                    if let Some(t) = self.issued_at.get(&r.window_index) {
+                        self.latencies.push(t.elapsed().as_secs_f64() * 1e3);
+                    }
+                    self.last_seen |= r.last;
+                    self.decisions.push(r);
+                }
+            }
+            Some(Topic::Errors) => self.rejected += 1,
+            _ => {}
+        }
+    }
+}
+
+/// Runs every node on `session` until the replay has ended and its last window is decided.
+pub async fn run(
+    session: Session,
+    config: &RosaConfig,
+    airport: Airport,
+    airport_name: &str,
+    options: RunOptions,
+) -> Result<RunSummary, RunError> {
+    let started = Instant::now();
+    let keys = Keys::new(airport_name);
+    let (template, classes) = window_template(config, &airport, airport_name, options.budget)?;
+    let method = template.method.clone();
+    let mut monitor = Monitor {
+        inbox: Inbox::subscribe(
+            &session,
+            &[
+                Topic::FlightArrival,
+                Topic::Window,
+                Topic::Recommended,
+                Topic::Errors,
+            ]
+            .map(|t| keys.key(t)),
+        )
+        .await?,
+        issued_at: HashMap::new(),
+        latencies: Vec::new(),
+        announced: Vec::new(),
+        windows: Vec::new(),
+        decisions: Vec::new(),
+        rejected: 0,
+        last_seen: false,
+    };
+    let recorder = match &options.record {
+        Some(path) => {
+            let mut meta = BTreeMap::new();
+            meta.insert("airport".into(), airport_name.to_lowercase());
+            meta.insert("config_digest".into(), template.config_digest.clone());
+            meta.insert("code_version".into(), env!("CARGO_PKG_VERSION").into());
+            match &options.feed {
+                Some(feed) => meta.insert("feed".into(), feed.source.describe()),
+                None => meta.insert("replay".into(), options.replay.file.display().to_string()),
+            };
+            meta.insert("method".into(), method.clone());
+            let mut records = BTreeMap::from([("rosa".to_owned(), meta)]);
+            match rosa_stream::recorded_config::record(config, &airport, airport_name) {
+                Ok(r) => {
+                    records.insert(rosa_stream::recorded_config::RECORD.to_owned(), r);
+                }
+                Err(e) => tracing::warn!("the configuration is not kept in the recording: {e}"),
+            }
+            Some(
+                Recorder::start(
+                    &session,
+                    &keys,
+                    path,
+                    records,
+                    Duration::from_millis(config.run.flush_ms.max(1)),
+                )
+                .await?,
+            )
+        }
+        None => None,
+    };
+    let (stop_tx, stop_rx) = tokio::sync::watch::channel(false);
+    // A feed's tracker (its aircraft database read) before any node starts.
+    let tracker = match &options.feed {
+        Some(f) => Some(crate::adapter::tracker_for(
+            config,
+            &airport,
+            f.aircraft_db.as_deref(),
+            &f.node_name(),
+        )?),
+        None => None,
+    };
+    let ctx = Arc::new(DecisionContext::new(config.clone(), airport));
+    let optimizer_task = tokio::spawn(optimizer::run(
+        session.clone(),
+        keys.clone(),
+        ctx,
+        stop_rx.clone(),
+    ));
+    let horizon = Horizon::new(config.horizon.clone(), template, classes);
+    let horizon_task = tokio::spawn(crate::horizon::run(
+        session.clone(),
+        keys.clone(),
+        horizon,
+        stop_rx.clone(),
+    ));
+    let bar = options.progress.then(|| {
+        let bar = indicatif::ProgressBar::new_spinner();
+        bar.set_style(
+            indicatif::ProgressStyle::with_template("{spinner} {elapsed} {msg}")
+                .expect("a valid template"),
+        );
+        bar.enable_steady_tick(Duration::from_millis(200));
+        bar
+    });
+    // The horizon manager and the optimizer hold their tokens once subscribed.
+    if !crate::replay::wait_for_subscribers(&session, &keys, Duration::from_secs(30)).await? {
+        return Err(RunError::Setup(
+            "the horizon manager and the optimizer did not come up within 30 s".into(),
+        ));
+    }
+    if let Some(wait) = options.wait_remote {
+        let key = keys.key(Topic::Recommended);
+        let deadline = Instant::now() + wait;
+        if !crate::replay::wait_for_match(&session, &key, true, deadline).await? {
+            tracing::warn!("no remote subscriber to {key} within {wait:?}; replaying anyway");
+        }
+    }
+    let replay_session = session.clone();
+    let replay_keys = keys.clone();
+    let replay_options = options.replay.clone();
+    let feed = options.feed.clone().zip(tracker);
+    let feed_config = config.clone();
+    let mut replay_task = tokio::spawn(async move {
+        match feed {
+            Some((feed, tracker)) => {
+                crate::adapter::run(&replay_session, &replay_keys, &feed_config, tracker, &feed)
+                    .await
+                    .map(InputStats::Adapter)
+                    .map_err(RunError::from)
+            }
+            None => crate::replay::run(&replay_session, &replay_keys, &replay_options)
+                .await
+                .map(InputStats::Replay)
+                .map_err(RunError::from),
+        }
+    });
+    let mut replay_result = None;
+    loop {
+        tokio::select! {
+            m = monitor.inbox.rx.recv() => match m {
+                Some(m) => monitor.take(&keys, m),
+                None => break,
+            },
+            r = &mut replay_task, if replay_result.is_none() => {
+                replay_result = Some(r.map_err(|e| RunError::Setup(format!("the replay task failed: {e}")))??);
+            }
+        }
+        if let Some(bar) = &bar {
+            let flights = monitor.announced.len();
+            let bus = monitor
+                .decisions
+                .last()
+                .map(|d| format_utc(d.window_start_ms))
+                .unwrap_or_default();
+            bar.set_message(format!(
+                "bus {bus} · windows decided {} · flights announced {flights} · rejects {}",
+                monitor.decisions.len(),
+                monitor.rejected
+            ));
+        }
+        if replay_result.is_some() && monitor.last_seen {
+            break;
+        }
+        if replay_result.is_some() && optimizer_task.is_finished() {
+            // The optimizer ended (e.g. it could not decide the last window): take what is
+            // still queued, then stop.
+            while let Ok(m) = monitor.inbox.rx.try_recv() {
+                monitor.take(&keys, m);
+            }
+            break;
+        }
+    }
+    let replay_stats = match replay_result {
+        Some(r) => r,
+        None => replay_task
+            .await
+            .map_err(|e| RunError::Setup(format!("the replay task failed: {e}")))??,
+    };
+    let _ = stop_tx.send(true);
+    let horizon_stats = horizon_task
+        .await
+        .map_err(|e| RunError::Setup(format!("the horizon task failed: {e}")))??;
+    let _ = optimizer_task.await;
+    if let Some(bar) = bar {
+        bar.finish_and_clear();
+    }
+    let (recording, recorded_messages) = match recorder {
+        Some(r) => {
+            let path = r.path().display().to_string();
+            (Some(path), r.stop()?)
+        }
+        None => (None, 0),
+    };
+    let (replay_stats, adapter_stats) = match replay_stats {
+        InputStats::Replay(r) => (r, None),
+        InputStats::Adapter(a) => (ReplayStats::default(), Some(a)),
+    };
+    Ok(summarise(
+        monitor,
+        horizon_stats,
+        replay_stats,
+        adapter_stats,
+        recording,
+        recorded_messages,
+        options.budget,
+        method,
+        started.elapsed().as_secs_f64(),
+    ))
+}
+
+#[allow(clippy::too_many_arguments)]
+fn summarise(
+    mut monitor: Monitor,
+    horizon: HorizonStats,
+    replay: ReplayStats,
+    adapter: Option<AdapterStats>,
+    recording: Option<String>,
+    recorded_messages: u64,
+    budget: BudgetSpec,
+    method: String,
+    wall_s: f64,
+) -> RunSummary {
+    let d = &monitor.decisions;
+    let with_flights: Vec<&RecommendedSchedule> =
+        d.iter().filter(|r| !r.slots.is_empty()).collect();
+    let n = with_flights.len().max(1) as f64;
+    let gain = with_flights
+        .iter()
+        .map(|r| {
+            let f = r.fcfs_objectives.makespan_s;
+            if f.abs() > 0.0 {
+                100.0 * (f - r.objectives.makespan_s) / f.abs()
+            } else {
+                0.0
+            }
+        })
+        .sum::<f64>()
+        / n;
+    let slots: u64 = d.iter().map(|r| r.slots.len() as u64).sum();
+    let weighted = |f: fn(&RecommendedSchedule) -> f64| {
+        with_flights
+            .iter()
+            .map(|r| f(r) * r.slots.len() as f64)
+            .sum::<f64>()
+            / slots.max(1) as f64
+    };
+    let advice = rosa_stream::advice::judge(&monitor.announced, &monitor.windows, d);
+    // Each flight's final slot misses its due time when its last recommendation says so.
+    let mut final_late: HashMap<&str, bool> = HashMap::new();
+    for r in d {
+        for s in &r.slots {
+            final_late.insert(&s.flight_id, r.late_flights.contains(&s.flight_id));
+        }
+    }
+    let compute: Vec<f64> = d.iter().map(|r| r.stats.compute_ms).collect();
+    monitor.latencies.sort_by(f64::total_cmp);
+    RunSummary {
+        windows: d.len() as u64,
+        flights: advice.flights_advised,
+        schedules_published: d.len() as u64,
+        late_flights: advice.late.len() as u64,
+        due_missed: final_late.values().filter(|l| **l).count() as u64,
+        rejected: monitor.rejected,
+        fell_back: d.iter().filter(|r| r.stats.fell_back).count() as u64,
+        deadlines_missed: d.iter().filter(|r| !r.stats.deadline_met).count() as u64,
+        recording,
+        recorded_messages,
+        makespan_gain_vs_fcfs_pct: gain,
+        mean_delay_s: weighted(|r| r.objectives.mean_delay_s),
+        fcfs_mean_delay_s: weighted(|r| r.fcfs_objectives.mean_delay_s),
+        timing: Timing {
+            compute_ms_mean: compute.iter().sum::<f64>() / compute.len().max(1) as f64,
+            compute_ms_max: compute.iter().copied().fold(0.0, f64::max),
+            latency_ms_p50: percentile(&monitor.latencies, 0.5),
+            latency_ms_p99: percentile(&monitor.latencies, 0.99),
+            latency_ms_max: monitor.latencies.last().copied().unwrap_or(0.0),
+        },
+        advice,
+        budget,
+        method,
+        bus_start_ms: adapter.as_ref().map_or(replay.first_ms, |a| a.first_ms),
+        bus_end_ms: adapter.as_ref().map_or(replay.last_ms, |a| a.last_ms),
+        wall_s,
+        horizon,
+        replay,
+        adapter,
+    }
+}
+
+use rosa_core::utc::format_utc;
+
+/// A file name for a new recording: `runs/20261213T150301Z.mcap`.
+pub fn default_recording(dir: &str) -> PathBuf {
+    let stamp: String = format_utc(rosa_bus::messages::wall_clock_ms())
+        .chars()
+        .filter(|c| c.is_ascii_alphanumeric())
+        .collect();
+    PathBuf::from(dir).join(format!("{stamp}.mcap"))
+}

@@ -1,0 +1,140 @@
+//! Generic JSON lines, for exports of other surveillance systems: one object per line,
+//!
+//! ```json
+//! {"time": "2026-12-14T17:02:03.5Z", "icao24": "a1b2c3", "callsign": "UAL123",
+//!  "icao_type": "B738", "lat": 38.95, "lon": -77.46, "altitude_ft": 3200,
+//!  "ground_speed_kt": 160, "track_deg": 185, "vertical_rate_fpm": -700, "on_ground": false}
+//! ```
+//!
+//! `time` is RFC 3339 in UTC (`Z`) or epoch seconds; `time` and `icao24` are required, every
+//! other field may be missing or null. Unknown fields are ignored (exports carry more).
+
+use serde::Deserialize;
+
+use super::{LineError, Observation};
+
+#[derive(Debug, Deserialize)]
+#[serde(untagged)]
+enum Time {
+    Seconds(f64),
+    Text(String),
+}
+
+#[derive(Debug, Deserialize)]
+struct Line {
+    time: Time,
+    icao24: String,
+    #[serde(default)]
+    callsign: Option<String>,
+    #[serde(default, alias = "type")]
+    icao_type: Option<String>,
+    #[serde(default)]
+    lat: Option<f64>,
+    #[serde(default)]
+    lon: Option<f64>,
+    #[serde(default)]
+    altitude_ft: Option<f64>,
+    #[serde(default)]
+    ground_speed_kt: Option<f64>,
+    #[serde(default)]
+    track_deg: Option<f64>,
+    #[serde(default)]
+    vertical_rate_fpm: Option<f64>,
+    #[serde(default)]
+    on_ground: Option<bool>,
+}
+
+/// Parses one line; a blank line is nothing.
+pub fn parse(line: &str) -> Result<Option<Observation>, LineError> {
+    if line.trim().is_empty() {
+        return Ok(None);
+    }
+    let l: Line = serde_json::from_str(line).map_err(|e| {
+        let field = if e.is_data() { "field" } else { "json" };
+        LineError::new(field, e.to_string())
+    })?;
+    let time_ms = match &l.time {
+        Time::Seconds(s) if s.is_finite() => (s * 1000.0).round() as i64,
+        Time::Seconds(s) => return Err(LineError::new("time", format!("finite, found {s}"))),
+        Time::Text(t) => rfc3339_ms(t)?,
+    };
+    let hex = l.icao24.trim().trim_start_matches('~');
+    let icao24 = u32::from_str_radix(hex, 16)
+        .ok()
+        .filter(|_| hex.len() == 6)
+        .ok_or_else(|| LineError::new("icao24", format!("6 hex digits, found \"{}\"", l.icao24)))?;
+    if l.lat.is_some() != l.lon.is_some() {
+        return Err(LineError::new("lat/lon", "both or neither"));
+    }
+    if let (Some(la), Some(lo)) = (l.lat, l.lon)
+        && !((-90.0..=90.0).contains(&la) && (-180.0..=180.0).contains(&lo))
+    {
+        return Err(LineError::new(
+            "lat/lon",
+            format!("a position on Earth, found {la}, {lo}"),
+        ));
+    }
+    let text = |s: Option<String>| s.map(|s| s.trim().to_owned()).filter(|s| !s.is_empty());
+    Ok(Some(Observation {
+        time_ms,
+        icao24,
+        callsign: text(l.callsign),
+        icao_type: text(l.icao_type).map(|t| t.to_ascii_uppercase()),
+        altitude_ft: l.altitude_ft,
+        ground_speed_kt: l.ground_speed_kt,
+        track_deg: l.track_deg,
+        lat: l.lat,
+        lon: l.lon,
+        vertical_rate_fpm: l.vertical_rate_fpm,
+        on_ground: l.on_ground,
+    }))
+}
+
+/// `YYYY-MM-DDTHH:MM:SS[.fff]Z` → epoch milliseconds (for command-line arguments).
+pub fn parse_time(t: &str) -> Result<i64, String> {
+    rfc3339_ms(t).map_err(|e| e.reason)
+}
+
+/// `YYYY-MM-DDTHH:MM:SS[.fff]Z` → epoch milliseconds.
+fn rfc3339_ms(t: &str) -> Result<i64, LineError> {
+    let bad = || {
+        LineError::new(
+            "time",
+            format!("RFC 3339 UTC (2026-12-14T17:02:03.5Z) or epoch seconds, found \"{t}\""),
+        )
+    };
+    let body = t
+        .strip_suffix('Z')
+        .or_else(|| t.strip_suffix("+00:00"))
+        .ok_or_else(bad)?;
+    let (date, clock) = body.split_once(['T', ' ']).ok_or_else(bad)?;
+    let mut d = date.split('-');
+    let (Some(y), Some(m), Some(dd), None) = (d.next(), d.next(), d.next(), d.next()) else {
+        return Err(bad());
+    };
+    let mut c = clock.split(':');
+    let (Some(h), Some(mi), Some(s), None) = (c.next(), c.next(), c.next(), c.next()) else {
+        return Err(bad());
+    };
+    let parsed = (
+        y.parse::<i64>(),
+        m.parse::<u32>(),
+        dd.parse::<u32>(),
+        h.parse::<i64>(),
+        mi.parse::<i64>(),
+        s.parse::<f64>(),
+    );
+    let (Ok(y), Ok(m), Ok(dd), Ok(h), Ok(mi), Ok(s)) = parsed else {
+        return Err(bad());
+    };
+    if !((1..=12).contains(&m)
+        && (1..=31).contains(&dd)
+        && (0..24).contains(&h)
+        && (0..60).contains(&mi)
+        && (0.0..61.0).contains(&s))
+    {
+        return Err(bad());
+    }
+    let days = rosa_core::utc::days_from_civil(y, m, dd);
+    Ok((days * 86_400 + h * 3600 + mi * 60) * 1000 + (s * 1000.0).round() as i64)
+}

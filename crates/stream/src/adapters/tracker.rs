@@ -1,0 +1,814 @@
+//! Per-aircraft tracks and the rules that turn them into flights (ARCHITECTURE: adapters).
+//!
+//! - **Arrival**: an airborne track inside the terminal-area ring, below the arrival
+//!   ceiling, descending, whose course points at the airport (within the tolerance) is
+//!   announced; its system arrival is the moment it crossed the ring (or was first seen
+//!   inside it). Its estimated landing time follows the approach: to the final gate of the
+//!   best active arrival runway end, then down the centre line, at the airport's nominal
+//!   segment speeds for its wake class.
+//! - **Departure**: a ground track within the airport reaches the holding area of an
+//!   active departure runway end (or, with `departure_trigger = "taxi-start"`, starts to
+//!   taxi). A track that landed less than `turnaround_s` ago is not a departure.
+//! - **Update** when an estimate moves by more than `update_threshold_s`; **cancellation**
+//!   when a track is lost for `lost_timeout_s`, or an arrival lands elsewhere or leaves the
+//!   terminal area. Updates are not sent once the horizon may have frozen the flight (its
+//!   ready time less the freeze horizon: the horizon would refuse them; counted);
+//!   cancellations are, so the refusal is on record.
+//!
+//! Everything runs on the feed's clock: the same lines give the same flights.
+
+use std::collections::{HashMap, HashSet};
+
+use serde::Serialize;
+
+use super::aircraft_db::AircraftDb;
+use super::{AdapterConfig, DepartureTrigger, Observation};
+use crate::adapters::AdapterSettings;
+use crate::horizon::HorizonConfig;
+use rosa_bus::messages::{FlightAnnouncement, FlightCancellation, FlightUpdate, Header};
+use rosa_core::airport::surveillance::{
+    LatLon, RunwayEndGeo, Surveillance, angle_between, bearing_deg, destination, distance_nm,
+};
+use rosa_core::airport::{Airport, Segment};
+use rosa_core::model::{Operation, WakeClass};
+
+/// What the tracker asks to publish.
+#[derive(Debug, Clone, PartialEq)]
+pub enum TrackEvent {
+    Announce(FlightAnnouncement),
+    Update(FlightUpdate),
+    Cancel(FlightCancellation),
+}
+
+#[derive(Debug, Clone, Default, Serialize)]
+pub struct TrackerStats {
+    pub observations: u64,
+    pub tracks_peak: usize,
+    pub arrivals_announced: u64,
+    pub departures_announced: u64,
+    pub wake_class_assumed: u64,
+    pub updates: u64,
+    pub cancellations: u64,
+    pub landed: u64,
+    pub took_off: u64,
+    /// Updates not sent because the flight was already inside its freeze horizon.
+    pub suppressed_after_freeze: u64,
+    /// Cancellations of flights already inside their freeze horizon (the horizon refuses
+    /// those it froze).
+    pub cancelled_after_freeze: u64,
+    /// Tracks that crossed the ring inbound but were too high, climbing or pointed away.
+    pub overflights_ignored: u64,
+    /// Ground tracks seen outside the airport.
+    pub ground_elsewhere_ignored: u64,
+    /// Observations older than the feed's clock by more than the lost timeout.
+    pub stale_observations: u64,
+}
+
+/// One announced flight.
+#[derive(Debug, Clone)]
+struct Announced {
+    flight_id: String,
+    operation: Operation,
+    class: WakeClass,
+    /// The announced system arrival (the horizon keeps it; ready may not precede it).
+    system_arrival_ms: i64,
+    /// The estimate last published.
+    target_ms: i64,
+    /// Bus time from which the horizon freezes it (its target less the freeze horizon).
+    freeze_ms: i64,
+    /// Reached its holding area (departures).
+    at_holding: bool,
+}
+
+#[derive(Debug, Clone, Default)]
+struct Track {
+    callsign: Option<String>,
+    icao_type: Option<String>,
+    last_seen_ms: i64,
+    position: Option<(LatLon, i64)>,
+    /// Recent positions, for the course when the feed gives none.
+    positions: History<LatLon>,
+    distance_nm: Option<f64>,
+    altitude: Option<(f64, i64)>,
+    /// Recent altitudes, for descent when the feed gives no vertical rate.
+    altitudes: History<f64>,
+    ground_speed_kt: Option<f64>,
+    track_deg: Option<f64>,
+    vertical_rate: Option<(f64, i64)>,
+    on_ground: Option<bool>,
+    /// When the track was first seen airborne inside the ring (its system arrival).
+    inside_ring_since: Option<i64>,
+    crossing_counted: bool,
+    elsewhere_counted: bool,
+    landed_ms: Option<i64>,
+    flight: Option<Announced>,
+    /// The flight has used the runway; nothing more to say about it.
+    done: bool,
+}
+
+/// Nominal approach speeds per class, from the threshold outwards: (segment length, speed).
+type Profile = Vec<(f64, f64)>;
+
+pub struct Tracker {
+    geo: Surveillance,
+    source: String,
+    config: AdapterConfig,
+    horizon: HorizonConfig,
+    class_names: Vec<String>,
+    default_class: WakeClass,
+    type_classes: std::collections::BTreeMap<String, WakeClass>,
+    profiles: Vec<Profile>,
+    holding_to_roll_ms: i64,
+    taxi_kts: f64,
+    departure_margin_ms: i64,
+    arrival_max_speedup: f64,
+    arrival_ends: Vec<RunwayEndGeo>,
+    departure_ends: Vec<RunwayEndGeo>,
+    db: AircraftDb,
+    tracks: HashMap<u32, Track>,
+    ids: HashSet<String>,
+    now_ms: i64,
+    last_sweep_ms: i64,
+    stats: TrackerStats,
+}
+
+impl Tracker {
+    /// A tracker for the configured airport and scenario; `source` names the feed on every
+    /// message.
+    pub fn new(
+        config: AdapterSettings,
+        airport: &Airport,
+        db: AircraftDb,
+        source: &str,
+    ) -> Result<Tracker, String> {
+        let geo = airport.surveillance.clone().ok_or_else(|| {
+            format!(
+                "{}: no [surveillance] section; the adapters need the airport's reference point \
+                 and runway thresholds",
+                airport.source.display()
+            )
+        })?;
+        let scenario = airport.scenario(config.horizon.scenario).ok_or_else(|| {
+            format!(
+                "horizon.scenario = {}: no such scenario",
+                config.horizon.scenario
+            )
+        })?;
+        let ends = |ids: &[String]| -> Result<Vec<RunwayEndGeo>, String> {
+            ids.iter()
+                .map(|id| {
+                    geo.end(id).cloned().ok_or_else(|| {
+                        format!("runway end {id} has no threshold in [surveillance.thresholds]")
+                    })
+                })
+                .collect()
+        };
+        let outward = [
+            Segment::SafToThreshold,
+            Segment::FafToSaf,
+            Segment::IafToFaf,
+            Segment::MeterFixToIaf,
+            Segment::EntryToMeterFix,
+        ];
+        let profiles = airport
+            .classes
+            .iter()
+            .map(|class| {
+                outward
+                    .iter()
+                    .map(|s| (airport.segment_nm(*s), airport.transit_kts(*s, class)))
+                    .collect()
+            })
+            .collect();
+        Ok(Tracker {
+            arrival_ends: ends(&scenario.arrival_runways)?,
+            departure_ends: ends(&scenario.departure_runways)?,
+            geo,
+            source: source.to_owned(),
+            config: config.adapter.clone(),
+            horizon: config.horizon.clone(),
+            class_names: airport.classes.names().to_vec(),
+            default_class: airport.default_class,
+            type_classes: airport.type_classes.clone(),
+            profiles,
+            holding_to_roll_ms: (airport.holding_to_roll_s() * 1000.0).round() as i64,
+            taxi_kts: airport.taxi_speed_kts,
+            departure_margin_ms: (config.traffic.departure_ready_margin_s * 1000.0).round() as i64,
+            arrival_max_speedup: config.traffic.arrival_max_speedup,
+            db,
+            tracks: HashMap::new(),
+            ids: HashSet::new(),
+            now_ms: i64::MIN,
+            last_sweep_ms: i64::MIN,
+            stats: TrackerStats::default(),
+        })
+    }
+
+    pub fn stats(&self) -> &TrackerStats {
+        &self.stats
+    }
+
+    /// The feed's clock: the latest observation time.
+    pub fn now_ms(&self) -> Option<i64> {
+        (self.now_ms != i64::MIN).then_some(self.now_ms)
+    }
+
+    pub fn tracks(&self) -> usize {
+        self.tracks.len()
+    }
+
+    /// Takes one observation; returns what to publish, in order.
+    pub fn observe(&mut self, o: &Observation, events: &mut Vec<TrackEvent>) {
+        self.stats.observations += 1;
+        let lost_ms = self.lost_ms();
+        if self.now_ms != i64::MIN && o.time_ms < self.now_ms - lost_ms {
+            self.stats.stale_observations += 1;
+            return;
+        }
+        self.now_ms = self.now_ms.max(o.time_ms);
+        let now = self.now_ms;
+        let (reference, ring) = (self.geo.reference, self.geo.terminal_ring_nm);
+        let track = self.tracks.entry(o.icao24).or_default();
+        merge(track, o, reference, ring);
+        if track.icao_type.is_none() {
+            track.icao_type = self.db.type_of(o.icao24).map(str::to_owned);
+        }
+        self.stats.tracks_peak = self.stats.tracks_peak.max(self.tracks.len());
+        self.assess(o.icao24, o.time_ms, events);
+        if now >= self.last_sweep_ms.saturating_add(1000) {
+            self.sweep(now, events);
+        }
+    }
+
+    /// Moves the feed's clock to `now` without an observation (a live feed that is quiet)
+    /// and sweeps.
+    pub fn advance_clock(&mut self, now: i64, events: &mut Vec<TrackEvent>) {
+        if now > self.now_ms {
+            self.now_ms = now;
+            self.sweep(now, events);
+        }
+    }
+
+    /// Cancels flights whose tracks were lost by bus time `now` and forgets old tracks.
+    pub fn sweep(&mut self, now: i64, events: &mut Vec<TrackEvent>) {
+        self.last_sweep_ms = now;
+        let lost_ms = self.lost_ms();
+        let mut lost: Vec<u32> = self
+            .tracks
+            .iter()
+            .filter(|(_, t)| now - t.last_seen_ms > lost_ms)
+            .map(|(k, _)| *k)
+            .collect();
+        // In address order: the same feed gives the same messages in the same order.
+        lost.sort_unstable();
+        for icao24 in lost {
+            let track = self.tracks.remove(&icao24).expect("listed above");
+            if let Some(f) = track.flight.filter(|_| !track.done) {
+                let reason = format!(
+                    "track lost: nothing heard for {:.0} s",
+                    (now - track.last_seen_ms) as f64 / 1000.0
+                );
+                self.cancel(&f, now, reason, events);
+            }
+        }
+    }
+
+    fn lost_ms(&self) -> i64 {
+        (self.config.lost_timeout_s * 1000.0).round() as i64
+    }
+
+    fn class_of(&self, icao_type: Option<&str>) -> (WakeClass, bool) {
+        match icao_type.and_then(|t| self.type_classes.get(&t.to_ascii_uppercase())) {
+            Some(c) => (*c, false),
+            None => (self.default_class, true),
+        }
+    }
+
+    /// The earliest the horizon can freeze a flight: its slot is never before its ready time,
+    /// and it freezes `freeze_s` before its slot.
+    fn freeze_ms(&self, operation: Operation, entry: i64, target_ms: i64) -> i64 {
+        self.ready_ms(operation, entry, target_ms) - self.horizon.freeze_s.ms(operation)
+    }
+
+    /// The earliest runway time, derived as for generated traffic: an arrival flying the
+    /// rest of its approach faster, a departure its margin before target; never before
+    /// the system arrival.
+    fn ready_ms(&self, operation: Operation, entry: i64, target: i64) -> i64 {
+        match operation {
+            Operation::Arrival => {
+                entry + ((target - entry) as f64 / (1.0 + self.arrival_max_speedup)) as i64
+            }
+            Operation::Departure => target - self.departure_margin_ms,
+        }
+        .clamp(entry, target.max(entry))
+    }
+
+    /// Announces a new flight of the track.
+    #[allow(clippy::too_many_arguments)]
+    fn announce(
+        &mut self,
+        icao24: u32,
+        now: i64,
+        operation: Operation,
+        entry: i64,
+        target: i64,
+        at_holding: bool,
+        events: &mut Vec<TrackEvent>,
+    ) {
+        let track = &self.tracks[&icao24];
+        let (class, assumed) = self.class_of(track.icao_type.as_deref());
+        let (callsign, icao_type) = (track.callsign.clone(), track.icao_type.clone());
+        let flight_id = self.new_id(icao24, operation, now);
+        match operation {
+            Operation::Arrival => self.stats.arrivals_announced += 1,
+            Operation::Departure => self.stats.departures_announced += 1,
+        }
+        self.stats.wake_class_assumed += assumed as u64;
+        events.push(TrackEvent::Announce(FlightAnnouncement {
+            header: Header::at(now),
+            flight_id: flight_id.clone(),
+            callsign,
+            icao_type,
+            operation: operation.into(),
+            wake_class: self.class_names[class.index()].clone(),
+            wake_class_assumed: assumed,
+            system_arrival_ms: entry,
+            ready_ms: self.ready_ms(operation, entry, target),
+            target_ms: target,
+            due_ms: None,
+            source: self.source.clone(),
+        }));
+        let freeze_ms = self.freeze_ms(operation, entry, target);
+        self.tracks.get_mut(&icao24).expect("tracked").flight = Some(Announced {
+            flight_id,
+            operation,
+            class,
+            system_arrival_ms: entry,
+            target_ms: target,
+            freeze_ms,
+            at_holding,
+        });
+    }
+
+    fn assess(&mut self, icao24: u32, t: i64, events: &mut Vec<TrackEvent>) {
+        let turnaround_ms = (self.config.turnaround_s * 1000.0) as i64;
+        let ring = self.geo.terminal_ring_nm;
+        let track = self.tracks.get_mut(&icao24).expect("tracked");
+        if track.done {
+            // A flight that used the runway ends; the aircraft may fly again: after its
+            // turnaround on the ground, or once a departure has left the terminal area.
+            let turned_around = track.landed_ms.is_some_and(|l| t - l >= turnaround_ms);
+            let departed = track.landed_ms.is_none() && track.distance_nm.is_some_and(|d| d > ring);
+            if !(turned_around || departed) {
+                return;
+            }
+            track.done = false;
+            track.flight = None;
+            track.inside_ring_since = None;
+            track.crossing_counted = false;
+        }
+        let track = &self.tracks[&icao24];
+        let Some((position, _)) = track.position else {
+            return;
+        };
+        let distance = track.distance_nm.unwrap_or(f64::INFINITY);
+        let airborne = self.airborne(track);
+        match (&track.flight, airborne) {
+            (Some(f), _) if f.operation == Operation::Arrival => {
+                self.follow_arrival(icao24, t, position, distance, airborne, events)
+            }
+            (Some(_), _) => self.follow_departure(icao24, t, position, airborne, events),
+            (None, Some(true)) => self.consider_arrival(icao24, t, position, distance, events),
+            (None, Some(false)) => self.consider_departure(icao24, t, position, distance, events),
+            (None, None) => {}
+        }
+    }
+
+    /// Some(true) airborne, Some(false) on the ground, None not known yet.
+    fn airborne(&self, t: &Track) -> Option<bool> {
+        match t.on_ground {
+            Some(g) => Some(!g),
+            None => t
+                .altitude
+                .map(|(alt, _)| alt > self.geo.elevation_ft + 300.0),
+        }
+    }
+
+    fn descending(t: &Track) -> bool {
+        if let Some((rate, _)) = t.vertical_rate {
+            return rate <= -200.0;
+        }
+        match t.altitude {
+            Some((now_ft, now)) => t
+                .altitudes
+                .aged(now, 20_000)
+                .is_some_and(|(before, _)| now_ft < before - 100.0),
+            None => false,
+        }
+    }
+
+    /// Course over ground: the feed's, else from two positions at least 5 s apart.
+    fn course(t: &Track) -> Option<f64> {
+        t.track_deg.or_else(|| {
+            let (b, now) = t.position?;
+            let (a, _) = t.positions.aged(now, 5_000)?;
+            (distance_nm(a, b) > 0.02).then(|| bearing_deg(a, b))
+        })
+    }
+
+    fn consider_arrival(
+        &mut self,
+        icao24: u32,
+        now: i64,
+        position: LatLon,
+        distance: f64,
+        events: &mut Vec<TrackEvent>,
+    ) {
+        let geo = &self.geo;
+        let track = &self.tracks[&icao24];
+        if distance > geo.terminal_ring_nm || distance < geo.airport_radius_nm {
+            return;
+        }
+        let low = track
+            .altitude
+            .is_some_and(|(a, _)| a <= geo.max_arrival_altitude_ft);
+        let inbound = Self::course(track).is_some_and(|c| {
+            angle_between(c, bearing_deg(position, geo.reference)) <= geo.inbound_tolerance_deg
+        });
+        if !(low && inbound && Self::descending(track)) {
+            // Too high or pointed away is an overflight; level and inbound may descend yet.
+            let known = track.altitude.is_some() && Self::course(track).is_some();
+            if known && !(low && inbound) && !track.crossing_counted {
+                self.tracks
+                    .get_mut(&icao24)
+                    .expect("tracked")
+                    .crossing_counted = true;
+                self.stats.overflights_ignored += 1;
+            }
+            return;
+        }
+        let (class, _) = self.class_of(track.icao_type.as_deref());
+        let entry = track.inside_ring_since.unwrap_or(now);
+        let target = now + self.landing_in_ms(position, class);
+        self.announce(
+            icao24,
+            now,
+            Operation::Arrival,
+            entry,
+            target,
+            false,
+            events,
+        );
+    }
+
+    fn follow_arrival(
+        &mut self,
+        icao24: u32,
+        now: i64,
+        position: LatLon,
+        distance: f64,
+        airborne: Option<bool>,
+        events: &mut Vec<TrackEvent>,
+    ) {
+        let geo_radius = self.geo.airport_radius_nm;
+        let outer = self.geo.terminal_ring_nm + self.config.exit_margin_nm;
+        let track = self.tracks.get_mut(&icao24).expect("tracked");
+        let flight = track.flight.as_mut().expect("announced");
+        // Downwind legs take arrivals past the airport and away from it, so only leaving
+        // the terminal area or landing elsewhere says a flight is not coming.
+        let gone = match airborne {
+            Some(false) if distance <= geo_radius => {
+                track.done = true;
+                track.landed_ms = Some(now);
+                self.stats.landed += 1;
+                return;
+            }
+            Some(false) => {
+                format!("landed elsewhere: on the ground {distance:.1} NM from the airport")
+            }
+            _ if distance > outer => {
+                format!("left the terminal area without landing: {distance:.1} NM out")
+            }
+            _ => String::new(),
+        };
+        if !gone.is_empty() {
+            let f = flight.clone();
+            track.done = true;
+            self.cancel(&f, now, gone, events);
+            return;
+        }
+        let class = flight.class;
+        let estimate = now + self.landing_in_ms(position, class);
+        self.maybe_update(icao24, now, estimate, events);
+    }
+
+    fn consider_departure(
+        &mut self,
+        icao24: u32,
+        now: i64,
+        position: LatLon,
+        distance: f64,
+        events: &mut Vec<TrackEvent>,
+    ) {
+        let track = &self.tracks[&icao24];
+        if distance > self.geo.airport_radius_nm {
+            if !track.elsewhere_counted {
+                self.tracks
+                    .get_mut(&icao24)
+                    .expect("tracked")
+                    .elsewhere_counted = true;
+                self.stats.ground_elsewhere_ignored += 1;
+            }
+            return;
+        }
+        let turnaround_ms = (self.config.turnaround_s * 1000.0) as i64;
+        if track.landed_ms.is_some_and(|l| now - l < turnaround_ms) {
+            return;
+        }
+        let speed = track.ground_speed_kt.unwrap_or(0.0);
+        if speed > self.config.max_taxi_kts {
+            return;
+        }
+        let (_, end_nm) = self.nearest_departure_end(position);
+        let at_holding = end_nm <= self.geo.holding_radius_nm;
+        let taxiing = speed >= self.config.taxi_start_kts;
+        let (holding_ms, trigger) = match self.config.departure_trigger {
+            _ if at_holding => (now, true),
+            DepartureTrigger::TaxiStart if taxiing => (now + self.taxi_ms(end_nm), true),
+            _ => (now, false),
+        };
+        if !trigger {
+            return;
+        }
+        let target = holding_ms + self.holding_to_roll_ms + self.departure_margin_ms;
+        self.announce(
+            icao24,
+            now,
+            Operation::Departure,
+            holding_ms,
+            target,
+            at_holding,
+            events,
+        );
+    }
+
+    fn follow_departure(
+        &mut self,
+        icao24: u32,
+        now: i64,
+        position: LatLon,
+        airborne: Option<bool>,
+        events: &mut Vec<TrackEvent>,
+    ) {
+        if airborne == Some(true) {
+            let track = self.tracks.get_mut(&icao24).expect("tracked");
+            track.done = true;
+            // Its next flight starts when it leaves the terminal area.
+            track.landed_ms = None;
+            self.stats.took_off += 1;
+            return;
+        }
+        let (_, end_nm) = self.nearest_departure_end(position);
+        let track = self.tracks.get_mut(&icao24).expect("tracked");
+        let flight = track.flight.as_mut().expect("announced");
+        if flight.at_holding {
+            return;
+        }
+        let speed = track.ground_speed_kt.unwrap_or(0.0);
+        if speed > self.config.max_taxi_kts {
+            return; // rolling: it takes off next
+        }
+        let holding_ms = if end_nm <= self.geo.holding_radius_nm {
+            flight.at_holding = true;
+            now
+        } else {
+            now + self.taxi_ms(end_nm)
+        };
+        let estimate = holding_ms + self.holding_to_roll_ms + self.departure_margin_ms;
+        self.maybe_update(icao24, now, estimate, events);
+    }
+
+    /// Publishes a new estimate if it moved enough and the flight is not frozen yet.
+    fn maybe_update(&mut self, icao24: u32, now: i64, estimate: i64, events: &mut Vec<TrackEvent>) {
+        let threshold_ms = (self.config.update_threshold_s * 1000.0) as i64;
+        let freeze = {
+            let f = self.tracks[&icao24].flight.as_ref().expect("announced");
+            if (estimate - f.target_ms).abs() <= threshold_ms {
+                return;
+            }
+            f.freeze_ms
+        };
+        if now >= freeze {
+            // Count once per estimate that could not be sent, then keep quiet.
+            let f = self
+                .tracks
+                .get_mut(&icao24)
+                .and_then(|t| t.flight.as_mut())
+                .expect("announced");
+            f.target_ms = estimate;
+            self.stats.suppressed_after_freeze += 1;
+            return;
+        }
+        let (operation, entry) = {
+            let f = self.tracks[&icao24].flight.as_ref().expect("announced");
+            (f.operation, f.system_arrival_ms)
+        };
+        let target_freeze = self.freeze_ms(operation, entry, estimate);
+        let f = self
+            .tracks
+            .get_mut(&icao24)
+            .and_then(|t| t.flight.as_mut())
+            .expect("announced");
+        f.target_ms = estimate;
+        f.freeze_ms = target_freeze;
+        let (flight_id, operation, entry) = (f.flight_id.clone(), f.operation, f.system_arrival_ms);
+        self.stats.updates += 1;
+        events.push(TrackEvent::Update(FlightUpdate {
+            header: Header::at(now),
+            flight_id,
+            // Ready moves with the estimate, as it was derived at the announcement.
+            ready_ms: Some(self.ready_ms(operation, entry, estimate)),
+            target_ms: Some(estimate),
+            due_ms: None,
+            source: self.source.clone(),
+        }));
+    }
+
+    /// Cancellations go out even after freezing: the horizon manager refuses them, but the
+    /// refusal is on record and the slot is known to be free.
+    fn cancel(&mut self, f: &Announced, now: i64, reason: String, events: &mut Vec<TrackEvent>) {
+        if now >= f.freeze_ms {
+            self.stats.cancelled_after_freeze += 1;
+        }
+        self.stats.cancellations += 1;
+        events.push(TrackEvent::Cancel(FlightCancellation {
+            header: Header::at(now),
+            flight_id: f.flight_id.clone(),
+            reason,
+            source: self.source.clone(),
+        }));
+    }
+
+    fn new_id(&mut self, icao24: u32, op: Operation, now: i64) -> String {
+        let secs = now.div_euclid(1000).rem_euclid(86_400);
+        let letter = match op {
+            Operation::Arrival => 'A',
+            Operation::Departure => 'D',
+        };
+        let base = format!(
+            "{icao24:06X}-{letter}{:02}{:02}",
+            secs / 3600,
+            secs / 60 % 60
+        );
+        let mut id = base.clone();
+        let mut n = 2;
+        while !self.ids.insert(id.clone()) {
+            id = format!("{base}.{n}");
+            n += 1;
+        }
+        id
+    }
+
+    fn nearest_departure_end(&self, p: LatLon) -> (&RunwayEndGeo, f64) {
+        self.departure_ends
+            .iter()
+            .map(|e| (e, distance_nm(p, e.threshold)))
+            .min_by(|a, b| a.1.total_cmp(&b.1))
+            .expect("a scenario has departure runways")
+    }
+
+    fn taxi_ms(&self, straight_nm: f64) -> i64 {
+        let nm = (straight_nm - self.geo.holding_radius_nm).max(0.0) * self.geo.taxi_route_factor;
+        (nm / self.taxi_kts * 3_600_000.0).round() as i64
+    }
+
+    /// Nominal time to landing from `p`, over the best active arrival end.
+    fn landing_in_ms(&self, p: LatLon, class: WakeClass) -> i64 {
+        let profile = &self.profiles[class.index()];
+        let path = self
+            .arrival_ends
+            .iter()
+            .map(|end| approach_path_nm(p, end, self.geo.final_gate_nm))
+            .fold(f64::INFINITY, f64::min);
+        (flying_time_s(profile, path) * 1000.0).round() as i64
+    }
+}
+
+/// Path length from `p` to the threshold: via the final gate, unless already on final.
+pub fn approach_path_nm(p: LatLon, end: &RunwayEndGeo, gate_nm: f64) -> f64 {
+    let inbound_course = (end.course_deg + 180.0).rem_euclid(360.0);
+    let to_threshold = distance_nm(p, end.threshold);
+    let on_final = to_threshold <= gate_nm + 0.5
+        && angle_between(bearing_deg(end.threshold, p), inbound_course) <= 30.0;
+    if on_final {
+        return to_threshold;
+    }
+    let gate = destination(end.threshold, inbound_course, gate_nm);
+    distance_nm(p, gate) + gate_nm
+}
+
+/// Time to fly the last `path_nm` of the approach at the profile's speeds (beyond the
+/// profile, at its outermost speed).
+pub fn flying_time_s(profile: &[(f64, f64)], path_nm: f64) -> f64 {
+    let mut left = path_nm.max(0.0);
+    let mut seconds = 0.0;
+    for (i, (length, kts)) in profile.iter().enumerate() {
+        let last = i + 1 == profile.len();
+        let part = if last { left } else { left.min(*length) };
+        seconds += part / kts * 3600.0;
+        left -= part;
+        if left <= 0.0 {
+            break;
+        }
+    }
+    seconds
+}
+
+/// Recent samples of a value, thinned to one every 2 s, at most a minute or so back.
+#[derive(Debug, Clone)]
+struct History<T: Copy> {
+    samples: std::collections::VecDeque<(T, i64)>,
+}
+
+impl<T: Copy> Default for History<T> {
+    fn default() -> Self {
+        History {
+            samples: Default::default(),
+        }
+    }
+}
+
+impl<T: Copy> History<T> {
+    const SPACING_MS: i64 = 2_000;
+    const KEEP: usize = 40;
+
+    fn push(&mut self, value: T, at: i64) {
+        if self
+            .samples
+            .back()
+            .is_some_and(|(_, last)| at - last < Self::SPACING_MS)
+        {
+            return;
+        }
+        if self.samples.len() == Self::KEEP {
+            self.samples.pop_front();
+        }
+        self.samples.push_back((value, at));
+    }
+
+    /// The newest sample at least `min_age_ms` older than `now`.
+    fn aged(&self, now: i64, min_age_ms: i64) -> Option<(T, i64)> {
+        self.samples
+            .iter()
+            .rev()
+            .find(|(_, at)| now - at >= min_age_ms)
+            .copied()
+    }
+}
+
+/// Folds an observation into a track.
+fn merge(t: &mut Track, o: &Observation, reference: LatLon, ring_nm: f64) {
+    let now = o.time_ms;
+    t.last_seen_ms = t.last_seen_ms.max(now);
+    if o.callsign.is_some() {
+        t.callsign.clone_from(&o.callsign);
+    }
+    if o.icao_type.is_some() {
+        t.icao_type.clone_from(&o.icao_type);
+    }
+    if let Some(a) = o.altitude_ft {
+        t.altitude = Some((a, now));
+        t.altitudes.push(a, now);
+    }
+    if o.ground_speed_kt.is_some() {
+        t.ground_speed_kt = o.ground_speed_kt;
+    }
+    if o.track_deg.is_some() {
+        t.track_deg = o.track_deg;
+    }
+    if let Some(v) = o.vertical_rate_fpm {
+        t.vertical_rate = Some((v, now));
+    }
+    if o.on_ground.is_some() {
+        t.on_ground = o.on_ground;
+    }
+    if let (Some(lat), Some(lon)) = (o.lat, o.lon) {
+        let p = LatLon { lat, lon };
+        let d = distance_nm(p, reference);
+        let before = t.position.zip(t.distance_nm);
+        t.position = Some((p, now));
+        t.positions.push(p, now);
+        t.distance_nm = Some(d);
+        if d > ring_nm {
+            t.inside_ring_since = None;
+        } else if t.inside_ring_since.is_none() && t.on_ground != Some(true) {
+            // Crossed since the last position: interpolate the crossing time.
+            t.inside_ring_since = Some(match before {
+                Some(((_, t0), d0)) if d0 > ring_nm && d0 > d => {
+                    t0 + ((now - t0) as f64 * (d0 - ring_nm) / (d0 - d)).round() as i64
+                }
+                _ => now,
+            });
+        }
+    }
+}

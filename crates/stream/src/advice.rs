@@ -1,0 +1,164 @@
+//! Was the advice in time? Judged from the messages themselves (announcements, planning
+//! windows, recommendations), the way a controller would meet them: for every flight's
+//! first recommended slot and every later change of it, the lead (planned time − bus time
+//! of the recommendation); how long flights waited from announcement to first advice; how
+//! often advised slots moved; whether a frozen slot ever changed; and which flights could
+//! not be served in time, with the reason. `rosa run` and `rosa audit` both report it.
+
+use std::collections::{HashMap, HashSet};
+
+use serde::Serialize;
+
+use rosa_bus::messages::{LateFlight, PlanningWindow, RecommendedSchedule};
+
+/// p5 / p50 / p95 of a sample (None when empty).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
+pub struct Spread {
+    pub p5: Option<f64>,
+    pub p50: Option<f64>,
+    pub p95: Option<f64>,
+}
+
+/// p50 / p95 / max of a sample (None when empty).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
+pub struct Tail {
+    pub p50: Option<f64>,
+    pub p95: Option<f64>,
+    pub max: Option<f64>,
+}
+
+#[derive(Debug, Clone, Default, PartialEq, Serialize)]
+pub struct AdviceReport {
+    pub recommendations: u64,
+    pub flights_announced: u64,
+    pub flights_advised: u64,
+    /// Announced flights never advised.
+    pub never_advised: u64,
+    /// First slots and changed slots judged.
+    pub judged_slots: u64,
+    /// Judged slots planned before the recommendation that carried them.
+    pub planned_before_decision: u64,
+    /// Judged slots with less than the window's minimum lead for their operation type.
+    pub below_min_lead: u64,
+    pub lead_s: Spread,
+    pub first_advice_wait_s: Tail,
+    /// Slot changes (runway or time) of flights advised before and not frozen.
+    pub revisions: u64,
+    /// Flights whose slot changed by more than a minute between two recommendations.
+    pub revisions_over_60_s: u64,
+    /// Frozen slots that moved, or frozen flights advised a different slot: must be 0.
+    pub frozen_changes: u64,
+    /// Flights that could not be served in time, with the first reason given.
+    pub late: Vec<LateFlight>,
+    /// Leads of every judged slot, seconds (the audit report's histogram).
+    #[serde(skip)]
+    pub leads: Vec<f64>,
+}
+
+/// The sample's q-quantile by rank (the element at ⌊n·q⌋ of the sorted values).
+fn quantile(sorted: &[f64], q: f64) -> Option<f64> {
+    if sorted.is_empty() {
+        return None;
+    }
+    let k = ((sorted.len() as f64 * q) as usize).min(sorted.len() - 1);
+    Some((sorted[k] * 10.0).round() / 10.0)
+}
+
+/// `announced`: each flight's id and the bus time of its first announcement. Windows and
+/// recommendations are taken in window order.
+pub fn judge(
+    announced: &[(String, i64)],
+    windows: &[PlanningWindow],
+    decisions: &[RecommendedSchedule],
+) -> AdviceReport {
+    let mut first_announced: HashMap<&str, i64> = HashMap::new();
+    for (id, t) in announced {
+        first_announced.entry(id.as_str()).or_insert(*t);
+    }
+    let by_index: HashMap<i64, &PlanningWindow> = windows.iter().map(|w| (w.index, w)).collect();
+    let mut ordered: Vec<&RecommendedSchedule> = decisions.iter().collect();
+    ordered.sort_by_key(|d| (d.window_index, d.header.bus_time_ms));
+    let mut report = AdviceReport {
+        recommendations: decisions.len() as u64,
+        flights_announced: first_announced.len() as u64,
+        ..AdviceReport::default()
+    };
+    let mut last: HashMap<&str, (&str, i64)> = HashMap::new();
+    let mut frozen: HashMap<&str, (&str, i64)> = HashMap::new();
+    let mut waits = Vec::new();
+    let mut late_seen: HashSet<&str> = HashSet::new();
+    for d in ordered {
+        let window = by_index.get(&d.window_index);
+        if let Some(w) = window {
+            for z in &w.frozen {
+                let key = (z.runway.as_str(), z.time_ms);
+                if last.get(z.flight_id.as_str()).is_some_and(|l| *l != key)
+                    || frozen.get(z.flight_id.as_str()).is_some_and(|f| *f != key)
+                {
+                    report.frozen_changes += 1;
+                }
+                frozen.insert(&z.flight_id, key);
+            }
+        }
+        let now = d.header.bus_time_ms;
+        for s in &d.slots {
+            let id = s.flight_id.as_str();
+            let key = (s.runway.as_str(), s.time_ms);
+            if frozen.get(id).is_some_and(|f| *f != key) {
+                report.frozen_changes += 1;
+            }
+            let judged = match last.get(id) {
+                None => {
+                    if let Some(t) = first_announced.get(id) {
+                        waits.push((now - t) as f64 / 1000.0);
+                    }
+                    true
+                }
+                Some(previous) if *previous != key => {
+                    report.revisions += 1;
+                    if previous.0 != key.0 || (previous.1 - key.1).abs() > 60_000 {
+                        report.revisions_over_60_s += 1;
+                    }
+                    true
+                }
+                Some(_) => false,
+            };
+            if judged {
+                let lead_ms = s.time_ms - now;
+                report.judged_slots += 1;
+                report.leads.push(lead_ms as f64 / 1000.0);
+                if lead_ms < 0 {
+                    report.planned_before_decision += 1;
+                }
+                if window.is_some_and(|w| lead_ms < w.min_lead.of(s.operation)) {
+                    report.below_min_lead += 1;
+                }
+            }
+            last.insert(id, key);
+        }
+        for l in &d.late {
+            if late_seen.insert(l.flight_id.as_str()) {
+                report.late.push(l.clone());
+            }
+        }
+    }
+    report.flights_advised = last.len() as u64;
+    report.never_advised = first_announced
+        .keys()
+        .filter(|id| !last.contains_key(*id))
+        .count() as u64;
+    let mut leads = report.leads.clone();
+    leads.sort_by(f64::total_cmp);
+    report.lead_s = Spread {
+        p5: quantile(&leads, 0.05),
+        p50: quantile(&leads, 0.5),
+        p95: quantile(&leads, 0.95),
+    };
+    waits.sort_by(f64::total_cmp);
+    report.first_advice_wait_s = Tail {
+        p50: quantile(&waits, 0.5),
+        p95: quantile(&waits, 0.95),
+        max: waits.last().copied(),
+    };
+    report
+}

@@ -1,0 +1,543 @@
+//! `decide(window) -> decision`: the optimizer node's whole job, as a pure function of a
+//! planning window and the configuration (with an evaluation budget). Anytime: the greedy
+//! schedule is computed first and published instead of the search's when the search fails
+//! or finds nothing acceptable. Whatever is published has passed the independent checker
+//! (only due-time misses of flights reported late may remain; they are listed).
+
+use std::sync::Arc;
+use std::time::Instant;
+
+use crate::config::RosaConfig;
+use rosa_bus::messages::{
+    FrozenSlot, Header, LateFlight, ObjectivesSpec, ParetoSpec, PlanningWindow, Provenance,
+    RecommendedSchedule, SlotSpec, SolverStats,
+};
+use rosa_core::airport::Airport;
+use rosa_core::checker::check;
+use rosa_core::model::{Flight, FrozenOp, Instance, Runway, Schedule};
+use rosa_core::objectives::Objectives;
+use rosa_core::optimizer::SearchBudget;
+use rosa_core::sim::model::SimLaws;
+use rosa_core::solve::{Method, Objective, Request, solve};
+use rosa_core::timetable::{Timetable, TimingPolicy};
+
+/// What every decision needs besides the window.
+pub struct DecisionContext {
+    /// The configuration, its optimizer with the horizon's planning policy applied.
+    pub config: RosaConfig,
+    pub airport: Airport,
+    pub laws: Arc<SimLaws>,
+    pub config_digest: String,
+}
+
+impl DecisionContext {
+    pub fn new(mut config: RosaConfig, airport: Airport) -> DecisionContext {
+        let laws = Arc::new(SimLaws::new(&airport));
+        let config_digest = config_digest(&config, &airport);
+        // The horizon's planning policy, for the searches of its windows only (the study's
+        // one-window protocol keeps the optimizer as it is).
+        config.optimizer.arrival_delay_weight = config.horizon.arrival_delay_weight;
+        config.optimizer.max_delay_over_fcfs_s = config.horizon.max_delay_over_fcfs_s;
+        DecisionContext {
+            config,
+            airport,
+            laws,
+            config_digest,
+        }
+    }
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum DecideError {
+    #[error("window {window}: {reason}")]
+    BadWindow { window: i64, reason: String },
+    #[error("window {window}: no schedule passed the separation checker: {reason}")]
+    Unsafe { window: i64, reason: String },
+}
+
+/// A stable digest of everything in the configuration that shapes a decision.
+pub fn config_digest(config: &impl serde::Serialize, airport: &Airport) -> String {
+    let text = format!(
+        "{}\n{:?}",
+        serde_json::to_string(config).expect("config serialises"),
+        airport
+    );
+    // FNV-1a, 64 bit: stable across builds and platforms.
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for b in text.as_bytes() {
+        h ^= *b as u64;
+        h = h.wrapping_mul(0x0000_0100_0000_01b3);
+    }
+    format!("{h:016x}")
+}
+
+pub fn method_named(name: &str) -> Option<Method> {
+    match name {
+        "fcfs" => Some(Method::Fcfs),
+        "greedy" => Some(Method::Greedy),
+        "deterministic" => Some(Method::Deterministic),
+        "sbo" => Some(Method::Sbo),
+        _ => None,
+    }
+}
+
+fn to_s(ms: i64, origin_ms: i64) -> f64 {
+    (ms - origin_ms) as f64 / 1000.0
+}
+
+fn to_ms(s: f64, origin_ms: i64) -> i64 {
+    origin_ms + (s * 1000.0).round() as i64
+}
+
+/// The window as the optimizer plans it: times in seconds from the epoch, and no flight
+/// ready before the epoch plus its minimum lead (a due time before that lead moves to it;
+/// the flight is reported late).
+pub fn window_instance(w: &PlanningWindow, airport: &Airport) -> Result<Instance, DecideError> {
+    instance_of(w, airport, true)
+}
+
+/// The window's flights with their announced times, no lead applied (the joined day of an
+/// audit).
+pub fn announced_instance(w: &PlanningWindow, airport: &Airport) -> Result<Instance, DecideError> {
+    instance_of(w, airport, false)
+}
+
+fn instance_of(
+    w: &PlanningWindow,
+    airport: &Airport,
+    clamp_to_lead: bool,
+) -> Result<Instance, DecideError> {
+    let bad = |reason: String| DecideError::BadWindow {
+        window: w.index,
+        reason,
+    };
+    let runways: Vec<Runway> = w
+        .runways
+        .iter()
+        .map(|r| Runway {
+            id: r.id.clone(),
+            arrivals: r.arrivals,
+            departures: r.departures,
+        })
+        .collect();
+    let separation = airport.separation_for(&runways).map_err(bad)?;
+    let class = |name: &str, who: &str| {
+        airport
+            .classes
+            .lookup(name)
+            .ok_or_else(|| bad(format!("{who}: unknown wake class \"{name}\"")))
+    };
+    let origin = w.start_ms;
+    let mut flights = Vec::with_capacity(w.flights.len());
+    let mut occupancy = Vec::with_capacity(w.flights.len());
+    for f in &w.flights {
+        let wake_class = class(&f.wake_class, &f.flight_id)?;
+        let operation = f.operation.into();
+        occupancy.push(airport.rot_mean_s(operation, wake_class));
+        let mut ready_ms = f.ready_ms;
+        if clamp_to_lead {
+            ready_ms = ready_ms.max(w.start_ms + w.min_lead.of(f.operation));
+        }
+        flights.push(Flight {
+            id: f.flight_id.clone(),
+            callsign: f.callsign.clone(),
+            icao_type: f.icao_type.clone(),
+            operation,
+            wake_class,
+            system_arrival_s: to_s(f.system_arrival_ms.min(ready_ms), origin),
+            ready_s: to_s(ready_ms, origin),
+            target_s: to_s(f.target_ms, origin),
+            due_s: to_s(f.due_ms.max(ready_ms), origin),
+            cost: None,
+        });
+    }
+    let mut frozen = Vec::with_capacity(w.frozen.len());
+    for z in &w.frozen {
+        let runway = runways
+            .iter()
+            .position(|r| r.id == z.runway)
+            .ok_or_else(|| {
+                bad(format!(
+                    "frozen {}: unknown runway {}",
+                    z.flight_id, z.runway
+                ))
+            })?;
+        let wake_class = class(&z.wake_class, &z.flight_id)?;
+        let operation = z.operation.into();
+        frozen.push(FrozenOp {
+            id: z.flight_id.clone(),
+            operation,
+            wake_class,
+            runway,
+            time_s: to_s(z.time_ms, origin),
+            occupancy_s: airport.rot_mean_s(operation, wake_class),
+        });
+    }
+    // A frozen operation may share its id with a flight announced again later; the
+    // frozen one wins and the flight is dropped from the frozen list's view.
+    frozen.retain(|z| !flights.iter().any(|f| f.id == z.id));
+    let mut instance = Instance::new(
+        format!("{}-w{}", w.airport, w.index),
+        airport.classes.clone(),
+        runways,
+        flights,
+        frozen,
+        separation,
+        occupancy,
+        Some(origin),
+    )
+    .map_err(|e| bad(e.to_string()))?;
+    instance.airport = Some(w.airport.clone());
+    Ok(instance)
+}
+
+/// The previous recommendation as a schedule of this window's instance: advised flights
+/// keep their runway and order, flights new to the plan go where the greedy schedule puts
+/// them, merged by time. None when there is no previous plan.
+fn warm_start(w: &PlanningWindow, instance: &Instance, greedy: &Schedule) -> Option<Schedule> {
+    if w.previous.is_empty() {
+        return None;
+    }
+    let mut keyed: Vec<(usize, usize, f64)> = Vec::with_capacity(instance.flights.len());
+    for flight in 0..instance.flights.len() {
+        let fallback = greedy.slot_of(flight)?;
+        let previous = w
+            .previous
+            .iter()
+            .find(|p| p.flight_id == instance.flights[flight].id)
+            .and_then(|p| Some((instance.runway_index(&p.runway)?, p.time_ms)))
+            .filter(|&(runway, _)| {
+                instance.runways[runway].takes(instance.flights[flight].operation)
+            });
+        keyed.push(match previous {
+            Some((runway, time_ms)) => (flight, runway, to_s(time_ms, w.start_ms)),
+            None => (flight, fallback.runway, fallback.time_s),
+        });
+    }
+    Some(Schedule::from_timed(instance.runways.len(), &keyed))
+}
+
+/// The largest move (seconds) of a previously advised flight between its previous slot and
+/// `schedule`, counting a runway change as unbounded; and how many advised flights moved.
+fn moves(w: &PlanningWindow, instance: &Instance, schedule: &Schedule) -> (f64, u32) {
+    let mut largest = 0.0f64;
+    let mut moved = 0;
+    for p in &w.previous {
+        let Some(slot) = instance
+            .flight_index(&p.flight_id)
+            .and_then(|f| schedule.slot_of(f))
+        else {
+            continue;
+        };
+        let time_ms = to_ms(slot.time_s, w.start_ms);
+        let same_runway = instance.runways[slot.runway].id == p.runway;
+        if same_runway && time_ms == p.time_ms {
+            continue;
+        }
+        moved += 1;
+        largest = if same_runway {
+            largest.max((time_ms - p.time_ms).abs() as f64 / 1000.0)
+        } else {
+            f64::INFINITY
+        };
+    }
+    (largest, moved)
+}
+
+/// The previous advice held: every advised flight at exactly its previous slot (as a fixed
+/// operation), the flights new to the plan placed around them by the window's method (the
+/// same request; greedy where the search finds nothing). None when that plan does not pass
+/// the checker whole (an advised slot no longer fits, or a flight would miss its due time).
+fn held_plan(
+    w: &PlanningWindow,
+    instance: &Instance,
+    ctx: &DecisionContext,
+    request: &Request,
+) -> Option<(Timetable, Objectives)> {
+    if w.previous.is_empty() {
+        return None;
+    }
+    let advised = |id: &str| w.previous.iter().find(|p| p.flight_id == id);
+    let mut rest = w.clone();
+    rest.flights.retain(|f| advised(&f.flight_id).is_none());
+    for p in &w.previous {
+        let f = w.flights.iter().find(|f| f.flight_id == p.flight_id)?;
+        rest.frozen.push(FrozenSlot {
+            flight_id: p.flight_id.clone(),
+            operation: p.operation,
+            wake_class: f.wake_class.clone(),
+            runway: p.runway.clone(),
+            time_ms: p.time_ms,
+        });
+    }
+    let around = if rest.flights.is_empty() {
+        None
+    } else {
+        let sub = window_instance(&rest, &ctx.airport).ok()?;
+        let request = Request {
+            warm: None,
+            ..request.clone()
+        };
+        let t = match solve(&sub, &request, &ctx.config) {
+            Ok(o) if o.feasible() => o.timetable,
+            _ => rosa_core::heuristics::greedy(&sub, &ctx.config.greedy, TimingPolicy::Earliest),
+        };
+        Some((sub, t))
+    };
+    let mut timed = Vec::with_capacity(instance.flights.len());
+    for (flight, f) in instance.flights.iter().enumerate() {
+        let (runway, time_s) = match (advised(&f.id), &around) {
+            (Some(p), _) => (
+                instance.runway_index(&p.runway)?,
+                to_s(p.time_ms, w.start_ms),
+            ),
+            (None, Some((sub, t))) => {
+                let slot = t.schedule.slot_of(sub.flight_index(&f.id)?)?;
+                (slot.runway, slot.time_s)
+            }
+            (None, None) => return None,
+        };
+        timed.push((flight, runway, time_s));
+    }
+    let schedule = Schedule::from_timed(instance.runways.len(), &timed);
+    if !check(instance, &schedule).is_empty() {
+        return None;
+    }
+    let objectives = rosa_core::objectives::evaluate(instance, &schedule);
+    Some((
+        Timetable {
+            schedule,
+            late: Vec::new(),
+        },
+        objectives,
+    ))
+}
+
+/// Why each flight of the decision cannot be served in time.
+fn late_reasons(w: &PlanningWindow, instance: &Instance, timetable: &Timetable) -> Vec<LateFlight> {
+    let mut late = Vec::new();
+    for f in &w.flights {
+        let earliest = w.start_ms + w.min_lead.of(f.operation);
+        if f.late {
+            late.push(LateFlight {
+                flight_id: f.flight_id.clone(),
+                reason: format!(
+                    "its target {} is {:.0} s after the recommendation, inside the minimum lead of {:.0} s: planned from {}",
+                    rosa_core::utc::format_utc(f.target_ms),
+                    (f.target_ms - w.start_ms) as f64 / 1000.0,
+                    w.min_lead.of(f.operation) as f64 / 1000.0,
+                    rosa_core::utc::format_utc(earliest)
+                ),
+            });
+        }
+    }
+    for l in &timetable.late {
+        let id = &instance.flights[l.flight].id;
+        let reason = l.describe(instance);
+        match late.iter_mut().find(|x| x.flight_id == *id) {
+            Some(x) => x.reason = format!("{}; {reason}", x.reason),
+            None => late.push(LateFlight {
+                flight_id: id.clone(),
+                reason,
+            }),
+        }
+    }
+    late
+}
+
+fn objectives_spec(o: &Objectives) -> ObjectivesSpec {
+    ObjectivesSpec {
+        makespan_s: o.makespan_s,
+        unfairness: o.unfairness,
+        total_deviation_s: o.total_deviation_s,
+        mean_delay_s: o.mean_delay_s,
+    }
+}
+
+/// Decides a planning window.
+pub fn decide(
+    w: &PlanningWindow,
+    ctx: &DecisionContext,
+) -> Result<RecommendedSchedule, DecideError> {
+    let started = Instant::now();
+    let instance = window_instance(w, &ctx.airport)?;
+    let unsafe_err = |e: rosa_core::solve::UnsafeSchedule| DecideError::Unsafe {
+        window: w.index,
+        reason: e.to_string(),
+    };
+    let greedy = solve(
+        &instance,
+        &Request::simple(Method::Greedy, Objective::Makespan),
+        &ctx.config,
+    )
+    .map_err(unsafe_err)?;
+    let fcfs = solve(
+        &instance,
+        &Request::simple(Method::Fcfs, Objective::Makespan),
+        &ctx.config,
+    )
+    .map_err(unsafe_err)?;
+    let method = method_named(&w.method).ok_or_else(|| DecideError::BadWindow {
+        window: w.index,
+        reason: format!(
+            "unknown method \"{}\" (fcfs, greedy, deterministic, sbo)",
+            w.method
+        ),
+    })?;
+    let budget = SearchBudget {
+        evaluations: w.budget.evaluations,
+        wall_ms: w.budget.wall_ms,
+    };
+    let objective = if method == Method::Deterministic {
+        Objective::Deviation
+    } else {
+        Objective::Makespan
+    };
+    let warm = warm_start(w, &instance, &greedy.timetable.schedule);
+    let request = Request {
+        method,
+        objective,
+        seed: w.seed,
+        budget,
+        laws: Some(ctx.laws.clone()),
+        warm,
+    };
+    let searched = if instance.flights.is_empty() || !method.searches() {
+        None
+    } else {
+        match solve(&instance, &request, &ctx.config) {
+            Ok(o) => Some(o),
+            Err(e) => {
+                tracing::error!(window = w.index, "{e}; publishing the greedy schedule");
+                None
+            }
+        }
+    };
+    // The search's result unless it is missing or later than the greedy one on due times;
+    // the constructive methods are what they are.
+    let (outcome, fell_back) = match (method, searched) {
+        (Method::Fcfs, _) => (fcfs.clone(), false),
+        (Method::Greedy, _) => (greedy.clone(), false),
+        (_, Some(o)) if o.feasible() || !greedy.feasible() => {
+            let fell_back = o.search.as_ref().is_some_and(|s| s.fell_back);
+            (o, fell_back)
+        }
+        (_, Some(_)) => (greedy.clone(), true),
+        (_, None) => (greedy.clone(), !instance.flights.is_empty()),
+    };
+    // Stability: a plan that moves an advised flight far must earn it, else the previous
+    // plan (re-timed, new flights added) stands.
+    let stability = &ctx.config.horizon.stability;
+    let kept = {
+        let (largest, _) = moves(w, &instance, &outcome.timetable.schedule);
+        if largest <= stability.max_move_s {
+            None
+        } else {
+            held_plan(w, &instance, ctx, &request).filter(|(_, held)| {
+                // Total planned delay the search's plan saves over holding the advice.
+                let n = instance.flights.len() as f64;
+                let gain = (held.mean_delay_s - outcome.objectives.mean_delay_s) * n;
+                gain < stability.min_gain_s
+            })
+        }
+    };
+    let kept_previous = kept.is_some();
+    let (timetable, objectives) = match kept {
+        Some((t, o)) => (t, o),
+        None => (outcome.timetable.clone(), outcome.objectives),
+    };
+    // The gate at the point of publication (solve checked it too; this is what goes out).
+    let remaining = rosa_core::solve::unexplained(
+        &instance,
+        &timetable,
+        &check(&instance, &timetable.schedule),
+    );
+    if !remaining.is_empty() {
+        return Err(DecideError::Unsafe {
+            window: w.index,
+            reason: remaining[0].to_string(),
+        });
+    }
+    let (_, revisions) = moves(w, &instance, &timetable.schedule);
+    let origin = w.start_ms;
+    let mut slots: Vec<SlotSpec> = timetable
+        .schedule
+        .slots
+        .iter()
+        .map(|s| SlotSpec {
+            flight_id: instance.flights[s.flight].id.clone(),
+            operation: instance.flights[s.flight].operation.into(),
+            runway: instance.runways[s.runway].id.clone(),
+            position: s.position as u32 + 1,
+            time_ms: to_ms(s.time_s, origin),
+        })
+        .collect();
+    slots.sort_by(|a, b| a.time_ms.cmp(&b.time_ms).then(a.runway.cmp(&b.runway)));
+    // After the announced due time (a due time inside the lead was moved to it).
+    let late_flights = w
+        .flights
+        .iter()
+        .filter(|f| {
+            slots
+                .iter()
+                .any(|s| s.flight_id == f.flight_id && s.time_ms > f.due_ms)
+        })
+        .map(|f| f.flight_id.clone())
+        .collect();
+    let search = outcome.search.as_ref();
+    let compute_ms = started.elapsed().as_secs_f64() * 1e3;
+    let allowed_ms = (w.deadline_ms - w.header.bus_time_ms).max(0) as f64;
+    Ok(RecommendedSchedule {
+        header: Header::at(w.header.bus_time_ms),
+        window_index: w.index,
+        window_start_ms: w.start_ms,
+        method: if fell_back || search.is_none() && method.searches() {
+            "greedy".into()
+        } else {
+            method.name().into()
+        },
+        slots,
+        objectives: objectives_spec(&objectives),
+        fcfs_objectives: objectives_spec(&fcfs.objectives),
+        pareto: search
+            .map(|s| {
+                s.pareto
+                    .iter()
+                    .map(|p| ParetoSpec {
+                        makespan_s: p.makespan_s,
+                        unfairness: p.unfairness,
+                        recommended: p.recommended,
+                        infeasible_fraction: p.infeasible_fraction,
+                    })
+                    .collect()
+            })
+            .unwrap_or_default(),
+        stats: SolverStats {
+            evaluations: search.map_or(0, |s| s.evaluations),
+            candidates: search.map_or(0, |s| s.candidates),
+            sim_replications: search.map_or(0, |s| s.sim_replications),
+            compute_ms,
+            deadline_met: compute_ms <= allowed_ms,
+            fell_back,
+        },
+        provenance: Provenance {
+            code_version: env!("CARGO_PKG_VERSION").into(),
+            config_digest: ctx.config_digest.clone(),
+            seed: w.seed,
+            budget: w.budget,
+            reproducible: budget.reproducible(),
+            checker_passed: true,
+        },
+        late_flights,
+        late_announced: w
+            .flights
+            .iter()
+            .filter(|f| f.late)
+            .map(|f| f.flight_id.clone())
+            .collect(),
+        late: late_reasons(w, &instance, &timetable),
+        revisions,
+        kept_previous,
+        last: w.last,
+    })
+}

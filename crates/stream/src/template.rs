@@ -1,0 +1,77 @@
+//! The horizon manager's fixed part for a run: the airport, scenario, runways, method and
+//! budget every window carries, built from the configuration (and checked against it).
+
+use rosa_bus::messages::{BudgetSpec, RunwaySpec};
+use rosa_core::airport::Airport;
+use rosa_core::model::ClassSet;
+
+use crate::config::RosaConfig;
+use crate::horizon::WindowTemplate;
+
+#[derive(Debug, thiserror::Error)]
+pub enum TemplateError {
+    #[error("horizon.scenario = {scenario}: {airport} has scenarios {known}")]
+    UnknownScenario {
+        scenario: u32,
+        airport: String,
+        known: String,
+    },
+    #[error("{0}")]
+    Separation(String),
+    #[error("horizon.method = \"{0}\": expected fcfs, greedy, deterministic or sbo")]
+    UnknownMethod(String),
+}
+
+/// The horizon manager's fixed part, from config.
+pub fn window_template(
+    config: &RosaConfig,
+    airport: &Airport,
+    airport_name: &str,
+    budget: BudgetSpec,
+) -> Result<(WindowTemplate, ClassSet), TemplateError> {
+    let scenario = airport.scenario(config.horizon.scenario).ok_or_else(|| {
+        TemplateError::UnknownScenario {
+            scenario: config.horizon.scenario,
+            airport: airport.icao.clone(),
+            known: airport
+                .scenarios
+                .iter()
+                .map(|s| s.id.to_string())
+                .collect::<Vec<_>>()
+                .join(", "),
+        }
+    })?;
+    let runways = airport.scenario_runways(scenario);
+    let separation = airport
+        .separation_for(&runways)
+        .map_err(TemplateError::Separation)?;
+    let rot = airport
+        .rot
+        .iter()
+        .flat_map(|r| [r.arrival_mean_s, r.departure_mean_s])
+        .fold(0.0f64, f64::max);
+    if crate::decide::method_named(&config.horizon.method).is_none() {
+        return Err(TemplateError::UnknownMethod(config.horizon.method.clone()));
+    }
+    Ok((
+        WindowTemplate {
+            airport: airport_name.to_lowercase(),
+            scenario: scenario.id,
+            runways: runways
+                .iter()
+                .map(|r| RunwaySpec {
+                    id: r.id.clone(),
+                    arrivals: r.arrivals,
+                    departures: r.departures,
+                })
+                .collect(),
+            config_digest: crate::decide::config_digest(config, airport),
+            seed: config.horizon.seed,
+            budget,
+            method: config.horizon.method.clone(),
+            max_delay_ms: (config.scheduling.max_delay_s * 1000.0).round() as i64,
+            reach_ms: (separation.max_gap().max(rot) * 1000.0).ceil() as i64,
+        },
+        airport.classes.clone(),
+    ))
+}
