@@ -22,7 +22,7 @@ fn setup() -> (Horizon, DecisionContext) {
 
 fn setup_with(config: RosaConfig) -> (Horizon, DecisionContext) {
     let airport = config.airport("iad", None).unwrap();
-    let (template, classes) = rosa_nodes::run::window_template(
+    let (template, classes) = rosa_stream::template::window_template(
         &config,
         &airport,
         "iad",

@@ -1,0 +1,540 @@
+//! `rosa bench …`: quality and speed benchmarks, each a library call and its table.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::{Args, Subcommand};
+use rosa::report;
+use rosa_core::bench;
+use rosa_stream::config::RosaConfig;
+
+use super::study::{StudyOverrides, seeds_bar, study_error};
+use super::{BudgetArgs, BusArgs, bad, emit, runtime};
+
+#[derive(Subcommand)]
+pub enum BenchCommand {
+    /// Scores other optimisers' final solutions with the `bench moo` measure (for peers).
+    Score(ScoreArgs),
+    /// The Tabu/Scatter Search on noisy benchmark functions: hypervolume ratio to the true front.
+    Moo(MooArgs),
+    /// The study over several seeds and scenarios: SbO against FCFS and deterministic.
+    Study(StudyArgs),
+    /// The recorder under a synthetic publisher: messages per second into MCAP, and losses.
+    Recorder(RecorderArgs),
+    /// SBS lines per second parsed, and parsed and tracked, on one core (synthetic busy
+    /// period around the airport).
+    Adapter(AdapterArgs),
+    /// Replications per second of the simulation for a generated IAD window.
+    Sim(SimArgs),
+    /// FCFS and greedy et-cost on OR-Library airland1–8 against the published optima (and the
+    /// deterministic search with --deterministic).
+    Airland(AirlandArgs),
+}
+
+#[derive(Args)]
+pub struct ScoreArgs {
+    #[arg(long)]
+    pub problem: String,
+    /// JSON: an array of runs, each an array of decision vectors.
+    #[arg(long)]
+    pub solutions: PathBuf,
+}
+
+#[derive(Args)]
+pub struct MooArgs {
+    /// ff2, zdt3-2, ff3, zdt3-30 (comma-separated) or all; zdt1-2 and zdt1-30 also work.
+    #[arg(long, default_value = "all")]
+    pub problem: String,
+    /// Noise variances σ², comma-separated.
+    #[arg(long, default_value = "0.01,0.05,0.1,0.15,0.2", value_delimiter = ',')]
+    pub noise: Vec<f64>,
+    #[arg(long, default_value_t = 10000)]
+    pub evals: u64,
+    #[arg(long, default_value_t = 30)]
+    pub runs: usize,
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    #[arg(long)]
+    pub json: bool,
+}
+
+#[derive(Args)]
+pub struct StudyArgs {
+    /// Scenarios, comma-separated.
+    #[arg(long, default_value = "1,2,3", value_delimiter = ',')]
+    pub scenarios: Vec<u32>,
+    /// Seeds 1..=N per scenario.
+    #[arg(long, default_value_t = 5)]
+    pub seeds: u64,
+    #[arg(long, default_value_t = 50)]
+    pub reps: u64,
+    #[command(flatten)]
+    pub budget: BudgetArgs,
+    #[command(flatten)]
+    pub overrides: StudyOverrides,
+    #[command(flatten)]
+    pub shared: SharedStudyArgs,
+    #[arg(long)]
+    pub json: bool,
+}
+
+#[derive(Args)]
+pub struct RecorderArgs {
+    #[arg(long, default_value_t = 200_000)]
+    pub messages: u64,
+    /// The recording to write (default: a temporary file, removed afterwards).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    #[arg(long)]
+    pub json: bool,
+}
+
+#[derive(Args)]
+pub struct AdapterArgs {
+    /// Hours of traffic.
+    #[arg(long, default_value_t = 2.0)]
+    pub hours: f64,
+    /// Arrivals, departures and overflights per hour.
+    #[arg(long, value_delimiter = ',', default_value = "60,60,40")]
+    pub per_hour: Vec<f64>,
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Timing rounds (the best is reported).
+    #[arg(long, default_value_t = 3)]
+    pub rounds: usize,
+    /// Also write the capture here (to time `rosa node adapter-sbs` on it).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    #[arg(long)]
+    pub json: bool,
+}
+
+#[derive(Args)]
+pub struct SimArgs {
+    #[arg(long, default_value_t = 50)]
+    pub aircraft: usize,
+    #[arg(long, default_value_t = 20000)]
+    pub reps: u64,
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    #[arg(long)]
+    pub json: bool,
+}
+
+#[derive(Args)]
+pub struct AirlandArgs {
+    /// Directory with airlandN.txt and the README.md optima table.
+    #[arg(long, default_value = "../shared/data/airland")]
+    pub data: PathBuf,
+    /// Timed repeats per run (the median is reported).
+    #[arg(long, default_value_t = 5)]
+    pub repeat: usize,
+    /// Also run `--method deterministic --objective et-cost` on seeds 1..=--seeds, with
+    /// the budget given (default: `optimizer.budget_ms`).
+    #[arg(long)]
+    pub deterministic: bool,
+    #[arg(long, default_value_t = 1)]
+    pub seeds: u64,
+    #[command(flatten)]
+    pub budget: BudgetArgs,
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// Sharing `rosa bench study` out to study workers on the bus.
+#[derive(Args)]
+pub struct SharedStudyArgs {
+    /// Run the seeds on this many `rosa node study-worker` processes instead of here.
+    #[arg(long)]
+    pub workers: Option<usize>,
+    /// With --workers: seconds to wait for that many workers to be up.
+    #[arg(long, default_value_t = 30.0)]
+    pub wait_for_workers: f64,
+    /// With --workers: seconds one seed may take on a worker before it is given to another.
+    #[arg(long, default_value_t = 3600.0)]
+    pub job_timeout: f64,
+    #[command(flatten)]
+    pub bus: BusArgs,
+}
+
+pub fn run(command: BenchCommand, config: RosaConfig) -> anyhow::Result<ExitCode> {
+    match command {
+        BenchCommand::Score(args) => score(args, config),
+        BenchCommand::Moo(args) => moo(args, config),
+        BenchCommand::Study(args) => study(args, config),
+        BenchCommand::Recorder(args) => recorder(args, config),
+        BenchCommand::Adapter(args) => adapter(args, config),
+        BenchCommand::Sim(args) => sim(args, config),
+        BenchCommand::Airland(args) => airland(args, config),
+    }
+}
+
+fn score(args: ScoreArgs, _config: RosaConfig) -> anyhow::Result<ExitCode> {
+    let ScoreArgs { problem, solutions } = args;
+    use rosa_core::problems::benchmarks::{Function, Quality};
+    let function = Function::parse(&problem).ok_or_else(|| {
+        bad(format!(
+            "--problem: unknown problem \"{problem}\" (known: {})",
+            Function::NAMES.join(", ")
+        ))
+    })?;
+    let file = solutions.display().to_string();
+    let text = std::fs::read_to_string(&solutions)
+        .map_err(|e| bad(format!("{file}: cannot read the file: {e}")))?;
+    let runs: Vec<Vec<Vec<f64>>> = serde_json::from_str(&text).map_err(|e| {
+        bad(format!(
+            "{file}:{}: expected an array of runs of decision vectors: {e}",
+            e.line()
+        ))
+    })?;
+    let n = function.variables();
+    if let Some(bad_len) = runs.iter().flatten().find(|x| x.len() != n) {
+        return Err(bad(format!(
+            "{file}: a decision vector has {} values, {problem} has {n} variables",
+            bad_len.len()
+        )));
+    }
+    let quality = Quality::new(&function);
+    let truth = |run: &Vec<Vec<f64>>| {
+        run.iter()
+            .map(|x| function.evaluate(x).to_vec())
+            .collect::<Vec<_>>()
+    };
+    let ratios: Vec<f64> = runs.iter().map(|r| quality.ratio(&truth(r))).collect();
+    let raw: Vec<f64> = runs
+        .iter()
+        .map(|r| quality.normalised_hv(&truth(r)))
+        .collect();
+    let (mean, sd) = rosa_core::sim::metrics::mean_sd(&ratios);
+    let value = serde_json::json!({
+        "problem": problem, "runs": runs.len(), "hv_ratio_mean": mean, "hv_ratio_sd": sd,
+        "hv_raw_mean": raw.iter().sum::<f64>() / raw.len().max(1) as f64, "ratios": ratios,
+    });
+    println!("{}", serde_json::to_string_pretty(&value)?);
+    Ok(ExitCode::SUCCESS)
+}
+
+fn moo(args: MooArgs, config: RosaConfig) -> anyhow::Result<ExitCode> {
+    let MooArgs {
+        problem,
+        noise,
+        evals,
+        runs,
+        seed,
+        json,
+    } = args;
+    use rosa_core::problems::benchmarks::Function;
+    let names: Vec<&str> = if problem == "all" {
+        Function::NAMES.to_vec()
+    } else {
+        problem.split(',').collect()
+    };
+    let mut functions = Vec::new();
+    for name in names {
+        functions.push(Function::parse(name.trim()).ok_or_else(|| {
+            bad(format!(
+                "--problem: unknown problem \"{name}\" (known: {}, all)",
+                Function::NAMES.join(", ")
+            ))
+        })?);
+    }
+    if let Some(v) = noise.iter().find(|v| !v.is_finite() || **v < 0.0) {
+        return Err(bad(format!(
+            "--noise: variances must be finite and ≥ 0, found {v}"
+        )));
+    }
+    if runs == 0 || evals == 0 {
+        return Err(bad("--runs and --evals must be at least 1"));
+    }
+    let rows = bench::moo(&functions, &noise, evals, runs, seed, &config.search);
+    emit(json, &rows, || report::moo_table(&rows))?;
+    Ok(ExitCode::SUCCESS)
+}
+
+fn study(args: StudyArgs, config: RosaConfig) -> anyhow::Result<ExitCode> {
+    let StudyArgs {
+        scenarios,
+        seeds,
+        reps,
+        budget,
+        overrides,
+        shared,
+        json,
+    } = args;
+    let mut config = config;
+    overrides.apply(&mut config)?;
+    if seeds == 0 || reps == 0 {
+        return Err(bad("--seeds and --reps must be at least 1"));
+    }
+    let airport = config.airport(&config.traffic.airport, None).map_err(bad)?;
+    let budget = budget.resolve(&config)?;
+    let bar = seeds_bar(scenarios.len() as u64 * seeds);
+    let rows = match shared.workers {
+        None => bench::study(
+            &config,
+            &airport,
+            &scenarios,
+            seeds,
+            reps,
+            budget,
+            |sc, seed| {
+                bar.set_message(format!("scenario {sc} seed {seed} done"));
+                bar.inc(1);
+            },
+        )
+        .map_err(study_error)?,
+        Some(workers) => shared_study(
+            shared, workers, config, &scenarios, seeds, reps, budget, &airport, &bar,
+        )?,
+    };
+    bar.finish_and_clear();
+    emit(json, &rows, || report::study_bench_table(&rows))?;
+    Ok(ExitCode::SUCCESS)
+}
+
+fn recorder(args: RecorderArgs, config: RosaConfig) -> anyhow::Result<ExitCode> {
+    let RecorderArgs {
+        messages,
+        out,
+        json,
+    } = args;
+    let path = out.clone().unwrap_or_else(|| {
+        std::env::temp_dir().join(format!("rosa-bench-recorder-{}.mcap", std::process::id()))
+    });
+    let keys = rosa_bus::Keys::new(&config.traffic.airport);
+    let result = runtime()?.block_on(async {
+        let mut bus = config.bus.clone();
+        bus.listen.clear();
+        let session = rosa_nodes::session::open(&bus).await?;
+        let r = rosa_nodes::recorder::bench(&session, &keys, &path, messages).await;
+        let _ = session.close().await;
+        anyhow::Ok(r?)
+    })?;
+    if out.is_none() {
+        let _ = std::fs::remove_file(&path);
+    }
+    emit(json, &result, || {
+        format!(
+            "sent {} · recorded {} · lost {} · {} B each · {:.2} s · {:.0} messages/s · file {} B\n",
+            result.sent,
+            result.recorded,
+            result.lost,
+            result.payload_bytes,
+            result.seconds,
+            result.messages_per_s,
+            result.file_bytes
+        )
+    })?;
+    Ok(if result.lost == 0 {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(3)
+    })
+}
+
+fn adapter(args: AdapterArgs, config: RosaConfig) -> anyhow::Result<ExitCode> {
+    let AdapterArgs {
+        hours,
+        per_hour,
+        seed,
+        rounds,
+        out,
+        json,
+    } = args;
+    let [a, d, o] = per_hour[..] else {
+        return Err(bad(
+            "--per-hour takes three rates: arrivals,departures,overflights",
+        ));
+    };
+    if !(hours.is_finite() && hours > 0.0) {
+        return Err(bad(format!("--hours must be positive, found {hours}")));
+    }
+    let name = config.traffic.airport.clone();
+    let airport = config.airport(&name, None).map_err(bad)?;
+    let (lines, aircraft) = rosa_stream::adapters::bench::capture(
+        config.horizon.scenario,
+        &airport,
+        hours,
+        [a, d, o],
+        seed,
+    )
+    .map_err(bad)?;
+    if let Some(path) = &out {
+        let mut text = lines.join("\r\n");
+        text.push_str("\r\n");
+        std::fs::write(path, text)
+            .map_err(|e| anyhow::anyhow!("writing {}: {e}", path.display()))?;
+    }
+    let result = rosa_stream::adapters::bench::run(
+        config.adapter_settings(),
+        &airport,
+        &lines,
+        aircraft,
+        rounds,
+    )
+    .map_err(bad)?;
+    emit(json, &result, || report::adapter_bench_table(&result))?;
+    Ok(ExitCode::SUCCESS)
+}
+
+fn sim(args: SimArgs, config: RosaConfig) -> anyhow::Result<ExitCode> {
+    let SimArgs {
+        aircraft,
+        reps,
+        seed,
+        json,
+    } = args;
+    if reps == 0 || aircraft == 0 {
+        return Err(bad("--reps and --aircraft must be at least 1"));
+    }
+    let result = bench::sim(&config, aircraft, reps, seed).map_err(bad)?;
+    emit(json, &result, || report::sim_bench_text(&result))?;
+    Ok(ExitCode::SUCCESS)
+}
+
+fn airland(args: AirlandArgs, config: RosaConfig) -> anyhow::Result<ExitCode> {
+    let AirlandArgs {
+        data,
+        repeat,
+        deterministic,
+        seeds,
+        budget,
+        json,
+    } = args;
+    if !deterministic && (seeds != 1 || budget.budget_evals.is_some() || budget.budget_ms.is_some())
+    {
+        return Err(bad(
+            "--seeds, --budget-evals and --budget-ms apply to the search: add --deterministic",
+        ));
+    }
+    if seeds == 0 {
+        return Err(bad("--seeds must be at least 1"));
+    }
+    let search = if deterministic {
+        Some(bench::AirlandSearch {
+            seeds,
+            budget: budget.resolve(&config)?,
+        })
+    } else {
+        None
+    };
+    let rows = bench::airland(&data, &config, repeat, search).map_err(|e| match e {
+        bench::BenchError::Unsafe(u) => anyhow::Error::from(u),
+        other => bad(other),
+    })?;
+    emit(json, &rows, || report::airland_table(&rows))?;
+    Ok(ExitCode::SUCCESS)
+}
+
+/// `rosa bench study --workers N`: every (scenario, seed) as a job for the study workers on
+/// the bus, with this process's config and airport text, and the table from their outcomes.
+#[allow(clippy::too_many_arguments)]
+fn shared_study(
+    shared: SharedStudyArgs,
+    workers: usize,
+    mut config: RosaConfig,
+    scenarios: &[u32],
+    seeds: u64,
+    replications: u64,
+    budget: rosa_core::optimizer::SearchBudget,
+    airport: &rosa_core::airport::Airport,
+    bar: &indicatif::ProgressBar,
+) -> anyhow::Result<Vec<bench::StudyBenchRow>> {
+    use rosa_nodes::study::DispatchEvent;
+    let seconds = |name: &str, s: f64| {
+        (s.is_finite() && s > 0.0)
+            .then(|| std::time::Duration::from_secs_f64(s))
+            .ok_or_else(|| bad(format!("{name} must be a positive number of seconds")))
+    };
+    if workers == 0 {
+        return Err(bad("--workers must be at least 1"));
+    }
+    let wait = seconds("--wait-for-workers", shared.wait_for_workers)?;
+    let job_timeout = seconds("--job-timeout", shared.job_timeout)?;
+    shared.bus.apply(&mut config);
+    let name = config.traffic.airport.clone();
+    // The text the workers rebuild the airport from (the digest says it is the same one).
+    let (airport_toml, airport_file) = config.airport_text(&name, None).map_err(bad)?;
+    for &scenario in scenarios {
+        if airport.scenario(scenario).is_none() {
+            return Err(bad(format!(
+                "--scenarios: {} has no scenario {scenario}",
+                airport.icao
+            )));
+        }
+    }
+    // A study depends on the core's settings only; the job carries those.
+    let config_digest = rosa_stream::decide::config_digest(&config.core, airport);
+    let mut jobs = Vec::new();
+    for &scenario in scenarios {
+        for seed in 1..=seeds {
+            jobs.push(rosa_bus::messages::StudyJob {
+                header: rosa_bus::messages::Header::now(),
+                job: jobs.len() as u64,
+                config: config.core.clone(),
+                airport_toml: airport_toml.clone(),
+                airport_file: airport_file.clone(),
+                config_digest: config_digest.clone(),
+                scenario,
+                seed,
+                replications,
+                budget,
+            });
+        }
+    }
+    let keys = rosa_bus::keys::Keys::new(&name);
+    let outcomes = runtime()?.block_on(async {
+        let session = rosa_nodes::session::open(&config.bus).await?;
+        let outcomes = rosa_nodes::study::dispatch(
+            &session,
+            &keys,
+            jobs,
+            workers,
+            wait,
+            job_timeout,
+            |event| {
+                if let DispatchEvent::Done { scenario, seed, .. } = &event {
+                    bar.set_message(format!("scenario {scenario} seed {seed} done"));
+                    bar.inc(1);
+                }
+                bar.suspend(|| eprintln!("{}", describe(&event)));
+            },
+        )
+        .await;
+        let _ = session.close().await;
+        outcomes
+    });
+    let outcomes = outcomes.map_err(|e| match e {
+        rosa_nodes::study::DispatchError::Refused { .. } => bad(e),
+        other => anyhow::Error::from(other),
+    })?;
+    Ok(bench::study_rows(scenarios, &outcomes))
+}
+
+/// The coordinator's log line for a step of a shared study.
+fn describe(event: &rosa_nodes::study::DispatchEvent) -> String {
+    use rosa_nodes::study::DispatchEvent;
+    match event {
+        DispatchEvent::Found { workers } => format!("study workers: {}", workers.join(", ")),
+        DispatchEvent::Joined { worker } => format!("study worker {worker} joined"),
+        DispatchEvent::Sent {
+            worker,
+            scenario,
+            seed,
+        } => format!("scenario {scenario} seed {seed} → {worker}"),
+        DispatchEvent::Done {
+            worker,
+            scenario,
+            seed,
+            wall_s,
+        } => format!("scenario {scenario} seed {seed} done by {worker} in {wall_s:.1} s"),
+        DispatchEvent::Lost {
+            worker,
+            scenario,
+            seed,
+            why,
+        } => {
+            format!("worker {worker} lost ({why}); scenario {scenario} seed {seed} goes to another")
+        }
+    }
+}

@@ -1,0 +1,164 @@
+//! `rosa generate day|feed|scenario`: synthetic traffic to files.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use anyhow::Context;
+use clap::{Args, Subcommand};
+use rosa_core::io::rosa_json;
+use rosa_core::traffic;
+use rosa_stream::config::RosaConfig;
+
+use super::bad;
+
+#[derive(Subcommand)]
+pub enum GenerateCommand {
+    /// A synthetic IAD day of flight announcements as MCAP (what `rosa run` replays).
+    Day(DayArgs),
+    /// A synthetic surveillance capture (the scene of tests/data/): SBS or JSON lines.
+    Feed(FeedArgs),
+    /// Poisson traffic for one of the airport's scenarios (SPEC §2.5).
+    Scenario(ScenarioArgs),
+}
+
+#[derive(Args)]
+pub struct DayArgs {
+    /// Local date, YYYY-MM-DD.
+    #[arg(long)]
+    pub date: String,
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Airport name or .toml path (default: `traffic.airport`).
+    #[arg(long)]
+    pub airport: Option<String>,
+    #[arg(long)]
+    pub out: PathBuf,
+}
+
+#[derive(Args)]
+pub struct FeedArgs {
+    /// UTC start, e.g. 2026-12-14T16:50:00Z.
+    #[arg(long)]
+    pub start: String,
+    #[arg(long, value_parser = ["sbs", "jsonl"], default_value = "sbs")]
+    pub format: String,
+    /// SBS: the receiver clock's offset from UTC, minutes.
+    #[arg(long, default_value_t = 0, allow_hyphen_values = true)]
+    pub utc_offset_minutes: i32,
+    #[arg(long)]
+    pub out: PathBuf,
+}
+
+#[derive(Args)]
+pub struct ScenarioArgs {
+    #[arg(long)]
+    pub scenario: u32,
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Keep only the flights whose target lies in window K (0-based) of the period.
+    #[arg(long)]
+    pub window: Option<u32>,
+    /// Airport name or .toml path (default: `traffic.airport` of the config).
+    #[arg(long)]
+    pub airport: Option<String>,
+    #[arg(long)]
+    pub out: PathBuf,
+}
+
+pub fn run(command: GenerateCommand, config: RosaConfig) -> anyhow::Result<ExitCode> {
+    match command {
+        GenerateCommand::Day(args) => day(args, config),
+        GenerateCommand::Feed(args) => feed(args, config),
+        GenerateCommand::Scenario(args) => scenario(args, config),
+    }
+}
+
+fn day(args: DayArgs, config: RosaConfig) -> anyhow::Result<ExitCode> {
+    let DayArgs {
+        date,
+        seed,
+        airport,
+        out,
+    } = args;
+    let name = airport.unwrap_or_else(|| config.traffic.airport.clone());
+    let airport = config.airport(&name, None).map_err(bad)?;
+    let summary =
+        rosa_stream::day::generate(&config.day, &config, &airport, &name, &date, seed, &out)
+            .map_err(|e| match e {
+                rosa_stream::day::DayError::Input(m) => bad(m),
+                other => anyhow::Error::from(other),
+            })?;
+    eprintln!(
+        "wrote {} arrivals and {} departures ({} to {}) to {}",
+        summary.arrivals,
+        summary.departures,
+        rosa_core::utc::format_utc(summary.first_ms),
+        rosa_core::utc::format_utc(summary.last_ms),
+        out.display()
+    );
+    Ok(ExitCode::SUCCESS)
+}
+
+fn feed(args: FeedArgs, config: RosaConfig) -> anyhow::Result<ExitCode> {
+    let FeedArgs {
+        start,
+        format,
+        utc_offset_minutes,
+        out,
+    } = args;
+    let name = config.traffic.airport.clone();
+    let airport = config.airport(&name, None).map_err(bad)?;
+    let geo = airport.surveillance.as_ref().ok_or_else(|| {
+        bad(format!(
+            "{}: no [surveillance] section",
+            airport.source.display()
+        ))
+    })?;
+    let start_ms = rosa_stream::adapters::jsonl::parse_time(&start).map_err(bad)?;
+    let flights = rosa_stream::adapters::synthetic::demo_scene(geo, start_ms);
+    let lines = match format.as_str() {
+        "jsonl" => rosa_stream::adapters::synthetic::jsonl_lines(&flights),
+        _ => rosa_stream::adapters::synthetic::sbs_lines(&flights, utc_offset_minutes),
+    };
+    let mut text = lines.join("\r\n");
+    text.push_str("\r\n");
+    std::fs::write(&out, text).map_err(|e| anyhow::anyhow!("writing {}: {e}", out.display()))?;
+    eprintln!(
+        "wrote {} lines ({} aircraft) to {}",
+        lines.len(),
+        flights.len(),
+        out.display()
+    );
+    Ok(ExitCode::SUCCESS)
+}
+
+fn scenario(args: ScenarioArgs, config: RosaConfig) -> anyhow::Result<ExitCode> {
+    let ScenarioArgs {
+        scenario,
+        seed,
+        window,
+        airport,
+        out,
+    } = args;
+    let name = airport.unwrap_or_else(|| config.traffic.airport.clone());
+    let airport = config.airport(&name, None).map_err(bad)?;
+    let Some(spec) = airport.scenario(scenario) else {
+        let known: Vec<String> = airport.scenarios.iter().map(|s| s.id.to_string()).collect();
+        return Err(bad(format!(
+            "--scenario {scenario}: {} has scenarios {}",
+            airport.icao,
+            known.join(", ")
+        )));
+    };
+    let instance = traffic::generate(&airport, spec, &config, seed, window).map_err(bad)?;
+    let raw = rosa_json::to_raw(&instance, &name, Some(scenario), Some(seed));
+    let text = serde_json::to_string_pretty(&raw)?;
+    std::fs::write(&out, text + "\n").with_context(|| format!("writing {}", out.display()))?;
+    eprintln!(
+        "wrote {} flights ({}) to {}",
+        instance.flights.len(),
+        instance.name,
+        out.display()
+    );
+    Ok(ExitCode::SUCCESS)
+}

@@ -1,0 +1,105 @@
+//! The command line: one module per command, each parsing its arguments, calling one
+//! library entry point and rendering the result. What they share is here.
+
+use std::path::Path;
+
+use clap::Args;
+use rosa_core::optimizer::SearchBudget;
+use rosa_stream::config::RosaConfig;
+
+/// Where the bus session listens and connects (overrides `[bus]`).
+#[derive(Args, Clone)]
+pub struct BusArgs {
+    /// zenoh endpoint to listen on (repeatable), e.g. tcp/127.0.0.1:7447.
+    #[arg(long)]
+    pub listen: Vec<String>,
+    /// zenoh endpoint to connect to (repeatable).
+    #[arg(long)]
+    pub connect: Vec<String>,
+}
+
+impl BusArgs {
+    pub fn apply(&self, config: &mut RosaConfig) {
+        if !self.listen.is_empty() {
+            config.bus.listen = self.listen.clone();
+        }
+        if !self.connect.is_empty() {
+            config.bus.connect = self.connect.clone();
+        }
+    }
+}
+
+/// Search budgets (deterministic and sbo methods).
+#[derive(Args, Clone, Copy)]
+pub struct BudgetArgs {
+    /// Evaluation budget (objective samples): the result is a pure function of the seed.
+    #[arg(long)]
+    pub budget_evals: Option<u64>,
+    /// Wall-clock budget in milliseconds (default: `optimizer.budget_ms` when neither is given).
+    #[arg(long)]
+    pub budget_ms: Option<u64>,
+}
+
+impl BudgetArgs {
+    pub fn resolve(self, config: &RosaConfig) -> anyhow::Result<SearchBudget> {
+        if self.budget_evals == Some(0) || self.budget_ms == Some(0) {
+            return Err(bad("--budget-evals and --budget-ms must be at least 1"));
+        }
+        Ok(SearchBudget::resolve(
+            self.budget_evals,
+            self.budget_ms,
+            config.optimizer.budget_ms,
+        ))
+    }
+}
+
+/// An error that is the user's input, not rosa's fault (exit 2).
+#[derive(Debug, thiserror::Error)]
+#[error("{0}")]
+pub struct BadInput(String);
+
+pub fn bad(e: impl std::fmt::Display) -> anyhow::Error {
+    BadInput(e.to_string()).into()
+}
+
+/// Prints `value` as pretty JSON, or the table `text` renders.
+pub fn emit<T: serde::Serialize>(
+    json: bool,
+    value: &T,
+    text: impl FnOnce() -> String,
+) -> anyhow::Result<()> {
+    if json {
+        println!("{}", serde_json::to_string_pretty(value)?);
+    } else {
+        print!("{}", text());
+    }
+    Ok(())
+}
+
+pub fn load_config(path: Option<&Path>) -> anyhow::Result<RosaConfig> {
+    match path {
+        Some(p) => RosaConfig::load(p).map_err(bad),
+        None => RosaConfig::discover().map_err(bad),
+    }
+}
+
+pub fn runtime() -> anyhow::Result<tokio::runtime::Runtime> {
+    Ok(tokio::runtime::Builder::new_multi_thread()
+        .worker_threads(2)
+        .enable_all()
+        .build()?)
+}
+
+pub mod audit;
+pub mod bench;
+pub mod check;
+pub mod export;
+pub mod generate;
+pub mod info;
+pub mod instance;
+pub mod node;
+pub mod optimize;
+pub mod recover;
+pub mod run;
+pub mod simulate;
+pub mod study;
