@@ -3,6 +3,7 @@
 use std::path::PathBuf;
 use std::process::ExitCode;
 
+use anyhow::Context;
 use clap::{Args, Subcommand};
 use rosa::report;
 use rosa_core::bench;
@@ -170,8 +171,8 @@ pub fn run(command: BenchCommand, config: RosaConfig) -> anyhow::Result<ExitCode
 }
 
 fn score(args: ScoreArgs, _config: RosaConfig) -> anyhow::Result<ExitCode> {
+    use rosa_core::problems::benchmarks::Function;
     let ScoreArgs { problem, solutions } = args;
-    use rosa_core::problems::benchmarks::{Function, Quality};
     let function = Function::parse(&problem).ok_or_else(|| {
         bad(format!(
             "--problem: unknown problem \"{problem}\" (known: {})",
@@ -187,30 +188,9 @@ fn score(args: ScoreArgs, _config: RosaConfig) -> anyhow::Result<ExitCode> {
             e.line()
         ))
     })?;
-    let n = function.variables();
-    if let Some(bad_len) = runs.iter().flatten().find(|x| x.len() != n) {
-        return Err(bad(format!(
-            "{file}: a decision vector has {} values, {problem} has {n} variables",
-            bad_len.len()
-        )));
-    }
-    let quality = Quality::new(&function);
-    let truth = |run: &Vec<Vec<f64>>| {
-        run.iter()
-            .map(|x| function.evaluate(x).to_vec())
-            .collect::<Vec<_>>()
-    };
-    let ratios: Vec<f64> = runs.iter().map(|r| quality.ratio(&truth(r))).collect();
-    let raw: Vec<f64> = runs
-        .iter()
-        .map(|r| quality.normalised_hv(&truth(r)))
-        .collect();
-    let (mean, sd) = rosa_core::sim::metrics::mean_sd(&ratios);
-    let value = serde_json::json!({
-        "problem": problem, "runs": runs.len(), "hv_ratio_mean": mean, "hv_ratio_sd": sd,
-        "hv_raw_mean": raw.iter().sum::<f64>() / raw.len().max(1) as f64, "ratios": ratios,
-    });
-    println!("{}", serde_json::to_string_pretty(&value)?);
+    let report =
+        bench::score(&problem, &function, &runs).map_err(|e| bad(format!("{file}: {e}")))?;
+    println!("{}", serde_json::to_string_pretty(&report)?);
     Ok(ExitCode::SUCCESS)
 }
 
@@ -360,10 +340,8 @@ fn adapter(args: AdapterArgs, config: RosaConfig) -> anyhow::Result<ExitCode> {
     )
     .map_err(bad)?;
     if let Some(path) = &out {
-        let mut text = lines.join("\r\n");
-        text.push_str("\r\n");
-        std::fs::write(path, text)
-            .map_err(|e| anyhow::anyhow!("writing {}: {e}", path.display()))?;
+        rosa_stream::adapters::synthetic::write_capture(path, &lines)
+            .with_context(|| format!("writing {}", path.display()))?;
     }
     let result = rosa_stream::adapters::bench::run(
         config.adapter_settings(),
@@ -453,35 +431,16 @@ fn shared_study(
     let job_timeout = seconds("--job-timeout", shared.job_timeout)?;
     shared.bus.apply(&mut config);
     let name = config.traffic.airport.clone();
-    // The text the workers rebuild the airport from (the digest says it is the same one).
-    let (airport_toml, airport_file) = config.airport_text(&name, None).map_err(bad)?;
-    for &scenario in scenarios {
-        if airport.scenario(scenario).is_none() {
-            return Err(bad(format!(
-                "--scenarios: {} has no scenario {scenario}",
-                airport.icao
-            )));
-        }
-    }
-    // A study depends on the core's settings only; the job carries those.
-    let config_digest = rosa_stream::decide::config_digest(&config.core, airport);
-    let mut jobs = Vec::new();
-    for &scenario in scenarios {
-        for seed in 1..=seeds {
-            jobs.push(rosa_bus::messages::StudyJob {
-                header: rosa_bus::messages::Header::now(),
-                job: jobs.len() as u64,
-                config: config.core.clone(),
-                airport_toml: airport_toml.clone(),
-                airport_file: airport_file.clone(),
-                config_digest: config_digest.clone(),
-                scenario,
-                seed,
-                replications,
-                budget,
-            });
-        }
-    }
+    let jobs = rosa_nodes::study::jobs(
+        &config.core,
+        &name,
+        airport,
+        scenarios,
+        seeds,
+        replications,
+        budget,
+    )
+    .map_err(bad)?;
     let keys = rosa_bus::keys::Keys::new(&name);
     let outcomes = runtime()?.block_on(async {
         let session = rosa_nodes::session::open(&config.bus).await?;
@@ -497,7 +456,7 @@ fn shared_study(
                     bar.set_message(format!("scenario {scenario} seed {seed} done"));
                     bar.inc(1);
                 }
-                bar.suspend(|| eprintln!("{}", describe(&event)));
+                bar.suspend(|| eprintln!("{event}"));
             },
         )
         .await;
@@ -509,32 +468,4 @@ fn shared_study(
         other => anyhow::Error::from(other),
     })?;
     Ok(bench::study_rows(scenarios, &outcomes))
-}
-
-/// The coordinator's log line for a step of a shared study.
-fn describe(event: &rosa_nodes::study::DispatchEvent) -> String {
-    use rosa_nodes::study::DispatchEvent;
-    match event {
-        DispatchEvent::Found { workers } => format!("study workers: {}", workers.join(", ")),
-        DispatchEvent::Joined { worker } => format!("study worker {worker} joined"),
-        DispatchEvent::Sent {
-            worker,
-            scenario,
-            seed,
-        } => format!("scenario {scenario} seed {seed} → {worker}"),
-        DispatchEvent::Done {
-            worker,
-            scenario,
-            seed,
-            wall_s,
-        } => format!("scenario {scenario} seed {seed} done by {worker} in {wall_s:.1} s"),
-        DispatchEvent::Lost {
-            worker,
-            scenario,
-            seed,
-            why,
-        } => {
-            format!("worker {worker} lost ({why}); scenario {scenario} seed {seed} goes to another")
-        }
-    }
 }

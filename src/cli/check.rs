@@ -8,6 +8,7 @@ use rosa::report;
 use rosa_core::checker::check;
 use rosa_stream::config::RosaConfig;
 
+use super::emit;
 use super::instance::{InstanceArgs, load, read_schedule};
 
 #[derive(Args)]
@@ -25,13 +26,8 @@ pub fn run(args: CheckArgs, config: &RosaConfig) -> anyhow::Result<ExitCode> {
     let instance = load(&args.instance, config)?;
     let schedule = read_schedule(&args.schedule, &instance)?;
     let violations = check(&instance, &schedule);
-    if args.json {
-        let list: Vec<String> = violations.iter().map(ToString::to_string).collect();
-        let value = serde_json::json!({ "instance": instance.name, "passed": violations.is_empty(), "violations": list });
-        println!("{}", serde_json::to_string_pretty(&value)?);
-    } else {
-        print!("{}", report::violations_text(&violations));
-    }
+    let verdict = report::CheckReport::new(&instance.name, &violations);
+    emit(args.json, &verdict, || report::violations_text(&violations))?;
     Ok(if violations.is_empty() {
         ExitCode::SUCCESS
     } else {

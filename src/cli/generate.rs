@@ -120,9 +120,8 @@ fn feed(args: FeedArgs, config: RosaConfig) -> anyhow::Result<ExitCode> {
         "jsonl" => rosa_stream::adapters::synthetic::jsonl_lines(&flights),
         _ => rosa_stream::adapters::synthetic::sbs_lines(&flights, utc_offset_minutes),
     };
-    let mut text = lines.join("\r\n");
-    text.push_str("\r\n");
-    std::fs::write(&out, text).map_err(|e| anyhow::anyhow!("writing {}: {e}", out.display()))?;
+    rosa_stream::adapters::synthetic::write_capture(&out, &lines)
+        .with_context(|| format!("writing {}", out.display()))?;
     eprintln!(
         "wrote {} lines ({} aircraft) to {}",
         lines.len(),

@@ -126,10 +126,7 @@ pub fn run(node: NodeCommand, mut config: RosaConfig) -> anyhow::Result<ExitCode
                 let _ = session.close().await;
                 anyhow::Ok(stats)
             })?;
-            println!(
-                "{{\"decided\": {}, \"failed\": {}}}",
-                stats.decided, stats.failed
-            );
+            println!("{}", serde_json::to_string(&stats)?);
         }
         NodeCommand::Recorder {
             bus,
@@ -140,35 +137,18 @@ pub fn run(node: NodeCommand, mut config: RosaConfig) -> anyhow::Result<ExitCode
             let flush = std::time::Duration::from_millis(config.run.flush_ms.max(1));
             let count = rt.block_on(async {
                 let session = rosa_nodes::session::open(&config.bus).await?;
-                let mut meta = std::collections::BTreeMap::new();
-                meta.insert("airport".to_string(), name.to_lowercase());
-                meta.insert(
-                    "code_version".to_string(),
-                    env!("CARGO_PKG_VERSION").to_string(),
+                let meta = rosa_stream::recorded_config::recording_metadata(
+                    &config,
+                    &airport,
+                    &name,
+                    rosa_stream::recorded_config::RunInput::Bus,
                 );
-                let recorder = rosa_nodes::recorder::Recorder::start(
-                    &session,
-                    &keys,
-                    &out,
-                    [("rosa".to_string(), meta)].into(),
-                    flush,
-                )
-                .await?;
+                let recorder =
+                    rosa_nodes::recorder::Recorder::start(&session, &keys, &out, meta, flush)
+                        .await?;
                 eprintln!("recording {} to {}", keys.all(), out.display());
                 if stop_after_last {
-                    let mut inbox = rosa_nodes::Inbox::subscribe(
-                        &session,
-                        &[keys.key(rosa_bus::Topic::Recommended)],
-                    )
-                    .await?;
-                    while let Some(m) = inbox.rx.recv().await {
-                        if rosa_bus::decode::<rosa_bus::messages::RecommendedSchedule>(&m.payload)
-                            .is_ok_and(|r| r.last)
-                        {
-                            break;
-                        }
-                    }
-                    tokio::time::sleep(std::time::Duration::from_millis(300)).await;
+                    rosa_nodes::recorder::wait_for_last_decision(&session, &keys).await?;
                 } else {
                     tokio::signal::ctrl_c().await?;
                 }

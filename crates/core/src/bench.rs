@@ -8,6 +8,7 @@ use serde::Serialize;
 use std::path::Path;
 
 use crate::io::{Format, LoadError, load_instance};
+use crate::problems::benchmarks::{Function, Quality};
 use crate::settings::CoreConfig;
 use crate::solve::{Method, Objective, Request, solve};
 pub use crate::study::{SeedOutcome, seed_outcome};
@@ -310,15 +311,72 @@ pub struct MooRow {
 
 /// Runs the Tabu/Scatter Search `runs` times per problem and noise level (runs in parallel;
 /// each run is a pure function of the seed and its index).
+/// `rosa bench score`: other optimisers' final solutions (runs of decision vectors) scored
+/// with the `bench moo` measure. Fields in alphabetical order, the order the output has
+/// always had.
+#[derive(Debug, Clone, Serialize)]
+pub struct ScoreReport {
+    pub hv_ratio_mean: f64,
+    pub hv_ratio_sd: f64,
+    pub hv_raw_mean: f64,
+    pub problem: String,
+    pub ratios: Vec<f64>,
+    pub runs: usize,
+}
+
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("a decision vector has {found} values, {problem} has {variables} variables")]
+pub struct ScoreError {
+    pub problem: String,
+    pub found: usize,
+    pub variables: usize,
+}
+
+/// Hypervolume ratios (to the true front) of each run's solutions, evaluated noise-free.
+pub fn score(
+    problem: &str,
+    function: &Function,
+    runs: &[Vec<Vec<f64>>],
+) -> Result<ScoreReport, ScoreError> {
+    let variables = function.variables();
+    if let Some(x) = runs.iter().flatten().find(|x| x.len() != variables) {
+        return Err(ScoreError {
+            problem: problem.to_owned(),
+            found: x.len(),
+            variables,
+        });
+    }
+    let quality = Quality::new(function);
+    let truth = |run: &Vec<Vec<f64>>| {
+        run.iter()
+            .map(|x| function.evaluate(x).to_vec())
+            .collect::<Vec<_>>()
+    };
+    let ratios: Vec<f64> = runs.iter().map(|r| quality.ratio(&truth(r))).collect();
+    let raw: Vec<f64> = runs
+        .iter()
+        .map(|r| quality.normalised_hv(&truth(r)))
+        .collect();
+    let (mean, sd) = crate::sim::metrics::mean_sd(&ratios);
+    Ok(ScoreReport {
+        hv_ratio_mean: mean,
+        hv_ratio_sd: sd,
+        hv_raw_mean: raw.iter().sum::<f64>() / raw.len().max(1) as f64,
+        problem: problem.to_owned(),
+        ratios,
+        runs: runs.len(),
+    })
+}
+
 pub fn moo(
-    problems: &[crate::problems::benchmarks::Function],
+    problems: &[Function],
     noise: &[f64],
     evals: u64,
     runs: usize,
     seed: u64,
     params: &crate::search::SearchParams,
 ) -> Vec<MooRow> {
-    use crate::problems::benchmarks::{BenchmarkProblem, Quality};
+    use crate::problems::benchmarks::BenchmarkProblem;
     use crate::search::{Budget, run};
     use rayon::prelude::*;
     let mut rows = Vec::new();

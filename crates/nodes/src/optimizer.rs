@@ -16,7 +16,7 @@ use rosa_stream::decide::{DecisionContext, decide};
 const NODE: &str = "optimizer";
 
 /// What the node did.
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Clone, Default, serde::Serialize)]
 pub struct OptimizerStats {
     pub decided: u64,
     pub failed: u64,

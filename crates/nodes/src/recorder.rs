@@ -140,6 +140,21 @@ pub struct RecorderBench {
 
 /// Publishes `messages` small clock ticks as fast as the bus takes them (blocking
 /// congestion control) while recording, and counts what reached the file.
+/// Returns once the last window's decision has been published (for `rosa node recorder
+/// --stop-after-last`), leaving the recorder a moment to take the messages sent with it.
+pub async fn wait_for_last_decision(session: &Session, keys: &Keys) -> Result<(), BusError> {
+    let mut inbox =
+        crate::Inbox::subscribe(session, &[keys.key(rosa_bus::Topic::Recommended)]).await?;
+    while let Some(m) = inbox.rx.recv().await {
+        let decision = rosa_bus::decode::<rosa_bus::messages::RecommendedSchedule>(&m.payload);
+        if decision.is_ok_and(|r| r.last) {
+            break;
+        }
+    }
+    tokio::time::sleep(Duration::from_millis(300)).await;
+    Ok(())
+}
+
 pub async fn bench(
     session: &Session,
     keys: &Keys,

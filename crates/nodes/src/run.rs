@@ -1,7 +1,7 @@
 //! `rosa run`: every node in one process on one zenoh session — recorder, optimizer, horizon
 //! manager, replay — with a progress line and a summary at the end.
 
-use std::collections::{BTreeMap, HashMap};
+use std::collections::HashMap;
 use std::path::PathBuf;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
@@ -20,6 +20,7 @@ use rosa_core::airport::Airport;
 use rosa_stream::config::RosaConfig;
 use rosa_stream::decide::DecisionContext;
 use rosa_stream::horizon::{Horizon, HorizonStats};
+use rosa_stream::recorded_config::{RunInput, recording_metadata};
 use rosa_stream::template::{TemplateError, window_template};
 
 #[derive(Debug, thiserror::Error)]
@@ -188,22 +189,11 @@ pub async fn run(
     };
     let recorder = match &options.record {
         Some(path) => {
-            let mut meta = BTreeMap::new();
-            meta.insert("airport".into(), airport_name.to_lowercase());
-            meta.insert("config_digest".into(), template.config_digest.clone());
-            meta.insert("code_version".into(), env!("CARGO_PKG_VERSION").into());
-            match &options.feed {
-                Some(feed) => meta.insert("feed".into(), feed.source.describe()),
-                None => meta.insert("replay".into(), options.replay.file.display().to_string()),
+            let input = match &options.feed {
+                Some(feed) => RunInput::Feed(feed.source.describe()),
+                None => RunInput::Replay(&options.replay.file),
             };
-            meta.insert("method".into(), method.clone());
-            let mut records = BTreeMap::from([("rosa".to_owned(), meta)]);
-            match rosa_stream::recorded_config::record(config, &airport, airport_name) {
-                Ok(r) => {
-                    records.insert(rosa_stream::recorded_config::RECORD.to_owned(), r);
-                }
-                Err(e) => tracing::warn!("the configuration is not kept in the recording: {e}"),
-            }
+            let records = recording_metadata(config, &airport, airport_name, input);
             Some(
                 Recorder::start(
                     &session,

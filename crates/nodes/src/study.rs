@@ -22,6 +22,8 @@ use rosa_bus::keys::Keys;
 use rosa_bus::messages::{Header, StudyDone, StudyJob, StudyRefused};
 use rosa_bus::{decode, encode};
 use rosa_core::airport::Airport;
+use rosa_core::optimizer::SearchBudget;
+use rosa_core::settings::CoreConfig;
 use rosa_core::study::{SeedOutcome, seed_outcome};
 use rosa_stream::decide::config_digest;
 
@@ -209,6 +211,87 @@ pub enum DispatchEvent {
         seed: u64,
         why: String,
     },
+}
+
+impl std::fmt::Display for DispatchEvent {
+    /// The coordinator's log line for this step.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            DispatchEvent::Found { workers } => write!(f, "study workers: {}", workers.join(", ")),
+            DispatchEvent::Joined { worker } => write!(f, "study worker {worker} joined"),
+            DispatchEvent::Sent {
+                worker,
+                scenario,
+                seed,
+            } => write!(f, "scenario {scenario} seed {seed} → {worker}"),
+            DispatchEvent::Done {
+                worker,
+                scenario,
+                seed,
+                wall_s,
+            } => write!(
+                f,
+                "scenario {scenario} seed {seed} done by {worker} in {wall_s:.1} s"
+            ),
+            DispatchEvent::Lost {
+                worker,
+                scenario,
+                seed,
+                why,
+            } => write!(
+                f,
+                "worker {worker} lost ({why}); scenario {scenario} seed {seed} goes to another"
+            ),
+        }
+    }
+}
+
+/// A study cannot be shared out as asked.
+#[derive(Debug, thiserror::Error)]
+pub enum JobsError {
+    #[error(transparent)]
+    Airport(#[from] rosa_core::airport::ConfigError),
+    #[error("--scenarios: {airport} has no scenario {scenario}")]
+    UnknownScenario { airport: String, scenario: u32 },
+}
+
+/// Every (scenario, seed 1..=seeds) of a study as a job for the workers: the core's settings
+/// (all a study depends on), the airport's text to rebuild it from, and their digest.
+pub fn jobs(
+    config: &CoreConfig,
+    airport_name: &str,
+    airport: &Airport,
+    scenarios: &[u32],
+    seeds: u64,
+    replications: u64,
+    budget: SearchBudget,
+) -> Result<Vec<StudyJob>, JobsError> {
+    let (airport_toml, airport_file) = config.airport_text(airport_name, None)?;
+    if let Some(&scenario) = scenarios.iter().find(|&&s| airport.scenario(s).is_none()) {
+        return Err(JobsError::UnknownScenario {
+            airport: airport.icao.clone(),
+            scenario,
+        });
+    }
+    let config_digest = config_digest(config, airport);
+    let mut jobs = Vec::new();
+    for &scenario in scenarios {
+        for seed in 1..=seeds {
+            jobs.push(StudyJob {
+                header: Header::now(),
+                job: jobs.len() as u64,
+                config: config.clone(),
+                airport_toml: airport_toml.clone(),
+                airport_file: airport_file.clone(),
+                config_digest: config_digest.clone(),
+                scenario,
+                seed,
+                replications,
+                budget,
+            });
+        }
+    }
+    Ok(jobs)
 }
 
 /// The ids of the study workers alive now.

@@ -291,6 +291,13 @@ const DCA: LatLon = LatLon {
 /// `start_ms`: two arrivals, two departures, an overflight, an arrival for Washington
 /// National that passes through the terminal area, an arrival whose track is lost, and a
 /// ground movement at National.
+/// Writes `lines` as a capture file, CR LF terminated as receivers send them.
+pub fn write_capture(path: &std::path::Path, lines: &[String]) -> std::io::Result<()> {
+    let mut text = lines.join("\r\n");
+    text.push_str("\r\n");
+    std::fs::write(path, text)
+}
+
 pub fn demo_scene(geo: &Surveillance, start_ms: i64) -> Vec<Flight> {
     let flight = |icao24: u32, callsign: &str, icao_type: &str, start_s: i64, path| Flight {
         icao24,
