@@ -427,6 +427,32 @@ fn json_lines_parse_and_refuse_with_the_field() {
 }
 
 #[test]
+fn feed_times_are_real_dates_in_years_1_to_9999() {
+    let sbs_at = |date: &str| format!("MSG,3,1,1,4CA2D6,1,{date},11:50:03.250,,,,12500,,,,,,,,,,0");
+    assert!(sbs::parse(&sbs_at("2024/02/29"), 0).is_ok());
+    for date in ["2026/02/31", "2026/13/01", "9999999999/12/14", "0/01/01"] {
+        let e = sbs::parse(&sbs_at(date), 0).unwrap_err();
+        assert_eq!(e.field, "date", "{date}: {e}");
+    }
+    let json_at = |time: &str| format!(r#"{{"time": "{time}", "icao24": "a00001"}}"#);
+    for time in [
+        "2026-02-31T00:00:00Z",
+        "9999999999-01-01T00:00:00Z",
+        "2026-12-14T25:00:00Z",
+    ] {
+        let e = jsonl::parse(&json_at(time)).unwrap_err();
+        assert_eq!(e.field, "time", "{time}: {e}");
+    }
+    // RFC 3339 with a space or another offset is the same instant.
+    let utc = jsonl::parse_time("2026-12-14T16:50:03.250Z").unwrap();
+    assert_eq!(jsonl::parse_time("2026-12-14 16:50:03.250Z").unwrap(), utc);
+    assert_eq!(
+        jsonl::parse_time("2026-12-14T11:50:03.250-05:00").unwrap(),
+        utc
+    );
+}
+
+#[test]
 fn the_airport_geography_is_validated() {
     let text = std::fs::read_to_string("config/airports/iad.toml").unwrap();
     let broken = text.replace(

@@ -114,7 +114,7 @@ fn feed(args: FeedArgs, config: RosaConfig) -> anyhow::Result<ExitCode> {
             airport.source.display()
         ))
     })?;
-    let start_ms = rosa_stream::adapters::jsonl::parse_time(&start).map_err(bad)?;
+    let start_ms = rosa_stream::adapters::jsonl::parse_time(&start).map_err(|e| bad(e.reason))?;
     let flights = rosa_stream::adapters::synthetic::demo_scene(geo, start_ms);
     let lines = match format.as_str() {
         "jsonl" => rosa_stream::adapters::synthetic::jsonl_lines(&flights),

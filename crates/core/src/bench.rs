@@ -88,6 +88,18 @@ pub enum BenchError {
     Load(#[from] LoadError),
     #[error("{0}")]
     Unsafe(#[from] crate::solve::UnsafeSchedule),
+    #[error(transparent)]
+    Airport(#[from] crate::airport::ConfigError),
+    #[error(transparent)]
+    Traffic(#[from] crate::traffic::TrafficError),
+    #[error(transparent)]
+    Instance(#[from] crate::model::InstanceError),
+    #[error(transparent)]
+    Simulation(#[from] crate::sim::model::ModelError),
+    #[error("{0}")]
+    Input(String),
+    #[error("a thread pool: {0}")]
+    Threads(#[from] rayon::ThreadPoolBuildError),
 }
 
 fn median(mut v: Vec<f64>) -> f64 {
@@ -219,15 +231,13 @@ pub fn sim_window(
         crate::airport::Airport,
         crate::model::Schedule,
     ),
-    String,
+    BenchError,
 > {
-    let airport = config
-        .airport(&config.traffic.airport, None)
-        .map_err(|e| e.to_string())?;
+    let airport = config.airport(&config.traffic.airport, None)?;
     let scenario = airport
         .scenario(3)
         .or_else(|| airport.scenarios.last())
-        .ok_or("the airport has no scenario")?
+        .ok_or_else(|| BenchError::Input("the airport has no scenario".into()))?
         .clone();
     let day = crate::traffic::generate(&airport, &scenario, config, seed, None)?;
     let mut order: Vec<usize> = (0..day.flights.len())
@@ -235,15 +245,13 @@ pub fn sim_window(
         .collect();
     order.sort_by(|&a, &b| day.flights[a].target_s.total_cmp(&day.flights[b].target_s));
     if order.len() < aircraft {
-        return Err(format!(
+        return Err(BenchError::Input(format!(
             "the generated day has only {} flights after its start; ask for fewer",
             order.len()
-        ));
+        )));
     }
     order.truncate(aircraft);
-    let mut window = day
-        .subset(&order, format!("{}-bench-{aircraft}", day.name))
-        .map_err(|e| e.to_string())?;
+    let mut window = day.subset(&order, format!("{}-bench-{aircraft}", day.name))?;
     window.airport = Some(config.traffic.airport.clone());
     let schedule = crate::heuristics::greedy(
         &window,
@@ -259,17 +267,17 @@ pub fn sim(
     aircraft: usize,
     replications: u64,
     seed: u64,
-) -> Result<SimBench, String> {
+) -> Result<SimBench, BenchError> {
     use crate::sim::{SimModel, Simulator, replicate};
     let (window, airport, schedule) = sim_window(config, aircraft, seed)?;
-    let model = SimModel::new(&window, &schedule, &airport).map_err(|e| e.to_string())?;
+    let model = SimModel::new(&window, &schedule, &airport)?;
     let simulator = Simulator::new(&window, &model);
-    let time = |threads: Option<usize>| -> Result<(f64, f64), String> {
+    let time = |threads: Option<usize>| -> Result<(f64, f64), BenchError> {
         let mut builder = rayon::ThreadPoolBuilder::new();
         if let Some(t) = threads {
             builder = builder.num_threads(t);
         }
-        let pool = builder.build().map_err(|e| e.to_string())?;
+        let pool = builder.build()?;
         // A short warm-up, then the timed run.
         pool.install(|| replicate(&simulator, seed, true, replications.min(1000)));
         let started = std::time::Instant::now();

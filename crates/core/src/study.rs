@@ -270,8 +270,8 @@ pub fn run_study(
             params.window_s
         )));
     }
-    let mut day =
-        generate(airport, &scenario, config, params.seed, None).map_err(StudyError::Input)?;
+    let mut day = generate(airport, &scenario, config, params.seed, None)
+        .map_err(|e| StudyError::Input(e.to_string()))?;
     day.airport = Some(config.traffic.airport.clone());
     let period = config.traffic.period_s;
     let target = |f: usize| day.flights[f].target_s;

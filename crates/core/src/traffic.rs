@@ -51,6 +51,25 @@ pub fn entry_and_ready(
     }
 }
 
+/// Traffic that cannot be generated as asked.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum TrafficError {
+    #[error("window {window} is outside the {period_s} s period ({} windows: 0..{last})", last + 1.0)]
+    WindowOutside {
+        window: u32,
+        period_s: f64,
+        last: f64,
+    },
+    #[error(transparent)]
+    Runways(#[from] crate::airport::RunwaySelectionError),
+    #[error("scenario {scenario} fleet mix: {reason}")]
+    FleetMix { scenario: u32, reason: String },
+    #[error("scenario {scenario} rate: {reason}")]
+    Rate { scenario: u32, reason: String },
+    #[error(transparent)]
+    Instance(#[from] crate::model::InstanceError),
+}
+
 /// Generates the scenario's traffic. `window` keeps only the flights whose target lies in
 /// that window of the period.
 pub fn generate(
@@ -59,18 +78,18 @@ pub fn generate(
     config: &CoreConfig,
     seed: u64,
     window: Option<u32>,
-) -> Result<Instance, String> {
+) -> Result<Instance, TrafficError> {
     let traffic = &config.traffic;
     let window = match window {
         Some(k) => {
             let w = Window::nth(0.0, traffic.window_s, k);
             if w.start_s >= traffic.period_s {
                 let count = (traffic.period_s / traffic.window_s).ceil();
-                return Err(format!(
-                    "window {k} is outside the {} s period ({count} windows: 0..{})",
-                    traffic.period_s,
-                    count - 1.0
-                ));
+                return Err(TrafficError::WindowOutside {
+                    window: k,
+                    period_s: traffic.period_s,
+                    last: count - 1.0,
+                });
             }
             Some(w)
         }
@@ -78,8 +97,10 @@ pub fn generate(
     };
     let runways = airport.scenario_runways(scenario);
     let separation = airport.separation_for(&runways)?;
-    let mix = WeightedIndex::new(&scenario.fleet_mix)
-        .map_err(|e| format!("scenario {} fleet mix: {e}", scenario.id))?;
+    let mix = WeightedIndex::new(&scenario.fleet_mix).map_err(|e| TrafficError::FleetMix {
+        scenario: scenario.id,
+        reason: e.to_string(),
+    })?;
     let (start, end) = (-traffic.margin_s, traffic.period_s + traffic.margin_s);
 
     let mut flights = Vec::new();
@@ -91,7 +112,10 @@ pub fn generate(
             continue;
         }
         let mut rng = StdRng::seed_from_u64(stream_seed(seed, stream));
-        let gaps = Exp::new(rate / 3600.0).map_err(|e| e.to_string())?;
+        let gaps = Exp::new(rate / 3600.0).map_err(|e| TrafficError::Rate {
+            scenario: scenario.id,
+            reason: e.to_string(),
+        })?;
         let mut t = start;
         let mut number = 0;
         loop {
@@ -153,5 +177,5 @@ pub fn generate(
         occupancy,
         None,
     )
-    .map_err(|e| e.to_string())
+    .map_err(TrafficError::from)
 }

@@ -241,7 +241,8 @@ fn an_unknown_runway_is_refused() {
             arrivals: true,
             departures: false,
         }])
-        .unwrap_err();
+        .unwrap_err()
+        .to_string();
     assert!(err.contains("unknown runway \"28\""), "{err}");
     let err = a
         .separation_for(&[
@@ -256,7 +257,8 @@ fn an_unknown_runway_is_refused() {
                 departures: false,
             },
         ])
-        .unwrap_err();
+        .unwrap_err()
+        .to_string();
     assert!(err.contains("two ends of runway 01R/19L"), "{err}");
 }
 

@@ -24,7 +24,6 @@ use rosa_core::airport::Airport;
 use rosa_core::model::{Operation, WakeClass};
 use rosa_core::settings::CoreConfig;
 use rosa_core::traffic::{entry_and_ready, stream_seed};
-use rosa_core::utc::days_from_civil;
 
 /// `[day]` in rosa.toml.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -42,6 +41,10 @@ pub struct DayConfig {
     pub utc_offset_minutes: i64,
     /// Apply US daylight saving (second Sunday of March to first Sunday of November).
     pub us_daylight_saving: bool,
+    /// The day's time zone (IANA name, e.g. "America/New_York"); when given, the two keys
+    /// above are not used (they remain for configurations recorded before it).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub time_zone: Option<String>,
     /// Arrivals are announced this long before their target (an extended arrival-manager
     /// horizon); absent = when they enter the terminal area.
     pub arrival_horizon_s: Option<f64>,
@@ -71,6 +74,7 @@ impl Default for DayConfig {
             fleet_mix: vec![10.1, 3.8, 74.3, 11.8],
             utc_offset_minutes: -300,
             us_daylight_saving: true,
+            time_zone: Some("America/New_York".into()),
             arrival_horizon_s: None,
             departure_lead_s: [900.0, 1200.0],
             departure_estimate_sd_s: 60.0,
@@ -79,56 +83,54 @@ impl Default for DayConfig {
     }
 }
 
-/// Day of week, 0 = Sunday.
-fn weekday(days: i64) -> i64 {
-    (days + 4).rem_euclid(7)
+/// Parses `YYYY-MM-DD` (a real date).
+pub fn parse_date(text: &str) -> Result<jiff::civil::Date, DayError> {
+    text.trim()
+        .parse::<jiff::civil::Date>()
+        .ok()
+        .filter(|d| (1..=9999).contains(&d.year()) && text.trim().len() == 10)
+        .ok_or_else(|| DayError::Input(format!("--date: expected YYYY-MM-DD, found \"{text}\"")))
 }
 
-/// The n-th Sunday (1-based) of a month, as days since the epoch.
-fn nth_sunday(y: i64, m: u32, n: i64) -> i64 {
-    let first = days_from_civil(y, m, 1);
-    first + (7 - weekday(first)) % 7 + 7 * (n - 1)
-}
-
-/// Parses `YYYY-MM-DD`.
-pub fn parse_date(text: &str) -> Result<(i64, u32, u32), String> {
-    let bad = || format!("--date: expected YYYY-MM-DD, found \"{text}\"");
-    let parts: Vec<&str> = text.split('-').collect();
-    if parts.len() != 3 {
-        return Err(bad());
+impl DayConfig {
+    /// The day's local time: `time_zone` (an IANA name, from the compiled-in database) or,
+    /// in configurations that predate it, the standard offset with or without US daylight
+    /// saving (second Sunday of March to first Sunday of November, at 02:00 local).
+    pub fn zone(&self) -> Result<jiff::tz::TimeZone, DayError> {
+        let bad = |key: &str, e: jiff::Error| DayError::Input(format!("day.{key}: {e}"));
+        if let Some(name) = &self.time_zone {
+            return jiff::tz::TimeZone::get(name).map_err(|e| bad("time_zone", e));
+        }
+        let minutes = self.utc_offset_minutes;
+        if !(-18 * 60..=18 * 60).contains(&minutes) {
+            return Err(DayError::Input(format!(
+                "day.utc_offset_minutes: expected −1080 to 1080, found {minutes}"
+            )));
+        }
+        if !self.us_daylight_saving {
+            let offset = jiff::tz::Offset::from_seconds(minutes as i32 * 60)
+                .map_err(|e| bad("utc_offset_minutes", e))?;
+            return Ok(jiff::tz::TimeZone::fixed(offset));
+        }
+        // POSIX writes the offset west of Greenwich as positive.
+        let west = -minutes;
+        let sign = if west < 0 { "-" } else { "" };
+        let rule = format!(
+            "<STD>{sign}{}:{:02}<DST>,M3.2.0,M11.1.0",
+            west.abs() / 60,
+            west.abs() % 60
+        );
+        jiff::tz::TimeZone::posix(&rule).map_err(|e| bad("utc_offset_minutes", e))
     }
-    let y: i64 = parts[0].parse().map_err(|_| bad())?;
-    let m: u32 = parts[1].parse().map_err(|_| bad())?;
-    let d: u32 = parts[2].parse().map_err(|_| bad())?;
-    let leap = (y % 4 == 0 && y % 100 != 0) || y % 400 == 0;
-    let days_in = [
-        31,
-        if leap { 29 } else { 28 },
-        31,
-        30,
-        31,
-        30,
-        31,
-        31,
-        30,
-        31,
-        30,
-        31,
-    ];
-    if !(1..=12).contains(&m) || d == 0 || d > days_in[m as usize - 1] {
-        return Err(bad());
-    }
-    Ok((y, m, d))
 }
 
 /// UTC milliseconds of local midnight of the date.
-pub fn local_midnight_ms(config: &DayConfig, (y, m, d): (i64, u32, u32)) -> i64 {
-    let days = days_from_civil(y, m, d);
-    let mut offset = config.utc_offset_minutes;
-    if config.us_daylight_saving && days >= nth_sunday(y, 3, 2) && days < nth_sunday(y, 11, 1) {
-        offset += 60;
-    }
-    days * 86_400_000 - offset * 60_000
+pub fn local_midnight_ms(config: &DayConfig, date: jiff::civil::Date) -> Result<i64, DayError> {
+    let zone = config.zone()?;
+    let midnight = date
+        .to_zoned(zone)
+        .map_err(|e| DayError::Input(format!("--date {date}: {e}")))?;
+    Ok(midnight.timestamp().as_millisecond())
 }
 
 /// Representative ICAO types per class (Heavy, B757, Large, Small).
@@ -177,13 +179,13 @@ impl DayEvent {
     }
 }
 
-fn check_range(name: &str, [lo, hi]: [f64; 2]) -> Result<(), String> {
+fn check_range(name: &str, [lo, hi]: [f64; 2]) -> Result<(), DayError> {
     if lo.is_finite() && hi.is_finite() && 0.0 <= lo && lo <= hi {
         Ok(())
     } else {
-        Err(format!(
+        Err(DayError::Input(format!(
             "day.{name}: expected [min, max] seconds with 0 ≤ min ≤ max, found [{lo}, {hi}]"
-        ))
+        )))
     }
 }
 
@@ -192,46 +194,47 @@ pub fn events(
     settings: &DayConfig,
     core: &CoreConfig,
     airport: &Airport,
-    date: (i64, u32, u32),
+    date: jiff::civil::Date,
     seed: u64,
-) -> Result<Vec<DayEvent>, String> {
+) -> Result<Vec<DayEvent>, DayError> {
     let day = settings;
     check_range("departure_lead_s", day.departure_lead_s)?;
     check_range("pushback_lead_s", day.pushback_lead_s)?;
     if !(day.departure_estimate_sd_s.is_finite() && day.departure_estimate_sd_s >= 0.0) {
-        return Err(format!(
+        return Err(DayError::Input(format!(
             "day.departure_estimate_sd_s: expected seconds ≥ 0, found {}",
             day.departure_estimate_sd_s
-        ));
+        )));
     }
     if let Some(h) = day.arrival_horizon_s
         && !(h.is_finite() && h >= 0.0)
     {
-        return Err(format!(
+        return Err(DayError::Input(format!(
             "day.arrival_horizon_s: expected seconds ≥ 0, found {h}"
-        ));
+        )));
     }
     let hours = day.end_hour.saturating_sub(day.start_hour) as usize;
     if day.arrivals_per_hour.len() != hours || day.departures_per_hour.len() != hours {
-        return Err(format!(
+        return Err(DayError::Input(format!(
             "day.arrivals_per_hour and day.departures_per_hour need {hours} values ({}:00–{}:00)",
             day.start_hour, day.end_hour
-        ));
+        )));
     }
     if day.fleet_mix.len() != airport.classes.len() {
-        return Err(format!(
+        return Err(DayError::Input(format!(
             "day.fleet_mix has {} values for {} wake classes",
             day.fleet_mix.len(),
             airport.classes.len()
-        ));
+        )));
     }
-    let mix = WeightedIndex::new(&day.fleet_mix).map_err(|e| format!("day.fleet_mix: {e}"))?;
-    let midnight = local_midnight_ms(day, date);
+    let mix = WeightedIndex::new(&day.fleet_mix)
+        .map_err(|e| DayError::Input(format!("day.fleet_mix: {e}")))?;
+    let midnight = local_midnight_ms(day, date)?;
     // The announcement times draw from a stream of their own: the traffic is the same
     // whatever they are.
     let mut lead_rng = StdRng::seed_from_u64(stream_seed(seed, 13));
-    let estimate_error =
-        Normal::new(0.0, day.departure_estimate_sd_s.max(1e-9)).map_err(|e| e.to_string())?;
+    let estimate_error = Normal::new(0.0, day.departure_estimate_sd_s.max(1e-9))
+        .map_err(|e| DayError::Input(e.to_string()))?;
     let max_error = 3.0 * day.departure_estimate_sd_s;
     let max_delay_ms = (core.scheduling.max_delay_s * 1000.0).round() as i64;
     let mut out = Vec::new();
@@ -246,7 +249,7 @@ pub fn events(
                 continue;
             }
             let hour_start = (day.start_hour as f64 + h as f64) * 3600.0;
-            let gaps = Exp::new(rate / 3600.0).map_err(|e| e.to_string())?;
+            let gaps = Exp::new(rate / 3600.0).map_err(|e| DayError::Input(e.to_string()))?;
             let mut t = hour_start;
             loop {
                 t += gaps.sample(&mut rng);
@@ -347,8 +350,8 @@ pub fn generate(
     seed: u64,
     out: &Path,
 ) -> Result<DaySummary, DayError> {
-    let date = parse_date(date_text).map_err(DayError::Input)?;
-    let list = events(settings, core, airport, date, seed).map_err(DayError::Input)?;
+    let date = parse_date(date_text)?;
+    let list = events(settings, core, airport, date, seed)?;
     let keys = Keys::new(airport_name);
     let mut meta = BTreeMap::new();
     meta.insert("airport".to_string(), airport_name.to_string());
@@ -380,7 +383,7 @@ pub fn generate(
     };
     Ok(DaySummary {
         date: date_text.to_string(),
-        origin_utc_ms: local_midnight_ms(settings, date),
+        origin_utc_ms: local_midnight_ms(settings, date)?,
         arrivals: count(OperationKind::Arrival),
         departures: count(OperationKind::Departure),
         updates: list
@@ -395,33 +398,54 @@ pub fn generate(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use rosa_core::utc::civil_from_days;
+
+    fn date(text: &str) -> jiff::civil::Date {
+        parse_date(text).unwrap()
+    }
 
     #[test]
-    fn civil_dates_and_daylight_saving() {
-        assert_eq!(days_from_civil(1970, 1, 1), 0);
-        assert_eq!(days_from_civil(2000, 3, 1), 11_017);
-        for days in [-800_000, -1, 0, 59, 11_017, 20_800, 2_000_000] {
-            let (y, m, d) = civil_from_days(days);
-            assert_eq!(days_from_civil(y, m, d), days);
+    fn local_midnight_in_new_york_and_by_the_older_rule() {
+        let zoned = DayConfig::default();
+        let legacy = DayConfig {
+            time_zone: None,
+            ..DayConfig::default()
+        };
+        for c in [&zoned, &legacy] {
+            // Winter: EST, UTC−5 → local midnight is 05:00 UTC.
+            let winter = local_midnight_ms(c, date("2026-12-13")).unwrap();
+            assert_eq!(winter % 86_400_000, 5 * 3_600_000);
+            // Summer: EDT, UTC−4.
+            let summer = local_midnight_ms(c, date("2026-07-04")).unwrap();
+            assert_eq!(summer % 86_400_000, 4 * 3_600_000);
+            // 2026: daylight saving from 8 March 02:00 to 1 November 02:00, so both
+            // midnights are still on the earlier offset.
+            let spring = local_midnight_ms(c, date("2026-03-08")).unwrap();
+            assert_eq!(spring % 86_400_000, 5 * 3_600_000);
+            let autumn = local_midnight_ms(c, date("2026-11-01")).unwrap();
+            assert_eq!(autumn % 86_400_000, 4 * 3_600_000);
         }
-        assert_eq!(weekday(days_from_civil(2026, 12, 13)), 0); // a Sunday
-        let c = DayConfig::default();
-        // Winter: EST, UTC−5 → local midnight is 05:00 UTC.
-        assert_eq!(
-            local_midnight_ms(&c, (2026, 12, 13)) % 86_400_000,
-            5 * 3_600_000
-        );
-        // Summer: EDT, UTC−4.
-        assert_eq!(
-            local_midnight_ms(&c, (2026, 7, 4)) % 86_400_000,
-            4 * 3_600_000
-        );
-        // 2026: DST from 8 March to 1 November.
-        assert_eq!(nth_sunday(2026, 3, 2), days_from_civil(2026, 3, 8));
-        assert_eq!(nth_sunday(2026, 11, 1), days_from_civil(2026, 11, 1));
+        let fixed = DayConfig {
+            time_zone: None,
+            us_daylight_saving: false,
+            utc_offset_minutes: 330,
+            ..DayConfig::default()
+        };
+        let kolkata = local_midnight_ms(&fixed, date("2026-07-04")).unwrap();
+        assert_eq!(kolkata.rem_euclid(86_400_000), (24 * 60 - 330) * 60_000);
+        let unknown = DayConfig {
+            time_zone: Some("Mars/Olympus_Mons".into()),
+            ..DayConfig::default()
+        };
+        assert!(unknown.zone().is_err());
+    }
+
+    #[test]
+    fn only_real_dates_are_accepted() {
         assert!(parse_date("2026-02-30").is_err());
+        assert!(parse_date("2026-02-31").is_err());
         assert!(parse_date("2024-02-29").is_ok());
+        assert!(parse_date("2023-02-29").is_err());
         assert!(parse_date("yesterday").is_err());
+        assert!(parse_date("+002026-03-01").is_err());
     }
 }

@@ -120,7 +120,9 @@ fn instance_of(
             departures: r.departures,
         })
         .collect();
-    let separation = airport.separation_for(&runways).map_err(bad)?;
+    let separation = airport
+        .separation_for(&runways)
+        .map_err(|e| bad(e.to_string()))?;
     let class = |name: &str, who: &str| {
         airport
             .classes

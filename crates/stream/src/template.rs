@@ -16,8 +16,8 @@ pub enum TemplateError {
         airport: String,
         known: String,
     },
-    #[error("{0}")]
-    Separation(String),
+    #[error(transparent)]
+    Separation(#[from] rosa_core::airport::RunwaySelectionError),
     #[error("horizon.method = \"{0}\": expected fcfs, greedy, deterministic or sbo")]
     UnknownMethod(String),
 }
@@ -42,9 +42,7 @@ pub fn window_template(
         }
     })?;
     let runways = airport.scenario_runways(scenario);
-    let separation = airport
-        .separation_for(&runways)
-        .map_err(TemplateError::Separation)?;
+    let separation = airport.separation_for(&runways)?;
     let rot = airport
         .rot
         .iter()

@@ -319,7 +319,7 @@ impl Checker<'_> {
     }
 
     fn operations(&self, key: &str, names: &[String]) -> Result<(bool, bool), ConfigError> {
-        parse_operations(names).or_else(|e| self.fail(key, e))
+        parse_operations(names).or_else(|e| self.fail(key, e.to_string()))
     }
 }
 
@@ -344,8 +344,8 @@ impl Airport {
         })?;
         let c = Checker { file };
 
-        let classes =
-            ClassSet::new(raw.wake.classes.clone()).or_else(|e| c.fail("wake.classes", e))?;
+        let classes = ClassSet::new(raw.wake.classes.clone())
+            .or_else(|e| c.fail("wake.classes", e.to_string()))?;
         if !raw.wake.descriptions.is_empty() && raw.wake.descriptions.len() != classes.len() {
             return c.fail(
                 "wake.descriptions",
@@ -373,7 +373,7 @@ impl Airport {
             &classes,
         )?;
         let same_runway = WakeTables::new(classes.len(), [[aa, ad], [da, dd]])
-            .or_else(|e| c.fail("separation.same_runway", e))?;
+            .or_else(|e| c.fail("separation.same_runway", e.to_string()))?;
 
         let mut parallel_bands = Vec::new();
         for (i, band) in raw.separation.parallel.iter().enumerate() {
@@ -846,7 +846,10 @@ impl Airport {
 
     /// The separation model for a set of active runway ends. Refuses an unknown end, an end
     /// asked for an operation it does not take, and two ends of one physical runway.
-    pub fn separation_for(&self, active: &[Runway]) -> Result<SeparationModel, String> {
+    pub fn separation_for(
+        &self,
+        active: &[Runway],
+    ) -> Result<SeparationModel, RunwaySelectionError> {
         let mut physical = Vec::with_capacity(active.len());
         for runway in active {
             let Some((p, end)) = self.find_end(&runway.id) else {
@@ -856,24 +859,21 @@ impl Airport {
                     .flat_map(|r| &r.ends)
                     .map(|e| e.id.as_str())
                     .collect();
-                return Err(format!(
-                    "unknown runway \"{}\" at {} (known: {})",
-                    runway.id,
-                    self.icao,
-                    known.join(", ")
-                ));
+                return Err(RunwaySelectionError::Unknown {
+                    runway: runway.id.clone(),
+                    airport: self.icao.clone(),
+                    known: known.join(", "),
+                });
             };
             if (runway.arrivals && !end.arrivals) || (runway.departures && !end.departures) {
-                return Err(format!(
-                    "runway {} does not take every operation asked of it",
-                    runway.id
-                ));
+                return Err(RunwaySelectionError::Operation(runway.id.clone()));
             }
             if let Some(other) = physical.iter().position(|q| *q == p) {
-                return Err(format!(
-                    "runways {} and {} are two ends of runway {}; activate one end",
-                    active[other].id, runway.id, self.runways[p].id
-                ));
+                return Err(RunwaySelectionError::TwoEnds {
+                    first: active[other].id.clone(),
+                    second: runway.id.clone(),
+                    runway: self.runways[p].id.clone(),
+                });
             }
             physical.push(p);
         }
@@ -892,6 +892,25 @@ impl Airport {
             cross,
         })
     }
+}
+
+/// A set of active runway ends the airport cannot run.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum RunwaySelectionError {
+    #[error("unknown runway \"{runway}\" at {airport} (known: {known})")]
+    Unknown {
+        runway: String,
+        airport: String,
+        known: String,
+    },
+    #[error("runway {0} does not take every operation asked of it")]
+    Operation(String),
+    #[error("runways {first} and {second} are two ends of runway {runway}; activate one end")]
+    TwoEnds {
+        first: String,
+        second: String,
+        runway: String,
+    },
 }
 
 fn segment_list() -> String {

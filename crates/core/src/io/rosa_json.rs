@@ -176,7 +176,7 @@ pub fn parse(
     let separation = match (&airport, &raw.separation_s) {
         (Some(a), None) => a
             .separation_for(&runways)
-            .map_err(|e| fail(None, "runways".into(), e))?,
+            .map_err(|e| fail(None, "runways".into(), e.to_string()))?,
         (None, Some(rows)) => {
             let n = raw.flights.len();
             if rows.len() != n || rows.iter().any(|r| r.len() != n) {

@@ -41,14 +41,42 @@ impl Operation {
     }
 }
 
+/// A model value refused at construction: what was expected, and what was found.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ModelError {
+    #[error("\"arrival\" or \"departure\", found \"{0}\"")]
+    UnknownOperation(String),
+    #[error("at least one wake class")]
+    NoClasses,
+    #[error("at most {max} wake classes, found {found}")]
+    TooManyClasses { max: usize, found: usize },
+    #[error("a non-empty name for wake class #{0}")]
+    EmptyClassName(usize),
+    #[error("unique wake class names, `{0}` appears twice")]
+    DuplicateClass(String),
+    #[error("{leader}→{follower} table has {found} entries, expected {expected}")]
+    TableSize {
+        leader: Operation,
+        follower: Operation,
+        found: usize,
+        expected: usize,
+    },
+    #[error("{leader}→{follower} table holds {value}, expected seconds ≥ 0")]
+    TableEntry {
+        leader: Operation,
+        follower: Operation,
+        value: f64,
+    },
+}
+
 /// Parses a list of operation names into (takes arrivals, takes departures).
-pub fn parse_operations(names: &[String]) -> Result<(bool, bool), String> {
+pub fn parse_operations(names: &[String]) -> Result<(bool, bool), ModelError> {
     let mut ops = (false, false);
     for name in names {
         match Operation::parse(name) {
             Some(Operation::Arrival) => ops.0 = true,
             Some(Operation::Departure) => ops.1 = true,
-            None => return Err(format!("\"arrival\" or \"departure\", found \"{name}\"")),
+            None => return Err(ModelError::UnknownOperation(name.clone())),
         }
     }
     Ok(ops)
@@ -78,23 +106,22 @@ pub struct ClassSet {
 
 impl ClassSet {
     /// Builds a class set; names must be unique and non-empty, at most 255 classes.
-    pub fn new(names: Vec<String>) -> Result<ClassSet, String> {
+    pub fn new(names: Vec<String>) -> Result<ClassSet, ModelError> {
         if names.is_empty() {
-            return Err("at least one wake class".into());
+            return Err(ModelError::NoClasses);
         }
         if names.len() > u8::MAX as usize {
-            return Err(format!(
-                "at most {} wake classes, found {}",
-                u8::MAX,
-                names.len()
-            ));
+            return Err(ModelError::TooManyClasses {
+                max: u8::MAX as usize,
+                found: names.len(),
+            });
         }
         for (i, name) in names.iter().enumerate() {
             if name.trim().is_empty() {
-                return Err(format!("a non-empty name for wake class #{}", i + 1));
+                return Err(ModelError::EmptyClassName(i + 1));
             }
             if names[..i].contains(name) {
-                return Err(format!("unique wake class names, `{name}` appears twice"));
+                return Err(ModelError::DuplicateClass(name.clone()));
             }
         }
         Ok(ClassSet { names })

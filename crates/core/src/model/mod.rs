@@ -10,7 +10,9 @@ mod instance;
 mod schedule;
 mod separation;
 
-pub use flight::{ClassSet, CostWeights, Flight, Operation, WakeClass, parse_operations};
+pub use flight::{
+    ClassSet, CostWeights, Flight, ModelError, Operation, WakeClass, parse_operations,
+};
 pub use instance::{FrozenOp, Instance, InstanceError, Runway, frozen_tail};
 pub use schedule::{Schedule, Slot, Window};
 pub use separation::{CrossRule, OpRef, PairRule, SeparationModel, WakeTables};

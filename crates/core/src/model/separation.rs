@@ -6,7 +6,7 @@
 //! fixed gap, or independent). Per-pair separations (OR-Library) give one time for every
 //! ordered pair of flights on the same runway; different runways are independent.
 
-use super::{Operation, WakeClass};
+use super::{ModelError, Operation, WakeClass};
 
 /// What a separation lookup needs to know about one operation.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -59,19 +59,24 @@ pub struct WakeTables {
 impl WakeTables {
     /// `gaps[l][f]` is a row-major `classes × classes` matrix (leader row, follower column).
     /// Refuses matrices of the wrong size and negative or non-finite entries.
-    pub fn new(classes: usize, gaps: [[Vec<f64>; 2]; 2]) -> Result<WakeTables, String> {
-        for lop in Operation::ALL {
-            for fop in Operation::ALL {
-                let m = &gaps[lop.index()][fop.index()];
+    pub fn new(classes: usize, gaps: [[Vec<f64>; 2]; 2]) -> Result<WakeTables, ModelError> {
+        for leader in Operation::ALL {
+            for follower in Operation::ALL {
+                let m = &gaps[leader.index()][follower.index()];
                 if m.len() != classes * classes {
-                    return Err(format!(
-                        "{lop}→{fop} table has {} entries, expected {}",
-                        m.len(),
-                        classes * classes
-                    ));
+                    return Err(ModelError::TableSize {
+                        leader,
+                        follower,
+                        found: m.len(),
+                        expected: classes * classes,
+                    });
                 }
-                if let Some(v) = m.iter().find(|v| !v.is_finite() || **v < 0.0) {
-                    return Err(format!("{lop}→{fop} table holds {v}, expected seconds ≥ 0"));
+                if let Some(&value) = m.iter().find(|v| !v.is_finite() || **v < 0.0) {
+                    return Err(ModelError::TableEntry {
+                        leader,
+                        follower,
+                        value,
+                    });
                 }
             }
         }

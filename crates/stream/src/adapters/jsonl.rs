@@ -90,12 +90,13 @@ pub fn parse(line: &str) -> Result<Option<Observation>, LineError> {
     }))
 }
 
-/// `YYYY-MM-DDTHH:MM:SS[.fff]Z` → epoch milliseconds (for command-line arguments).
-pub fn parse_time(t: &str) -> Result<i64, String> {
-    rfc3339_ms(t).map_err(|e| e.reason)
+/// An RFC 3339 time (`2026-12-14T17:02:03.5Z`, any offset) → epoch milliseconds (for
+/// command-line arguments).
+pub fn parse_time(t: &str) -> Result<i64, LineError> {
+    rfc3339_ms(t)
 }
 
-/// `YYYY-MM-DDTHH:MM:SS[.fff]Z` → epoch milliseconds.
+/// An RFC 3339 time → epoch milliseconds; years 1–9999, real dates only.
 fn rfc3339_ms(t: &str) -> Result<i64, LineError> {
     let bad = || {
         LineError::new(
@@ -103,38 +104,10 @@ fn rfc3339_ms(t: &str) -> Result<i64, LineError> {
             format!("RFC 3339 UTC (2026-12-14T17:02:03.5Z) or epoch seconds, found \"{t}\""),
         )
     };
-    let body = t
-        .strip_suffix('Z')
-        .or_else(|| t.strip_suffix("+00:00"))
-        .ok_or_else(bad)?;
-    let (date, clock) = body.split_once(['T', ' ']).ok_or_else(bad)?;
-    let mut d = date.split('-');
-    let (Some(y), Some(m), Some(dd), None) = (d.next(), d.next(), d.next(), d.next()) else {
-        return Err(bad());
-    };
-    let mut c = clock.split(':');
-    let (Some(h), Some(mi), Some(s), None) = (c.next(), c.next(), c.next(), c.next()) else {
-        return Err(bad());
-    };
-    let parsed = (
-        y.parse::<i64>(),
-        m.parse::<u32>(),
-        dd.parse::<u32>(),
-        h.parse::<i64>(),
-        mi.parse::<i64>(),
-        s.parse::<f64>(),
-    );
-    let (Ok(y), Ok(m), Ok(dd), Ok(h), Ok(mi), Ok(s)) = parsed else {
-        return Err(bad());
-    };
-    if !((1..=12).contains(&m)
-        && (1..=31).contains(&dd)
-        && (0..24).contains(&h)
-        && (0..60).contains(&mi)
-        && (0.0..61.0).contains(&s))
-    {
+    let time: jiff::Timestamp = t.trim().parse().map_err(|_| bad())?;
+    let year = time.to_zoned(jiff::tz::TimeZone::UTC).year();
+    if !(1..=9999).contains(&year) {
         return Err(bad());
     }
-    let days = rosa_core::utc::days_from_civil(y, m, dd);
-    Ok((days * 86_400 + h * 3600 + mi * 60) * 1000 + (s * 1000.0).round() as i64)
+    Ok(time.as_millisecond())
 }

@@ -136,26 +136,20 @@ fn time_ms(date: &str, time: &str, utc_offset_min: i32) -> Result<i64, LineError
         .ok()
         .filter(|s: &f64| (0.0..61.0).contains(s))
         .ok_or_else(bad_time)?;
-    let days = rosa_core::utc::days_from_civil(y, m, dd);
-    let local_ms =
-        ((days * 86_400 + h * 3600 + mi * 60) * 1000) + (seconds * 1000.0).round() as i64;
-    Ok(local_ms - utc_offset_min as i64 * 60_000)
+    let millis = (seconds * 1000.0).round() as i64;
+    rosa_core::utc::civil_ms((y, m, dd), (h as u32, mi as u32), millis, utc_offset_min)
+        .ok_or_else(bad_date)
 }
 
 /// Formats an SBS `MSG` line (the inverse of [`parse`]), for captures and benchmarks.
 pub fn format(o: &Observation, transmission: u8, utc_offset_min: i32) -> String {
-    let local = o.time_ms + utc_offset_min as i64 * 60_000;
-    let secs = local.div_euclid(1000);
-    let (days, rem) = (secs.div_euclid(86_400), secs.rem_euclid(86_400));
-    let (y, m, d) = rosa_core::utc::civil_from_days(days);
-    let date = format!("{y:04}/{m:02}/{d:02}");
-    let time = format!(
-        "{:02}:{:02}:{:02}.{:03}",
-        rem / 3600,
-        rem / 60 % 60,
-        rem % 60,
-        local.rem_euclid(1000)
-    );
+    let (date, time) = match rosa_core::utc::civil_of(o.time_ms, utc_offset_min) {
+        Some(t) => (
+            t.strftime("%Y/%m/%d").to_string(),
+            t.strftime("%H:%M:%S%.3f").to_string(),
+        ),
+        None => (String::new(), String::new()),
+    };
     let num =
         |v: Option<f64>, decimals: usize| v.map(|x| format!("{x:.decimals$}")).unwrap_or_default();
     let ground = match o.on_ground {
