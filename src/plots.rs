@@ -12,7 +12,24 @@ use rosa_core::model::Operation;
 use rosa_core::optimizer::ParetoPoint;
 use rosa_core::study::Study;
 
-pub type PlotResult<T> = Result<T, Box<dyn std::error::Error>>;
+pub type PlotResult<T> = Result<T, PlotError>;
+
+/// A plot that could not be drawn or written.
+#[derive(Debug, thiserror::Error)]
+pub enum PlotError {
+    #[error("drawing: {0}")]
+    Draw(String),
+    #[error(transparent)]
+    Io(#[from] std::io::Error),
+}
+
+impl<E: std::error::Error + Send + Sync> From<plotters::drawing::DrawingAreaErrorKind<E>>
+    for PlotError
+{
+    fn from(e: plotters::drawing::DrawingAreaErrorKind<E>) -> PlotError {
+        PlotError::Draw(e.to_string())
+    }
+}
 
 const PALETTE: [RGBColor; 6] = [
     RGBColor(31, 119, 180),

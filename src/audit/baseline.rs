@@ -39,7 +39,7 @@ pub fn replan(
     config: &RosaConfig,
     airport: &Airport,
     method: &str,
-) -> Result<Vec<RecommendedSchedule>, String> {
+) -> Result<Vec<RecommendedSchedule>, super::AuditError> {
     let mut config = config.clone();
     config.horizon.method = method.to_owned();
     // The tower re-sequences as it learns; rosa's stability rule is part of rosa's advice.
@@ -50,19 +50,18 @@ pub fn replan(
         airport,
         &config.traffic.airport.clone(),
         budget,
-    )
-    .map_err(|e| e.to_string())?;
+    )?;
     let mut horizon = Horizon::new(config.horizon.clone(), template, classes);
     let ctx = DecisionContext::new(config, airport.clone());
     let mut decisions = Vec::new();
     // Takes the window `step` issues, if any, decides it and feeds the decision back.
     let mut answer = |horizon: &mut Horizon,
                       step: &dyn Fn(&mut Horizon) -> Option<rosa_bus::messages::PlanningWindow>|
-     -> Result<bool, String> {
+     -> Result<bool, super::AuditError> {
         let Some(w) = step(horizon) else {
             return Ok(false);
         };
-        let d = decide(&w, &ctx).map_err(|e| e.to_string())?;
+        let d = decide(&w, &ctx).map_err(super::AuditError::Decide)?;
         horizon.on_decision(&d);
         decisions.push(d);
         Ok(true)

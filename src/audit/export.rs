@@ -10,13 +10,11 @@ use rosa_bus::Keys;
 use rosa_bus::keys::Topic;
 use rosa_bus::messages::*;
 
-fn decoded(topic: Topic, data: &[u8]) -> Result<Value, String> {
+fn decoded(topic: Topic, data: &[u8]) -> Result<Value, rosa_bus::CodecError> {
     fn as_json<T: serde::de::DeserializeOwned + serde::Serialize>(
         data: &[u8],
-    ) -> Result<Value, String> {
-        rosa_bus::decode::<T>(data)
-            .map(|m| serde_json::to_value(m).expect("messages serialise"))
-            .map_err(|e| e.to_string())
+    ) -> Result<Value, rosa_bus::CodecError> {
+        rosa_bus::decode::<T>(data).map(|m| serde_json::to_value(m).expect("messages serialise"))
     }
     match topic {
         Topic::FlightArrival => as_json::<FlightAnnouncement>(data),
@@ -61,7 +59,7 @@ pub fn export(
         }
         let message = match topic {
             Some(t) => decoded(t, &e.data).unwrap_or_else(|err| {
-                json!({ "undecodable": err, "raw_hex": e.data.iter().map(|b| format!("{b:02x}")).collect::<String>() })
+                json!({ "undecodable": err.to_string(), "raw_hex": e.data.iter().map(|b| format!("{b:02x}")).collect::<String>() })
             }),
             None => json!({ "raw_hex": e.data.iter().map(|b| format!("{b:02x}")).collect::<String>() }),
         };
@@ -127,16 +125,44 @@ pub struct FeedExport {
     pub gaps: Vec<(u64, u64)>,
 }
 
+/// Why the feed lines cannot be exported.
+#[derive(Debug, thiserror::Error)]
+pub enum FeedExportError {
+    #[error("{path}: a feed batch does not decode: {error}")]
+    Undecodable {
+        path: String,
+        error: rosa_bus::CodecError,
+    },
+    #[error(
+        "{path}: batches of {count} feeds ({feeds}); export one at a time is not supported yet"
+    )]
+    SeveralFeeds {
+        path: String,
+        count: usize,
+        feeds: String,
+    },
+    #[error("{0}: no feed/raw messages (not a surveillance feed's recording)")]
+    NoFeed(String),
+    #[error("writing the feed lines: {0}")]
+    Write(#[from] std::io::Error),
+}
+
 /// Writes the raw surveillance lines recorded on `feed/raw` back out, in feed order, one per
 /// line (`\r\n`-terminated, as SBS servers send them): the adapter's exact input, to run it
 /// again. A recording with batches of several feeds names them and writes nothing.
-pub fn export_feed(loaded: &Loaded, out: &mut dyn std::io::Write) -> Result<FeedExport, String> {
+pub fn export_feed(
+    loaded: &Loaded,
+    out: &mut dyn std::io::Write,
+) -> Result<FeedExport, FeedExportError> {
     let keys = Keys::new(crate::audit::airport_of(loaded).as_deref().unwrap_or("iad"));
     let mut batches: Vec<FeedBatch> = Vec::new();
     for e in &loaded.entries {
         if keys.topic_of(&e.channel.topic) == Some(Topic::Feed) {
-            let b: FeedBatch = rosa_bus::decode(&e.data)
-                .map_err(|err| format!("{}: a feed batch does not decode: {err}", loaded.path))?;
+            let b: FeedBatch =
+                rosa_bus::decode(&e.data).map_err(|error| FeedExportError::Undecodable {
+                    path: loaded.path.clone(),
+                    error,
+                })?;
             batches.push(b);
         }
     }
@@ -145,22 +171,18 @@ pub fn export_feed(loaded: &Loaded, out: &mut dyn std::io::Write) -> Result<Feed
         .map(|b| (b.adapter.as_str(), b.source.as_str()))
         .collect();
     if feeds.len() > 1 {
-        return Err(format!(
-            "{}: batches of {} feeds ({}); export one at a time is not supported yet",
-            loaded.path,
-            feeds.len(),
-            feeds
+        return Err(FeedExportError::SeveralFeeds {
+            path: loaded.path.clone(),
+            count: feeds.len(),
+            feeds: feeds
                 .iter()
                 .map(|(a, s)| format!("{a} from {s}"))
                 .collect::<Vec<_>>()
-                .join(", ")
-        ));
+                .join(", "),
+        });
     }
     if batches.is_empty() {
-        return Err(format!(
-            "{}: no feed/raw messages (not a surveillance feed's recording)",
-            loaded.path
-        ));
+        return Err(FeedExportError::NoFeed(loaded.path.clone()));
     }
     batches.sort_by_key(|b| b.first_line);
     let mut next = 1u64;
@@ -171,7 +193,7 @@ pub fn export_feed(loaded: &Loaded, out: &mut dyn std::io::Write) -> Result<Feed
             gaps.push((next, b.first_line - 1));
         }
         for line in &b.lines {
-            write!(out, "{line}\r\n").map_err(|e| e.to_string())?;
+            write!(out, "{line}\r\n")?;
             lines += 1;
         }
         next = b.first_line + b.lines.len() as u64;

@@ -22,7 +22,9 @@ use rosa_core::airport::Airport;
 use rosa_core::checker::{Violation, check};
 use rosa_core::model::{Instance, Schedule, Slot};
 use rosa_stream::config::RosaConfig;
-use rosa_stream::decide::{DecisionContext, announced_instance, decide, window_instance};
+use rosa_stream::decide::{
+    DecideError, DecisionContext, announced_instance, decide, window_instance,
+};
 
 /// The rosa messages of a recording, decoded.
 #[derive(Debug, Clone, Default)]
@@ -175,13 +177,26 @@ pub struct AuditReport {
     pub config_source: String,
 }
 
+/// Why a recording cannot be audited as asked.
+#[derive(Debug, thiserror::Error)]
+pub enum AuditError {
+    #[error("the recorded windows do not make an instance: {0}")]
+    Instance(DecideError),
+    #[error("a decision schedules {flight} on {runway}, which the windows do not know")]
+    UnknownSlot { flight: String, runway: String },
+    #[error("re-planning the recorded inputs: {0}")]
+    Template(#[from] rosa_stream::template::TemplateError),
+    #[error("re-planning the recorded inputs: {0}")]
+    Decide(DecideError),
+}
+
 /// Flights and runways of the whole recorded day as one instance (times in seconds from
 /// the first window's start, announced times without any lead), and each flight's final
 /// recommended slot on it.
 pub fn joined_day(
     contents: &Contents,
     airport: &Airport,
-) -> Result<Option<(Instance, Schedule)>, String> {
+) -> Result<Option<(Instance, Schedule)>, AuditError> {
     let Some(first) = contents.windows.first() else {
         return Ok(None);
     };
@@ -205,7 +220,7 @@ pub fn joined_day(
         start_ms: first.start_ms,
         ..first.clone()
     };
-    let instance = announced_instance(&day, airport).map_err(|e| e.to_string())?;
+    let instance = announced_instance(&day, airport).map_err(AuditError::Instance)?;
     let schedule = final_schedule(&instance, &contents.decisions, first.start_ms)?;
     Ok(Some((instance, schedule)))
 }
@@ -216,7 +231,7 @@ pub fn final_schedule(
     instance: &Instance,
     decisions: &[RecommendedSchedule],
     origin_ms: i64,
-) -> Result<Schedule, String> {
+) -> Result<Schedule, AuditError> {
     let mut last: HashMap<&str, &rosa_bus::messages::SlotSpec> = HashMap::new();
     for d in decisions {
         for s in &d.slots {
@@ -229,10 +244,10 @@ pub fn final_schedule(
             instance.flight_index(&s.flight_id),
             instance.runway_index(&s.runway),
         ) else {
-            return Err(format!(
-                "a decision schedules {} on {}, which the windows do not know",
-                s.flight_id, s.runway
-            ));
+            return Err(AuditError::UnknownSlot {
+                flight: s.flight_id.clone(),
+                runway: s.runway.clone(),
+            });
         };
         timed.push((flight, runway, (s.time_ms - origin_ms) as f64 / 1000.0));
     }
@@ -331,7 +346,7 @@ pub fn audit(
     config: &RosaConfig,
     airport: &Airport,
     options: AuditOptions,
-) -> Result<AuditReport, String> {
+) -> Result<AuditReport, AuditError> {
     let c = contents(loaded);
     let decided: HashMap<i64, &RecommendedSchedule> =
         c.decisions.iter().map(|d| (d.window_index, d)).collect();

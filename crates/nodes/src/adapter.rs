@@ -65,6 +65,8 @@ pub enum AdapterError {
     #[error("{0}")]
     Setup(String),
     #[error(transparent)]
+    Tracker(#[from] rosa_stream::adapters::SetupError),
+    #[error(transparent)]
     Source(#[from] SourceError),
     #[error(transparent)]
     Bus(#[from] BusError),
@@ -84,7 +86,12 @@ pub fn tracker_for(
         Some(path) => AircraftDb::load(&path).map_err(|e| AdapterError::Setup(e.to_string()))?,
         None => AircraftDb::default(),
     };
-    Tracker::new(config.adapter_settings(), airport, db, source).map_err(AdapterError::Setup)
+    Ok(Tracker::new(
+        config.adapter_settings(),
+        airport,
+        db,
+        source,
+    )?)
 }
 
 struct Batcher {

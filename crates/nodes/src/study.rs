@@ -39,15 +39,15 @@ pub struct WorkerStats {
 
 /// Runs one job: the config and airport rebuilt from the job alone, checked against the
 /// digest the coordinator computed, then the study.
-pub fn run_job(job: &StudyJob) -> Result<SeedOutcome, String> {
-    let airport = Airport::from_toml(&job.airport_toml, &job.airport_file)
-        .map_err(|e| format!("the job's airport does not load: {e}"))?;
+pub fn run_job(job: &StudyJob) -> Result<SeedOutcome, JobError> {
+    let airport =
+        Airport::from_toml(&job.airport_toml, &job.airport_file).map_err(JobError::Airport)?;
     let digest = config_digest(&job.config, &airport);
     if digest != job.config_digest {
-        return Err(format!(
-            "the job's configuration did not arrive intact (digest {digest}, the coordinator's {})",
-            job.config_digest
-        ));
+        return Err(JobError::NotIntact {
+            digest,
+            coordinator: job.config_digest.clone(),
+        });
     }
     seed_outcome(
         &job.config,
@@ -57,7 +57,20 @@ pub fn run_job(job: &StudyJob) -> Result<SeedOutcome, String> {
         job.replications,
         job.budget,
     )
-    .map_err(|e| e.to_string())
+    .map_err(JobError::Study)
+}
+
+/// Why a worker refuses or fails a job.
+#[derive(Debug, thiserror::Error)]
+pub enum JobError {
+    #[error("the job's airport does not load: {0}")]
+    Airport(rosa_core::airport::ConfigError),
+    #[error(
+        "the job's configuration did not arrive intact (digest {digest}, the coordinator's {coordinator})"
+    )]
+    NotIntact { digest: String, coordinator: String },
+    #[error("{0}")]
+    Study(rosa_core::study::StudyError),
 }
 
 /// What a worker tells about itself as it goes (for its log).
@@ -130,7 +143,7 @@ pub async fn serve(
                         wall_s: started.elapsed().as_secs_f64(),
                         outcome,
                     }),
-                    Ok((Err(reason), job)) => Err((Some(job.job), reason)),
+                    Ok((Err(reason), job)) => Err((Some(job.job), reason.to_string())),
                     Err(e) => Err(e),
                 }
             }

@@ -8,7 +8,7 @@ use serde::Serialize;
 use super::aircraft_db::AircraftDb;
 use super::tracker::Tracker;
 use super::{FeedFormat, synthetic};
-use crate::adapters::AdapterSettings;
+use crate::adapters::{AdapterSettings, SetupError};
 use rosa_core::airport::Airport;
 
 #[derive(Debug, Clone, Serialize)]
@@ -35,14 +35,14 @@ pub fn capture(
     hours: f64,
     per_hour: [f64; 3],
     seed: u64,
-) -> Result<(Vec<String>, usize), String> {
+) -> Result<(Vec<String>, usize), SetupError> {
     let geo = airport
         .surveillance
         .as_ref()
-        .ok_or("the airport has no [surveillance] section")?;
+        .ok_or_else(|| SetupError::NoSurveillance(airport.source.display().to_string()))?;
     let scenario = airport
         .scenario(scenario)
-        .ok_or("horizon.scenario names no scenario")?;
+        .ok_or(SetupError::UnknownScenario(scenario))?;
     let start_ms = 1_797_267_000_000; // 2026-12-14T16:50:00Z
     let flights = synthetic::busy_traffic(
         geo,
@@ -63,7 +63,7 @@ pub fn run(
     lines: &[String],
     aircraft: usize,
     rounds: usize,
-) -> Result<AdapterBench, String> {
+) -> Result<AdapterBench, SetupError> {
     let mut parse_s = f64::INFINITY;
     let mut track_s = f64::INFINITY;
     let mut stats = None;

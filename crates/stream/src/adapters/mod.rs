@@ -56,6 +56,19 @@ impl LineError {
     }
 }
 
+/// An airport or scenario the adapters cannot track flights for.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SetupError {
+    #[error(
+        "{0}: no [surveillance] section; the adapters need the airport's reference point and runway thresholds"
+    )]
+    NoSurveillance(String),
+    #[error("horizon.scenario = {0}: no such scenario")]
+    UnknownScenario(u32),
+    #[error("runway end {0} has no threshold in [surveillance.thresholds]")]
+    NoThreshold(String),
+}
+
 /// The feed formats.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]

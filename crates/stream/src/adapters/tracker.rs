@@ -23,7 +23,7 @@ use serde::Serialize;
 
 use super::aircraft_db::AircraftDb;
 use super::{AdapterConfig, DepartureTrigger, Observation};
-use crate::adapters::AdapterSettings;
+use crate::adapters::{AdapterSettings, SetupError};
 use crate::horizon::HorizonConfig;
 use rosa_bus::messages::{FlightAnnouncement, FlightCancellation, FlightUpdate, Header};
 use rosa_core::airport::surveillance::{
@@ -140,26 +140,20 @@ impl Tracker {
         airport: &Airport,
         db: AircraftDb,
         source: &str,
-    ) -> Result<Tracker, String> {
-        let geo = airport.surveillance.clone().ok_or_else(|| {
-            format!(
-                "{}: no [surveillance] section; the adapters need the airport's reference point \
-                 and runway thresholds",
-                airport.source.display()
-            )
-        })?;
-        let scenario = airport.scenario(config.horizon.scenario).ok_or_else(|| {
-            format!(
-                "horizon.scenario = {}: no such scenario",
-                config.horizon.scenario
-            )
-        })?;
-        let ends = |ids: &[String]| -> Result<Vec<RunwayEndGeo>, String> {
+    ) -> Result<Tracker, SetupError> {
+        let geo = airport
+            .surveillance
+            .clone()
+            .ok_or_else(|| SetupError::NoSurveillance(airport.source.display().to_string()))?;
+        let scenario = airport
+            .scenario(config.horizon.scenario)
+            .ok_or(SetupError::UnknownScenario(config.horizon.scenario))?;
+        let ends = |ids: &[String]| -> Result<Vec<RunwayEndGeo>, SetupError> {
             ids.iter()
                 .map(|id| {
-                    geo.end(id).cloned().ok_or_else(|| {
-                        format!("runway end {id} has no threshold in [surveillance.thresholds]")
-                    })
+                    geo.end(id)
+                        .cloned()
+                        .ok_or_else(|| SetupError::NoThreshold(id.clone()))
                 })
                 .collect()
         };
