@@ -8,7 +8,7 @@ use std::collections::{BTreeMap, BTreeSet};
 use std::io::Write;
 use std::path::Path;
 
-use common::{free_port, json, refused, rosa, spawn, stderr};
+use common::{Node, free_port, json, refused, rosa, stderr};
 use rosa_bus::decode;
 use rosa_bus::messages::{
     FeedBatch, FlightAnnouncement, FlightCancellation, FlightUpdate, OperationKind,
@@ -538,7 +538,7 @@ fn the_adapter_runs_as_its_own_process() {
     let dir = tempfile::tempdir().unwrap();
     let rec = dir.path().join("nodes.mcap");
     let endpoint = format!("tcp/127.0.0.1:{}", free_port());
-    let recorder = spawn(&[
+    let recorder = Node::start(&[
         "node",
         "recorder",
         "--listen",
@@ -547,10 +547,10 @@ fn the_adapter_runs_as_its_own_process() {
         rec.to_str().unwrap(),
         "--stop-after-last",
     ]);
-    std::thread::sleep(std::time::Duration::from_millis(500));
-    let mut optimizer = spawn(&["node", "optimizer", "--connect", &endpoint]);
-    let mut horizon = spawn(&["node", "horizon", "--connect", &endpoint]);
-    let adapter = spawn(&[
+    recorder.wait_for_stderr("recording ", std::time::Duration::from_secs(60));
+    let optimizer = Node::start(&["node", "optimizer", "--connect", &endpoint]);
+    let horizon = Node::start(&["node", "horizon", "--connect", &endpoint]);
+    let adapter = Node::start(&[
         "node",
         "adapter-sbs",
         "--file",
@@ -562,7 +562,7 @@ fn the_adapter_runs_as_its_own_process() {
         "--bus-connect",
         &endpoint,
     ]);
-    let out = adapter.wait_with_output().unwrap();
+    let out = adapter.wait_with_output();
     assert!(
         out.status.success(),
         "{}",
@@ -570,16 +570,14 @@ fn the_adapter_runs_as_its_own_process() {
     );
     let stats: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(stats["tracker"]["arrivals_announced"], 4);
-    let rec_out = recorder.wait_with_output().unwrap();
+    let rec_out = recorder.wait_with_output();
     assert!(
         rec_out.status.success(),
         "{}",
         String::from_utf8_lossy(&rec_out.stderr)
     );
-    let _ = optimizer.kill();
-    let _ = horizon.kill();
-    let _ = optimizer.wait();
-    let _ = horizon.wait();
+    // The optimizer and horizon manager serve until killed: dropping them does it.
+    drop((optimizer, horizon));
     let (_, one_process) = run_feed("--sbs", SCENE_SBS, &SCENE_ARGS);
     assert_eq!(decisions(&recorded(&rec)), decisions(&one_process));
 }

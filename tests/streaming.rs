@@ -518,7 +518,7 @@ fn the_nodes_as_separate_processes_give_the_same_recording() {
     let port = free_port();
     let hub = format!("tcp/127.0.0.1:{port}");
     let record = path(&dir, "distributed.mcap");
-    let recorder = spawn(&[
+    let recorder = Node::start(&[
         "node",
         "recorder",
         "--listen",
@@ -527,9 +527,11 @@ fn the_nodes_as_separate_processes_give_the_same_recording() {
         &record,
         "--stop-after-last",
     ]);
-    std::thread::sleep(std::time::Duration::from_millis(500));
+    // The recorder subscribes before it says so; the replay then waits for the horizon
+    // manager and optimizer itself (`--wait-for-subscribers`).
+    recorder.wait_for_stderr("recording ", std::time::Duration::from_secs(60));
     let budget = ["--budget-evals", "300"];
-    let optimizer = spawn(&[
+    let optimizer = Node::start(&[
         "node",
         "optimizer",
         "--connect",
@@ -537,7 +539,7 @@ fn the_nodes_as_separate_processes_give_the_same_recording() {
         "--listen",
         "tcp/127.0.0.1:0",
     ]);
-    let horizon = spawn(
+    let horizon = Node::start(
         &[
             &[
                 "node",
@@ -551,8 +553,7 @@ fn the_nodes_as_separate_processes_give_the_same_recording() {
         ]
         .concat(),
     );
-    std::thread::sleep(std::time::Duration::from_millis(500));
-    let replay = spawn(&[
+    let replay = Node::start(&[
         "node",
         "replay",
         "--connect",
@@ -571,7 +572,7 @@ fn the_nodes_as_separate_processes_give_the_same_recording() {
         ("optimizer", optimizer),
         ("recorder", recorder),
     ] {
-        let out = child.wait_with_output().unwrap();
+        let out = child.wait_with_output();
         assert!(
             out.status.success(),
             "{name}: {}",

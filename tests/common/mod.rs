@@ -66,3 +66,90 @@ pub fn refused(args: &[&str]) -> String {
     assert_eq!(o.status.code(), Some(2), "{args:?} was not refused: {said}");
     said
 }
+
+/// A node started from the binary, killed and reaped when dropped (so a failing assertion
+/// leaves no process behind), whose output is read as it comes so that a test can wait for
+/// what the node says instead of sleeping.
+pub struct Node {
+    child: Option<std::process::Child>,
+    stdout: Option<std::thread::JoinHandle<Vec<u8>>>,
+    stderr: std::sync::Arc<(std::sync::Mutex<(String, bool)>, std::sync::Condvar)>,
+}
+
+impl Node {
+    pub fn start(args: &[&str]) -> Node {
+        use std::io::{BufRead, Read};
+        let mut child = spawn(args);
+        let mut out = child.stdout.take().expect("piped stdout");
+        let stdout = std::thread::spawn(move || {
+            let mut bytes = Vec::new();
+            let _ = out.read_to_end(&mut bytes);
+            bytes
+        });
+        let err = child.stderr.take().expect("piped stderr");
+        let stderr = std::sync::Arc::new((
+            std::sync::Mutex::new((String::new(), false)),
+            std::sync::Condvar::new(),
+        ));
+        let shared = stderr.clone();
+        std::thread::spawn(move || {
+            for line in std::io::BufReader::new(err).lines().map_while(Result::ok) {
+                let (text, cv) = &*shared;
+                let mut t = text.lock().unwrap();
+                t.0.push_str(&line);
+                t.0.push('\n');
+                cv.notify_all();
+            }
+            let (text, cv) = &*shared;
+            text.lock().unwrap().1 = true;
+            cv.notify_all();
+        });
+        Node {
+            child: Some(child),
+            stdout: Some(stdout),
+            stderr,
+        }
+    }
+
+    /// Waits until the node has written `needle` on stderr; panics with what it wrote if it
+    /// ends or `timeout` passes first.
+    pub fn wait_for_stderr(&self, needle: &str, timeout: std::time::Duration) {
+        let (text, cv) = &*self.stderr;
+        let deadline = std::time::Instant::now() + timeout;
+        let mut t = text.lock().unwrap();
+        while !t.0.contains(needle) {
+            let now = std::time::Instant::now();
+            assert!(
+                !t.1 && now < deadline,
+                "the node did not say \"{needle}\"; it said: {}",
+                t.0
+            );
+            t = cv.wait_timeout(t, deadline - now).unwrap().0;
+        }
+    }
+
+    /// Waits for the node to end by itself; its exit status and everything it wrote.
+    pub fn wait_with_output(mut self) -> Output {
+        let status = self.child.take().unwrap().wait().expect("the node ends");
+        let stdout = self.stdout.take().unwrap().join().unwrap();
+        let (text, cv) = &*self.stderr;
+        let mut t = text.lock().unwrap();
+        while !t.1 {
+            t = cv.wait(t).unwrap();
+        }
+        Output {
+            status,
+            stdout,
+            stderr: t.0.clone().into_bytes(),
+        }
+    }
+}
+
+impl Drop for Node {
+    fn drop(&mut self) {
+        if let Some(mut child) = self.child.take() {
+            let _ = child.kill();
+            let _ = child.wait();
+        }
+    }
+}
