@@ -42,8 +42,10 @@ pub struct DayConfig {
     /// Apply US daylight saving (second Sunday of March to first Sunday of November).
     pub us_daylight_saving: bool,
     /// The day's time zone (IANA name, e.g. "America/New_York"); when given, the two keys
-    /// above are not used (they remain for configurations recorded before it).
-    #[serde(skip_serializing_if = "Option::is_none")]
+    /// above are not used (they remain for configurations recorded before it). Absent from
+    /// a file = absent (not the default's zone), so an older recording's configuration
+    /// rebuilds to its digest.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub time_zone: Option<String>,
     /// Arrivals are announced this long before their target (an extended arrival-manager
     /// horizon); absent = when they enter the terminal area.
@@ -437,6 +439,21 @@ mod tests {
             ..DayConfig::default()
         };
         assert!(unknown.zone().is_err());
+    }
+
+    #[test]
+    fn a_day_section_written_before_time_zone_keeps_its_rule_and_its_digest() {
+        // What recordings made before `time_zone` existed hold: no such key.
+        let older: DayConfig = toml::from_str("utc_offset_minutes = -300").unwrap();
+        assert_eq!(older.time_zone, None);
+        assert!(!serde_json::to_string(&older).unwrap().contains("time_zone"));
+        let shipped = DayConfig::default();
+        assert_eq!(shipped.time_zone.as_deref(), Some("America/New_York"));
+        assert!(
+            serde_json::to_string(&shipped)
+                .unwrap()
+                .contains("time_zone")
+        );
     }
 
     #[test]
