@@ -279,7 +279,7 @@ with open(sys.argv[1], "rb") as f:
     for schema, channel, message in reader.iter_messages():
         counts[channel.topic] = counts.get(channel.topic, 0) + 1
         assert channel.message_encoding == "bincode"
-        assert schema is None or schema.name.startswith("rosa_bus::messages::")
+        assert schema is None or schema.name.startswith("rosa::bus::messages::")
     stats = {summary.channels[c].topic: n for c, n in summary.statistics.channel_message_counts.items()}
     meta = [m for m in reader.iter_metadata()]
     print(json.dumps({"counts": counts, "stats": stats, "meta": [m.name for m in meta]}))

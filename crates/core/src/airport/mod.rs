@@ -323,27 +323,14 @@ impl Checker<'_> {
     }
 }
 
-impl Airport {
-    /// Reads and validates an airport file.
-    pub fn load(path: &Path) -> Result<Airport, ConfigError> {
-        let file = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|source| ConfigError::Io {
-            file: file.clone(),
-            source,
-        })?;
-        let mut airport = Airport::from_toml(&text, &file)?;
-        airport.source = path.to_path_buf();
-        Ok(airport)
-    }
+/// Per-class final-approach speeds (arrival, departure), transit speeds per segment and
+/// class, segment lengths.
+type Speeds = ([Vec<f64>; 2], Vec<Vec<f64>>, Vec<f64>);
 
-    /// Validates airport TOML text; `file` names it in errors.
-    pub fn from_toml(text: &str, file: &str) -> Result<Airport, ConfigError> {
-        let raw: RawAirport = toml::from_str(text).map_err(|e| ConfigError::Parse {
-            file: file.to_owned(),
-            message: e.to_string().trim_end().to_owned(),
-        })?;
-        let c = Checker { file };
-
+/// The sections of an airport file, each checked on its own (`Airport::from_toml`).
+impl Checker<'_> {
+    fn wake_classes(&self, raw: &RawAirport) -> Result<(ClassSet, WakeClass), ConfigError> {
+        let c = self;
         let classes = ClassSet::new(raw.wake.classes.clone())
             .or_else(|e| c.fail("wake.classes", e.to_string()))?;
         if !raw.wake.descriptions.is_empty() && raw.wake.descriptions.len() != classes.len() {
@@ -361,20 +348,24 @@ impl Airport {
                 );
             }
         };
+        Ok((classes, default_class))
+    }
 
+    fn same_runway(&self, raw: &RawAirport, classes: &ClassSet) -> Result<WakeTables, ConfigError> {
+        let c = self;
         let s = &raw.separation.same_runway;
         let key = |pair: &str| format!("separation.same_runway.{pair}");
-        let aa = c.class_table(&key("arrival_arrival"), &s.arrival_arrival, &classes)?;
-        let ad = c.class_table(&key("arrival_departure"), &s.arrival_departure, &classes)?;
-        let da = c.class_table(&key("departure_arrival"), &s.departure_arrival, &classes)?;
-        let dd = c.class_table(
-            &key("departure_departure"),
-            &s.departure_departure,
-            &classes,
-        )?;
+        let aa = c.class_table(&key("arrival_arrival"), &s.arrival_arrival, classes)?;
+        let ad = c.class_table(&key("arrival_departure"), &s.arrival_departure, classes)?;
+        let da = c.class_table(&key("departure_arrival"), &s.departure_arrival, classes)?;
+        let dd = c.class_table(&key("departure_departure"), &s.departure_departure, classes)?;
         let same_runway = WakeTables::new(classes.len(), [[aa, ad], [da, dd]])
             .or_else(|e| c.fail("separation.same_runway", e.to_string()))?;
+        Ok(same_runway)
+    }
 
+    fn parallel_bands(&self, raw: &RawAirport) -> Result<Vec<ParallelBand>, ConfigError> {
+        let c = self;
         let mut parallel_bands = Vec::new();
         for (i, band) in raw.separation.parallel.iter().enumerate() {
             let key = |k: &str| format!("separation.parallel[{i}].{k}");
@@ -419,7 +410,11 @@ impl Airport {
                 rule,
             });
         }
+        Ok(parallel_bands)
+    }
 
+    fn rot(&self, raw: &RawAirport, classes: &ClassSet) -> Result<Vec<RotParams>, ConfigError> {
+        let c = self;
         if let Some(unknown) = raw.rot.keys().find(|k| classes.lookup(k).is_none()) {
             return c.fail(
                 format!("rot.{unknown}"),
@@ -439,19 +434,23 @@ impl Airport {
                 beta_beta: c.positive(&key("beta_beta"), r.beta_beta)?,
             });
         }
+        Ok(rot)
+    }
 
+    fn speeds(&self, raw: &RawAirport, classes: &ClassSet) -> Result<Speeds, ConfigError> {
+        let c = self;
         let fa = &raw.speeds.final_approach_kts;
         let final_approach_kts = [
             c.per_class(
                 "speeds.final_approach_kts.arrival",
                 &fa.arrival,
-                &classes,
+                classes,
                 Checker::positive,
             )?,
             c.per_class(
                 "speeds.final_approach_kts.departure",
                 &fa.departure,
-                &classes,
+                classes,
                 Checker::positive,
             )?,
         ];
@@ -469,20 +468,18 @@ impl Airport {
             let Some(speeds) = raw.speeds.transit_kts.get(segment.key()) else {
                 return c.fail(key, "a speed per class for this segment");
             };
-            transit_kts.push(c.per_class(&key, speeds, &classes, Checker::positive)?);
+            transit_kts.push(c.per_class(&key, speeds, classes, Checker::positive)?);
             let key = format!("geometry.segment_nm.{}", segment.key());
             let Some(length) = raw.geometry.segment_nm.get(segment.key()) else {
                 return c.fail(key, "the segment length in NM");
             };
             segment_nm.push(c.non_negative(&key, *length)?);
         }
-        let dep = &raw.geometry.departure;
-        let holding_to_roll_nm = c.non_negative(
-            "geometry.departure.holding_to_roll_nm",
-            dep.holding_to_roll_nm,
-        )?;
-        let taxi_speed_kts = c.positive("geometry.departure.taxi_speed_kts", dep.taxi_speed_kts)?;
+        Ok((final_approach_kts, transit_kts, segment_nm))
+    }
 
+    fn runways(&self, raw: &RawAirport) -> Result<Vec<PhysicalRunway>, ConfigError> {
+        let c = self;
         let mut runways: Vec<PhysicalRunway> = Vec::new();
         let mut end_names: BTreeMap<String, usize> = BTreeMap::new();
         for (i, r) in raw.runway.iter().enumerate() {
@@ -520,7 +517,16 @@ impl Airport {
                 ends,
             });
         }
+        Ok(runways)
+    }
 
+    fn relations(
+        &self,
+        raw: &RawAirport,
+        runways: &[PhysicalRunway],
+        parallel_bands: &[ParallelBand],
+    ) -> Result<BTreeMap<(usize, usize), RunwayRelation>, ConfigError> {
+        let c = self;
         let mut relations = BTreeMap::new();
         for (i, pair) in raw.runway_pair.iter().enumerate() {
             let key = |k: &str| format!("runway_pair[{i}].{k}");
@@ -588,7 +594,16 @@ impl Airport {
                 "spacing bands for the parallel runway pairs",
             );
         }
+        Ok(relations)
+    }
 
+    fn scenarios(
+        &self,
+        raw: &RawAirport,
+        runways: &[PhysicalRunway],
+        classes: &ClassSet,
+    ) -> Result<Vec<Scenario>, ConfigError> {
+        let c = self;
         let mut scenarios: Vec<Scenario> = Vec::new();
         for (i, s) in raw.scenario.iter().enumerate() {
             let key = |k: &str| format!("scenario[{i}] (id {}).{k}", s.id);
@@ -649,7 +664,7 @@ impl Airport {
             let mix = c.per_class(
                 &key("fleet_mix_percent"),
                 &s.fleet_mix_percent,
-                &classes,
+                classes,
                 Checker::non_negative,
             )?;
             let total: f64 = mix.iter().sum();
@@ -670,7 +685,11 @@ impl Airport {
                 fleet_mix: mix.iter().map(|p| p / total).collect(),
             });
         }
+        Ok(scenarios)
+    }
 
+    fn uncertainty(&self, raw: &RawAirport) -> Result<Uncertainty, ConfigError> {
+        let c = self;
         let perturbation =
             |key: &str, p: &raw::RawPerturbation| -> Result<Perturbation, ConfigError> {
                 if !p.mean_s.is_finite() {
@@ -717,7 +736,47 @@ impl Airport {
             max_hold_s: c.positive("holding.max_hold_s", raw.holding.max_hold_s)?,
             due_is_hard: raw.holding.due_is_hard,
         };
+        Ok(uncertainty)
+    }
+}
 
+impl Airport {
+    /// Reads and validates an airport file.
+    pub fn load(path: &Path) -> Result<Airport, ConfigError> {
+        let file = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|source| ConfigError::Io {
+            file: file.clone(),
+            source,
+        })?;
+        let mut airport = Airport::from_toml(&text, &file)?;
+        airport.source = path.to_path_buf();
+        Ok(airport)
+    }
+
+    /// Reads and validates an airport file's text; `file` names it in errors. Each section
+    /// is checked by its own `Checker` method, in file order.
+    pub fn from_toml(text: &str, file: &str) -> Result<Airport, ConfigError> {
+        let raw: RawAirport = toml::from_str(text).map_err(|e| ConfigError::Parse {
+            file: file.to_owned(),
+            message: e.to_string().trim_end().to_owned(),
+        })?;
+        let c = Checker { file };
+        let (classes, default_class) = c.wake_classes(&raw)?;
+        let same_runway = c.same_runway(&raw, &classes)?;
+        let parallel_bands = c.parallel_bands(&raw)?;
+        let rot = c.rot(&raw, &classes)?;
+        let (final_approach_kts, transit_kts, segment_nm) = c.speeds(&raw, &classes)?;
+        let dep = &raw.geometry.departure;
+        let holding_to_roll_nm = c.non_negative(
+            "geometry.departure.holding_to_roll_nm",
+            dep.holding_to_roll_nm,
+        )?;
+        let taxi_speed_kts = c.positive("geometry.departure.taxi_speed_kts", dep.taxi_speed_kts)?;
+
+        let runways = c.runways(&raw)?;
+        let relations = c.relations(&raw, &runways, &parallel_bands)?;
+        let scenarios = c.scenarios(&raw, &runways, &classes)?;
+        let uncertainty = c.uncertainty(&raw)?;
         let type_classes = surveillance::type_classes(&c, &raw.wake, &classes)?;
         let surveillance = match &raw.surveillance {
             Some(s) => Some(surveillance::validate(&c, s, &runways)?),
