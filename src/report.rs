@@ -9,33 +9,80 @@ use rosa_core::io::schedule_file::records;
 use rosa_core::model::Instance;
 use rosa_core::solve::Outcome;
 
-/// `rosa optimize --json`.
-pub fn outcome_json(instance: &Instance, outcome: &Outcome, seed: u64) -> Value {
-    let mut value = json!({
-        "instance": instance.name,
-        "method": outcome.method.name(),
-        "objective": outcome.objective.name(),
-        "seed": seed,
-        "flights": instance.flights.len(),
-        "runways": instance.runways.iter().map(|r| r.id.clone()).collect::<Vec<_>>(),
-        "feasible": outcome.feasible(),
-        "objectives": outcome.objectives,
-        "slots": records(instance, &outcome.timetable.schedule),
-        "late": outcome.timetable.late.iter().map(|l| l.describe(instance)).collect::<Vec<_>>(),
-        "violations": outcome.violations.iter().map(ToString::to_string).collect::<Vec<_>>(),
-        "elapsed_ms": outcome.elapsed_ms,
-    });
-    if let Some(search) = &outcome.search {
-        value["pareto"] = json!(search.pareto);
-        value["evaluations"] = json!(search.evaluations);
-        value["candidates"] = json!(search.candidates);
-        value["sim_replications"] = json!(search.sim_replications);
-        value["rebuilds"] = json!(search.rebuilds);
-        value["budget"] = json!(search.budget);
-        value["reproducible"] = json!(search.budget.reproducible());
-        value["fell_back_to_greedy"] = json!(search.fell_back);
+/// `rosa optimize --json` (and `--out`, the schedule file `rosa check` reads). Printed with
+/// its keys in alphabetical order at every level, as it always was; the search's fields are
+/// present for the searching methods only.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct OptimizeReport {
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub budget: Option<rosa_core::optimizer::SearchBudget>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub candidates: Option<u64>,
+    pub elapsed_ms: f64,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub evaluations: Option<u64>,
+    pub feasible: bool,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub fell_back_to_greedy: Option<bool>,
+    pub flights: usize,
+    pub instance: String,
+    /// Each flight the timetable could not keep within its limits, described.
+    pub late: Vec<String>,
+    pub method: &'static str,
+    pub objective: &'static str,
+    pub objectives: rosa_core::objectives::Objectives,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub pareto: Option<Vec<rosa_core::optimizer::ParetoPoint>>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub rebuilds: Option<u64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub reproducible: Option<bool>,
+    pub runways: Vec<String>,
+    pub seed: u64,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub sim_replications: Option<u64>,
+    pub slots: Vec<rosa_core::io::schedule_file::SlotRecord>,
+    /// What the independent checker found (empty: the schedule passed).
+    pub violations: Vec<String>,
+}
+
+impl OptimizeReport {
+    pub fn new(instance: &Instance, outcome: &Outcome, seed: u64) -> OptimizeReport {
+        let search = outcome.search.as_ref();
+        OptimizeReport {
+            budget: search.map(|s| s.budget),
+            candidates: search.map(|s| s.candidates),
+            elapsed_ms: outcome.elapsed_ms,
+            evaluations: search.map(|s| s.evaluations),
+            feasible: outcome.feasible(),
+            fell_back_to_greedy: search.map(|s| s.fell_back),
+            flights: instance.flights.len(),
+            instance: instance.name.clone(),
+            late: outcome
+                .timetable
+                .late
+                .iter()
+                .map(|l| l.describe(instance))
+                .collect(),
+            method: outcome.method.name(),
+            objective: outcome.objective.name(),
+            objectives: outcome.objectives,
+            pareto: search.map(|s| s.pareto.clone()),
+            rebuilds: search.map(|s| s.rebuilds),
+            reproducible: search.map(|s| s.budget.reproducible()),
+            runways: instance.runways.iter().map(|r| r.id.clone()).collect(),
+            seed,
+            sim_replications: search.map(|s| s.sim_replications),
+            slots: records(instance, &outcome.timetable.schedule),
+            violations: outcome.violations.iter().map(ToString::to_string).collect(),
+        }
     }
-    value
+
+    /// As printed: keys sorted at every level (nested types keep their own field order
+    /// otherwise).
+    pub fn to_json(&self) -> Value {
+        serde_json::to_value(self).expect("the report serialises")
+    }
 }
 
 /// `rosa optimize` without `--json`.
@@ -233,51 +280,130 @@ pub fn airland_table(rows: &[AirlandRow]) -> String {
     out
 }
 
-/// `rosa simulate --json`.
-pub fn evaluation_json(
-    instance: &Instance,
-    source: &str,
-    airport: &str,
-    evaluation: &rosa_core::sim::Evaluation,
-    deterministic: bool,
-    threads: usize,
-) -> Value {
-    let metrics: serde_json::Map<String, Value> = evaluation
-        .summaries
-        .iter()
-        .map(|(name, s)| {
-            (
-                name.to_string(),
-                json!({ "mean": s.mean, "sd": s.sd, "ci95": s.ci95, "min": s.min, "max": s.max }),
-            )
-        })
-        .collect();
-    json!({
-        "instance": instance.name,
-        "schedule": source,
-        "airport": airport,
-        "flights": instance.flights.len(),
-        "reps": evaluation.replications,
-        "seed": evaluation.seed,
-        "antithetic": evaluation.antithetic,
-        "deterministic": deterministic,
-        "threads": threads,
-        "metrics": metrics,
-        "events_per_rep": evaluation.events_per_replication,
-        "elapsed_ms": evaluation.elapsed_ms,
-        "flights_detail": instance.flights.iter().enumerate().map(|(i, f)| json!({
-            "flight": f.id,
-            "operation": f.operation.name(),
-            "target_s": f.target_s,
-            "mean_start_s": evaluation.mean_start_s[i],
-            "mean_delay_s": evaluation.mean_delay_s[i],
-        })).collect::<Vec<_>>(),
-        "utilisation_5min": {
-            "origin_s": evaluation.utilisation_origin_s,
-            "bin_s": rosa_core::sim::runner::UTILISATION_BIN_S,
-            "runways": instance.runways.iter().zip(&evaluation.utilisation).map(|(r, bins)| json!({ "runway": r.id, "occupied_fraction": bins })).collect::<Vec<_>>(),
-        },
-    })
+/// `rosa simulate --json`: the schedule's replications summarised. Printed with its keys in
+/// alphabetical order at every level, as it always was.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct SimulateReport {
+    pub instance: String,
+    /// The schedule file, or the method whose schedule was simulated.
+    pub schedule: String,
+    pub airport: String,
+    pub flights: usize,
+    pub reps: u64,
+    pub seed: u64,
+    pub antithetic: bool,
+    pub deterministic: bool,
+    pub threads: usize,
+    /// Per metric (makespan_s, mean_delay_s, …) over the replications.
+    pub metrics: std::collections::BTreeMap<String, MetricSummary>,
+    pub events_per_rep: f64,
+    pub elapsed_ms: f64,
+    pub flights_detail: Vec<FlightDetail>,
+    pub utilisation_5min: Utilisation,
+}
+
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct MetricSummary {
+    pub mean: f64,
+    pub sd: f64,
+    pub ci95: f64,
+    pub min: f64,
+    pub max: f64,
+}
+
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct FlightDetail {
+    pub flight: String,
+    pub operation: &'static str,
+    pub target_s: f64,
+    pub mean_start_s: f64,
+    pub mean_delay_s: f64,
+}
+
+/// The fraction of each bin (`bin_s` from `origin_s`) each runway is occupied.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct Utilisation {
+    pub origin_s: f64,
+    pub bin_s: f64,
+    pub runways: Vec<RunwayUtilisation>,
+}
+
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct RunwayUtilisation {
+    pub runway: String,
+    pub occupied_fraction: Vec<f64>,
+}
+
+impl SimulateReport {
+    pub fn new(
+        instance: &Instance,
+        source: &str,
+        airport: &str,
+        evaluation: &rosa_core::sim::Evaluation,
+        deterministic: bool,
+        threads: usize,
+    ) -> SimulateReport {
+        let metrics = evaluation
+            .summaries
+            .iter()
+            .map(|(name, s)| {
+                let summary = MetricSummary {
+                    mean: s.mean,
+                    sd: s.sd,
+                    ci95: s.ci95,
+                    min: s.min,
+                    max: s.max,
+                };
+                (name.to_string(), summary)
+            })
+            .collect();
+        let flights_detail = instance
+            .flights
+            .iter()
+            .enumerate()
+            .map(|(i, f)| FlightDetail {
+                flight: f.id.clone(),
+                operation: f.operation.name(),
+                target_s: f.target_s,
+                mean_start_s: evaluation.mean_start_s[i],
+                mean_delay_s: evaluation.mean_delay_s[i],
+            })
+            .collect();
+        let runways = instance
+            .runways
+            .iter()
+            .zip(&evaluation.utilisation)
+            .map(|(r, bins)| RunwayUtilisation {
+                runway: r.id.clone(),
+                occupied_fraction: bins.clone(),
+            })
+            .collect();
+        SimulateReport {
+            instance: instance.name.clone(),
+            schedule: source.to_owned(),
+            airport: airport.to_owned(),
+            flights: instance.flights.len(),
+            reps: evaluation.replications,
+            seed: evaluation.seed,
+            antithetic: evaluation.antithetic,
+            deterministic,
+            threads,
+            metrics,
+            events_per_rep: evaluation.events_per_replication,
+            elapsed_ms: evaluation.elapsed_ms,
+            flights_detail,
+            utilisation_5min: Utilisation {
+                origin_s: evaluation.utilisation_origin_s,
+                bin_s: rosa_core::sim::runner::UTILISATION_BIN_S,
+                runways,
+            },
+        }
+    }
+
+    /// As printed: keys sorted at every level.
+    pub fn to_json(&self) -> Value {
+        serde_json::to_value(self).expect("the report serialises")
+    }
 }
 
 /// `rosa simulate` without `--json`.

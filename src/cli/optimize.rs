@@ -59,7 +59,7 @@ pub fn run(args: OptimizeArgs, config: &RosaConfig) -> anyhow::Result<ExitCode> 
     };
     let request = request_for(method, objective, args.seed, args.budget, laws, config)?;
     let outcome = solve(&instance, &request, config)?;
-    let json = report::outcome_json(&instance, &outcome, args.seed);
+    let json = report::OptimizeReport::new(&instance, &outcome, args.seed).to_json();
     if let Some(path) = &args.out {
         std::fs::write(path, serde_json::to_string_pretty(&json)? + "\n")
             .with_context(|| format!("writing {}", path.display()))?;

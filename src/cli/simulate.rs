@@ -109,14 +109,15 @@ pub fn run(args: SimulateArgs, config: &RosaConfig) -> anyhow::Result<ExitCode> 
     let evaluation = pool.install(|| evaluate(&simulator, seed, antithetic, reps));
     let threads = pool.current_num_threads();
     if args.json {
-        let value = report::evaluation_json(
+        let value = report::SimulateReport::new(
             &instance,
             &source,
             &airport_name,
             &evaluation,
             args.deterministic,
             threads,
-        );
+        )
+        .to_json();
         println!("{}", serde_json::to_string_pretty(&value)?);
     } else {
         print!(
