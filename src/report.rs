@@ -9,6 +9,12 @@ use rosa_core::io::schedule_file::records;
 use rosa_core::model::Instance;
 use rosa_core::solve::Outcome;
 
+/// A report as JSON with its keys sorted at every level (serde_json's map orders them), the
+/// shape the hand-built outputs always had.
+fn sorted_keys(report: &impl serde::Serialize) -> Value {
+    serde_json::to_value(report).expect("reports serialise")
+}
+
 /// `rosa optimize --json` (and `--out`, the schedule file `rosa check` reads). Printed with
 /// its keys in alphabetical order at every level, as it always was; the search's fields are
 /// present for the searching methods only.
@@ -81,7 +87,7 @@ impl OptimizeReport {
     /// As printed: keys sorted at every level (nested types keep their own field order
     /// otherwise).
     pub fn to_json(&self) -> Value {
-        serde_json::to_value(self).expect("the report serialises")
+        sorted_keys(self)
     }
 }
 
@@ -402,7 +408,7 @@ impl SimulateReport {
 
     /// As printed: keys sorted at every level.
     pub fn to_json(&self) -> Value {
-        serde_json::to_value(self).expect("the report serialises")
+        sorted_keys(self)
     }
 }
 

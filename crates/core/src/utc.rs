@@ -7,13 +7,15 @@ use jiff::Timestamp;
 use jiff::civil::{Date, DateTime};
 use jiff::tz::Offset;
 
+/// Epoch milliseconds from 0001-01-01T00:00:00Z to 9999-12-31T23:59:59.999Z: the times a
+/// feed, a report or an RFC 3339 text can carry.
+pub const WRITABLE_MS: std::ops::RangeInclusive<i64> = -62_135_596_800_000..=253_402_300_799_999;
+
 /// `2026-12-13T07:00:00Z` from epoch milliseconds (the second it falls in); a time beyond
 /// what a calendar can write (past year 9999) is written as the number it is.
 pub fn format_utc(ms: i64) -> String {
     match Timestamp::from_second(ms.div_euclid(1000)) {
-        Ok(t) if (1..=9999).contains(&t.to_zoned(jiff::tz::TimeZone::UTC).year()) => {
-            t.strftime("%Y-%m-%dT%H:%M:%SZ").to_string()
-        }
+        Ok(t) if WRITABLE_MS.contains(&ms) => t.strftime("%Y-%m-%dT%H:%M:%SZ").to_string(),
         _ => format!("{ms} ms after 1970-01-01T00:00:00Z"),
     }
 }

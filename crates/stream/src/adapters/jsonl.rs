@@ -105,9 +105,7 @@ fn rfc3339_ms(t: &str) -> Result<i64, LineError> {
         )
     };
     let time: jiff::Timestamp = t.trim().parse().map_err(|_| bad())?;
-    let year = time.to_zoned(jiff::tz::TimeZone::UTC).year();
-    if !(1..=9999).contains(&year) {
-        return Err(bad());
-    }
-    Ok(time.as_millisecond())
+    Some(time.as_millisecond())
+        .filter(|ms| rosa_core::utc::WRITABLE_MS.contains(ms))
+        .ok_or_else(bad)
 }
