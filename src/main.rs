@@ -66,8 +66,12 @@ fn main() -> ExitCode {
             eprintln!("rosa: error: {e}");
             ExitCode::from(2)
         }
+        Err(e) if cli::caused_by_io(e.as_ref()) => {
+            eprintln!("rosa: error: {}", cli::error_chain(&e));
+            ExitCode::from(1)
+        }
         Err(e) => {
-            eprintln!("rosa: internal error: {e:#}");
+            eprintln!("rosa: internal error: {}", cli::error_chain(&e));
             ExitCode::from(1)
         }
     }

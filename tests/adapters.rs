@@ -367,8 +367,9 @@ fn a_tcp_feed_that_drops_is_reconnected_and_nothing_is_lost() {
 
 #[test]
 fn adapter_errors_are_clear() {
-    let e = refused(&["node", "adapter-sbs", "--file", "tests/data/no-such.sbs"]);
-    assert!(e.contains("no-such.sbs: no such feed file"), "{e}");
+    let o = rosa(&["node", "adapter-sbs", "--file", "tests/data/no-such.sbs"]);
+    assert_eq!(o.status.code(), Some(1), "a missing file is an I/O failure");
+    assert!(stderr(&o).contains("no-such.sbs: no such feed file"));
     let e = refused(&[
         "run",
         "--sbs",

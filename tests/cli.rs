@@ -187,14 +187,19 @@ fn bad_input_exits_2_with_file_line_and_reason() {
     );
     assert!(stdout(&o).is_empty());
 
-    let e = refused(&[
-        "optimize",
-        "--instance",
-        "/no/such/file.txt",
-        "--method",
-        "fcfs",
-    ]);
-    assert!(e.contains("/no/such/file.txt"));
+    // A file that cannot be read is an I/O failure (exit 1), the file named.
+    for args in [
+        &["optimize", "--instance", "/no/such/file.txt", "--method", "fcfs"][..],
+        &["--config", "/no/such/rosa.toml", "info", "x.mcap"],
+        &["audit", "/no/such/day.mcap"],
+        &["check", "--instance", &airland(1), "--schedule", "/no/such/s.json"],
+    ] {
+        let o = rosa(args);
+        assert_eq!(o.status.code(), Some(1), "{args:?}");
+        let e = stderr(&o);
+        assert!(e.contains("/no/such/") && e.contains("No such file"), "{e}");
+        assert_eq!(e.matches("No such file").count(), 1, "the cause once: {e}");
+    }
 
     let e = refused(&[
         "optimize",

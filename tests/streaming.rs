@@ -508,8 +508,10 @@ fn a_truncated_replay_keeps_what_it_read_and_a_non_mcap_file_is_refused() {
     std::fs::write(&not_mcap, "{\"flights\": []}").unwrap();
     let e = refused(&["run", "--replay", &not_mcap, "--no-record"]);
     assert!(e.contains("not an MCAP file"), "{e}");
-    let e = refused(&["run", "--replay", "/nonexistent.mcap", "--no-record"]);
-    assert!(e.contains("no such replay file"));
+    // A file that is not there is an I/O failure (exit 1), not bad input.
+    let o = rosa(&["run", "--replay", "/nonexistent.mcap", "--no-record"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("/nonexistent.mcap: no such replay file"));
 }
 
 #[test]

@@ -21,7 +21,33 @@ pub fn write_report(
     dir: &Path,
 ) -> crate::plots::PlotResult<PathBuf> {
     std::fs::create_dir_all(dir)?;
-    let mut plots: Vec<(&str, PathBuf)> = Vec::new();
+    let plots = write_plots(report, contents, day, dir)?;
+    let mut html = summary_html(report);
+    html += &advice_html(&report.advice);
+    html += &checks_html(report);
+    html += "<h2>Plots</h2>\n";
+    for (title, path) in &plots {
+        let svg = std::fs::read_to_string(path)?;
+        html += &format!(
+            "<figure class=\"plot\"><figcaption>{}</figcaption>{svg}</figure>\n",
+            esc(title)
+        );
+    }
+    html += &windows_html(report);
+    let page = dir.join("index.html");
+    std::fs::write(&page, html)?;
+    Ok(page)
+}
+
+/// The SVG plots of the page, each with its caption: Pareto fronts, advice lead, and with
+/// KPIs and a joined day, delay and throughput over the day and the runway Gantt chart.
+fn write_plots(
+    report: &AuditReport,
+    contents: &Contents,
+    day: Option<&(Instance, Schedule)>,
+    dir: &Path,
+) -> crate::plots::PlotResult<Vec<(&'static str, PathBuf)>> {
+    let mut plots: Vec<(&'static str, PathBuf)> = Vec::new();
     // Pareto fronts per window (the search's sets).
     let fronts: Vec<crate::plots::Front> = contents
         .decisions
@@ -107,6 +133,11 @@ pub fn write_report(
         )?;
         plots.push(("Runway Gantt chart", path));
     }
+    Ok(plots)
+}
+
+/// The page's head and the recording's one-line summary.
+fn summary_html(report: &AuditReport) -> String {
     let mut html = String::from(
         "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>rosa audit</title>\n<style>body{font-family:sans-serif;margin:2em;max-width:1200px}table{border-collapse:collapse;margin:1em 0}td,th{border:1px solid #ccc;padding:2px 8px;text-align:right}th{background:#eee}.bad{color:#b00}figure{margin:1em 0}</style></head><body>\n",
     );
@@ -121,7 +152,11 @@ pub fn write_report(
         report.missed_deadlines,
         report.undecided_windows
     );
-    let a = &report.advice;
+    html
+}
+
+fn advice_html(a: &rosa_stream::advice::AdviceReport) -> String {
+    let mut html = String::new();
     let v = |x: Option<f64>| x.map_or("—".to_string(), |x| format!("{x:.0}"));
     html += &format!(
         "<h2>Advice in time</h2><p id=\"advice\">{} of {} judged slots planned before their recommendation ({} below the minimum lead) · lead p5 / p50 / p95 {} / {} / {} s · wait for first advice p50 / p95 / max {} / {} / {} s · {} revisions ({} over 1 min) · {} frozen slots changed · {} of {} announced flights never advised · {} late</p>\n",
@@ -148,6 +183,12 @@ pub fn write_report(
         }
         html += "</ul>\n";
     }
+    html
+}
+
+/// The separation check, the re-decisions and the day's simulated KPIs, where audited.
+fn checks_html(report: &AuditReport) -> String {
+    let mut html = String::new();
     if let Some(v) = report.separation_violations {
         let class = if v > 0 { " class=\"bad\"" } else { "" };
         html += &format!(
@@ -185,14 +226,11 @@ pub fn write_report(
         }
         html += "</table>\n";
     }
-    html += "<h2>Plots</h2>\n";
-    for (title, path) in &plots {
-        let svg = std::fs::read_to_string(path)?;
-        html += &format!(
-            "<figure class=\"plot\"><figcaption>{}</figcaption>{svg}</figure>\n",
-            esc(title)
-        );
-    }
+    html
+}
+
+fn windows_html(report: &AuditReport) -> String {
+    let mut html = String::new();
     html += "<h2>Windows</h2><table><tr><th>window</th><th>start (UTC)</th><th>flights</th><th>late</th><th>frozen</th><th>method</th><th>Pareto</th><th>evaluations</th><th>compute ms</th><th>deadline</th><th>due missed</th></tr>\n";
     for w in &report.windows {
         html += &format!(
@@ -215,7 +253,5 @@ pub fn write_report(
         );
     }
     html += "</table>\n</body></html>\n";
-    let page = dir.join("index.html");
-    std::fs::write(&page, html)?;
-    Ok(page)
+    html
 }

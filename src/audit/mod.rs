@@ -10,6 +10,7 @@ pub mod info;
 pub mod read;
 pub mod recover;
 
+use rayon::prelude::*;
 use std::collections::{BTreeMap, HashMap};
 
 use serde::Serialize;
@@ -350,131 +351,17 @@ pub fn audit(
     let c = contents(loaded);
     let decided: HashMap<i64, &RecommendedSchedule> =
         c.decisions.iter().map(|d| (d.window_index, d)).collect();
-    let windows: Vec<WindowAudit> = c
-        .windows
-        .iter()
-        .map(|w| {
-            let d = decided.get(&w.index);
-            WindowAudit {
-                index: w.index,
-                start_utc: rosa_core::utc::format_utc(w.start_ms),
-                flights: w.flights.len(),
-                late_announced: w.flights.iter().filter(|f| f.late).count(),
-                frozen: w.frozen.len(),
-                decided: d.is_some(),
-                method: d.map(|d| d.method.clone()),
-                pareto_points: d.map_or(0, |d| d.pareto.len()),
-                evaluations: d.map_or(0, |d| d.stats.evaluations),
-                compute_ms: d.map(|d| d.stats.compute_ms),
-                deadline_met: d.map(|d| d.stats.deadline_met),
-                fell_back: d.is_some_and(|d| d.stats.fell_back),
-                due_missed: d.map_or(0, |d| d.late_flights.len()),
-                reproducible: w.budget.evaluations.is_some() && w.budget.wall_ms.is_none(),
-                previous_decision_missing: w.previous_decision_missing,
-            }
-        })
-        .collect();
-    let mut findings = Vec::new();
-    if options.verify {
-        let by_index: HashMap<i64, &PlanningWindow> =
-            c.windows.iter().map(|w| (w.index, w)).collect();
-        for d in &c.decisions {
-            match by_index.get(&d.window_index) {
-                Some(w) => {
-                    findings.extend(verify_decision(w, d, airport).into_iter().map(|v| Finding {
-                        window: Some(d.window_index),
-                        violation: v,
-                    }))
-                }
-                None => findings.push(Finding {
-                    window: Some(d.window_index),
-                    violation: "a decision for a window the recording does not hold".into(),
-                }),
-            }
-        }
-        if let Some((instance, schedule)) = joined_day(&c, airport)? {
-            let late: Vec<&String> = c.decisions.iter().flat_map(|d| &d.late_flights).collect();
-            for v in check(&instance, &schedule) {
-                let explained = match &v {
-                    Violation::AfterDue { flight, .. } => late.contains(&flight),
-                    _ => false,
-                };
-                if !explained {
-                    findings.push(Finding {
-                        window: None,
-                        violation: v.to_string(),
-                    });
-                }
-            }
-        }
-    }
-    let redecided = options.redecide.then(|| {
-        let ctx = DecisionContext::new(config.clone(), airport.clone());
-        let mut r = Redecided {
-            config_digest_now: ctx.config_digest.clone(),
-            ..Redecided::default()
-        };
-        let mut digests: Vec<String> = c.windows.iter().map(|w| w.config_digest.clone()).collect();
-        digests.sort();
-        digests.dedup();
-        r.config_differs = digests.iter().any(|d| *d != r.config_digest_now);
-        r.config_digest_recorded = digests;
-        let recorded: Vec<(&PlanningWindow, &RecommendedSchedule)> = c
-            .windows
-            .iter()
-            .filter_map(|w| decided.get(&w.index).map(|d| (w, *d)))
-            .collect();
-        r.total = recorded.len();
-        let reproducible: Vec<(&PlanningWindow, &RecommendedSchedule)> = recorded
-            .into_iter()
-            .filter(|(w, _)| w.budget.evaluations.is_some() && w.budget.wall_ms.is_none())
-            .collect();
-        r.not_reproducible = r.total - reproducible.len();
-        // Each decision is a pure function of its window, so the windows are decided again
-        // in parallel; the verdicts are gathered in window order.
-        use rayon::prelude::*;
-        let same: Vec<(i64, bool)> = reproducible
-            .par_iter()
-            .map(|(w, recorded)| {
-                let same = decide(w, &ctx).is_ok_and(|again| {
-                    again.slots == recorded.slots
-                        && again.pareto == recorded.pareto
-                        && again.objectives == recorded.objectives
-                });
-                (w.index, same)
-            })
-            .collect();
-        for (index, same) in same {
-            if same {
-                r.identical += 1;
-            } else {
-                r.differing.push(index);
-            }
-        }
-        r
-    });
+    let windows = window_audits(&c, &decided);
+    let findings = if options.verify {
+        verify(&c, airport)?
+    } else {
+        Vec::new()
+    };
+    let redecided = options
+        .redecide
+        .then(|| redecide(&c, &decided, config, airport));
     let kpis = if options.kpis {
-        match joined_day(&c, airport)? {
-            Some((instance, schedule)) if schedule.slots.len() == instance.flights.len() => {
-                let origin = c.windows[0].start_ms;
-                // The tower without rosa: FCFS at the same epochs with the same information.
-                let fcfs_decisions = baseline::replan(&c.inputs, config, airport, "fcfs")?;
-                let fcfs = final_schedule(&instance, &fcfs_decisions, origin)?;
-                let mut out = BTreeMap::new();
-                out.insert(
-                    "rosa".to_string(),
-                    kpis(&instance, &schedule, airport, config, origin),
-                );
-                if fcfs.slots.len() == instance.flights.len() {
-                    out.insert(
-                        "fcfs".to_string(),
-                        kpis(&instance, &fcfs, airport, config, origin),
-                    );
-                }
-                Some(out)
-            }
-            _ => None,
-        }
+        day_kpis(&c, config, airport)?
     } else {
         None
     };
@@ -510,5 +397,150 @@ pub fn audit(
         kpis,
         windows,
         config_source: "current".into(),
+    })
+}
+
+fn window_audits(c: &Contents, decided: &HashMap<i64, &RecommendedSchedule>) -> Vec<WindowAudit> {
+    c.windows
+        .iter()
+        .map(|w| {
+            let d = decided.get(&w.index);
+            WindowAudit {
+                index: w.index,
+                start_utc: rosa_core::utc::format_utc(w.start_ms),
+                flights: w.flights.len(),
+                late_announced: w.flights.iter().filter(|f| f.late).count(),
+                frozen: w.frozen.len(),
+                decided: d.is_some(),
+                method: d.map(|d| d.method.clone()),
+                pareto_points: d.map_or(0, |d| d.pareto.len()),
+                evaluations: d.map_or(0, |d| d.stats.evaluations),
+                compute_ms: d.map(|d| d.stats.compute_ms),
+                deadline_met: d.map(|d| d.stats.deadline_met),
+                fell_back: d.is_some_and(|d| d.stats.fell_back),
+                due_missed: d.map_or(0, |d| d.late_flights.len()),
+                reproducible: w.budget.evaluations.is_some() && w.budget.wall_ms.is_none(),
+                previous_decision_missing: w.previous_decision_missing,
+            }
+        })
+        .collect()
+}
+
+/// The independent checker on every decision against its window, and on the joined day
+/// (due-time misses the decisions reported late are explained).
+fn verify(c: &Contents, airport: &Airport) -> Result<Vec<Finding>, AuditError> {
+    let mut findings = Vec::new();
+    let by_index: HashMap<i64, &PlanningWindow> = c.windows.iter().map(|w| (w.index, w)).collect();
+    for d in &c.decisions {
+        match by_index.get(&d.window_index) {
+            Some(w) => {
+                findings.extend(verify_decision(w, d, airport).into_iter().map(|v| Finding {
+                    window: Some(d.window_index),
+                    violation: v,
+                }))
+            }
+            None => findings.push(Finding {
+                window: Some(d.window_index),
+                violation: "a decision for a window the recording does not hold".into(),
+            }),
+        }
+    }
+    if let Some((instance, schedule)) = joined_day(c, airport)? {
+        let late: Vec<&String> = c.decisions.iter().flat_map(|d| &d.late_flights).collect();
+        for v in check(&instance, &schedule) {
+            let explained = match &v {
+                Violation::AfterDue { flight, .. } => late.contains(&flight),
+                _ => false,
+            };
+            if !explained {
+                findings.push(Finding {
+                    window: None,
+                    violation: v.to_string(),
+                });
+            }
+        }
+    }
+    Ok(findings)
+}
+
+/// Every reproducible decision decided again from its recorded window with today's config:
+/// how many came out bit for bit the same.
+fn redecide(
+    c: &Contents,
+    decided: &HashMap<i64, &RecommendedSchedule>,
+    config: &RosaConfig,
+    airport: &Airport,
+) -> Redecided {
+    let ctx = DecisionContext::new(config.clone(), airport.clone());
+    let mut r = Redecided {
+        config_digest_now: ctx.config_digest.clone(),
+        ..Redecided::default()
+    };
+    let mut digests: Vec<String> = c.windows.iter().map(|w| w.config_digest.clone()).collect();
+    digests.sort();
+    digests.dedup();
+    r.config_differs = digests.iter().any(|d| *d != r.config_digest_now);
+    r.config_digest_recorded = digests;
+    let recorded: Vec<(&PlanningWindow, &RecommendedSchedule)> = c
+        .windows
+        .iter()
+        .filter_map(|w| decided.get(&w.index).map(|d| (w, *d)))
+        .collect();
+    r.total = recorded.len();
+    let reproducible: Vec<(&PlanningWindow, &RecommendedSchedule)> = recorded
+        .into_iter()
+        .filter(|(w, _)| w.budget.evaluations.is_some() && w.budget.wall_ms.is_none())
+        .collect();
+    r.not_reproducible = r.total - reproducible.len();
+    // Each decision is a pure function of its window, so the windows are decided again
+    // in parallel; the verdicts are gathered in window order.
+    let same: Vec<(i64, bool)> = reproducible
+        .par_iter()
+        .map(|(w, recorded)| {
+            let same = decide(w, &ctx).is_ok_and(|again| {
+                again.slots == recorded.slots
+                    && again.pareto == recorded.pareto
+                    && again.objectives == recorded.objectives
+            });
+            (w.index, same)
+        })
+        .collect();
+    for (index, same) in same {
+        if same {
+            r.identical += 1;
+        } else {
+            r.differing.push(index);
+        }
+    }
+    r
+}
+
+/// The day's KPIs by simulation, rosa's joined schedule beside FCFS re-planned at the same
+/// epochs; `None` when no complete day was decided.
+fn day_kpis(
+    c: &Contents,
+    config: &RosaConfig,
+    airport: &Airport,
+) -> Result<Option<BTreeMap<String, DayKpis>>, AuditError> {
+    Ok(match joined_day(c, airport)? {
+        Some((instance, schedule)) if schedule.slots.len() == instance.flights.len() => {
+            let origin = c.windows[0].start_ms;
+            // The tower without rosa: FCFS at the same epochs with the same information.
+            let fcfs_decisions = baseline::replan(&c.inputs, config, airport, "fcfs")?;
+            let fcfs = final_schedule(&instance, &fcfs_decisions, origin)?;
+            let mut out = BTreeMap::new();
+            out.insert(
+                "rosa".to_string(),
+                kpis(&instance, &schedule, airport, config, origin),
+            );
+            if fcfs.slots.len() == instance.flights.len() {
+                out.insert(
+                    "fcfs".to_string(),
+                    kpis(&instance, &fcfs, airport, config, origin),
+                );
+            }
+            Some(out)
+        }
+        _ => None,
     })
 }

@@ -6,7 +6,7 @@ use std::process::ExitCode;
 use clap::Args;
 use rosa_stream::config::RosaConfig;
 
-use super::{bad, emit};
+use super::{bad, emit, input};
 use rosa::report;
 
 #[derive(Args)]
@@ -45,7 +45,7 @@ pub fn run(args: AuditArgs, current: &RosaConfig) -> anyhow::Result<ExitCode> {
         args.current_config,
         args.json,
     );
-    let loaded = rosa::audit::read::load(file).map_err(bad)?;
+    let loaded = rosa::audit::read::load(file).map_err(input)?;
     if let Some(d) = &loaded.damage {
         return Err(bad(format!(
             "{}: the recording is damaged ({d}); run `rosa recover {} FIXED.mcap` and audit the result",
@@ -75,7 +75,7 @@ pub fn run(args: AuditArgs, current: &RosaConfig) -> anyhow::Result<ExitCode> {
         None => (current.clone(), current_airport(&loaded, current)?),
     };
     let config = &config;
-    let mut report = rosa::audit::audit(&loaded, config, &airport, options).map_err(bad)?;
+    let mut report = rosa::audit::audit(&loaded, config, &airport, options).map_err(input)?;
     report.config_source = config_source.to_string();
     if let Some(r) = report.redecided.as_ref().filter(|r| r.config_differs) {
         eprintln!(
@@ -89,7 +89,7 @@ pub fn run(args: AuditArgs, current: &RosaConfig) -> anyhow::Result<ExitCode> {
     }
     if let Some(dir) = html {
         let contents = rosa::audit::contents(&loaded);
-        let day = rosa::audit::joined_day(&contents, &airport).map_err(bad)?;
+        let day = rosa::audit::joined_day(&contents, &airport).map_err(input)?;
         let page = rosa::audit::html::write_report(&report, &contents, day.as_ref(), dir)
             .map_err(|e| anyhow::anyhow!("writing the report to {}: {e}", dir.display()))?;
         eprintln!("wrote {}", page.display());

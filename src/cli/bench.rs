@@ -10,7 +10,7 @@ use rosa_core::bench;
 use rosa_stream::config::RosaConfig;
 
 use super::study::{StudyOverrides, seeds_bar, study_error};
-use super::{BudgetArgs, BusArgs, bad, emit, runtime};
+use super::{BudgetArgs, BusArgs, bad, emit, input, runtime};
 
 #[derive(Subcommand)]
 pub enum BenchCommand {
@@ -181,7 +181,7 @@ fn score(args: ScoreArgs, _config: RosaConfig) -> anyhow::Result<ExitCode> {
     })?;
     let file = solutions.display().to_string();
     let text = std::fs::read_to_string(&solutions)
-        .map_err(|e| bad(format!("{file}: cannot read the file: {e}")))?;
+        .with_context(|| format!("{file}: cannot read the file"))?;
     let runs: Vec<Vec<Vec<f64>>> = serde_json::from_str(&text).map_err(|e| {
         bad(format!(
             "{file}:{}: expected an array of runs of decision vectors: {e}",
@@ -246,7 +246,7 @@ fn study(args: StudyArgs, config: RosaConfig) -> anyhow::Result<ExitCode> {
     if seeds == 0 || reps == 0 {
         return Err(bad("--seeds and --reps must be at least 1"));
     }
-    let airport = config.airport(&config.traffic.airport, None).map_err(bad)?;
+    let airport = config.airport(&config.traffic.airport, None).map_err(input)?;
     let budget = budget.resolve(&config)?;
     let bar = seeds_bar(scenarios.len() as u64 * seeds);
     let rows = match shared.workers {
@@ -330,7 +330,7 @@ fn adapter(args: AdapterArgs, config: RosaConfig) -> anyhow::Result<ExitCode> {
         return Err(bad(format!("--hours must be positive, found {hours}")));
     }
     let name = config.traffic.airport.clone();
-    let airport = config.airport(&name, None).map_err(bad)?;
+    let airport = config.airport(&name, None).map_err(input)?;
     let (lines, aircraft) = rosa_stream::adapters::bench::capture(
         config.horizon.scenario,
         &airport,
@@ -338,7 +338,7 @@ fn adapter(args: AdapterArgs, config: RosaConfig) -> anyhow::Result<ExitCode> {
         [a, d, o],
         seed,
     )
-    .map_err(bad)?;
+    .map_err(input)?;
     if let Some(path) = &out {
         rosa_stream::adapters::synthetic::write_capture(path, &lines)
             .with_context(|| format!("writing {}", path.display()))?;
@@ -350,7 +350,7 @@ fn adapter(args: AdapterArgs, config: RosaConfig) -> anyhow::Result<ExitCode> {
         aircraft,
         rounds,
     )
-    .map_err(bad)?;
+    .map_err(input)?;
     emit(json, &result, || report::adapter_bench_table(&result))?;
     Ok(ExitCode::SUCCESS)
 }
@@ -365,7 +365,7 @@ fn sim(args: SimArgs, config: RosaConfig) -> anyhow::Result<ExitCode> {
     if reps == 0 || aircraft == 0 {
         return Err(bad("--reps and --aircraft must be at least 1"));
     }
-    let result = bench::sim(&config, aircraft, reps, seed).map_err(bad)?;
+    let result = bench::sim(&config, aircraft, reps, seed).map_err(input)?;
     emit(json, &result, || report::sim_bench_text(&result))?;
     Ok(ExitCode::SUCCESS)
 }
@@ -440,7 +440,7 @@ fn shared_study(
         replications,
         budget,
     )
-    .map_err(bad)?;
+    .map_err(input)?;
     let keys = rosa_bus::keys::Keys::new(&name);
     let outcomes = runtime()?.block_on(async {
         let session = rosa_nodes::session::open(&config.bus).await?;

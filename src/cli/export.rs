@@ -6,7 +6,7 @@ use std::process::ExitCode;
 
 use clap::{Args, ValueEnum};
 
-use super::bad;
+use super::input;
 
 #[derive(Args)]
 pub struct ExportArgs {
@@ -28,11 +28,11 @@ pub enum ExportFormat {
 }
 
 pub fn run(args: ExportArgs) -> anyhow::Result<ExitCode> {
-    let loaded = rosa::audit::read::load(&args.file).map_err(bad)?;
+    let loaded = rosa::audit::read::load(&args.file).map_err(input)?;
     let stdout = std::io::stdout();
     let mut out = std::io::BufWriter::new(stdout.lock());
     if args.feed {
-        let written = rosa::audit::export::export_feed(&loaded, &mut out).map_err(bad)?;
+        let written = rosa::audit::export::export_feed(&loaded, &mut out).map_err(input)?;
         out.flush()?;
         for (a, b) in &written.gaps {
             eprintln!("rosa: warning: feed lines {a}–{b} are not in the recording");

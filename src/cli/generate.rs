@@ -9,7 +9,7 @@ use rosa_core::io::rosa_json;
 use rosa_core::traffic;
 use rosa_stream::config::RosaConfig;
 
-use super::bad;
+use super::{bad, input};
 
 #[derive(Subcommand)]
 pub enum GenerateCommand {
@@ -81,7 +81,7 @@ fn day(args: DayArgs, config: RosaConfig) -> anyhow::Result<ExitCode> {
         out,
     } = args;
     let name = airport.unwrap_or_else(|| config.traffic.airport.clone());
-    let airport = config.airport(&name, None).map_err(bad)?;
+    let airport = config.airport(&name, None).map_err(input)?;
     let summary =
         rosa_stream::day::generate(&config.day, &config, &airport, &name, &date, seed, &out)
             .map_err(|e| match e {
@@ -107,7 +107,7 @@ fn feed(args: FeedArgs, config: RosaConfig) -> anyhow::Result<ExitCode> {
         out,
     } = args;
     let name = config.traffic.airport.clone();
-    let airport = config.airport(&name, None).map_err(bad)?;
+    let airport = config.airport(&name, None).map_err(input)?;
     let geo = airport.surveillance.as_ref().ok_or_else(|| {
         bad(format!(
             "{}: no [surveillance] section",
@@ -140,7 +140,7 @@ fn scenario(args: ScenarioArgs, config: RosaConfig) -> anyhow::Result<ExitCode> 
         out,
     } = args;
     let name = airport.unwrap_or_else(|| config.traffic.airport.clone());
-    let airport = config.airport(&name, None).map_err(bad)?;
+    let airport = config.airport(&name, None).map_err(input)?;
     let Some(spec) = airport.scenario(scenario) else {
         let known: Vec<String> = airport.scenarios.iter().map(|s| s.id.to_string()).collect();
         return Err(bad(format!(
@@ -149,7 +149,7 @@ fn scenario(args: ScenarioArgs, config: RosaConfig) -> anyhow::Result<ExitCode> 
             known.join(", ")
         )));
     };
-    let instance = traffic::generate(&airport, spec, &config, seed, window).map_err(bad)?;
+    let instance = traffic::generate(&airport, spec, &config, seed, window).map_err(input)?;
     let raw = rosa_json::to_raw(&instance, &name, Some(scenario), Some(seed));
     let text = serde_json::to_string_pretty(&raw)?;
     std::fs::write(&out, text + "\n").with_context(|| format!("writing {}", out.display()))?;

@@ -5,7 +5,7 @@ use std::process::ExitCode;
 
 use clap::Args;
 
-use super::{bad, emit};
+use super::{emit, input};
 
 #[derive(Args)]
 pub struct InfoArgs {
@@ -15,7 +15,7 @@ pub struct InfoArgs {
 }
 
 pub fn run(args: InfoArgs) -> anyhow::Result<ExitCode> {
-    let loaded = rosa::audit::read::load(&args.file).map_err(bad)?;
+    let loaded = rosa::audit::read::load(&args.file).map_err(input)?;
     let info = rosa::audit::info::info(&loaded);
     emit(args.json, &info, || rosa::audit::info::info_text(&info))?;
     Ok(ExitCode::SUCCESS)

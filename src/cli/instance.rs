@@ -3,12 +3,13 @@
 use std::path::{Path, PathBuf};
 
 use clap::{Args, ValueEnum};
-use rosa_core::io::{Format, InputError, LoadError, load_instance, schedule_file};
+use anyhow::Context;
+use rosa_core::io::{Format, load_instance, schedule_file};
 use rosa_core::model::{Instance, Schedule};
 use rosa_core::solve::{Method, Objective, Request};
 use rosa_stream::config::RosaConfig;
 
-use super::{BudgetArgs, bad};
+use super::{BudgetArgs, bad, input};
 
 #[derive(Args)]
 pub struct InstanceArgs {
@@ -52,7 +53,7 @@ pub fn load(args: &InstanceArgs, config: &RosaConfig) -> anyhow::Result<Instance
         FormatArg::Rosa => Format::Rosa,
         FormatArg::Airland => Format::Airland,
     };
-    load_instance(&args.instance, format, args.runways, config).map_err(|e: LoadError| bad(e))
+    load_instance(&args.instance, format, args.runways, config).map_err(input)
 }
 
 pub fn method_of(arg: MethodArg) -> Method {
@@ -112,7 +113,7 @@ pub fn laws_for(
         .map(str::to_owned)
         .or_else(|| instance.airport.clone())
         .unwrap_or_else(|| config.traffic.airport.clone());
-    let airport = config.airport(&name, instance_path.parent()).map_err(bad)?;
+    let airport = config.airport(&name, instance_path.parent()).map_err(input)?;
     Ok((name, airport))
 }
 
@@ -136,13 +137,7 @@ pub fn request_for(
 
 pub fn read_schedule(path: &Path, instance: &Instance) -> anyhow::Result<Schedule> {
     let file = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|e| {
-        bad(InputError::new(
-            &file,
-            None,
-            None,
-            format!("cannot read the file: {e}"),
-        ))
-    })?;
-    schedule_file::parse(&text, &file, instance).map_err(bad)
+    let text = std::fs::read_to_string(path)
+        .with_context(|| format!("{file}: cannot read the file"))?;
+    schedule_file::parse(&text, &file, instance).map_err(input)
 }

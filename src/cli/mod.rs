@@ -62,6 +62,48 @@ pub fn bad(e: impl std::fmt::Display) -> anyhow::Error {
     BadInput(e.to_string()).into()
 }
 
+/// A file the user named is not there: an I/O failure (exit 1) like any unreadable file.
+pub fn missing(what: String) -> anyhow::Error {
+    std::io::Error::new(std::io::ErrorKind::NotFound, what).into()
+}
+
+/// A library error about what the user gave: bad input (exit 2), unless a file could not be
+/// read or written (an I/O failure, exit 1), which keeps its cause.
+pub fn input<E: std::error::Error + Send + Sync + 'static>(e: E) -> anyhow::Error {
+    if caused_by_io(&e) {
+        anyhow::Error::new(e)
+    } else {
+        bad(e)
+    }
+}
+
+/// The error and its causes, each cause once (many messages already end with their cause).
+pub fn error_chain(e: &anyhow::Error) -> String {
+    let mut out = String::new();
+    for cause in e.chain() {
+        let text = cause.to_string();
+        if !out.ends_with(&text) {
+            if !out.is_empty() {
+                out += ": ";
+            }
+            out += &text;
+        }
+    }
+    out
+}
+
+/// Whether `e` or any error behind it is an I/O error.
+pub fn caused_by_io(e: &(dyn std::error::Error + 'static)) -> bool {
+    let mut next = Some(e);
+    while let Some(e) = next {
+        if e.is::<std::io::Error>() {
+            return true;
+        }
+        next = e.source();
+    }
+    false
+}
+
 /// Prints `value` as pretty JSON, or the table `text` renders.
 pub fn emit<T: serde::Serialize>(
     json: bool,
@@ -78,8 +120,8 @@ pub fn emit<T: serde::Serialize>(
 
 pub fn load_config(path: Option<&Path>) -> anyhow::Result<RosaConfig> {
     match path {
-        Some(p) => RosaConfig::load(p).map_err(bad),
-        None => RosaConfig::discover().map_err(bad),
+        Some(p) => RosaConfig::load(p).map_err(input),
+        None => RosaConfig::discover().map_err(input),
     }
 }
 

@@ -7,7 +7,7 @@ use clap::{Args, Subcommand};
 use rosa_stream::config::RosaConfig;
 
 use super::run::{FeedTuning, ReplayArgs, adapter_options, replay_options, window_budget};
-use super::{BudgetArgs, BusArgs, bad, runtime};
+use super::{BudgetArgs, BusArgs, bad, input, runtime};
 
 #[derive(Args)]
 pub struct AdapterArgs {
@@ -91,7 +91,7 @@ pub enum NodeCommand {
 pub fn run(node: NodeCommand, mut config: RosaConfig) -> anyhow::Result<ExitCode> {
     use rosa_bus::keys::Keys;
     let name = config.traffic.airport.clone();
-    let airport = config.airport(&name, None).map_err(bad)?;
+    let airport = config.airport(&name, None).map_err(input)?;
     let keys = Keys::new(&name);
     let rt = runtime()?;
     let sbs_node = matches!(node, NodeCommand::AdapterSbs { .. });
@@ -101,7 +101,7 @@ pub fn run(node: NodeCommand, mut config: RosaConfig) -> anyhow::Result<ExitCode
             let budget = window_budget(budget, &config)?;
             let (template, classes) =
                 rosa_stream::template::window_template(&config, &airport, &name, budget)
-                    .map_err(bad)?;
+                    .map_err(input)?;
             let horizon =
                 rosa_stream::horizon::Horizon::new(config.horizon.clone(), template, classes);
             let stats = rt.block_on(async {
@@ -143,12 +143,12 @@ pub fn run(node: NodeCommand, mut config: RosaConfig) -> anyhow::Result<ExitCode
                     &name,
                     rosa_stream::recorded_config::RunInput::Bus,
                 );
-                let recorder =
+                let mut recorder =
                     rosa_nodes::recorder::Recorder::start(&session, &keys, &out, meta, flush)
                         .await?;
                 eprintln!("recording {} to {}", keys.all(), out.display());
                 if stop_after_last {
-                    rosa_nodes::recorder::wait_for_last_decision(&session, &keys).await?;
+                    recorder.last_decision_written().await;
                 } else {
                     tokio::signal::ctrl_c().await?;
                 }
@@ -248,7 +248,7 @@ pub fn run_adapter(
         options.aircraft_db.as_deref(),
         &options.node_name(),
     )
-    .map_err(bad)?;
+    .map_err(input)?;
     let stats = rt.block_on(async {
         let session = rosa_nodes::session::open(&config.bus).await?;
         let wait = std::time::Duration::from_secs_f64(args.wait_for_subscribers.max(0.0));

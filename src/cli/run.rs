@@ -7,7 +7,7 @@ use clap::Args;
 use rosa::report;
 use rosa_stream::config::RosaConfig;
 
-use super::{BudgetArgs, BusArgs, bad, emit, runtime};
+use super::{BudgetArgs, BusArgs, bad, emit, input, missing, runtime};
 
 #[derive(Args, Clone)]
 pub struct ReplayArgs {
@@ -122,7 +122,7 @@ pub fn adapter_options(
         None => {
             let path = PathBuf::from(spec);
             if spec != "-" && !path.is_file() {
-                return Err(bad(format!("{spec}: no such feed file")));
+                return Err(missing(format!("{spec}: no such feed file")));
             }
             LineSource::File(path)
         }
@@ -182,10 +182,10 @@ pub fn replay_options(
         .clone()
         .unwrap_or_else(|| PathBuf::from(&config.run.replay));
     if !file.is_file() {
-        return Err(bad(format!("{}: no such replay file", file.display())));
+        return Err(missing(format!("{}: no such replay file", file.display())));
     }
     // Refuse what is not MCAP before any node starts.
-    rosa_bus::recording::RecordingReader::open(&file).map_err(bad)?;
+    rosa_bus::recording::RecordingReader::open(&file).map_err(input)?;
     replay_settings(args, config, file)
 }
 
@@ -230,7 +230,7 @@ pub fn run(args: RunArgs, mut config: RosaConfig) -> anyhow::Result<ExitCode> {
         .airport
         .clone()
         .unwrap_or_else(|| config.traffic.airport.clone());
-    let airport = config.airport(&name, None).map_err(bad)?;
+    let airport = config.airport(&name, None).map_err(input)?;
     args.feed.tuning.apply(&mut config);
     let feed = match (&args.feed.sbs, &args.feed.jsonl) {
         (Some(spec), _) => Some((rosa_stream::adapters::FeedFormat::Sbs, spec)),

@@ -14,7 +14,7 @@ use super::instance::{
     InstanceArgs, MethodArg, ObjectiveArg, laws_for, load, method_of, objective_of, read_schedule,
     request_for,
 };
-use super::{BudgetArgs, bad};
+use super::{BudgetArgs, bad, input};
 
 #[derive(Args)]
 pub struct SimulateArgs {
@@ -90,7 +90,7 @@ pub fn run(args: SimulateArgs, config: &RosaConfig) -> anyhow::Result<ExitCode> 
             (outcome.timetable.schedule, method.name().to_string())
         }
     };
-    let mut model = SimModel::new(&instance, &schedule, &airport).map_err(bad)?;
+    let mut model = SimModel::new(&instance, &schedule, &airport).map_err(input)?;
     if args.deterministic {
         model = model.deterministic();
     }

@@ -7,7 +7,7 @@ use clap::Args;
 use rosa::report;
 use rosa_stream::config::RosaConfig;
 
-use super::{BudgetArgs, bad, emit};
+use super::{BudgetArgs, bad, emit, input};
 
 #[derive(Args)]
 pub struct StudyArgs {
@@ -97,7 +97,7 @@ pub fn run(args: StudyArgs, mut config: RosaConfig) -> anyhow::Result<ExitCode> 
         .airport
         .clone()
         .unwrap_or_else(|| config.traffic.airport.clone());
-    let airport = config.airport(&name, None).map_err(bad)?;
+    let airport = config.airport(&name, None).map_err(input)?;
     let params = rosa_core::study::StudyParams {
         scenario: args.scenario,
         seed: args.seed,
@@ -113,8 +113,9 @@ pub fn run(args: StudyArgs, mut config: RosaConfig) -> anyhow::Result<ExitCode> 
             eprintln!("wrote {}", path.display());
         }
     }
-    emit(args.json, &report::study_json(&study), || {
-        report::study_table(&study)
+    let report = report::StudyReport::new(&study);
+    emit(args.json, &report.to_json(), || {
+        report::study_table(&report)
     })?;
     Ok(ExitCode::SUCCESS)
 }

@@ -407,10 +407,39 @@ impl CoreConfig {
             }
         };
         let file = path.display().to_string();
+        if !name.ends_with(".toml") && !path.is_file() {
+            // A name, not a path: the user's word for an airport rosa does not ship.
+            let dir = path.parent().unwrap_or(Path::new("."));
+            return Err(ConfigError::Invalid {
+                file,
+                key: "airport".into(),
+                expected: format!(
+                    "an airport of {} ({}) or a path to a .toml file, found \"{name}\"",
+                    dir.display(),
+                    shipped_airports(dir).join(", ")
+                ),
+            });
+        }
         let text = std::fs::read_to_string(&path).map_err(|source| ConfigError::Io {
             file: file.clone(),
             source,
         })?;
         Ok((text, file))
     }
+}
+
+/// The airports a config directory ships (`airports/<name>.toml`), sorted.
+fn shipped_airports(dir: &Path) -> Vec<String> {
+    let mut names: Vec<String> = std::fs::read_dir(dir)
+        .into_iter()
+        .flatten()
+        .flatten()
+        .filter_map(|e| {
+            let path = e.path();
+            let stem = path.file_stem()?.to_str()?.to_owned();
+            (path.extension()? == "toml").then_some(stem)
+        })
+        .collect();
+    names.sort();
+    names
 }

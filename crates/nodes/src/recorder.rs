@@ -20,6 +20,8 @@ pub struct Recorder {
     tx: mpsc::Sender<Entry>,
     writer: Option<std::thread::JoinHandle<Result<u64, RecordingError>>>,
     subscriber: Option<zenoh::pubsub::Subscriber<()>>,
+    /// Set by the writer once it has written the last window's decision.
+    last_written: tokio::sync::watch::Receiver<bool>,
 }
 
 /// What the writer thread receives.
@@ -42,6 +44,7 @@ impl Recorder {
     ) -> Result<Recorder, RecorderError> {
         let mut writer = RecordingWriter::create_with(path, metadata)?;
         let (tx, rx) = mpsc::channel::<Entry>();
+        let (last_tx, last_written) = tokio::sync::watch::channel(false);
         let keys_w = keys.clone();
         let handle = std::thread::Builder::new()
             .name("rosa-recorder".into())
@@ -55,6 +58,9 @@ impl Recorder {
                                 .map_or(log_ns, |h| ms_to_ns(h.bus_time_ms));
                             let topic = keys_w.topic_of(&key);
                             writer.write(&key, topic, &data, log_ns, publish_ns)?;
+                            if topic == Some(rosa_bus::Topic::Recommended) && is_last(&data) {
+                                let _ = last_tx.send(true);
+                            }
                         }
                         Err(mpsc::RecvTimeoutError::Timeout) => {}
                         Ok(Entry::Stop) | Err(mpsc::RecvTimeoutError::Disconnected) => break,
@@ -89,7 +95,15 @@ impl Recorder {
             tx,
             writer: Some(handle),
             subscriber: Some(subscriber),
+            last_written,
         })
+    }
+
+    /// Returns once the last window's decision is in the file (for `rosa node recorder
+    /// --stop-after-last`).
+    pub async fn last_decision_written(&mut self) {
+        // An error means the writer has ended (it failed); `stop` reports why.
+        let _ = self.last_written.wait_for(|written| *written).await;
     }
 
     pub fn path(&self) -> &Path {
@@ -138,23 +152,13 @@ pub struct RecorderBench {
     pub file_bytes: u64,
 }
 
-/// Publishes `messages` small clock ticks as fast as the bus takes them (blocking
-/// congestion control) while recording, and counts what reached the file.
-/// Returns once the last window's decision has been published (for `rosa node recorder
-/// --stop-after-last`), leaving the recorder a moment to take the messages sent with it.
-pub async fn wait_for_last_decision(session: &Session, keys: &Keys) -> Result<(), BusError> {
-    let mut inbox =
-        crate::Inbox::subscribe(session, &[keys.key(rosa_bus::Topic::Recommended)]).await?;
-    while let Some(m) = inbox.rx.recv().await {
-        let decision = rosa_bus::decode::<rosa_bus::messages::RecommendedSchedule>(&m.payload);
-        if decision.is_ok_and(|r| r.last) {
-            break;
-        }
-    }
-    tokio::time::sleep(Duration::from_millis(300)).await;
-    Ok(())
+/// Whether a recommended schedule is the last window's.
+fn is_last(payload: &[u8]) -> bool {
+    rosa_bus::decode::<rosa_bus::messages::RecommendedSchedule>(payload).is_ok_and(|r| r.last)
 }
 
+/// Publishes `messages` small clock ticks as fast as the bus takes them (blocking
+/// congestion control) while recording, and counts what reached the file.
 pub async fn bench(
     session: &Session,
     keys: &Keys,

@@ -146,13 +146,19 @@ pub async fn wait_for_subscribers(
         }
         tokio::time::sleep(Duration::from_millis(100)).await;
     }
-    for topic in [Topic::FlightArrival, Topic::Clock] {
+    // Each node declares its subscriptions before its token, and declarations arrive in
+    // order, so the horizon's subscriptions are known here by now; the matching status
+    // confirms it for every topic the replay publishes to.
+    for topic in [
+        Topic::FlightArrival,
+        Topic::FlightUpdate,
+        Topic::FlightCancel,
+        Topic::Clock,
+    ] {
         if !wait_for_match(session, &keys.key(topic), false, deadline).await? {
             return Ok(false);
         }
     }
-    // Declarations travel behind the tokens; give them a moment.
-    tokio::time::sleep(Duration::from_millis(300)).await;
     Ok(true)
 }
 

@@ -127,6 +127,82 @@ struct Monitor {
 }
 
 impl Monitor {
+    async fn subscribe(session: &Session, keys: &Keys) -> Result<Monitor, RunError> {
+        let topics = [
+            Topic::FlightArrival,
+            Topic::Window,
+            Topic::Recommended,
+            Topic::Errors,
+        ];
+        Ok(Monitor {
+            inbox: Inbox::subscribe(session, &topics.map(|t| keys.key(t))).await?,
+            issued_at: HashMap::new(),
+            latencies: Vec::new(),
+            announced: Vec::new(),
+            windows: Vec::new(),
+            decisions: Vec::new(),
+            rejected: 0,
+            last_seen: false,
+        })
+    }
+
+    /// Takes the bus's messages until the input has ended and the last window is decided
+    /// (or the optimizer has stopped); returns what the input reported.
+    async fn follow(
+        &mut self,
+        keys: &Keys,
+        mut input: tokio::task::JoinHandle<Result<InputStats, RunError>>,
+        optimizer: &tokio::task::JoinHandle<Result<crate::optimizer::OptimizerStats, BusError>>,
+        bar: Option<&indicatif::ProgressBar>,
+    ) -> Result<InputStats, RunError> {
+        let failed =
+            |e: tokio::task::JoinError| RunError::Setup(format!("the replay task failed: {e}"));
+        let mut input_result = None;
+        loop {
+            tokio::select! {
+                m = self.inbox.rx.recv() => match m {
+                    Some(m) => self.take(keys, m),
+                    None => break,
+                },
+                r = &mut input, if input_result.is_none() => {
+                    input_result = Some(r.map_err(failed)??);
+                }
+            }
+            if let Some(bar) = bar {
+                bar.set_message(self.progress());
+            }
+            if input_result.is_some() && self.last_seen {
+                break;
+            }
+            if input_result.is_some() && optimizer.is_finished() {
+                // The optimizer ended (e.g. it could not decide the last window): take what
+                // is still queued, then stop.
+                while let Ok(m) = self.inbox.rx.try_recv() {
+                    self.take(keys, m);
+                }
+                break;
+            }
+        }
+        match input_result {
+            Some(r) => Ok(r),
+            None => input.await.map_err(failed)?,
+        }
+    }
+
+    fn progress(&self) -> String {
+        let bus = self
+            .decisions
+            .last()
+            .map(|d| format_utc(d.window_start_ms))
+            .unwrap_or_default();
+        format!(
+            "bus {bus} · windows decided {} · flights announced {} · rejects {}",
+            self.decisions.len(),
+            self.announced.len(),
+            self.rejected
+        )
+    }
+
     fn take(&mut self, keys: &Keys, m: crate::Incoming) {
         match keys.topic_of(&m.key) {
             Some(Topic::FlightArrival) => {
@@ -167,44 +243,20 @@ pub async fn run(
     let keys = Keys::new(airport_name);
     let (template, classes) = window_template(config, &airport, airport_name, options.budget)?;
     let method = template.method.clone();
-    let mut monitor = Monitor {
-        inbox: Inbox::subscribe(
-            &session,
-            &[
-                Topic::FlightArrival,
-                Topic::Window,
-                Topic::Recommended,
-                Topic::Errors,
-            ]
-            .map(|t| keys.key(t)),
-        )
-        .await?,
-        issued_at: HashMap::new(),
-        latencies: Vec::new(),
-        announced: Vec::new(),
-        windows: Vec::new(),
-        decisions: Vec::new(),
-        rejected: 0,
-        last_seen: false,
-    };
+    let mut monitor = Monitor::subscribe(&session, &keys).await?;
     let recorder = match &options.record {
-        Some(path) => {
-            let input = match &options.feed {
-                Some(feed) => RunInput::Feed(feed.source.describe()),
-                None => RunInput::Replay(&options.replay.file),
-            };
-            let records = recording_metadata(config, &airport, airport_name, input);
-            Some(
-                Recorder::start(
-                    &session,
-                    &keys,
-                    path,
-                    records,
-                    Duration::from_millis(config.run.flush_ms.max(1)),
-                )
-                .await?,
+        Some(path) => Some(
+            start_recorder(
+                &session,
+                &keys,
+                path,
+                config,
+                &airport,
+                airport_name,
+                &options,
             )
-        }
+            .await?,
+        ),
         None => None,
     };
     let (stop_tx, stop_rx) = tokio::sync::watch::channel(false);
@@ -232,15 +284,7 @@ pub async fn run(
         horizon,
         stop_rx.clone(),
     ));
-    let bar = options.progress.then(|| {
-        let bar = indicatif::ProgressBar::new_spinner();
-        bar.set_style(
-            indicatif::ProgressStyle::with_template("{spinner} {elapsed} {msg}")
-                .expect("a valid template"),
-        );
-        bar.enable_steady_tick(Duration::from_millis(200));
-        bar
-    });
+    let bar = options.progress.then(progress_bar);
     // The horizon manager and the optimizer hold their tokens once subscribed.
     if !crate::replay::wait_for_subscribers(&session, &keys, Duration::from_secs(30)).await? {
         return Err(RunError::Setup(
@@ -254,67 +298,10 @@ pub async fn run(
             tracing::warn!("no remote subscriber to {key} within {wait:?}; replaying anyway");
         }
     }
-    let replay_session = session.clone();
-    let replay_keys = keys.clone();
-    let replay_options = options.replay.clone();
-    let feed = options.feed.clone().zip(tracker);
-    let feed_config = config.clone();
-    let mut replay_task = tokio::spawn(async move {
-        match feed {
-            Some((feed, tracker)) => {
-                crate::adapter::run(&replay_session, &replay_keys, &feed_config, tracker, &feed)
-                    .await
-                    .map(InputStats::Adapter)
-                    .map_err(RunError::from)
-            }
-            None => crate::replay::run(&replay_session, &replay_keys, &replay_options)
-                .await
-                .map(InputStats::Replay)
-                .map_err(RunError::from),
-        }
-    });
-    let mut replay_result = None;
-    loop {
-        tokio::select! {
-            m = monitor.inbox.rx.recv() => match m {
-                Some(m) => monitor.take(&keys, m),
-                None => break,
-            },
-            r = &mut replay_task, if replay_result.is_none() => {
-                replay_result = Some(r.map_err(|e| RunError::Setup(format!("the replay task failed: {e}")))??);
-            }
-        }
-        if let Some(bar) = &bar {
-            let flights = monitor.announced.len();
-            let bus = monitor
-                .decisions
-                .last()
-                .map(|d| format_utc(d.window_start_ms))
-                .unwrap_or_default();
-            bar.set_message(format!(
-                "bus {bus} · windows decided {} · flights announced {flights} · rejects {}",
-                monitor.decisions.len(),
-                monitor.rejected
-            ));
-        }
-        if replay_result.is_some() && monitor.last_seen {
-            break;
-        }
-        if replay_result.is_some() && optimizer_task.is_finished() {
-            // The optimizer ended (e.g. it could not decide the last window): take what is
-            // still queued, then stop.
-            while let Ok(m) = monitor.inbox.rx.try_recv() {
-                monitor.take(&keys, m);
-            }
-            break;
-        }
-    }
-    let replay_stats = match replay_result {
-        Some(r) => r,
-        None => replay_task
-            .await
-            .map_err(|e| RunError::Setup(format!("the replay task failed: {e}")))??,
-    };
+    let replay_task = spawn_input(&session, &keys, config, &options, tracker);
+    let replay_stats = monitor
+        .follow(&keys, replay_task, &optimizer_task, bar.as_ref())
+        .await?;
     let _ = stop_tx.send(true);
     let horizon_stats = horizon_task
         .await
@@ -345,6 +332,61 @@ pub async fn run(
         method,
         started.elapsed().as_secs_f64(),
     ))
+}
+
+/// The recorder, started with the run's metadata (config, airport, input) before any node.
+async fn start_recorder(
+    session: &Session,
+    keys: &Keys,
+    path: &std::path::Path,
+    config: &RosaConfig,
+    airport: &Airport,
+    airport_name: &str,
+    options: &RunOptions,
+) -> Result<Recorder, RunError> {
+    let input = match &options.feed {
+        Some(feed) => RunInput::Feed(feed.source.describe()),
+        None => RunInput::Replay(&options.replay.file),
+    };
+    let records = recording_metadata(config, airport, airport_name, input);
+    let flush = Duration::from_millis(config.run.flush_ms.max(1));
+    Ok(Recorder::start(session, keys, path, records, flush).await?)
+}
+
+fn progress_bar() -> indicatif::ProgressBar {
+    let bar = indicatif::ProgressBar::new_spinner();
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("{spinner} {elapsed} {msg}")
+            .expect("a valid template"),
+    );
+    bar.enable_steady_tick(Duration::from_millis(200));
+    bar
+}
+
+/// The run's input, the replay of a day or a surveillance feed's adapter, as a task.
+fn spawn_input(
+    session: &Session,
+    keys: &Keys,
+    config: &RosaConfig,
+    options: &RunOptions,
+    tracker: Option<rosa_stream::adapters::tracker::Tracker>,
+) -> tokio::task::JoinHandle<Result<InputStats, RunError>> {
+    let (session, keys) = (session.clone(), keys.clone());
+    let replay = options.replay.clone();
+    let feed = options.feed.clone().zip(tracker);
+    let config = config.clone();
+    tokio::spawn(async move {
+        match feed {
+            Some((feed, tracker)) => crate::adapter::run(&session, &keys, &config, tracker, &feed)
+                .await
+                .map(InputStats::Adapter)
+                .map_err(RunError::from),
+            None => crate::replay::run(&session, &keys, &replay)
+                .await
+                .map(InputStats::Replay)
+                .map_err(RunError::from),
+        }
+    })
 }
 
 #[allow(clippy::too_many_arguments)]

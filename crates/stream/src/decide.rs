@@ -18,7 +18,7 @@ use rosa_core::model::{Flight, FrozenOp, Instance, Runway, Schedule};
 use rosa_core::objectives::Objectives;
 use rosa_core::optimizer::SearchBudget;
 use rosa_core::sim::model::SimLaws;
-use rosa_core::solve::{Method, Objective, Request, solve};
+use rosa_core::solve::{Method, Objective, Outcome, Request, solve};
 use rosa_core::timetable::{Timetable, TimingPolicy};
 
 /// What every decision needs besides the window.
@@ -363,91 +363,8 @@ pub fn decide(
 ) -> Result<RecommendedSchedule, DecideError> {
     let started = Instant::now();
     let instance = window_instance(w, &ctx.airport)?;
-    let unsafe_err = |e: rosa_core::solve::UnsafeSchedule| DecideError::Unsafe {
-        window: w.index,
-        reason: e.to_string(),
-    };
-    let greedy = solve(
-        &instance,
-        &Request::simple(Method::Greedy, Objective::Makespan),
-        &ctx.config,
-    )
-    .map_err(unsafe_err)?;
-    let fcfs = solve(
-        &instance,
-        &Request::simple(Method::Fcfs, Objective::Makespan),
-        &ctx.config,
-    )
-    .map_err(unsafe_err)?;
-    let method = method_named(&w.method).ok_or_else(|| DecideError::BadWindow {
-        window: w.index,
-        reason: format!(
-            "unknown method \"{}\" (fcfs, greedy, deterministic, sbo)",
-            w.method
-        ),
-    })?;
-    let budget = SearchBudget {
-        evaluations: w.budget.evaluations,
-        wall_ms: w.budget.wall_ms,
-    };
-    let objective = if method == Method::Deterministic {
-        Objective::Deviation
-    } else {
-        Objective::Makespan
-    };
-    let warm = warm_start(w, &instance, &greedy.timetable.schedule);
-    let request = Request {
-        method,
-        objective,
-        seed: w.seed,
-        budget,
-        laws: Some(ctx.laws.clone()),
-        warm,
-    };
-    let searched = if instance.flights.is_empty() || !method.searches() {
-        None
-    } else {
-        match solve(&instance, &request, &ctx.config) {
-            Ok(o) => Some(o),
-            Err(e) => {
-                tracing::error!(window = w.index, "{e}; publishing the greedy schedule");
-                None
-            }
-        }
-    };
-    // The search's result unless it is missing or later than the greedy one on due times;
-    // the constructive methods are what they are.
-    let (outcome, fell_back) = match (method, searched) {
-        (Method::Fcfs, _) => (fcfs.clone(), false),
-        (Method::Greedy, _) => (greedy.clone(), false),
-        (_, Some(o)) if o.feasible() || !greedy.feasible() => {
-            let fell_back = o.search.as_ref().is_some_and(|s| s.fell_back);
-            (o, fell_back)
-        }
-        (_, Some(_)) => (greedy.clone(), true),
-        (_, None) => (greedy.clone(), !instance.flights.is_empty()),
-    };
-    // Stability: a plan that moves an advised flight far must earn it, else the previous
-    // plan (re-timed, new flights added) stands.
-    let stability = &ctx.config.horizon.stability;
-    let kept = {
-        let (largest, _) = moves(w, &instance, &outcome.timetable.schedule);
-        if largest <= stability.max_move_s {
-            None
-        } else {
-            held_plan(w, &instance, ctx, &request).filter(|(_, held)| {
-                // Total planned delay the search's plan saves over holding the advice.
-                let n = instance.flights.len() as f64;
-                let gain = (held.mean_delay_s - outcome.objectives.mean_delay_s) * n;
-                gain < stability.min_gain_s
-            })
-        }
-    };
-    let kept_previous = kept.is_some();
-    let (timetable, objectives) = match kept {
-        Some((t, o)) => (t, o),
-        None => (outcome.timetable.clone(), outcome.objectives),
-    };
+    let planned = plan(w, ctx, &instance)?;
+    let (timetable, objectives, kept_previous) = stable_plan(w, ctx, &instance, &planned);
     // The gate at the point of publication (solve checked it too; this is what goes out).
     let remaining = rosa_core::solve::unexplained(
         &instance,
@@ -461,20 +378,7 @@ pub fn decide(
         });
     }
     let (_, revisions) = moves(w, &instance, &timetable.schedule);
-    let origin = w.start_ms;
-    let mut slots: Vec<SlotSpec> = timetable
-        .schedule
-        .slots
-        .iter()
-        .map(|s| SlotSpec {
-            flight_id: instance.flights[s.flight].id.clone(),
-            operation: instance.flights[s.flight].operation.into(),
-            runway: instance.runways[s.runway].id.clone(),
-            position: s.position as u32 + 1,
-            time_ms: to_ms(s.time_s, origin),
-        })
-        .collect();
-    slots.sort_by(|a, b| a.time_ms.cmp(&b.time_ms).then(a.runway.cmp(&b.runway)));
+    let slots = slot_specs(&instance, &timetable, w.start_ms);
     // After the announced due time (a due time inside the lead was moved to it).
     let late_flights = w
         .flights
@@ -486,6 +390,13 @@ pub fn decide(
         })
         .map(|f| f.flight_id.clone())
         .collect();
+    let Planned {
+        outcome,
+        fcfs,
+        method,
+        fell_back,
+        request,
+    } = planned;
     let search = outcome.search.as_ref();
     let compute_ms = started.elapsed().as_secs_f64() * 1e3;
     let allowed_ms = (w.deadline_ms - w.header.bus_time_ms).max(0) as f64;
@@ -501,19 +412,7 @@ pub fn decide(
         slots,
         objectives: objectives_spec(&objectives),
         fcfs_objectives: objectives_spec(&fcfs.objectives),
-        pareto: search
-            .map(|s| {
-                s.pareto
-                    .iter()
-                    .map(|p| ParetoSpec {
-                        makespan_s: p.makespan_s,
-                        unfairness: p.unfairness,
-                        recommended: p.recommended,
-                        infeasible_fraction: p.infeasible_fraction,
-                    })
-                    .collect()
-            })
-            .unwrap_or_default(),
+        pareto: search.map(pareto_specs).unwrap_or_default(),
         stats: SolverStats {
             evaluations: search.map_or(0, |s| s.evaluations),
             candidates: search.map_or(0, |s| s.candidates),
@@ -527,7 +426,7 @@ pub fn decide(
             config_digest: ctx.config_digest.clone(),
             seed: w.seed,
             budget: w.budget,
-            reproducible: budget.reproducible(),
+            reproducible: request.budget.reproducible(),
             checker_passed: true,
         },
         late_flights,
@@ -542,4 +441,159 @@ pub fn decide(
         kept_previous,
         last: w.last,
     })
+}
+
+/// The window's plan before stability: the method's outcome (greedy where the search
+/// failed or came out later on due times), and FCFS for comparison.
+struct Planned {
+    outcome: Outcome,
+    fcfs: Outcome,
+    method: Method,
+    fell_back: bool,
+    /// What the search was (or would have been) asked.
+    request: Request,
+}
+
+fn plan(
+    w: &PlanningWindow,
+    ctx: &DecisionContext,
+    instance: &Instance,
+) -> Result<Planned, DecideError> {
+    let unsafe_err = |e: rosa_core::solve::UnsafeSchedule| DecideError::Unsafe {
+        window: w.index,
+        reason: e.to_string(),
+    };
+    let constructive = |method| {
+        solve(
+            instance,
+            &Request::simple(method, Objective::Makespan),
+            &ctx.config,
+        )
+        .map_err(unsafe_err)
+    };
+    let greedy = constructive(Method::Greedy)?;
+    let fcfs = constructive(Method::Fcfs)?;
+    let method = method_named(&w.method).ok_or_else(|| DecideError::BadWindow {
+        window: w.index,
+        reason: format!(
+            "unknown method \"{}\" (fcfs, greedy, deterministic, sbo)",
+            w.method
+        ),
+    })?;
+    let request = search_request(w, ctx, instance, method, &greedy);
+    let searched = if instance.flights.is_empty() || !method.searches() {
+        None
+    } else {
+        match solve(instance, &request, &ctx.config) {
+            Ok(o) => Some(o),
+            Err(e) => {
+                tracing::error!(window = w.index, "{e}; publishing the greedy schedule");
+                None
+            }
+        }
+    };
+    // The search's result unless it is missing or later than the greedy one on due times;
+    // the constructive methods are what they are.
+    let (outcome, fell_back) = match (method, searched) {
+        (Method::Fcfs, _) => (fcfs.clone(), false),
+        (Method::Greedy, _) => (greedy, false),
+        (_, Some(o)) if o.feasible() || !greedy.feasible() => {
+            let fell_back = o.search.as_ref().is_some_and(|s| s.fell_back);
+            (o, fell_back)
+        }
+        (_, Some(_)) => (greedy, true),
+        (_, None) => (greedy, !instance.flights.is_empty()),
+    };
+    Ok(Planned {
+        outcome,
+        fcfs,
+        method,
+        fell_back,
+        request,
+    })
+}
+
+/// The searching request of the window: its method, seed and budget, warm-started from the
+/// advice still standing.
+fn search_request(
+    w: &PlanningWindow,
+    ctx: &DecisionContext,
+    instance: &Instance,
+    method: Method,
+    greedy: &Outcome,
+) -> Request {
+    Request {
+        method,
+        objective: if method == Method::Deterministic {
+            Objective::Deviation
+        } else {
+            Objective::Makespan
+        },
+        seed: w.seed,
+        budget: SearchBudget {
+            evaluations: w.budget.evaluations,
+            wall_ms: w.budget.wall_ms,
+        },
+        laws: Some(ctx.laws.clone()),
+        warm: warm_start(w, instance, &greedy.timetable.schedule),
+    }
+}
+
+/// Stability: a plan that moves an advised flight far must earn it, else the previous plan
+/// (re-timed, new flights added) stands. Returns the plan to publish and whether it is the
+/// previous one.
+fn stable_plan(
+    w: &PlanningWindow,
+    ctx: &DecisionContext,
+    instance: &Instance,
+    planned: &Planned,
+) -> (Timetable, Objectives, bool) {
+    let outcome = &planned.outcome;
+    let stability = &ctx.config.horizon.stability;
+    let (largest, _) = moves(w, instance, &outcome.timetable.schedule);
+    let kept = if largest <= stability.max_move_s {
+        None
+    } else {
+        held_plan(w, instance, ctx, &planned.request).filter(|(_, held)| {
+            // Total planned delay the search's plan saves over holding the advice.
+            let n = instance.flights.len() as f64;
+            let gain = (held.mean_delay_s - outcome.objectives.mean_delay_s) * n;
+            gain < stability.min_gain_s
+        })
+    };
+    match kept {
+        Some((t, o)) => (t, o, true),
+        None => (outcome.timetable.clone(), outcome.objectives, false),
+    }
+}
+
+/// The published slots, in time order (runway order at equal times).
+fn slot_specs(instance: &Instance, timetable: &Timetable, origin_ms: i64) -> Vec<SlotSpec> {
+    let mut slots: Vec<SlotSpec> = timetable
+        .schedule
+        .slots
+        .iter()
+        .map(|s| SlotSpec {
+            flight_id: instance.flights[s.flight].id.clone(),
+            operation: instance.flights[s.flight].operation.into(),
+            runway: instance.runways[s.runway].id.clone(),
+            position: s.position as u32 + 1,
+            time_ms: to_ms(s.time_s, origin_ms),
+        })
+        .collect();
+    slots.sort_by(|a, b| a.time_ms.cmp(&b.time_ms).then(a.runway.cmp(&b.runway)));
+    slots
+}
+
+fn pareto_specs(search: &rosa_core::optimizer::SearchReport) -> Vec<ParetoSpec> {
+    search
+        .pareto
+        .iter()
+        .map(|p| ParetoSpec {
+            makespan_s: p.makespan_s,
+            unfairness: p.unfairness,
+            recommended: p.recommended,
+            infeasible_fraction: p.infeasible_fraction,
+        })
+        .collect()
 }

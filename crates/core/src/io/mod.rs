@@ -56,6 +56,11 @@ impl std::error::Error for InputError {}
 /// Anything that makes an instance unloadable.
 #[derive(Debug, thiserror::Error)]
 pub enum LoadError {
+    #[error("{file}: cannot read the file: {source}")]
+    Read {
+        file: String,
+        source: std::io::Error,
+    },
     #[error("{0}")]
     Input(#[from] InputError),
     #[error("{0}")]
@@ -79,8 +84,10 @@ pub fn load_instance(
     config: &CoreConfig,
 ) -> Result<Instance, LoadError> {
     let file = path.display().to_string();
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| InputError::new(&file, None, None, format!("cannot read the file: {e}")))?;
+    let text = std::fs::read_to_string(path).map_err(|source| LoadError::Read {
+        file: file.clone(),
+        source,
+    })?;
     let format = match format {
         Format::Auto
             if path.extension().is_some_and(|e| e == "json")

@@ -130,13 +130,9 @@ pub fn parse(
 ) -> Result<Instance, LoadError> {
     let raw: RawInstance = serde_json::from_str(text)
         .map_err(|e| InputError::new(file, Some(e.line()), None, e.to_string()))?;
-    let at = |id: &str| line_of_id(text, id);
-    let fail = |line: Option<usize>, field: String, reason: String| -> LoadError {
-        InputError::new(file, line, Some(field), reason).into()
-    };
-
+    let src = Source { text, file };
     if raw.rosa_instance != FORMAT_VERSION {
-        return Err(fail(
+        return Err(src.fail(
             Some(1),
             "rosa_instance".into(),
             format!(
@@ -145,186 +141,18 @@ pub fn parse(
             ),
         ));
     }
-    let mut runways = Vec::new();
-    for (i, r) in raw.runways.iter().enumerate() {
-        let (arrivals, departures) = operations(&r.operations)
-            .map_err(|e| fail(None, format!("runways[{i}] ({}).operations", r.id), e))?;
-        runways.push(Runway {
-            id: r.id.clone(),
-            arrivals,
-            departures,
-        });
-    }
-
+    let runways = src.runways(&raw.runways)?;
     let airport: Option<Airport> = match &raw.airport {
         Some(name) => Some(config.airport(name, dir)?),
         None => None,
     };
-    let classes = match (&airport, &raw.classes) {
-        (Some(_), Some(_)) => {
-            return Err(fail(
-                None,
-                "classes".into(),
-                "comes from the airport; give either `airport` or `classes`".into(),
-            ));
-        }
-        (Some(a), None) => a.classes.clone(),
-        (None, Some(names)) => ClassSet::new(names.clone())
-            .map_err(|e| fail(None, "classes".into(), format!("expected {e}")))?,
-        (None, None) => ClassSet::unclassified(),
+    let rules = Rules {
+        classes: src.classes(airport.as_ref(), raw.classes.as_ref())?,
+        airport: airport.as_ref(),
     };
-    let separation = match (&airport, &raw.separation_s) {
-        (Some(a), None) => a
-            .separation_for(&runways)
-            .map_err(|e| fail(None, "runways".into(), e.to_string()))?,
-        (None, Some(rows)) => {
-            let n = raw.flights.len();
-            if rows.len() != n || rows.iter().any(|r| r.len() != n) {
-                return Err(fail(
-                    None,
-                    "separation_s".into(),
-                    format!("an {n}×{n} matrix (one row and column per flight)"),
-                ));
-            }
-            let mut gaps = Vec::with_capacity(n * n);
-            for (i, row) in rows.iter().enumerate() {
-                for (j, v) in row.iter().enumerate() {
-                    if i != j && (!v.is_finite() || *v < 0.0) {
-                        return Err(fail(
-                            None,
-                            format!("separation_s[{i}][{j}]"),
-                            format!("expected seconds ≥ 0, found {v}"),
-                        ));
-                    }
-                    gaps.push(if i == j { 0.0 } else { *v });
-                }
-            }
-            SeparationModel::PerPair { flights: n, gaps }
-        }
-        (Some(_), Some(_)) => {
-            return Err(fail(
-                None,
-                "separation_s".into(),
-                "comes from the airport; give either `airport` or `separation_s`".into(),
-            ));
-        }
-        (None, None) => {
-            return Err(fail(
-                None,
-                "airport".into(),
-                "an `airport` (e.g. \"iad\") or an inline `separation_s` matrix".into(),
-            ));
-        }
-    };
-
-    let class_of = |name: Option<&String>, id: &str, field: &str| -> Result<WakeClass, LoadError> {
-        match name {
-            None if classes.len() == 1 => Ok(WakeClass(0)),
-            None => Err(fail(
-                at(id),
-                format!("flight {id}: {field}"),
-                format!("a wake class ({})", classes.names().join(", ")),
-            )),
-            Some(n) => classes.lookup(n).ok_or_else(|| {
-                fail(
-                    at(id),
-                    format!("flight {id}: {field}"),
-                    format!(
-                        "unknown wake class \"{n}\" (known: {})",
-                        classes.names().join(", ")
-                    ),
-                )
-            }),
-        }
-    };
-    let mut seen: HashMap<&str, usize> = HashMap::new();
-    let mut flights = Vec::with_capacity(raw.flights.len());
-    let mut occupancy = Vec::with_capacity(raw.flights.len());
-    for (i, f) in raw.flights.iter().enumerate() {
-        let id = f.id.as_str();
-        let field = |name: &str| format!("flights[{i}] (id {id}).{name}");
-        if let Some(first) = seen.insert(id, i) {
-            return Err(fail(
-                at(id),
-                field("id"),
-                format!("duplicated flight id (also flights[{first}])"),
-            ));
-        }
-        let operation = Operation::parse(&f.operation).ok_or_else(|| {
-            fail(
-                at(id),
-                field("operation"),
-                format!("\"arrival\" or \"departure\", found \"{}\"", f.operation),
-            )
-        })?;
-        let wake_class = class_of(f.wake_class.as_ref(), id, "wake_class")?;
-        let ready_s = f.ready_s.unwrap_or(f.target_s);
-        let due_s = f
-            .due_s
-            .unwrap_or(f.target_s + config.scheduling.max_delay_s);
-        if ready_s > due_s {
-            return Err(fail(
-                at(id),
-                field("ready_s"),
-                format!("ready time {ready_s} is after due time {due_s}"),
-            ));
-        }
-        let rot = match (f.rot_s, &airport) {
-            (Some(r), _) => r,
-            (None, Some(a)) => a.rot_mean_s(operation, wake_class),
-            (None, None) => 0.0,
-        };
-        occupancy.push(rot);
-        flights.push(Flight {
-            id: f.id.clone(),
-            callsign: f.callsign.clone(),
-            icao_type: f.icao_type.clone(),
-            operation,
-            wake_class,
-            system_arrival_s: f.system_arrival_s.unwrap_or(ready_s),
-            ready_s,
-            target_s: f.target_s,
-            due_s,
-            cost: f.cost,
-        });
-    }
-    let mut frozen = Vec::new();
-    for (i, op) in raw.frozen.iter().enumerate() {
-        let id = op.id.as_str();
-        let field = |name: &str| format!("frozen[{i}] (id {id}).{name}");
-        let operation = Operation::parse(&op.operation).ok_or_else(|| {
-            fail(
-                at(id),
-                field("operation"),
-                format!("\"arrival\" or \"departure\", found \"{}\"", op.operation),
-            )
-        })?;
-        let wake_class = class_of(Some(&op.wake_class), id, "wake_class")?;
-        let runway = runways
-            .iter()
-            .position(|r| r.id == op.runway)
-            .ok_or_else(|| {
-                fail(
-                    at(id),
-                    field("runway"),
-                    format!("one of the instance's runways, found \"{}\"", op.runway),
-                )
-            })?;
-        let occupancy_s = op
-            .rot_s
-            .or(airport
-                .as_ref()
-                .map(|a| a.rot_mean_s(operation, wake_class)))
-            .unwrap_or(0.0);
-        frozen.push(FrozenOp {
-            id: op.id.clone(),
-            operation,
-            wake_class,
-            runway,
-            time_s: op.time_s,
-            occupancy_s,
-        });
-    }
+    let separation = src.separation(&raw, airport.as_ref(), &runways)?;
+    let (flights, occupancy) = src.flights(&raw.flights, &rules, config)?;
+    let frozen = src.frozen(&raw.frozen, &rules, &runways)?;
     let name = raw.name.clone().unwrap_or_else(|| {
         Path::new(file)
             .file_stem()
@@ -333,7 +161,7 @@ pub fn parse(
     });
     let mut instance = Instance::new(
         name,
-        classes,
+        rules.classes,
         runways,
         flights,
         frozen,
@@ -342,11 +170,256 @@ pub fn parse(
         raw.origin_utc_ms,
     )
     .map_err(|e| -> LoadError {
-        let line = e.flight.as_deref().and_then(at);
+        let line = e.flight.as_deref().and_then(|id| src.line_of(id));
         InputError::new(file, line, Some(e.field.clone()), e.to_string()).into()
     })?;
     instance.airport = raw.airport.clone();
     Ok(instance)
+}
+
+/// The text being parsed, to point errors at its file and line.
+struct Source<'a> {
+    text: &'a str,
+    file: &'a str,
+}
+
+/// The instance's classes and, when it names one, its airport (occupancy times).
+struct Rules<'a> {
+    classes: ClassSet,
+    airport: Option<&'a Airport>,
+}
+
+impl Rules<'_> {
+    /// The runway occupancy of a flight without its own `rot_s`: the airport's mean, or
+    /// none for an instance that carries its own rules.
+    fn occupancy_s(&self, own: Option<f64>, operation: Operation, class: WakeClass) -> f64 {
+        own.or(self.airport.map(|a| a.rot_mean_s(operation, class)))
+            .unwrap_or(0.0)
+    }
+}
+
+impl Source<'_> {
+    fn fail(&self, line: Option<usize>, field: String, reason: String) -> LoadError {
+        InputError::new(self.file, line, Some(field), reason).into()
+    }
+
+    fn line_of(&self, id: &str) -> Option<usize> {
+        line_of_id(self.text, id)
+    }
+
+    fn runways(&self, raw: &[RawRunway]) -> Result<Vec<Runway>, LoadError> {
+        let mut runways = Vec::new();
+        for (i, r) in raw.iter().enumerate() {
+            let (arrivals, departures) = operations(&r.operations)
+                .map_err(|e| self.fail(None, format!("runways[{i}] ({}).operations", r.id), e))?;
+            runways.push(Runway {
+                id: r.id.clone(),
+                arrivals,
+                departures,
+            });
+        }
+        Ok(runways)
+    }
+
+    fn classes(
+        &self,
+        airport: Option<&Airport>,
+        names: Option<&Vec<String>>,
+    ) -> Result<ClassSet, LoadError> {
+        match (airport, names) {
+            (Some(_), Some(_)) => Err(self.fail(
+                None,
+                "classes".into(),
+                "comes from the airport; give either `airport` or `classes`".into(),
+            )),
+            (Some(a), None) => Ok(a.classes.clone()),
+            (None, Some(names)) => ClassSet::new(names.clone())
+                .map_err(|e| self.fail(None, "classes".into(), format!("expected {e}"))),
+            (None, None) => Ok(ClassSet::unclassified()),
+        }
+    }
+
+    fn separation(
+        &self,
+        raw: &RawInstance,
+        airport: Option<&Airport>,
+        runways: &[Runway],
+    ) -> Result<SeparationModel, LoadError> {
+        match (airport, &raw.separation_s) {
+            (Some(a), None) => a
+                .separation_for(runways)
+                .map_err(|e| self.fail(None, "runways".into(), e.to_string())),
+            (None, Some(rows)) => self.separation_matrix(rows, raw.flights.len()),
+            (Some(_), Some(_)) => Err(self.fail(
+                None,
+                "separation_s".into(),
+                "comes from the airport; give either `airport` or `separation_s`".into(),
+            )),
+            (None, None) => Err(self.fail(
+                None,
+                "airport".into(),
+                "an `airport` (e.g. \"iad\") or an inline `separation_s` matrix".into(),
+            )),
+        }
+    }
+
+    /// An inline n×n matrix of same-runway gaps in flight order (the diagonal is ignored).
+    fn separation_matrix(&self, rows: &[Vec<f64>], n: usize) -> Result<SeparationModel, LoadError> {
+        if rows.len() != n || rows.iter().any(|r| r.len() != n) {
+            return Err(self.fail(
+                None,
+                "separation_s".into(),
+                format!("an {n}×{n} matrix (one row and column per flight)"),
+            ));
+        }
+        let mut gaps = Vec::with_capacity(n * n);
+        for (i, row) in rows.iter().enumerate() {
+            for (j, v) in row.iter().enumerate() {
+                if i != j && (!v.is_finite() || *v < 0.0) {
+                    return Err(self.fail(
+                        None,
+                        format!("separation_s[{i}][{j}]"),
+                        format!("expected seconds ≥ 0, found {v}"),
+                    ));
+                }
+                gaps.push(if i == j { 0.0 } else { *v });
+            }
+        }
+        Ok(SeparationModel::PerPair { flights: n, gaps })
+    }
+
+    /// A flight's wake class by name; an instance with one class may leave it out.
+    fn class_of(
+        &self,
+        classes: &ClassSet,
+        name: Option<&String>,
+        id: &str,
+        field: String,
+    ) -> Result<WakeClass, LoadError> {
+        match name {
+            None if classes.len() == 1 => Ok(WakeClass(0)),
+            None => Err(self.fail(
+                self.line_of(id),
+                field,
+                format!("a wake class ({})", classes.names().join(", ")),
+            )),
+            Some(n) => classes.lookup(n).ok_or_else(|| {
+                self.fail(
+                    self.line_of(id),
+                    field,
+                    format!(
+                        "unknown wake class \"{n}\" (known: {})",
+                        classes.names().join(", ")
+                    ),
+                )
+            }),
+        }
+    }
+
+    fn operation(&self, name: &str, id: &str, field: String) -> Result<Operation, LoadError> {
+        Operation::parse(name).ok_or_else(|| {
+            self.fail(
+                self.line_of(id),
+                field,
+                format!("\"arrival\" or \"departure\", found \"{name}\""),
+            )
+        })
+    }
+
+    /// The flights and their runway occupancy times, in file order.
+    fn flights(
+        &self,
+        raw: &[RawFlight],
+        rules: &Rules,
+        config: &CoreConfig,
+    ) -> Result<(Vec<Flight>, Vec<f64>), LoadError> {
+        let mut seen: HashMap<&str, usize> = HashMap::new();
+        let mut flights = Vec::with_capacity(raw.len());
+        let mut occupancy = Vec::with_capacity(raw.len());
+        for (i, f) in raw.iter().enumerate() {
+            let id = f.id.as_str();
+            let field = |name: &str| format!("flights[{i}] (id {id}).{name}");
+            if let Some(first) = seen.insert(id, i) {
+                return Err(self.fail(
+                    self.line_of(id),
+                    field("id"),
+                    format!("duplicated flight id (also flights[{first}])"),
+                ));
+            }
+            let operation = self.operation(&f.operation, id, field("operation"))?;
+            let wake_class = self.class_of(
+                &rules.classes,
+                f.wake_class.as_ref(),
+                id,
+                format!("flight {id}: wake_class"),
+            )?;
+            let ready_s = f.ready_s.unwrap_or(f.target_s);
+            let due_s = f
+                .due_s
+                .unwrap_or(f.target_s + config.scheduling.max_delay_s);
+            if ready_s > due_s {
+                return Err(self.fail(
+                    self.line_of(id),
+                    field("ready_s"),
+                    format!("ready time {ready_s} is after due time {due_s}"),
+                ));
+            }
+            occupancy.push(rules.occupancy_s(f.rot_s, operation, wake_class));
+            flights.push(Flight {
+                id: f.id.clone(),
+                callsign: f.callsign.clone(),
+                icao_type: f.icao_type.clone(),
+                operation,
+                wake_class,
+                system_arrival_s: f.system_arrival_s.unwrap_or(ready_s),
+                ready_s,
+                target_s: f.target_s,
+                due_s,
+                cost: f.cost,
+            });
+        }
+        Ok((flights, occupancy))
+    }
+
+    /// Operations already fixed on their runways before the instance's flights.
+    fn frozen(
+        &self,
+        raw: &[RawFrozen],
+        rules: &Rules,
+        runways: &[Runway],
+    ) -> Result<Vec<FrozenOp>, LoadError> {
+        let mut frozen = Vec::new();
+        for (i, op) in raw.iter().enumerate() {
+            let id = op.id.as_str();
+            let field = |name: &str| format!("frozen[{i}] (id {id}).{name}");
+            let operation = self.operation(&op.operation, id, field("operation"))?;
+            let wake_class = self.class_of(
+                &rules.classes,
+                Some(&op.wake_class),
+                id,
+                format!("flight {id}: wake_class"),
+            )?;
+            let runway = runways
+                .iter()
+                .position(|r| r.id == op.runway)
+                .ok_or_else(|| {
+                    self.fail(
+                        self.line_of(id),
+                        field("runway"),
+                        format!("one of the instance's runways, found \"{}\"", op.runway),
+                    )
+                })?;
+            frozen.push(FrozenOp {
+                id: op.id.clone(),
+                operation,
+                wake_class,
+                runway,
+                time_s: op.time_s,
+                occupancy_s: rules.occupancy_s(op.rot_s, operation, wake_class),
+            });
+        }
+        Ok(frozen)
+    }
 }
 
 /// The JSON form of an airport-based instance (what `rosa generate` writes).

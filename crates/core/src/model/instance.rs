@@ -97,19 +97,7 @@ impl Instance {
         occupancy_s: Vec<Seconds>,
         origin_utc_ms: Option<i64>,
     ) -> Result<Instance, InstanceError> {
-        if runways.is_empty() {
-            return Err(err(None, "runways", "at least one runway"));
-        }
-        let mut runway_ids = HashSet::new();
-        for runway in &runways {
-            if !runway_ids.insert(runway.id.as_str()) {
-                return Err(err(
-                    None,
-                    "runways",
-                    format!("runway `{}` listed twice", runway.id),
-                ));
-            }
-        }
+        check_runways(&runways)?;
         if occupancy_s.len() != flights.len() {
             return Err(err(
                 None,
@@ -119,126 +107,22 @@ impl Instance {
         }
         let mut ids = HashSet::new();
         for (flight, rot) in flights.iter().zip(&occupancy_s) {
-            let id = Some(flight.id.as_str());
-            if flight.id.is_empty() {
-                return Err(err(None, "id", "every flight needs a non-empty id"));
+            if !flight.id.is_empty() && !ids.insert(flight.id.as_str()) {
+                return Err(err(Some(&flight.id), "id", "duplicated flight id"));
             }
-            if !ids.insert(flight.id.as_str()) {
-                return Err(err(id, "id", "duplicated flight id"));
-            }
-            if flight.wake_class.index() >= classes.len() {
-                return Err(err(id, "wake_class", "class index outside the class set"));
-            }
-            for (field, value) in [
-                ("system_arrival_s", flight.system_arrival_s),
-                ("ready_s", flight.ready_s),
-                ("target_s", flight.target_s),
-                ("due_s", flight.due_s),
-            ] {
-                if !value.is_finite() {
-                    return Err(err(
-                        id,
-                        field,
-                        format!("expected a finite time, found {value}"),
-                    ));
-                }
-            }
-            if flight.ready_s > flight.due_s {
-                return Err(err(
-                    id,
-                    "ready_s",
-                    format!(
-                        "ready time {} is after due time {}",
-                        flight.ready_s, flight.due_s
-                    ),
-                ));
-            }
-            if let Some(cost) = flight.cost {
-                for (field, value) in [("cost.early", cost.early), ("cost.late", cost.late)] {
-                    if !value.is_finite() || value < 0.0 {
-                        return Err(err(
-                            id,
-                            field,
-                            format!("expected a weight ≥ 0, found {value}"),
-                        ));
-                    }
-                }
-            }
-            if !rot.is_finite() || *rot < 0.0 {
-                return Err(err(
-                    id,
-                    "occupancy_s",
-                    format!("expected seconds ≥ 0, found {rot}"),
-                ));
-            }
-            if !runways.iter().any(|r| r.takes(flight.operation)) {
-                return Err(err(
-                    id,
-                    "operation",
-                    format!("no runway takes {}s", flight.operation),
-                ));
-            }
+            check_flight(flight, *rot, &classes, &runways)?;
         }
         for op in &frozen {
-            let id = Some(op.id.as_str());
-            if op.runway >= runways.len() {
-                return Err(err(id, "frozen.runway", "unknown runway"));
-            }
-            if !op.time_s.is_finite() || !op.occupancy_s.is_finite() || op.occupancy_s < 0.0 {
-                return Err(err(id, "frozen.time_s", "expected finite times"));
-            }
-            if op.wake_class.index() >= classes.len() {
-                return Err(err(
-                    id,
-                    "frozen.wake_class",
-                    "class index outside the class set",
-                ));
-            }
+            check_frozen(op, &classes, runways.len())?;
             if ids.contains(op.id.as_str()) {
                 return Err(err(
-                    id,
+                    Some(&op.id),
                     "frozen.id",
                     "a frozen operation shares its id with a flight",
                 ));
             }
         }
-        match &separation {
-            SeparationModel::Wake {
-                tables,
-                runways: n,
-                cross,
-            } => {
-                if tables.classes() != classes.len() {
-                    return Err(err(None, "separation", "tables do not match the class set"));
-                }
-                if *n != runways.len() || cross.len() != n * n {
-                    return Err(err(
-                        None,
-                        "separation",
-                        "runway rules do not match the runways",
-                    ));
-                }
-            }
-            SeparationModel::PerPair { flights: n, gaps } => {
-                if *n != flights.len() || gaps.len() != n * n {
-                    return Err(err(
-                        None,
-                        "separation",
-                        format!("a {0}×{0} separation matrix for {0} flights", flights.len()),
-                    ));
-                }
-                if let Some(v) = gaps.iter().find(|v| !v.is_finite() || **v < 0.0) {
-                    return Err(err(None, "separation", format!("gap {v}, expected ≥ 0")));
-                }
-                if !frozen.is_empty() {
-                    return Err(err(
-                        None,
-                        "frozen",
-                        "frozen operations need class-based (wake) separations",
-                    ));
-                }
-            }
-        }
+        check_separation(&separation, &classes, runways.len(), flights.len(), &frozen)?;
         let dependent = (0..runways.len())
             .map(|a| {
                 (0..runways.len())
@@ -415,4 +299,155 @@ pub fn frozen_tail(ops: &[(usize, f64)], earliest: f64, reach: f64) -> Vec<usize
     (0..ops.len())
         .filter(|&i| ops[i].1 + reach > earliest || last.get(&ops[i].0) == Some(&i))
         .collect()
+}
+
+fn check_runways(runways: &[Runway]) -> Result<(), InstanceError> {
+    if runways.is_empty() {
+        return Err(err(None, "runways", "at least one runway"));
+    }
+    let mut runway_ids = HashSet::new();
+    for runway in runways {
+        if !runway_ids.insert(runway.id.as_str()) {
+            return Err(err(
+                None,
+                "runways",
+                format!("runway `{}` listed twice", runway.id),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// One flight's own fields: id, class, finite times in order, weights and occupancy, and a
+/// runway that takes its operation.
+fn check_flight(
+    flight: &Flight,
+    rot: Seconds,
+    classes: &ClassSet,
+    runways: &[Runway],
+) -> Result<(), InstanceError> {
+    let id = Some(flight.id.as_str());
+    if flight.id.is_empty() {
+        return Err(err(None, "id", "every flight needs a non-empty id"));
+    }
+    if flight.wake_class.index() >= classes.len() {
+        return Err(err(id, "wake_class", "class index outside the class set"));
+    }
+    for (field, value) in [
+        ("system_arrival_s", flight.system_arrival_s),
+        ("ready_s", flight.ready_s),
+        ("target_s", flight.target_s),
+        ("due_s", flight.due_s),
+    ] {
+        if !value.is_finite() {
+            return Err(err(
+                id,
+                field,
+                format!("expected a finite time, found {value}"),
+            ));
+        }
+    }
+    if flight.ready_s > flight.due_s {
+        return Err(err(
+            id,
+            "ready_s",
+            format!(
+                "ready time {} is after due time {}",
+                flight.ready_s, flight.due_s
+            ),
+        ));
+    }
+    if let Some(cost) = flight.cost {
+        for (field, value) in [("cost.early", cost.early), ("cost.late", cost.late)] {
+            if !value.is_finite() || value < 0.0 {
+                return Err(err(
+                    id,
+                    field,
+                    format!("expected a weight ≥ 0, found {value}"),
+                ));
+            }
+        }
+    }
+    if !rot.is_finite() || rot < 0.0 {
+        return Err(err(
+            id,
+            "occupancy_s",
+            format!("expected seconds ≥ 0, found {rot}"),
+        ));
+    }
+    if !runways.iter().any(|r| r.takes(flight.operation)) {
+        return Err(err(
+            id,
+            "operation",
+            format!("no runway takes {}s", flight.operation),
+        ));
+    }
+    Ok(())
+}
+
+fn check_frozen(op: &FrozenOp, classes: &ClassSet, runways: usize) -> Result<(), InstanceError> {
+    let id = Some(op.id.as_str());
+    if op.runway >= runways {
+        return Err(err(id, "frozen.runway", "unknown runway"));
+    }
+    if !op.time_s.is_finite() || !op.occupancy_s.is_finite() || op.occupancy_s < 0.0 {
+        return Err(err(id, "frozen.time_s", "expected finite times"));
+    }
+    if op.wake_class.index() >= classes.len() {
+        return Err(err(
+            id,
+            "frozen.wake_class",
+            "class index outside the class set",
+        ));
+    }
+    Ok(())
+}
+
+/// The separation rules fit the instance: class tables for its classes and runway rules for
+/// its runways, or a finite per-pair matrix (which cannot place frozen operations).
+fn check_separation(
+    separation: &SeparationModel,
+    classes: &ClassSet,
+    runways: usize,
+    flights: usize,
+    frozen: &[FrozenOp],
+) -> Result<(), InstanceError> {
+    match separation {
+        SeparationModel::Wake {
+            tables,
+            runways: n,
+            cross,
+        } => {
+            if tables.classes() != classes.len() {
+                return Err(err(None, "separation", "tables do not match the class set"));
+            }
+            if *n != runways || cross.len() != n * n {
+                return Err(err(
+                    None,
+                    "separation",
+                    "runway rules do not match the runways",
+                ));
+            }
+        }
+        SeparationModel::PerPair { flights: n, gaps } => {
+            if *n != flights || gaps.len() != n * n {
+                return Err(err(
+                    None,
+                    "separation",
+                    format!("a {0}×{0} separation matrix for {0} flights", flights),
+                ));
+            }
+            if let Some(v) = gaps.iter().find(|v| !v.is_finite() || **v < 0.0) {
+                return Err(err(None, "separation", format!("gap {v}, expected ≥ 0")));
+            }
+            if !frozen.is_empty() {
+                return Err(err(
+                    None,
+                    "frozen",
+                    "frozen operations need class-based (wake) separations",
+                ));
+            }
+        }
+    }
+    Ok(())
 }

@@ -1,0 +1,98 @@
+//! `rosa audit` without `--json`.
+
+use super::advice_rows;
+
+/// `rosa audit` without `--json`.
+pub fn audit_table(r: &crate::audit::AuditReport) -> String {
+    let mut out = format!(
+        "{} · airport {} · {} windows · {} decisions · {} flights · {} rejected inputs · {} deadlines missed · {} windows undecided\n\n",
+        r.file,
+        r.airport.as_deref().unwrap_or("unknown"),
+        r.windows.len(),
+        r.decisions,
+        r.flights,
+        r.rejected,
+        r.missed_deadlines,
+        r.undecided_windows
+    );
+    advice_rows(&mut out, &r.advice);
+    out += "\n";
+    out += &format!(
+        "{:>9} {:<21} {:>7} {:>5} {:>6} {:<14} {:>6} {:>9} {:>8} {:>5}\n",
+        "window", "start", "flights", "late", "frozen", "method", "pareto", "evals", "ms", "due!"
+    );
+    for w in &r.windows {
+        out += &format!(
+            "{:>9} {:<21} {:>7} {:>5} {:>6} {:<14} {:>6} {:>9} {:>8} {:>5}{}\n",
+            w.index,
+            w.start_utc,
+            w.flights,
+            w.late_announced,
+            w.frozen,
+            w.method.as_deref().unwrap_or("UNDECIDED"),
+            w.pareto_points,
+            w.evaluations,
+            w.compute_ms.map_or("—".into(), |m| format!("{m:.0}")),
+            w.due_missed,
+            if w.fell_back {
+                "  (greedy fallback)"
+            } else {
+                ""
+            }
+        );
+    }
+    if r.verified {
+        out += &format!(
+            "\nverify: {} separation/rule violation(s)\n",
+            r.separation_violations.unwrap_or(0)
+        );
+        for f in &r.findings {
+            out += &format!(
+                "  {}: {}\n",
+                f.window
+                    .map_or("joined day".to_string(), |w| format!("window {w}")),
+                f.violation
+            );
+        }
+    }
+    if let Some(d) = &r.redecided {
+        out += &format!(
+            "\nredecide: {} of {} reproduced bit for bit; {} wall-clock-budgeted (not reproducible by design); differing: {:?}\n  config digest recorded {:?}, re-decided under {} ({})\n",
+            d.identical,
+            d.total,
+            d.not_reproducible,
+            d.differing,
+            d.config_digest_recorded,
+            d.config_digest_now,
+            if r.config_source == "recording" {
+                "the configuration the recording holds"
+            } else {
+                "the current configuration"
+            }
+        );
+    }
+    if let Some(k) = &r.kpis {
+        out += "\nday KPIs by simulation (means over replications)\n";
+        out += &format!("{:<22} {:>10} {:>10}\n", "metric", "rosa", "FCFS");
+        for n in rosa_core::study::TABLE_METRICS {
+            out += &format!(
+                "{n:<22} {:>10.1} {:>10.1}\n",
+                k.get("rosa")
+                    .and_then(|m| m.metrics.get(n))
+                    .copied()
+                    .unwrap_or(f64::NAN),
+                k.get("fcfs")
+                    .and_then(|m| m.metrics.get(n))
+                    .copied()
+                    .unwrap_or(f64::NAN)
+            );
+        }
+        if let Some(rosa) = k.get("rosa") {
+            out += "\nplanned throughput per hour (arrivals / departures)\n";
+            for (h, a, d) in &rosa.throughput_per_hour {
+                out += &format!("  {h}  {a:>4} / {d:<4}\n");
+            }
+        }
+    }
+    out
+}
