@@ -27,7 +27,7 @@ fn benches(c: &mut Criterion) {
             black_box(sim.run(&Stream::new(1, rep, true), &mut scratch))
         })
     });
-    let sequences = schedule.sequences(window.runways.len());
+    let sequences = schedule.sequences(window.runways().len());
     c.bench_function("timetable 50 aircraft", |b| {
         b.iter(|| {
             black_box(timetable_sequences(&window, &sequences, TimingPolicy::Earliest).unwrap())

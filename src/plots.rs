@@ -381,11 +381,11 @@ pub fn study_plots(study: &Study, dir: &Path) -> PlotResult<Vec<PathBuf>> {
             .map(|s| Bar {
                 runway: s.runway,
                 start: s.time_s / 60.0,
-                end: (s.time_s + study.day.occupancy_s[s.flight].max(5.0)) / 60.0,
-                arrival: study.day.flights[s.flight].operation == Operation::Arrival,
+                end: (s.time_s + study.day.occupancy_s()[s.flight].max(5.0)) / 60.0,
+                arrival: study.day.flights()[s.flight].operation == Operation::Arrival,
             })
             .collect();
-        let names: Vec<String> = study.day.runways.iter().map(|r| r.id.clone()).collect();
+        let names: Vec<String> = study.day.runways().iter().map(|r| r.id.clone()).collect();
         gantt_chart(
             &path,
             &format!(
@@ -429,7 +429,7 @@ pub fn binned_delays(
 
 /// The study's per-method average delay per 5-minute bin of target time.
 fn study_delays(study: &Study) -> Vec<(String, Vec<(f64, f64)>)> {
-    let targets: Vec<f64> = study.day.flights.iter().map(|f| f.target_s).collect();
+    let targets: Vec<f64> = study.day.flights().iter().map(|f| f.target_s).collect();
     study
         .methods
         .iter()

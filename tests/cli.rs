@@ -189,10 +189,22 @@ fn bad_input_exits_2_with_file_line_and_reason() {
 
     // A file that cannot be read is an I/O failure (exit 1), the file named.
     for args in [
-        &["optimize", "--instance", "/no/such/file.txt", "--method", "fcfs"][..],
+        &[
+            "optimize",
+            "--instance",
+            "/no/such/file.txt",
+            "--method",
+            "fcfs",
+        ][..],
         &["--config", "/no/such/rosa.toml", "info", "x.mcap"],
         &["audit", "/no/such/day.mcap"],
-        &["check", "--instance", &airland(1), "--schedule", "/no/such/s.json"],
+        &[
+            "check",
+            "--instance",
+            &airland(1),
+            "--schedule",
+            "/no/such/s.json",
+        ],
     ] {
         let o = rosa(args);
         assert_eq!(o.status.code(), Some(1), "{args:?}");

@@ -228,7 +228,7 @@ fn a_flight_inside_the_minimum_lead_is_planned_after_it_and_flagged_late() {
     // The checker refuses a slot inside the lead: the window's instance starts the flight
     // no earlier than the epoch plus the lead.
     let instance = window_instance(&w, &ctx.airport).unwrap();
-    assert!((instance.flights[0].ready_s - 300.0).abs() < 1e-9);
+    assert!((instance.flights()[0].ready_s - 300.0).abs() < 1e-9);
     let mut schedule = rosa_core::model::Schedule {
         slots: vec![rosa_core::model::Slot {
             flight: 0,

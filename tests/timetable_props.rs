@@ -147,8 +147,8 @@ impl Lcg {
 /// Random runway sequences: every flight on a random runway that takes it, in random order.
 fn random_sequences(instance: &Instance, seed: u64) -> Vec<Vec<usize>> {
     let mut rng = Lcg(seed | 1);
-    let mut sequences = vec![Vec::new(); instance.runways.len()];
-    let mut order: Vec<usize> = (0..instance.flights.len()).collect();
+    let mut sequences = vec![Vec::new(); instance.runways().len()];
+    let mut order: Vec<usize> = (0..instance.flights().len()).collect();
     for i in (1..order.len()).rev() {
         order.swap(i, rng.below(i as u64 + 1) as usize);
     }
@@ -164,7 +164,7 @@ fn assert_clean(instance: &Instance, timetable: &Timetable) {
     let late: Vec<&str> = timetable
         .late
         .iter()
-        .map(|l| instance.flights[l.flight].id.as_str())
+        .map(|l| instance.flights()[l.flight].id.as_str())
         .collect();
     let mut after_due = Vec::new();
     for v in check(instance, &timetable.schedule) {
@@ -199,7 +199,7 @@ proptest! {
         let timetable = timetable_sequences(&instance, &sequences, policy(earliest)).unwrap();
         assert_clean(&instance, &timetable);
         // The sequences are kept.
-        prop_assert_eq!(timetable.schedule.sequences(instance.runways.len()), sequences);
+        prop_assert_eq!(timetable.schedule.sequences(instance.runways().len()), sequences);
     }
 
     #[test]
@@ -213,7 +213,7 @@ proptest! {
         let timetable = timetable_sequences(&instance, &random_sequences(&instance, seed), policy(earliest)).unwrap();
         let slots = &timetable.schedule.slots;
         for slot in slots {
-            let f = &instance.flights[slot.flight];
+            let f = &instance.flights()[slot.flight];
             let base = if earliest { f.ready_s } else { f.ready_s.max(f.target_s) };
             if (slot.time_s - base).abs() <= TIME_EPS {
                 continue;
@@ -223,24 +223,24 @@ proptest! {
             let held_by_flight = slots.iter().any(|k| {
                 let lead = instance.op_ref(k.flight, k.runway);
                 let before = if k.runway == slot.runway { k.position < slot.position } else { k.time_s <= slot.time_s };
-                let gap = instance.separation.required_gap(&lead, &me);
+                let gap = instance.separation().required_gap(&lead, &me);
                 before && ((gap.is_some() || k.runway == slot.runway)
                     && ((k.time_s + gap.unwrap_or(0.0) - slot.time_s).abs() <= TIME_EPS
-                        || (k.runway == slot.runway && (k.time_s + instance.occupancy_s[k.flight] - slot.time_s).abs() <= TIME_EPS)))
+                        || (k.runway == slot.runway && (k.time_s + instance.occupancy_s()[k.flight] - slot.time_s).abs() <= TIME_EPS)))
             });
-            let held_by_frozen = instance.frozen.iter().any(|z| {
+            let held_by_frozen = instance.frozen().iter().any(|z| {
                 let zr = instance.frozen_ref(z);
-                let gap = instance.separation.required_gap(&zr, &me);
+                let gap = instance.separation().required_gap(&zr, &me);
                 (gap.is_some() && (z.time_s + gap.unwrap_or(0.0) - slot.time_s).abs() <= TIME_EPS)
                     || (z.runway == slot.runway && (z.time_s + z.occupancy_s - slot.time_s).abs() <= TIME_EPS)
                     // It could not go just before: it waits for the frozen operation's start.
-                    || ((z.time_s - slot.time_s).abs() <= TIME_EPS && instance.separation.required_gap(&me, &zr).is_some())
+                    || ((z.time_s - slot.time_s).abs() <= TIME_EPS && instance.separation().required_gap(&me, &zr).is_some())
             });
             // The same on a dependent runway: it may not start shortly before a flight there.
             let held_by_start = slots.iter().any(|k| {
                 k.runway != slot.runway
                     && (k.time_s - slot.time_s).abs() <= TIME_EPS
-                    && instance.separation.required_gap(&me, &instance.op_ref(k.flight, k.runway)).is_some()
+                    && instance.separation().required_gap(&me, &instance.op_ref(k.flight, k.runway)).is_some()
             });
             prop_assert!(held_by_flight || held_by_frozen || held_by_start, "flight {} starts at {} with nothing holding it", f.id, slot.time_s);
         }
@@ -258,8 +258,8 @@ proptest! {
                 }
                 let same = a.runway == b.runway;
                 let ordered = if same { a.position < b.position } else { a.time_s < b.time_s };
-                let gap = instance.separation.required_gap(&instance.op_ref(a.flight, a.runway), &instance.op_ref(b.flight, b.runway));
-                let occupancy = if same { instance.occupancy_s[a.flight] } else { 0.0 };
+                let gap = instance.separation().required_gap(&instance.op_ref(a.flight, a.runway), &instance.op_ref(b.flight, b.runway));
+                let occupancy = if same { instance.occupancy_s()[a.flight] } else { 0.0 };
                 let required = gap.unwrap_or(0.0).max(occupancy);
                 if !ordered || required <= 0.0 {
                     continue;
@@ -267,7 +267,7 @@ proptest! {
                 let mut broken = timetable.schedule.clone();
                 broken.slots[b.flight].time_s = a.time_s + required * fraction;
                 let violations = check(&instance, &broken);
-                let (lead, follow) = (&instance.flights[a.flight].id, &instance.flights[b.flight].id);
+                let (lead, follow) = (&instance.flights()[a.flight].id, &instance.flights()[b.flight].id);
                 prop_assert!(
                     violations.iter().any(|v| v.pair() == Some((lead.as_str(), follow.as_str()))),
                     "moving {follow} to {:.1} s inside the {required} s gap after {lead} went unnoticed: {:?}",
@@ -280,7 +280,7 @@ proptest! {
 
 /// Each flight exactly once, on a runway that takes its operation.
 fn assert_valid_solution(instance: &Instance, s: &rosa_core::problems::runway::RunwaySolution) {
-    let n = instance.flights.len();
+    let n = instance.flights().len();
     let mut seen = vec![false; n];
     for &f in &s.order {
         assert!(
@@ -294,7 +294,7 @@ fn assert_valid_solution(instance: &Instance, s: &rosa_core::problems::runway::R
     );
     for (f, &r) in s.runway.iter().enumerate() {
         assert!(
-            instance.runways[r as usize].takes(instance.flights[f].operation),
+            instance.runways()[r as usize].takes(instance.flights()[f].operation),
             "flight {f} on a runway that does not take it"
         );
     }
@@ -345,12 +345,12 @@ fn a_transplant_changes_only_its_own_independent_runway_group() {
         problem.group_of(s.runway[k] as usize)
     };
     let (greedy_s, fcfs_s) = (&problem.seed_solutions()[0], &problem.seed_solutions()[1]);
-    let is_arrival = |k: usize| day.flights[k].operation == rosa_core::model::Operation::Arrival;
-    let arrivals: HashSet<usize> = (0..day.flights.len())
+    let is_arrival = |k: usize| day.flights()[k].operation == rosa_core::model::Operation::Arrival;
+    let arrivals: HashSet<usize> = (0..day.flights().len())
         .filter(|&k| is_arrival(k))
         .map(|k| group_of_flight(fcfs_s, k))
         .collect();
-    let departures: HashSet<usize> = (0..day.flights.len())
+    let departures: HashSet<usize> = (0..day.flights().len())
         .filter(|&k| !is_arrival(k))
         .map(|k| group_of_flight(fcfs_s, k))
         .collect();
@@ -364,16 +364,16 @@ fn a_transplant_changes_only_its_own_independent_runway_group() {
     let times = |s: &rosa_core::problems::runway::RunwaySolution| {
         let t = problem.prepare(s).timetable;
         assert_clean(&day, &t);
-        let mut by_flight = vec![0.0; day.flights.len()];
+        let mut by_flight = vec![0.0; day.flights().len()];
         for slot in &t.schedule.slots {
             by_flight[slot.flight] = slot.time_s;
         }
         by_flight
     };
     let (tc, tg, tf) = (times(&child), times(greedy_s), times(fcfs_s));
-    for k in 0..day.flights.len() {
+    for k in 0..day.flights().len() {
         let expected = if is_arrival(k) { tg[k] } else { tf[k] };
-        assert_eq!(tc[k], expected, "flight {}", day.flights[k].id);
+        assert_eq!(tc[k], expected, "flight {}", day.flights()[k].id);
     }
 }
 
@@ -447,7 +447,7 @@ proptest! {
             pool.push(problem.generate(i, &mut rng, &memory));
         }
         // The seeds come back unchanged first.
-        prop_assert_eq!(pool[0].sequences(instance.runways.len()), g.schedule.sequences(instance.runways.len()));
+        prop_assert_eq!(pool[0].sequences(instance.runways().len()), g.schedule.sequences(instance.runways().len()));
         for s in pool.clone() {
             for (_, m) in problem.neighbours(&s, 6, &mut rng) {
                 pool.push(m);
@@ -457,7 +457,7 @@ proptest! {
         pool.extend(problem.combine(&a, &b, &mut rng));
         // A transplant takes one independent group's runways and sequences from the donor
         // and leaves every other runway's sequence as it was.
-        let runways = instance.runways.len();
+        let runways = instance.runways().len();
         for group in 0..problem.group_count() {
             let Some(child) = problem.transplant(&a, &b, group) else {
                 continue;
@@ -516,8 +516,8 @@ proptest! {
                 let reference = fcfs(&instance, policy).schedule;
                 for s in &outcome.timetable.schedule.slots {
                     let own = reference.slot_of(s.flight).unwrap().time_s;
-                    let cap = match instance.flights[s.flight].operation { rosa_core::model::Operation::Arrival => arrival_cap, rosa_core::model::Operation::Departure => departure_cap };
-                    prop_assert!(s.time_s <= own + cap + 1e-6, "{} at {} s, FCFS {} s + cap {}", instance.flights[s.flight].id, s.time_s, own, cap);
+                    let cap = match instance.flights()[s.flight].operation { rosa_core::model::Operation::Arrival => arrival_cap, rosa_core::model::Operation::Departure => departure_cap };
+                    prop_assert!(s.time_s <= own + cap + 1e-6, "{} at {} s, FCFS {} s + cap {}", instance.flights()[s.flight].id, s.time_s, own, cap);
                 }
             }
             prop_assert_eq!(search.pareto.iter().filter(|p| p.recommended).count(), 1);

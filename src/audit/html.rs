@@ -118,11 +118,11 @@ fn write_plots(
             .map(|s| Bar {
                 runway: s.runway,
                 start: s.time_s / 3600.0,
-                end: (s.time_s + instance.occupancy_s[s.flight].max(5.0)) / 3600.0,
-                arrival: instance.flights[s.flight].operation == Operation::Arrival,
+                end: (s.time_s + instance.occupancy_s()[s.flight].max(5.0)) / 3600.0,
+                arrival: instance.flights()[s.flight].operation == Operation::Arrival,
             })
             .collect();
-        let names: Vec<String> = instance.runways.iter().map(|r| r.id.clone()).collect();
+        let names: Vec<String> = instance.runways().iter().map(|r| r.id.clone()).collect();
         let path = dir.join("gantt.svg");
         gantt_chart(
             &path,

@@ -252,7 +252,7 @@ pub fn final_schedule(
         };
         timed.push((flight, runway, (s.time_ms - origin_ms) as f64 / 1000.0));
     }
-    Ok(Schedule::from_timed(instance.runways.len(), &timed))
+    Ok(Schedule::from_timed(instance.runways().len(), &timed))
 }
 
 /// The checker on one decision against its window; due-time misses the decision reported
@@ -317,12 +317,12 @@ fn kpis(
     for s in &schedule.slots {
         let t = origin_ms + (s.time_s * 1000.0) as i64;
         let h = hours.entry(t.div_euclid(3_600_000)).or_default();
-        match instance.flights[s.flight].operation {
+        match instance.flights()[s.flight].operation {
             rosa_core::model::Operation::Arrival => h.0 += 1,
             rosa_core::model::Operation::Departure => h.1 += 1,
         }
     }
-    let targets: Vec<f64> = instance.flights.iter().map(|f| f.target_s).collect();
+    let targets: Vec<f64> = instance.flights().iter().map(|f| f.target_s).collect();
     let delay_by_half_hour =
         crate::plots::binned_delays(&targets, &e.mean_delay_s, &|_| true, 1800.0, 3600.0);
     DayKpis {
@@ -523,7 +523,7 @@ fn day_kpis(
     airport: &Airport,
 ) -> Result<Option<BTreeMap<String, DayKpis>>, AuditError> {
     Ok(match joined_day(c, airport)? {
-        Some((instance, schedule)) if schedule.slots.len() == instance.flights.len() => {
+        Some((instance, schedule)) if schedule.slots.len() == instance.flights().len() => {
             let origin = c.windows[0].start_ms;
             // The tower without rosa: FCFS at the same epochs with the same information.
             let fcfs_decisions = baseline::replan(&c.inputs, config, airport, "fcfs")?;
@@ -533,7 +533,7 @@ fn day_kpis(
                 "rosa".to_string(),
                 kpis(&instance, &schedule, airport, config, origin),
             );
-            if fcfs.slots.len() == instance.flights.len() {
+            if fcfs.slots.len() == instance.flights().len() {
                 out.insert(
                     "fcfs".to_string(),
                     kpis(&instance, &fcfs, airport, config, origin),

@@ -246,7 +246,9 @@ fn study(args: StudyArgs, config: RosaConfig) -> anyhow::Result<ExitCode> {
     if seeds == 0 || reps == 0 {
         return Err(bad("--seeds and --reps must be at least 1"));
     }
-    let airport = config.airport(&config.traffic.airport, None).map_err(input)?;
+    let airport = config
+        .airport(&config.traffic.airport, None)
+        .map_err(input)?;
     let budget = budget.resolve(&config)?;
     let bar = seeds_bar(scenarios.len() as u64 * seeds);
     let rows = match shared.workers {

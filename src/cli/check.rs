@@ -26,7 +26,7 @@ pub fn run(args: CheckArgs, config: &RosaConfig) -> anyhow::Result<ExitCode> {
     let instance = load(&args.instance, config)?;
     let schedule = read_schedule(&args.schedule, &instance)?;
     let violations = check(&instance, &schedule);
-    let verdict = report::CheckReport::new(&instance.name, &violations);
+    let verdict = report::CheckReport::new(instance.name(), &violations);
     emit(args.json, &verdict, || report::violations_text(&violations))?;
     Ok(if violations.is_empty() {
         ExitCode::SUCCESS

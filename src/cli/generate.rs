@@ -155,8 +155,8 @@ fn scenario(args: ScenarioArgs, config: RosaConfig) -> anyhow::Result<ExitCode> 
     std::fs::write(&out, text + "\n").with_context(|| format!("writing {}", out.display()))?;
     eprintln!(
         "wrote {} flights ({}) to {}",
-        instance.flights.len(),
-        instance.name,
+        instance.flights().len(),
+        instance.name(),
         out.display()
     );
     Ok(ExitCode::SUCCESS)

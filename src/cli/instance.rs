@@ -2,8 +2,8 @@
 
 use std::path::{Path, PathBuf};
 
-use clap::{Args, ValueEnum};
 use anyhow::Context;
+use clap::{Args, ValueEnum};
 use rosa_core::io::{Format, load_instance, schedule_file};
 use rosa_core::model::{Instance, Schedule};
 use rosa_core::solve::{Method, Objective, Request};
@@ -95,7 +95,7 @@ pub fn objective_of(
         Some(ObjectiveArg::EtCost) => {
             return Err(bad(format!(
                 "--objective et-cost: instance {} has flights without cost weights",
-                instance.name
+                instance.name()
             )));
         }
     })
@@ -111,9 +111,11 @@ pub fn laws_for(
 ) -> anyhow::Result<(String, rosa_core::airport::Airport)> {
     let name = airport
         .map(str::to_owned)
-        .or_else(|| instance.airport.clone())
+        .or_else(|| instance.airport().map(str::to_owned))
         .unwrap_or_else(|| config.traffic.airport.clone());
-    let airport = config.airport(&name, instance_path.parent()).map_err(input)?;
+    let airport = config
+        .airport(&name, instance_path.parent())
+        .map_err(input)?;
     Ok((name, airport))
 }
 
@@ -137,7 +139,7 @@ pub fn request_for(
 
 pub fn read_schedule(path: &Path, instance: &Instance) -> anyhow::Result<Schedule> {
     let file = path.display().to_string();
-    let text = std::fs::read_to_string(path)
-        .with_context(|| format!("{file}: cannot read the file"))?;
+    let text =
+        std::fs::read_to_string(path).with_context(|| format!("{file}: cannot read the file"))?;
     schedule_file::parse(&text, &file, instance).map_err(input)
 }

@@ -55,8 +55,8 @@ impl OptimizeReport {
             evaluations: search.map(|s| s.evaluations),
             feasible: outcome.feasible(),
             fell_back_to_greedy: search.map(|s| s.fell_back),
-            flights: instance.flights.len(),
-            instance: instance.name.clone(),
+            flights: instance.flights().len(),
+            instance: instance.name().to_owned(),
             late: outcome
                 .timetable
                 .late
@@ -69,7 +69,7 @@ impl OptimizeReport {
             pareto: search.map(|s| s.pareto.clone()),
             rebuilds: search.map(|s| s.rebuilds),
             reproducible: search.map(|s| s.budget.reproducible()),
-            runways: instance.runways.iter().map(|r| r.id.clone()).collect(),
+            runways: instance.runways().iter().map(|r| r.id.clone()).collect(),
             seed,
             sim_replications: search.map(|s| s.sim_replications),
             slots: records(instance, &outcome.timetable.schedule),
@@ -89,10 +89,10 @@ pub fn outcome_table(instance: &Instance, outcome: &Outcome) -> String {
     let o = &outcome.objectives;
     let mut out = format!(
         "instance {} · {} flights · runways {} · method {} · objective {}\n",
-        instance.name,
-        instance.flights.len(),
+        instance.name(),
+        instance.flights().len(),
         instance
-            .runways
+            .runways()
             .iter()
             .map(|r| r.id.as_str())
             .collect::<Vec<_>>()

@@ -84,7 +84,7 @@ impl SimulateReport {
             })
             .collect();
         let flights_detail = instance
-            .flights
+            .flights()
             .iter()
             .enumerate()
             .map(|(i, f)| FlightDetail {
@@ -96,7 +96,7 @@ impl SimulateReport {
             })
             .collect();
         let runways = instance
-            .runways
+            .runways()
             .iter()
             .zip(&evaluation.utilisation)
             .map(|(r, bins)| RunwayUtilisation {
@@ -105,10 +105,10 @@ impl SimulateReport {
             })
             .collect();
         SimulateReport {
-            instance: instance.name.clone(),
+            instance: instance.name().to_owned(),
             schedule: source.to_owned(),
             airport: airport.to_owned(),
-            flights: instance.flights.len(),
+            flights: instance.flights().len(),
             reps: evaluation.replications,
             seed: evaluation.seed,
             antithetic: evaluation.antithetic,
@@ -141,8 +141,8 @@ pub fn evaluation_table(
 ) -> String {
     let mut out = format!(
         "instance {} · {} flights · schedule {} · {} replications{}{} · seed {}\n\n",
-        instance.name,
-        instance.flights.len(),
+        instance.name(),
+        instance.flights().len(),
         source,
         evaluation.replications,
         if evaluation.antithetic {

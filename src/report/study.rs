@@ -108,7 +108,7 @@ impl StudyReport {
             window_minutes: p.window_s / 60.0,
             budget: p.budget,
             fcfs_timing: study.fcfs_timing,
-            flights: study.day.flights.len(),
+            flights: study.day.flights().len(),
             flights_in_period: study.in_period.iter().filter(|x| **x).count(),
             floors: FLOOR_METRICS
                 .iter()
@@ -173,14 +173,14 @@ impl MethodReport {
 
 fn per_flight(study: &Study) -> Vec<FlightRow> {
     let day = &study.day;
-    day.flights
+    day.flights()
         .iter()
         .enumerate()
         .filter(|(j, _)| study.in_period[*j])
         .map(|(j, f)| FlightRow {
             id: f.id.clone(),
             operation: f.operation.to_string(),
-            wake_class: day.classes.name(f.wake_class).to_string(),
+            wake_class: day.classes().name(f.wake_class).to_string(),
             ready_s: f.ready_s,
             target_s: f.target_s,
             plans: study
@@ -189,7 +189,7 @@ fn per_flight(study: &Study) -> Vec<FlightRow> {
                 .map(|m| {
                     let slot = m.schedule.slot_of(j);
                     let plan = FlightPlan {
-                        runway: slot.map(|s| day.runways[s.runway].id.clone()),
+                        runway: slot.map(|s| day.runways()[s.runway].id.clone()),
                         position: slot.map(|s| s.position),
                         planned_s: slot.map(|s| s.time_s),
                         mean_delay_s: m.evaluation.mean_delay_s.get(j).copied(),

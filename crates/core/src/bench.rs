@@ -155,7 +155,7 @@ pub fn airland(
             };
             rows.push(AirlandRow {
                 instance: name.clone(),
-                planes: instance.flights.len(),
+                planes: instance.flights().len(),
                 runways,
                 optimum,
                 fcfs,
@@ -240,10 +240,14 @@ pub fn sim_window(
         .ok_or_else(|| BenchError::Input("the airport has no scenario".into()))?
         .clone();
     let day = crate::traffic::generate(&airport, &scenario, config, seed, None)?;
-    let mut order: Vec<usize> = (0..day.flights.len())
-        .filter(|&i| day.flights[i].target_s >= 0.0)
+    let mut order: Vec<usize> = (0..day.flights().len())
+        .filter(|&i| day.flights()[i].target_s >= 0.0)
         .collect();
-    order.sort_by(|&a, &b| day.flights[a].target_s.total_cmp(&day.flights[b].target_s));
+    order.sort_by(|&a, &b| {
+        day.flights()[a]
+            .target_s
+            .total_cmp(&day.flights()[b].target_s)
+    });
     if order.len() < aircraft {
         return Err(BenchError::Input(format!(
             "the generated day has only {} flights after its start; ask for fewer",
@@ -251,8 +255,8 @@ pub fn sim_window(
         )));
     }
     order.truncate(aircraft);
-    let mut window = day.subset(&order, format!("{}-bench-{aircraft}", day.name))?;
-    window.airport = Some(config.traffic.airport.clone());
+    let mut window = day.subset(&order, format!("{}-bench-{aircraft}", day.name()))?;
+    window = window.with_airport(Some(config.traffic.airport.clone()));
     let schedule = crate::heuristics::greedy(
         &window,
         &config.greedy,

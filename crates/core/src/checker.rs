@@ -185,10 +185,10 @@ struct Op {
 /// Lists every violation of the instance's rules in the schedule (empty = safe).
 pub fn check(instance: &Instance, schedule: &Schedule) -> Vec<Violation> {
     let mut violations = Vec::new();
-    let mut count = vec![0usize; instance.flights.len()];
+    let mut count = vec![0usize; instance.flights().len()];
     let mut ops: Vec<Op> = Vec::new();
 
-    for (n, op) in instance.frozen.iter().enumerate() {
+    for (n, op) in instance.frozen().iter().enumerate() {
         ops.push(Op {
             name: format!("frozen {}", op.id),
             view: instance.frozen_ref(op),
@@ -198,7 +198,7 @@ pub fn check(instance: &Instance, schedule: &Schedule) -> Vec<Violation> {
         });
     }
     for (n, slot) in schedule.slots.iter().enumerate() {
-        let Some(flight) = instance.flights.get(slot.flight) else {
+        let Some(flight) = instance.flights().get(slot.flight) else {
             violations.push(Violation::UnknownFlight {
                 slot: n,
                 flight: slot.flight,
@@ -212,7 +212,7 @@ pub fn check(instance: &Instance, schedule: &Schedule) -> Vec<Violation> {
                 flight: name.clone(),
             });
         }
-        let Some(runway) = instance.runways.get(slot.runway) else {
+        let Some(runway) = instance.runways().get(slot.runway) else {
             violations.push(Violation::UnknownRunway {
                 flight: name,
                 runway: slot.runway,
@@ -252,26 +252,26 @@ pub fn check(instance: &Instance, schedule: &Schedule) -> Vec<Violation> {
                 runway: slot.runway,
             },
             time_s: slot.time_s,
-            occupancy_s: instance.occupancy_s[slot.flight],
+            occupancy_s: instance.occupancy_s()[slot.flight],
             rank: (1, slot.position),
         });
     }
     for (i, c) in count.iter().enumerate() {
         if *c == 0 {
             violations.push(Violation::Missing {
-                flight: instance.flights[i].id.clone(),
+                flight: instance.flights()[i].id.clone(),
             });
         }
     }
 
-    let sep = &instance.separation;
+    let sep = &instance.separation();
     for (a, x) in ops.iter().enumerate() {
         for y in &ops[a + 1..] {
             if x.rank.0 == 0 && y.rank.0 == 0 {
                 continue; // frozen among themselves were checked when they were decided
             }
             if x.view.runway == y.view.runway {
-                let runway = &instance.runways[x.view.runway].id;
+                let runway = &instance.runways()[x.view.runway].id;
                 if x.rank == y.rank {
                     violations.push(Violation::PositionClash {
                         runway: runway.clone(),

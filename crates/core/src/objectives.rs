@@ -23,7 +23,7 @@ pub struct Objectives {
 
 /// Start time of each flight (NaN where the schedule has no slot for it).
 fn times(instance: &Instance, schedule: &Schedule) -> Vec<Seconds> {
-    let mut t = vec![f64::NAN; instance.flights.len()];
+    let mut t = vec![f64::NAN; instance.flights().len()];
     for slot in &schedule.slots {
         if let Some(x) = t.get_mut(slot.flight) {
             *x = slot.time_s;
@@ -36,14 +36,14 @@ fn times(instance: &Instance, schedule: &Schedule) -> Vec<Seconds> {
 pub fn delays(instance: &Instance, schedule: &Schedule) -> Vec<Seconds> {
     times(instance, schedule)
         .iter()
-        .zip(&instance.flights)
+        .zip(instance.flights())
         .map(|(t, f)| t - f.target_s)
         .collect()
 }
 
 /// Per flight: position in the realised order minus position in the FCFS order.
 pub fn position_shifts(instance: &Instance, schedule: &Schedule) -> Vec<i64> {
-    let n = instance.flights.len();
+    let n = instance.flights().len();
     let mut fcfs_rank = vec![0i64; n];
     for (rank, &f) in instance.fcfs_order().iter().enumerate() {
         fcfs_rank[f] = rank as i64;
@@ -62,27 +62,27 @@ pub fn evaluate(instance: &Instance, schedule: &Schedule) -> Objectives {
     let makespan_s = schedule.slots.iter().map(|s| s.time_s).fold(0.0, f64::max);
     let shifts = position_shifts(instance, schedule);
     let unfairness = instance
-        .flights
+        .flights()
         .iter()
         .enumerate()
         .map(|(j, f)| shifts[j].unsigned_abs() as f64 * (t[j] - f.target_s).powi(2))
         .sum();
     let total_deviation_s = instance
-        .flights
+        .flights()
         .iter()
         .zip(&t)
         .map(|(f, t)| (t - f.target_s).abs())
         .sum();
     let mean_delay_s = instance
-        .flights
+        .flights()
         .iter()
         .zip(&t)
         .map(|(f, t)| t - f.target_s)
         .sum::<f64>()
-        / instance.flights.len().max(1) as f64;
+        / instance.flights().len().max(1) as f64;
     let et_cost = instance.has_cost_weights().then(|| {
         instance
-            .flights
+            .flights()
             .iter()
             .zip(&t)
             .map(|(f, t)| {

@@ -126,7 +126,7 @@ fn seed_timetables(
     let timed = warm.and_then(|w| {
         crate::timetable::timetable_sequences(
             instance,
-            &w.sequences(instance.runways.len()),
+            &w.sequences(instance.runways().len()),
             policy,
         )
         .ok()
@@ -348,7 +348,7 @@ pub fn sbo(
     // departure runway), a front member can be good in one group and poor in another, and
     // the objectives, driven by one group, hardly tell. Each front member is also tried with
     // one group's plan taken from a seed; they compete on the same fresh streams.
-    let n = instance.flights.len();
+    let n = instance.flights().len();
     let mut seen: HashSet<u64> = scored
         .iter()
         .map(|s| problem.hash(&RunwaySolution::from_schedule(&s.0.schedule, n)))

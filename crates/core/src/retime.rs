@@ -25,9 +25,9 @@ use crate::timetable::Timetable;
 
 /// Whether [`retime_et_cost`] applies to `instance`.
 pub fn applies(instance: &Instance) -> bool {
-    instance.frozen.is_empty()
+    instance.frozen().is_empty()
         && instance.has_cost_weights()
-        && (0..instance.runways.len()).all(|r| instance.dependent_runways(r).is_empty())
+        && (0..instance.runways().len()).all(|r| instance.dependent_runways(r).is_empty())
 }
 
 /// The timetable with the cheapest start times for its runway sequences, or None when the
@@ -41,9 +41,9 @@ pub fn retime_et_cost(instance: &Instance, timetable: &Timetable) -> Option<Time
     if before <= 0.0 {
         return None; // nothing to gain
     }
-    let mut times: Vec<f64> = vec![f64::NAN; instance.flights.len()];
+    let mut times: Vec<f64> = vec![f64::NAN; instance.flights().len()];
     for (runway, sequence) in schedule
-        .sequences(instance.runways.len())
+        .sequences(instance.runways().len())
         .iter()
         .enumerate()
     {
@@ -67,10 +67,10 @@ pub fn retime_et_cost(instance: &Instance, timetable: &Timetable) -> Option<Time
 /// leader's occupancy).
 fn gap(instance: &Instance, runway: usize, a: usize, b: usize) -> f64 {
     let sep = instance
-        .separation
+        .separation()
         .required_gap(&instance.op_ref(a, runway), &instance.op_ref(b, runway))
         .unwrap_or(0.0);
-    sep.max(instance.occupancy_s[a])
+    sep.max(instance.occupancy_s()[a])
 }
 
 /// Optimal times of one runway's sequence, in sequence order: by the chain algorithm when
@@ -128,7 +128,7 @@ fn push_forward(
 ) -> Option<Vec<f64>> {
     let mut times: Vec<f64> = Vec::with_capacity(sequence.len());
     for (j, &f) in sequence.iter().enumerate() {
-        let flight = &instance.flights[f];
+        let flight = &instance.flights()[f];
         let mut tj = solved[j].max(flight.ready_s);
         for (i, &ti) in times.iter().enumerate() {
             tj = tj.max(ti + gaps[i][j]);
@@ -224,7 +224,7 @@ fn solve_chain(instance: &Instance, sequence: &[usize], consecutive: &[f64]) -> 
         if k > 0 {
             f.prefix_min_shifted(consecutive[k - 1]);
         }
-        let flight = &instance.flights[flight];
+        let flight = &instance.flights()[flight];
         let cost = flight.cost?;
         if !f.clip(flight.ready_s, flight.due_s) {
             return None;
@@ -261,7 +261,7 @@ fn solve_lp(
     let mut lp = Problem::new(OptimizationDirection::Minimize);
     let mut vars = Vec::with_capacity(m);
     for &f in sequence {
-        let flight = &instance.flights[f];
+        let flight = &instance.flights()[f];
         let cost = flight.cost?;
         let (ready, target, due) = (flight.ready_s, flight.target_s, flight.due_s);
         let early = lp.add_var(
@@ -359,7 +359,7 @@ mod tests {
             .iter()
             .zip(times)
             .map(|(&f, &t)| {
-                let flight = &instance.flights[f];
+                let flight = &instance.flights()[f];
                 flight.cost.map_or(0.0, |c| {
                     c.early * (flight.target_s - t).max(0.0)
                         + c.late * (t - flight.target_s).max(0.0)
@@ -405,7 +405,7 @@ mod tests {
         ) {
             let instance = random_instance(n, seed, uniform);
             let mut sequence: Vec<usize> = (0..n).collect();
-            sequence.sort_by_key(|&f| ((instance.flights[f].target_s as u64) ^ seed) % 97);
+            sequence.sort_by_key(|&f| ((instance.flights()[f].target_s as u64) ^ seed) % 97);
             let gaps: Vec<Vec<f64>> = (0..n)
                 .map(|i| (0..n).map(|j| if i < j { gap(&instance, 0, sequence[i], sequence[j]) } else { 0.0 }).collect())
                 .collect();

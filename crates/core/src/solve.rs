@@ -144,7 +144,7 @@ pub fn unexplained(
     let late_ids: Vec<&str> = timetable
         .late
         .iter()
-        .map(|l| instance.flights[l.flight].id.as_str())
+        .map(|l| instance.flights()[l.flight].id.as_str())
         .collect();
     violations
         .iter()

@@ -183,14 +183,14 @@ fn frozen_ops(day: &Instance, committed: &[(usize, usize, f64)]) -> Vec<FrozenOp
     committed
         .iter()
         .map(|&(f, runway, time_s)| {
-            let flight = &day.flights[f];
+            let flight = &day.flights()[f];
             FrozenOp {
                 id: flight.id.clone(),
                 operation: flight.operation,
                 wake_class: flight.wake_class,
                 runway,
                 time_s,
-                occupancy_s: day.occupancy_s[f],
+                occupancy_s: day.occupancy_s()[f],
             }
         })
         .collect()
@@ -206,7 +206,7 @@ fn block(
 ) -> Result<Instance, StudyError> {
     let earliest = flights
         .iter()
-        .map(|&f| day.flights[f].ready_s)
+        .map(|&f| day.flights()[f].ready_s)
         .fold(f64::INFINITY, f64::min);
     let ops: Vec<(usize, f64)> = committed.iter().map(|c| (c.1, c.2)).collect();
     let relevant: Vec<(usize, usize, f64)> =
@@ -221,7 +221,7 @@ fn block(
 
 /// The joined day's schedule from the committed operations (positions by start time).
 fn joined_schedule(day: &Instance, committed: &[(usize, usize, f64)]) -> Schedule {
-    Schedule::from_timed(day.runways.len(), committed)
+    Schedule::from_timed(day.runways().len(), committed)
 }
 
 /// Solves `flights` of `day` with `request`, behind `committed`, and commits the result.
@@ -272,10 +272,10 @@ pub fn run_study(
     }
     let mut day = generate(airport, &scenario, config, params.seed, None)
         .map_err(|e| StudyError::Input(e.to_string()))?;
-    day.airport = Some(config.traffic.airport.clone());
+    day = day.with_airport(Some(config.traffic.airport.clone()));
     let period = config.traffic.period_s;
-    let target = |f: usize| day.flights[f].target_s;
-    let all: Vec<usize> = (0..day.flights.len()).collect();
+    let target = |f: usize| day.flights()[f].target_s;
+    let all: Vec<usize> = (0..day.flights().len()).collect();
     let before: Vec<usize> = all.iter().copied().filter(|&f| target(f) < 0.0).collect();
     let after: Vec<usize> = all
         .iter()
@@ -310,7 +310,7 @@ pub fn run_study(
         &mut warm_up,
         &fcfs_request,
         config,
-        format!("{}-before", day.name),
+        format!("{}-before", day.name()),
     )?;
 
     let eval_seed = stream_seed(params.seed, 0xE7A1);
@@ -337,7 +337,7 @@ pub fn run_study(
                 &mut committed,
                 &request,
                 config,
-                format!("{}-w{k}", day.name),
+                format!("{}-w{k}", day.name()),
             )?;
             results.push(WindowResult {
                 index: k,
@@ -355,7 +355,7 @@ pub fn run_study(
             &mut committed,
             &fcfs_request,
             config,
-            format!("{}-after", day.name),
+            format!("{}-after", day.name()),
         )?;
         let schedule = joined_schedule(&day, &committed);
         let day_violations: Vec<String> = check(&day, &schedule)

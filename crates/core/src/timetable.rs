@@ -69,16 +69,16 @@ pub struct Lateness {
 impl Lateness {
     /// A sentence naming the flight, the binding pair, the required and the available gap.
     pub fn describe(&self, instance: &Instance) -> String {
-        let flight = &instance.flights[self.flight];
+        let flight = &instance.flights()[self.flight];
         let p = &self.placement;
-        let runway = &instance.runways[p.runway].id;
+        let runway = &instance.runways()[p.runway].id;
         let head = format!(
             "flight {} ({}) cannot start on runway {runway} by its due time {:.1} s: the earliest is {:.1} s",
             flight.id, flight.operation, self.due_s, p.time_s
         );
         let leader_name = |leader: OpId| match leader {
-            OpId::Flight(i) => format!("flight {}", instance.flights[i].id),
-            OpId::Frozen(i) => format!("frozen operation {}", instance.frozen[i].id),
+            OpId::Flight(i) => format!("flight {}", instance.flights()[i].id),
+            OpId::Frozen(i) => format!("frozen operation {}", instance.frozen()[i].id),
         };
         match (p.cause, p.leader_time_s) {
             (Cause::Separation { leader, required_s }, Some(t)) => format!(
@@ -150,9 +150,9 @@ pub struct TimetableBuilder<'a> {
 impl<'a> TimetableBuilder<'a> {
     /// Starts an empty timetable holding the instance's frozen operations.
     pub fn new(instance: &'a Instance, policy: TimingPolicy) -> TimetableBuilder<'a> {
-        let runways = instance.runways.len();
+        let runways = instance.runways().len();
         let mut frozen: Vec<(usize, &crate::model::FrozenOp)> =
-            instance.frozen.iter().enumerate().collect();
+            instance.frozen().iter().enumerate().collect();
         frozen.sort_by(|a, b| a.1.time_s.total_cmp(&b.1.time_s));
         let placed = vec![Vec::new(); runways];
         let mut fixed = vec![Vec::new(); runways];
@@ -169,7 +169,7 @@ impl<'a> TimetableBuilder<'a> {
             policy,
             placed,
             frozen: fixed,
-            slots: vec![None; instance.flights.len()],
+            slots: vec![None; instance.flights().len()],
             late: Vec::new(),
         }
     }
@@ -191,7 +191,7 @@ impl<'a> TimetableBuilder<'a> {
     /// The earliest start of `flight` appended to `runway`'s sequence (no state change).
     pub fn earliest(&self, flight: usize, runway: usize) -> Placement {
         let inst = self.instance;
-        let f = &inst.flights[flight];
+        let f = &inst.flights()[flight];
         let me = inst.op_ref(flight, runway);
         let mut best = Placement {
             runway,
@@ -203,7 +203,7 @@ impl<'a> TimetableBuilder<'a> {
             best.time_s = f.target_s;
             best.cause = Cause::Target;
         }
-        let sep = &inst.separation;
+        let sep = &inst.separation();
         let reach_s = inst.reach_s();
         // Same runway: every placed flight is a leader; scan back until nothing can bind.
         for k in self.placed[runway].iter().rev() {
@@ -238,7 +238,7 @@ impl<'a> TimetableBuilder<'a> {
         // Frozen operations on this runway, and everything on dependent runways, forbid an
         // interval around their start: step past each until none holds the time. On the
         // same runway the interval also keeps the runway clear (occupancy) both ways.
-        let own_occupancy = inst.occupancy_s[flight];
+        let own_occupancy = inst.occupancy_s()[flight];
         loop {
             let mut moved = false;
             let lists = std::iter::once((&self.frozen[runway], true)).chain(
@@ -320,7 +320,7 @@ impl<'a> TimetableBuilder<'a> {
     pub fn commit(&mut self, flight: usize, placement: Placement) {
         let inst = self.instance;
         let runway = placement.runway;
-        let due_s = inst.flights[flight].due_s;
+        let due_s = inst.flights()[flight].due_s;
         if placement.time_s > due_s + TIME_EPS {
             self.late.push(Lateness {
                 flight,
@@ -338,7 +338,7 @@ impl<'a> TimetableBuilder<'a> {
             op: inst.op_ref(flight, runway),
             id: OpId::Flight(flight),
             time_s: placement.time_s,
-            occupancy_s: inst.occupancy_s[flight],
+            occupancy_s: inst.occupancy_s()[flight],
         });
     }
 
@@ -387,31 +387,33 @@ pub fn timetable_sequences(
 }
 
 fn validate_sequences(instance: &Instance, sequences: &[Vec<usize>]) -> Result<(), SequenceError> {
-    if sequences.len() != instance.runways.len() {
+    if sequences.len() != instance.runways().len() {
         return Err(SequenceError::RunwayCount {
             given: sequences.len(),
-            expected: instance.runways.len(),
+            expected: instance.runways().len(),
         });
     }
-    let mut seen = vec![false; instance.flights.len()];
+    let mut seen = vec![false; instance.flights().len()];
     for (runway, sequence) in sequences.iter().enumerate() {
         for &flight in sequence {
-            let Some(f) = instance.flights.get(flight) else {
+            let Some(f) = instance.flights().get(flight) else {
                 return Err(SequenceError::UnknownFlight(flight));
             };
             if std::mem::replace(&mut seen[flight], true) {
                 return Err(SequenceError::Duplicate(f.id.clone()));
             }
-            if !instance.runways[runway].takes(f.operation) {
+            if !instance.runways()[runway].takes(f.operation) {
                 return Err(SequenceError::RunwayRule {
                     flight: f.id.clone(),
-                    runway: instance.runways[runway].id.clone(),
+                    runway: instance.runways()[runway].id.clone(),
                 });
             }
         }
     }
     if let Some(missing) = seen.iter().position(|s| !s) {
-        return Err(SequenceError::Missing(instance.flights[missing].id.clone()));
+        return Err(SequenceError::Missing(
+            instance.flights()[missing].id.clone(),
+        ));
     }
     Ok(())
 }

@@ -48,8 +48,8 @@ fn airland_instances_schedule_safely_and_never_beat_the_optimum() {
                 &config,
             )
             .unwrap();
-            assert_eq!(instance.runways.len(), runways);
-            assert_eq!(instance.flights[0].id, "1");
+            assert_eq!(instance.runways().len(), runways);
+            assert_eq!(instance.flights()[0].id, "1");
             let optimum = per_runways
                 .iter()
                 .find(|(r, _)| *r == runways)
@@ -91,8 +91,8 @@ fn airland1_reads_as_published() {
         &config(),
     )
     .unwrap();
-    assert_eq!(instance.flights.len(), 10);
-    let f = &instance.flights[2];
+    assert_eq!(instance.flights().len(), 10);
+    let f = &instance.flights()[2];
     assert_eq!(
         (f.system_arrival_s, f.ready_s, f.target_s, f.due_s),
         (14.0, 89.0, 98.0, 510.0)
@@ -100,11 +100,11 @@ fn airland1_reads_as_published() {
     assert_eq!(f.cost.unwrap().late, 30.0);
     let view = |i| instance.op_ref(i, 0);
     assert_eq!(
-        instance.separation.required_gap(&view(0), &view(1)),
+        instance.separation().required_gap(&view(0), &view(1)),
         Some(3.0)
     );
     assert_eq!(
-        instance.separation.required_gap(&view(2), &view(3)),
+        instance.separation().required_gap(&view(2), &view(3)),
         Some(8.0)
     );
     // Beasley's convention: no separation across runways.
@@ -116,7 +116,7 @@ fn airland1_reads_as_published() {
     )
     .unwrap();
     assert_eq!(
-        two.separation
+        two.separation()
             .required_gap(&two.op_ref(0, 0), &two.op_ref(1, 1)),
         None
     );
@@ -206,13 +206,13 @@ fn rosa_instances_load_with_defaults() {
         &config(),
     )
     .unwrap();
-    let a1 = &instance.flights[0];
+    let a1 = &instance.flights()[0];
     assert_eq!(
         (a1.ready_s, a1.target_s, a1.due_s, a1.system_arrival_s),
         (100.0, 100.0, 700.0, 100.0)
     );
-    assert_eq!(instance.occupancy_s, vec![40.0, 30.0]);
-    assert_eq!(instance.name, "ok");
+    assert_eq!(instance.occupancy_s(), vec![40.0, 30.0]);
+    assert_eq!(instance.name(), "ok");
 }
 
 #[test]

@@ -20,6 +20,16 @@ fn iad_instance(
     flights: &[(&str, Operation, &str, f64, f64)],
     frozen: Vec<FrozenOp>,
 ) -> Instance {
+    iad_instance_edited(ends, flights, frozen, |_| {})
+}
+
+/// `iad_instance` with the flights edited before the instance is built (and validated).
+fn iad_instance_edited(
+    ends: &[&str],
+    flights: &[(&str, Operation, &str, f64, f64)],
+    frozen: Vec<FrozenOp>,
+    edit: impl FnOnce(&mut [Flight]),
+) -> Instance {
     let a = iad();
     let runways: Vec<Runway> = ends
         .iter()
@@ -33,7 +43,7 @@ fn iad_instance(
         })
         .collect();
     let separation = a.separation_for(&runways).unwrap();
-    let flights: Vec<Flight> = flights
+    let mut flights: Vec<Flight> = flights
         .iter()
         .map(|(id, op, class, ready, target)| Flight {
             id: id.to_string(),
@@ -48,6 +58,7 @@ fn iad_instance(
             cost: None,
         })
         .collect();
+    edit(&mut flights);
     let occupancy = flights
         .iter()
         .map(|f| a.rot_mean_s(f.operation, f.wake_class))
@@ -226,12 +237,12 @@ fn frozen_operations_constrain_the_next_window() {
 
 #[test]
 fn infeasibility_names_the_flight_the_pair_and_the_gaps() {
-    let mut inst = iad_instance(
+    let inst = iad_instance_edited(
         &["19L"],
         &[("H1", A, "H", 0.0, 0.0), ("S2", A, "S", 0.0, 0.0)],
         vec![],
+        |f| f[1].due_s = 150.0,
     );
-    inst.flights[1].due_s = 150.0;
     let tt = timetable_sequences(&inst, &[vec![0, 1]], TimingPolicy::Earliest).unwrap();
     assert!(!tt.is_feasible());
     let late = &tt.late[0];
@@ -277,7 +288,9 @@ fn not_before_target_waits_for_the_estimate() {
 #[test]
 fn fcfs_order_merges_the_two_queues_by_target() {
     // Arrivals queue by entry time, departures by holding-area time; the queues merge by target.
-    let mut inst = iad_instance(
+    // A2 entered after A1 (it flies faster), D2 reached the holding area before D1.
+    let entries = [10.0, 20.0, 5.0, 1.0];
+    let inst = iad_instance_edited(
         &["19L"],
         &[
             ("A1", A, "L", 0.0, 300.0),
@@ -286,12 +299,12 @@ fn fcfs_order_merges_the_two_queues_by_target() {
             ("D2", D, "L", 0.0, 100.0),
         ],
         vec![],
+        |flights| {
+            for (f, t) in flights.iter_mut().zip(entries) {
+                f.system_arrival_s = t;
+            }
+        },
     );
-    // A2 entered after A1 (it flies faster), D2 reached the holding area before D1.
-    let entries = [10.0, 20.0, 5.0, 1.0];
-    for (f, t) in inst.flights.iter_mut().zip(entries) {
-        f.system_arrival_s = t;
-    }
     // Queues: arrivals A1, A2; departures D2, D1. Merge by the heads' targets:
     // D2 (100) < A1 (300) → D2; D1 (250) < A1 (300) → D1; then A1, A2.
     assert_eq!(inst.fcfs_order(), vec![3, 2, 0, 1]);

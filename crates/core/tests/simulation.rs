@@ -61,7 +61,7 @@ fn deterministic_mode_reproduces_the_timetable() {
                     scratch.trace().start_s[slot.flight],
                     slot.time_s,
                     "flight {}",
-                    instance.flights[slot.flight].id
+                    instance.flights()[slot.flight].id
                 );
             }
             let planned = evaluate(&instance, &timetable.schedule);
@@ -111,7 +111,7 @@ fn relaxed(instance: &Instance, schedule: &Schedule) -> Schedule {
     let mut s = schedule.clone();
     for slot in &mut s.slots {
         slot.time_s =
-            instance.flights[slot.flight].target_s + 5000.0 + 200.0 * slot.position as f64;
+            instance.flights()[slot.flight].target_s + 5000.0 + 200.0 * slot.position as f64;
     }
     s
 }
@@ -141,7 +141,7 @@ fn random_variables_follow_their_parameters() {
     for rep in 0..400 {
         sim.run(&Stream::new(21, rep, false), &mut scratch);
         let t = scratch.trace();
-        for (j, f) in instance.flights.iter().enumerate() {
+        for (j, f) in instance.flights().iter().enumerate() {
             let release_noise = t.release_s[j] - f.system_arrival_s;
             match f.operation {
                 rosa_core::model::Operation::Arrival => {
@@ -152,7 +152,7 @@ fn random_variables_follow_their_parameters() {
                 }
                 rosa_core::model::Operation::Departure => dep_release.push(release_noise),
             }
-            rot_ratio.push((t.rot_s[j] / instance.occupancy_s[j], f.wake_class));
+            rot_ratio.push((t.rot_s[j] / instance.occupancy_s()[j], f.wake_class));
         }
     }
     // Truncated at ±3 sd: the mean stays, the sd shrinks by √(1 − 2·3·φ(3)/(Φ(3) − Φ(−3))).
@@ -374,7 +374,8 @@ fn evaluation_reports_per_flight_means_and_five_minute_utilisation() {
     for slot in &schedule.slots {
         assert!((e.mean_start_s[slot.flight] - slot.time_s).abs() < 1e-9);
         assert!(
-            (e.mean_delay_s[slot.flight] - (slot.time_s - instance.flights[slot.flight].target_s))
+            (e.mean_delay_s[slot.flight]
+                - (slot.time_s - instance.flights()[slot.flight].target_s))
                 .abs()
                 < 1e-9
         );
@@ -386,7 +387,7 @@ fn evaluation_reports_per_flight_means_and_five_minute_utilisation() {
             .slots
             .iter()
             .filter(|s| s.runway == r)
-            .map(|s| instance.occupancy_s[s.flight])
+            .map(|s| instance.occupancy_s()[s.flight])
             .sum();
         assert!((busy - rots).abs() < 1e-6, "runway {r}: {busy} vs {rots}");
         assert!(bins.iter().all(|f| (0.0..=1.0 + 1e-12).contains(f)));

@@ -189,7 +189,7 @@ fn instance_of(
         Some(origin),
     )
     .map_err(|e| bad(e.to_string()))?;
-    instance.airport = Some(w.airport.clone());
+    instance = instance.with_airport(Some(w.airport.clone()));
     Ok(instance)
 }
 
@@ -200,23 +200,23 @@ fn warm_start(w: &PlanningWindow, instance: &Instance, greedy: &Schedule) -> Opt
     if w.previous.is_empty() {
         return None;
     }
-    let mut keyed: Vec<(usize, usize, f64)> = Vec::with_capacity(instance.flights.len());
-    for flight in 0..instance.flights.len() {
+    let mut keyed: Vec<(usize, usize, f64)> = Vec::with_capacity(instance.flights().len());
+    for flight in 0..instance.flights().len() {
         let fallback = greedy.slot_of(flight)?;
         let previous = w
             .previous
             .iter()
-            .find(|p| p.flight_id == instance.flights[flight].id)
+            .find(|p| p.flight_id == instance.flights()[flight].id)
             .and_then(|p| Some((instance.runway_index(&p.runway)?, p.time_ms)))
             .filter(|&(runway, _)| {
-                instance.runways[runway].takes(instance.flights[flight].operation)
+                instance.runways()[runway].takes(instance.flights()[flight].operation)
             });
         keyed.push(match previous {
             Some((runway, time_ms)) => (flight, runway, to_s(time_ms, w.start_ms)),
             None => (flight, fallback.runway, fallback.time_s),
         });
     }
-    Some(Schedule::from_timed(instance.runways.len(), &keyed))
+    Some(Schedule::from_timed(instance.runways().len(), &keyed))
 }
 
 /// The largest move (seconds) of a previously advised flight between its previous slot and
@@ -232,7 +232,7 @@ fn moves(w: &PlanningWindow, instance: &Instance, schedule: &Schedule) -> (f64, 
             continue;
         };
         let time_ms = to_ms(slot.time_s, w.start_ms);
-        let same_runway = instance.runways[slot.runway].id == p.runway;
+        let same_runway = instance.runways()[slot.runway].id == p.runway;
         if same_runway && time_ms == p.time_ms {
             continue;
         }
@@ -286,8 +286,8 @@ fn held_plan(
         };
         Some((sub, t))
     };
-    let mut timed = Vec::with_capacity(instance.flights.len());
-    for (flight, f) in instance.flights.iter().enumerate() {
+    let mut timed = Vec::with_capacity(instance.flights().len());
+    for (flight, f) in instance.flights().iter().enumerate() {
         let (runway, time_s) = match (advised(&f.id), &around) {
             (Some(p), _) => (
                 instance.runway_index(&p.runway)?,
@@ -301,7 +301,7 @@ fn held_plan(
         };
         timed.push((flight, runway, time_s));
     }
-    let schedule = Schedule::from_timed(instance.runways.len(), &timed);
+    let schedule = Schedule::from_timed(instance.runways().len(), &timed);
     if !check(instance, &schedule).is_empty() {
         return None;
     }
@@ -334,7 +334,7 @@ fn late_reasons(w: &PlanningWindow, instance: &Instance, timetable: &Timetable) 
         }
     }
     for l in &timetable.late {
-        let id = &instance.flights[l.flight].id;
+        let id = &instance.flights()[l.flight].id;
         let reason = l.describe(instance);
         match late.iter_mut().find(|x| x.flight_id == *id) {
             Some(x) => x.reason = format!("{}; {reason}", x.reason),
@@ -481,7 +481,7 @@ fn plan(
         ),
     })?;
     let request = search_request(w, ctx, instance, method, &greedy);
-    let searched = if instance.flights.is_empty() || !method.searches() {
+    let searched = if instance.flights().is_empty() || !method.searches() {
         None
     } else {
         match solve(instance, &request, &ctx.config) {
@@ -502,7 +502,7 @@ fn plan(
             (o, fell_back)
         }
         (_, Some(_)) => (greedy, true),
-        (_, None) => (greedy, !instance.flights.is_empty()),
+        (_, None) => (greedy, !instance.flights().is_empty()),
     };
     Ok(Planned {
         outcome,
@@ -556,7 +556,7 @@ fn stable_plan(
     } else {
         held_plan(w, instance, ctx, &planned.request).filter(|(_, held)| {
             // Total planned delay the search's plan saves over holding the advice.
-            let n = instance.flights.len() as f64;
+            let n = instance.flights().len() as f64;
             let gain = (held.mean_delay_s - outcome.objectives.mean_delay_s) * n;
             gain < stability.min_gain_s
         })
@@ -574,9 +574,9 @@ fn slot_specs(instance: &Instance, timetable: &Timetable, origin_ms: i64) -> Vec
         .slots
         .iter()
         .map(|s| SlotSpec {
-            flight_id: instance.flights[s.flight].id.clone(),
-            operation: instance.flights[s.flight].operation.into(),
-            runway: instance.runways[s.runway].id.clone(),
+            flight_id: instance.flights()[s.flight].id.clone(),
+            operation: instance.flights()[s.flight].operation.into(),
+            runway: instance.runways()[s.runway].id.clone(),
             position: s.position as u32 + 1,
             time_ms: to_ms(s.time_s, origin_ms),
         })

@@ -19,7 +19,7 @@ use crate::timetable::{TIME_EPS, Timetable, TimetableBuilder, TimingPolicy};
 /// Mean separation over all ordered pairs of distinct flights as if on one runway (1 s when
 /// there are fewer than two flights or every gap is zero).
 pub fn mean_separation(instance: &Instance) -> f64 {
-    let n = instance.flights.len();
+    let n = instance.flights().len();
     let view = |i: usize| OpRef {
         runway: 0,
         ..instance.op_ref(i, 0)
@@ -28,7 +28,7 @@ pub fn mean_separation(instance: &Instance) -> f64 {
     for i in 0..n {
         for j in 0..n {
             if i != j
-                && let Some(g) = instance.separation.required_gap(&view(i), &view(j))
+                && let Some(g) = instance.separation().required_gap(&view(i), &view(j))
             {
                 sum += g;
                 count += 1;
@@ -43,7 +43,7 @@ pub fn mean_separation(instance: &Instance) -> f64 {
 }
 
 pub fn greedy(instance: &Instance, config: &GreedyConfig, policy: TimingPolicy) -> Timetable {
-    let n = instance.flights.len();
+    let n = instance.flights().len();
     let s_bar = mean_separation(instance);
     let mut fcfs_rank = vec![0usize; n];
     for (rank, &f) in instance.fcfs_order().iter().enumerate() {
@@ -55,26 +55,26 @@ pub fn greedy(instance: &Instance, config: &GreedyConfig, policy: TimingPolicy) 
         // The runway that frees up first, among those taking some unscheduled flight.
         let free_at = |runway: usize| -> Option<f64> {
             let takes =
-                |&&f: &&usize| instance.runways[runway].takes(instance.flights[f].operation);
+                |&&f: &&usize| instance.runways()[runway].takes(instance.flights()[f].operation);
             let earliest_ready = left
                 .iter()
                 .filter(takes)
-                .map(|&f| instance.flights[f].ready_s)
+                .map(|&f| instance.flights()[f].ready_s)
                 .reduce(f64::min)?;
             Some(match builder.last_on(runway) {
                 Some((_, start, occupancy)) => (start + occupancy).max(earliest_ready),
                 None => earliest_ready,
             })
         };
-        let (runway, t) = (0..instance.runways.len())
+        let (runway, t) = (0..instance.runways().len())
             .filter_map(|r| free_at(r).map(|t| (r, t)))
             .reduce(|a, b| if b.1 < a.1 { b } else { a })
             .expect("every unscheduled flight has a runway");
         let last = builder.last_on(runway).map(|(op, _, _)| op);
         let mut best: Option<(f64, usize, usize)> = None; // (log η, FCFS rank, index in `left`)
         for (k, &j) in left.iter().enumerate() {
-            let f = &instance.flights[j];
-            if !instance.runways[runway].takes(f.operation) {
+            let f = &instance.flights()[j];
+            if !instance.runways()[runway].takes(f.operation) {
                 continue;
             }
             let d = match config.due_term {
@@ -84,7 +84,7 @@ pub fn greedy(instance: &Instance, config: &GreedyConfig, policy: TimingPolicy) 
             let s_ij = last
                 .and_then(|i| {
                     instance
-                        .separation
+                        .separation()
                         .required_gap(&i, &instance.op_ref(j, runway))
                 })
                 .unwrap_or(0.0);
@@ -119,7 +119,7 @@ fn deadline_guard(
     chosen: usize,
     fcfs_rank: &[usize],
 ) -> usize {
-    let flights = &builder.instance().flights;
+    let flights = &builder.instance().flights();
     let mut trial = builder.clone();
     trial.commit(left[chosen], builder.best_runway(left[chosen]));
     let meets =

@@ -173,7 +173,7 @@ pub fn parse(
         let line = e.flight.as_deref().and_then(|id| src.line_of(id));
         InputError::new(file, line, Some(e.field.clone()), e.to_string()).into()
     })?;
-    instance.airport = raw.airport.clone();
+    instance = instance.with_airport(raw.airport.clone());
     Ok(instance)
 }
 
@@ -441,13 +441,13 @@ pub fn to_raw(
     };
     RawInstance {
         rosa_instance: FORMAT_VERSION,
-        name: Some(instance.name.clone()),
+        name: Some(instance.name().to_owned()),
         airport: Some(airport.to_owned()),
         scenario,
         seed,
-        origin_utc_ms: instance.origin_utc_ms,
+        origin_utc_ms: instance.origin_utc_ms(),
         runways: instance
-            .runways
+            .runways()
             .iter()
             .map(|r| RawRunway {
                 id: r.id.clone(),
@@ -457,14 +457,14 @@ pub fn to_raw(
         classes: None,
         separation_s: None,
         flights: instance
-            .flights
+            .flights()
             .iter()
             .map(|f| RawFlight {
                 id: f.id.clone(),
                 callsign: f.callsign.clone(),
                 icao_type: f.icao_type.clone(),
                 operation: f.operation.name().to_owned(),
-                wake_class: Some(instance.classes.name(f.wake_class).to_owned()),
+                wake_class: Some(instance.classes().name(f.wake_class).to_owned()),
                 system_arrival_s: Some(f.system_arrival_s),
                 ready_s: Some(f.ready_s),
                 target_s: f.target_s,
@@ -474,13 +474,13 @@ pub fn to_raw(
             })
             .collect(),
         frozen: instance
-            .frozen
+            .frozen()
             .iter()
             .map(|op| RawFrozen {
                 id: op.id.clone(),
                 operation: op.operation.name().to_owned(),
-                wake_class: instance.classes.name(op.wake_class).to_owned(),
-                runway: instance.runways[op.runway].id.clone(),
+                wake_class: instance.classes().name(op.wake_class).to_owned(),
+                runway: instance.runways()[op.runway].id.clone(),
                 time_s: op.time_s,
                 rot_s: Some(op.occupancy_s),
             })

@@ -29,14 +29,14 @@ pub fn records(instance: &Instance, schedule: &Schedule) -> Vec<SlotRecord> {
         .into_iter()
         .filter_map(|f| schedule.slot_of(f))
         .map(|s| {
-            let flight = &instance.flights[s.flight];
+            let flight = &instance.flights()[s.flight];
             SlotRecord {
                 flight: flight.id.clone(),
-                runway: instance.runways[s.runway].id.clone(),
+                runway: instance.runways()[s.runway].id.clone(),
                 position: s.position + 1,
                 time_s: s.time_s,
                 operation: flight.operation.name().to_owned(),
-                wake_class: instance.classes.name(flight.wake_class).to_owned(),
+                wake_class: instance.classes().name(flight.wake_class).to_owned(),
                 target_s: flight.target_s,
                 delay_s: s.time_s - flight.target_s,
             }
@@ -79,7 +79,7 @@ pub fn parse(text: &str, file: &str, instance: &Instance) -> Result<Schedule, In
                 file,
                 None,
                 field("flight"),
-                format!("no flight \"{flight_id}\" in instance {}", instance.name),
+                format!("no flight \"{flight_id}\" in instance {}", instance.name()),
             )
         })?;
         let runway = instance.runway_index(&runway_id).ok_or_else(|| {
@@ -87,7 +87,7 @@ pub fn parse(text: &str, file: &str, instance: &Instance) -> Result<Schedule, In
                 file,
                 None,
                 field("runway"),
-                format!("no runway \"{runway_id}\" in instance {}", instance.name),
+                format!("no runway \"{runway_id}\" in instance {}", instance.name()),
             )
         })?;
         let position = slot

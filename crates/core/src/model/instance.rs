@@ -55,20 +55,23 @@ impl fmt::Display for InstanceError {
 
 impl std::error::Error for InstanceError {}
 
+/// A validated problem: flights, runways and the separation rules between them. The fields
+/// are read through methods, so that what `new` checked (and the caches it derived from them)
+/// cannot be changed behind its back; changes make a new instance (`subset`, `with_frozen`).
 #[derive(Debug, Clone)]
 pub struct Instance {
-    pub name: String,
-    pub classes: ClassSet,
-    pub runways: Vec<Runway>,
-    pub flights: Vec<Flight>,
-    pub frozen: Vec<FrozenOp>,
-    pub separation: SeparationModel,
+    name: String,
+    classes: ClassSet,
+    runways: Vec<Runway>,
+    flights: Vec<Flight>,
+    frozen: Vec<FrozenOp>,
+    separation: SeparationModel,
     /// Mean runway occupancy time per flight (0 where the instance has none, e.g. OR-Library).
-    pub occupancy_s: Vec<Seconds>,
+    occupancy_s: Vec<Seconds>,
     /// Wall-clock time of the origin, where the instance is anchored to a real day.
-    pub origin_utc_ms: Option<i64>,
+    origin_utc_ms: Option<i64>,
     /// The airport configuration the instance refers to (name or path), where it has one.
-    pub airport: Option<String>,
+    airport: Option<String>,
     /// For each runway, the other runways whose operations can constrain it.
     dependent: Vec<Vec<usize>>,
     /// How long after its start an operation can still constrain another (largest
@@ -85,6 +88,52 @@ fn err(flight: Option<&str>, field: &str, reason: impl Into<String>) -> Instance
 }
 
 impl Instance {
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    pub fn classes(&self) -> &ClassSet {
+        &self.classes
+    }
+
+    pub fn runways(&self) -> &[Runway] {
+        &self.runways
+    }
+
+    pub fn flights(&self) -> &[Flight] {
+        &self.flights
+    }
+
+    /// Operations fixed before the instance's flights (they constrain, they do not move).
+    pub fn frozen(&self) -> &[FrozenOp] {
+        &self.frozen
+    }
+
+    pub fn separation(&self) -> &SeparationModel {
+        &self.separation
+    }
+
+    /// Mean runway occupancy time per flight (0 where the instance has none, e.g. OR-Library).
+    pub fn occupancy_s(&self) -> &[Seconds] {
+        &self.occupancy_s
+    }
+
+    /// Wall-clock time of the origin, where the instance is anchored to a real day.
+    pub fn origin_utc_ms(&self) -> Option<i64> {
+        self.origin_utc_ms
+    }
+
+    /// The airport configuration the instance refers to (name or path), where it has one.
+    pub fn airport(&self) -> Option<&str> {
+        self.airport.as_deref()
+    }
+
+    /// The same instance, referring to `airport` (it does not change the rules).
+    pub fn with_airport(mut self, airport: Option<String>) -> Instance {
+        self.airport = airport;
+        self
+    }
+
     /// Validates and builds an instance.
     #[allow(clippy::too_many_arguments)]
     pub fn new(

@@ -82,7 +82,7 @@ impl RunwaySolution {
 
 /// Union of runways that constrain each other or share a flight (see `RunwayProblem::groups`).
 fn runway_groups(instance: &Instance, runways_for: &[Vec<u8>]) -> Vec<usize> {
-    let n = instance.runways.len();
+    let n = instance.runways().len();
     let mut parent: Vec<usize> = (0..n).collect();
     fn root(parent: &mut [usize], mut r: usize) -> usize {
         while parent[r] != r {
@@ -234,8 +234,8 @@ impl<'a> RunwayProblem<'a> {
             !seeds.is_empty(),
             "the runway problem needs a seed schedule"
         );
-        assert!(instance.runways.len() <= 256 && instance.flights.len() <= u16::MAX as usize);
-        let n = instance.flights.len();
+        assert!(instance.runways().len() <= 256 && instance.flights().len() <= u16::MAX as usize);
+        let n = instance.flights().len();
         let runways_for: Vec<Vec<u8>> = (0..n)
             .map(|f| instance.runways_for(f).map(|r| r as u8).collect())
             .collect();
@@ -255,12 +255,12 @@ impl<'a> RunwayProblem<'a> {
             prepare_timing: (AtomicU64::new(0), AtomicU64::new(0)),
             operations: (
                 instance
-                    .flights
+                    .flights()
                     .iter()
                     .filter(|f| f.operation == crate::model::Operation::Arrival)
                     .count() as f64,
                 instance
-                    .flights
+                    .flights()
                     .iter()
                     .filter(|f| f.operation == crate::model::Operation::Departure)
                     .count() as f64,
@@ -405,9 +405,9 @@ impl<'a> RunwayProblem<'a> {
         fcfs: &Schedule,
         cap_s: impl Fn(crate::model::Operation) -> f64,
     ) -> Self {
-        self.latest_over_fcfs = vec![f64::INFINITY; self.instance.flights.len()];
+        self.latest_over_fcfs = vec![f64::INFINITY; self.instance.flights().len()];
         for s in &fcfs.slots {
-            let operation = self.instance.flights[s.flight].operation;
+            let operation = self.instance.flights()[s.flight].operation;
             self.latest_over_fcfs[s.flight] = s.time_s + cap_s(operation);
         }
         self
@@ -575,7 +575,7 @@ impl Problem for RunwayProblem<'_> {
         let mut s = self.seeds[index % self.seeds.len()].clone();
         let n = s.runway.len();
         let moves = 1 + rng.random_range(0..(n / 6).max(3));
-        let runways = self.instance.runways.len();
+        let runways = self.instance.runways().len();
         for _ in 0..moves {
             let sequences = s.sequences(runways);
             let positions = s.positions();
@@ -656,7 +656,7 @@ impl Problem for RunwayProblem<'_> {
         count: usize,
         rng: &mut StdRng,
     ) -> Vec<(u64, RunwaySolution)> {
-        let sequences = s.sequences(self.instance.runways.len());
+        let sequences = s.sequences(self.instance.runways().len());
         let positions = s.positions();
         let mut out = Vec::with_capacity(count);
         let mut attempts = 0;
@@ -673,7 +673,11 @@ impl Problem for RunwayProblem<'_> {
     /// runways' priorities does not change it).
     fn hash(&self, s: &RunwaySolution) -> u64 {
         let mut h = 0x9E37_79B9_7F4A_7C15u64;
-        for (r, seq) in s.sequences(self.instance.runways.len()).iter().enumerate() {
+        for (r, seq) in s
+            .sequences(self.instance.runways().len())
+            .iter()
+            .enumerate()
+        {
             h = mix64(h ^ (0xFFFF_0000 | r as u64));
             for &f in seq {
                 h = mix64(h ^ f as u64);
@@ -684,7 +688,7 @@ impl Problem for RunwayProblem<'_> {
 
     fn prepare(&self, s: &RunwaySolution) -> Prepared {
         let started = std::time::Instant::now();
-        let sequences = s.sequences(self.instance.runways.len());
+        let sequences = s.sequences(self.instance.runways().len());
         let timetable = timetable_sequences(self.instance, &sequences, self.policy)
             .expect("solutions keep every flight once on a runway that takes it");
         let prepared = self.assess(timetable);

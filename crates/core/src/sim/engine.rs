@@ -327,7 +327,7 @@ impl<'a> Simulator<'a> {
         {
             return;
         }
-        let sep = &self.instance.separation;
+        let sep = &self.instance.separation();
         let reach = self.instance.reach_s();
         let me = &self.views[j];
         let mut earliest = now.max(f.planned_s).max(s.clear_s[r]);

@@ -158,17 +158,17 @@ impl SimModel {
         schedule: &Schedule,
         laws: Arc<SimLaws>,
     ) -> Result<SimModel, ModelError> {
-        let same_classes = laws.classes == instance.classes;
-        let mut fcfs_rank = vec![0; instance.flights.len()];
+        let same_classes = laws.classes == *instance.classes();
+        let mut fcfs_rank = vec![0; instance.flights().len()];
         for (rank, &f) in instance.fcfs_order().iter().enumerate() {
             fcfs_rank[f] = rank;
         }
-        let mut flights = Vec::with_capacity(instance.flights.len());
-        for (i, f) in instance.flights.iter().enumerate() {
+        let mut flights = Vec::with_capacity(instance.flights().len());
+        for (i, f) in instance.flights().iter().enumerate() {
             let slot = schedule
                 .slot_of(i)
                 .ok_or_else(|| ModelError::Unscheduled(f.id.clone()))?;
-            if slot.runway >= instance.runways.len() {
+            if slot.runway >= instance.runways().len() {
                 return Err(ModelError::Unknown);
             }
             let class = f.wake_class.index();
@@ -189,7 +189,7 @@ impl SimModel {
                 transit_s: (f.target_s - f.system_arrival_s).max(0.0),
                 path_fractions,
                 climb_s,
-                rot_mean_s: instance.occupancy_s[i],
+                rot_mean_s: instance.occupancy_s()[i],
                 rot_law: same_classes.then_some(class),
                 fcfs_rank: fcfs_rank[i],
                 measured: true,
@@ -197,7 +197,7 @@ impl SimModel {
         }
         Ok(SimModel {
             flights,
-            sequences: schedule.sequences(instance.runways.len()),
+            sequences: schedule.sequences(instance.runways().len()),
             laws,
             deterministic: false,
         })
