@@ -90,7 +90,7 @@ proptest! {
             config.adapter.departure_trigger = rosa_stream::adapters::DepartureTrigger::TaxiStart;
         }
         let airport = config.airport("iad", None).unwrap();
-        let geo = airport.surveillance.clone().unwrap();
+        let geo = airport.surveillance().cloned().unwrap();
         let scenario = airport.scenario(config.horizon.scenario).unwrap();
         let flights = synthetic::busy_traffic(
             &geo,

@@ -103,7 +103,7 @@ fn assert_scene(summary: &serde_json::Value, rec: &BTreeMap<String, Vec<Vec<u8>>
     // 5 NM north: about 39 NM of approach at the Large class's nominal speeds.
     let config = rosa_stream::config::RosaConfig::default();
     let airport = config.airport("iad", None).unwrap();
-    let approach_s = airport.approach_s(airport.classes.lookup("L").unwrap());
+    let approach_s = airport.approach_s(airport.classes().lookup("L").unwrap());
     let ual = by_id["A00001-A1651"];
     let lead_s = (ual.target_ms - ual.system_arrival_ms) as f64 / 1000.0;
     assert!(
@@ -470,12 +470,12 @@ fn the_airport_geography_is_validated() {
         .to_string();
     assert!(e.contains("B738 is also listed under"), "{e}");
     let airport = rosa_core::airport::Airport::from_toml(&text, "iad.toml").unwrap();
-    let geo = airport.surveillance.unwrap();
+    let geo = airport.surveillance().unwrap();
     // The 01/19 runways run north-south; 19C is landed southbound.
     assert!((geo.end("19C").unwrap().course_deg - 180.0).abs() < 1.0);
     assert_eq!(
-        airport.type_classes["B752"],
-        airport.classes.lookup("B757").unwrap()
+        airport.type_classes()["B752"],
+        airport.classes().lookup("B757").unwrap()
     );
 }
 
@@ -639,7 +639,7 @@ fn an_aircraft_that_lands_turns_around_and_flies_again_makes_new_flights() {
     use rosa_stream::adapters::tracker::{TrackEvent, Tracker};
     let config = rosa_stream::config::RosaConfig::default();
     let airport = config.airport("iad", None).unwrap();
-    let geo = airport.surveillance.clone().unwrap();
+    let geo = airport.surveillance().cloned().unwrap();
     let mut path = synthetic::arrival(&geo, "19C", 10.0, 45.0, 12_000.0);
     // 30 minutes at the gate (transponder on), then out to 30.
     path.extend(synthetic::departure(&geo, "30", 1800.0, 30.0));

@@ -108,10 +108,10 @@ fn feed(args: FeedArgs, config: RosaConfig) -> anyhow::Result<ExitCode> {
     } = args;
     let name = config.traffic.airport.clone();
     let airport = config.airport(&name, None).map_err(input)?;
-    let geo = airport.surveillance.as_ref().ok_or_else(|| {
+    let geo = airport.surveillance().ok_or_else(|| {
         bad(format!(
             "{}: no [surveillance] section",
-            airport.source.display()
+            airport.source().display()
         ))
     })?;
     let start_ms = rosa_stream::adapters::jsonl::parse_time(&start).map_err(|e| bad(e.reason))?;
@@ -142,10 +142,14 @@ fn scenario(args: ScenarioArgs, config: RosaConfig) -> anyhow::Result<ExitCode> 
     let name = airport.unwrap_or_else(|| config.traffic.airport.clone());
     let airport = config.airport(&name, None).map_err(input)?;
     let Some(spec) = airport.scenario(scenario) else {
-        let known: Vec<String> = airport.scenarios.iter().map(|s| s.id.to_string()).collect();
+        let known: Vec<String> = airport
+            .scenarios()
+            .iter()
+            .map(|s| s.id.to_string())
+            .collect();
         return Err(bad(format!(
             "--scenario {scenario}: {} has scenarios {}",
-            airport.icao,
+            airport.icao(),
             known.join(", ")
         )));
     };

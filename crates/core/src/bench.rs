@@ -236,7 +236,7 @@ pub fn sim_window(
     let airport = config.airport(&config.traffic.airport, None)?;
     let scenario = airport
         .scenario(3)
-        .or_else(|| airport.scenarios.last())
+        .or_else(|| airport.scenarios().last())
         .ok_or_else(|| BenchError::Input("the airport has no scenario".into()))?
         .clone();
     let day = crate::traffic::generate(&airport, &scenario, config, seed, None)?;

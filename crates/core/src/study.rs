@@ -255,11 +255,15 @@ pub fn run_study(
     let scenario = airport
         .scenario(params.scenario)
         .ok_or_else(|| {
-            let known: Vec<String> = airport.scenarios.iter().map(|s| s.id.to_string()).collect();
+            let known: Vec<String> = airport
+                .scenarios()
+                .iter()
+                .map(|s| s.id.to_string())
+                .collect();
             StudyError::Input(format!(
                 "--scenario {}: {} has scenarios {}",
                 params.scenario,
-                airport.icao,
+                airport.icao(),
                 known.join(", ")
             ))
         })?

@@ -157,19 +157,19 @@ pub fn generate(
     let name = match window {
         Some(w) => format!(
             "{}-s{}-seed{seed}-w{}",
-            airport.icao.to_lowercase(),
+            airport.icao().to_lowercase(),
             scenario.id,
             w.index
         ),
         None => format!(
             "{}-s{}-seed{seed}",
-            airport.icao.to_lowercase(),
+            airport.icao().to_lowercase(),
             scenario.id
         ),
     };
     Instance::new(
         name,
-        airport.classes.clone(),
+        airport.classes().clone(),
         runways,
         flights,
         Vec::new(),

@@ -38,9 +38,9 @@ fn refused(edit: impl Fn(String) -> String, needles: &[&str]) {
 #[test]
 fn iad_tables_are_the_published_ones() {
     let a = iad();
-    assert_eq!(a.classes.names(), ["H", "B757", "L", "S"]);
-    let c = |n: &str| a.classes.lookup(n).unwrap();
-    let g = |lop, lc: &str, fop, fc: &str| a.same_runway.gap(lop, c(lc), fop, c(fc));
+    assert_eq!(a.classes().names(), ["H", "B757", "L", "S"]);
+    let c = |n: &str| a.classes().lookup(n).unwrap();
+    let g = |lop, lc: &str, fop, fc: &str| a.same_runway().gap(lop, c(lc), fop, c(fc));
     use Operation::{Arrival as A, Departure as D};
     assert_eq!(g(A, "H", A, "S"), 196.0);
     assert_eq!(g(A, "S", A, "H"), 60.0);
@@ -48,9 +48,9 @@ fn iad_tables_are_the_published_ones() {
     assert_eq!(g(D, "B757", A, "S"), 65.0);
     assert_eq!(g(A, "B757", D, "H"), 65.0);
     assert_eq!(a.rot_mean_s(D, c("H")), 50.0);
-    assert_eq!(a.rot[c("L").index()].beta_alpha, 26.86);
+    assert_eq!(a.rot()[c("L").index()].beta_alpha, 26.86);
     assert_eq!(a.transit_kts(Segment::SafToThreshold, c("S")), 120.0);
-    assert_eq!(a.scenarios.len(), 3);
+    assert_eq!(a.scenarios().len(), 3);
     let s3 = a.scenario(3).unwrap();
     assert_eq!((s3.arrivals_per_hour, s3.departures_per_hour), (88.0, 80.0));
     assert!((s3.fleet_mix.iter().sum::<f64>() - 1.0).abs() < 1e-12);
@@ -160,15 +160,15 @@ fn adding_a_class_is_a_config_change() {
     out += "\n[rot.J]\narrival_mean_s = 45\ndeparture_mean_s = 55\nbeta_alpha = 27.48\nbeta_beta = 12.03\n";
     text = out;
     let a = Airport::from_toml(&text, "super.toml").unwrap_or_else(|e| panic!("{e}"));
-    assert_eq!(a.classes.len(), 5);
-    assert_eq!(a.classes.lookup("J"), Some(WakeClass(0)));
+    assert_eq!(a.classes().len(), 5);
+    assert_eq!(a.classes().lookup("J"), Some(WakeClass(0)));
     let j = WakeClass(0);
     assert_eq!(
-        a.same_runway.gap(
+        a.same_runway().gap(
             Operation::Arrival,
             j,
             Operation::Arrival,
-            a.classes.lookup("S").unwrap()
+            a.classes().lookup("S").unwrap()
         ),
         196.0
     );
@@ -317,7 +317,7 @@ fn malformed_files_are_refused_without_panicking() {
 #[test]
 fn the_uncertainty_model_is_validated() {
     let a = iad();
-    let u = &a.uncertainty;
+    let u = &a.uncertainty();
     assert_eq!((u.release[0].mean_s, u.release[0].sd_s), (0.0, 30.0));
     assert_eq!((u.release[1].mean_s, u.release[1].sd_s), (-30.0, 90.0));
     assert_eq!(u.transit.sd_s, 108.0);

@@ -50,7 +50,7 @@ fn iad_instance_edited(
             callsign: None,
             icao_type: None,
             operation: *op,
-            wake_class: a.classes.lookup(class).unwrap(),
+            wake_class: a.classes().lookup(class).unwrap(),
             system_arrival_s: *ready,
             ready_s: *ready,
             target_s: *target,
@@ -65,7 +65,7 @@ fn iad_instance_edited(
         .collect();
     Instance::new(
         "hand".into(),
-        a.classes.clone(),
+        a.classes().clone(),
         runways,
         flights,
         frozen,
@@ -176,7 +176,7 @@ fn dependent_parallels_interleave_in_either_order_safely() {
         },
     ];
     let separation = a.separation_for(&runways).unwrap();
-    let l = a.classes.lookup("L").unwrap();
+    let l = a.classes().lookup("L").unwrap();
     let flight = |id: &str, op, ready: f64| Flight {
         id: id.into(),
         callsign: None,
@@ -193,7 +193,7 @@ fn dependent_parallels_interleave_in_either_order_safely() {
     // (D→A, L follower) before the arrival, and is free right after it (A→D independent).
     let inst = Instance::new(
         "close".into(),
-        a.classes.clone(),
+        a.classes().clone(),
         runways,
         vec![flight("ARR", A, 100.0), flight("DEP", D, 80.0)],
         vec![],
@@ -218,7 +218,7 @@ fn frozen_operations_constrain_the_next_window() {
     let frozen = vec![FrozenOp {
         id: "PREV".into(),
         operation: A,
-        wake_class: a.classes.lookup("H").unwrap(),
+        wake_class: a.classes().lookup("H").unwrap(),
         runway: 0,
         time_s: -20.0,
         occupancy_s: 40.0,

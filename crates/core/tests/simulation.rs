@@ -159,7 +159,7 @@ fn random_variables_follow_their_parameters() {
     let phi3 = (-4.5f64).exp() / (2.0 * std::f64::consts::PI).sqrt();
     let mass = 1.0 - 2.0 * rosa_core::sim::random::normal_cdf(-3.0);
     let shrink = (1.0 - 6.0 * phi3 / mass).sqrt();
-    let u = &airport.uncertainty;
+    let u = &airport.uncertainty();
     assert_moments(
         "arrival release",
         &arr_release,
@@ -178,8 +178,8 @@ fn random_variables_follow_their_parameters() {
             .iter()
             .all(|v| v.abs() <= 3.0 * u.release[0].sd_s + 1e-9)
     );
-    for class in airport.classes.iter() {
-        let r = &airport.rot[class.index()];
+    for class in airport.classes().iter() {
+        let r = &airport.rot()[class.index()];
         let (a, b) = (r.beta_alpha, r.beta_beta);
         let mean = a / (a + b);
         let sd = (a * b / ((a + b).powi(2) * (a + b + 1.0))).sqrt();
@@ -191,7 +191,7 @@ fn random_variables_follow_their_parameters() {
         if ratios.len() > 100 {
             // ROT / mean ROT = X / E[X], X ~ Beta(α, β).
             assert_moments(
-                &format!("ROT {}", airport.classes.name(class)),
+                &format!("ROT {}", airport.classes().name(class)),
                 &ratios,
                 1.0,
                 sd / mean,

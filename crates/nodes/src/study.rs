@@ -282,7 +282,7 @@ pub fn jobs(
     let (airport_toml, airport_file) = config.airport_text(airport_name, None)?;
     if let Some(&scenario) = scenarios.iter().find(|&&s| airport.scenario(s).is_none()) {
         return Err(JobsError::UnknownScenario {
-            airport: airport.icao.clone(),
+            airport: airport.icao().to_owned(),
             scenario,
         });
     }

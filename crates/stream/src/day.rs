@@ -222,11 +222,11 @@ pub fn events(
             day.start_hour, day.end_hour
         )));
     }
-    if day.fleet_mix.len() != airport.classes.len() {
+    if day.fleet_mix.len() != airport.classes().len() {
         return Err(DayError::Input(format!(
             "day.fleet_mix has {} values for {} wake classes",
             day.fleet_mix.len(),
-            airport.classes.len()
+            airport.classes().len()
         )));
     }
     let mix = WeightedIndex::new(&day.fleet_mix)
@@ -274,7 +274,7 @@ pub fn events(
                     callsign: Some(format!("{airline}{}", 100 + rng.random_range(0..9000))),
                     icao_type: Some(icao_type.into()),
                     operation: OperationKind::from(op),
-                    wake_class: airport.classes.name(class).to_owned(),
+                    wake_class: airport.classes().name(class).to_owned(),
                     wake_class_assumed: false,
                     system_arrival_ms: ms(entry),
                     ready_ms: ms(ready),

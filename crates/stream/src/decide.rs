@@ -125,7 +125,7 @@ fn instance_of(
         .map_err(|e| bad(e.to_string()))?;
     let class = |name: &str, who: &str| {
         airport
-            .classes
+            .classes()
             .lookup(name)
             .ok_or_else(|| bad(format!("{who}: unknown wake class \"{name}\"")))
     };
@@ -180,7 +180,7 @@ fn instance_of(
     frozen.retain(|z| !flights.iter().any(|f| f.id == z.id));
     let mut instance = Instance::new(
         format!("{}-w{}", w.airport, w.index),
-        airport.classes.clone(),
+        airport.classes().clone(),
         runways,
         flights,
         frozen,

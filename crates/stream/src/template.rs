@@ -32,9 +32,9 @@ pub fn window_template(
     let scenario = airport.scenario(config.horizon.scenario).ok_or_else(|| {
         TemplateError::UnknownScenario {
             scenario: config.horizon.scenario,
-            airport: airport.icao.clone(),
+            airport: airport.icao().to_owned(),
             known: airport
-                .scenarios
+                .scenarios()
                 .iter()
                 .map(|s| s.id.to_string())
                 .collect::<Vec<_>>()
@@ -44,7 +44,7 @@ pub fn window_template(
     let runways = airport.scenario_runways(scenario);
     let separation = airport.separation_for(&runways)?;
     let rot = airport
-        .rot
+        .rot()
         .iter()
         .flat_map(|r| [r.arrival_mean_s, r.departure_mean_s])
         .fold(0.0f64, f64::max);
@@ -70,6 +70,6 @@ pub fn window_template(
             max_delay_ms: (config.scheduling.max_delay_s * 1000.0).round() as i64,
             reach_ms: (separation.max_gap().max(rot) * 1000.0).ceil() as i64,
         },
-        airport.classes.clone(),
+        airport.classes().clone(),
     ))
 }

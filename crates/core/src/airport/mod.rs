@@ -185,33 +185,33 @@ pub struct Scenario {
 
 #[derive(Debug, Clone)]
 pub struct Airport {
-    pub icao: String,
-    pub name: String,
-    pub classes: ClassSet,
-    pub class_descriptions: Vec<String>,
-    pub default_class: WakeClass,
-    pub same_runway: WakeTables,
-    pub parallel_bands: Vec<ParallelBand>,
+    icao: String,
+    name: String,
+    classes: ClassSet,
+    class_descriptions: Vec<String>,
+    default_class: WakeClass,
+    same_runway: WakeTables,
+    parallel_bands: Vec<ParallelBand>,
     /// Occupancy per class, in class order.
-    pub rot: Vec<RotParams>,
+    rot: Vec<RotParams>,
     /// Final-approach speed per class, `[operation][class]`.
-    pub final_approach_kts: [Vec<f64>; 2],
+    final_approach_kts: [Vec<f64>; 2],
     /// Transit ground speed `[segment][class]`.
     transit_kts: Vec<Vec<f64>>,
     /// Length of each segment, in `Segment::ALL` order.
     segment_nm: Vec<f64>,
-    pub holding_to_roll_nm: f64,
-    pub taxi_speed_kts: f64,
-    pub runways: Vec<PhysicalRunway>,
+    holding_to_roll_nm: f64,
+    taxi_speed_kts: f64,
+    runways: Vec<PhysicalRunway>,
     relations: BTreeMap<(usize, usize), RunwayRelation>,
-    pub scenarios: Vec<Scenario>,
-    pub uncertainty: Uncertainty,
+    scenarios: Vec<Scenario>,
+    uncertainty: Uncertainty,
     /// ICAO type designator → wake class (`[wake.types]`).
-    pub type_classes: BTreeMap<String, WakeClass>,
+    type_classes: BTreeMap<String, WakeClass>,
     /// Geography for the surveillance adapters, when the file has it.
-    pub surveillance: Option<surveillance::Surveillance>,
+    surveillance: Option<surveillance::Surveillance>,
     /// The file it came from.
-    pub source: PathBuf,
+    source: PathBuf,
 }
 
 /// Collects the context of a validation failure.
@@ -737,6 +737,82 @@ impl Checker<'_> {
             due_is_hard: raw.holding.due_is_hard,
         };
         Ok(uncertainty)
+    }
+}
+
+// The airport as validated by `from_toml`: read-only from outside.
+impl Airport {
+    pub fn icao(&self) -> &str {
+        &self.icao
+    }
+
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    pub fn classes(&self) -> &ClassSet {
+        &self.classes
+    }
+
+    pub fn class_descriptions(&self) -> &[String] {
+        &self.class_descriptions
+    }
+
+    pub fn default_class(&self) -> WakeClass {
+        self.default_class
+    }
+
+    pub fn same_runway(&self) -> &WakeTables {
+        &self.same_runway
+    }
+
+    pub fn parallel_bands(&self) -> &[ParallelBand] {
+        &self.parallel_bands
+    }
+
+    /// Occupancy per class, in class order.
+    pub fn rot(&self) -> &[RotParams] {
+        &self.rot
+    }
+
+    /// Final-approach speed per class, `[operation][class]`.
+    pub fn final_approach_kts(&self) -> &[Vec<f64>; 2] {
+        &self.final_approach_kts
+    }
+
+    pub fn holding_to_roll_nm(&self) -> f64 {
+        self.holding_to_roll_nm
+    }
+
+    pub fn taxi_speed_kts(&self) -> f64 {
+        self.taxi_speed_kts
+    }
+
+    pub fn runways(&self) -> &[PhysicalRunway] {
+        &self.runways
+    }
+
+    pub fn scenarios(&self) -> &[Scenario] {
+        &self.scenarios
+    }
+
+    pub fn uncertainty(&self) -> &Uncertainty {
+        &self.uncertainty
+    }
+
+    /// ICAO type designator → wake class (`[wake.types]`).
+    pub fn type_classes(&self) -> &BTreeMap<String, WakeClass> {
+        &self.type_classes
+    }
+
+    /// Geography for the surveillance adapters, when the file has it.
+    pub fn surveillance(&self) -> Option<&surveillance::Surveillance> {
+        self.surveillance.as_ref()
+    }
+
+    /// The file it came from.
+    pub fn source(&self) -> &Path {
+        &self.source
     }
 }
 

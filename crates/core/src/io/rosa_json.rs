@@ -232,7 +232,7 @@ impl Source<'_> {
                 "classes".into(),
                 "comes from the airport; give either `airport` or `classes`".into(),
             )),
-            (Some(a), None) => Ok(a.classes.clone()),
+            (Some(a), None) => Ok(a.classes().clone()),
             (None, Some(names)) => ClassSet::new(names.clone())
                 .map_err(|e| self.fail(None, "classes".into(), format!("expected {e}"))),
             (None, None) => Ok(ClassSet::unclassified()),

@@ -64,12 +64,12 @@ pub struct SimLaws {
 
 impl SimLaws {
     pub fn new(airport: &Airport) -> SimLaws {
-        let u: &Uncertainty = &airport.uncertainty;
+        let u: &Uncertainty = airport.uncertainty();
         let law = |p: &crate::airport::Perturbation| {
             TruncatedNormal::new(p.mean_s, p.sd_s, p.truncate_sd)
         };
         let approach_fractions = airport
-            .classes
+            .classes()
             .iter()
             .map(|c| {
                 let times: Vec<f64> = ARRIVAL_PATH
@@ -90,7 +90,7 @@ impl SimLaws {
             })
             .collect();
         let climb_s = airport
-            .classes
+            .classes()
             .iter()
             .map(|c| {
                 DEPARTURE_CLIMB
@@ -100,13 +100,13 @@ impl SimLaws {
             })
             .collect();
         SimLaws {
-            classes: airport.classes.clone(),
+            classes: airport.classes().clone(),
             release: [law(&u.release[0]), law(&u.release[1])],
             transit: law(&u.transit),
             transit_mode: u.transit_mode,
             transit_applies: u.transit_applies,
             rot_laws: airport
-                .rot
+                .rot()
                 .iter()
                 .map(|r| BetaQuantiles::new(r.beta_alpha, r.beta_beta))
                 .collect(),

@@ -127,8 +127,8 @@ pub fn erfc(x: f64) -> f64 {
 /// A normal distribution truncated to `mean ± k·sd`, sampled by inverse transform.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TruncatedNormal {
-    pub mean: f64,
-    pub sd: f64,
+    mean: f64,
+    sd: f64,
     lo_p: f64,
     span_p: f64,
 }
@@ -212,8 +212,8 @@ pub fn incomplete_beta(x: f64, a: f64, b: f64) -> f64 {
 /// linearly: an exact-to-1e-6 inverse transform at the cost of one table lookup.
 #[derive(Debug, Clone, PartialEq)]
 pub struct BetaQuantiles {
-    pub alpha: f64,
-    pub beta: f64,
+    alpha: f64,
+    beta: f64,
     table: Vec<f64>,
 }
 

@@ -37,9 +37,8 @@ pub fn capture(
     seed: u64,
 ) -> Result<(Vec<String>, usize), SetupError> {
     let geo = airport
-        .surveillance
-        .as_ref()
-        .ok_or_else(|| SetupError::NoSurveillance(airport.source.display().to_string()))?;
+        .surveillance()
+        .ok_or_else(|| SetupError::NoSurveillance(airport.source().display().to_string()))?;
     let scenario = airport
         .scenario(scenario)
         .ok_or(SetupError::UnknownScenario(scenario))?;

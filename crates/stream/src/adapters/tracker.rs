@@ -142,9 +142,9 @@ impl Tracker {
         source: &str,
     ) -> Result<Tracker, SetupError> {
         let geo = airport
-            .surveillance
-            .clone()
-            .ok_or_else(|| SetupError::NoSurveillance(airport.source.display().to_string()))?;
+            .surveillance()
+            .cloned()
+            .ok_or_else(|| SetupError::NoSurveillance(airport.source().display().to_string()))?;
         let scenario = airport
             .scenario(config.horizon.scenario)
             .ok_or(SetupError::UnknownScenario(config.horizon.scenario))?;
@@ -165,7 +165,7 @@ impl Tracker {
             Segment::EntryToMeterFix,
         ];
         let profiles = airport
-            .classes
+            .classes()
             .iter()
             .map(|class| {
                 outward
@@ -181,12 +181,12 @@ impl Tracker {
             source: source.to_owned(),
             config: config.adapter.clone(),
             horizon: config.horizon.clone(),
-            class_names: airport.classes.names().to_vec(),
-            default_class: airport.default_class,
-            type_classes: airport.type_classes.clone(),
+            class_names: airport.classes().names().to_vec(),
+            default_class: airport.default_class(),
+            type_classes: airport.type_classes().clone(),
             profiles,
             holding_to_roll_ms: (airport.holding_to_roll_s() * 1000.0).round() as i64,
-            taxi_kts: airport.taxi_speed_kts,
+            taxi_kts: airport.taxi_speed_kts(),
             departure_margin_ms: (config.traffic.departure_ready_margin_s * 1000.0).round() as i64,
             arrival_max_speedup: config.traffic.arrival_max_speedup,
             db,
