@@ -433,14 +433,14 @@ proptest! {
     /// assignment, and its timetable passes the checker apart from reported late flights.
     #[test]
     fn runway_problem_solutions_are_legal(instance in instance_strategy(), seed in any::<u64>()) {
-        use rand::SeedableRng;
+
         use rosa_core::problems::runway::{RunwayProblem, RunwaySettings, Scoring};
         use rosa_core::search::{FrequencyMemory, Problem};
         let g = greedy(&instance, &GreedyConfig::default(), TimingPolicy::Earliest);
         let f = fcfs(&instance, TimingPolicy::Earliest);
         let settings = RunwaySettings { throughput: rosa_core::problems::runway::Throughput::Makespan, move_span: 3, max_position_shift: None, arrival_delay_weight: 1.0, penalty_s: 3600.0 };
         let problem = RunwayProblem::new(&instance, Scoring::Deviation, TimingPolicy::Earliest, settings, &[&g.schedule, &f.schedule]);
-        let mut rng = rand::rngs::StdRng::seed_from_u64(seed);
+        let mut rng = rosa_core::rng::seeded(seed);
         let memory = FrequencyMemory::default();
         let mut pool = Vec::new();
         for i in 0..6 {

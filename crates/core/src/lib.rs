@@ -16,6 +16,7 @@ pub mod objectives;
 pub mod optimizer;
 pub mod problems;
 pub mod retime;
+pub mod rng;
 pub mod search;
 pub mod settings;
 pub mod sim;

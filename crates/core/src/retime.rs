@@ -371,8 +371,8 @@ mod tests {
     /// One runway of `n` planes with random windows, weights and separations (all equal, so
     /// triangular, or independent per pair).
     fn random_instance(n: usize, seed: u64, uniform: bool) -> Instance {
-        use rand::{Rng, SeedableRng};
-        let mut rng = rand::rngs::StdRng::seed_from_u64(seed);
+        use rand::Rng;
+        let mut rng = crate::rng::seeded(seed);
         let sep = rng.random_range(0..90);
         let mut text = format!("{n} 0\n");
         for i in 0..n {

@@ -8,8 +8,6 @@
 //! the nominal taxi time before that. Due = δ + `max_delay_s`. Times are rounded to 0.1 s.
 //! Everything is a pure function of (airport, scenario, config, seed).
 
-use rand::SeedableRng;
-use rand::rngs::StdRng;
 use rand_distr::{Distribution, Exp, weighted::WeightedIndex};
 
 use crate::airport::{Airport, Scenario};
@@ -111,7 +109,7 @@ pub fn generate(
         if rate <= 0.0 {
             continue;
         }
-        let mut rng = StdRng::seed_from_u64(stream_seed(seed, stream));
+        let mut rng = crate::rng::seeded(stream_seed(seed, stream));
         let gaps = Exp::new(rate / 3600.0).map_err(|e| TrafficError::Rate {
             scenario: scenario.id,
             reason: e.to_string(),

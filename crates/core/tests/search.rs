@@ -137,7 +137,12 @@ impl Problem for Spy {
     fn objectives(&self) -> usize {
         2
     }
-    fn generate(&self, i: usize, rng: &mut rand::rngs::StdRng, m: &FrequencyMemory) -> Vec<f64> {
+    fn generate(
+        &self,
+        i: usize,
+        rng: &mut rosa_core::rng::SeededRng,
+        m: &FrequencyMemory,
+    ) -> Vec<f64> {
         self.inner.generate(i, rng, m)
     }
     fn attributes(&self, s: &Vec<f64>) -> Vec<u64> {
@@ -146,14 +151,19 @@ impl Problem for Spy {
     fn distance(&self, a: &Vec<f64>, b: &Vec<f64>) -> f64 {
         self.inner.distance(a, b)
     }
-    fn combine(&self, a: &Vec<f64>, b: &Vec<f64>, rng: &mut rand::rngs::StdRng) -> Vec<Vec<f64>> {
+    fn combine(
+        &self,
+        a: &Vec<f64>,
+        b: &Vec<f64>,
+        rng: &mut rosa_core::rng::SeededRng,
+    ) -> Vec<Vec<f64>> {
         self.inner.combine(a, b, rng)
     }
     fn neighbours(
         &self,
         s: &Vec<f64>,
         n: usize,
-        rng: &mut rand::rngs::StdRng,
+        rng: &mut rosa_core::rng::SeededRng,
     ) -> Vec<(u64, Vec<f64>)> {
         self.inner.neighbours(s, n, rng)
     }

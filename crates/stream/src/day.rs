@@ -12,8 +12,7 @@
 use std::collections::BTreeMap;
 use std::path::Path;
 
-use rand::rngs::StdRng;
-use rand::{Rng, SeedableRng};
+use rand::Rng;
 use rand_distr::{Distribution, Exp, Normal, weighted::WeightedIndex};
 use serde::{Deserialize, Serialize};
 
@@ -234,7 +233,7 @@ pub fn events(
     let midnight = local_midnight_ms(day, date)?;
     // The announcement times draw from a stream of their own: the traffic is the same
     // whatever they are.
-    let mut lead_rng = StdRng::seed_from_u64(stream_seed(seed, 13));
+    let mut lead_rng = rosa_core::rng::seeded(stream_seed(seed, 13));
     let estimate_error = Normal::new(0.0, day.departure_estimate_sd_s.max(1e-9))
         .map_err(|e| DayError::Input(e.to_string()))?;
     let max_error = 3.0 * day.departure_estimate_sd_s;
@@ -244,7 +243,7 @@ pub fn events(
         (Operation::Arrival, &day.arrivals_per_hour, 11, "A"),
         (Operation::Departure, &day.departures_per_hour, 12, "D"),
     ] {
-        let mut rng = StdRng::seed_from_u64(stream_seed(seed, stream));
+        let mut rng = rosa_core::rng::seeded(stream_seed(seed, stream));
         let mut number = 0;
         for (h, &rate) in rates.iter().enumerate() {
             if rate <= 0.0 {

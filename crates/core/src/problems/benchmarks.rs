@@ -264,8 +264,7 @@ mod tests {
 
     #[test]
     fn sbx_and_polynomial_mutation_stay_in_bounds_and_vary() {
-        use rand::SeedableRng;
-        let mut rng = rand::rngs::StdRng::seed_from_u64(3);
+        let mut rng = crate::rng::seeded(3);
         let (x, y) = (vec![0.0, 0.5, 1.0, 0.2], vec![1.0, 0.5, 0.0, 0.25]);
         let mut moved = 0;
         for _ in 0..2000 {
@@ -358,7 +357,7 @@ impl crate::search::Problem for BenchmarkProblem {
     fn generate(
         &self,
         _index: usize,
-        rng: &mut rand::rngs::StdRng,
+        rng: &mut crate::rng::SeededRng,
         memory: &crate::search::FrequencyMemory,
     ) -> Vec<f64> {
         use rand::Rng;
@@ -407,7 +406,12 @@ impl crate::search::Problem for BenchmarkProblem {
     /// uniform in (0, 1) per child, plus the two SBX children (then polynomial mutation): a
     /// line through two parents cannot mix their good coordinates, which in 30 dimensions
     /// is what finds the front.
-    fn combine(&self, x: &Vec<f64>, y: &Vec<f64>, rng: &mut rand::rngs::StdRng) -> Vec<Vec<f64>> {
+    fn combine(
+        &self,
+        x: &Vec<f64>,
+        y: &Vec<f64>,
+        rng: &mut crate::rng::SeededRng,
+    ) -> Vec<Vec<f64>> {
         use rand::Rng;
         let mut children = Vec::with_capacity(5);
         for kind in 0..3 {
@@ -443,7 +447,7 @@ impl crate::search::Problem for BenchmarkProblem {
         &self,
         x: &Vec<f64>,
         count: usize,
-        rng: &mut rand::rngs::StdRng,
+        rng: &mut crate::rng::SeededRng,
     ) -> Vec<(u64, Vec<f64>)> {
         let (lo, hi) = self.function.bounds();
         (0..count)
@@ -489,7 +493,7 @@ pub fn sbx(
     lo: f64,
     hi: f64,
     eta: f64,
-    rng: &mut rand::rngs::StdRng,
+    rng: &mut crate::rng::SeededRng,
 ) -> (Vec<f64>, Vec<f64>) {
     use rand::Rng;
     let mut c1 = x.to_vec();
@@ -528,7 +532,7 @@ pub fn polynomial_mutation(
     lo: f64,
     hi: f64,
     eta: f64,
-    rng: &mut rand::rngs::StdRng,
+    rng: &mut crate::rng::SeededRng,
 ) -> usize {
     use rand::Rng;
     let n = x.len();

@@ -21,8 +21,8 @@ use std::cell::RefCell;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicU64, Ordering};
 
+use crate::rng::SeededRng;
 use rand::Rng;
-use rand::rngs::StdRng;
 use rayon::prelude::*;
 
 use crate::model::{Instance, Schedule};
@@ -494,7 +494,7 @@ impl<'a> RunwayProblem<'a> {
         s: &RunwaySolution,
         sequences: &[Vec<usize>],
         positions: &[usize],
-        rng: &mut StdRng,
+        rng: &mut SeededRng,
     ) -> Option<(u64, RunwaySolution)> {
         let n = s.runway.len();
         if n == 0 {
@@ -568,7 +568,12 @@ impl Problem for RunwayProblem<'_> {
 
     /// The seeds first, then each seed perturbed by a few moves, every move the least
     /// frequent (by the memory) of three drawn.
-    fn generate(&self, index: usize, rng: &mut StdRng, memory: &FrequencyMemory) -> RunwaySolution {
+    fn generate(
+        &self,
+        index: usize,
+        rng: &mut SeededRng,
+        memory: &FrequencyMemory,
+    ) -> RunwaySolution {
         if index < self.seeds.len() {
             return self.seeds[index].clone();
         }
@@ -623,7 +628,7 @@ impl Problem for RunwayProblem<'_> {
         &self,
         a: &RunwaySolution,
         b: &RunwaySolution,
-        rng: &mut StdRng,
+        rng: &mut SeededRng,
     ) -> Vec<RunwaySolution> {
         let n = a.order.len();
         let keep: Vec<bool> = (0..n).map(|_| rng.random_bool(0.5)).collect();
@@ -654,7 +659,7 @@ impl Problem for RunwayProblem<'_> {
         &self,
         s: &RunwaySolution,
         count: usize,
-        rng: &mut StdRng,
+        rng: &mut SeededRng,
     ) -> Vec<(u64, RunwaySolution)> {
         let sequences = s.sequences(self.instance.runways().len());
         let positions = s.positions();

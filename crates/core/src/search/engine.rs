@@ -21,8 +21,8 @@
 //!
 //! An evaluation-budgeted run is a pure function of (problem, parameters, seed).
 
-use rand::rngs::StdRng;
-use rand::{Rng, SeedableRng};
+use crate::rng::SeededRng;
+use rand::Rng;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::collections::{HashSet, VecDeque};
@@ -114,7 +114,7 @@ struct Search<'p, P: Problem> {
     params: SearchParams,
     budget: Budget,
     started: Instant,
-    rng: StdRng,
+    rng: SeededRng,
     evaluations: u64,
     solutions: u64,
     visited: HashSet<u64>,
@@ -137,7 +137,7 @@ pub fn run<P: Problem>(
         params: params.clone(),
         budget,
         started: Instant::now(),
-        rng: StdRng::seed_from_u64(seed),
+        rng: crate::rng::seeded(seed),
         evaluations: 0,
         solutions: 0,
         visited: HashSet::new(),
@@ -555,7 +555,7 @@ impl<P: Problem> Search<'_, P> {
                 crowding[front[k]] = d;
             }
         }
-        let pick = |rng: &mut StdRng| {
+        let pick = |rng: &mut SeededRng| {
             let (x, y) = (
                 rng.random_range(0..pool.len()),
                 rng.random_range(0..pool.len()),

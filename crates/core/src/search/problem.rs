@@ -1,7 +1,7 @@
 //! The boundary between the search engine and a problem (pymoo/jMetal style): the engine is
 //! the template, the problem fills in representation-specific steps.
 
-use rand::rngs::StdRng;
+use crate::rng::SeededRng;
 use std::collections::HashMap;
 
 /// How often attributes (a variable's range bucket, an aircraft's position…) occurred in the
@@ -40,7 +40,12 @@ pub trait Problem: Sync {
     /// A solution for the diversification generator: `index` counts the calls (a problem
     /// with a seed solution returns it, or a variation of it, first), biased away from the
     /// attributes `memory` has seen often.
-    fn generate(&self, index: usize, rng: &mut StdRng, memory: &FrequencyMemory) -> Self::Solution;
+    fn generate(
+        &self,
+        index: usize,
+        rng: &mut SeededRng,
+        memory: &FrequencyMemory,
+    ) -> Self::Solution;
 
     /// The attributes the frequency memory records for a solution.
     fn attributes(&self, solution: &Self::Solution) -> Vec<u64>;
@@ -53,7 +58,7 @@ pub trait Problem: Sync {
         &self,
         a: &Self::Solution,
         b: &Self::Solution,
-        rng: &mut StdRng,
+        rng: &mut SeededRng,
     ) -> Vec<Self::Solution>;
 
     /// `count` neighbours by single moves, each with the move's attribute (what the tabu
@@ -62,7 +67,7 @@ pub trait Problem: Sync {
         &self,
         solution: &Self::Solution,
         count: usize,
-        rng: &mut StdRng,
+        rng: &mut SeededRng,
     ) -> Vec<(u64, Self::Solution)>;
 
     /// A hash identifying the solution in the visited-solution memory.

@@ -392,8 +392,8 @@ pub fn busy_traffic(
     per_hour: [f64; 3],
     seed: u64,
 ) -> Vec<Flight> {
-    use rand::{Rng, SeedableRng};
-    let mut rng = rand::rngs::StdRng::seed_from_u64(seed);
+    use rand::Rng;
+    let mut rng = rosa_core::rng::seeded(seed);
     let span_s = hours * 3600.0;
     let mut flights = Vec::new();
     let mut next_address = 0xB00000u32;
