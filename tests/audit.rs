@@ -312,6 +312,17 @@ fn recover_keeps_every_complete_chunk_of_a_cut_recording() {
         assert_eq!(info["summary_present"], true);
         assert_eq!(info["messages"], v["messages"]);
         assert_eq!(info["metadata"]["rosa"]["airport"], "iad");
+        // The rebuilt file audits with the checker and the day KPIs: what is there, with the
+        // windows whose decisions were lost reported undecided, and no false finding from a
+        // flight announced again after its last decision.
+        let a = rosa(&["audit", &out, "--verify", "--json"]);
+        assert_eq!(a.status.code(), Some(0), "cut at {cut}: {}", stderr(&a));
+        let report: serde_json::Value = serde_json::from_slice(&a.stdout).unwrap();
+        assert_eq!(report["separation_violations"], 0, "cut at {cut}: {report}");
+        let windows = report["windows"].as_array().unwrap();
+        let undecided = windows.iter().filter(|w| w["decided"] == false).count();
+        assert_eq!(report["undecided_windows"], undecided, "cut at {cut}");
+        assert_eq!(report["decisions"], windows.len() - undecided);
         // Auditing the damaged original says so and points to recover.
         let e = refused(&["audit", &cut_file, "--no-kpis"]);
         assert!(e.contains("rosa recover"), "{e}");

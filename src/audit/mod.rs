@@ -193,17 +193,30 @@ pub enum AuditError {
 
 /// Flights and runways of the whole recorded day as one instance (times in seconds from
 /// the first window's start, announced times without any lead), and each flight's final
-/// recommended slot on it.
+/// recommended slot on it. Only decided windows count: in a recording cut short (recovered
+/// after a crash) the last windows may have lost their decisions, and a flight's later
+/// announcement must not be judged against a slot planned before it.
 pub fn joined_day(
     contents: &Contents,
     airport: &Airport,
 ) -> Result<Option<(Instance, Schedule)>, AuditError> {
-    let Some(first) = contents.windows.first() else {
+    let decided: HashMap<i64, &RecommendedSchedule> = contents
+        .decisions
+        .iter()
+        .map(|d| (d.window_index, d))
+        .collect();
+    let windows: Vec<&PlanningWindow> = contents
+        .windows
+        .iter()
+        .filter(|w| decided.contains_key(&w.index))
+        .collect();
+    let Some(first) = windows.first().copied() else {
         return Ok(None);
     };
+    let decisions = windows.iter().map(|w| decided[&w.index]);
     let mut flights: Vec<rosa_bus::messages::WindowFlight> = Vec::new();
     let mut seen = HashMap::new();
-    for w in &contents.windows {
+    for w in &windows {
         for f in &w.flights {
             match seen.get(&f.flight_id) {
                 Some(&i) => flights[i] = f.clone(),
@@ -222,15 +235,15 @@ pub fn joined_day(
         ..first.clone()
     };
     let instance = announced_instance(&day, airport).map_err(AuditError::Instance)?;
-    let schedule = final_schedule(&instance, &contents.decisions, first.start_ms)?;
+    let schedule = final_schedule(&instance, decisions, first.start_ms)?;
     Ok(Some((instance, schedule)))
 }
 
 /// Each flight's last recommended slot (the one it froze at, or the last advice given) as a
 /// schedule of the joined day; times in seconds from `origin_ms`.
-pub fn final_schedule(
+pub fn final_schedule<'a>(
     instance: &Instance,
-    decisions: &[RecommendedSchedule],
+    decisions: impl IntoIterator<Item = &'a RecommendedSchedule>,
     origin_ms: i64,
 ) -> Result<Schedule, AuditError> {
     let mut last: HashMap<&str, &rosa_bus::messages::SlotSpec> = HashMap::new();
@@ -524,9 +537,14 @@ fn day_kpis(
 ) -> Result<Option<BTreeMap<String, DayKpis>>, AuditError> {
     Ok(match joined_day(c, airport)? {
         Some((instance, schedule)) if schedule.slots.len() == instance.flights().len() => {
-            let origin = c.windows[0].start_ms;
-            // The tower without rosa: FCFS at the same epochs with the same information.
-            let fcfs_decisions = baseline::replan(&c.inputs, config, airport, "fcfs")?;
+            let origin = instance.origin_utc_ms().unwrap_or(c.windows[0].start_ms);
+            // The tower without rosa: FCFS at the same epochs with the same information
+            // (for the flights of the decided windows: a recording cut short has inputs
+            // past its last decision).
+            let mut fcfs_decisions = baseline::replan(&c.inputs, config, airport, "fcfs")?;
+            for d in &mut fcfs_decisions {
+                d.slots.retain(|s| instance.flight_index(&s.flight_id).is_some());
+            }
             let fcfs = final_schedule(&instance, &fcfs_decisions, origin)?;
             let mut out = BTreeMap::new();
             out.insert(
