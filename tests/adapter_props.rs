@@ -150,3 +150,70 @@ proptest! {
         prop_assert_eq!(stats.took_off as usize, expected_departures);
     }
 }
+
+/// The tracker for scenario 1 of an IAD file edited so that it has no arrival runways (or
+/// none for departures), fed busy mixed traffic: it must neither panic nor announce what no
+/// active runway takes, and it counts those tracks.
+#[test]
+fn a_runway_configuration_without_arrivals_or_departures_tracks_without_panicking() {
+    let mut config = RosaConfig::default();
+    config.horizon.scenario = 1;
+    let shipped = config.airport("iad", None).unwrap();
+    let file = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("config/airports/iad.toml");
+    let text = std::fs::read_to_string(file).unwrap();
+    let geo = shipped.surveillance().cloned().unwrap();
+    let flights = synthetic::busy_traffic(
+        &geo,
+        &["19C".into(), "19L".into()],
+        &["30".into()],
+        1_797_267_000_000,
+        0.5,
+        [40.0, 40.0, 0.0],
+        7,
+    );
+    let scenario_1 = "arrival_runways = [\"19C\", \"19L\"]\ndeparture_runways = [\"30\"]\narrivals_per_hour = 56\ndepartures_per_hour = 47";
+    assert!(text.contains(scenario_1), "scenario 1 as the test expects");
+    for (edited, kept) in [
+        (
+            "arrival_runways = []\ndeparture_runways = [\"30\"]\narrivals_per_hour = 0\ndepartures_per_hour = 47",
+            OperationKind::Departure,
+        ),
+        (
+            "arrival_runways = [\"19C\", \"19L\"]\ndeparture_runways = []\narrivals_per_hour = 56\ndepartures_per_hour = 0",
+            OperationKind::Arrival,
+        ),
+    ] {
+        let airport = rosa_core::airport::Airport::from_toml(
+            &text.replace(scenario_1, edited),
+            "edited-iad.toml",
+        )
+        .unwrap();
+        let mut tracker = Tracker::new(
+            config.adapter_settings(),
+            &airport,
+            AircraftDb::default(),
+            "test",
+        )
+        .unwrap();
+        let mut events = Vec::new();
+        for line in synthetic::sbs_lines(&flights, 0) {
+            let o = sbs::parse(&line, 0).unwrap().unwrap();
+            tracker.observe(&o, &mut events);
+        }
+        let end = tracker.now_ms().unwrap() + 3_600_000;
+        tracker.sweep(end, &mut events);
+        let announced: Vec<OperationKind> = events
+            .iter()
+            .filter_map(|e| match e {
+                TrackEvent::Announce(a) => Some(a.operation),
+                _ => None,
+            })
+            .collect();
+        assert!(
+            !announced.is_empty(),
+            "the other operation is still announced"
+        );
+        assert!(announced.iter().all(|op| *op == kept), "{announced:?}");
+        assert!(tracker.stats().no_active_runway_ignored > 0);
+    }
+}

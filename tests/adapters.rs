@@ -521,6 +521,98 @@ fn a_recorded_feed_exports_to_its_input_and_replays_to_the_same_decisions() {
     );
 }
 
+/// The scene's lines with hostile ones inserted after line `at` of the capture; returns
+/// the file and the 1-based line numbers of the inserted lines.
+fn with_lines(dir: &Path, capture: &str, at: usize, extra: &[String]) -> (String, Vec<usize>) {
+    let text = std::fs::read_to_string(capture).unwrap();
+    let mut lines: Vec<String> = text.lines().map(str::to_owned).collect();
+    let mut numbers = Vec::new();
+    for (k, line) in extra.iter().enumerate() {
+        lines.insert(at + 2 * k, line.clone());
+        numbers.push(at + 2 * k + 1);
+    }
+    let name = Path::new(capture).file_name().unwrap().to_str().unwrap();
+    let path = dir.join(format!("hostile-{name}"));
+    std::fs::write(&path, lines.join("\n") + "\n").unwrap();
+    (path.display().to_string(), numbers)
+}
+
+#[test]
+fn lines_dated_absurdly_or_far_ahead_are_refused_and_change_no_decision() {
+    let dir = tempfile::tempdir().unwrap();
+    // JSON lines: epoch seconds 1e300 (once an endless run), and one observation of a real
+    // aircraft dated 50 years ahead (one line must not move the clock).
+    let text = std::fs::read_to_string(SCENE_JSONL).unwrap();
+    let at = text.lines().count() / 3;
+    let line: serde_json::Value = serde_json::from_str(text.lines().nth(at).unwrap()).unwrap();
+    let mut absurd = line.clone();
+    absurd["time"] = serde_json::json!(1e300);
+    let mut ahead = line.clone();
+    ahead["time"] = serde_json::json!(line["time"].as_f64().unwrap() + 50.0 * 365.0 * 86400.0);
+    let (hostile, numbers) = with_lines(
+        dir.path(),
+        SCENE_JSONL,
+        at,
+        &[absurd.to_string(), ahead.to_string()],
+    );
+    let clean = dir.path().join("clean.mcap");
+    run_feed_to(&clean, "--jsonl", SCENE_JSONL, &[]);
+    let rec = dir.path().join("hostile.mcap");
+    let summary = run_feed_to(&rec, "--jsonl", &hostile, &[]);
+    let recording = recorded(&rec);
+    assert_eq!(decisions(&recording), decisions(&recorded(&clean)));
+    assert_eq!(summary["adapter"]["malformed_lines"], 1);
+    assert_eq!(summary["adapter"]["time_refused"], 1);
+    let rejected: Vec<Rejected> = all(&recording, "errors");
+    let feed_errors: Vec<&Rejected> = rejected
+        .iter()
+        .filter(|r| r.node == "adapter-jsonl")
+        .collect();
+    assert_eq!(feed_errors.len(), 2, "{rejected:#?}");
+    let absurd_line = format!("line {}: time: epoch seconds", numbers[0]);
+    assert!(
+        feed_errors[0].reason.contains(&absurd_line),
+        "{}",
+        feed_errors[0].reason
+    );
+    let ahead_line = format!("line {}: dated 2076", numbers[1]);
+    assert!(
+        feed_errors[1].reason.contains(&ahead_line),
+        "{}",
+        feed_errors[1].reason
+    );
+    assert!(
+        feed_errors[1]
+            .reason
+            .contains("no other observation confirmed it")
+    );
+    assert_eq!(
+        feed_errors[1].raw,
+        ahead.to_string().into_bytes(),
+        "raw line kept"
+    );
+
+    // SBS: a line dated 50 years ahead is refused the same way.
+    let sbs = std::fs::read_to_string(SCENE_SBS).unwrap();
+    let at = sbs.lines().count() / 3;
+    let mut fields: Vec<String> = sbs
+        .lines()
+        .nth(at)
+        .unwrap()
+        .split(',')
+        .map(str::to_owned)
+        .collect();
+    fields[6] = "2076/12/14".into();
+    fields[8] = "2076/12/14".into();
+    let (hostile, _) = with_lines(dir.path(), SCENE_SBS, at, &[fields.join(",")]);
+    let clean = dir.path().join("clean-sbs.mcap");
+    run_feed_to(&clean, "--sbs", SCENE_SBS, &SCENE_ARGS);
+    let rec = dir.path().join("hostile-sbs.mcap");
+    let summary = run_feed_to(&rec, "--sbs", &hostile, &SCENE_ARGS);
+    assert_eq!(decisions(&recorded(&rec)), decisions(&recorded(&clean)));
+    assert_eq!(summary["adapter"]["time_refused"], 1);
+}
+
 #[test]
 fn a_paced_feed_gives_the_same_decisions_as_full_speed() {
     let (_, max) = run_feed("--sbs", SCENE_SBS, &SCENE_ARGS);

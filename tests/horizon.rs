@@ -358,6 +358,47 @@ fn bad_announcements_are_refused_with_the_flight_and_the_reason() {
 }
 
 #[test]
+fn messages_dated_absurdly_or_far_ahead_are_refused_before_they_move_anything() {
+    let mut h = horizon();
+    // Before any message, any real time may start bus time; none outside 1970..9999.
+    assert!(h.check_time(T0, false).is_ok());
+    for t in [-1, i64::MAX, i64::MIN] {
+        let r = h.check_time(t, true).unwrap_err();
+        assert!(
+            r.reason.contains("outside 1970-01-01 to 9999-12-31"),
+            "{}",
+            r.reason
+        );
+    }
+    h.epochs_until(T0);
+    // A flight message more than horizon.max_time_ahead_s (6 h) ahead is refused; a clock
+    // tick may jump (a replay skips a quiet night with one tick).
+    let seven_hours = T0 + 7 * 60 * MIN;
+    let r = h.check_time(seven_hours, false).unwrap_err();
+    assert!(
+        r.reason.contains("horizon.max_time_ahead_s"),
+        "{}",
+        r.reason
+    );
+    assert!(h.check_time(T0 + 5 * 60 * MIN, false).is_ok());
+    assert!(h.check_time(seven_hours, true).is_ok());
+    // Flight times that would overflow the planning arithmetic are refused, not a panic.
+    for edit in [
+        |a: &mut FlightAnnouncement| a.target_ms = i64::MAX,
+        |a: &mut FlightAnnouncement| a.ready_ms = i64::MIN,
+        |a: &mut FlightAnnouncement| a.due_ms = Some(i64::MAX),
+        |a: &mut FlightAnnouncement| a.system_arrival_ms = -5,
+    ] {
+        let mut a = arrival("X1", T0, T0 + 10 * MIN);
+        edit(&mut a);
+        let r = h.on_announcement(&a).unwrap_err();
+        assert!(r.reason.contains("outside 1970-01-01"), "{}", r.reason);
+    }
+    assert_eq!(h.stats().rejected, 4);
+    assert_eq!(h.stats().flights, 0);
+}
+
+#[test]
 fn the_end_of_the_input_plans_every_flight_left_and_a_jump_in_time_is_cheap() {
     let (mut h, ctx) = setup();
     h.epochs_until(T0);
@@ -412,6 +453,10 @@ fn horizon_settings_that_cannot_work_exit_naming_the_key() {
         (
             "[horizon]\narrival_delay_weight = 0.0\n",
             "horizon.arrival_delay_weight",
+        ),
+        (
+            "[horizon]\nmax_time_ahead_s = 0.0\n",
+            "horizon.max_time_ahead_s",
         ),
         (
             "[horizon]\nmax_delay_over_fcfs_s = { arrival = 60.0, departure = -1.0 }\n",
@@ -511,7 +556,7 @@ fn a_study_job_carries_the_shipped_config_and_airport_exactly() {
         config: config.core.clone(),
         airport_toml,
         airport_file,
-        config_digest: rosa_stream::decide::config_digest(&config.core, &airport),
+        config_digest: rosa_stream::decide::core_digest(&config.core, &airport),
         scenario: 2,
         seed: 4,
         replications: 50,
@@ -531,7 +576,7 @@ fn a_study_job_carries_the_shipped_config_and_airport_exactly() {
     let loaded = config.airport("iad", None).unwrap();
     assert_eq!(format!("{rebuilt:?}"), format!("{loaded:?}"));
     assert_eq!(
-        rosa_stream::decide::config_digest(&back.config, &rebuilt),
+        rosa_stream::decide::core_digest(&back.config, &rebuilt),
         job.config_digest
     );
 }

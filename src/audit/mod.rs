@@ -543,7 +543,8 @@ fn day_kpis(
             // past its last decision).
             let mut fcfs_decisions = baseline::replan(&c.inputs, config, airport, "fcfs")?;
             for d in &mut fcfs_decisions {
-                d.slots.retain(|s| instance.flight_index(&s.flight_id).is_some());
+                d.slots
+                    .retain(|s| instance.flight_index(&s.flight_id).is_some());
             }
             let fcfs = final_schedule(&instance, &fcfs_decisions, origin)?;
             let mut out = BTreeMap::new();

@@ -20,9 +20,10 @@ use rosa_bus::encode;
 use rosa_bus::keys::{Keys, Topic};
 use rosa_bus::messages::{FeedBatch, Header};
 use rosa_core::airport::Airport;
-use rosa_stream::adapters::FeedFormat;
 use rosa_stream::adapters::aircraft_db::AircraftDb;
+use rosa_stream::adapters::time_gate::{TimeGate, Verdicts};
 use rosa_stream::adapters::tracker::{TrackEvent, Tracker, TrackerStats};
+use rosa_stream::adapters::{FeedFormat, LineError, Observation};
 use rosa_stream::config::RosaConfig;
 
 /// How long a live feed may be quiet before bus time is moved on without it.
@@ -50,6 +51,9 @@ pub struct AdapterStats {
     pub source: SourceStats,
     pub tracker: TrackerStats,
     pub malformed_lines: u64,
+    /// Observations refused for their time: before 1970, or dated far ahead of the feed's
+    /// time and never confirmed (`adapter.max_time_jump_s`).
+    pub time_refused: u64,
     /// Lines that are valid but say nothing about an aircraft (SBS `SEL`, `STA`, blank).
     pub other_lines: u64,
     pub raw_batches: u64,
@@ -137,13 +141,99 @@ async fn publish_events(
     Ok(())
 }
 
+/// The node's state while it reads: what turns observations into bus messages.
+struct Feed<'a> {
+    session: &'a Session,
+    keys: &'a Keys,
+    name: String,
+    source_name: String,
+    clock: BusClock<'a>,
+    gate: TimeGate<(u64, Vec<u8>)>,
+    tracker: Tracker,
+    events: Vec<TrackEvent>,
+    batch: Batcher,
+    stats: AdapterStats,
+    /// A live feed's time is the wall clock's: when it goes quiet, bus time goes on from the
+    /// last line so epochs are still held and lost tracks still cancelled.
+    last_line: Option<(std::time::Instant, i64)>,
+}
+
+impl Feed<'_> {
+    fn bus_ms(&self) -> i64 {
+        self.clock.bus_ms().unwrap_or(0)
+    }
+
+    /// A line that cannot be used, on `errors` with its raw bytes.
+    async fn refuse(&mut self, line: u64, raw: Vec<u8>, why: String) -> Result<(), BusError> {
+        let reason = format!("{}, line {line}: {why}", self.source_name);
+        let topic = self.keys.key(Topic::Feed);
+        let message = rejection(&self.name, self.bus_ms(), &topic, None, reason, raw);
+        reject(self.session, self.keys, message).await
+    }
+
+    /// Passes an observation through the time gate, then tracks what it releases.
+    async fn offer(
+        &mut self,
+        observation: Observation,
+        line: u64,
+        raw: Vec<u8>,
+    ) -> Result<(), BusError> {
+        let verdicts = self.gate.offer(observation, (line, raw));
+        self.take(verdicts).await
+    }
+
+    async fn take(&mut self, verdicts: Verdicts<(u64, Vec<u8>)>) -> Result<(), BusError> {
+        for ((line, raw), why) in verdicts.rejected {
+            self.stats.time_refused += 1;
+            self.refuse(line, raw, why).await?;
+        }
+        for (observation, _) in verdicts.released {
+            self.track(&observation).await?;
+        }
+        Ok(())
+    }
+
+    async fn track(&mut self, observation: &Observation) -> Result<(), BusError> {
+        let t = observation.time_ms;
+        // Flush the raw lines before an epoch tick, so a window's input precedes it.
+        if self.clock.next_tick_ms().is_some_and(|s| t >= s)
+            || self.batch.lines.len() >= self.batch.limit
+        {
+            let at = self.bus_ms().max(t);
+            self.batch.flush(self.session, self.keys, at).await?;
+        }
+        self.clock.advance_to(t).await?;
+        self.last_line = Some((std::time::Instant::now(), self.clock.bus_ms().unwrap_or(t)));
+        self.tracker.observe(observation, &mut self.events);
+        publish_events(self.session, self.keys, &mut self.events).await?;
+        self.stats.first_ms.get_or_insert(t);
+        self.stats.last_ms = Some(self.stats.last_ms.map_or(t, |l: i64| l.max(t)));
+        Ok(())
+    }
+
+    /// A quiet live feed: bus time moves on with the wall clock from the last line.
+    async fn idle(&mut self) -> Result<(), BusError> {
+        let Some((wall, feed_ms)) = self.last_line else {
+            return Ok(());
+        };
+        let t = feed_ms + wall.elapsed().as_millis() as i64;
+        if self.clock.next_tick_ms().is_some_and(|s| t >= s) {
+            let at = self.clock.bus_ms().unwrap_or(t);
+            self.batch.flush(self.session, self.keys, at).await?;
+        }
+        self.clock.advance_to(t).await?;
+        self.tracker.advance_clock(t, &mut self.events);
+        publish_events(self.session, self.keys, &mut self.events).await
+    }
+}
+
 /// Reads the feed to its end (a file's end; a TCP server gone for good) and publishes what
 /// `tracker` (from [`tracker_for`], built before the bus is touched) makes of it.
 pub async fn run(
     session: &Session,
     keys: &Keys,
     config: &RosaConfig,
-    mut tracker: Tracker,
+    tracker: Tracker,
     options: &AdapterOptions,
 ) -> Result<AdapterStats, AdapterError> {
     let name = options.node_name();
@@ -157,7 +247,7 @@ pub async fn run(
             give_up_after: options.give_up_after,
         },
     );
-    let mut clock = BusClock::new(
+    let clock = BusClock::new(
         session,
         keys,
         config.horizon.clone(),
@@ -166,33 +256,35 @@ pub async fn run(
     )
     .await?;
     let _token = crate::announce_node(session, keys, &name).await?;
-    let mut stats = AdapterStats::default();
-    let mut batch = Batcher {
-        adapter: name.clone(),
-        source: source_name.clone(),
-        first_line: 1,
-        lines: Vec::new(),
-        limit: a.raw_batch_lines.max(1),
-        sent: 0,
+    let mut feed = Feed {
+        session,
+        keys,
+        name: name.clone(),
+        source_name: source_name.clone(),
+        clock,
+        gate: TimeGate::new(
+            (a.max_time_jump_s * 1000.0).round() as i64,
+            a.time_jump_confirmations,
+        ),
+        tracker,
+        events: Vec::new(),
+        batch: Batcher {
+            adapter: name,
+            source: source_name,
+            first_line: 1,
+            lines: Vec::new(),
+            limit: a.raw_batch_lines.max(1),
+            sent: 0,
+        },
+        stats: AdapterStats::default(),
+        last_line: None,
     };
-    let mut events = Vec::new();
-    // A live feed's time is the wall clock's: when it goes quiet, bus time goes on from the
-    // last line so epochs are still held and lost tracks still cancelled.
-    let mut last_line: Option<(std::time::Instant, i64)> = None;
     loop {
         let line = if options.pacing == Pacing::Live {
             tokio::select! {
                 line = reader.next() => line?,
                 _ = tokio::time::sleep(IDLE_TICK) => {
-                    if let Some((wall, feed_ms)) = last_line {
-                        let t = feed_ms + wall.elapsed().as_millis() as i64;
-                        if clock.next_tick_ms().is_some_and(|s| t >= s) {
-                            batch.flush(session, keys, clock.bus_ms().unwrap_or(t)).await?;
-                        }
-                        clock.advance_to(t).await?;
-                        tracker.advance_clock(t, &mut events);
-                        publish_events(session, keys, &mut events).await?;
-                    }
+                    feed.idle().await?;
                     continue;
                 }
             }
@@ -202,8 +294,8 @@ pub async fn run(
         let Some(line) = line else {
             break;
         };
-        if batch.lines.is_empty() {
-            batch.first_line = line.number;
+        if feed.batch.lines.is_empty() {
+            feed.batch.first_line = line.number;
         }
         // One UTF-8 check per line: the text goes to the batch, the parser reads it there.
         let (text, utf8) = match std::str::from_utf8(&line.bytes) {
@@ -211,7 +303,7 @@ pub async fn run(
             Err(e) => (String::from_utf8_lossy(&line.bytes).into_owned(), Err(e)),
         };
         let parsed = match utf8 {
-            _ if line.cut_bytes > 0 => Err(rosa_stream::adapters::LineError::new(
+            _ if line.cut_bytes > 0 => Err(LineError::new(
                 "line",
                 format!(
                     "longer than {} bytes ({} more bytes dropped)",
@@ -220,57 +312,30 @@ pub async fn run(
                 ),
             )),
             Ok(()) => options.format.parse(&text, a.sbs_utc_offset_minutes),
-            Err(e) => Err(rosa_stream::adapters::LineError::new(
-                "line",
-                format!("not UTF-8: {e}"),
-            )),
+            Err(e) => Err(LineError::new("line", format!("not UTF-8: {e}"))),
         };
-        batch.lines.push(text);
-        let bus_ms = clock.bus_ms().unwrap_or(0);
+        feed.batch.lines.push(text);
         match parsed {
             Err(e) => {
-                stats.malformed_lines += 1;
-                let reason = format!("{source_name}, line {}: {e}", line.number);
-                reject(
-                    session,
-                    keys,
-                    rejection(
-                        &name,
-                        bus_ms,
-                        &keys.key(Topic::Feed),
-                        None,
-                        reason,
-                        line.bytes,
-                    ),
-                )
-                .await?;
+                feed.stats.malformed_lines += 1;
+                feed.refuse(line.number, line.bytes, e.to_string()).await?;
             }
-            Ok(None) => stats.other_lines += 1,
-            Ok(Some(observation)) => {
-                let t = observation.time_ms;
-                // Flush the raw lines before an epoch tick, so a window's input precedes it.
-                if clock.next_tick_ms().is_some_and(|s| t >= s) || batch.lines.len() >= batch.limit
-                {
-                    batch.flush(session, keys, bus_ms.max(t)).await?;
-                }
-                clock.advance_to(t).await?;
-                last_line = Some((std::time::Instant::now(), clock.bus_ms().unwrap_or(t)));
-                tracker.observe(&observation, &mut events);
-                publish_events(session, keys, &mut events).await?;
-                stats.first_ms.get_or_insert(t);
-                stats.last_ms = Some(stats.last_ms.map_or(t, |l: i64| l.max(t)));
-            }
+            Ok(None) => feed.stats.other_lines += 1,
+            Ok(Some(observation)) => feed.offer(observation, line.number, line.bytes).await?,
         }
     }
-    let end = clock.bus_ms().unwrap_or(0);
-    batch.flush(session, keys, end).await?;
+    let held = feed.gate.finish();
+    feed.take(held).await?;
+    let end = feed.bus_ms();
+    feed.batch.flush(session, keys, end).await?;
     // What is still unresolved at the end of the feed stays announced: the horizon
     // schedules it with the rest.
-    clock.finish().await?;
+    feed.clock.finish().await?;
+    let mut stats = feed.stats;
     stats.source = reader.stats.clone();
-    stats.tracker = tracker.stats().clone();
-    stats.raw_batches = batch.sent;
-    stats.epochs_ticked = clock.epochs_ticked;
-    stats.decisions_missed = clock.decisions_missed;
+    stats.tracker = feed.tracker.stats().clone();
+    stats.raw_batches = feed.batch.sent;
+    stats.epochs_ticked = feed.clock.epochs_ticked;
+    stats.decisions_missed = feed.clock.decisions_missed;
     Ok(stats)
 }

@@ -52,6 +52,21 @@ pub async fn run(
             let topic = keys.topic_of(&m.key);
             let time = rosa_bus::codec::header(&m.payload).map(|h| h.bus_time_ms);
             if let Ok(t) = time {
+                // A message dated absurdly or far ahead moves nothing: refused as it is.
+                if let Err(refusal) = horizon.check_time(t, topic == Some(Topic::Clock)) {
+                    horizon.count_rejected();
+                    let m = queue.pop_front().expect("front");
+                    let r = rejection(
+                        NODE,
+                        bus_time.max(0),
+                        &m.key,
+                        None,
+                        refusal.reason,
+                        m.payload,
+                    );
+                    reject(&session, &keys, r).await?;
+                    continue;
+                }
                 bus_time = bus_time.max(t);
             }
             if let Some(w) = horizon.epochs_until(bus_time) {

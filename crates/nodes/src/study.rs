@@ -25,7 +25,7 @@ use rosa_core::airport::Airport;
 use rosa_core::optimizer::SearchBudget;
 use rosa_core::settings::CoreConfig;
 use rosa_core::study::{SeedOutcome, seed_outcome};
-use rosa_stream::decide::config_digest;
+use rosa_stream::decide::core_digest;
 
 /// What a worker did.
 #[derive(Debug, Clone, Default, serde::Serialize)]
@@ -42,7 +42,7 @@ pub struct WorkerStats {
 pub fn run_job(job: &StudyJob) -> Result<SeedOutcome, JobError> {
     let airport =
         Airport::from_toml(&job.airport_toml, &job.airport_file).map_err(JobError::Airport)?;
-    let digest = config_digest(&job.config, &airport);
+    let digest = core_digest(&job.config, &airport);
     if digest != job.config_digest {
         return Err(JobError::NotIntact {
             digest,
@@ -286,7 +286,7 @@ pub fn jobs(
             scenario,
         });
     }
-    let config_digest = config_digest(config, airport);
+    let config_digest = core_digest(config, airport);
     let mut jobs = Vec::new();
     for &scenario in scenarios {
         for seed in 1..=seeds {

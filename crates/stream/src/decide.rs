@@ -55,12 +55,45 @@ pub enum DecideError {
     Unsafe { window: i64, reason: String },
 }
 
-/// A stable digest of everything in the configuration that shapes a decision.
-pub fn config_digest(config: &impl serde::Serialize, airport: &Airport) -> String {
+/// A stable digest of exactly what shapes a decision besides its window: the settings the
+/// optimizer reads (greedy, optimizer with its search, SEDR, simulation), the horizon's
+/// planning policy (stability, landing-delay weight, delay cap over FCFS) and the airport's
+/// rules. Not the bus endpoints, recording and replay paths, the adapters' or the day
+/// generator's settings, nor where the airport file lies: nodes that differ only there agree.
+pub fn config_digest(config: &RosaConfig, airport: &Airport) -> String {
+    #[derive(serde::Serialize)]
+    struct Shaping<'a> {
+        greedy: &'a rosa_core::settings::GreedyConfig,
+        optimizer: &'a rosa_core::settings::OptimizerConfig,
+        sedr: &'a rosa_core::settings::SedrConfig,
+        simulation: &'a rosa_core::settings::SimulationConfig,
+        stability: &'a crate::horizon::StabilityConfig,
+        arrival_delay_weight: f64,
+        max_delay_over_fcfs_s: Option<rosa_core::settings::PerOperation>,
+    }
+    let shaping = Shaping {
+        greedy: &config.greedy,
+        optimizer: &config.optimizer,
+        sedr: &config.sedr,
+        simulation: &config.simulation,
+        stability: &config.horizon.stability,
+        arrival_delay_weight: config.horizon.arrival_delay_weight,
+        max_delay_over_fcfs_s: config.horizon.max_delay_over_fcfs_s,
+    };
+    digest_of(&shaping, airport)
+}
+
+/// The digest of a study job's configuration: every core section (a worker runs the whole
+/// study from it) and the airport's rules.
+pub fn core_digest(config: &rosa_core::settings::CoreConfig, airport: &Airport) -> String {
+    digest_of(config, airport)
+}
+
+fn digest_of(settings: &impl serde::Serialize, airport: &Airport) -> String {
     let text = format!(
-        "{}\n{:?}",
-        serde_json::to_string(config).expect("config serialises"),
-        airport
+        "{}\n{}",
+        serde_json::to_string(settings).expect("config serialises"),
+        airport.rules_text()
     );
     // FNV-1a, 64 bit: stable across builds and platforms.
     let mut h: u64 = 0xcbf2_9ce4_8422_2325;
@@ -596,4 +629,49 @@ fn pareto_specs(search: &rosa_core::optimizer::SearchReport) -> Vec<ParetoSpec> 
             infeasible_fraction: p.infeasible_fraction,
         })
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn shipped() -> (RosaConfig, Airport) {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../config/rosa.toml");
+        let config = RosaConfig::load(&path).unwrap();
+        let airport = config.airport("iad", None).unwrap();
+        (config, airport)
+    }
+
+    #[test]
+    fn the_digest_covers_what_decides_and_nothing_else() {
+        let (config, airport) = shipped();
+        let digest = config_digest(&config, &airport);
+        // Where nodes listen and record, what they replay, how adapters read a feed and
+        // where the airport file lies: the same decisions, the same digest.
+        let mut elsewhere = config.clone();
+        elsewhere.bus.listen = vec!["tcp/127.0.0.1:7999".into()];
+        elsewhere.bus.connect = vec!["tcp/10.0.0.1:7447".into()];
+        elsewhere.run.record_dir = "/var/log/rosa".into();
+        elsewhere.run.replay = "/data/other-day.mcap".into();
+        elsewhere.run.flush_ms += 500;
+        elsewhere.adapter.sbs_utc_offset_minutes = 60;
+        elsewhere.day.start_hour += 1;
+        elsewhere.dir = Some("/opt/rosa/config".into());
+        let copied_airport = Airport::from_toml(
+            &std::fs::read_to_string(airport.source()).unwrap(),
+            "/somewhere/else/iad.toml",
+        )
+        .unwrap();
+        assert_eq!(config_digest(&elsewhere, &copied_airport), digest);
+        // What the optimizer reads changes it.
+        let mut tuned = config.clone();
+        tuned.optimizer.recommend_weights = [0.9, 0.1];
+        assert_ne!(config_digest(&tuned, &airport), digest);
+        let mut held = config.clone();
+        held.horizon.stability.max_move_s += 1.0;
+        assert_ne!(config_digest(&held, &airport), digest);
+        let mut noisier = config;
+        noisier.simulation.replications += 1;
+        assert_ne!(config_digest(&noisier, &airport), digest);
+    }
 }

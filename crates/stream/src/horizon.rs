@@ -51,6 +51,9 @@ impl Default for StabilityConfig {
     }
 }
 
+/// The times a message may carry: from 1970 to the end of the year 9999.
+pub const MESSAGE_TIME_MS: std::ops::RangeInclusive<i64> = 0..=*rosa_core::utc::WRITABLE_MS.end();
+
 /// `[horizon]` in rosa.toml.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -84,6 +87,9 @@ pub struct HorizonConfig {
     /// How long (wall clock) the manager waits for a window's decision before it goes on
     /// without it (the next window says so).
     pub decision_timeout_s: f64,
+    /// A flight message dated more than this ahead of bus time is refused (clock ticks set
+    /// bus time and may jump; announcements, updates and cancellations follow it).
+    pub max_time_ahead_s: f64,
 }
 
 impl Default for HorizonConfig {
@@ -111,6 +117,7 @@ impl Default for HorizonConfig {
             budget_evals: Some(1500),
             budget_ms: None,
             decision_timeout_s: 60.0,
+            max_time_ahead_s: 21_600.0,
         }
     }
 }
@@ -208,6 +215,13 @@ impl HorizonConfig {
                     );
                 }
             }
+        }
+        if !finite_positive(self.max_time_ahead_s) {
+            return bad(
+                "max_time_ahead_s",
+                "a positive number of seconds",
+                self.max_time_ahead_s,
+            );
         }
         if !(self.decision_timeout_s.is_finite() && self.decision_timeout_s >= 0.0) {
             return bad(
@@ -623,6 +637,20 @@ impl Horizon {
                 reason: "flight_id is empty".into(),
             });
         }
+        let times = [
+            ("system_arrival_ms", Some(a.system_arrival_ms)),
+            ("ready_ms", Some(a.ready_ms)),
+            ("target_ms", Some(a.target_ms)),
+            ("due_ms", a.due_ms),
+        ];
+        for (field, t) in times {
+            if let Some(t) = t.filter(|t| !MESSAGE_TIME_MS.contains(t)) {
+                return Err(refuse(
+                    id,
+                    format!("{field} {t} is outside 1970-01-01 to 9999-12-31"),
+                ));
+            }
+        }
         if self.classes.lookup(&a.wake_class).is_none() {
             return Err(refuse(
                 id,
@@ -734,6 +762,32 @@ impl Horizon {
         if self.next_cadence_ms.is_none() {
             self.next_cadence_ms = Some(self.config.cadence_at_or_after(t_ms));
         }
+    }
+
+    /// Whether a message dated `t_ms` may move bus time: every time lies between 1970 and the
+    /// end of the year 9999 (so no sum with a configured duration overflows), and a flight
+    /// message (`tick` false) no more than `max_time_ahead_s` ahead of bus time.
+    pub fn check_time(&self, t_ms: i64, tick: bool) -> Result<(), Refusal> {
+        let none = |reason: String| Refusal {
+            flight_id: None,
+            reason,
+        };
+        if !MESSAGE_TIME_MS.contains(&t_ms) {
+            return Err(none(format!(
+                "bus time {t_ms} ms is outside 1970-01-01 to 9999-12-31"
+            )));
+        }
+        let ahead_ms = (self.config.max_time_ahead_s * 1000.0) as i64;
+        if !tick && self.now_ms != i64::MIN && t_ms > self.now_ms.saturating_add(ahead_ms) {
+            return Err(none(format!(
+                "dated {}, {:.0} s ahead of bus time {} (more than horizon.max_time_ahead_s = {:.0})",
+                rosa_core::utc::format_utc(t_ms),
+                (t_ms - self.now_ms) as f64 / 1000.0,
+                rosa_core::utc::format_utc(self.now_ms),
+                self.config.max_time_ahead_s
+            )));
+        }
+        Ok(())
     }
 
     pub fn on_announcement(&mut self, a: &FlightAnnouncement) -> Result<Accepted, Refusal> {

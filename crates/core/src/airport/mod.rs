@@ -742,6 +742,17 @@ impl Checker<'_> {
 
 // The airport as validated by `from_toml`: read-only from outside.
 impl Airport {
+    /// The airport's rules as text, for digests of what shapes a schedule: everything but
+    /// where the file was read from and the adapters' surveillance geometry.
+    pub fn rules_text(&self) -> String {
+        let rules = Airport {
+            source: PathBuf::new(),
+            surveillance: None,
+            ..self.clone()
+        };
+        format!("{rules:?}")
+    }
+
     pub fn icao(&self) -> &str {
         &self.icao
     }

@@ -54,8 +54,18 @@ pub fn parse(line: &str) -> Result<Option<Observation>, LineError> {
         LineError::new(field, e.to_string())
     })?;
     let time_ms = match &l.time {
-        Time::Seconds(s) if s.is_finite() => (s * 1000.0).round() as i64,
-        Time::Seconds(s) => return Err(LineError::new("time", format!("finite, found {s}"))),
+        Time::Seconds(s) => {
+            let ms = s * 1000.0;
+            let range = &rosa_core::utc::WRITABLE_MS;
+            // Checked as a float: 1e300 s must not saturate into a time.
+            if !(ms.is_finite() && ms >= *range.start() as f64 && ms <= *range.end() as f64) {
+                return Err(LineError::new(
+                    "time",
+                    format!("epoch seconds within the years 1–9999, found {s:?}"),
+                ));
+            }
+            ms.round() as i64
+        }
         Time::Text(t) => rfc3339_ms(t)?,
     };
     let hex = l.icao24.trim().trim_start_matches('~');

@@ -16,6 +16,7 @@ pub mod bench;
 pub mod jsonl;
 pub mod sbs;
 pub mod synthetic;
+pub mod time_gate;
 pub mod tracker;
 
 use serde::{Deserialize, Serialize};
@@ -145,6 +146,10 @@ pub struct AdapterConfig {
     /// Reconnection backoff for TCP feeds: first wait, doubling up to the maximum.
     pub reconnect_initial_ms: u64,
     pub reconnect_max_ms: u64,
+    /// An observation dated more than this ahead of the feed's time is held, and used only
+    /// once `time_jump_confirmations` observations agree on the new time (`time_gate`).
+    pub max_time_jump_s: f64,
+    pub time_jump_confirmations: usize,
 }
 
 impl AdapterConfig {
@@ -191,6 +196,16 @@ impl AdapterConfig {
                 a.sbs_utc_offset_minutes as f64,
             );
         }
+        if !(a.max_time_jump_s.is_finite() && a.max_time_jump_s >= 0.0) {
+            return bad(
+                "adapter.max_time_jump_s",
+                "a finite number of seconds ≥ 0",
+                a.max_time_jump_s,
+            );
+        }
+        if a.time_jump_confirmations == 0 {
+            return bad("adapter.time_jump_confirmations", "at least 1", 0.0);
+        }
         if a.raw_batch_lines == 0 || a.reconnect_initial_ms == 0 {
             return bad(
                 "adapter.raw_batch_lines / reconnect_initial_ms",
@@ -217,6 +232,8 @@ impl Default for AdapterConfig {
             raw_batch_lines: 2000,
             reconnect_initial_ms: 500,
             reconnect_max_ms: 30_000,
+            max_time_jump_s: 600.0,
+            time_jump_confirmations: 3,
         }
     }
 }

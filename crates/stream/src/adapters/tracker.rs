@@ -62,6 +62,9 @@ pub struct TrackerStats {
     pub ground_elsewhere_ignored: u64,
     /// Observations older than the feed's clock by more than the lost timeout.
     pub stale_observations: u64,
+    /// Tracks that would have been announced, but no active runway takes their operation
+    /// (a runway configuration without arrival or without departure runways).
+    pub no_active_runway_ignored: u64,
 }
 
 /// One announced flight.
@@ -100,6 +103,7 @@ struct Track {
     inside_ring_since: Option<i64>,
     crossing_counted: bool,
     elsewhere_counted: bool,
+    no_runway_counted: bool,
     landed_ms: Option<i64>,
     flight: Option<Announced>,
     /// The flight has used the runway; nothing more to say about it.
@@ -443,7 +447,11 @@ impl Tracker {
         }
         let (class, _) = self.class_of(track.icao_type.as_deref());
         let entry = track.inside_ring_since.unwrap_or(now);
-        let target = now + self.landing_in_ms(position, class);
+        let Some(landing_in) = self.landing_in_ms(position, class) else {
+            self.no_active_runway(icao24);
+            return;
+        };
+        let target = now + landing_in;
         self.announce(
             icao24,
             now,
@@ -492,8 +500,9 @@ impl Tracker {
             return;
         }
         let class = flight.class;
-        let estimate = now + self.landing_in_ms(position, class);
-        self.maybe_update(icao24, now, estimate, events);
+        if let Some(landing_in) = self.landing_in_ms(position, class) {
+            self.maybe_update(icao24, now, now + landing_in, events);
+        }
     }
 
     fn consider_departure(
@@ -523,7 +532,10 @@ impl Tracker {
         if speed > self.config.max_taxi_kts {
             return;
         }
-        let (_, end_nm) = self.nearest_departure_end(position);
+        let Some((_, end_nm)) = self.nearest_departure_end(position) else {
+            self.no_active_runway(icao24);
+            return;
+        };
         let at_holding = end_nm <= self.geo.holding_radius_nm;
         let taxiing = speed >= self.config.taxi_start_kts;
         let (holding_ms, trigger) = match self.config.departure_trigger {
@@ -562,7 +574,9 @@ impl Tracker {
             self.stats.took_off += 1;
             return;
         }
-        let (_, end_nm) = self.nearest_departure_end(position);
+        let Some((_, end_nm)) = self.nearest_departure_end(position) else {
+            return;
+        };
         let track = self.tracks.get_mut(&icao24).expect("tracked");
         let flight = track.flight.as_mut().expect("announced");
         if flight.at_holding {
@@ -663,12 +677,22 @@ impl Tracker {
         id
     }
 
-    fn nearest_departure_end(&self, p: LatLon) -> (&RunwayEndGeo, f64) {
+    /// The nearest active departure end and its distance; None when the runway
+    /// configuration has no departure runway.
+    fn nearest_departure_end(&self, p: LatLon) -> Option<(&RunwayEndGeo, f64)> {
         self.departure_ends
             .iter()
             .map(|e| (e, distance_nm(p, e.threshold)))
             .min_by(|a, b| a.1.total_cmp(&b.1))
-            .expect("a scenario has departure runways")
+    }
+
+    /// Counts, once per track, a flight no active runway can take.
+    fn no_active_runway(&mut self, icao24: u32) {
+        let track = self.tracks.get_mut(&icao24).expect("tracked");
+        if !track.no_runway_counted {
+            track.no_runway_counted = true;
+            self.stats.no_active_runway_ignored += 1;
+        }
     }
 
     fn taxi_ms(&self, straight_nm: f64) -> i64 {
@@ -676,15 +700,17 @@ impl Tracker {
         (nm / self.taxi_kts * 3_600_000.0).round() as i64
     }
 
-    /// Nominal time to landing from `p`, over the best active arrival end.
-    fn landing_in_ms(&self, p: LatLon, class: WakeClass) -> i64 {
+    /// Nominal time to landing from `p`, over the best active arrival end; None when the
+    /// runway configuration has no arrival runway.
+    fn landing_in_ms(&self, p: LatLon, class: WakeClass) -> Option<i64> {
         let profile = &self.profiles[class.index()];
         let path = self
             .arrival_ends
             .iter()
             .map(|end| approach_path_nm(p, end, self.geo.final_gate_nm))
             .fold(f64::INFINITY, f64::min);
-        (flying_time_s(profile, path) * 1000.0).round() as i64
+        let ms = flying_time_s(profile, path) * 1000.0;
+        ms.is_finite().then(|| ms.round() as i64)
     }
 }
 
