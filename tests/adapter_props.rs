@@ -11,6 +11,18 @@ use rosa_stream::adapters::tracker::{TrackEvent, Tracker};
 use rosa_stream::adapters::{Observation, jsonl, sbs, synthetic};
 use rosa_stream::config::RosaConfig;
 
+/// The tracker's events for the flights' SBS lines, swept an hour after the last.
+fn track(tracker: &mut Tracker, flights: &[synthetic::Flight]) -> Vec<TrackEvent> {
+    let mut events = Vec::new();
+    for line in synthetic::sbs_lines(flights, 0) {
+        let o = sbs::parse(&line, 0).unwrap().unwrap();
+        tracker.observe(&o, &mut events);
+    }
+    let end = tracker.now_ms().unwrap() + 3_600_000;
+    tracker.sweep(end, &mut events);
+    events
+}
+
 fn observation() -> impl Strategy<Value = Observation> {
     (
         1_700_000_000_000i64..1_900_000_000_000,
@@ -102,13 +114,7 @@ proptest! {
             seed,
         );
         let mut tracker = Tracker::new(config.adapter_settings(), &airport, AircraftDb::default(), "prop").unwrap();
-        let mut events = Vec::new();
-        for line in synthetic::sbs_lines(&flights, 0) {
-            let o = sbs::parse(&line, 0).unwrap().unwrap();
-            tracker.observe(&o, &mut events);
-        }
-        let end = tracker.now_ms().unwrap() + 3_600_000;
-        tracker.sweep(end, &mut events);
+        let events = track(&mut tracker, &flights);
 
         let mut announced = BTreeMap::new();
         let mut cancelled = BTreeSet::new();
@@ -195,13 +201,7 @@ fn a_runway_configuration_without_arrivals_or_departures_tracks_without_panickin
             "test",
         )
         .unwrap();
-        let mut events = Vec::new();
-        for line in synthetic::sbs_lines(&flights, 0) {
-            let o = sbs::parse(&line, 0).unwrap().unwrap();
-            tracker.observe(&o, &mut events);
-        }
-        let end = tracker.now_ms().unwrap() + 3_600_000;
-        tracker.sweep(end, &mut events);
+        let events = track(&mut tracker, &flights);
         let announced: Vec<OperationKind> = events
             .iter()
             .filter_map(|e| match e {
