@@ -940,3 +940,45 @@ fn refused_or_failed(args: &[&str]) -> String {
     assert!(!o.status.success(), "{args:?} succeeded");
     stderr(&o)
 }
+
+#[test]
+fn a_recorder_dropped_without_stop_still_finishes_its_file() {
+    // A node that ends early (an error, a panic unwinding) drops its recorder: the file
+    // must still have its summary and index, and what was received.
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("dropped.mcap");
+    let keys = Keys::new(&format!("drop{}", std::process::id()));
+    tokio::runtime::Runtime::new().unwrap().block_on(async {
+        let session = rosa_nodes::session::open(&rosa_bus::BusConfig::default())
+            .await
+            .unwrap();
+        let recorder = rosa_nodes::recorder::Recorder::start(
+            &session,
+            &keys,
+            &file,
+            BTreeMap::new(),
+            std::time::Duration::from_secs(60),
+        )
+        .await
+        .unwrap();
+        for k in 0..5 {
+            let tick = ClockTick {
+                header: Header::at(k),
+                final_tick: false,
+            };
+            rosa_nodes::session::publish(&session, &keys.key(Topic::Clock), encode(&tick))
+                .await
+                .unwrap();
+        }
+        drop(recorder);
+        // Complete at once: the drop finished the file (not a writer thread left behind,
+        // which a process exiting now would cut off).
+        let bytes = std::fs::read(&file).unwrap();
+        let summary = mcap::Summary::read(&bytes).unwrap().expect("a summary");
+        assert_eq!(summary.stats.unwrap().message_count, 5);
+        session.close().await.unwrap();
+    });
+    let info = json(&rosa(&["info", file.to_str().unwrap(), "--json"]));
+    assert_eq!(info["complete"], true, "{info}");
+    assert_eq!(info["messages"], 5);
+}

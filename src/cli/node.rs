@@ -152,7 +152,7 @@ pub fn run(node: NodeCommand, mut config: RosaConfig) -> anyhow::Result<ExitCode
                 } else {
                     tokio::signal::ctrl_c().await?;
                 }
-                let count = recorder.stop()?;
+                let count = recorder.close().await?;
                 let _ = session.close().await;
                 anyhow::Ok(count)
             })?;

@@ -363,6 +363,10 @@ pub struct StudyDone {
     pub header: Header,
     pub job: u64,
     pub worker: String,
+    /// The digest of the configuration the worker rebuilt from the job (the coordinator
+    /// checks it is the job's), and the worker's code version.
+    pub config_digest: String,
+    pub code_version: String,
     /// Wall seconds the worker spent on the job.
     pub wall_s: f64,
     pub outcome: rosa_core::study::SeedOutcome,

@@ -87,7 +87,7 @@ pub enum BenchError {
     #[error("{0}")]
     Load(#[from] LoadError),
     #[error("{0}")]
-    Unsafe(#[from] crate::solve::UnsafeSchedule),
+    Unsafe(#[from] crate::solve::SolveError),
     #[error(transparent)]
     Airport(#[from] crate::airport::ConfigError),
     #[error(transparent)]

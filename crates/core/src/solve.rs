@@ -126,6 +126,16 @@ impl Outcome {
     }
 }
 
+/// Why `solve` returned no schedule.
+#[derive(Debug, thiserror::Error)]
+pub enum SolveError {
+    #[error(transparent)]
+    Unsafe(#[from] UnsafeSchedule),
+    /// A request for SbO without `Request::laws` (the airport's uncertainty model).
+    #[error("method sbo needs the simulation laws of an airport (Request::laws)")]
+    NoLaws,
+}
+
 /// The checker found something the scheduler did not account for.
 #[derive(Debug, thiserror::Error)]
 #[error("the {method} schedule failed the separation checker ({} violations; first: {})", violations.len(), violations[0])]
@@ -158,7 +168,7 @@ pub fn solve(
     instance: &Instance,
     request: &Request,
     config: &CoreConfig,
-) -> Result<Outcome, UnsafeSchedule> {
+) -> Result<Outcome, SolveError> {
     let started = Instant::now();
     let (method, objective) = (request.method, request.objective);
     let (timetable, search) = match method {
@@ -176,7 +186,7 @@ pub fn solve(
             (t, Some(r))
         }
         Method::Sbo => {
-            let laws = request.laws.clone().expect("SbO needs the simulation laws");
+            let laws = request.laws.clone().ok_or(SolveError::NoLaws)?;
             let (t, r) = sbo(
                 instance,
                 laws,
@@ -192,10 +202,10 @@ pub fn solve(
     let violations = check(instance, &timetable.schedule);
     let unexplained = unexplained(instance, &timetable, &violations);
     if !unexplained.is_empty() {
-        return Err(UnsafeSchedule {
+        return Err(SolveError::Unsafe(UnsafeSchedule {
             method: method.name(),
             violations: unexplained,
-        });
+        }));
     }
     let objectives = evaluate(instance, &timetable.schedule);
     Ok(Outcome {

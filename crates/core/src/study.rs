@@ -20,7 +20,7 @@ use crate::settings::CoreConfig;
 use crate::sim::metrics::{METRICS, Summary, summarise};
 use crate::sim::model::SimLaws;
 use crate::sim::{Evaluation, SimModel, Simulator, evaluate};
-use crate::solve::{Method, Objective, Request, UnsafeSchedule, solve};
+use crate::solve::{Method, Objective, Request, SolveError, solve};
 use crate::traffic::{generate, stream_seed};
 
 /// The three methods of the study, in table order.
@@ -175,7 +175,7 @@ pub enum StudyError {
     #[error("{0}")]
     Input(String),
     #[error(transparent)]
-    Unsafe(#[from] UnsafeSchedule),
+    Unsafe(#[from] SolveError),
 }
 
 /// The operations of `committed` (flight index in `day`, runway, start) as frozen operations.

@@ -357,3 +357,41 @@ fn objectives_follow_their_definitions() {
     assert_eq!(o.total_deviation_s, 69.0 + 10.0 + 0.0);
     assert_eq!(o.et_cost, None);
 }
+
+#[test]
+fn library_calls_with_arguments_out_of_range_are_errors_not_panics() {
+    use rosa_core::solve::{Method, Objective, Request, SolveError, solve};
+    // SbO without the airport's simulation laws.
+    let inst = iad_instance(&["19L"], &[("A1", A, "L", 0.0, 100.0)], vec![]);
+    let config = rosa_core::settings::CoreConfig::default();
+    let r = solve(
+        &inst,
+        &Request::simple(Method::Sbo, Objective::Makespan),
+        &config,
+    );
+    assert!(matches!(r, Err(SolveError::NoLaws)), "{r:?}");
+    // More runways than the searches can index: refused when the instance is built.
+    let runways: Vec<Runway> = (0..=MAX_RUNWAYS)
+        .map(|k| Runway {
+            id: format!("R{k}"),
+            arrivals: true,
+            departures: true,
+        })
+        .collect();
+    let e = Instance::new(
+        "wide".into(),
+        ClassSet::unclassified(),
+        runways,
+        Vec::new(),
+        Vec::new(),
+        SeparationModel::PerPair {
+            flights: 0,
+            gaps: Vec::new(),
+        },
+        Vec::new(),
+        None,
+    )
+    .unwrap_err();
+    assert_eq!(e.field, "runways");
+    assert!(e.reason.contains("at most 256 runways"), "{e}");
+}

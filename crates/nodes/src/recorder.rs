@@ -111,12 +111,23 @@ impl Recorder {
     }
 
     /// Stops recording (after everything received so far is written) and finishes the file;
-    /// returns how many messages it holds.
+    /// returns how many messages it holds. It waits for the writer thread: from async code,
+    /// call [`Recorder::close`].
     pub fn stop(mut self) -> Result<u64, RecorderError> {
         self.finish()
     }
 
+    /// [`Recorder::stop`] without blocking the async runtime's thread.
+    pub async fn close(self) -> Result<u64, RecorderError> {
+        tokio::task::spawn_blocking(move || self.stop())
+            .await
+            .map_err(|_| RecorderError::Panicked)?
+    }
+
     fn finish(&mut self) -> Result<u64, RecorderError> {
+        if self.writer.is_none() {
+            return Ok(0);
+        }
         // Undeclare first, so nothing arrives after the stop mark.
         drop(self.subscriber.take());
         let _ = self.tx.send(Entry::Stop);
@@ -150,6 +161,16 @@ pub struct RecorderBench {
     pub seconds: f64,
     pub messages_per_s: f64,
     pub file_bytes: u64,
+}
+
+/// A recorder dropped without `stop` (its node ended early, with an error or a panic) still
+/// finishes its file: summary and index written, nothing received lost.
+impl Drop for Recorder {
+    fn drop(&mut self) {
+        if let Err(e) = self.finish() {
+            tracing::error!("finishing the recording {}: {e}", self.path.display());
+        }
+    }
 }
 
 /// Whether a recommended schedule is the last window's.
@@ -196,7 +217,7 @@ pub async fn bench(
             reason: e.to_string(),
         })?;
     }
-    let recorded = recorder.stop()?;
+    let recorded = recorder.close().await?;
     let seconds = started.elapsed().as_secs_f64();
     Ok(RecorderBench {
         sent: messages,

@@ -27,6 +27,8 @@ use rosa_stream::template::{TemplateError, window_template};
 pub enum RunError {
     #[error("{0}")]
     Setup(String),
+    #[error("the {node} failed: {reason}")]
+    Node { node: &'static str, reason: String },
     #[error(transparent)]
     Template(#[from] TemplateError),
     #[error(transparent)]
@@ -306,14 +308,23 @@ pub async fn run(
     let horizon_stats = horizon_task
         .await
         .map_err(|e| RunError::Setup(format!("the horizon task failed: {e}")))??;
-    let _ = optimizer_task.await;
+    // A failed node fails the run (the recorder, dropped on the way out, still finishes
+    // the file).
+    let failed = |e: String| RunError::Node {
+        node: "optimizer",
+        reason: e,
+    };
+    optimizer_task
+        .await
+        .map_err(|e| failed(e.to_string()))?
+        .map_err(|e| failed(e.to_string()))?;
     if let Some(bar) = bar {
         bar.finish_and_clear();
     }
     let (recording, recorded_messages) = match recorder {
         Some(r) => {
             let path = r.path().display().to_string();
-            (Some(path), r.stop()?)
+            (Some(path), r.close().await?)
         }
         None => (None, 0),
     };

@@ -140,6 +140,8 @@ pub async fn serve(
                         header: Header::now(),
                         job: job.job,
                         worker: worker.clone(),
+                        config_digest: job.config_digest.clone(),
+                        code_version: env!("CARGO_PKG_VERSION").into(),
                         wall_s: started.elapsed().as_secs_f64(),
                         outcome,
                     }),
@@ -364,8 +366,10 @@ async fn ask(session: Session, key: String, job: &StudyJob, timeout: Duration) -
     };
     match reply.result() {
         Ok(sample) => match decode::<StudyDone>(&sample.payload().to_bytes()) {
-            Ok(done) if done.job == job.job => Answer::Done(done),
-            Ok(done) => Answer::Lost(format!("an answer to job {} instead", done.job)),
+            Ok(done) => match answers(job, &done) {
+                Ok(()) => Answer::Done(done),
+                Err(why) => Answer::Lost(why),
+            },
             Err(e) => Answer::Lost(format!("an answer that does not decode: {e}")),
         },
         // Only a worker's own refusal is final; zenoh's errors (a timeout) are not.
@@ -377,6 +381,50 @@ async fn ask(session: Session, key: String, job: &StudyJob, timeout: Duration) -
                     .map_or_else(|_| "an error reply".to_owned(), |s| s.into_owned()),
             ),
         },
+    }
+}
+
+/// Whether `done` answers `job`: the same job, scenario, seed and configuration, and an
+/// outcome of the shape the table reads (a worker of another build may differ).
+pub fn answers(job: &StudyJob, done: &StudyDone) -> Result<(), String> {
+    let o = &done.outcome;
+    let metrics = rosa_core::study::TABLE_METRICS.len();
+    let checks = [
+        (
+            done.job == job.job,
+            format!("an answer to job {} instead of {}", done.job, job.job),
+        ),
+        (
+            (o.scenario, o.seed) == (job.scenario, job.seed),
+            format!(
+                "scenario {} seed {} instead of scenario {} seed {}",
+                o.scenario, o.seed, job.scenario, job.seed
+            ),
+        ),
+        (
+            done.config_digest == job.config_digest,
+            format!(
+                "config digest {} instead of {} (code version {})",
+                done.config_digest, job.config_digest, done.code_version
+            ),
+        ),
+        (
+            o.values.len() == metrics + 1
+                && o.floors.len() == metrics
+                && o.differences.len() == metrics,
+            format!(
+                "{} values, {} floors, {} differences instead of {}, {metrics}, {metrics} (code version {})",
+                o.values.len(),
+                o.floors.len(),
+                o.differences.len(),
+                metrics + 1,
+                done.code_version
+            ),
+        ),
+    ];
+    match checks.into_iter().find(|(ok, _)| !ok) {
+        Some((_, why)) => Err(format!("worker {}: {why}", done.worker)),
+        None => Ok(()),
     }
 }
 
@@ -481,4 +529,58 @@ pub async fn dispatch(
         .into_iter()
         .map(|o| o.expect("every job is done when none is queued or in flight"))
         .collect())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The reply a worker of this build gives to `job`, with an outcome of the right shape.
+    fn done_for(job: &StudyJob) -> StudyDone {
+        let metrics = rosa_core::study::TABLE_METRICS.len();
+        StudyDone {
+            header: Header::at(0),
+            job: job.job,
+            worker: "w1".into(),
+            config_digest: job.config_digest.clone(),
+            code_version: "0.1.0".into(),
+            wall_s: 1.0,
+            outcome: SeedOutcome {
+                scenario: job.scenario,
+                seed: job.seed,
+                values: vec![[1.0; 3]; metrics + 1],
+                floors: vec![None; metrics],
+                differences: vec![[[0.0; 2]; 2]; metrics],
+            },
+        }
+    }
+
+    #[test]
+    fn a_reply_is_checked_against_what_was_asked() {
+        let config = rosa_stream::config::RosaConfig::default();
+        let airport = config.airport("iad", None).unwrap();
+        let budget = SearchBudget {
+            evaluations: Some(10),
+            wall_ms: None,
+        };
+        let jobs = jobs(&config.core, "iad", &airport, &[2], 2, 5, budget).unwrap();
+        let job = &jobs[1];
+        assert!(answers(job, &done_for(job)).is_ok());
+        type Edit = fn(&mut StudyDone);
+        let wrong: [(&str, Edit); 5] = [
+            ("instead of 1", |d| d.job = 0),
+            ("seed", |d| d.outcome.seed += 1),
+            ("config digest", |d| d.config_digest = "0".repeat(16)),
+            ("values", |d| {
+                d.outcome.values.pop();
+            }),
+            ("differences", |d| d.outcome.differences.clear()),
+        ];
+        for (said, edit) in wrong {
+            let mut d = done_for(job);
+            edit(&mut d);
+            let why = answers(job, &d).unwrap_err();
+            assert!(why.contains(said) && why.starts_with("worker w1"), "{why}");
+        }
+    }
 }

@@ -492,7 +492,7 @@ fn plan(
     ctx: &DecisionContext,
     instance: &Instance,
 ) -> Result<Planned, DecideError> {
-    let unsafe_err = |e: rosa_core::solve::UnsafeSchedule| DecideError::Unsafe {
+    let unsafe_err = |e: rosa_core::solve::SolveError| DecideError::Unsafe {
         window: w.index,
         reason: e.to_string(),
     };

@@ -147,6 +147,13 @@ impl Instance {
         origin_utc_ms: Option<i64>,
     ) -> Result<Instance, InstanceError> {
         check_runways(&runways)?;
+        if flights.len() > MAX_FLIGHTS {
+            return Err(err(
+                None,
+                "flights",
+                format!("at most {MAX_FLIGHTS} flights, found {}", flights.len()),
+            ));
+        }
         if occupancy_s.len() != flights.len() {
             return Err(err(
                 None,
@@ -350,7 +357,19 @@ pub fn frozen_tail(ops: &[(usize, f64)], earliest: f64, reach: f64) -> Vec<usize
         .collect()
 }
 
+/// The most runways and flights an instance holds (the searches index them with `u8` and
+/// `u16`).
+pub const MAX_RUNWAYS: usize = 256;
+pub const MAX_FLIGHTS: usize = u16::MAX as usize;
+
 fn check_runways(runways: &[Runway]) -> Result<(), InstanceError> {
+    if runways.len() > MAX_RUNWAYS {
+        return Err(err(
+            None,
+            "runways",
+            format!("at most {MAX_RUNWAYS} runways, found {}", runways.len()),
+        ));
+    }
     if runways.is_empty() {
         return Err(err(None, "runways", "at least one runway"));
     }

@@ -234,7 +234,10 @@ impl<'a> RunwayProblem<'a> {
             !seeds.is_empty(),
             "the runway problem needs a seed schedule"
         );
-        assert!(instance.runways().len() <= 256 && instance.flights().len() <= u16::MAX as usize);
+        // Instance::new holds these limits (MAX_RUNWAYS, MAX_FLIGHTS).
+        debug_assert!(
+            instance.runways().len() <= 256 && instance.flights().len() <= u16::MAX as usize
+        );
         let n = instance.flights().len();
         let runways_for: Vec<Vec<u8>> = (0..n)
             .map(|f| instance.runways_for(f).map(|r| r as u8).collect())
