@@ -982,3 +982,29 @@ fn a_recorder_dropped_without_stop_still_finishes_its_file() {
     assert_eq!(info["complete"], true, "{info}");
     assert_eq!(info["messages"], 5);
 }
+
+#[test]
+fn the_recorder_takes_everything_a_publisher_in_another_process_sends() {
+    // The recorder's queue is bounded: a publisher faster than the disk is held back over
+    // the link (blocking congestion control), and nothing is lost.
+    let dir = tempfile::tempdir().unwrap();
+    let out = path(&dir, "bench.mcap");
+    let o = rosa(&[
+        "bench",
+        "recorder",
+        "--remote",
+        "--messages",
+        "50000",
+        "--out",
+        &out,
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let r = json(&o);
+    assert_eq!(r["sent"], 50_000);
+    assert_eq!(r["recorded"], 50_000);
+    assert_eq!(r["lost"], 0);
+    let info = json(&rosa(&["info", &out, "--json"]));
+    assert_eq!(info["messages"], 50_000);
+    assert_eq!(info["complete"], true);
+}

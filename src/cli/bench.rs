@@ -83,6 +83,10 @@ pub struct StudyArgs {
 pub struct RecorderArgs {
     #[arg(long, default_value_t = 200_000)]
     pub messages: u64,
+    /// Publish from another process (`rosa node bench-publisher`) over loopback TCP, so the
+    /// recorder takes the messages from a real link.
+    #[arg(long)]
+    pub remote: bool,
     /// The recording to write (default: a temporary file, removed afterwards).
     #[arg(long)]
     pub out: Option<PathBuf>,
@@ -277,6 +281,7 @@ fn study(args: StudyArgs, config: RosaConfig) -> anyhow::Result<ExitCode> {
 fn recorder(args: RecorderArgs, config: RosaConfig) -> anyhow::Result<ExitCode> {
     let RecorderArgs {
         messages,
+        remote,
         out,
         json,
     } = args;
@@ -287,6 +292,25 @@ fn recorder(args: RecorderArgs, config: RosaConfig) -> anyhow::Result<ExitCode> 
     let result = runtime()?.block_on(async {
         let mut bus = config.bus.clone();
         bus.listen.clear();
+        bus.connect.clear();
+        let endpoint = remote.then(|| {
+            let port = std::net::TcpListener::bind("127.0.0.1:0")?
+                .local_addr()?
+                .port();
+            anyhow::Ok(format!("tcp/127.0.0.1:{port}"))
+        });
+        if let Some(e) = endpoint.transpose()? {
+            bus.listen = vec![e.clone()];
+            let session = rosa_nodes::session::open(&bus).await?;
+            let publisher = std::process::Command::new(std::env::current_exe()?)
+                .args(["node", "bench-publisher", "--connect", &e])
+                .args(["--messages", &messages.to_string()])
+                .spawn()?;
+            let r = rosa_nodes::recorder::bench_remote(&session, &keys, &path, messages, publisher)
+                .await;
+            let _ = session.close().await;
+            return anyhow::Ok(r?);
+        }
         let session = rosa_nodes::session::open(&bus).await?;
         let r = rosa_nodes::recorder::bench(&session, &keys, &path, messages).await;
         let _ = session.close().await;
@@ -297,14 +321,17 @@ fn recorder(args: RecorderArgs, config: RosaConfig) -> anyhow::Result<ExitCode> 
     }
     emit(json, &result, || {
         format!(
-            "sent {} · recorded {} · lost {} · {} B each · {:.2} s · {:.0} messages/s · file {} B\n",
+            "sent {} · recorded {} · lost {} · {} B each · {:.2} s · {:.0} messages/s · file {} B · RSS {:.1} → peak {:.1} → {:.1} MiB\n",
             result.sent,
             result.recorded,
             result.lost,
             result.payload_bytes,
             result.seconds,
             result.messages_per_s,
-            result.file_bytes
+            result.file_bytes,
+            result.rss_start_mib,
+            result.rss_peak_mib,
+            result.rss_end_mib
         )
     })?;
     Ok(if result.lost == 0 {

@@ -69,6 +69,16 @@ pub enum NodeCommand {
         #[command(flatten)]
         adapter: AdapterArgs,
     },
+    /// `rosa bench recorder --remote`'s publisher: once a subscriber (the recorder in
+    /// another process) matches, publishes this many clock ticks as fast as the bus takes
+    /// them, then exits.
+    #[command(hide = true)]
+    BenchPublisher {
+        #[command(flatten)]
+        bus: BusArgs,
+        #[arg(long)]
+        messages: u64,
+    },
     /// Runs study jobs for `rosa bench study --workers N` (one seed of one scenario at a
     /// time) until Ctrl-C; needs no files of its own.
     StudyWorker {
@@ -157,6 +167,20 @@ pub fn run(node: NodeCommand, mut config: RosaConfig) -> anyhow::Result<ExitCode
                 anyhow::Ok(count)
             })?;
             eprintln!("recorded {count} messages to {}", out.display());
+        }
+        NodeCommand::BenchPublisher { bus, messages } => {
+            bus.apply(&mut config);
+            rt.block_on(async {
+                let session = rosa_nodes::session::open(&config.bus).await?;
+                let key = keys.key(rosa_bus::Topic::Clock);
+                let deadline = std::time::Instant::now() + std::time::Duration::from_secs(30);
+                if !rosa_nodes::replay::wait_for_match(&session, &key, true, deadline).await? {
+                    anyhow::bail!("no recorder subscribed to {key} within 30 s");
+                }
+                rosa_nodes::recorder::publish_ticks(&session, &keys, messages).await?;
+                session.close().await.map_err(|e| anyhow::anyhow!("{e}"))?;
+                anyhow::Ok(())
+            })?;
         }
         NodeCommand::StudyWorker { bus } => {
             bus.apply(&mut config);

@@ -1,10 +1,15 @@
 //! The recorder node: every sample under `rosa/<airport>/**` goes to MCAP, rejected input
 //! included (its raw bytes on its own channel, and the reason on `errors`). A dedicated
-//! thread writes, closing a chunk at least every `run.flush_ms`, so the bus never waits on
-//! the disk and a crash loses at most the last flush interval.
+//! thread writes, closing a chunk at least every `run.flush_ms`, so a crash loses at most
+//! the last flush interval. The queue to the writer is bounded (`QUEUE`): when the disk
+//! falls behind, zenoh's callback waits, the bus stops taking samples from the link, and a
+//! publisher with blocking congestion control waits too — nothing is dropped and memory
+//! stays flat.
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::mpsc;
 use std::time::Duration;
 
@@ -14,10 +19,15 @@ use crate::session::BusError;
 use rosa_bus::keys::Keys;
 use rosa_bus::recording::{RecordingError, RecordingWriter, ms_to_ns, now_ns};
 
+/// Samples queued for the writer at most (a few MB of typical messages).
+pub const QUEUE: usize = 16_384;
+
 /// A running recorder; `stop` ends it and writes the summary.
 pub struct Recorder {
     path: PathBuf,
-    tx: mpsc::Sender<Entry>,
+    tx: mpsc::SyncSender<Entry>,
+    /// Samples taken from the bus so far.
+    received: Arc<AtomicU64>,
     writer: Option<std::thread::JoinHandle<Result<u64, RecordingError>>>,
     subscriber: Option<zenoh::pubsub::Subscriber<()>>,
     /// Set by the writer once it has written the last window's decision.
@@ -43,7 +53,9 @@ impl Recorder {
         flush: Duration,
     ) -> Result<Recorder, RecorderError> {
         let mut writer = RecordingWriter::create_with(path, metadata)?;
-        let (tx, rx) = mpsc::channel::<Entry>();
+        let (tx, rx) = mpsc::sync_channel::<Entry>(QUEUE);
+        let received = Arc::new(AtomicU64::new(0));
+        let counter = received.clone();
         let (last_tx, last_written) = tokio::sync::watch::channel(false);
         let keys_w = keys.clone();
         let handle = std::thread::Builder::new()
@@ -79,11 +91,13 @@ impl Recorder {
         let subscriber = session
             .declare_subscriber(keys.all())
             .callback(move |sample| {
+                // Blocks while the queue is full: backpressure, not loss.
                 let _ = tx_cb.send(Entry::Sample {
                     key: sample.key_expr().as_str().to_owned(),
                     data: sample.payload().to_bytes().into_owned(),
                     log_ns: now_ns(),
                 });
+                counter.fetch_add(1, Ordering::Relaxed);
             })
             .await
             .map_err(|e| BusError::Subscribe {
@@ -93,6 +107,7 @@ impl Recorder {
         Ok(Recorder {
             path: path.to_owned(),
             tx,
+            received,
             writer: Some(handle),
             subscriber: Some(subscriber),
             last_written,
@@ -108,6 +123,11 @@ impl Recorder {
 
     pub fn path(&self) -> &Path {
         &self.path
+    }
+
+    /// Samples taken from the bus so far (queued or written).
+    pub fn received(&self) -> u64 {
+        self.received.load(Ordering::Relaxed)
     }
 
     /// Stops recording (after everything received so far is written) and finishes the file;
@@ -149,6 +169,8 @@ pub enum RecorderError {
     Bus(#[from] BusError),
     #[error("the recorder's writer thread panicked")]
     Panicked,
+    #[error("the benchmark's publisher process: {0}")]
+    Publisher(String),
 }
 
 /// What `rosa bench recorder` measured.
@@ -161,6 +183,35 @@ pub struct RecorderBench {
     pub seconds: f64,
     pub messages_per_s: f64,
     pub file_bytes: u64,
+    /// The recording process's resident set size: at the start, its peak, at the end (MiB).
+    pub rss_start_mib: f64,
+    pub rss_peak_mib: f64,
+    pub rss_end_mib: f64,
+}
+
+impl RecorderBench {
+    fn new(
+        sent: u64,
+        recorded: u64,
+        payload_bytes: usize,
+        seconds: f64,
+        path: &Path,
+        rss_kib: Vec<u64>,
+    ) -> RecorderBench {
+        let mib = |k: Option<&u64>| k.map_or(0.0, |k| *k as f64 / 1024.0);
+        RecorderBench {
+            sent,
+            recorded,
+            lost: sent.saturating_sub(recorded),
+            payload_bytes,
+            seconds,
+            messages_per_s: recorded as f64 / seconds,
+            file_bytes: std::fs::metadata(path).map_or(0, |m| m.len()),
+            rss_start_mib: mib(rss_kib.first()),
+            rss_peak_mib: mib(rss_kib.iter().max()),
+            rss_end_mib: mib(rss_kib.last()),
+        }
+    }
 }
 
 /// A recorder dropped without `stop` (its node ended early, with an error or a panic) still
@@ -178,33 +229,25 @@ fn is_last(payload: &[u8]) -> bool {
     rosa_bus::decode::<rosa_bus::messages::RecommendedSchedule>(payload).is_ok_and(|r| r.last)
 }
 
-/// Publishes `messages` small clock ticks as fast as the bus takes them (blocking
-/// congestion control) while recording, and counts what reached the file.
-pub async fn bench(
+/// Publishes `messages` small clock ticks on `keys`' clock topic as fast as the bus takes
+/// them (blocking congestion control: a full link makes `put` wait); returns the size of
+/// one.
+pub async fn publish_ticks(
     session: &Session,
     keys: &Keys,
-    path: &Path,
     messages: u64,
-) -> Result<RecorderBench, RecorderError> {
+) -> Result<usize, BusError> {
     use rosa_bus::messages::{ClockTick, Header};
-    let recorder = Recorder::start(
-        session,
-        keys,
-        path,
-        BTreeMap::new(),
-        Duration::from_millis(1000),
-    )
-    .await?;
     let key = keys.key(rosa_bus::Topic::Clock);
+    let err = |e: zenoh::Error| BusError::Publish {
+        key: key.clone(),
+        reason: e.to_string(),
+    };
     let publisher = session
         .declare_publisher(key.clone())
         .congestion_control(zenoh::qos::CongestionControl::Block)
         .await
-        .map_err(|e| BusError::Publish {
-            key: key.clone(),
-            reason: e.to_string(),
-        })?;
-    let started = std::time::Instant::now();
+        .map_err(err)?;
     let mut payload_bytes = 0;
     for i in 0..messages {
         let bytes = rosa_bus::encode(&ClockTick {
@@ -212,20 +255,128 @@ pub async fn bench(
             final_tick: false,
         });
         payload_bytes = bytes.len();
-        publisher.put(bytes).await.map_err(|e| BusError::Publish {
-            key: key.clone(),
-            reason: e.to_string(),
-        })?;
+        publisher.put(bytes).await.map_err(err)?;
     }
+    Ok(payload_bytes)
+}
+
+/// Publishes `messages` small clock ticks as fast as the bus takes them (blocking
+/// congestion control) while recording in the same process, and counts what reached the
+/// file.
+pub async fn bench(
+    session: &Session,
+    keys: &Keys,
+    path: &Path,
+    messages: u64,
+) -> Result<RecorderBench, RecorderError> {
+    let (recorder, rss) = bench_recorder(session, keys, path).await?;
+    let started = std::time::Instant::now();
+    let payload_bytes = publish_ticks(session, keys, messages).await?;
     let recorded = recorder.close().await?;
     let seconds = started.elapsed().as_secs_f64();
-    Ok(RecorderBench {
-        sent: messages,
+    Ok(RecorderBench::new(
+        messages,
         recorded,
-        lost: messages.saturating_sub(recorded),
         payload_bytes,
         seconds,
-        messages_per_s: recorded as f64 / seconds,
-        file_bytes: std::fs::metadata(path).map_or(0, |m| m.len()),
+        path,
+        rss.stop(),
+    ))
+}
+
+/// A benchmark's recorder (no metadata, a chunk a second) and the RSS sampler beside it.
+async fn bench_recorder(
+    session: &Session,
+    keys: &Keys,
+    path: &Path,
+) -> Result<(Recorder, RssSampler), RecorderError> {
+    let flush = Duration::from_millis(1000);
+    let recorder = Recorder::start(session, keys, path, BTreeMap::new(), flush).await?;
+    Ok((recorder, RssSampler::start()))
+}
+
+/// The same with the publisher in another process (`publisher`, already started, connected
+/// to `session` over loopback and publishing `messages` ticks): the recorder takes them from
+/// a real link, so a disk slower than the publisher pushes back over TCP.
+pub async fn bench_remote(
+    session: &Session,
+    keys: &Keys,
+    path: &Path,
+    messages: u64,
+    mut publisher: std::process::Child,
+) -> Result<RecorderBench, RecorderError> {
+    let (recorder, rss) = bench_recorder(session, keys, path).await?;
+    // The clock starts at the first message (the publisher waits for this subscriber).
+    while recorder.received() == 0 {
+        if let Ok(Some(status)) = publisher.try_wait() {
+            return Err(RecorderError::Publisher(format!(
+                "it ended before publishing: {status}"
+            )));
+        }
+        tokio::time::sleep(Duration::from_millis(1)).await;
+    }
+    let started = std::time::Instant::now();
+    let status = tokio::task::spawn_blocking(move || publisher.wait())
+        .await
+        .map_err(|_| RecorderError::Panicked)?
+        .map_err(|e| RecorderError::Publisher(e.to_string()))?;
+    if !status.success() {
+        return Err(RecorderError::Publisher(format!("it failed: {status}")));
+    }
+    // What the publisher put is on the link; let the last samples arrive (a lost one never
+    // does: then the count stays short after the grace period).
+    let deadline = std::time::Instant::now() + Duration::from_secs(10);
+    while recorder.received() < messages && std::time::Instant::now() < deadline {
+        tokio::time::sleep(Duration::from_millis(5)).await;
+    }
+    let seconds = started.elapsed().as_secs_f64();
+    let payload_bytes = rosa_bus::encode(&rosa_bus::messages::ClockTick {
+        header: rosa_bus::messages::Header::at(messages.saturating_sub(1) as i64),
+        final_tick: false,
     })
+    .len();
+    let recorded = recorder.close().await?;
+    Ok(RecorderBench::new(
+        messages,
+        recorded,
+        payload_bytes,
+        seconds,
+        path,
+        rss.stop(),
+    ))
+}
+
+/// This process's resident set size, sampled every 50 ms while a benchmark runs.
+struct RssSampler {
+    stop: Arc<std::sync::atomic::AtomicBool>,
+    thread: std::thread::JoinHandle<Vec<u64>>,
+}
+
+impl RssSampler {
+    fn start() -> RssSampler {
+        let stop = Arc::new(std::sync::atomic::AtomicBool::new(false));
+        let flag = stop.clone();
+        let thread = std::thread::spawn(move || {
+            let mut samples = Vec::new();
+            while !flag.load(Ordering::Relaxed) {
+                samples.extend(rss_kib());
+                std::thread::sleep(Duration::from_millis(50));
+            }
+            samples.extend(rss_kib());
+            samples
+        });
+        RssSampler { stop, thread }
+    }
+
+    fn stop(self) -> Vec<u64> {
+        self.stop.store(true, Ordering::Relaxed);
+        self.thread.join().unwrap_or_default()
+    }
+}
+
+/// VmRSS of this process in KiB (Linux; None elsewhere).
+fn rss_kib() -> Option<u64> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = status.lines().find(|l| l.starts_with("VmRSS:"))?;
+    line.split_whitespace().nth(1)?.parse().ok()
 }
