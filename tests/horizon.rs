@@ -430,7 +430,7 @@ fn the_end_of_the_input_plans_every_flight_left_and_a_jump_in_time_is_cheap() {
 }
 
 #[test]
-fn horizon_settings_that_cannot_work_exit_naming_the_key() {
+fn settings_that_cannot_work_exit_naming_the_key() {
     for (text, key) in [
         ("[horizon]\nreplan_s = 0.0\n", "horizon.replan_s"),
         (
@@ -457,6 +457,20 @@ fn horizon_settings_that_cannot_work_exit_naming_the_key() {
         (
             "[horizon]\nmax_time_ahead_s = 0.0\n",
             "horizon.max_time_ahead_s",
+        ),
+        // Every section validates itself at load, not when it is first used.
+        (
+            "[day]\ntime_zone = \"Mars/Olympus_Mons\"\n",
+            "day.time_zone",
+        ),
+        ("[day]\nstart_hour = 9\nend_hour = 8\n", "day.end_hour"),
+        ("[bus]\nmode = \"router\"\n", "bus.mode"),
+        ("[bus]\nlisten = [\"127.0.0.1:7447\"]\n", "bus.listen[0]"),
+        ("[bus]\nmode = \"client\"\n", "bus.connect"),
+        ("[run]\nflush_ms = 0\n", "run.flush_ms"),
+        (
+            "[adapter]\nmax_time_jump_s = -1.0\n",
+            "adapter.max_time_jump_s",
         ),
         (
             "[horizon]\nmax_delay_over_fcfs_s = { arrival = 60.0, departure = -1.0 }\n",

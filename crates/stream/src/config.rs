@@ -175,14 +175,31 @@ impl RosaConfig {
 
     /// Checks every section; the error names the file and the key.
     pub fn validate(&self, file: &str) -> Result<(), ConfigError> {
+        // A key whose value is not a number says what it found itself (value NaN).
         let named = |e: InvalidKey| ConfigError::Invalid {
             file: file.to_owned(),
             key: e.key,
-            expected: format!("{}, found {}", e.expected, e.value),
+            expected: if e.value.is_nan() {
+                e.expected
+            } else {
+                format!("{}, found {}", e.expected, e.value)
+            },
         };
         self.core.validate(file)?;
         self.horizon.validate().map_err(named)?;
         self.adapter.validate().map_err(named)?;
+        self.bus.validate().map_err(named)?;
+        if self.run.flush_ms == 0 {
+            return Err(named(InvalidKey {
+                key: "run.flush_ms".into(),
+                expected: "at least 1 millisecond".into(),
+                value: 0.0,
+            }));
+        }
+        self.day.validate().map_err(|e| ConfigError::Parse {
+            file: file.to_owned(),
+            message: e.to_string(),
+        })?;
         Ok(())
     }
 }

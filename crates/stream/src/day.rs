@@ -94,6 +94,50 @@ pub fn parse_date(text: &str) -> Result<jiff::civil::Date, DayError> {
 }
 
 impl DayConfig {
+    /// Checks the section (the fleet mix's length is checked against the airport when a
+    /// day is generated); the error names the key.
+    pub fn validate(&self) -> Result<(), DayError> {
+        let day = self;
+        check_range("departure_lead_s", day.departure_lead_s)?;
+        check_range("pushback_lead_s", day.pushback_lead_s)?;
+        if !(day.departure_estimate_sd_s.is_finite() && day.departure_estimate_sd_s >= 0.0) {
+            return Err(DayError::Input(format!(
+                "day.departure_estimate_sd_s: expected seconds ≥ 0, found {}",
+                day.departure_estimate_sd_s
+            )));
+        }
+        if let Some(h) = day.arrival_horizon_s
+            && !(h.is_finite() && h >= 0.0)
+        {
+            return Err(DayError::Input(format!(
+                "day.arrival_horizon_s: expected seconds ≥ 0, found {h}"
+            )));
+        }
+        if !(day.start_hour < day.end_hour && day.end_hour <= 48) {
+            return Err(DayError::Input(format!(
+                "day.end_hour: expected start_hour < end_hour ≤ 48, found {}–{}",
+                day.start_hour, day.end_hour
+            )));
+        }
+        let hours = (day.end_hour - day.start_hour) as usize;
+        if day.arrivals_per_hour.len() != hours || day.departures_per_hour.len() != hours {
+            return Err(DayError::Input(format!(
+                "day.arrivals_per_hour and day.departures_per_hour need {hours} values ({}:00–{}:00)",
+                day.start_hour, day.end_hour
+            )));
+        }
+        let rates = day.arrivals_per_hour.iter().chain(&day.departures_per_hour);
+        if let Some(r) = rates
+            .copied()
+            .find(|r| !(r.is_finite() && (0.0..=1000.0).contains(r)))
+        {
+            return Err(DayError::Input(format!(
+                "day.arrivals_per_hour / departures_per_hour: expected 0 to 1000 an hour, found {r}"
+            )));
+        }
+        self.zone().map(|_| ())
+    }
+
     /// The day's local time: `time_zone` (an IANA name, from the compiled-in database) or,
     /// in configurations that predate it, the standard offset with or without US daylight
     /// saving (second Sunday of March to first Sunday of November, at 02:00 local).
@@ -199,28 +243,7 @@ pub fn events(
     seed: u64,
 ) -> Result<Vec<DayEvent>, DayError> {
     let day = settings;
-    check_range("departure_lead_s", day.departure_lead_s)?;
-    check_range("pushback_lead_s", day.pushback_lead_s)?;
-    if !(day.departure_estimate_sd_s.is_finite() && day.departure_estimate_sd_s >= 0.0) {
-        return Err(DayError::Input(format!(
-            "day.departure_estimate_sd_s: expected seconds ≥ 0, found {}",
-            day.departure_estimate_sd_s
-        )));
-    }
-    if let Some(h) = day.arrival_horizon_s
-        && !(h.is_finite() && h >= 0.0)
-    {
-        return Err(DayError::Input(format!(
-            "day.arrival_horizon_s: expected seconds ≥ 0, found {h}"
-        )));
-    }
-    let hours = day.end_hour.saturating_sub(day.start_hour) as usize;
-    if day.arrivals_per_hour.len() != hours || day.departures_per_hour.len() != hours {
-        return Err(DayError::Input(format!(
-            "day.arrivals_per_hour and day.departures_per_hour need {hours} values ({}:00–{}:00)",
-            day.start_hour, day.end_hour
-        )));
-    }
+    day.validate()?;
     if day.fleet_mix.len() != airport.classes().len() {
         return Err(DayError::Input(format!(
             "day.fleet_mix has {} values for {} wake classes",
