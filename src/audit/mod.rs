@@ -348,11 +348,14 @@ fn kpis(
     }
 }
 
-#[derive(Debug, Clone, Copy, Default)]
+#[derive(Debug, Clone, Default)]
 pub struct AuditOptions {
     pub verify: bool,
     pub redecide: bool,
     pub kpis: bool,
+    /// The digest the configuration was recorded under, when it comes from the recording
+    /// (an older recording's is of the older definition: its windows carry that one).
+    pub recorded_digest: Option<String>,
 }
 
 pub fn audit(
@@ -370,9 +373,15 @@ pub fn audit(
     } else {
         Vec::new()
     };
-    let redecided = options
-        .redecide
-        .then(|| redecide(&c, &decided, config, airport));
+    let redecided = options.redecide.then(|| {
+        redecide(
+            &c,
+            &decided,
+            config,
+            airport,
+            options.recorded_digest.as_ref(),
+        )
+    });
     let kpis = if options.kpis {
         day_kpis(&c, config, airport)?
     } else {
@@ -483,6 +492,7 @@ fn redecide(
     decided: &HashMap<i64, &RecommendedSchedule>,
     config: &RosaConfig,
     airport: &Airport,
+    recorded_digest: Option<&String>,
 ) -> Redecided {
     let ctx = DecisionContext::new(config.clone(), airport.clone());
     let mut r = Redecided {
@@ -492,7 +502,9 @@ fn redecide(
     let mut digests: Vec<String> = c.windows.iter().map(|w| w.config_digest.clone()).collect();
     digests.sort();
     digests.dedup();
-    r.config_differs = digests.iter().any(|d| *d != r.config_digest_now);
+    r.config_differs = digests
+        .iter()
+        .any(|d| *d != r.config_digest_now && Some(d) != recorded_digest);
     r.config_digest_recorded = digests;
     let recorded: Vec<(&PlanningWindow, &RecommendedSchedule)> = c
         .windows

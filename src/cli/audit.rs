@@ -34,10 +34,11 @@ pub struct AuditArgs {
 
 /// Exit 4 when a decision or the joined day breaks a separation.
 pub fn run(args: AuditArgs, current: &RosaConfig) -> anyhow::Result<ExitCode> {
-    let options = rosa::audit::AuditOptions {
+    let mut options = rosa::audit::AuditOptions {
         verify: args.verify,
         redecide: args.redecide,
         kpis: !args.no_kpis,
+        recorded_digest: None,
     };
     let (file, html, current_config, json) = (
         args.file.as_path(),
@@ -71,7 +72,10 @@ pub fn run(args: AuditArgs, current: &RosaConfig) -> anyhow::Result<ExitCode> {
         "current"
     };
     let (config, airport) = match recorded {
-        Some(found) => found,
+        Some(found) => {
+            options.recorded_digest = Some(found.digest);
+            (found.config, found.airport)
+        }
         None => (current.clone(), current_airport(&loaded, current)?),
     };
     let config = &config;

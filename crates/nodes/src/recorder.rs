@@ -229,6 +229,14 @@ fn is_last(payload: &[u8]) -> bool {
     rosa_bus::decode::<rosa_bus::messages::RecommendedSchedule>(payload).is_ok_and(|r| r.last)
 }
 
+/// The benchmarks' message: clock tick `i`, encoded.
+fn tick(i: u64) -> Vec<u8> {
+    rosa_bus::encode(&rosa_bus::messages::ClockTick {
+        header: rosa_bus::messages::Header::at(i as i64),
+        final_tick: false,
+    })
+}
+
 /// Publishes `messages` small clock ticks on `keys`' clock topic as fast as the bus takes
 /// them (blocking congestion control: a full link makes `put` wait); returns the size of
 /// one.
@@ -237,7 +245,6 @@ pub async fn publish_ticks(
     keys: &Keys,
     messages: u64,
 ) -> Result<usize, BusError> {
-    use rosa_bus::messages::{ClockTick, Header};
     let key = keys.key(rosa_bus::Topic::Clock);
     let err = |e: zenoh::Error| BusError::Publish {
         key: key.clone(),
@@ -250,10 +257,7 @@ pub async fn publish_ticks(
         .map_err(err)?;
     let mut payload_bytes = 0;
     for i in 0..messages {
-        let bytes = rosa_bus::encode(&ClockTick {
-            header: Header::at(i as i64),
-            final_tick: false,
-        });
+        let bytes = tick(i);
         payload_bytes = bytes.len();
         publisher.put(bytes).await.map_err(err)?;
     }
@@ -330,11 +334,8 @@ pub async fn bench_remote(
         tokio::time::sleep(Duration::from_millis(5)).await;
     }
     let seconds = started.elapsed().as_secs_f64();
-    let payload_bytes = rosa_bus::encode(&rosa_bus::messages::ClockTick {
-        header: rosa_bus::messages::Header::at(messages.saturating_sub(1) as i64),
-        final_tick: false,
-    })
-    .len();
+    // The size of the publisher's last tick, as the in-process bench reports it.
+    let payload_bytes = tick(messages.saturating_sub(1)).len();
     let recorded = recorder.close().await?;
     Ok(RecorderBench::new(
         messages,

@@ -83,6 +83,14 @@ pub fn config_digest(config: &RosaConfig, airport: &Airport) -> String {
     digest_of(&shaping, airport)
 }
 
+/// The digest of recordings made before `config_digest` covered only what decides: the
+/// configuration's JSON text as recorded (endpoints and paths included) and the airport as
+/// loaded. Kept so that such a recording's `rosa-config` record still checks (from its
+/// text: the configuration has gained keys since, so re-serialising it would differ).
+pub fn legacy_config_digest(config_json: &str, airport: &Airport) -> String {
+    fnv64_hex(&format!("{config_json}\n{airport:?}"))
+}
+
 /// The digest of a study job's configuration: every core section (a worker runs the whole
 /// study from it) and the airport's rules.
 pub fn core_digest(config: &rosa_core::settings::CoreConfig, airport: &Airport) -> String {
@@ -90,11 +98,14 @@ pub fn core_digest(config: &rosa_core::settings::CoreConfig, airport: &Airport) 
 }
 
 fn digest_of(settings: &impl serde::Serialize, airport: &Airport) -> String {
-    let text = format!(
+    fnv64_hex(&format!(
         "{}\n{}",
         serde_json::to_string(settings).expect("config serialises"),
         airport.rules_text()
-    );
+    ))
+}
+
+fn fnv64_hex(text: &str) -> String {
     // FNV-1a, 64 bit: stable across builds and platforms.
     let mut h: u64 = 0xcbf2_9ce4_8422_2325;
     for b in text.as_bytes() {

@@ -50,9 +50,10 @@ pub fn recording_metadata(
     airport_name: &str,
     input: RunInput,
 ) -> BTreeMap<String, BTreeMap<String, String>> {
+    let digest = config_digest(config, airport);
     let mut meta = BTreeMap::new();
     meta.insert("airport".into(), airport_name.to_lowercase());
-    meta.insert("config_digest".into(), config_digest(config, airport));
+    meta.insert("config_digest".into(), digest.clone());
     meta.insert("code_version".into(), env!("CARGO_PKG_VERSION").into());
     match input {
         RunInput::Replay(file) => meta.insert("replay".into(), file.display().to_string()),
@@ -61,7 +62,7 @@ pub fn recording_metadata(
     };
     meta.insert("method".into(), config.horizon.method.clone());
     let mut records = BTreeMap::from([("rosa".to_owned(), meta)]);
-    match record(config, airport, airport_name) {
+    match record(config, airport_name, digest) {
         Ok(r) => {
             records.insert(RECORD.to_owned(), r);
         }
@@ -70,16 +71,24 @@ pub fn recording_metadata(
     records
 }
 
-/// The record for `config` and `airport` (loaded as `airport_name`); an error when the
-/// airport text cannot be read or the two would not rebuild to their digest.
-pub fn record(
+/// A configuration rebuilt from a recording, with the digest it was recorded under (the
+/// current definition's, or for older recordings the one of `legacy_config_digest`).
+#[derive(Debug, Clone)]
+pub struct RecordedConfig {
+    pub config: RosaConfig,
+    pub airport: Airport,
+    pub digest: String,
+}
+
+/// The record for `config` and its airport (loaded as `airport_name`, of digest `digest`);
+/// an error when the airport text cannot be read or the two would not rebuild to the digest.
+fn record(
     config: &RosaConfig,
-    airport: &Airport,
     airport_name: &str,
+    digest: String,
 ) -> Result<BTreeMap<String, String>, RecordedConfigError> {
     let (airport_toml, airport_file) = config.airport_text(airport_name, None)?;
     let config_json = serde_json::to_string(config).expect("the config serialises");
-    let digest = config_digest(config, airport);
     // What an auditor will rebuild must be what decides: check the round trip now.
     let (config_back, airport_back) = parse(&config_json, &airport_toml, &airport_file)?;
     if config_digest(&config_back, &airport_back) != digest {
@@ -112,7 +121,7 @@ fn parse(
 /// checked against the digest recorded beside them.
 pub fn load(
     metadata: &BTreeMap<String, BTreeMap<String, String>>,
-) -> Option<Result<(RosaConfig, Airport), RecordedConfigError>> {
+) -> Option<Result<RecordedConfig, RecordedConfigError>> {
     let record = metadata.get(RECORD)?;
     let field = |name: &str| {
         record
@@ -121,19 +130,55 @@ pub fn load(
             .ok_or_else(|| RecordedConfigError::MissingField(name.to_owned()))
     };
     Some((|| {
-        let (config, airport) = parse(
-            field("config_json")?,
-            field("airport_toml")?,
-            field("airport_file")?,
-        )?;
-        let rebuilt = config_digest(&config, &airport);
+        let config_json = field("config_json")?;
+        let (config, airport) = parse(config_json, field("airport_toml")?, field("airport_file")?)?;
         let recorded = field("config_digest")?;
-        if rebuilt != recorded {
+        let rebuilt = config_digest(&config, &airport);
+        let legacy = || crate::decide::legacy_config_digest(config_json, &airport);
+        if rebuilt != recorded && legacy() != recorded {
             return Err(RecordedConfigError::DigestMismatch {
                 rebuilt,
                 recorded: recorded.to_owned(),
             });
         }
-        Ok((config, airport))
+        Ok(RecordedConfig {
+            config,
+            airport,
+            digest: recorded.to_owned(),
+        })
     })())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_record_checks_against_its_digest_by_either_definition() {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../config/rosa.toml");
+        let config = RosaConfig::load(&path).unwrap();
+        let airport = config.airport("iad", None).unwrap();
+        let mut records = recording_metadata(&config, &airport, "iad", RunInput::Bus);
+        assert!(load(&records).unwrap().is_ok());
+        // A recording made before the digest covered only what decides carries the older
+        // digest of the same configuration: it still rebuilds.
+        let json = &records[RECORD]["config_json"];
+        let legacy = crate::decide::legacy_config_digest(json, &airport);
+        assert_ne!(legacy, config_digest(&config, &airport));
+        records
+            .get_mut(RECORD)
+            .unwrap()
+            .insert("config_digest".into(), legacy);
+        assert!(load(&records).unwrap().is_ok());
+        // Any other digest does not.
+        records
+            .get_mut(RECORD)
+            .unwrap()
+            .insert("config_digest".into(), "0".repeat(16));
+        let e = load(&records).unwrap().unwrap_err();
+        assert!(
+            matches!(e, RecordedConfigError::DigestMismatch { .. }),
+            "{e}"
+        );
+    }
 }

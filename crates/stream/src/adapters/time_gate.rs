@@ -74,19 +74,8 @@ impl<T> TimeGate<T> {
         }
         self.held.push((observation, tag));
         // Enough held observations agree with this one: the feed's time is really there.
-        let agreeing = self
-            .held
-            .iter()
-            .filter(|(o, _)| (o.time_ms - t).abs() <= self.max_jump_ms)
-            .count();
-        if agreeing >= self.confirmations {
-            let start = self
-                .held
-                .iter()
-                .filter(|(o, _)| (o.time_ms - t).abs() <= self.max_jump_ms)
-                .map(|(o, _)| o.time_ms)
-                .min()
-                .unwrap_or(t);
+        if self.near(t).count() >= self.confirmations {
+            let start = self.near(t).min().unwrap_or(t);
             self.clock_ms = Some(self.clock_ms.map_or(start, |c| c.max(start)));
             self.release_reachable(&mut out);
         } else if self.held.len() > MAX_HELD {
@@ -114,24 +103,22 @@ impl<T> TimeGate<T> {
         out
     }
 
-    /// The earliest time of the largest group of held observations that agree.
-    fn best_start(&self) -> Option<i64> {
-        let near = |t: i64| {
-            self.held
-                .iter()
-                .filter(|(o, _)| (o.time_ms - t).abs() <= self.max_jump_ms)
-                .count()
-        };
-        let (_, t) = self
-            .held
-            .iter()
-            .map(|(o, _)| (near(o.time_ms), o.time_ms))
-            .max_by_key(|&(n, t)| (n, std::cmp::Reverse(t)))?;
+    /// The times of the held observations that agree with `t` (within `max_jump`).
+    fn near(&self, t: i64) -> impl Iterator<Item = i64> + '_ {
         self.held
             .iter()
             .map(|(o, _)| o.time_ms)
-            .filter(|&u| (u - t).abs() <= self.max_jump_ms)
-            .min()
+            .filter(move |u| (u - t).abs() <= self.max_jump_ms)
+    }
+
+    /// The earliest time of the largest group of held observations that agree.
+    fn best_start(&self) -> Option<i64> {
+        let (_, t) = self
+            .held
+            .iter()
+            .map(|(o, _)| (self.near(o.time_ms).count(), o.time_ms))
+            .max_by_key(|&(n, t)| (n, std::cmp::Reverse(t)))?;
+        self.near(t).min()
     }
 
     /// Releases, in time order, the held observations the clock now reaches.
