@@ -86,7 +86,7 @@ impl<'a> BusClock<'a> {
     async fn wait_for(&mut self, done: impl Fn(&Self) -> bool) -> bool {
         let mut deadline = Instant::now() + self.decision_timeout;
         loop {
-            while let Ok(m) = self.decisions.rx.try_recv() {
+            while let Some(m) = self.decisions.try_recv() {
                 self.note(&m.payload);
                 deadline = Instant::now() + self.decision_timeout;
             }
@@ -97,7 +97,7 @@ impl<'a> BusClock<'a> {
             if left.is_zero() {
                 return false;
             }
-            match tokio::time::timeout(left, self.decisions.rx.recv()).await {
+            match tokio::time::timeout(left, self.decisions.recv()).await {
                 Ok(Some(m)) => {
                     self.note(&m.payload);
                     deadline = Instant::now() + self.decision_timeout;
@@ -147,7 +147,7 @@ impl<'a> BusClock<'a> {
             }
         }
         self.bus_ms = Some(t_ms.max(prev));
-        while let Ok(m) = self.decisions.rx.try_recv() {
+        while let Some(m) = self.decisions.try_recv() {
             self.note(&m.payload);
         }
         Ok(())

@@ -3,6 +3,8 @@
 //! strictly in order, and while a window's decision is outstanding the input waits (for at
 //! most `horizon.decision_timeout_s`, then the next window says the decision is missing),
 //! so the windows do not depend on how fast the input comes or the optimizer answers.
+//! Decisions come on their own inbox: while one is awaited the input is not read, so a
+//! fast feed waits on its bounded inbox instead of queueing here.
 
 use std::collections::VecDeque;
 use std::time::{Duration, Instant};
@@ -33,9 +35,9 @@ pub async fn run(
         Topic::FlightUpdate,
         Topic::FlightCancel,
         Topic::Clock,
-        Topic::Recommended,
     ];
     let mut inbox = Inbox::subscribe(&session, &inputs.map(|t| keys.key(t))).await?;
+    let mut decisions = Inbox::subscribe(&session, &[keys.key(Topic::Recommended)]).await?;
     let _token = crate::announce_node(&session, &keys, NODE).await?;
     let timeout = Duration::from_secs_f64(horizon.config().decision_timeout_s);
     let mut queue: VecDeque<Incoming> = VecDeque::new();
@@ -106,17 +108,20 @@ pub async fn run(
             waiting_since = None;
         }
         let wait = waiting_since.map(|t| timeout.saturating_sub(t.elapsed()));
+        // At most the one message that made a window due waits in `queue`.
+        let reading = !horizon.awaiting();
         let incoming = tokio::select! {
-            m = inbox.rx.recv() => match m { Some(m) => Some(m), None => break },
+            m = inbox.recv(), if reading => match m { Some(m) => Some(m), None => break },
+            d = decisions.recv() => match d { Some(d) => {
+                if let Ok(r) = decode::<RecommendedSchedule>(&d.payload) {
+                    horizon.on_decision(&r);
+                }
+                continue;
+            }, None => break },
             _ = tokio::time::sleep(wait.unwrap_or(Duration::from_secs(3600))), if wait.is_some() => None,
             _ = stop.changed() => break,
         };
         match incoming {
-            Some(m) if keys.topic_of(&m.key) == Some(Topic::Recommended) => {
-                if let Ok(r) = decode::<RecommendedSchedule>(&m.payload) {
-                    horizon.on_decision(&r);
-                }
-            }
             Some(m) => queue.push_back(m),
             None => {
                 tracing::warn!("no decision within the timeout; going on without it");

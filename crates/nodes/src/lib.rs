@@ -1,7 +1,8 @@
 //! The nodes: thin adapters between the bus and library calls. Each is an async function
 //! over a shared zenoh session, usable alone (`rosa node <name>`) or together (`rosa run`).
-//! Subscriptions forward samples into an unbounded channel from zenoh's callback, so a busy
-//! node never blocks the bus.
+//! Subscriptions forward samples into a bounded inbox from zenoh's callback: when a node
+//! falls behind, the callback waits, and the wait reaches the publisher (blocking
+//! congestion control) instead of memory growing.
 
 pub mod adapter;
 pub mod clock;
@@ -14,7 +15,6 @@ pub mod session;
 pub mod source;
 pub mod study;
 
-use tokio::sync::mpsc;
 use zenoh::Session;
 
 use crate::session::{BusError, publish};
@@ -28,25 +28,32 @@ pub struct Incoming {
     pub payload: Vec<u8>,
 }
 
-/// Samples of several subscriptions, merged in arrival order.
+/// How many samples an inbox holds before its callback waits for the node to catch up.
+pub const INBOX_CAPACITY: usize = 1024;
+
+/// Samples of several subscriptions, merged in arrival order, at most [`INBOX_CAPACITY`]
+/// waiting.
 pub struct Inbox {
-    pub rx: mpsc::UnboundedReceiver<Incoming>,
+    rx: flume::Receiver<Incoming>,
     _subscribers: Vec<zenoh::pubsub::Subscriber<()>>,
 }
 
 impl Inbox {
     pub async fn subscribe(session: &Session, keys: &[String]) -> Result<Inbox, BusError> {
-        let (tx, rx) = mpsc::unbounded_channel();
+        let (tx, rx) = flume::bounded(INBOX_CAPACITY);
         let mut subscribers = Vec::new();
         for key in keys {
             let tx = tx.clone();
             let sub = session
                 .declare_subscriber(key.as_str())
                 .callback(move |sample| {
-                    let _ = tx.send(Incoming {
-                        key: sample.key_expr().as_str().to_owned(),
-                        payload: sample.payload().to_bytes().into_owned(),
-                    });
+                    deliver(
+                        &tx,
+                        Incoming {
+                            key: sample.key_expr().as_str().to_owned(),
+                            payload: sample.payload().to_bytes().into_owned(),
+                        },
+                    )
                 })
                 .await
                 .map_err(|e| BusError::Subscribe {
@@ -59,6 +66,39 @@ impl Inbox {
             rx,
             _subscribers: subscribers,
         })
+    }
+
+    /// The next sample; None once the subscriptions are gone.
+    pub async fn recv(&mut self) -> Option<Incoming> {
+        self.rx.recv_async().await.ok()
+    }
+
+    /// The next sample if one is waiting.
+    pub fn try_recv(&mut self) -> Option<Incoming> {
+        self.rx.try_recv().ok()
+    }
+}
+
+/// Hands a sample to the inbox, waiting while it is full. The callback runs on the
+/// publisher's thread for a publisher in this process (zenoh delivers locally inside `put`)
+/// and on zenoh's receive thread for a remote one; on a worker of a multi-threaded tokio
+/// runtime the wait is announced with `block_in_place`, so the node that drains the inbox
+/// keeps running on another worker.
+fn deliver(tx: &flume::Sender<Incoming>, sample: Incoming) {
+    let sample = match tx.try_send(sample) {
+        Ok(()) => return,
+        Err(flume::TrySendError::Full(sample)) => sample,
+        // The node has stopped listening; nothing waits for this sample.
+        Err(flume::TrySendError::Disconnected(_)) => return,
+    };
+    let on_worker = tokio::runtime::Handle::try_current()
+        .is_ok_and(|h| h.runtime_flavor() == tokio::runtime::RuntimeFlavor::MultiThread);
+    if on_worker {
+        tokio::task::block_in_place(|| {
+            let _ = tx.send(sample);
+        });
+    } else {
+        let _ = tx.send(sample);
     }
 }
 

@@ -35,7 +35,7 @@ pub async fn run(
     let mut stats = OptimizerStats::default();
     loop {
         let m = tokio::select! {
-            m = inbox.rx.recv() => match m { Some(m) => m, None => break },
+            m = inbox.recv() => match m { Some(m) => m, None => break },
             _ = stop.changed() => break,
         };
         let window: PlanningWindow = match decode(&m.payload) {

@@ -162,7 +162,7 @@ impl Monitor {
         let mut input_result = None;
         loop {
             tokio::select! {
-                m = self.inbox.rx.recv() => match m {
+                m = self.inbox.recv() => match m {
                     Some(m) => self.take(keys, m),
                     None => break,
                 },
@@ -179,7 +179,7 @@ impl Monitor {
             if input_result.is_some() && optimizer.is_finished() {
                 // The optimizer ended (e.g. it could not decide the last window): take what
                 // is still queued, then stop.
-                while let Ok(m) = self.inbox.rx.try_recv() {
+                while let Some(m) = self.inbox.try_recv() {
                     self.take(keys, m);
                 }
                 break;
