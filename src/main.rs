@@ -51,6 +51,8 @@ enum Command {
     /// Benchmarks.
     #[command(subcommand)]
     Bench(cli::bench::BenchCommand),
+    /// A test certificate authority and node certificates for the secure bus (`--secure`).
+    Certs(cli::certs::CertsArgs),
 }
 
 fn main() -> ExitCode {
@@ -90,6 +92,7 @@ fn dispatch(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Audit(args) => cli::audit::run(args, &config),
         Command::Recover(args) => cli::recover::run(args),
         Command::Export(args) => cli::export::run(args),
+        Command::Certs(args) => cli::certs::run(args),
         Command::Study(args) => cli::study::run(args, config),
         Command::Bench(command) => cli::bench::run(command, config),
     }

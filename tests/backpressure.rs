@@ -91,7 +91,7 @@ async fn publisher_waits_and_nothing_is_lost(
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn a_publisher_in_the_same_process_waits_for_a_full_inbox() {
-    let s = session::open(&BusConfig::default()).await.unwrap();
+    let s = session::open(&BusConfig::default(), "run").await.unwrap();
     publisher_waits_and_nothing_is_lost(s.clone(), s).await;
 }
 
@@ -107,7 +107,7 @@ async fn a_publisher_over_tcp_waits_for_a_full_inbox() {
         connect: vec![endpoint],
         ..BusConfig::default()
     };
-    let subscriber = session::open(&listening).await.unwrap();
-    let publisher = session::open(&connecting).await.unwrap();
+    let subscriber = session::open(&listening, "recorder").await.unwrap();
+    let publisher = session::open(&connecting, "replay").await.unwrap();
     publisher_waits_and_nothing_is_lost(subscriber, publisher).await;
 }

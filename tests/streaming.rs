@@ -514,17 +514,18 @@ fn a_truncated_replay_keeps_what_it_read_and_a_non_mcap_file_is_refused() {
     assert!(stderr(&o).contains("/nonexistent.mcap: no such replay file"));
 }
 
-#[test]
-fn the_nodes_as_separate_processes_give_the_same_recording() {
+/// Runs the shipped day's first 40 minutes through the nodes as separate processes joined
+/// at `hub` (each also given `bus`), checks the recording against one `rosa run`'s.
+fn the_nodes_as_processes_match_one_run(hub: &str, bus: &[&str]) {
     let dir = tempfile::tempdir().unwrap();
-    let port = free_port();
-    let hub = format!("tcp/127.0.0.1:{port}");
     let record = path(&dir, "distributed.mcap");
-    let recorder = Node::start(&[
+    let own = hub.rsplit_once(':').unwrap().0.to_owned() + ":0";
+    let node = |args: &[&str]| Node::start(&[args, bus].concat());
+    let recorder = node(&[
         "node",
         "recorder",
         "--listen",
-        &hub,
+        hub,
         "--out",
         &record,
         "--stop-after-last",
@@ -532,42 +533,29 @@ fn the_nodes_as_separate_processes_give_the_same_recording() {
     // The recorder subscribes before it says so; the replay then waits for the horizon
     // manager and optimizer itself (`--wait-for-subscribers`).
     recorder.wait_for_stderr("recording ", std::time::Duration::from_secs(60));
-    let budget = ["--budget-evals", "300"];
-    let optimizer = Node::start(&[
+    let optimizer = node(&["node", "optimizer", "--connect", hub, "--listen", &own]);
+    let horizon = node(&[
         "node",
-        "optimizer",
+        "horizon",
         "--connect",
-        &hub,
+        hub,
         "--listen",
-        "tcp/127.0.0.1:0",
+        &own,
+        "--budget-evals",
+        "300",
     ]);
-    let horizon = Node::start(
-        &[
-            &[
-                "node",
-                "horizon",
-                "--connect",
-                &hub,
-                "--listen",
-                "tcp/127.0.0.1:0",
-            ][..],
-            &budget[..],
-        ]
-        .concat(),
-    );
-    let replay = Node::start(&[
+    let replay = node(&[
         "node",
         "replay",
         "--connect",
-        &hub,
+        hub,
         "--listen",
-        "tcp/127.0.0.1:0",
+        &own,
         "--replay",
         DAY,
         "--until",
         "2400",
     ]);
-    let mut outputs = Vec::new();
     for (name, child) in [
         ("replay", replay),
         ("horizon", horizon),
@@ -580,7 +568,6 @@ fn the_nodes_as_separate_processes_give_the_same_recording() {
             "{name}: {}",
             String::from_utf8_lossy(&out.stderr)
         );
-        outputs.push(out);
     }
     // The same decisions as in one process.
     let single = path(&dir, "single.mcap");
@@ -600,6 +587,23 @@ fn the_nodes_as_separate_processes_give_the_same_recording() {
     assert_eq!(
         rec.count("flight-arrival"),
         Recorded::read(&single).count("flight-arrival")
+    );
+}
+
+#[test]
+fn the_nodes_as_separate_processes_give_the_same_recording() {
+    the_nodes_as_processes_match_one_run(&format!("tcp/127.0.0.1:{}", free_port()), &[]);
+}
+
+#[test]
+fn the_nodes_on_the_secure_bus_give_the_same_decisions() {
+    let certs = tempfile::tempdir().unwrap();
+    let dir = certs.path().display().to_string();
+    let made = common::rosa(&["certs", "--out", &dir]);
+    assert!(made.status.success(), "{}", common::stderr(&made));
+    the_nodes_as_processes_match_one_run(
+        &format!("tls/localhost:{}", free_port()),
+        &["--secure", &dir],
     );
 }
 
@@ -846,7 +850,7 @@ fn a_study_worker_refuses_bad_jobs_with_the_reason_and_keeps_serving() {
             connect: vec![hub.clone()],
             ..Default::default()
         };
-        let session = rosa_nodes::session::open(&bus).await.unwrap();
+        let session = rosa_nodes::session::open(&bus, "study").await.unwrap();
         let mut refusals = Vec::new();
         for payload in [b"not a job".to_vec(), encode(&job)] {
             let replies = session
@@ -949,7 +953,7 @@ fn a_recorder_dropped_without_stop_still_finishes_its_file() {
     let file = dir.path().join("dropped.mcap");
     let keys = Keys::new(&format!("drop{}", std::process::id()));
     tokio::runtime::Runtime::new().unwrap().block_on(async {
-        let session = rosa_nodes::session::open(&rosa_bus::BusConfig::default())
+        let session = rosa_nodes::session::open(&rosa_bus::BusConfig::default(), "recorder")
             .await
             .unwrap();
         let recorder = rosa_nodes::recorder::Recorder::start(

@@ -301,7 +301,7 @@ fn recorder(args: RecorderArgs, config: RosaConfig) -> anyhow::Result<ExitCode> 
         });
         if let Some(e) = endpoint.transpose()? {
             bus.listen = vec![e.clone()];
-            let session = rosa_nodes::session::open(&bus).await?;
+            let session = rosa_nodes::session::open(&bus, "recorder").await?;
             let publisher = std::process::Command::new(std::env::current_exe()?)
                 .args(["node", "bench-publisher", "--connect", &e])
                 .args(["--messages", &messages.to_string()])
@@ -311,7 +311,7 @@ fn recorder(args: RecorderArgs, config: RosaConfig) -> anyhow::Result<ExitCode> 
             let _ = session.close().await;
             return anyhow::Ok(r?);
         }
-        let session = rosa_nodes::session::open(&bus).await?;
+        let session = rosa_nodes::session::open(&bus, "recorder").await?;
         let r = rosa_nodes::recorder::bench(&session, &keys, &path, messages).await;
         let _ = session.close().await;
         anyhow::Ok(r?)
@@ -458,7 +458,7 @@ fn shared_study(
     }
     let wait = seconds("--wait-for-workers", shared.wait_for_workers)?;
     let job_timeout = seconds("--job-timeout", shared.job_timeout)?;
-    shared.bus.apply(&mut config);
+    shared.bus.apply(&mut config)?;
     let name = config.traffic.airport.clone();
     let jobs = rosa_nodes::study::jobs(
         &config.core,
@@ -472,7 +472,7 @@ fn shared_study(
     .map_err(input)?;
     let keys = rosa_bus::keys::Keys::new(&name);
     let outcomes = runtime()?.block_on(async {
-        let session = rosa_nodes::session::open(&config.bus).await?;
+        let session = rosa_nodes::session::open(&config.bus, "study").await?;
         let outcomes = rosa_nodes::study::dispatch(
             &session,
             &keys,

@@ -16,16 +16,33 @@ pub struct BusArgs {
     /// zenoh endpoint to connect to (repeatable).
     #[arg(long)]
     pub connect: Vec<String>,
+    /// The secure bus profile with the certificates in DIR (`rosa certs --out DIR`): TLS
+    /// endpoints only, mutual authentication, rosa's access rules (`[bus.security]`).
+    #[arg(long, value_name = "DIR")]
+    pub secure: Option<std::path::PathBuf>,
 }
 
 impl BusArgs {
-    pub fn apply(&self, config: &mut RosaConfig) {
+    /// Applies the flags and checks the resulting `[bus]` (exit 2 naming the key).
+    pub fn apply(&self, config: &mut RosaConfig) -> anyhow::Result<()> {
         if !self.listen.is_empty() {
             config.bus.listen = self.listen.clone();
         }
         if !self.connect.is_empty() {
             config.bus.connect = self.connect.clone();
         }
+        if let Some(dir) = &self.secure {
+            let kept = config.bus.security.take();
+            config.bus.security = Some(rosa_bus::config::BusSecurity {
+                certificates: dir.display().to_string(),
+                identity: kept.as_ref().and_then(|s| s.identity.clone()),
+                access_control: kept.and_then(|s| s.access_control),
+            });
+        }
+        config
+            .bus
+            .validate()
+            .map_err(|e| bad(format!("{}: {}", e.key, e.expected)))
     }
 }
 
@@ -134,6 +151,7 @@ pub fn runtime() -> anyhow::Result<tokio::runtime::Runtime> {
 
 pub mod audit;
 pub mod bench;
+pub mod certs;
 pub mod check;
 pub mod export;
 pub mod generate;

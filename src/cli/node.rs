@@ -32,6 +32,9 @@ pub struct AdapterArgs {
     /// zenoh endpoint to connect to (repeatable).
     #[arg(long)]
     pub bus_connect: Vec<String>,
+    /// The secure bus profile with the certificates in DIR (see `rosa node horizon --help`).
+    #[arg(long, value_name = "DIR")]
+    pub bus_secure: Option<std::path::PathBuf>,
 }
 
 #[derive(Subcommand)]
@@ -107,7 +110,7 @@ pub fn run(node: NodeCommand, mut config: RosaConfig) -> anyhow::Result<ExitCode
     let sbs_node = matches!(node, NodeCommand::AdapterSbs { .. });
     match node {
         NodeCommand::Horizon { bus, budget } => {
-            bus.apply(&mut config);
+            bus.apply(&mut config)?;
             let budget = window_budget(budget, &config)?;
             let (template, classes) =
                 rosa_stream::template::window_template(&config, &airport, &name, budget)
@@ -115,7 +118,7 @@ pub fn run(node: NodeCommand, mut config: RosaConfig) -> anyhow::Result<ExitCode
             let horizon =
                 rosa_stream::horizon::Horizon::new(config.horizon.clone(), template, classes);
             let stats = rt.block_on(async {
-                let session = rosa_nodes::session::open(&config.bus).await?;
+                let session = rosa_nodes::session::open(&config.bus, "horizon").await?;
                 let (_stop, rx) = tokio::sync::watch::channel(false);
                 let stats = rosa_nodes::horizon::run(session.clone(), keys, horizon, rx).await?;
                 let _ = session.close().await;
@@ -124,13 +127,13 @@ pub fn run(node: NodeCommand, mut config: RosaConfig) -> anyhow::Result<ExitCode
             println!("{}", serde_json::to_string(&stats)?);
         }
         NodeCommand::Optimizer { bus } => {
-            bus.apply(&mut config);
+            bus.apply(&mut config)?;
             let ctx = std::sync::Arc::new(rosa_stream::decide::DecisionContext::new(
                 config.clone(),
                 airport,
             ));
             let stats = rt.block_on(async {
-                let session = rosa_nodes::session::open(&config.bus).await?;
+                let session = rosa_nodes::session::open(&config.bus, "optimizer").await?;
                 let (_stop, rx) = tokio::sync::watch::channel(false);
                 let stats = rosa_nodes::optimizer::run(session.clone(), keys, ctx, rx).await?;
                 let _ = session.close().await;
@@ -143,10 +146,10 @@ pub fn run(node: NodeCommand, mut config: RosaConfig) -> anyhow::Result<ExitCode
             out,
             stop_after_last,
         } => {
-            bus.apply(&mut config);
+            bus.apply(&mut config)?;
             let flush = std::time::Duration::from_millis(config.run.flush_ms.max(1));
             let count = rt.block_on(async {
-                let session = rosa_nodes::session::open(&config.bus).await?;
+                let session = rosa_nodes::session::open(&config.bus, "recorder").await?;
                 let meta = rosa_stream::recorded_config::recording_metadata(
                     &config,
                     &airport,
@@ -169,9 +172,9 @@ pub fn run(node: NodeCommand, mut config: RosaConfig) -> anyhow::Result<ExitCode
             eprintln!("recorded {count} messages to {}", out.display());
         }
         NodeCommand::BenchPublisher { bus, messages } => {
-            bus.apply(&mut config);
+            bus.apply(&mut config)?;
             rt.block_on(async {
-                let session = rosa_nodes::session::open(&config.bus).await?;
+                let session = rosa_nodes::session::open(&config.bus, "replay").await?;
                 let key = keys.key(rosa_bus::Topic::Clock);
                 let deadline = std::time::Instant::now() + std::time::Duration::from_secs(30);
                 if !rosa_nodes::replay::wait_for_match(&session, &key, true, deadline).await? {
@@ -183,9 +186,9 @@ pub fn run(node: NodeCommand, mut config: RosaConfig) -> anyhow::Result<ExitCode
             })?;
         }
         NodeCommand::StudyWorker { bus } => {
-            bus.apply(&mut config);
+            bus.apply(&mut config)?;
             let stats = rt.block_on(async {
-                let session = rosa_nodes::session::open(&config.bus).await?;
+                let session = rosa_nodes::session::open(&config.bus, "study-worker").await?;
                 let (stop, rx) = tokio::sync::watch::channel(false);
                 tokio::spawn(async move {
                     if tokio::signal::ctrl_c().await.is_ok() {
@@ -228,10 +231,10 @@ pub fn run(node: NodeCommand, mut config: RosaConfig) -> anyhow::Result<ExitCode
             bus,
             wait_for_subscribers,
         } => {
-            bus.apply(&mut config);
+            bus.apply(&mut config)?;
             let options = replay_options(&replay, &config)?;
             let stats = rt.block_on(async {
-                let session = rosa_nodes::session::open(&config.bus).await?;
+                let session = rosa_nodes::session::open(&config.bus, "replay").await?;
                 if !rosa_nodes::replay::wait_for_subscribers(&session, &keys, std::time::Duration::from_secs_f64(wait_for_subscribers.max(0.0))).await? {
                     eprintln!("rosa: warning: nobody subscribes to the flight announcements; replaying anyway");
                 }
@@ -256,8 +259,9 @@ pub fn run_adapter(
     BusArgs {
         listen: args.bus_listen.clone(),
         connect: args.bus_connect.clone(),
+        secure: args.bus_secure.clone(),
     }
-    .apply(&mut config);
+    .apply(&mut config)?;
     args.tuning.apply(&mut config);
     let spec = match (&args.file, &args.connect) {
         (Some(f), _) => f.display().to_string(),
@@ -274,7 +278,7 @@ pub fn run_adapter(
     )
     .map_err(input)?;
     let stats = rt.block_on(async {
-        let session = rosa_nodes::session::open(&config.bus).await?;
+        let session = rosa_nodes::session::open(&config.bus, "adapter").await?;
         let wait = std::time::Duration::from_secs_f64(args.wait_for_subscribers.max(0.0));
         if !rosa_nodes::replay::wait_for_subscribers(&session, keys, wait).await? {
             eprintln!("rosa: warning: the horizon manager and optimizer are not up; going on");

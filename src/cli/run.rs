@@ -225,7 +225,7 @@ pub fn window_budget(
 }
 
 pub fn run(args: RunArgs, mut config: RosaConfig) -> anyhow::Result<ExitCode> {
-    args.bus.apply(&mut config);
+    args.bus.apply(&mut config)?;
     let name = args
         .airport
         .clone()
@@ -269,7 +269,7 @@ pub fn run(args: RunArgs, mut config: RosaConfig) -> anyhow::Result<ExitCode> {
             .map(|s| std::time::Duration::from_secs_f64(s.max(0.0))),
     };
     let summary = runtime()?.block_on(async {
-        let session = rosa_nodes::session::open(&config.bus).await?;
+        let session = rosa_nodes::session::open(&config.bus, "run").await?;
         let summary = rosa_nodes::run::run(session.clone(), &config, airport, &name, options).await;
         let _ = session.close().await;
         anyhow::Ok(summary?)

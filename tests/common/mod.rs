@@ -128,6 +128,16 @@ impl Node {
         }
     }
 
+    /// Asks the node to stop as Ctrl-C would (SIGINT).
+    pub fn interrupt(&self) {
+        let pid = self.child.as_ref().expect("running").id().to_string();
+        let sent = std::process::Command::new("kill")
+            .args(["-INT", &pid])
+            .status()
+            .expect("kill runs");
+        assert!(sent.success(), "could not interrupt node {pid}");
+    }
+
     /// Waits for the node to end by itself; its exit status and everything it wrote.
     pub fn wait_with_output(mut self) -> Output {
         let status = self.child.take().unwrap().wait().expect("the node ends");

@@ -1,7 +1,8 @@
 //! `[bus]` in rosa.toml: how a process joins the bus. Plain data, so that the crates that
 //! plan and record do not compile zenoh; the session itself is opened by `rosa-nodes`.
 //! Defaults keep everything on loopback: peer mode, multicast scouting off, listening on a
-//! free loopback port, no router.
+//! free loopback port, no router. `[bus.security]` turns on the secure profile: TLS with
+//! mutual authentication (a certificate per node) and zenoh access control.
 
 use serde::{Deserialize, Serialize};
 
@@ -14,6 +15,38 @@ pub struct BusConfig {
     pub listen: Vec<String>,
     /// Endpoints to connect to (other rosa processes or a router).
     pub connect: Vec<String>,
+    /// The secure profile; absent: plain TCP on loopback, no authentication.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub security: Option<BusSecurity>,
+}
+
+/// `[bus.security]`: who a process is on the bus and what each node may do there.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BusSecurity {
+    /// The directory `rosa certs` writes: `ca.pem` (the authority every node trusts) and,
+    /// per node, `<name>.pem` with `<name>-key.pem`. Relative to the config file.
+    pub certificates: String,
+    /// Which certificate this process presents; by default the node it runs (`adapter`,
+    /// `replay`, `horizon`, `optimizer`, `recorder`, `study`, `study-worker`, `run`). Its
+    /// common name is the subject the access-control rules name.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub identity: Option<String>,
+    /// A zenoh access-control file (JSON5) replacing rosa's built-in rules
+    /// (`config/secure/acl.json5`); relative to the config file.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub access_control: Option<String>,
+}
+
+impl BusSecurity {
+    /// Makes the paths absolute against `dir` (the config file's directory).
+    pub fn resolve(&mut self, dir: &std::path::Path) {
+        fn join(dir: &std::path::Path, p: &str) -> String {
+            dir.join(p).display().to_string()
+        }
+        self.certificates = join(dir, &self.certificates);
+        self.access_control = self.access_control.as_deref().map(|p| join(dir, p));
+    }
 }
 
 impl Default for BusConfig {
@@ -22,6 +55,7 @@ impl Default for BusConfig {
             mode: "peer".into(),
             listen: vec!["tcp/127.0.0.1:0".into()],
             connect: Vec::new(),
+            security: None,
         }
     }
 }
@@ -66,6 +100,34 @@ impl BusConfig {
                         ),
                     ));
                 }
+            }
+        }
+        if self.security.is_some() {
+            for (name, list) in [("listen", &self.listen), ("connect", &self.connect)] {
+                if let Some((i, e)) = list
+                    .iter()
+                    .enumerate()
+                    .find(|(_, e)| !e.starts_with("tls/"))
+                {
+                    return Err(bad(
+                        format!("bus.{name}[{i}]"),
+                        format!("a tls/ endpoint, since [bus.security] is set (found \"{e}\")"),
+                    ));
+                }
+            }
+        }
+        if let Some(identity) = self.security.as_ref().and_then(|s| s.identity.as_deref()) {
+            let plain = !identity.is_empty()
+                && identity
+                    .chars()
+                    .all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_');
+            if !plain {
+                return Err(bad(
+                    "bus.security.identity".into(),
+                    format!(
+                        "a certificate name of letters, digits, - and _ (found \"{identity}\")"
+                    ),
+                ));
             }
         }
         if self.mode == "client" && self.connect.is_empty() {

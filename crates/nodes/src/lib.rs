@@ -5,6 +5,7 @@
 //! congestion control) instead of memory growing.
 
 pub mod adapter;
+pub mod certificates;
 pub mod clock;
 pub mod horizon;
 pub mod optimizer;

@@ -141,6 +141,9 @@ impl RosaConfig {
         })?;
         let mut config = RosaConfig::from_toml(&text, &file)?;
         config.dir = path.parent().map(Path::to_path_buf);
+        if let (Some(security), Some(dir)) = (&mut config.bus.security, &config.core.dir) {
+            security.resolve(dir);
+        }
         Ok(config)
     }
 
