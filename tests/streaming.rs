@@ -747,6 +747,32 @@ fn the_study_shared_by_workers_on_the_bus_is_the_study_run_here_even_when_one_di
 }
 
 #[test]
+fn the_study_on_the_secure_bus_is_the_study_run_here() {
+    let certs = tempfile::tempdir().unwrap();
+    let dir = certs.path().display().to_string();
+    let made = common::rosa(&["certs", "--out", &dir]);
+    assert!(made.status.success(), "{}", common::stderr(&made));
+    let hub = format!("tls/localhost:{}", free_port());
+    let worker = study_worker(&["--listen", &hub, "--secure", &dir]);
+    let (said, out) = coordinate(
+        &[
+            "--workers",
+            "1",
+            "--connect",
+            &hub,
+            "--listen",
+            "tls/localhost:0",
+            "--secure",
+            &dir,
+        ],
+        |_| {},
+    );
+    assert_eq!(said.matches(" done by ").count(), 4, "{said}");
+    assert_eq!(worker.stop()["done"].as_u64(), Some(4));
+    assert_eq!(study_rows(&out), study_rows(&rosa(&STUDY)));
+}
+
+#[test]
 fn a_study_left_without_workers_waits_for_the_next_one_to_come_up() {
     let (first_hub, hub) = (
         format!("tcp/127.0.0.1:{}", free_port()),

@@ -70,19 +70,46 @@ enum Message {
 
 const CLASSES: [&str; 5] = ["L", "M", "H", "J", "X"];
 
+/// The shipped config (greedy decisions), its window template and decision context, made
+/// once (reading them dominates a run otherwise).
+struct Shipped {
+    config: RosaConfig,
+    template: rosa_stream::horizon::WindowTemplate,
+    classes: rosa_core::model::ClassSet,
+    ctx: DecisionContext,
+}
+
+fn shipped() -> &'static Shipped {
+    static SHIPPED: std::sync::OnceLock<Shipped> = std::sync::OnceLock::new();
+    SHIPPED.get_or_init(|| {
+        let mut config = RosaConfig::default();
+        config.horizon.method = "greedy".into();
+        let airport = config.airport("iad", None).expect("the shipped airport");
+        let budget = BudgetSpec {
+            evaluations: Some(50),
+            wall_ms: None,
+        };
+        let (template, classes) =
+            rosa_stream::template::window_template(&config, &airport, "iad", budget)
+                .expect("the shipped template");
+        let ctx = DecisionContext::new(config.clone(), airport);
+        Shipped {
+            config,
+            template,
+            classes,
+            ctx,
+        }
+    })
+}
+
 fuzz_target!(|messages: Vec<Message>| {
-    let mut config = RosaConfig::default();
-    config.horizon.method = "greedy".into();
-    let airport = config.airport("iad", None).expect("the shipped airport");
-    let budget = BudgetSpec {
-        evaluations: Some(50),
-        wall_ms: None,
-    };
-    let (template, classes) =
-        rosa_stream::template::window_template(&config, &airport, "iad", budget)
-            .expect("the shipped template");
-    let mut h = Horizon::new(config.horizon.clone(), template, classes);
-    let ctx = DecisionContext::new(config, airport);
+    let shipped = shipped();
+    let ctx = &shipped.ctx;
+    let mut h = Horizon::new(
+        shipped.config.horizon.clone(),
+        shipped.template.clone(),
+        shipped.classes.clone(),
+    );
     let mut bus = i64::MIN;
     let mut pending: Option<PlanningWindow> = None;
     let mut last_index = i64::MIN;
@@ -181,7 +208,7 @@ fuzz_target!(|messages: Vec<Message>| {
             }
             Message::Decide { shifts } => {
                 if let Some(w) = pending.take()
-                    && let Ok(mut r) = decide(&w, &ctx)
+                    && let Ok(mut r) = decide(&w, ctx)
                 {
                     for (slot, shift) in r.slots.iter_mut().zip(shifts) {
                         slot.time_ms = slot.time_ms.saturating_add(i64::from(*shift) * 1000);
@@ -191,7 +218,7 @@ fuzz_target!(|messages: Vec<Message>| {
             }
             Message::DecideOther { index, flight, time } => {
                 if let Some(w) = &pending
-                    && let Ok(mut r) = decide(w, &ctx)
+                    && let Ok(mut r) = decide(w, ctx)
                 {
                     r.window_index = *index;
                     if let Some(s) = r.slots.first_mut() {

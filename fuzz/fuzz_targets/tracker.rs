@@ -56,12 +56,22 @@ enum Step {
 
 const TYPES: [&str; 5] = ["A320", "B738", "B77W", "A388", "ZZZZ"];
 
+/// The shipped config and airport, read once (parsing them dominates a run otherwise).
+fn shipped() -> &'static (RosaConfig, rosa_core::airport::Airport) {
+    static SHIPPED: std::sync::OnceLock<(RosaConfig, rosa_core::airport::Airport)> =
+        std::sync::OnceLock::new();
+    SHIPPED.get_or_init(|| {
+        let config = RosaConfig::default();
+        let airport = config.airport("iad", None).expect("the shipped airport");
+        (config, airport)
+    })
+}
+
 fuzz_target!(|steps: Vec<Step>| {
-    let config = RosaConfig::default();
-    let airport = config.airport("iad", None).expect("the shipped airport");
+    let (config, airport) = shipped();
     let Ok(mut tracker) = Tracker::new(
         config.adapter_settings(),
-        &airport,
+        airport,
         AircraftDb::default(),
         "fuzz",
     ) else {

@@ -1,8 +1,9 @@
 //! MCAP recordings of the bus: one channel per key expression, message encoding `bincode`,
 //! a schema record per message type naming the Rust type and the schema version; log time =
 //! when the sample was received, publish time = the message's bus time (nanoseconds).
-//! The writer closes a chunk whenever asked to flush, so a crash loses at most what came
-//! after the last flush; the reader streams (it never holds a file in memory).
+//! The writer closes a chunk when asked to flush, or once its oldest message is as old as
+//! the flush interval, so a crash loses at most what came after the last flush; the reader
+//! streams (it never holds a file in memory).
 
 use std::collections::{BTreeMap, HashMap};
 use std::fs::File;
@@ -37,8 +38,8 @@ pub struct RecordingWriter {
     writer: mcap::Writer<BufWriter<File>>,
     channels: HashMap<String, u16>,
     sequence: u32,
-    last_flush: Instant,
-    unflushed: bool,
+    /// When the oldest message not yet in a closed chunk was written.
+    oldest_unflushed: Option<Instant>,
     messages: u64,
 }
 
@@ -86,8 +87,7 @@ impl RecordingWriter {
             writer,
             channels: HashMap::new(),
             sequence: 0,
-            last_flush: Instant::now(),
-            unflushed: false,
+            oldest_unflushed: None,
             messages: 0,
         })
     }
@@ -149,23 +149,30 @@ impl RecordingWriter {
                 data,
             )
             .map_err(|e| self.mcap_err(e))?;
-        self.unflushed = true;
+        self.oldest_unflushed.get_or_insert_with(Instant::now);
         self.messages += 1;
         Ok(())
     }
 
-    /// Closes the current chunk if something was written and `every` has passed.
+    /// Closes the current chunk once its oldest message is `every` old, so a crash loses
+    /// at most the messages of the last `every`.
     pub fn flush_if_due(&mut self, every: Duration) -> Result<(), RecordingError> {
-        if self.unflushed && self.last_flush.elapsed() >= every {
+        if self.flush_due_in(every) == Some(Duration::ZERO) {
             self.flush()?;
         }
         Ok(())
     }
 
+    /// How long until [`flush_if_due`](Self::flush_if_due) closes the chunk (None: nothing
+    /// waits to be flushed).
+    pub fn flush_due_in(&self, every: Duration) -> Option<Duration> {
+        self.oldest_unflushed
+            .map(|t| every.saturating_sub(t.elapsed()))
+    }
+
     pub fn flush(&mut self) -> Result<(), RecordingError> {
         self.writer.flush().map_err(|e| self.mcap_err(e))?;
-        self.last_flush = Instant::now();
-        self.unflushed = false;
+        self.oldest_unflushed = None;
         Ok(())
     }
 

@@ -62,7 +62,9 @@ impl Recorder {
             .name("rosa-recorder".into())
             .spawn(move || -> Result<u64, RecordingError> {
                 loop {
-                    match rx.recv_timeout(flush) {
+                    // Wake up when the open chunk is due, even if nothing comes.
+                    let wait = writer.flush_due_in(flush).unwrap_or(flush);
+                    match rx.recv_timeout(wait) {
                         Ok(Entry::Sample { key, data, log_ns }) => {
                             // Publish time = the message's bus time; a sample that does not
                             // decode keeps its receive time.

@@ -41,6 +41,28 @@ pub enum RunError {
     Adapter(#[from] AdapterError),
 }
 
+/// A node task's end as the run's: its error or its panic fails the run, naming the node.
+fn node_outcome<T, E: std::fmt::Display>(
+    node: &'static str,
+    joined: Result<Result<T, E>, tokio::task::JoinError>,
+) -> Result<T, RunError> {
+    let reason = match joined {
+        Ok(Ok(value)) => return Ok(value),
+        Ok(Err(e)) => e.to_string(),
+        Err(e) if e.is_panic() => {
+            let payload = e.into_panic();
+            let text = payload
+                .downcast_ref::<&str>()
+                .map(|s| s.to_string())
+                .or_else(|| payload.downcast_ref::<String>().cloned())
+                .unwrap_or_else(|| "a panic".into());
+            format!("panicked: {text}")
+        }
+        Err(e) => e.to_string(),
+    };
+    Err(RunError::Node { node, reason })
+}
+
 #[derive(Debug, Clone)]
 pub struct RunOptions {
     pub replay: ReplayOptions,
@@ -116,16 +138,62 @@ fn percentile(sorted: &[f64], q: f64) -> f64 {
     sorted[k.min(sorted.len() - 1)]
 }
 
-/// What the run watches on the bus.
+/// What the run watches on the bus, folded as it comes: memory grows with the day's flights
+/// (the advice judge's per-flight state) and a number per decision, not with the messages.
 struct Monitor {
     inbox: Inbox,
     issued_at: HashMap<i64, Instant>,
     latencies: Vec<f64>,
-    announced: Vec<(String, i64)>,
-    windows: Vec<PlanningWindow>,
-    decisions: Vec<RecommendedSchedule>,
+    announcements: u64,
+    advice: rosa_stream::advice::AdviceJudge,
+    decisions: DecisionTotals,
     rejected: u64,
     last_seen: bool,
+}
+
+/// The sums over the decisions that the run's summary reports.
+#[derive(Default)]
+struct DecisionTotals {
+    count: u64,
+    last_window_start_ms: Option<i64>,
+    /// Decisions with at least one slot, and their sums.
+    with_flights: u64,
+    makespan_gain_pct_sum: f64,
+    slots: u64,
+    mean_delay_slot_sum: f64,
+    fcfs_mean_delay_slot_sum: f64,
+    compute_ms: Vec<f64>,
+    fell_back: u64,
+    deadlines_missed: u64,
+    /// Each flight's last recommendation: does it say the flight misses its due time?
+    final_late: HashMap<String, bool>,
+}
+
+impl DecisionTotals {
+    fn add(&mut self, r: &RecommendedSchedule) {
+        self.count += 1;
+        self.last_window_start_ms = Some(r.window_start_ms);
+        if !r.slots.is_empty() {
+            self.with_flights += 1;
+            let f = r.fcfs_objectives.makespan_s;
+            self.makespan_gain_pct_sum += if f.abs() > 0.0 {
+                100.0 * (f - r.objectives.makespan_s) / f.abs()
+            } else {
+                0.0
+            };
+            let n = r.slots.len() as f64;
+            self.mean_delay_slot_sum += r.objectives.mean_delay_s * n;
+            self.fcfs_mean_delay_slot_sum += r.fcfs_objectives.mean_delay_s * n;
+        }
+        self.slots += r.slots.len() as u64;
+        self.compute_ms.push(r.stats.compute_ms);
+        self.fell_back += u64::from(r.stats.fell_back);
+        self.deadlines_missed += u64::from(!r.stats.deadline_met);
+        for s in &r.slots {
+            self.final_late
+                .insert(s.flight_id.clone(), r.late_flights.contains(&s.flight_id));
+        }
+    }
 }
 
 impl Monitor {
@@ -140,9 +208,9 @@ impl Monitor {
             inbox: Inbox::subscribe(session, &topics.map(|t| keys.key(t))).await?,
             issued_at: HashMap::new(),
             latencies: Vec::new(),
-            announced: Vec::new(),
-            windows: Vec::new(),
-            decisions: Vec::new(),
+            announcements: 0,
+            advice: Default::default(),
+            decisions: DecisionTotals::default(),
             rejected: 0,
             last_seen: false,
         })
@@ -194,14 +262,12 @@ impl Monitor {
     fn progress(&self) -> String {
         let bus = self
             .decisions
-            .last()
-            .map(|d| format_utc(d.window_start_ms))
+            .last_window_start_ms
+            .map(format_utc)
             .unwrap_or_default();
         format!(
             "bus {bus} · windows decided {} · flights announced {} · rejects {}",
-            self.decisions.len(),
-            self.announced.len(),
-            self.rejected
+            self.decisions.count, self.announcements, self.rejected
         )
     }
 
@@ -209,22 +275,25 @@ impl Monitor {
         match keys.topic_of(&m.key) {
             Some(Topic::FlightArrival) => {
                 if let Ok(a) = rosa_bus::decode::<FlightAnnouncement>(&m.payload) {
-                    self.announced.push((a.flight_id, a.header.bus_time_ms));
+                    self.announcements += 1;
+                    self.advice.announced(&a.flight_id, a.header.bus_time_ms);
                 }
             }
             Some(Topic::Window) => {
                 if let Ok(w) = rosa_bus::decode::<PlanningWindow>(&m.payload) {
                     self.issued_at.insert(w.index, Instant::now());
-                    self.windows.push(w);
+                    self.advice.window(&w);
                 }
             }
             Some(Topic::Recommended) => {
                 if let Ok(r) = rosa_bus::decode::<RecommendedSchedule>(&m.payload) {
-                    if let Some(t) = self.issued_at.get(&r.window_index) {
+                    if let Some(t) = self.issued_at.remove(&r.window_index) {
                         self.latencies.push(t.elapsed().as_secs_f64() * 1e3);
                     }
+                    self.issued_at.retain(|index, _| *index > r.window_index);
                     self.last_seen |= r.last;
-                    self.decisions.push(r);
+                    self.advice.decision(&r);
+                    self.decisions.add(&r);
                 }
             }
             Some(Topic::Errors) => self.rejected += 1,
@@ -305,19 +374,10 @@ pub async fn run(
         .follow(&keys, replay_task, &optimizer_task, bar.as_ref())
         .await?;
     let _ = stop_tx.send(true);
-    let horizon_stats = horizon_task
-        .await
-        .map_err(|e| RunError::Setup(format!("the horizon task failed: {e}")))??;
     // A failed node fails the run (the recorder, dropped on the way out, still finishes
     // the file).
-    let failed = |e: String| RunError::Node {
-        node: "optimizer",
-        reason: e,
-    };
-    optimizer_task
-        .await
-        .map_err(|e| failed(e.to_string()))?
-        .map_err(|e| failed(e.to_string()))?;
+    let horizon_stats = node_outcome("horizon manager", horizon_task.await)?;
+    node_outcome("optimizer", optimizer_task.await)?;
     if let Some(bar) = bar {
         bar.finish_and_clear();
     }
@@ -413,53 +473,23 @@ fn summarise(
     wall_s: f64,
 ) -> RunSummary {
     let d = &monitor.decisions;
-    let with_flights: Vec<&RecommendedSchedule> =
-        d.iter().filter(|r| !r.slots.is_empty()).collect();
-    let n = with_flights.len().max(1) as f64;
-    let gain = with_flights
-        .iter()
-        .map(|r| {
-            let f = r.fcfs_objectives.makespan_s;
-            if f.abs() > 0.0 {
-                100.0 * (f - r.objectives.makespan_s) / f.abs()
-            } else {
-                0.0
-            }
-        })
-        .sum::<f64>()
-        / n;
-    let slots: u64 = d.iter().map(|r| r.slots.len() as u64).sum();
-    let weighted = |f: fn(&RecommendedSchedule) -> f64| {
-        with_flights
-            .iter()
-            .map(|r| f(r) * r.slots.len() as f64)
-            .sum::<f64>()
-            / slots.max(1) as f64
-    };
-    let advice = rosa_stream::advice::judge(&monitor.announced, &monitor.windows, d);
-    // Each flight's final slot misses its due time when its last recommendation says so.
-    let mut final_late: HashMap<&str, bool> = HashMap::new();
-    for r in d {
-        for s in &r.slots {
-            final_late.insert(&s.flight_id, r.late_flights.contains(&s.flight_id));
-        }
-    }
-    let compute: Vec<f64> = d.iter().map(|r| r.stats.compute_ms).collect();
+    let advice = monitor.advice.report();
+    let compute = &d.compute_ms;
     monitor.latencies.sort_by(f64::total_cmp);
     RunSummary {
-        windows: d.len() as u64,
+        windows: d.count,
         flights: advice.flights_advised,
-        schedules_published: d.len() as u64,
+        schedules_published: d.count,
         late_flights: advice.late.len() as u64,
-        due_missed: final_late.values().filter(|l| **l).count() as u64,
+        due_missed: d.final_late.values().filter(|l| **l).count() as u64,
         rejected: monitor.rejected,
-        fell_back: d.iter().filter(|r| r.stats.fell_back).count() as u64,
-        deadlines_missed: d.iter().filter(|r| !r.stats.deadline_met).count() as u64,
+        fell_back: d.fell_back,
+        deadlines_missed: d.deadlines_missed,
         recording,
         recorded_messages,
-        makespan_gain_vs_fcfs_pct: gain,
-        mean_delay_s: weighted(|r| r.objectives.mean_delay_s),
-        fcfs_mean_delay_s: weighted(|r| r.fcfs_objectives.mean_delay_s),
+        makespan_gain_vs_fcfs_pct: d.makespan_gain_pct_sum / d.with_flights.max(1) as f64,
+        mean_delay_s: d.mean_delay_slot_sum / d.slots.max(1) as f64,
+        fcfs_mean_delay_s: d.fcfs_mean_delay_slot_sum / d.slots.max(1) as f64,
         timing: Timing {
             compute_ms_mean: compute.iter().sum::<f64>() / compute.len().max(1) as f64,
             compute_ms_max: compute.iter().copied().fold(0.0, f64::max),
@@ -488,4 +518,34 @@ pub fn default_recording(dir: &str) -> PathBuf {
         .filter(|c| c.is_ascii_alphanumeric())
         .collect();
     PathBuf::from(dir).join(format!("{stamp}.mcap"))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_node_that_fails_or_panics_fails_the_run_by_name() {
+        let rt = tokio::runtime::Runtime::new().unwrap();
+        let panicked = rt.block_on(rt.spawn(async {
+            if true {
+                panic!("the window had no runways");
+            }
+            Ok::<u32, BusError>(1)
+        }));
+        let e = node_outcome("optimizer", panicked).unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "the optimizer failed: panicked: the window had no runways"
+        );
+        let failed = rt
+            .block_on(rt.spawn(async { Err::<u32, BusError>(BusError::Open("no route".into())) }));
+        let e = node_outcome("horizon manager", failed).unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "the horizon manager failed: cannot open the zenoh session: no route"
+        );
+        let fine = rt.block_on(rt.spawn(async { Ok::<u32, BusError>(7) }));
+        assert_eq!(node_outcome("optimizer", fine).unwrap(), 7);
+    }
 }

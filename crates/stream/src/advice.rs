@@ -71,46 +71,92 @@ pub fn judge(
     windows: &[PlanningWindow],
     decisions: &[RecommendedSchedule],
 ) -> AdviceReport {
-    let mut first_announced: HashMap<&str, i64> = HashMap::new();
+    let mut judge = AdviceJudge::default();
     for (id, t) in announced {
-        first_announced.entry(id.as_str()).or_insert(*t);
+        judge.announced(id, *t);
     }
     let by_index: HashMap<i64, &PlanningWindow> = windows.iter().map(|w| (w.index, w)).collect();
     let mut ordered: Vec<&RecommendedSchedule> = decisions.iter().collect();
     ordered.sort_by_key(|d| (d.window_index, d.header.bus_time_ms));
-    let mut report = AdviceReport {
-        recommendations: decisions.len() as u64,
-        flights_announced: first_announced.len() as u64,
-        ..AdviceReport::default()
-    };
-    let mut last: HashMap<&str, (&str, i64)> = HashMap::new();
-    let mut frozen: HashMap<&str, (&str, i64)> = HashMap::new();
-    let mut waits = Vec::new();
-    let mut late_seen: HashSet<&str> = HashSet::new();
     for d in ordered {
-        let window = by_index.get(&d.window_index);
+        if let Some(w) = by_index.get(&d.window_index) {
+            judge.window(w);
+        }
+        judge.decision(d);
+    }
+    judge.report()
+}
+
+/// What a window tells about its decisions: the frozen slots it carries, the minimum lead.
+struct WindowFacts {
+    frozen: Vec<(String, (String, i64))>,
+    min_lead: rosa_bus::messages::LeadSpec,
+}
+
+/// The judgement made as the messages come (a live run), in the order they come: per
+/// flight it keeps only its first announcement, last slot and frozen slot, and of the
+/// windows only those not yet superseded, so memory grows with the day's flights, not with
+/// its messages. [`judge`] feeds a whole recording through it.
+#[derive(Default)]
+pub struct AdviceJudge {
+    first_announced: HashMap<String, i64>,
+    windows: HashMap<i64, WindowFacts>,
+    last: HashMap<String, (String, i64)>,
+    frozen: HashMap<String, (String, i64)>,
+    waits: Vec<f64>,
+    late_seen: HashSet<String>,
+    report: AdviceReport,
+}
+
+impl AdviceJudge {
+    pub fn announced(&mut self, flight_id: &str, bus_time_ms: i64) {
+        self.first_announced
+            .entry(flight_id.to_owned())
+            .or_insert(bus_time_ms);
+    }
+
+    pub fn window(&mut self, w: &PlanningWindow) {
+        let frozen = w
+            .frozen
+            .iter()
+            .map(|z| (z.flight_id.clone(), (z.runway.clone(), z.time_ms)))
+            .collect();
+        self.windows.insert(
+            w.index,
+            WindowFacts {
+                frozen,
+                min_lead: w.min_lead,
+            },
+        );
+    }
+
+    pub fn decision(&mut self, d: &RecommendedSchedule) {
+        // Windows before this one will see no decision judged against them any more.
+        self.windows.retain(|index, _| *index >= d.window_index);
+        let report = &mut self.report;
+        report.recommendations += 1;
+        let window = self.windows.get(&d.window_index);
         if let Some(w) = window {
-            for z in &w.frozen {
-                let key = (z.runway.as_str(), z.time_ms);
-                if last.get(z.flight_id.as_str()).is_some_and(|l| *l != key)
-                    || frozen.get(z.flight_id.as_str()).is_some_and(|f| *f != key)
+            for (id, key) in &w.frozen {
+                if self.last.get(id).is_some_and(|l| l != key)
+                    || self.frozen.get(id).is_some_and(|f| f != key)
                 {
                     report.frozen_changes += 1;
                 }
-                frozen.insert(&z.flight_id, key);
+                self.frozen.insert(id.clone(), key.clone());
             }
         }
         let now = d.header.bus_time_ms;
         for s in &d.slots {
             let id = s.flight_id.as_str();
-            let key = (s.runway.as_str(), s.time_ms);
-            if frozen.get(id).is_some_and(|f| *f != key) {
+            let key = (s.runway.clone(), s.time_ms);
+            if self.frozen.get(id).is_some_and(|f| *f != key) {
                 report.frozen_changes += 1;
             }
-            let judged = match last.get(id) {
+            let judged = match self.last.get(id) {
                 None => {
-                    if let Some(t) = first_announced.get(id) {
-                        waits.push((now - t) as f64 / 1000.0);
+                    if let Some(t) = self.first_announced.get(id) {
+                        self.waits.push((now - t) as f64 / 1000.0);
                     }
                     true
                 }
@@ -134,31 +180,39 @@ pub fn judge(
                     report.below_min_lead += 1;
                 }
             }
-            last.insert(id, key);
+            self.last.insert(id.to_owned(), key);
         }
         for l in &d.late {
-            if late_seen.insert(l.flight_id.as_str()) {
+            if self.late_seen.insert(l.flight_id.clone()) {
                 report.late.push(l.clone());
             }
         }
     }
-    report.flights_advised = last.len() as u64;
-    report.never_advised = first_announced
-        .keys()
-        .filter(|id| !last.contains_key(*id))
-        .count() as u64;
-    let mut leads = report.leads.clone();
-    leads.sort_by(f64::total_cmp);
-    report.lead_s = Spread {
-        p5: quantile(&leads, 0.05),
-        p50: quantile(&leads, 0.5),
-        p95: quantile(&leads, 0.95),
-    };
-    waits.sort_by(f64::total_cmp);
-    report.first_advice_wait_s = Tail {
-        p50: quantile(&waits, 0.5),
-        p95: quantile(&waits, 0.95),
-        max: waits.last().copied(),
-    };
-    report
+
+    /// The report on everything seen so far.
+    pub fn report(&self) -> AdviceReport {
+        let mut report = self.report.clone();
+        report.flights_announced = self.first_announced.len() as u64;
+        report.flights_advised = self.last.len() as u64;
+        report.never_advised = self
+            .first_announced
+            .keys()
+            .filter(|id| !self.last.contains_key(*id))
+            .count() as u64;
+        let mut leads = report.leads.clone();
+        leads.sort_by(f64::total_cmp);
+        report.lead_s = Spread {
+            p5: quantile(&leads, 0.05),
+            p50: quantile(&leads, 0.5),
+            p95: quantile(&leads, 0.95),
+        };
+        let mut waits = self.waits.clone();
+        waits.sort_by(f64::total_cmp);
+        report.first_advice_wait_s = Tail {
+            p50: quantile(&waits, 0.5),
+            p95: quantile(&waits, 0.95),
+            max: waits.last().copied(),
+        };
+        report
+    }
 }
