@@ -131,10 +131,11 @@ impl Node {
     /// Asks the node to stop as Ctrl-C would (SIGINT).
     pub fn interrupt(&self) {
         let pid = self.child.as_ref().expect("running").id().to_string();
-        let sent = std::process::Command::new("kill")
-            .args(["-INT", &pid])
+        // The shell's own `kill`: no procps needed.
+        let sent = std::process::Command::new("sh")
+            .args(["-c", &format!("kill -INT {pid}")])
             .status()
-            .expect("kill runs");
+            .expect("sh runs");
         assert!(sent.success(), "could not interrupt node {pid}");
     }
 
