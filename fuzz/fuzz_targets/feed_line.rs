@@ -1,9 +1,10 @@
-//! Any line as SBS-1 and as JSON lines: an observation or a clear error naming the field,
-//! never a panic; what parses is dated within the years the parsers promise (1–9999) and
-//! carries no non-finite number.
+//! Any line as SBS-1 and as JSON lines, and as a readsb or OpenSky snapshot: observations or
+//! a clear error naming the field, never a panic; what parses is dated within the years the
+//! parsers promise (1–9999) and carries no non-finite number.
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
+use rosa_stream::adapters::snapshot::{opensky, readsb};
 use rosa_stream::adapters::{FeedFormat, Observation};
 
 /// Year 1 to the end of year 9999, in epoch milliseconds.
@@ -37,6 +38,15 @@ fuzz_target!(|data: &[u8]| {
         match format.parse(&line, offset_min) {
             Ok(Some(o)) => sound(&o),
             Ok(None) => {}
+            Err(e) => assert!(!e.field.is_empty(), "an error naming no field: {e}"),
+        }
+    }
+    for parse in [readsb, opensky] {
+        match parse(&line) {
+            Ok(s) => {
+                s.observations.iter().for_each(sound);
+                assert!(s.refused.iter().all(|(_, e)| !e.field.is_empty()));
+            }
             Err(e) => assert!(!e.field.is_empty(), "an error naming no field: {e}"),
         }
     }

@@ -15,6 +15,7 @@ pub mod aircraft_db;
 pub mod bench;
 pub mod jsonl;
 pub mod sbs;
+pub mod snapshot;
 pub mod synthetic;
 pub mod time_gate;
 pub mod tracker;
