@@ -278,6 +278,154 @@ fn the_same_scene_as_json_lines_gives_the_same_flights() {
     assert_eq!(summary["adapter"]["tracker"]["wake_class_assumed"], 1);
 }
 
+/// The scene as snapshots, one document per line, the way a receiver's picture is polled:
+/// at each report time every aircraft heard in the last minute, with its last report and
+/// its age (readsb's `seen_pos` / `seen`; OpenSky's `time_position`), so most entries repeat
+/// what an earlier snapshot said.
+fn scene_as_snapshots(dir: &Path, format: &str) -> String {
+    let text = std::fs::read_to_string(SCENE_JSONL).unwrap();
+    let records: Vec<serde_json::Value> = text
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    let mut last: BTreeMap<String, serde_json::Value> = BTreeMap::new();
+    let mut out = String::new();
+    let mut i = 0;
+    while i < records.len() {
+        let now = records[i]["time"].as_f64().unwrap();
+        while i < records.len() && records[i]["time"].as_f64().unwrap() == now {
+            let r = &records[i];
+            last.insert(r["icao24"].as_str().unwrap().to_owned(), r.clone());
+            i += 1;
+        }
+        last.retain(|_, r| now - r["time"].as_f64().unwrap() <= 60.0);
+        let age =
+            |r: &serde_json::Value| ((now - r["time"].as_f64().unwrap()) * 1000.0).round() / 1000.0;
+        let doc = if format == "readsb" {
+            let aircraft: Vec<serde_json::Value> = last
+                .values()
+                .map(|r| {
+                    let ground = r["on_ground"] == serde_json::json!(true);
+                    serde_json::json!({
+                        "hex": r["icao24"], "type": "adsb_icao",
+                        "flight": format!("{:<8}", r["callsign"].as_str().unwrap_or("")),
+                        "alt_baro": if ground { serde_json::json!("ground") } else { r["altitude_ft"].clone() },
+                        "gs": r["ground_speed_kt"], "track": r["track_deg"],
+                        "baro_rate": r["vertical_rate_fpm"], "lat": r["lat"], "lon": r["lon"],
+                        "seen_pos": age(r), "seen": age(r), "t": r["icao_type"], "messages": 10,
+                    })
+                })
+                .collect();
+            serde_json::json!({"now": now, "messages": i, "aircraft": aircraft})
+        } else {
+            let m = |v: &serde_json::Value, per: f64| v.as_f64().map(|x| x / per);
+            let states: Vec<serde_json::Value> = last
+                .values()
+                .map(|r| {
+                    serde_json::json!([
+                        r["icao24"],
+                        format!("{:<8}", r["callsign"].as_str().unwrap_or("")),
+                        "United States",
+                        r["time"],
+                        now,
+                        r["lon"],
+                        r["lat"],
+                        m(&r["altitude_ft"], 3.280_839_895),
+                        r["on_ground"],
+                        m(&r["ground_speed_kt"], 1.943_844_492),
+                        r["track_deg"],
+                        m(&r["vertical_rate_fpm"], 196.850_393_7),
+                        null,
+                        null,
+                        null,
+                        false,
+                        0
+                    ])
+                })
+                .collect();
+            serde_json::json!({"time": now, "states": states})
+        };
+        out.push_str(&doc.to_string());
+        out.push('\n');
+    }
+    let file = dir.join(format!("scene-{format}.jsonl"));
+    std::fs::write(&file, out).unwrap();
+    file.display().to_string()
+}
+
+#[test]
+fn the_same_scene_as_readsb_or_opensky_snapshots_gives_the_same_flights() {
+    let dir = tempfile::tempdir().unwrap();
+    for (format, extra) in [("readsb", &[][..]), ("opensky", &["--aircraft-db", DB][..])] {
+        let capture = scene_as_snapshots(dir.path(), format);
+        let (summary, rec) = run_feed(&format!("--{format}"), &capture, extra);
+        assert_scene(&summary, &rec);
+        assert_raw_recorded(&rec, &capture);
+        let adapter = &summary["adapter"];
+        let lines = std::fs::read_to_string(&capture).unwrap().lines().count();
+        assert_eq!(adapter["snapshots"], lines as u64, "{format}");
+        assert_eq!(adapter["snapshot_entries_refused"], 0, "{format}");
+        // Every report is tracked once, however many snapshots repeat it (a snapshot holds
+        // one report per aircraft: the scene's two records of one aircraft at one instant
+        // are one).
+        let text = std::fs::read_to_string(SCENE_JSONL).unwrap();
+        let reports: BTreeSet<(String, String)> = text
+            .lines()
+            .map(|l| {
+                let r: serde_json::Value = serde_json::from_str(l).unwrap();
+                (r["icao24"].to_string(), r["time"].to_string())
+            })
+            .collect();
+        assert_eq!(
+            adapter["tracker"]["observations"],
+            reports.len(),
+            "{format}"
+        );
+        let repeated = adapter["repeated_observations"].as_u64().unwrap();
+        assert!(repeated > reports.len() as u64, "{format}: {repeated}");
+    }
+}
+
+#[test]
+fn a_snapshot_entry_that_cannot_be_used_is_refused_alone_with_its_line_and_index() {
+    let dir = tempfile::tempdir().unwrap();
+    let capture = dir.path().join("one.jsonl");
+    for (format, file, reason) in [
+        (
+            "readsb",
+            "tests/data/readsb-aircraft.json",
+            "aircraft 4: lat/lon",
+        ),
+        (
+            "opensky",
+            "tests/data/opensky-states.json",
+            "aircraft 3: state",
+        ),
+    ] {
+        // One document per line, as `jq -c` writes it.
+        let doc: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(file).unwrap()).unwrap();
+        std::fs::write(&capture, format!("{doc}\n")).unwrap();
+        let (summary, rec) = run_feed(&format!("--{format}"), capture.to_str().unwrap(), &[]);
+        let adapter = &summary["adapter"];
+        assert_eq!(adapter["snapshots"], 1, "{format}");
+        let refused: Vec<Rejected> = all(&rec, "errors");
+        let reasons: Vec<&str> = refused.iter().map(|r| r.reason.as_str()).collect();
+        assert!(
+            reasons
+                .iter()
+                .any(|r| r.contains(&format!("line 1: {reason}"))),
+            "{format}: {reasons:?}"
+        );
+        let expected = if format == "readsb" { 1 } else { 2 };
+        assert_eq!(adapter["snapshot_entries_refused"], expected, "{format}");
+        assert_eq!(
+            adapter["tracker"]["observations"],
+            if format == "readsb" { 4 } else { 3 }
+        );
+    }
+}
+
 #[test]
 fn the_receiver_clock_offset_shifts_every_time() {
     // Read as UTC, the local-time capture is five hours early.

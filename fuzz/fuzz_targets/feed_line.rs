@@ -4,8 +4,7 @@
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
-use rosa_stream::adapters::snapshot::{opensky, readsb};
-use rosa_stream::adapters::{FeedFormat, Observation};
+use rosa_stream::adapters::{FeedFormat, Observation, Parsed};
 
 /// Year 1 to the end of year 9999, in epoch milliseconds.
 const DATES_MS: std::ops::RangeInclusive<i64> = -62_135_596_800_000..=253_402_300_799_999;
@@ -34,19 +33,20 @@ fuzz_target!(|data: &[u8]| {
     let line = String::from_utf8_lossy(rest);
     // UTC offsets of -12 h to +14 h, as `adapter.sbs_utc_offset_min` allows.
     let offset_min = (i32::from(offset) - 128) * 6;
-    for format in [FeedFormat::Sbs, FeedFormat::Jsonl] {
+    let formats = [
+        FeedFormat::Sbs,
+        FeedFormat::Jsonl,
+        FeedFormat::Readsb,
+        FeedFormat::Opensky,
+    ];
+    for format in formats {
         match format.parse(&line, offset_min) {
-            Ok(Some(o)) => sound(&o),
-            Ok(None) => {}
-            Err(e) => assert!(!e.field.is_empty(), "an error naming no field: {e}"),
-        }
-    }
-    for parse in [readsb, opensky] {
-        match parse(&line) {
-            Ok(s) => {
+            Ok(Parsed::Observation(o)) => sound(&o),
+            Ok(Parsed::Snapshot(s)) => {
                 s.observations.iter().for_each(sound);
                 assert!(s.refused.iter().all(|(_, e)| !e.field.is_empty()));
             }
+            Ok(Parsed::Nothing) => {}
             Err(e) => assert!(!e.field.is_empty(), "an error naming no field: {e}"),
         }
     }

@@ -72,6 +72,17 @@ pub enum NodeCommand {
         #[command(flatten)]
         adapter: AdapterArgs,
     },
+    /// readsb/dump1090 `aircraft.json` snapshots in (one document per line), flight
+    /// announcements out.
+    AdapterReadsb {
+        #[command(flatten)]
+        adapter: AdapterArgs,
+    },
+    /// OpenSky `/api/states/all` responses in (one per line), flight announcements out.
+    AdapterOpensky {
+        #[command(flatten)]
+        adapter: AdapterArgs,
+    },
     /// `rosa bench recorder --remote`'s publisher: once a subscriber (the recorder in
     /// another process) matches, publishes this many clock ticks as fast as the bus takes
     /// them, then exits.
@@ -107,7 +118,6 @@ pub fn run(node: NodeCommand, mut config: RosaConfig) -> anyhow::Result<ExitCode
     let airport = config.airport(&name, None).map_err(input)?;
     let keys = Keys::new(&name);
     let rt = runtime()?;
-    let sbs_node = matches!(node, NodeCommand::AdapterSbs { .. });
     match node {
         NodeCommand::Horizon { bus, budget } => {
             bus.apply(&mut config)?;
@@ -218,13 +228,21 @@ pub fn run(node: NodeCommand, mut config: RosaConfig) -> anyhow::Result<ExitCode
             // An abandoned job's thread is still computing: do not wait for it.
             rt.shutdown_background();
         }
-        NodeCommand::AdapterSbs { adapter } | NodeCommand::AdapterJsonl { adapter } => {
-            let format = if sbs_node {
-                rosa_stream::adapters::FeedFormat::Sbs
-            } else {
-                rosa_stream::adapters::FeedFormat::Jsonl
-            };
-            run_adapter(format, adapter, config, &airport, &keys, &rt)?
+        NodeCommand::AdapterSbs { adapter } => {
+            use rosa_stream::adapters::FeedFormat::Sbs;
+            run_adapter(Sbs, adapter, config, &airport, &keys, &rt)?
+        }
+        NodeCommand::AdapterJsonl { adapter } => {
+            use rosa_stream::adapters::FeedFormat::Jsonl;
+            run_adapter(Jsonl, adapter, config, &airport, &keys, &rt)?
+        }
+        NodeCommand::AdapterReadsb { adapter } => {
+            use rosa_stream::adapters::FeedFormat::Readsb;
+            run_adapter(Readsb, adapter, config, &airport, &keys, &rt)?
+        }
+        NodeCommand::AdapterOpensky { adapter } => {
+            use rosa_stream::adapters::FeedFormat::Opensky;
+            run_adapter(Opensky, adapter, config, &airport, &keys, &rt)?
         }
         NodeCommand::Replay {
             replay,

@@ -43,11 +43,19 @@ pub struct ReplayArgs {
 pub struct FeedArgs {
     /// SBS-1 (BaseStation) feed instead of a replay: FILE, `-`, or tcp://HOST:PORT
     /// (dump1090/readsb serve it on port 30003).
-    #[arg(long, value_name = "FILE|tcp://HOST:PORT", conflicts_with_all = ["jsonl", "replay"])]
+    #[arg(long, value_name = "FILE|tcp://HOST:PORT", conflicts_with_all = ["jsonl", "readsb", "opensky", "replay"])]
     pub sbs: Option<String>,
     /// JSON-lines surveillance feed instead of a replay: FILE, `-`, or tcp://HOST:PORT.
-    #[arg(long, value_name = "FILE|tcp://HOST:PORT", conflicts_with = "replay")]
+    #[arg(long, value_name = "FILE|tcp://HOST:PORT", conflicts_with_all = ["readsb", "opensky", "replay"])]
     pub jsonl: Option<String>,
+    /// readsb/dump1090 `aircraft.json` snapshots instead of a replay, one document per line
+    /// (e.g. `jq -c . aircraft.json` once a second): FILE, `-`, or tcp://HOST:PORT.
+    #[arg(long, value_name = "FILE|tcp://HOST:PORT", conflicts_with_all = ["opensky", "replay"])]
+    pub readsb: Option<String>,
+    /// OpenSky `/api/states/all` responses instead of a replay, one per line: FILE, `-`, or
+    /// tcp://HOST:PORT.
+    #[arg(long, value_name = "FILE|tcp://HOST:PORT", conflicts_with = "replay")]
+    pub opensky: Option<String>,
     #[command(flatten)]
     pub tuning: FeedTuning,
 }
@@ -232,11 +240,16 @@ pub fn run(args: RunArgs, mut config: RosaConfig) -> anyhow::Result<ExitCode> {
         .unwrap_or_else(|| config.traffic.airport.clone());
     let airport = config.airport(&name, None).map_err(input)?;
     args.feed.tuning.apply(&mut config);
-    let feed = match (&args.feed.sbs, &args.feed.jsonl) {
-        (Some(spec), _) => Some((rosa_stream::adapters::FeedFormat::Sbs, spec)),
-        (None, Some(spec)) => Some((rosa_stream::adapters::FeedFormat::Jsonl, spec)),
-        (None, None) => None,
-    };
+    use rosa_stream::adapters::FeedFormat;
+    let f = &args.feed;
+    let feed = [
+        (FeedFormat::Sbs, &f.sbs),
+        (FeedFormat::Jsonl, &f.jsonl),
+        (FeedFormat::Readsb, &f.readsb),
+        (FeedFormat::Opensky, &f.opensky),
+    ]
+    .into_iter()
+    .find_map(|(format, spec)| spec.as_ref().map(|spec| (format, spec)));
     let feed = match feed {
         Some((format, spec)) => Some(adapter_options(
             format,

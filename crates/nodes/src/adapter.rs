@@ -7,6 +7,7 @@
 //! raw bytes; it is never fatal. The raw lines themselves go out in batches on `feed/raw`,
 //! so a recording of a live day holds its input exactly.
 
+use std::collections::HashMap;
 use std::time::Duration;
 
 use serde::Serialize;
@@ -21,9 +22,10 @@ use rosa_bus::keys::{Keys, Topic};
 use rosa_bus::messages::{FeedBatch, Header};
 use rosa_core::airport::Airport;
 use rosa_stream::adapters::aircraft_db::AircraftDb;
+use rosa_stream::adapters::snapshot::Snapshot;
 use rosa_stream::adapters::time_gate::{TimeGate, Verdicts};
 use rosa_stream::adapters::tracker::{TrackEvent, Tracker, TrackerStats};
-use rosa_stream::adapters::{FeedFormat, LineError, Observation};
+use rosa_stream::adapters::{FeedFormat, LineError, Observation, Parsed};
 use rosa_stream::config::RosaConfig;
 
 /// How long a live feed may be quiet before bus time is moved on without it.
@@ -56,6 +58,11 @@ pub struct AdapterStats {
     pub time_refused: u64,
     /// Lines that are valid but say nothing about an aircraft (SBS `SEL`, `STA`, blank).
     pub other_lines: u64,
+    /// Snapshot feeds: documents read, aircraft entries refused (each on `errors`), and
+    /// entries that repeat an aircraft's last position (no new report since).
+    pub snapshots: u64,
+    pub snapshot_entries_refused: u64,
+    pub repeated_observations: u64,
     pub raw_batches: u64,
     pub first_ms: Option<i64>,
     pub last_ms: Option<i64>,
@@ -156,7 +163,12 @@ struct Feed<'a> {
     /// A live feed's time is the wall clock's: when it goes quiet, bus time goes on from the
     /// last line so epochs are still held and lost tracks still cancelled.
     last_line: Option<(std::time::Instant, i64)>,
+    /// Snapshot feeds: each aircraft's last report time (entries of the last ten minutes).
+    last_report: HashMap<u32, i64>,
 }
+
+/// How long a snapshot feed remembers an aircraft's last report.
+const REPORT_MEMORY_MS: i64 = 600_000;
 
 impl Feed<'_> {
     fn bus_ms(&self) -> i64 {
@@ -180,6 +192,32 @@ impl Feed<'_> {
     ) -> Result<(), BusError> {
         let verdicts = self.gate.offer(observation, (line, raw));
         self.take(verdicts).await
+    }
+
+    /// A snapshot: its refused entries on `errors`, then every aircraft with a new report.
+    /// (The document itself is in the raw batch, so a refusal names its line and entry.)
+    async fn snapshot(&mut self, s: Snapshot, line: u64) -> Result<(), BusError> {
+        self.stats.snapshots += 1;
+        for (index, e) in s.refused {
+            self.stats.snapshot_entries_refused += 1;
+            self.refuse(line, Vec::new(), format!("aircraft {index}: {e}"))
+                .await?;
+        }
+        self.last_report
+            .retain(|_, t| *t > s.time_ms - REPORT_MEMORY_MS);
+        for o in s.observations {
+            if self
+                .last_report
+                .get(&o.icao24)
+                .is_some_and(|t| *t >= o.time_ms)
+            {
+                self.stats.repeated_observations += 1;
+                continue;
+            }
+            self.last_report.insert(o.icao24, o.time_ms);
+            self.offer(o, line, Vec::new()).await?;
+        }
+        Ok(())
     }
 
     async fn take(&mut self, verdicts: Verdicts<(u64, Vec<u8>)>) -> Result<(), BusError> {
@@ -246,7 +284,12 @@ pub async fn run(
             max: Duration::from_millis(a.reconnect_max_ms.max(a.reconnect_initial_ms.max(1))),
             give_up_after: options.give_up_after,
         },
-    );
+    )
+    .with_max_line(if options.format.is_snapshot() {
+        crate::source::MAX_SNAPSHOT_BYTES
+    } else {
+        crate::source::MAX_LINE_BYTES
+    });
     let clock = BusClock::new(
         session,
         keys,
@@ -278,6 +321,7 @@ pub async fn run(
         },
         stats: AdapterStats::default(),
         last_line: None,
+        last_report: HashMap::new(),
     };
     loop {
         let line = if options.pacing == Pacing::Live {
@@ -307,7 +351,7 @@ pub async fn run(
                 "line",
                 format!(
                     "longer than {} bytes ({} more bytes dropped)",
-                    crate::source::MAX_LINE_BYTES,
+                    reader.max_line(),
                     line.cut_bytes
                 ),
             )),
@@ -320,8 +364,9 @@ pub async fn run(
                 feed.stats.malformed_lines += 1;
                 feed.refuse(line.number, line.bytes, e.to_string()).await?;
             }
-            Ok(None) => feed.stats.other_lines += 1,
-            Ok(Some(observation)) => feed.offer(observation, line.number, line.bytes).await?,
+            Ok(Parsed::Nothing) => feed.stats.other_lines += 1,
+            Ok(Parsed::Observation(o)) => feed.offer(o, line.number, line.bytes).await?,
+            Ok(Parsed::Snapshot(s)) => feed.snapshot(s, line.number).await?,
         }
     }
     let held = feed.gate.finish();

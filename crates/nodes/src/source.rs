@@ -30,12 +30,15 @@ impl LineSource {
 /// Longer lines are cut to this (a feed that never sends a newline cannot exhaust memory).
 pub const MAX_LINE_BYTES: usize = 64 * 1024;
 
+/// The limit for a line that holds a whole snapshot document (hundreds of aircraft).
+pub const MAX_SNAPSHOT_BYTES: usize = 16 * 1024 * 1024;
+
 /// One line of the feed, without its line ending.
 #[derive(Debug, Clone)]
 pub struct Line {
     /// 1-based, over the whole feed.
     pub number: u64,
-    /// At most [`MAX_LINE_BYTES`].
+    /// At most the reader's limit ([`MAX_LINE_BYTES`] unless set).
     pub bytes: Vec<u8>,
     /// Bytes of the line beyond the limit, dropped.
     pub cut_bytes: u64,
@@ -78,16 +81,18 @@ pub struct LineReader {
     ended: bool,
     buffer: Vec<u8>,
     cut: u64,
+    max_line: usize,
     pub stats: SourceStats,
 }
 
-/// Reads through the next `\n` into `buf`, keeping at most [`MAX_LINE_BYTES`] of the line
-/// and counting the rest in `cut`. True when a line ended, false at the end of the stream.
+/// Reads through the next `\n` into `buf`, keeping at most `max` bytes of the line and
+/// counting the rest in `cut`. True when a line ended, false at the end of the stream.
 /// Cancel-safe: what was read is in `buf` and `cut`.
 async fn read_line_capped(
     reader: &mut Reader,
     buf: &mut Vec<u8>,
     cut: &mut u64,
+    max: usize,
 ) -> std::io::Result<bool> {
     loop {
         let available = reader.fill_buf().await?;
@@ -98,7 +103,7 @@ async fn read_line_capped(
             Some(i) => (i + 1, true),
             None => (available.len(), false),
         };
-        let keep = used.min(MAX_LINE_BYTES.saturating_sub(buf.len()));
+        let keep = used.min(max.saturating_sub(buf.len()));
         buf.extend_from_slice(&available[..keep]);
         *cut += (used - keep) as u64;
         reader.consume(used);
@@ -120,8 +125,19 @@ impl LineReader {
             ended: false,
             buffer: Vec::with_capacity(256),
             cut: 0,
+            max_line: MAX_LINE_BYTES,
             stats: SourceStats::default(),
         }
+    }
+
+    /// Cuts lines at `bytes` instead of [`MAX_LINE_BYTES`].
+    pub fn with_max_line(mut self, bytes: usize) -> LineReader {
+        self.max_line = bytes.max(1);
+        self
+    }
+
+    pub fn max_line(&self) -> usize {
+        self.max_line
     }
 
     pub fn source(&self) -> &LineSource {
@@ -210,7 +226,7 @@ impl LineReader {
                 }
             }
             let reader = self.reader.as_mut().expect("opened above");
-            match read_line_capped(reader, &mut self.buffer, &mut self.cut).await {
+            match read_line_capped(reader, &mut self.buffer, &mut self.cut, self.max_line).await {
                 Ok(false) if !self.buffer.is_empty() || self.cut > 0 => {
                     return Ok(Some(self.take_line()));
                 }

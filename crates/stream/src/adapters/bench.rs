@@ -7,7 +7,7 @@ use serde::Serialize;
 
 use super::aircraft_db::AircraftDb;
 use super::tracker::Tracker;
-use super::{FeedFormat, synthetic};
+use super::{FeedFormat, Parsed, synthetic};
 use crate::adapters::{AdapterSettings, SetupError};
 use rosa_core::airport::Airport;
 
@@ -70,7 +70,7 @@ pub fn run(
         let t0 = Instant::now();
         let mut parsed = 0usize;
         for line in lines {
-            parsed += FeedFormat::Sbs.parse(line, 0).ok().flatten().is_some() as usize;
+            parsed += matches!(FeedFormat::Sbs.parse(line, 0), Ok(Parsed::Observation(_))) as usize;
         }
         parse_s = parse_s.min(t0.elapsed().as_secs_f64());
         assert_eq!(parsed, lines.len(), "the synthetic capture parses");
@@ -79,7 +79,7 @@ pub fn run(
         let mut events = Vec::new();
         let t0 = Instant::now();
         for line in lines {
-            if let Ok(Some(o)) = FeedFormat::Sbs.parse(line, 0) {
+            if let Ok(Parsed::Observation(o)) = FeedFormat::Sbs.parse(line, 0) {
                 tracker.observe(&o, &mut events);
                 events.clear();
             }

@@ -71,12 +71,25 @@ pub enum SetupError {
     NoThreshold(String),
 }
 
-/// The feed formats.
+/// The feed formats: SBS-1 and JSON lines (one message per line), readsb's `aircraft.json`
+/// and OpenSky's state vectors (one snapshot document per line).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum FeedFormat {
     Sbs,
     Jsonl,
+    Readsb,
+    Opensky,
+}
+
+/// What one line of a feed says.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Parsed {
+    /// Nothing about an aircraft (a blank line, an SBS status line).
+    Nothing,
+    Observation(Observation),
+    /// A whole picture: every aircraft in it, and the entries refused.
+    Snapshot(snapshot::Snapshot),
 }
 
 impl FeedFormat {
@@ -84,18 +97,25 @@ impl FeedFormat {
         match self {
             FeedFormat::Sbs => "sbs",
             FeedFormat::Jsonl => "jsonl",
+            FeedFormat::Readsb => "readsb",
+            FeedFormat::Opensky => "opensky",
         }
     }
 
+    /// Snapshot formats carry many aircraft in one line (a document).
+    pub fn is_snapshot(self) -> bool {
+        matches!(self, FeedFormat::Readsb | FeedFormat::Opensky)
+    }
+
     /// Parses a line of this format.
-    pub fn parse(
-        self,
-        line: &str,
-        sbs_utc_offset_min: i32,
-    ) -> Result<Option<Observation>, LineError> {
+    pub fn parse(self, line: &str, sbs_utc_offset_min: i32) -> Result<Parsed, LineError> {
+        let one = |o: Option<Observation>| o.map_or(Parsed::Nothing, Parsed::Observation);
         match self {
-            FeedFormat::Sbs => sbs::parse(line, sbs_utc_offset_min),
-            FeedFormat::Jsonl => jsonl::parse(line),
+            FeedFormat::Sbs => sbs::parse(line, sbs_utc_offset_min).map(one),
+            FeedFormat::Jsonl => jsonl::parse(line).map(one),
+            _ if line.trim().is_empty() => Ok(Parsed::Nothing),
+            FeedFormat::Readsb => snapshot::readsb(line).map(Parsed::Snapshot),
+            FeedFormat::Opensky => snapshot::opensky(line).map(Parsed::Snapshot),
         }
     }
 }
