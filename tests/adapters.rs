@@ -427,6 +427,62 @@ fn a_snapshot_entry_that_cannot_be_used_is_refused_alone_with_its_line_and_index
 }
 
 #[test]
+fn a_polled_aircraft_json_is_read_each_time_it_changes() {
+    let dir = tempfile::tempdir().unwrap();
+    let live = dir.path().join("aircraft.json");
+    let rec = dir.path().join("polled.mcap");
+    // As readsb does: write aside, rename over.
+    let publish = |text: &str| {
+        let aside = dir.path().join("aircraft.json.tmp");
+        std::fs::write(&aside, text).unwrap();
+        std::fs::rename(&aside, &live).unwrap();
+    };
+    let first = std::fs::read_to_string("tests/data/readsb-aircraft.json").unwrap();
+    // A second later: the same picture one second older, UAL1234 with a new position.
+    let second = first
+        .replace("\"now\" : 1797267000.4", "\"now\" : 1797267001.4")
+        .replace("\"seen_pos\":1.9", "\"seen_pos\":2.9")
+        .replace("\"seen_pos\":3.2", "\"seen_pos\":4.2")
+        .replace("\"seen\":7.5", "\"seen\":8.5")
+        .replace("\"lat\":39.024513", "\"lat\":39.020001");
+    publish(&first);
+    let run = common::spawn(&[
+        "run",
+        "--readsb",
+        live.to_str().unwrap(),
+        "--poll",
+        "0.05",
+        "--give-up-after",
+        "5",
+        "--record",
+        rec.to_str().unwrap(),
+        "--json",
+    ]);
+    // Unchanged content is read once however often it is polled.
+    std::thread::sleep(std::time::Duration::from_secs(3));
+    publish(&second);
+    std::thread::sleep(std::time::Duration::from_secs(1));
+    // The receiver stops: reads fail, and five in a row end the feed.
+    std::fs::remove_file(&live).unwrap();
+    let out = run.wait_with_output().unwrap();
+    let summary = json(&out);
+    let adapter = &summary["adapter"];
+    assert_eq!(adapter["snapshots"], 2, "{adapter}");
+    assert_eq!(adapter["source"]["lines"], 2);
+    assert_eq!(adapter["source"]["failed_connects"], 5);
+    // The second picture repeats three aircraft's reports; UAL1234's is new.
+    assert_eq!(adapter["repeated_observations"], 3, "{adapter}");
+    assert_eq!(adapter["tracker"]["observations"], 5);
+    let r = recorded(&rec);
+    let lines: Vec<String> = all::<FeedBatch>(&r, "feed/raw")
+        .into_iter()
+        .flat_map(|b| b.lines)
+        .collect();
+    let one_line = |t: &str| t.replace(['\n', '\r'], " ");
+    assert_eq!(lines, [one_line(&first), one_line(&second)]);
+}
+
+#[test]
 fn the_receiver_clock_offset_shifts_every_time() {
     // Read as UTC, the local-time capture is five hours early.
     let (_, rec) = run_feed("--sbs", SCENE_SBS, &["--aircraft-db", DB]);

@@ -70,9 +70,14 @@ pub struct FeedTuning {
     /// `adapter.sbs_utc_offset_minutes`; dump1090 writes local time).
     #[arg(long, allow_hyphen_values = true)]
     pub utc_offset_minutes: Option<i32>,
-    /// TCP feeds: stop after this many failed reconnection attempts in a row (default: never).
+    /// TCP feeds: stop after this many failed reconnection attempts in a row (polled files:
+    /// failed reads; default: never).
     #[arg(long)]
     pub give_up_after: Option<u32>,
+    /// Snapshot feeds: re-read FILE every this many seconds, each new content one snapshot
+    /// (a receiver's live `aircraft.json`, e.g. /run/readsb/aircraft.json); live pacing.
+    #[arg(long, value_name = "SECONDS")]
+    pub poll: Option<f64>,
 }
 
 impl FeedTuning {
@@ -120,14 +125,31 @@ pub fn adapter_options(
     let (aircraft_db, give_up_after) = (tuning.aircraft_db.clone(), tuning.give_up_after);
     use rosa_nodes::clock::Pacing;
     use rosa_nodes::source::LineSource;
-    let source = match spec.strip_prefix("tcp://") {
-        Some(address) => {
+    let source = match (tuning.poll, spec.strip_prefix("tcp://")) {
+        (Some(every), _) => {
+            if !format.is_snapshot() {
+                return Err(bad("--poll reads snapshot feeds (--readsb, --opensky)"));
+            }
+            if !(every.is_finite() && every > 0.0 && every <= 3600.0) {
+                return Err(bad(format!(
+                    "--poll must be 0 to 3600 seconds, found {every}"
+                )));
+            }
+            if spec == "-" || spec.starts_with("tcp://") {
+                return Err(bad(format!("--poll reads a file, found {spec}")));
+            }
+            LineSource::Polled {
+                path: PathBuf::from(spec),
+                every: std::time::Duration::from_secs_f64(every),
+            }
+        }
+        (None, Some(address)) => {
             if !address.contains(':') {
                 return Err(bad(format!("{spec}: expected tcp://HOST:PORT")));
             }
             LineSource::Tcp(address.to_owned())
         }
-        None => {
+        (None, None) => {
             let path = PathBuf::from(spec);
             if spec != "-" && !path.is_file() {
                 return Err(missing(format!("{spec}: no such feed file")));
@@ -141,7 +163,7 @@ pub fn adapter_options(
         return Err(bad(format!("--rate must be a positive number, found {r}")));
     }
     let pacing = match (&source, rate) {
-        (LineSource::Tcp(_), _) => Pacing::Live,
+        (LineSource::Tcp(_) | LineSource::Polled { .. }, _) => Pacing::Live,
         (LineSource::File(_), Some(r)) => Pacing::Rate(r),
         (LineSource::File(_), None) => Pacing::Max,
     };

@@ -1,5 +1,6 @@
-//! Where feed lines come from: a file (or standard input), or a TCP server such as
-//! dump1090's SBS port 30003. A TCP feed that drops is reconnected with exponential backoff;
+//! Where feed lines come from: a file (or standard input), a TCP server such as
+//! dump1090's SBS port 30003, or a file re-read on a period (a receiver's live
+//! `aircraft.json`, each new content one line). A TCP feed that drops is reconnected with exponential backoff;
 //! line numbers keep counting across connections so an error names the line of the whole
 //! feed.
 
@@ -15,6 +16,9 @@ pub enum LineSource {
     File(PathBuf),
     /// `HOST:PORT` of a server that streams lines.
     Tcp(String),
+    /// A file another program rewrites (readsb's `aircraft.json`), read every `every`; each
+    /// new content is one line (its line breaks made spaces).
+    Polled { path: PathBuf, every: Duration },
 }
 
 impl LineSource {
@@ -23,6 +27,7 @@ impl LineSource {
             LineSource::File(p) if p.as_os_str() == "-" => "stdin".into(),
             LineSource::File(p) => p.display().to_string(),
             LineSource::Tcp(a) => format!("tcp://{a}"),
+            LineSource::Polled { path, .. } => path.display().to_string(),
         }
     }
 }
@@ -82,6 +87,9 @@ pub struct LineReader {
     buffer: Vec<u8>,
     cut: u64,
     max_line: usize,
+    /// A polled file: its last content and when it is read next.
+    last_content: Option<Vec<u8>>,
+    next_poll: Option<tokio::time::Instant>,
     pub stats: SourceStats,
 }
 
@@ -126,6 +134,8 @@ impl LineReader {
             buffer: Vec::with_capacity(256),
             cut: 0,
             max_line: MAX_LINE_BYTES,
+            last_content: None,
+            next_poll: None,
             stats: SourceStats::default(),
         }
     }
@@ -164,6 +174,7 @@ impl LineReader {
                 self.stats.connections += 1;
                 Ok(Some(BufReader::with_capacity(1 << 16, inner)))
             }
+            LineSource::Polled { .. } => unreachable!("a polled file is read by `poll`"),
             LineSource::Tcp(address) => loop {
                 match tokio::net::TcpStream::connect(address.as_str()).await {
                     Ok(stream) => {
@@ -212,6 +223,10 @@ impl LineReader {
     /// The next line; None when the feed has ended (a file's end, or a TCP server gone
     /// for good). Cancel-safe: dropping the future loses no data.
     pub async fn next(&mut self) -> Result<Option<Line>, SourceError> {
+        if let LineSource::Polled { path, every } = &self.source {
+            let (path, every) = (path.clone(), *every);
+            return self.poll(&path, every).await;
+        }
         loop {
             if self.ended {
                 return Ok(None);
@@ -255,7 +270,7 @@ impl LineReader {
                             self.stats.disconnects += 1;
                             tracing::warn!("{}: {error}; reconnecting", self.source.describe());
                         }
-                        LineSource::File(_) => {
+                        LineSource::File(_) | LineSource::Polled { .. } => {
                             return Err(SourceError::Io {
                                 source_name: self.source.describe(),
                                 error,
@@ -264,6 +279,66 @@ impl LineReader {
                     }
                 }
             }
+        }
+    }
+
+    /// A polled file's next new content. A read that fails (the writer is between files)
+    /// counts as a failed connection and is retried at the next period; `give_up_after`
+    /// failures in a row end the feed. Cancel-safe: the file keeps what was not read.
+    async fn poll(
+        &mut self,
+        path: &std::path::Path,
+        every: Duration,
+    ) -> Result<Option<Line>, SourceError> {
+        loop {
+            if self.ended {
+                return Ok(None);
+            }
+            let due = *self.next_poll.get_or_insert_with(tokio::time::Instant::now);
+            tokio::time::sleep_until(due).await;
+            let now = tokio::time::Instant::now();
+            self.next_poll = Some((due + every).max(now));
+            let bytes = match tokio::fs::read(path).await {
+                Ok(bytes) => bytes,
+                Err(e) => {
+                    self.stats.failed_connects += 1;
+                    self.failures_in_row += 1;
+                    if self
+                        .backoff
+                        .give_up_after
+                        .is_some_and(|n| self.failures_in_row >= n)
+                    {
+                        tracing::warn!(
+                            "{}: {e}; giving up after {} reads in a row",
+                            path.display(),
+                            self.failures_in_row
+                        );
+                        self.ended = true;
+                        return Ok(None);
+                    }
+                    if self.failures_in_row == 1 {
+                        tracing::warn!("{}: {e}; reading again every {every:?}", path.display());
+                    }
+                    continue;
+                }
+            };
+            if self.stats.connections == 0 || self.failures_in_row > 0 {
+                self.stats.connections += 1;
+            }
+            self.failures_in_row = 0;
+            if self.last_content.as_ref() == Some(&bytes) {
+                continue;
+            }
+            // One document, one line: its line breaks are whitespace to JSON.
+            let mut line: Vec<u8> = bytes
+                .iter()
+                .map(|b| if matches!(b, b'\n' | b'\r') { b' ' } else { *b })
+                .collect();
+            self.last_content = Some(bytes);
+            self.cut = line.len().saturating_sub(self.max_line) as u64;
+            line.truncate(self.max_line);
+            self.buffer = line;
+            return Ok(Some(self.take_line()));
         }
     }
 }
