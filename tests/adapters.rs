@@ -426,17 +426,11 @@ fn a_snapshot_entry_that_cannot_be_used_is_refused_alone_with_its_line_and_index
     }
 }
 
-#[test]
-fn a_polled_aircraft_json_is_read_each_time_it_changes() {
+/// `rosa run --readsb SPEC --poll 0.05` while `publish` shows one aircraft.json, then
+/// another, then nothing; checks what was read, tracked and recorded.
+fn polled_feed(spec: &str, publish: impl Fn(Option<&str>)) {
     let dir = tempfile::tempdir().unwrap();
-    let live = dir.path().join("aircraft.json");
     let rec = dir.path().join("polled.mcap");
-    // As readsb does: write aside, rename over.
-    let publish = |text: &str| {
-        let aside = dir.path().join("aircraft.json.tmp");
-        std::fs::write(&aside, text).unwrap();
-        std::fs::rename(&aside, &live).unwrap();
-    };
     let first = std::fs::read_to_string("tests/data/readsb-aircraft.json").unwrap();
     // A second later: the same picture one second older, UAL1234 with a new position.
     let second = first
@@ -445,11 +439,11 @@ fn a_polled_aircraft_json_is_read_each_time_it_changes() {
         .replace("\"seen_pos\":3.2", "\"seen_pos\":4.2")
         .replace("\"seen\":7.5", "\"seen\":8.5")
         .replace("\"lat\":39.024513", "\"lat\":39.020001");
-    publish(&first);
+    publish(Some(&first));
     let run = common::spawn(&[
         "run",
         "--readsb",
-        live.to_str().unwrap(),
+        spec,
         "--poll",
         "0.05",
         "--give-up-after",
@@ -460,12 +454,11 @@ fn a_polled_aircraft_json_is_read_each_time_it_changes() {
     ]);
     // Unchanged content is read once however often it is polled.
     std::thread::sleep(std::time::Duration::from_secs(3));
-    publish(&second);
+    publish(Some(&second));
     std::thread::sleep(std::time::Duration::from_secs(1));
     // The receiver stops: reads fail, and five in a row end the feed.
-    std::fs::remove_file(&live).unwrap();
-    let out = run.wait_with_output().unwrap();
-    let summary = json(&out);
+    publish(None);
+    let summary = json(&run.wait_with_output().unwrap());
     let adapter = &summary["adapter"];
     assert_eq!(adapter["snapshots"], 2, "{adapter}");
     assert_eq!(adapter["source"]["lines"], 2);
@@ -480,6 +473,57 @@ fn a_polled_aircraft_json_is_read_each_time_it_changes() {
         .collect();
     let one_line = |t: &str| t.replace(['\n', '\r'], " ");
     assert_eq!(lines, [one_line(&first), one_line(&second)]);
+}
+
+#[test]
+fn a_polled_aircraft_json_file_is_read_each_time_it_changes() {
+    let dir = tempfile::tempdir().unwrap();
+    let live = dir.path().join("aircraft.json");
+    // As readsb does: write aside, rename over; a receiver that stops leaves no file.
+    polled_feed(live.to_str().unwrap(), |text| match text {
+        Some(text) => {
+            let aside = dir.path().join("aircraft.json.tmp");
+            std::fs::write(&aside, text).unwrap();
+            std::fs::rename(&aside, &live).unwrap();
+        }
+        None => std::fs::remove_file(&live).unwrap(),
+    });
+}
+
+#[test]
+fn a_polled_aircraft_json_url_is_read_each_time_it_changes() {
+    use std::io::{BufRead, BufReader};
+    use std::sync::{Arc, Mutex};
+    // A web server like tar1090's: the current aircraft.json, or 503 once the receiver
+    // has stopped.
+    let listener = std::net::TcpListener::bind("127.0.0.1:0").unwrap();
+    let url = format!(
+        "http://127.0.0.1:{}/tar1090/data/aircraft.json",
+        listener.local_addr().unwrap().port()
+    );
+    let current: Arc<Mutex<Option<String>>> = Arc::default();
+    let serving = current.clone();
+    std::thread::spawn(move || {
+        for stream in listener.incoming() {
+            let Ok(mut stream) = stream else { continue };
+            let mut request = BufReader::new(stream.try_clone().unwrap());
+            let mut line = String::new();
+            while request.read_line(&mut line).is_ok_and(|n| n > 2) {
+                line.clear();
+            }
+            let response = match serving.lock().unwrap().as_deref() {
+                Some(body) => format!(
+                    "HTTP/1.1 200 OK\r\nContent-Type: application/json\r\nContent-Length: {}\r\nConnection: close\r\n\r\n{body}",
+                    body.len()
+                ),
+                None => "HTTP/1.1 503 Service Unavailable\r\nContent-Length: 0\r\nConnection: close\r\n\r\n".into(),
+            };
+            let _ = stream.write_all(response.as_bytes());
+        }
+    });
+    polled_feed(&url, |text| {
+        *current.lock().unwrap() = text.map(str::to_owned)
+    });
 }
 
 #[test]

@@ -74,8 +74,9 @@ pub struct FeedTuning {
     /// failed reads; default: never).
     #[arg(long)]
     pub give_up_after: Option<u32>,
-    /// Snapshot feeds: re-read FILE every this many seconds, each new content one snapshot
-    /// (a receiver's live `aircraft.json`, e.g. /run/readsb/aircraft.json); live pacing.
+    /// Snapshot feeds: re-read FILE or an http:// URL every this many seconds, each new
+    /// content one snapshot (a receiver's live `aircraft.json`, e.g.
+    /// /run/readsb/aircraft.json or http://HOST/tar1090/data/aircraft.json); live pacing.
     #[arg(long, value_name = "SECONDS")]
     pub poll: Option<f64>,
 }
@@ -135,13 +136,25 @@ pub fn adapter_options(
                     "--poll must be 0 to 3600 seconds, found {every}"
                 )));
             }
-            if spec == "-" || spec.starts_with("tcp://") {
-                return Err(bad(format!("--poll reads a file, found {spec}")));
-            }
+            use rosa_nodes::source::PollTarget;
+            let target = if spec.starts_with("http://") {
+                PollTarget::Http(spec.to_owned())
+            } else if spec == "-" || spec.starts_with("tcp://") || spec.contains("://") {
+                return Err(bad(format!(
+                    "--poll reads a file or an http:// URL, found {spec}"
+                )));
+            } else {
+                PollTarget::File(PathBuf::from(spec))
+            };
             LineSource::Polled {
-                path: PathBuf::from(spec),
+                target,
                 every: std::time::Duration::from_secs_f64(every),
             }
+        }
+        (None, _) if spec.starts_with("http://") => {
+            return Err(bad(format!(
+                "{spec}: an http:// feed is polled (--poll SECONDS)"
+            )));
         }
         (None, Some(address)) => {
             if !address.contains(':') {

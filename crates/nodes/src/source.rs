@@ -16,9 +16,45 @@ pub enum LineSource {
     File(PathBuf),
     /// `HOST:PORT` of a server that streams lines.
     Tcp(String),
-    /// A file another program rewrites (readsb's `aircraft.json`), read every `every`; each
-    /// new content is one line (its line breaks made spaces).
-    Polled { path: PathBuf, every: Duration },
+    /// A document another program keeps current (readsb's `aircraft.json`, as a file or
+    /// from a local web server), read every `every`; each new content is one line (its line
+    /// breaks made spaces).
+    Polled { target: PollTarget, every: Duration },
+}
+
+/// What a polled source reads.
+#[derive(Debug, Clone, PartialEq)]
+pub enum PollTarget {
+    File(PathBuf),
+    /// An `http://` URL (e.g. tar1090's `http://HOST/tar1090/data/aircraft.json`).
+    Http(String),
+}
+
+impl PollTarget {
+    /// The document's bytes now, at most `limit` of them.
+    async fn read(&self, timeout: Duration, limit: usize) -> Result<Vec<u8>, String> {
+        match self {
+            PollTarget::File(path) => tokio::fs::read(path).await.map_err(|e| e.to_string()),
+            PollTarget::Http(url) => {
+                let url = url.clone();
+                tokio::task::spawn_blocking(move || {
+                    let agent: ureq::Agent = ureq::Agent::config_builder()
+                        .timeout_global(Some(timeout))
+                        .build()
+                        .into();
+                    let mut response = agent.get(&url).call().map_err(|e| e.to_string())?;
+                    response
+                        .body_mut()
+                        .with_config()
+                        .limit(limit as u64)
+                        .read_to_vec()
+                        .map_err(|e| e.to_string())
+                })
+                .await
+                .map_err(|e| e.to_string())?
+            }
+        }
+    }
 }
 
 impl LineSource {
@@ -27,7 +63,14 @@ impl LineSource {
             LineSource::File(p) if p.as_os_str() == "-" => "stdin".into(),
             LineSource::File(p) => p.display().to_string(),
             LineSource::Tcp(a) => format!("tcp://{a}"),
-            LineSource::Polled { path, .. } => path.display().to_string(),
+            LineSource::Polled {
+                target: PollTarget::File(path),
+                ..
+            } => path.display().to_string(),
+            LineSource::Polled {
+                target: PollTarget::Http(url),
+                ..
+            } => url.clone(),
         }
     }
 }
@@ -223,9 +266,9 @@ impl LineReader {
     /// The next line; None when the feed has ended (a file's end, or a TCP server gone
     /// for good). Cancel-safe: dropping the future loses no data.
     pub async fn next(&mut self) -> Result<Option<Line>, SourceError> {
-        if let LineSource::Polled { path, every } = &self.source {
-            let (path, every) = (path.clone(), *every);
-            return self.poll(&path, every).await;
+        if let LineSource::Polled { target, every } = &self.source {
+            let (target, every) = (target.clone(), *every);
+            return self.poll(&target, every).await;
         }
         loop {
             if self.ended {
@@ -282,14 +325,16 @@ impl LineReader {
         }
     }
 
-    /// A polled file's next new content. A read that fails (the writer is between files)
-    /// counts as a failed connection and is retried at the next period; `give_up_after`
-    /// failures in a row end the feed. Cancel-safe: the file keeps what was not read.
+    /// A polled document's next new content. A read that fails (the writer is between
+    /// files, the web server is down) counts as a failed connection and is retried at the
+    /// next period; `give_up_after` failures in a row end the feed. Cancel-safe: the
+    /// document keeps what was not read.
     async fn poll(
         &mut self,
-        path: &std::path::Path,
+        target: &PollTarget,
         every: Duration,
     ) -> Result<Option<Line>, SourceError> {
+        let name = self.source.describe();
         loop {
             if self.ended {
                 return Ok(None);
@@ -298,7 +343,9 @@ impl LineReader {
             tokio::time::sleep_until(due).await;
             let now = tokio::time::Instant::now();
             self.next_poll = Some((due + every).max(now));
-            let bytes = match tokio::fs::read(path).await {
+            // A read may take up to the period (at least a second) before it counts as failed.
+            let timeout = every.max(Duration::from_secs(1));
+            let bytes = match target.read(timeout, self.max_line).await {
                 Ok(bytes) => bytes,
                 Err(e) => {
                     self.stats.failed_connects += 1;
@@ -309,15 +356,14 @@ impl LineReader {
                         .is_some_and(|n| self.failures_in_row >= n)
                     {
                         tracing::warn!(
-                            "{}: {e}; giving up after {} reads in a row",
-                            path.display(),
+                            "{name}: {e}; giving up after {} reads in a row",
                             self.failures_in_row
                         );
                         self.ended = true;
                         return Ok(None);
                     }
                     if self.failures_in_row == 1 {
-                        tracing::warn!("{}: {e}; reading again every {every:?}", path.display());
+                        tracing::warn!("{name}: {e}; reading again every {every:?}");
                     }
                     continue;
                 }
