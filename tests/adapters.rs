@@ -278,78 +278,22 @@ fn the_same_scene_as_json_lines_gives_the_same_flights() {
     assert_eq!(summary["adapter"]["tracker"]["wake_class_assumed"], 1);
 }
 
-/// The scene as snapshots, one document per line, the way a receiver's picture is polled:
-/// at each report time every aircraft heard in the last minute, with its last report and
-/// its age (readsb's `seen_pos` / `seen`; OpenSky's `time_position`), so most entries repeat
-/// what an earlier snapshot said.
+/// The scene as snapshots, one document per line, the way a receiver's picture is polled
+/// (`synthetic::snapshot_lines`): at each report time every aircraft heard in the last
+/// minute, with its last report and its age, so most entries repeat an earlier snapshot.
 fn scene_as_snapshots(dir: &Path, format: &str) -> String {
-    let text = std::fs::read_to_string(SCENE_JSONL).unwrap();
-    let records: Vec<serde_json::Value> = text
+    let records: Vec<String> = std::fs::read_to_string(SCENE_JSONL)
+        .unwrap()
         .lines()
-        .map(|l| serde_json::from_str(l).unwrap())
+        .map(str::to_owned)
         .collect();
-    let mut last: BTreeMap<String, serde_json::Value> = BTreeMap::new();
-    let mut out = String::new();
-    let mut i = 0;
-    while i < records.len() {
-        let now = records[i]["time"].as_f64().unwrap();
-        while i < records.len() && records[i]["time"].as_f64().unwrap() == now {
-            let r = &records[i];
-            last.insert(r["icao24"].as_str().unwrap().to_owned(), r.clone());
-            i += 1;
-        }
-        last.retain(|_, r| now - r["time"].as_f64().unwrap() <= 60.0);
-        let age =
-            |r: &serde_json::Value| ((now - r["time"].as_f64().unwrap()) * 1000.0).round() / 1000.0;
-        let doc = if format == "readsb" {
-            let aircraft: Vec<serde_json::Value> = last
-                .values()
-                .map(|r| {
-                    let ground = r["on_ground"] == serde_json::json!(true);
-                    serde_json::json!({
-                        "hex": r["icao24"], "type": "adsb_icao",
-                        "flight": format!("{:<8}", r["callsign"].as_str().unwrap_or("")),
-                        "alt_baro": if ground { serde_json::json!("ground") } else { r["altitude_ft"].clone() },
-                        "gs": r["ground_speed_kt"], "track": r["track_deg"],
-                        "baro_rate": r["vertical_rate_fpm"], "lat": r["lat"], "lon": r["lon"],
-                        "seen_pos": age(r), "seen": age(r), "t": r["icao_type"], "messages": 10,
-                    })
-                })
-                .collect();
-            serde_json::json!({"now": now, "messages": i, "aircraft": aircraft})
-        } else {
-            let m = |v: &serde_json::Value, per: f64| v.as_f64().map(|x| x / per);
-            let states: Vec<serde_json::Value> = last
-                .values()
-                .map(|r| {
-                    serde_json::json!([
-                        r["icao24"],
-                        format!("{:<8}", r["callsign"].as_str().unwrap_or("")),
-                        "United States",
-                        r["time"],
-                        now,
-                        r["lon"],
-                        r["lat"],
-                        m(&r["altitude_ft"], 3.280_839_895),
-                        r["on_ground"],
-                        m(&r["ground_speed_kt"], 1.943_844_492),
-                        r["track_deg"],
-                        m(&r["vertical_rate_fpm"], 196.850_393_7),
-                        null,
-                        null,
-                        null,
-                        false,
-                        0
-                    ])
-                })
-                .collect();
-            serde_json::json!({"time": now, "states": states})
-        };
-        out.push_str(&doc.to_string());
-        out.push('\n');
-    }
-    let file = dir.join(format!("scene-{format}.jsonl"));
-    std::fs::write(&file, out).unwrap();
+    let format = match format {
+        "readsb" => rosa_stream::adapters::FeedFormat::Readsb,
+        _ => rosa_stream::adapters::FeedFormat::Opensky,
+    };
+    let lines = rosa_stream::adapters::synthetic::snapshot_lines(&records, format, None);
+    let file = dir.join(format!("scene-{}.jsonl", format.name()));
+    std::fs::write(&file, lines.join("\n") + "\n").unwrap();
     file.display().to_string()
 }
 

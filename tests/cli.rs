@@ -686,6 +686,32 @@ fn simulate_runs_airland_instances_with_the_default_airport_noise() {
 }
 
 #[test]
+fn bench_adapter_times_snapshot_feeds_on_the_same_traffic() {
+    let bench = |format: &str| {
+        json(&rosa(&[
+            "bench", "adapter", "--hours", "0.5", "--rounds", "1", "--format", format, "--json",
+        ]))
+    };
+    let lines = bench("jsonl");
+    assert_eq!(lines["observations"], lines["lines"]);
+    assert!(lines["arrivals_announced"].as_u64().unwrap() > 0, "{lines}");
+    for format in ["readsb", "opensky"] {
+        let snapshots = bench(format);
+        assert_eq!(snapshots["format"], format);
+        // A snapshot a second, each with every aircraft heard in the last minute.
+        assert!(
+            snapshots["observations"].as_u64() > snapshots["lines"].as_u64(),
+            "{snapshots}"
+        );
+        assert!(snapshots["parse_observations_per_s"].as_f64().unwrap() > 0.0);
+        // The same reports, once each: the same flights announced.
+        for key in ["arrivals_announced", "departures_announced"] {
+            assert_eq!(snapshots[key], lines[key], "{format} {key}");
+        }
+    }
+}
+
+#[test]
 fn bench_sim_reports_throughput() {
     let out = json(&rosa(&[
         "bench",

@@ -107,6 +107,9 @@ pub struct AdapterArgs {
     /// Timing rounds (the best is reported).
     #[arg(long, default_value_t = 3)]
     pub rounds: usize,
+    /// The feed format timed (readsb, opensky: a snapshot every second).
+    #[arg(long, value_parser = ["sbs", "jsonl", "readsb", "opensky"], default_value = "sbs")]
+    pub format: String,
     /// Also write the capture here (to time `rosa node adapter-sbs` on it).
     #[arg(long)]
     pub out: Option<PathBuf>,
@@ -347,9 +350,17 @@ fn adapter(args: AdapterArgs, config: RosaConfig) -> anyhow::Result<ExitCode> {
         per_hour,
         seed,
         rounds,
+        format,
         out,
         json,
     } = args;
+    use rosa_stream::adapters::FeedFormat;
+    let format = match format.as_str() {
+        "jsonl" => FeedFormat::Jsonl,
+        "readsb" => FeedFormat::Readsb,
+        "opensky" => FeedFormat::Opensky,
+        _ => FeedFormat::Sbs,
+    };
     let [a, d, o] = per_hour[..] else {
         return Err(bad(
             "--per-hour takes three rates: arrivals,departures,overflights",
@@ -361,6 +372,7 @@ fn adapter(args: AdapterArgs, config: RosaConfig) -> anyhow::Result<ExitCode> {
     let name = config.traffic.airport.clone();
     let airport = config.airport(&name, None).map_err(input)?;
     let (lines, aircraft) = rosa_stream::adapters::bench::capture(
+        format,
         config.horizon.scenario,
         &airport,
         hours,
@@ -373,6 +385,7 @@ fn adapter(args: AdapterArgs, config: RosaConfig) -> anyhow::Result<ExitCode> {
             .with_context(|| format!("writing {}", path.display()))?;
     }
     let result = rosa_stream::adapters::bench::run(
+        format,
         config.adapter_settings(),
         &airport,
         &lines,

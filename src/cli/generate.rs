@@ -40,7 +40,8 @@ pub struct FeedArgs {
     /// UTC start, e.g. 2026-12-14T16:50:00Z.
     #[arg(long)]
     pub start: String,
-    #[arg(long, value_parser = ["sbs", "jsonl"], default_value = "sbs")]
+    /// readsb and opensky: one snapshot document per second, one per line.
+    #[arg(long, value_parser = ["sbs", "jsonl", "readsb", "opensky"], default_value = "sbs")]
     pub format: String,
     /// SBS: the receiver clock's offset from UTC, minutes.
     #[arg(long, default_value_t = 0, allow_hyphen_values = true)]
@@ -116,9 +117,14 @@ fn feed(args: FeedArgs, config: RosaConfig) -> anyhow::Result<ExitCode> {
     })?;
     let start_ms = rosa_stream::adapters::jsonl::parse_time(&start).map_err(|e| bad(e.reason))?;
     let flights = rosa_stream::adapters::synthetic::demo_scene(geo, start_ms);
+    use rosa_stream::adapters::{FeedFormat, synthetic};
+    let snapshots =
+        |format| synthetic::snapshot_lines(&synthetic::jsonl_lines(&flights), format, Some(1000));
     let lines = match format.as_str() {
-        "jsonl" => rosa_stream::adapters::synthetic::jsonl_lines(&flights),
-        _ => rosa_stream::adapters::synthetic::sbs_lines(&flights, utc_offset_minutes),
+        "jsonl" => synthetic::jsonl_lines(&flights),
+        "readsb" => snapshots(FeedFormat::Readsb),
+        "opensky" => snapshots(FeedFormat::Opensky),
+        _ => synthetic::sbs_lines(&flights, utc_offset_minutes),
     };
     rosa_stream::adapters::synthetic::write_capture(&out, &lines)
         .with_context(|| format!("writing {}", out.display()))?;

@@ -179,16 +179,20 @@ pub fn study_bench_table(rows: &[rosa_core::bench::StudyBenchRow]) -> String {
 /// `rosa bench adapter`'s table.
 pub fn adapter_bench_table(r: &rosa_stream::adapters::bench::AdapterBench) -> String {
     format!(
-        "{} SBS lines ({} aircraft, {:.1} MB)\n\
-         parse only        {:>12.0} lines/s ({:.3} s)\n\
-         parse and track   {:>12.0} lines/s ({:.3} s)   target ≥ 100000 lines/s on one core\n\
+        "{} {} lines, {} aircraft-observations ({} aircraft, {:.1} MB)\n\
+         parse only        {:>12.0} lines/s {:>12.0} observations/s ({:.3} s)\n\
+         parse and track   {:>12.0} lines/s {:>12.0} observations/s ({:.3} s)   target ≥ 100000 on one core\n\
          announced {} arrivals, {} departures · {} updates · {} cancellations · peak {} tracks\n",
         r.lines,
+        r.format.name(),
+        r.observations,
         r.aircraft,
         r.bytes as f64 / 1e6,
         r.parse_lines_per_s,
+        r.parse_observations_per_s,
         r.parse_s,
         r.track_lines_per_s,
+        r.track_observations_per_s,
         r.track_s,
         r.arrivals_announced,
         r.departures_announced,

@@ -7,7 +7,6 @@
 //! raw bytes; it is never fatal. The raw lines themselves go out in batches on `feed/raw`,
 //! so a recording of a live day holds its input exactly.
 
-use std::collections::HashMap;
 use std::time::Duration;
 
 use serde::Serialize;
@@ -22,7 +21,7 @@ use rosa_bus::keys::{Keys, Topic};
 use rosa_bus::messages::{FeedBatch, Header};
 use rosa_core::airport::Airport;
 use rosa_stream::adapters::aircraft_db::AircraftDb;
-use rosa_stream::adapters::snapshot::Snapshot;
+use rosa_stream::adapters::snapshot::{RepeatFilter, Snapshot};
 use rosa_stream::adapters::time_gate::{TimeGate, Verdicts};
 use rosa_stream::adapters::tracker::{TrackEvent, Tracker, TrackerStats};
 use rosa_stream::adapters::{FeedFormat, LineError, Observation, Parsed};
@@ -163,12 +162,9 @@ struct Feed<'a> {
     /// A live feed's time is the wall clock's: when it goes quiet, bus time goes on from the
     /// last line so epochs are still held and lost tracks still cancelled.
     last_line: Option<(std::time::Instant, i64)>,
-    /// Snapshot feeds: each aircraft's last report time (entries of the last ten minutes).
-    last_report: HashMap<u32, i64>,
+    /// Snapshot feeds: the reports already taken.
+    repeats: RepeatFilter,
 }
-
-/// How long a snapshot feed remembers an aircraft's last report.
-const REPORT_MEMORY_MS: i64 = 600_000;
 
 impl Feed<'_> {
     fn bus_ms(&self) -> i64 {
@@ -196,25 +192,16 @@ impl Feed<'_> {
 
     /// A snapshot: its refused entries on `errors`, then every aircraft with a new report.
     /// (The document itself is in the raw batch, so a refusal names its line and entry.)
-    async fn snapshot(&mut self, s: Snapshot, line: u64) -> Result<(), BusError> {
+    async fn snapshot(&mut self, mut s: Snapshot, line: u64) -> Result<(), BusError> {
         self.stats.snapshots += 1;
-        for (index, e) in s.refused {
+        for (index, e) in std::mem::take(&mut s.refused) {
             self.stats.snapshot_entries_refused += 1;
             self.refuse(line, Vec::new(), format!("aircraft {index}: {e}"))
                 .await?;
         }
-        self.last_report
-            .retain(|_, t| *t > s.time_ms - REPORT_MEMORY_MS);
-        for o in s.observations {
-            if self
-                .last_report
-                .get(&o.icao24)
-                .is_some_and(|t| *t >= o.time_ms)
-            {
-                self.stats.repeated_observations += 1;
-                continue;
-            }
-            self.last_report.insert(o.icao24, o.time_ms);
+        let (fresh, repeated) = self.repeats.new_reports(s);
+        self.stats.repeated_observations += repeated;
+        for o in fresh {
             self.offer(o, line, Vec::new()).await?;
         }
         Ok(())
@@ -321,7 +308,7 @@ pub async fn run(
         },
         stats: AdapterStats::default(),
         last_line: None,
-        last_report: HashMap::new(),
+        repeats: RepeatFilter::default(),
     };
     loop {
         let line = if options.pacing == Pacing::Live {

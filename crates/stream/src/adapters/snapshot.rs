@@ -21,6 +21,8 @@
 //! non-ICAO address (`~`) is kept apart from the ICAO address with the same digits by bit 24
 //! of `icao24` (its flight ids then have seven hex digits).
 
+use std::collections::HashMap;
+
 use serde_json::Value;
 
 use super::{LineError, Observation};
@@ -33,6 +35,34 @@ pub struct Snapshot {
     pub observations: Vec<Observation>,
     /// Entries that could not be used, by their index in the snapshot's list.
     pub refused: Vec<(usize, LineError)>,
+}
+
+/// Drops the reports a snapshot repeats: readsb and OpenSky show an aircraft's last
+/// position until a new one comes, so a report no newer than the last one taken from that
+/// aircraft says nothing new. Each aircraft is remembered for ten minutes of feed time.
+#[derive(Debug, Default)]
+pub struct RepeatFilter {
+    last: HashMap<u32, i64>,
+}
+
+const REMEMBER_MS: i64 = 600_000;
+
+impl RepeatFilter {
+    /// The snapshot's new reports, and how many it repeated.
+    pub fn new_reports(&mut self, snapshot: Snapshot) -> (Vec<Observation>, u64) {
+        self.last.retain(|_, t| *t > snapshot.time_ms - REMEMBER_MS);
+        let mut repeated = 0;
+        let mut fresh = Vec::with_capacity(snapshot.observations.len());
+        for o in snapshot.observations {
+            if self.last.get(&o.icao24).is_some_and(|t| *t >= o.time_ms) {
+                repeated += 1;
+            } else {
+                self.last.insert(o.icao24, o.time_ms);
+                fresh.push(o);
+            }
+        }
+        (fresh, repeated)
+    }
 }
 
 /// Marks an address that is not an ICAO 24-bit address (readsb's `~`).

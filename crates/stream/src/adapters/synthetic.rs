@@ -3,7 +3,7 @@
 //! velocity every second, identification every ten). Used for the test captures in
 //! `tests/data/` (`rosa generate sbs`) and the adapter benchmark.
 
-use crate::adapters::Observation;
+use crate::adapters::{FeedFormat, Observation};
 use rosa_core::airport::surveillance::{
     LatLon, Surveillance, bearing_deg, destination, distance_nm,
 };
@@ -440,4 +440,93 @@ pub fn busy_traffic(
         }
     }
     flights
+}
+
+/// JSON-lines records (as [`jsonl_lines`] writes them) as snapshots, one document per line,
+/// the way a receiver's picture is polled: at each snapshot time every aircraft heard in
+/// the last minute with its last report and that report's age. Snapshots are taken every
+/// `period_ms`, or with `None` at every report time (so no report is lost between two).
+pub fn snapshot_lines(
+    records: &[String],
+    format: FeedFormat,
+    period_ms: Option<i64>,
+) -> Vec<String> {
+    use serde_json::{Value, json};
+    let records: Vec<Value> = records
+        .iter()
+        .filter_map(|l| serde_json::from_str(l).ok())
+        .collect();
+    let time = |r: &Value| (r["time"].as_f64().unwrap_or(0.0) * 1000.0).round() as i64;
+    let mut last: std::collections::BTreeMap<String, Value> = Default::default();
+    let mut out = Vec::new();
+    let mut i = 0;
+    let mut next_ms = records.first().map_or(0, time);
+    while i < records.len() {
+        let now_ms = match period_ms {
+            Some(_) => next_ms,
+            None => time(&records[i]),
+        };
+        while i < records.len() && time(&records[i]) <= now_ms {
+            let key = records[i]["icao24"].as_str().unwrap_or("").to_owned();
+            last.insert(key, records[i].clone());
+            i += 1;
+        }
+        next_ms = now_ms + period_ms.unwrap_or(0).max(1);
+        last.retain(|_, r| now_ms - time(r) <= 60_000);
+        let now = now_ms as f64 / 1000.0;
+        let age = |r: &Value| (now_ms - time(r)) as f64 / 1000.0;
+        let callsign = |r: &Value| format!("{:<8}", r["callsign"].as_str().unwrap_or(""));
+        let doc = match format {
+            FeedFormat::Opensky => {
+                let per = |v: &Value, per: f64| v.as_f64().map(|x| x / per);
+                let states: Vec<Value> = last
+                    .values()
+                    .map(|r| {
+                        json!([
+                            r["icao24"],
+                            callsign(r),
+                            "United States",
+                            r["time"],
+                            now,
+                            r["lon"],
+                            r["lat"],
+                            per(&r["altitude_ft"], 3.280_839_895),
+                            r["on_ground"],
+                            per(&r["ground_speed_kt"], 1.943_844_492),
+                            r["track_deg"],
+                            per(&r["vertical_rate_fpm"], 196.850_393_7),
+                            null,
+                            null,
+                            null,
+                            false,
+                            0
+                        ])
+                    })
+                    .collect();
+                json!({"time": now, "states": states})
+            }
+            _ => {
+                let aircraft: Vec<Value> = last
+                    .values()
+                    .map(|r| {
+                        let altitude = if r["on_ground"] == json!(true) {
+                            json!("ground")
+                        } else {
+                            r["altitude_ft"].clone()
+                        };
+                        json!({
+                            "hex": r["icao24"], "type": "adsb_icao", "flight": callsign(r),
+                            "alt_baro": altitude, "gs": r["ground_speed_kt"],
+                            "track": r["track_deg"], "baro_rate": r["vertical_rate_fpm"],
+                            "lat": r["lat"], "lon": r["lon"], "seen_pos": age(r),
+                            "seen": age(r), "t": r["icao_type"],
+                        })
+                    })
+                    .collect();
+                json!({"now": now, "aircraft": aircraft})
+            }
+        };
+        out.push(doc.to_string());
+    }
+    out
 }
