@@ -114,3 +114,25 @@ fn snapshots_that_are_not_such_documents_are_refused_naming_the_field() {
             .unwrap();
     assert_eq!(stale.refused[0].1.field, "seen");
 }
+
+#[test]
+fn an_opensky_state_with_nulls_in_every_optional_field_is_accepted_field_by_field() {
+    let text = r#"{"time": 1797267000, "states": [
+        ["a00001", null, null, null, 1797266990, null, null, null, null, null, null, null,
+         null, null, null, null, null]
+    ]}"#;
+    let s = opensky(text).unwrap();
+    assert!(s.refused.is_empty(), "{s:?}");
+    let o = &s.observations[0];
+    assert_eq!(o.time_ms, NOW_MS - 10_000);
+    assert_eq!(
+        (o.callsign.as_deref(), o.altitude_ft, o.on_ground, o.lat),
+        (None, None, None, None)
+    );
+    // Without any time it cannot be placed: refused alone.
+    let timeless = text.replace("1797266990", "null");
+    assert_eq!(
+        opensky(&timeless).unwrap().refused[0].1.field,
+        "last_contact"
+    );
+}
