@@ -48,13 +48,14 @@ pub struct FeedArgs {
     /// JSON-lines surveillance feed instead of a replay: FILE, `-`, or tcp://HOST:PORT.
     #[arg(long, value_name = "FILE|tcp://HOST:PORT", conflicts_with_all = ["readsb", "opensky", "replay"])]
     pub jsonl: Option<String>,
-    /// readsb/dump1090 `aircraft.json` snapshots instead of a replay, one document per line
-    /// (e.g. `jq -c . aircraft.json` once a second): FILE, `-`, or tcp://HOST:PORT.
-    #[arg(long, value_name = "FILE|tcp://HOST:PORT", conflicts_with_all = ["opensky", "replay"])]
+    /// readsb/dump1090 `aircraft.json` snapshots instead of a replay, one document per line:
+    /// FILE, `-`, or tcp://HOST:PORT; with `--poll`, a live file or http:// URL read again
+    /// every period.
+    #[arg(long, value_name = "FILE|URL", conflicts_with_all = ["opensky", "replay"])]
     pub readsb: Option<String>,
     /// OpenSky `/api/states/all` responses instead of a replay, one per line: FILE, `-`, or
-    /// tcp://HOST:PORT.
-    #[arg(long, value_name = "FILE|tcp://HOST:PORT", conflicts_with = "replay")]
+    /// tcp://HOST:PORT; with `--poll`, a file or http:// URL read again every period.
+    #[arg(long, value_name = "FILE|URL", conflicts_with = "replay")]
     pub opensky: Option<String>,
     #[command(flatten)]
     pub tuning: FeedTuning,
