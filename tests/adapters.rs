@@ -384,25 +384,31 @@ fn polled_feed(spec: &str, publish: impl Fn(Option<&str>)) {
         .replace("\"seen\":7.5", "\"seen\":8.5")
         .replace("\"lat\":39.024513", "\"lat\":39.020001");
     publish(Some(&first));
-    let run = common::spawn(&[
-        "run",
-        "--readsb",
-        spec,
-        "--poll",
-        "0.05",
-        "--give-up-after",
-        "5",
-        "--record",
-        rec.to_str().unwrap(),
-        "--json",
-    ]);
+    let run = Node::start_with_log(
+        &[
+            "run",
+            "--readsb",
+            spec,
+            "--poll",
+            "0.05",
+            "--give-up-after",
+            "5",
+            "--record",
+            rec.to_str().unwrap(),
+            "--json",
+        ],
+        Some("warn,rosa_nodes::source=debug"),
+    );
     // Unchanged content is read once however often it is polled.
-    std::thread::sleep(std::time::Duration::from_secs(3));
+    let minute = std::time::Duration::from_secs(60);
+    run.wait_for_stderr_times("new content", 1, minute);
+    std::thread::sleep(std::time::Duration::from_millis(300));
     publish(Some(&second));
-    std::thread::sleep(std::time::Duration::from_secs(1));
+    run.wait_for_stderr_times("new content", 2, minute);
+    std::thread::sleep(std::time::Duration::from_millis(300));
     // The receiver stops: reads fail, and five in a row end the feed.
     publish(None);
-    let summary = json(&run.wait_with_output().unwrap());
+    let summary = json(&run.wait_with_output());
     let adapter = &summary["adapter"];
     assert_eq!(adapter["snapshots"], 2, "{adapter}");
     assert_eq!(adapter["source"]["lines"], 2);

@@ -41,7 +41,16 @@ pub fn study_rows(o: &Output) -> Vec<Value> {
 
 /// Starts the binary from the crate root with its output captured.
 pub fn spawn(args: &[&str]) -> std::process::Child {
-    Command::new(env!("CARGO_BIN_EXE_rosa"))
+    spawn_with_log(args, None)
+}
+
+/// [`spawn`] with `RUST_LOG` set to `filter` (to wait for what a node logs).
+pub fn spawn_with_log(args: &[&str], filter: Option<&str>) -> std::process::Child {
+    let mut command = Command::new(env!("CARGO_BIN_EXE_rosa"));
+    if let Some(filter) = filter {
+        command.env("RUST_LOG", filter);
+    }
+    command
         .args(args)
         .current_dir(env!("CARGO_MANIFEST_DIR"))
         .stdout(std::process::Stdio::piped())
@@ -78,8 +87,13 @@ pub struct Node {
 
 impl Node {
     pub fn start(args: &[&str]) -> Node {
+        Node::start_with_log(args, None)
+    }
+
+    /// A node whose log is filtered by `filter` (`RUST_LOG`).
+    pub fn start_with_log(args: &[&str], filter: Option<&str>) -> Node {
         use std::io::{BufRead, Read};
-        let mut child = spawn(args);
+        let mut child = spawn_with_log(args, filter);
         let mut out = child.stdout.take().expect("piped stdout");
         let stdout = std::thread::spawn(move || {
             let mut bytes = Vec::new();
@@ -114,10 +128,15 @@ impl Node {
     /// Waits until the node has written `needle` on stderr; panics with what it wrote if it
     /// ends or `timeout` passes first.
     pub fn wait_for_stderr(&self, needle: &str, timeout: std::time::Duration) {
+        self.wait_for_stderr_times(needle, 1, timeout);
+    }
+
+    /// Waits until the node has written `needle` `times` times on stderr.
+    pub fn wait_for_stderr_times(&self, needle: &str, times: usize, timeout: std::time::Duration) {
         let (text, cv) = &*self.stderr;
         let deadline = std::time::Instant::now() + timeout;
         let mut t = text.lock().unwrap();
-        while !t.0.contains(needle) {
+        while t.0.matches(needle).count() < times {
             let now = std::time::Instant::now();
             assert!(
                 !t.1 && now < deadline,

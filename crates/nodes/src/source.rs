@@ -380,6 +380,7 @@ impl LineReader {
                 .iter()
                 .map(|b| if matches!(b, b'\n' | b'\r') { b' ' } else { *b })
                 .collect();
+            tracing::debug!("{name}: new content, {} bytes", bytes.len());
             self.last_content = Some(bytes);
             self.cut = line.len().saturating_sub(self.max_line) as u64;
             line.truncate(self.max_line);
