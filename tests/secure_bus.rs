@@ -258,3 +258,71 @@ fn rosa_certs_writes_a_ca_and_one_key_pair_per_node_with_private_keys() {
         assert_eq!(mode, 0o600, "{node}'s key is readable by others");
     }
 }
+
+#[test]
+fn a_remote_recorder_on_the_secure_bus_records_everything_rosa_run_puts() {
+    let dir = tempfile::tempdir().unwrap();
+    let certs = dir.path().join("certs");
+    let made = rosa(&["certs", "--out", &certs.display().to_string()]);
+    assert!(made.status.success(), "{}", common::stderr(&made));
+    let certs = certs.display().to_string();
+    let hub = format!("tls/localhost:{}", free_port());
+    let remote = dir.path().join("remote.mcap").display().to_string();
+    let local = dir.path().join("local.mcap").display().to_string();
+    let recorder = Node::start(&[
+        "node",
+        "recorder",
+        "--secure",
+        &certs,
+        "--listen",
+        &hub,
+        "--out",
+        &remote,
+        "--stop-after-last",
+    ]);
+    recorder.wait_for_stderr("recording ", Duration::from_secs(60));
+    let run = rosa(&[
+        "run",
+        "--secure",
+        &certs,
+        "--connect",
+        &hub,
+        "--listen",
+        "tls/localhost:0",
+        "--wait-remote",
+        "30",
+        "--until",
+        "2400",
+        "--budget-evals",
+        "300",
+        "--record",
+        &local,
+        "--json",
+    ]);
+    assert!(run.status.success(), "{}", common::stderr(&run));
+    let out = recorder.wait_with_output();
+    assert!(out.status.success(), "{}", common::stderr(&out));
+    // `rosa run` hosts the replay, the horizon manager and the optimizer: the remote
+    // recorder takes all they put, as the run's own recording has it.
+    let topics = |file: &str| {
+        let mut count = std::collections::BTreeMap::<String, usize>::new();
+        for m in RecordingReader::open(Path::new(file)).unwrap() {
+            *count.entry(m.unwrap().key).or_default() += 1;
+        }
+        count
+    };
+    let (remote, local) = (topics(&remote), topics(&local));
+    for topic in [
+        "flight-arrival",
+        "horizon/window",
+        "schedule/recommended",
+        "clock",
+    ] {
+        let key = format!("rosa/iad/{topic}");
+        assert!(
+            remote.get(&key).is_some_and(|n| *n > 0),
+            "{topic}: {remote:?}"
+        );
+        assert_eq!(remote.get(&key), local.get(&key), "{topic}");
+    }
+}
