@@ -262,10 +262,7 @@ fn rosa_certs_writes_a_ca_and_one_key_pair_per_node_with_private_keys() {
 #[test]
 fn a_remote_recorder_on_the_secure_bus_records_everything_rosa_run_puts() {
     let dir = tempfile::tempdir().unwrap();
-    let certs = dir.path().join("certs");
-    let made = rosa(&["certs", "--out", &certs.display().to_string()]);
-    assert!(made.status.success(), "{}", common::stderr(&made));
-    let certs = certs.display().to_string();
+    let certs = common::certificates(&dir.path().join("certs"));
     let hub = format!("tls/localhost:{}", free_port());
     let remote = dir.path().join("remote.mcap").display().to_string();
     let local = dir.path().join("local.mcap").display().to_string();

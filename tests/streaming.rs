@@ -598,9 +598,7 @@ fn the_nodes_as_separate_processes_give_the_same_recording() {
 #[test]
 fn the_nodes_on_the_secure_bus_give_the_same_decisions() {
     let certs = tempfile::tempdir().unwrap();
-    let dir = certs.path().display().to_string();
-    let made = common::rosa(&["certs", "--out", &dir]);
-    assert!(made.status.success(), "{}", common::stderr(&made));
+    let dir = common::certificates(certs.path());
     the_nodes_as_processes_match_one_run(
         &format!("tls/localhost:{}", free_port()),
         &["--secure", &dir],
@@ -749,9 +747,7 @@ fn the_study_shared_by_workers_on_the_bus_is_the_study_run_here_even_when_one_di
 #[test]
 fn the_study_on_the_secure_bus_is_the_study_run_here() {
     let certs = tempfile::tempdir().unwrap();
-    let dir = certs.path().display().to_string();
-    let made = common::rosa(&["certs", "--out", &dir]);
-    assert!(made.status.success(), "{}", common::stderr(&made));
+    let dir = common::certificates(certs.path());
     let hub = format!("tls/localhost:{}", free_port());
     let worker = study_worker(&["--listen", &hub, "--secure", &dir]);
     let (said, out) = coordinate(

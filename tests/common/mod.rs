@@ -59,6 +59,15 @@ pub fn spawn_with_log(args: &[&str], filter: Option<&str>) -> std::process::Chil
         .expect("the rosa binary starts")
 }
 
+/// A test authority and a certificate for every node (`rosa certs`) in `dir`; returns the
+/// directory as `--secure` takes it.
+pub fn certificates(dir: &std::path::Path) -> String {
+    let out = dir.display().to_string();
+    let made = rosa(&["certs", "--out", &out]);
+    assert!(made.status.success(), "{}", stderr(&made));
+    out
+}
+
 /// A loopback port nobody listens on right now.
 pub fn free_port() -> u16 {
     std::net::TcpListener::bind("127.0.0.1:0")

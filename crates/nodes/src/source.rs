@@ -199,7 +199,8 @@ impl LineReader {
 
     async fn open(&mut self) -> Result<Option<Reader>, SourceError> {
         let name = self.source.describe();
-        match &self.source {
+        // A copy: the attempts below update `self`.
+        match &self.source.clone() {
             LineSource::File(path) => {
                 if self.stats.connections > 0 {
                     return Ok(None); // a file is read once
@@ -227,13 +228,7 @@ impl LineReader {
                         return Ok(Some(BufReader::with_capacity(1 << 16, Box::new(stream))));
                     }
                     Err(e) => {
-                        self.stats.failed_connects += 1;
-                        self.failures_in_row += 1;
-                        if self
-                            .backoff
-                            .give_up_after
-                            .is_some_and(|n| self.failures_in_row >= n)
-                        {
+                        if self.failed_attempt() {
                             tracing::warn!(
                                 "{name}: {e}; giving up after {} attempts in a row",
                                 self.failures_in_row
@@ -247,6 +242,15 @@ impl LineReader {
                 }
             },
         }
+    }
+
+    /// Counts a failed connection or read; true when `give_up_after` of them came in a row.
+    fn failed_attempt(&mut self) -> bool {
+        self.stats.failed_connects += 1;
+        self.failures_in_row += 1;
+        self.backoff
+            .give_up_after
+            .is_some_and(|n| self.failures_in_row >= n)
     }
 
     /// The buffered line, without its ending, numbered.
@@ -348,13 +352,7 @@ impl LineReader {
             let bytes = match target.read(timeout, self.max_line).await {
                 Ok(bytes) => bytes,
                 Err(e) => {
-                    self.stats.failed_connects += 1;
-                    self.failures_in_row += 1;
-                    if self
-                        .backoff
-                        .give_up_after
-                        .is_some_and(|n| self.failures_in_row >= n)
-                    {
+                    if self.failed_attempt() {
                         tracing::warn!(
                             "{name}: {e}; giving up after {} reads in a row",
                             self.failures_in_row
