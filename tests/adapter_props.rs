@@ -119,6 +119,7 @@ proptest! {
         let mut announced = BTreeMap::new();
         let mut cancelled = BTreeSet::new();
         let mut last_time = i64::MIN;
+        let mut movements = 0;
         for e in &events {
             let (id, t) = match e {
                 TrackEvent::Announce(a) => {
@@ -134,6 +135,11 @@ proptest! {
                 TrackEvent::Cancel(c) => {
                     prop_assert!(cancelled.insert(c.flight_id.clone()), "{} cancelled twice", c.flight_id);
                     (c.flight_id.clone(), c.header.bus_time_ms)
+                }
+                TrackEvent::Movement(m) => {
+                    prop_assert!(m.runway.is_some(), "{m:?} on no runway");
+                    movements += 1;
+                    (m.flight_id.clone().unwrap_or_default(), m.header.bus_time_ms)
                 }
             };
             prop_assert!(announced.contains_key(&id), "event for {id} before its announcement");
@@ -154,6 +160,10 @@ proptest! {
         prop_assert!(cancelled.is_empty(), "{cancelled:?}");
         prop_assert_eq!(stats.landed as usize, expected_arrivals);
         prop_assert_eq!(stats.took_off as usize, expected_departures);
+        // Every landing and take-off is seen on its runway, none unannounced.
+        prop_assert_eq!(movements, expected_arrivals + expected_departures);
+        prop_assert_eq!(stats.unannounced_takeoffs + stats.unannounced_landings, 0);
+        prop_assert_eq!(stats.movements_off_runway, 0);
     }
 }
 

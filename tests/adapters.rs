@@ -12,7 +12,7 @@ use common::{Node, free_port, json, refused, rosa, stderr};
 use rosa_bus::decode;
 use rosa_bus::messages::{
     FeedBatch, FlightAnnouncement, FlightCancellation, FlightUpdate, OperationKind,
-    RecommendedSchedule, Rejected,
+    RecommendedSchedule, Rejected, RunwayMovement,
 };
 use rosa_bus::recording::RecordingReader;
 use rosa_stream::adapters::{jsonl, sbs};
@@ -22,15 +22,23 @@ const SCENE_JSONL: &str = "tests/data/iad-scene.jsonl";
 const MALFORMED: &str = "tests/data/iad-malformed.sbs";
 const DB: &str = "tests/data/aircraft-db.csv";
 
-/// The scene's flights that use IAD's runways (the overflight A00005 and the ground
-/// movement at National A00008 are not among them).
-const SCENE_FLIGHTS: [&str; 6] = [
+/// The scene's flights that use IAD's runways (the overflight A00005, the ground movement at
+/// National A00008 and National's arrivals A00006 and A00009, which pass over IAD at
+/// 6,500–8,000 ft, are not among them).
+const SCENE_FLIGHTS: [&str; 5] = [
     "A00001-A1651",
     "A00002-A1652",
     "A00003-D1652",
     "A00004-D1656",
-    "A00006-A1658",
     "A00007-A1701",
+];
+
+/// The landings and take-offs in the scene: flight, operation, runway end.
+const SCENE_MOVEMENTS: [(&str, OperationKind, &str); 4] = [
+    ("A00001-A1651", OperationKind::Arrival, "19C"),
+    ("A00002-A1652", OperationKind::Arrival, "19L"),
+    ("A00003-D1652", OperationKind::Departure, "30"),
+    ("A00004-D1656", OperationKind::Departure, "19L"),
 ];
 
 fn recorded(file: &Path) -> BTreeMap<String, Vec<Vec<u8>>> {
@@ -118,41 +126,36 @@ fn assert_scene(summary: &serde_json::Value, rec: &BTreeMap<String, Vec<Vec<u8>>
     assert_eq!(aal.ready_ms - aal.system_arrival_ms, holding_to_roll_ms);
     let taxi_ahead_ms = aal.system_arrival_ms - aal.header.bus_time_ms;
     assert!(taxi_ahead_ms > 60_000, "{taxi_ahead_ms} ms");
-    // Reaching the holding area updates it.
+    // DAL567 comes from the south round to the gate north of the field: its estimate is
+    // updated as the approach goes on.
     let updates: Vec<FlightUpdate> = all(rec, "flight-update");
-    assert!(updates.iter().any(|u| u.flight_id == "A00003-D1652"));
+    assert!(updates.iter().any(|u| u.flight_id == "A00002-A1652"));
 
     let cancelled: Vec<FlightCancellation> = all(rec, "flight-cancel");
     let reasons: BTreeMap<&str, &str> = cancelled
         .iter()
         .map(|c| (c.flight_id.as_str(), c.reason.as_str()))
         .collect();
-    assert_eq!(reasons.len(), 2, "{reasons:?}");
+    assert_eq!(reasons.len(), 1, "{reasons:?}");
     assert!(
         reasons["A00007-A1701"].starts_with("track lost"),
         "{reasons:?}"
     );
-    assert!(
-        reasons["A00006-A1658"].starts_with("landed elsewhere"),
-        "{reasons:?}"
-    );
 
-    // Both were frozen (their slots within 10 minutes) when the cancellations came: the
-    // horizon manager refused them, on record with the reason, and the flights keep their
-    // slots (a lost track near the runway may still land).
+    // It was frozen (its slot within 10 minutes) when the cancellation came: the horizon
+    // manager refused it, on record with the reason, and the flight keeps its slot (a lost
+    // track near the runway may still land).
     let rejected: Vec<Rejected> = all(rec, "errors");
     let refused: BTreeMap<&str, &str> = rejected
         .iter()
         .map(|r| (r.flight_id.as_deref().unwrap_or(""), r.reason.as_str()))
         .collect();
-    assert_eq!(refused.len(), 2, "{refused:?}");
-    for id in ["A00006-A1658", "A00007-A1701"] {
-        assert!(
-            refused[id].contains("cancellation after the flight froze"),
-            "{refused:?}"
-        );
-    }
-    assert_eq!(summary["adapter"]["tracker"]["cancelled_after_freeze"], 2);
+    assert_eq!(refused.len(), 1, "{refused:?}");
+    assert!(
+        refused["A00007-A1701"].contains("cancellation after the flight froze"),
+        "{refused:?}"
+    );
+    assert_eq!(summary["adapter"]["tracker"]["cancelled_after_freeze"], 1);
 
     // Every flight not cancelled in time is advised; no update was refused.
     let schedules: Vec<RecommendedSchedule> = all(rec, "schedule/recommended");
@@ -163,13 +166,48 @@ fn assert_scene(summary: &serde_json::Value, rec: &BTreeMap<String, Vec<Vec<u8>>
     scheduled.sort();
     scheduled.dedup();
     assert_eq!(scheduled, SCENE_FLIGHTS);
-    assert_eq!(summary["flights"], 6);
-    assert_eq!(summary["rejected"], 2);
+    assert_eq!(summary["flights"], 5);
+    assert_eq!(summary["rejected"], 1);
     let tracker = &summary["adapter"]["tracker"];
     assert_eq!(tracker["overflights_ignored"], 1);
-    assert_eq!(tracker["ground_elsewhere_ignored"], 1);
+    // N99DC taxiing at National, and National's two arrivals once they landed there.
+    assert_eq!(tracker["ground_elsewhere_ignored"], 3);
+    assert_eq!(tracker["neighbour_arrivals_ignored"]["KDCA"], 2);
     assert_eq!(tracker["took_off"], 2);
     assert_eq!(tracker["landed"], 2);
+    assert_movements(tracker, rec);
+}
+
+/// Every landing and take-off of the scene is published on `feed/movements` with the runway
+/// end it used, and each was announced before it happened (a take-off: before its roll).
+fn assert_movements(tracker: &serde_json::Value, rec: &BTreeMap<String, Vec<Vec<u8>>>) {
+    let movements: Vec<RunwayMovement> = all(rec, "feed/movements");
+    let seen: Vec<(&str, OperationKind, &str)> = movements
+        .iter()
+        .map(|m| {
+            (
+                m.flight_id.as_deref().unwrap_or("unannounced"),
+                m.operation,
+                m.runway.as_deref().unwrap_or("none"),
+            )
+        })
+        .collect::<BTreeSet<_>>()
+        .into_iter()
+        .collect();
+    assert_eq!(seen, SCENE_MOVEMENTS);
+    assert_eq!(tracker["unannounced_takeoffs"], 0);
+    assert_eq!(tracker["unannounced_landings"], 0);
+    assert_eq!(tracker["movements_off_runway"], 0);
+    let announced: Vec<FlightAnnouncement> = all(rec, "flight-arrival");
+    // A take-off roll from the threshold to lift-off is well under a minute.
+    for m in &movements {
+        let a = announced
+            .iter()
+            .find(|a| Some(&a.flight_id) == m.flight_id.as_ref())
+            .unwrap();
+        let before_s = (m.time_ms - a.header.bus_time_ms) as f64 / 1000.0;
+        assert!(before_s > 60.0, "{m:?} announced {before_s} s before");
+    }
 }
 
 /// The recorded raw batches hold the capture's lines exactly, in order.
@@ -198,26 +236,31 @@ fn an_sbs_capture_becomes_scheduled_flights() {
     assert_eq!(summary["adapter"]["malformed_lines"], 0);
 }
 
+/// The shipped config with `replacements` made, its airports beside it, in `dir`.
+fn changed_config(dir: &Path, replacements: &[(&str, &str)]) -> String {
+    let mut text = std::fs::read_to_string("config/rosa.toml").unwrap();
+    for (from, to) in replacements {
+        let changed = text.replace(from, to);
+        assert_ne!(text, changed, "{from}");
+        text = changed;
+    }
+    std::fs::write(dir.join("rosa.toml"), text).unwrap();
+    std::fs::create_dir(dir.join("airports")).unwrap();
+    std::fs::copy("config/airports/iad.toml", dir.join("airports/iad.toml")).unwrap();
+    dir.join("rosa.toml").display().to_string()
+}
+
+const HOLDING_AREA_TRIGGER: (&str, &str) = (
+    "departure_trigger = \"taxi-start\"",
+    "departure_trigger = \"holding-area\"",
+);
+
 #[test]
 fn the_holding_area_trigger_announces_departures_later_with_less_lead() {
-    // The shipped config with the other trigger, its airports beside it.
     let dir = tempfile::tempdir().unwrap();
-    let text = std::fs::read_to_string("config/rosa.toml").unwrap();
-    let changed = text.replace(
-        "departure_trigger = \"taxi-start\"",
-        "departure_trigger = \"holding-area\"",
-    );
-    assert_ne!(text, changed);
-    std::fs::write(dir.path().join("rosa.toml"), changed).unwrap();
-    std::fs::create_dir(dir.path().join("airports")).unwrap();
-    std::fs::copy(
-        "config/airports/iad.toml",
-        dir.path().join("airports/iad.toml"),
-    )
-    .unwrap();
-    let config = dir.path().join("rosa.toml");
+    let config = changed_config(dir.path(), &[HOLDING_AREA_TRIGGER]);
     let mut args = SCENE_ARGS.to_vec();
-    args.extend(["--config", config.to_str().unwrap()]);
+    args.extend(["--config", &config]);
     let (_, late) = run_feed("--sbs", SCENE_SBS, &args);
     let (_, early) = run_feed("--sbs", SCENE_SBS, &SCENE_ARGS);
     let airport = rosa_stream::config::RosaConfig::default()
@@ -251,7 +294,7 @@ fn the_holding_area_trigger_announces_departures_later_with_less_lead() {
         .find(|a| a.flight_id.starts_with("A00003-D"))
         .unwrap();
     assert_eq!(
-        aal.flight_id, "A00003-D1659",
+        aal.flight_id, "A00003-D1654",
         "announced at the holding area"
     );
     assert_eq!(aal.ready_ms - aal.system_arrival_ms, holding_to_roll_ms);
@@ -265,16 +308,95 @@ fn the_holding_area_trigger_announces_departures_later_with_less_lead() {
 }
 
 #[test]
+fn a_take_off_never_announced_is_counted_and_published_with_its_runway() {
+    // Scenario 1 departs from 30 only: N123AB, taxiing to 19L, never reaches an active
+    // holding area, so with the holding-area trigger it is never announced.
+    let dir = tempfile::tempdir().unwrap();
+    let config = changed_config(
+        dir.path(),
+        &[HOLDING_AREA_TRIGGER, ("scenario = 2", "scenario = 1")],
+    );
+    let mut args = SCENE_ARGS.to_vec();
+    args.extend(["--config", &config]);
+    let (summary, rec) = run_feed("--sbs", SCENE_SBS, &args);
+    let tracker = &summary["adapter"]["tracker"];
+    assert_eq!(tracker["unannounced_takeoffs"], 1, "{tracker}");
+    assert_eq!(tracker["unannounced_landings"], 0, "{tracker}");
+    let movements: Vec<RunwayMovement> = all(&rec, "feed/movements");
+    let unannounced: Vec<&RunwayMovement> =
+        movements.iter().filter(|m| m.flight_id.is_none()).collect();
+    assert_eq!(unannounced.len(), 1, "{movements:?}");
+    let m = unannounced[0];
+    assert_eq!(
+        (
+            m.icao24.as_str(),
+            m.callsign.as_deref(),
+            m.operation,
+            m.runway.as_deref()
+        ),
+        (
+            "a00004",
+            Some("N123AB"),
+            OperationKind::Departure,
+            Some("19L")
+        )
+    );
+    // AAL89 departs from 30 as planned, announced.
+    assert!(movements.iter().any(
+        |m| m.flight_id.as_deref() == Some("A00003-D1654") && m.runway.as_deref() == Some("30")
+    ));
+}
+
+#[test]
+fn the_surveyed_thresholds_give_the_published_lengths_and_courses() {
+    use rosa_core::airport::surveillance::{FEET_PER_NM, bearing_deg, distance_nm};
+    let airport = rosa_stream::config::RosaConfig::default()
+        .airport("iad", None)
+        .unwrap();
+    let geo = airport.surveillance().unwrap();
+    // FAA runway data (OurAirports runways.csv, 2026-08-22): ends, length, true courses.
+    let published = [
+        ("01R", "19L", 11_500.0, 0.7, 180.7),
+        ("01C", "19C", 11_500.0, 1.0, 181.0),
+        ("01L", "19R", 9_400.0, 1.0, 181.0),
+        ("12", "30", 10_501.0, 110.6, 290.6),
+    ];
+    for (a, b, length_ft, course_a, course_b) in published {
+        let (ea, eb) = (geo.end(a).unwrap(), geo.end(b).unwrap());
+        let measured_ft = distance_nm(ea.threshold, eb.threshold) * FEET_PER_NM;
+        assert!(
+            (measured_ft - length_ft).abs() < 0.005 * length_ft,
+            "{a}/{b}: {measured_ft:.0} ft between the thresholds, published {length_ft}"
+        );
+        for (from, to, course) in [(ea, eb, course_a), (eb, ea, course_b)] {
+            let measured = bearing_deg(from.threshold, to.threshold);
+            assert!(
+                (measured - course).abs() < 0.5,
+                "{}: course {measured:.2}°, published {course}°",
+                from.id
+            );
+            assert_eq!(from.course_deg, measured);
+        }
+    }
+    // Thresholds lie near the airport's reference point, at the field's elevation.
+    for e in &geo.ends {
+        assert!(distance_nm(e.threshold, geo.reference) < 2.5, "{}", e.id);
+        assert!((e.elevation_ft - geo.elevation_ft).abs() < 60.0, "{}", e.id);
+    }
+}
+
+#[test]
 fn the_same_scene_as_json_lines_gives_the_same_flights() {
     let (summary, rec) = run_feed("--jsonl", SCENE_JSONL, &[]);
     assert_scene(&summary, &rec);
-    // JSON lines carry the type: JetBlue's A320 is no longer assumed.
+    // JSON lines carry the type (no aircraft database here): only N123AB's ZZZZ is unknown.
     let announced: Vec<FlightAnnouncement> = all(&rec, "flight-arrival");
-    let jbu = announced
+    let swa = announced
         .iter()
-        .find(|a| a.flight_id == "A00006-A1658")
+        .find(|a| a.flight_id == "A00007-A1701")
         .unwrap();
-    assert!(!jbu.wake_class_assumed);
+    assert_eq!(swa.icao_type.as_deref(), Some("B737"));
+    assert!(!swa.wake_class_assumed);
     assert_eq!(summary["adapter"]["tracker"]["wake_class_assumed"], 1);
 }
 
@@ -654,14 +776,32 @@ fn feed_times_are_real_dates_in_years_1_to_9999() {
 #[test]
 fn the_airport_geography_is_validated() {
     let text = std::fs::read_to_string("config/airports/iad.toml").unwrap();
-    let broken = text.replace(
-        "\"30\" = [38.9102, -77.4452]",
-        "\"31\" = [38.9102, -77.4452]",
-    );
+    let broken = text.replace("\n\"30\" = {", "\n\"31\" = {");
+    assert_ne!(broken, text);
     let e = rosa_core::airport::Airport::from_toml(&broken, "iad.toml")
         .unwrap_err()
         .to_string();
     assert!(e.contains("surveillance.thresholds.31"), "{e}");
+    // The schematic threshold of 30 the file had before, 1.5 NM from the surveyed one: its
+    // course and length no longer match the published ones.
+    let schematic = text.replace("[38.933601, -77.455902]", "[38.9102, -77.4452]");
+    assert_ne!(schematic, text);
+    let e = rosa_core::airport::Airport::from_toml(&schematic, "iad.toml")
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("true_course_deg") && e.contains("misplaced"),
+        "{e}"
+    );
+    // A spacing the thresholds contradict (the 6,700 ft the file had for 01C–01L).
+    let spacing = text.replace("spacing_ft = 4300", "spacing_ft = 6700");
+    let e = rosa_core::airport::Airport::from_toml(&spacing, "iad.toml")
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("01C/19C / 01L/19R") && e.contains("4293 ft"),
+        "{e}"
+    );
     let twice = text.replace("B757 = [\"B752\", \"B753\"]", "B757 = [\"B752\", \"B738\"]");
     let e = rosa_core::airport::Airport::from_toml(&twice, "iad.toml")
         .unwrap_err()
@@ -860,7 +1000,7 @@ fn the_adapter_runs_as_its_own_process() {
         String::from_utf8_lossy(&out.stderr)
     );
     let stats: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
-    assert_eq!(stats["tracker"]["arrivals_announced"], 4);
+    assert_eq!(stats["tracker"]["arrivals_announced"], 3);
     let rec_out = recorder.wait_with_output();
     assert!(
         rec_out.status.success(),

@@ -26,6 +26,7 @@ fn decoded(topic: Topic, data: &[u8]) -> Result<Value, rosa_bus::CodecError> {
         Topic::Errors => as_json::<Rejected>(data),
         Topic::Clock => as_json::<ClockTick>(data),
         Topic::Feed => as_json::<FeedBatch>(data),
+        Topic::Movement => as_json::<RunwayMovement>(data),
     }
 }
 

@@ -13,10 +13,11 @@ pub enum Topic {
     Errors,
     Clock,
     Feed,
+    Movement,
 }
 
 impl Topic {
-    pub const ALL: [Topic; 9] = [
+    pub const ALL: [Topic; 10] = [
         Topic::FlightArrival,
         Topic::FlightUpdate,
         Topic::FlightCancel,
@@ -26,6 +27,7 @@ impl Topic {
         Topic::Errors,
         Topic::Clock,
         Topic::Feed,
+        Topic::Movement,
     ];
 
     /// The inputs a replay republishes by default.
@@ -47,6 +49,7 @@ impl Topic {
             Topic::Errors => "errors",
             Topic::Clock => "clock",
             Topic::Feed => "feed/raw",
+            Topic::Movement => "feed/movements",
         }
     }
 
@@ -62,6 +65,7 @@ impl Topic {
             Topic::Errors => "rosa::bus::messages::Rejected",
             Topic::Clock => "rosa::bus::messages::ClockTick",
             Topic::Feed => "rosa::bus::messages::FeedBatch",
+            Topic::Movement => "rosa::bus::messages::RunwayMovement",
         }
     }
 }

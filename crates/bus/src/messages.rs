@@ -35,7 +35,7 @@ pub fn wall_clock_ms() -> i64 {
         .map_or(0, |d| d.as_millis() as i64)
 }
 
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum OperationKind {
     Arrival,
@@ -319,6 +319,25 @@ pub struct ClockTick {
     pub header: Header,
     /// The input has ended: plan whatever is left.
     pub final_tick: bool,
+}
+
+/// A landing or take-off the surveillance saw happen: on which runway end and when, and the
+/// announced flight it was (none: the flight was never announced, a gap in detection).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RunwayMovement {
+    pub header: Header,
+    /// ICAO 24-bit address, six hex digits (a leading `~` for a non-ICAO address).
+    pub icao24: String,
+    pub callsign: Option<String>,
+    pub operation: OperationKind,
+    /// The runway end used (the one landed on or taken off from); None when the positions
+    /// near the ground match no runway.
+    pub runway: Option<String>,
+    /// When it happened (touchdown; lift-off), epoch milliseconds.
+    pub time_ms: i64,
+    /// The announced flight; None = it was never announced.
+    pub flight_id: Option<String>,
+    pub source: String,
 }
 
 /// Raw lines of a surveillance feed, in order, as an adapter read them: recorded so a live

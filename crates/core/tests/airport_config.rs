@@ -12,6 +12,15 @@ fn iad_text() -> String {
     .unwrap()
 }
 
+/// The airport file without its `[surveillance]` section (the last in the file), for
+/// hypothetical spacings its surveyed thresholds would contradict.
+fn without_surveyed_geometry(text: &str) -> String {
+    let at = text
+        .find("\n[surveillance]")
+        .expect("the file has a [surveillance] section");
+    text[..at].to_owned()
+}
+
 fn iad() -> Airport {
     Airport::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("../../config/airports/iad.toml"))
         .unwrap()
@@ -79,7 +88,8 @@ fn scenario_runways_are_independent_as_in_the_study() {
 #[test]
 fn close_parallels_follow_the_spacing_bands() {
     // Move 01C/19C to 2000 ft from 01R/19L: D→D same-runway, A→D independent.
-    let text = iad_text().replace("spacing_ft = 6200", "spacing_ft = 2000");
+    let text =
+        without_surveyed_geometry(&iad_text().replace("spacing_ft = 6680", "spacing_ft = 2000"));
     let a = Airport::from_toml(&text, "close.toml").unwrap();
     let runways = vec![
         Runway {
@@ -104,7 +114,8 @@ fn close_parallels_follow_the_spacing_bands() {
     assert_eq!(model.required_gap(&op(D, 0), &op(D, 1)), Some(60.0));
     assert_eq!(model.required_gap(&op(A, 0), &op(D, 1)), None);
     // 3000 ft: A→A 40 s, everything else independent.
-    let text = iad_text().replace("spacing_ft = 6200", "spacing_ft = 3000");
+    let text =
+        without_surveyed_geometry(&iad_text().replace("spacing_ft = 6680", "spacing_ft = 3000"));
     let model = Airport::from_toml(&text, "mid.toml")
         .unwrap()
         .separation_for(&runways)
@@ -266,12 +277,12 @@ fn an_unknown_runway_is_refused() {
 fn a_runway_pair_without_a_spacing_is_refused() {
     refused(
         |t| {
-            t.replacen("[[runway_pair]]\nrunways = [\"01C/19C\", \"01L/19R\"]\nrelation = \"parallel\"\nspacing_ft = 6700\n", "", 1)
+            t.replacen("[[runway_pair]]\nrunways = [\"01C/19C\", \"01L/19R\"]\nrelation = \"parallel\"\nspacing_ft = 4300\n", "", 1)
         },
         &["runway_pair", "01C/19C and 01L/19R"],
     );
     refused(
-        |t| t.replacen("spacing_ft = 6700", "", 1),
+        |t| t.replacen("\nspacing_ft = 4300", "\n", 1),
         &["runway_pair[1].spacing_ft", "centre-line spacing"],
     );
 }

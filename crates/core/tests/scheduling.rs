@@ -161,7 +161,9 @@ fn dependent_parallels_interleave_in_either_order_safely() {
         Path::new(env!("CARGO_MANIFEST_DIR")).join("../../config/airports/iad.toml"),
     )
     .unwrap()
-    .replace("spacing_ft = 6200", "spacing_ft = 2000");
+    .replace("spacing_ft = 6680", "spacing_ft = 2000");
+    // Without the surveyed thresholds, which would contradict the hypothetical spacing.
+    let text = text[..text.find("\n[surveillance]").unwrap()].to_owned();
     let a = Airport::from_toml(&text, "close.toml").unwrap();
     let runways = vec![
         Runway {

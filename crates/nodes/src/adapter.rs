@@ -141,6 +141,7 @@ async fn publish_events(
             TrackEvent::Announce(a) => (Topic::FlightArrival, encode(a)),
             TrackEvent::Update(u) => (Topic::FlightUpdate, encode(u)),
             TrackEvent::Cancel(c) => (Topic::FlightCancel, encode(c)),
+            TrackEvent::Movement(m) => (Topic::Movement, encode(m)),
         };
         publish(session, &keys.key(topic), bytes).await?;
     }

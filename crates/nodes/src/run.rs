@@ -127,7 +127,7 @@ pub struct RunSummary {
 /// What the input task (replay or adapter) reports.
 enum InputStats {
     Replay(ReplayStats),
-    Adapter(AdapterStats),
+    Adapter(Box<AdapterStats>),
 }
 
 fn percentile(sorted: &[f64], q: f64) -> f64 {
@@ -390,7 +390,7 @@ pub async fn run(
     };
     let (replay_stats, adapter_stats) = match replay_stats {
         InputStats::Replay(r) => (r, None),
-        InputStats::Adapter(a) => (ReplayStats::default(), Some(a)),
+        InputStats::Adapter(a) => (ReplayStats::default(), Some(*a)),
     };
     Ok(summarise(
         monitor,
@@ -450,7 +450,7 @@ fn spawn_input(
         match feed {
             Some((feed, tracker)) => crate::adapter::run(&session, &keys, &config, tracker, &feed)
                 .await
-                .map(InputStats::Adapter)
+                .map(|a| InputStats::Adapter(Box::new(a)))
                 .map_err(RunError::from),
             None => crate::replay::run(&session, &keys, &replay)
                 .await

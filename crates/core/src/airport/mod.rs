@@ -866,7 +866,7 @@ impl Airport {
         let uncertainty = c.uncertainty(&raw)?;
         let type_classes = surveillance::type_classes(&c, &raw.wake, &classes)?;
         let surveillance = match &raw.surveillance {
-            Some(s) => Some(surveillance::validate(&c, s, &runways)?),
+            Some(s) => Some(surveillance::validate(&c, s, &runways, &relations)?),
             None => None,
         };
         Ok(Airport {

@@ -193,6 +193,36 @@ pub struct RawSurveillance {
     pub final_gate_nm: f64,
     pub holding_radius_nm: f64,
     pub taxi_route_factor: f64,
-    /// Threshold position per runway end, `[latitude, longitude]`.
-    pub thresholds: BTreeMap<String, [f64; 2]>,
+    /// Surveyed threshold per runway end.
+    pub thresholds: BTreeMap<String, RawThreshold>,
+    /// Published length per physical runway (checked against the thresholds).
+    #[serde(default)]
+    pub runway_length_ft: BTreeMap<String, f64>,
+    pub max_descent_ft_per_nm: f64,
+    pub min_descent_share: f64,
+    pub runway_match_nm: f64,
+    /// Airports nearby whose arrivals pass through the terminal area.
+    #[serde(default)]
+    pub neighbour: Vec<RawNeighbour>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawNeighbour {
+    pub icao: String,
+    /// `[latitude, longitude]` of its reference point, degrees.
+    pub reference: [f64; 2],
+    pub elevation_ft: f64,
+    /// Its arrivals descend inside this circle.
+    pub ring_nm: f64,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawThreshold {
+    /// `[latitude, longitude]` in degrees.
+    pub position: [f64; 2],
+    pub elevation_ft: f64,
+    /// The published true course of the end (checked against the thresholds).
+    pub true_course_deg: Option<f64>,
 }

@@ -5,7 +5,7 @@
 use std::collections::BTreeMap;
 
 use super::raw::{RawSurveillance, RawWake};
-use super::{Checker, ConfigError, PhysicalRunway};
+use super::{Checker, ConfigError, PhysicalRunway, RunwayRelation};
 use crate::model::{ClassSet, WakeClass};
 
 /// A position in degrees (WGS-84 latitude, longitude).
@@ -15,14 +15,30 @@ pub struct LatLon {
     pub lon: f64,
 }
 
-/// A runway end as seen from the air: its threshold and the direction it is landed on or
-/// taken off from (true course, degrees).
+/// A runway end as seen from the air: its threshold, its elevation and the direction it is
+/// landed on or taken off from (true course from this threshold to the other, degrees).
 #[derive(Debug, Clone, PartialEq)]
 pub struct RunwayEndGeo {
     pub id: String,
     pub threshold: LatLon,
+    pub elevation_ft: f64,
     pub course_deg: f64,
+    /// Distance to the other end's threshold.
+    pub length_nm: f64,
 }
+
+/// How far the course between two surveyed thresholds may differ from the published true
+/// course, degrees (published courses are given to a tenth; coordinates to ~1 m).
+pub const COURSE_TOLERANCE_DEG: f64 = 1.0;
+/// How far the distance between two thresholds may differ from the published length
+/// (a displaced threshold is not in the data rosa reads).
+pub const LENGTH_TOLERANCE: f64 = 0.01;
+/// How far the centre-line spacing measured from the thresholds may differ from the
+/// spacing `[[runway_pair]]` declares for the separation rules.
+pub const SPACING_TOLERANCE: f64 = 0.03;
+
+/// Feet per nautical mile.
+pub const FEET_PER_NM: f64 = 1852.0 / 0.3048;
 
 #[derive(Debug, Clone, PartialEq)]
 pub struct Surveillance {
@@ -43,6 +59,24 @@ pub struct Surveillance {
     /// Taxi distance ÷ straight-line distance, for estimates made at the start of taxi.
     pub taxi_route_factor: f64,
     pub ends: Vec<RunwayEndGeo>,
+    /// An arrival higher above the threshold than this many feet per NM of approach still
+    /// to fly cannot land here (3° is 318 ft/NM).
+    pub max_descent_ft_per_nm: f64,
+    /// An arrival must descend at least this share of the rate that would bring it down by
+    /// the threshold at its present speed; one that descends slower is not landing here yet.
+    pub min_descent_share: f64,
+    /// A position this close to a runway's centre line (and along it) is on that runway.
+    pub runway_match_nm: f64,
+    pub neighbours: Vec<Neighbour>,
+}
+
+/// An airport nearby whose arrivals cross the terminal area.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Neighbour {
+    pub icao: String,
+    pub reference: LatLon,
+    pub elevation_ft: f64,
+    pub ring_nm: f64,
 }
 
 impl Surveillance {
@@ -86,6 +120,13 @@ pub fn destination(from: LatLon, course_deg: f64, distance_nm: f64) -> LatLon {
     }
 }
 
+/// Distance of `p` from the great circle through `a` and `b`, nautical miles (unsigned).
+pub fn cross_track_nm(p: LatLon, a: LatLon, b: LatLon) -> f64 {
+    let d13 = distance_nm(a, p) / EARTH_RADIUS_NM;
+    let angle = (bearing_deg(a, p) - bearing_deg(a, b)).to_radians();
+    ((d13.sin() * angle.sin()).asin() * EARTH_RADIUS_NM).abs()
+}
+
 /// Smallest angle between two courses, degrees in [0, 180].
 pub fn angle_between(a: f64, b: f64) -> f64 {
     let d = (a - b).rem_euclid(360.0);
@@ -110,51 +151,118 @@ pub(super) fn validate(
     c: &Checker,
     raw: &RawSurveillance,
     runways: &[PhysicalRunway],
+    relations: &BTreeMap<(usize, usize), RunwayRelation>,
 ) -> Result<Surveillance, ConfigError> {
     let key = |k: &str| format!("surveillance.{k}");
     let reference = position(c, &key("reference"), raw.reference)?;
     let positive = |k: &str, v: f64| c.positive(&key(k), v);
     let mut thresholds = BTreeMap::new();
-    for (id, v) in &raw.thresholds {
+    for (id, t) in &raw.thresholds {
+        let k = key(&format!("thresholds.{id}"));
         if !runways.iter().any(|r| r.ends.iter().any(|e| &e.id == id)) {
-            return c.fail(
-                key(&format!("thresholds.{id}")),
-                "a runway end listed under [[runway]]",
-            );
+            return c.fail(k, "a runway end listed under [[runway]]");
+        }
+        if !t.elevation_ft.is_finite() {
+            return c.fail(format!("{k}.elevation_ft"), "a finite altitude in feet");
         }
         thresholds.insert(
             id.clone(),
-            position(c, &key(&format!("thresholds.{id}")), *v)?,
+            (position(c, &format!("{k}.position"), t.position)?, t),
         );
     }
     let mut ends = Vec::new();
     for runway in runways {
         for (i, end) in runway.ends.iter().enumerate() {
-            let Some(&here) = thresholds.get(&end.id) else {
-                return c.fail(
-                    key(&format!("thresholds.{}", end.id)),
-                    "a threshold position",
-                );
+            let k = key(&format!("thresholds.{}", end.id));
+            let Some(&(here, published)) = thresholds.get(&end.id) else {
+                return c.fail(k, "a surveyed threshold");
             };
             // Landing or taking off on an end means moving towards the other end.
             let other = &runway.ends[1 - i.min(1)];
-            let Some(&there) = thresholds.get(&other.id).filter(|_| runway.ends.len() == 2) else {
+            let Some(&(there, _)) = thresholds.get(&other.id).filter(|_| runway.ends.len() == 2)
+            else {
                 return c.fail(
                     key(&format!("thresholds.{}", other.id)),
-                    "a threshold position for the runway's other end",
+                    "a surveyed threshold for the runway's other end",
                 );
             };
             if distance_nm(here, there) < 0.1 {
                 return c.fail(
-                    key(&format!("thresholds.{}", end.id)),
+                    k,
                     format!("a threshold at least 0.1 NM from {}'s", other.id),
                 );
+            }
+            let course_deg = bearing_deg(here, there);
+            if let Some(true_course) = published.true_course_deg {
+                let off = angle_between(course_deg, true_course);
+                if !true_course.is_finite() || off > COURSE_TOLERANCE_DEG {
+                    return c.fail(
+                        format!("{k}.true_course_deg"),
+                        format!(
+                            "a published course within {COURSE_TOLERANCE_DEG}° of the thresholds' \
+                             {course_deg:.1}° (found {true_course}): is a threshold misplaced?"
+                        ),
+                    );
+                }
             }
             ends.push(RunwayEndGeo {
                 id: end.id.clone(),
                 threshold: here,
-                course_deg: bearing_deg(here, there),
+                elevation_ft: published.elevation_ft,
+                course_deg,
+                length_nm: distance_nm(here, there),
             });
+        }
+    }
+    let geo_end = |id: &str| ends.iter().find(|e| e.id == id).expect("every end has one");
+    for (id, &length_ft) in &raw.runway_length_ft {
+        let k = key(&format!("runway_length_ft.{id}"));
+        let Some(runway) = runways
+            .iter()
+            .find(|r| &r.id == id)
+            .filter(|r| r.ends.len() == 2)
+        else {
+            return c.fail(k, "a runway with two ends listed under [[runway]]");
+        };
+        let (a, b) = (geo_end(&runway.ends[0].id), geo_end(&runway.ends[1].id));
+        let measured = distance_nm(a.threshold, b.threshold) * FEET_PER_NM;
+        if !(length_ft.is_finite() && (measured - length_ft).abs() <= LENGTH_TOLERANCE * length_ft)
+        {
+            return c.fail(
+                k,
+                format!(
+                    "a published length within {:.0} % of the {measured:.0} ft between the \
+                     thresholds (found {length_ft}): is a threshold misplaced?",
+                    LENGTH_TOLERANCE * 100.0
+                ),
+            );
+        }
+    }
+    for (&(i, j), relation) in relations {
+        let RunwayRelation::Parallel { spacing_ft } = *relation else {
+            continue;
+        };
+        let (ri, rj) = (&runways[i], &runways[j]);
+        if ri.ends.len() != 2 || rj.ends.is_empty() {
+            continue;
+        }
+        let (a, b) = (geo_end(&ri.ends[0].id), geo_end(&ri.ends[1].id));
+        let measured = rj
+            .ends
+            .iter()
+            .map(|e| cross_track_nm(geo_end(&e.id).threshold, a.threshold, b.threshold))
+            .sum::<f64>()
+            / rj.ends.len() as f64
+            * FEET_PER_NM;
+        if (measured - spacing_ft).abs() > SPACING_TOLERANCE * spacing_ft {
+            return c.fail(
+                format!("runway_pair {} / {}", ri.id, rj.id),
+                format!(
+                    "a spacing_ft within {:.0} % of the {measured:.0} ft the surveyed thresholds \
+                     give (found {spacing_ft})",
+                    SPACING_TOLERANCE * 100.0
+                ),
+            );
         }
     }
     let factor = positive("taxi_route_factor", raw.taxi_route_factor)?;
@@ -171,7 +279,31 @@ pub(super) fn validate(
             format!("at most 90, found {tolerance}"),
         );
     }
+    let share = positive("min_descent_share", raw.min_descent_share)?;
+    if share > 1.0 {
+        return c.fail(
+            key("min_descent_share"),
+            format!("at most 1, found {share}"),
+        );
+    }
+    let mut neighbours = Vec::new();
+    for (i, n) in raw.neighbour.iter().enumerate() {
+        let k = |f: &str| key(&format!("neighbour[{i}].{f}"));
+        if !n.elevation_ft.is_finite() {
+            return c.fail(k("elevation_ft"), "a finite altitude in feet");
+        }
+        neighbours.push(Neighbour {
+            icao: n.icao.clone(),
+            reference: position(c, &k("reference"), n.reference)?,
+            elevation_ft: n.elevation_ft,
+            ring_nm: c.positive(&k("ring_nm"), n.ring_nm)?,
+        });
+    }
     Ok(Surveillance {
+        max_descent_ft_per_nm: positive("max_descent_ft_per_nm", raw.max_descent_ft_per_nm)?,
+        min_descent_share: share,
+        runway_match_nm: positive("runway_match_nm", raw.runway_match_nm)?,
+        neighbours,
         reference,
         elevation_ft: raw.elevation_ft,
         terminal_ring_nm: positive("terminal_ring_nm", raw.terminal_ring_nm)?,

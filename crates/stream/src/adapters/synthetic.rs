@@ -287,10 +287,6 @@ const DCA: LatLon = LatLon {
     lon: -77.0402,
 };
 
-/// The test scene around IAD (scenario 2: arrivals 19C/19L, departures 19L/30), from
-/// `start_ms`: two arrivals, two departures, an overflight, an arrival for Washington
-/// National that passes through the terminal area, an arrival whose track is lost, and a
-/// ground movement at National.
 /// Writes `lines` as a capture file, CR LF terminated as receivers send them.
 pub fn write_capture(path: &std::path::Path, lines: &[String]) -> std::io::Result<()> {
     let mut text = lines.join("\r\n");
@@ -298,6 +294,10 @@ pub fn write_capture(path: &std::path::Path, lines: &[String]) -> std::io::Resul
     std::fs::write(path, text)
 }
 
+/// The test scene around IAD (scenario 2: arrivals 19C/19L, departures 19L/30), from
+/// `start_ms`: two arrivals, two departures, an overflight, two arrivals for Washington
+/// National that pass over IAD at 6,500–8,000 ft, an arrival whose track is lost, and a
+/// ground movement at National.
 pub fn demo_scene(geo: &Surveillance, start_ms: i64) -> Vec<Flight> {
     let flight = |icao24: u32, callsign: &str, icao_type: &str, start_s: i64, path| Flight {
         icao24,
@@ -350,16 +350,21 @@ pub fn demo_scene(geo: &Surveillance, start_ms: i64) -> Vec<Flight> {
                 480.0,
             ),
         ),
-        flight(0xA00006, "JBU1", "A320", 420, {
-            let from = destination(geo.reference, 300.0, 45.0);
-            let short_final = destination(DCA, 280.0, 4.0);
-            vec![
-                wp(from, 11_000.0, 280.0, false),
-                wp(short_final, 1300.0, 150.0, false),
-                wp(DCA, 20.0, 130.0, true),
-                wp(destination(DCA, 100.0, 0.5), 20.0, 30.0, true),
-            ]
-        }),
+        // National's arrivals from the west keep 8,000 ft over IAD, then descend.
+        flight(
+            0xA00006,
+            "JBU1",
+            "A320",
+            420,
+            to_national(
+                geo,
+                300.0,
+                45.0,
+                11_000.0,
+                destination(geo.reference, 0.0, 3.0),
+                8_000.0,
+            ),
+        ),
         Flight {
             silent_after_s: Some(400.0),
             ..flight(
@@ -377,6 +382,46 @@ pub fn demo_scene(geo: &Surveillance, start_ms: i64) -> Vec<Flight> {
             0,
             ground(DCA, destination(DCA, 180.0, 0.5)),
         ),
+        flight(
+            0xA00009,
+            "RPA4410",
+            "E75L",
+            200,
+            to_national(
+                geo,
+                235.0,
+                42.0,
+                9_000.0,
+                destination(geo.reference, 180.0, 4.0),
+                6_500.0,
+            ),
+        ),
+    ]
+}
+
+/// An arrival for Washington National: from `from_nm` out on bearing `from_deg`, over `over`
+/// at `over_ft` (descending slowly, as National's arrivals do over IAD), then down to
+/// National's runway 19 from the north.
+fn to_national(
+    geo: &Surveillance,
+    from_deg: f64,
+    from_nm: f64,
+    from_ft: f64,
+    over: LatLon,
+    over_ft: f64,
+) -> Vec<Waypoint> {
+    let final_fix = destination(DCA, 0.0, 10.0);
+    vec![
+        wp(
+            destination(geo.reference, from_deg, from_nm),
+            from_ft,
+            280.0,
+            false,
+        ),
+        wp(over, over_ft, 260.0, false),
+        wp(final_fix, 3_000.0, 180.0, false),
+        wp(DCA, 20.0, 130.0, true),
+        wp(destination(DCA, 180.0, 0.5), 20.0, 30.0, true),
     ]
 }
 

@@ -9,6 +9,13 @@
 //! - **Departure**: a ground track within the airport reaches the holding area of an
 //!   active departure runway end (or, with `departure_trigger = "taxi-start"`, starts to
 //!   taxi). A track that landed less than `turnaround_s` ago is not a departure.
+//! - **Not ours**: a track that would be an arrival but is higher than the approach it still
+//!   has to fly allows, or descends too slowly to be down by the threshold, is not announced
+//!   (yet); heading for a configured neighbouring airport, it is counted as that airport's.
+//! - **Movements**: every landing and take-off seen (a track going from the air to the
+//!   ground within the airport, or back) is published with the runway end it used and the
+//!   announced flight it was; one never announced is counted (`unannounced_takeoffs`,
+//!   `unannounced_landings`), so a gap in detection shows in every run.
 //! - **Update** when an estimate moves by more than `update_threshold_s`; **cancellation**
 //!   when a track is lost for `lost_timeout_s`, or an arrival lands elsewhere or leaves the
 //!   terminal area. Updates are not sent once the horizon may have frozen the flight (its
@@ -25,7 +32,9 @@ use super::aircraft_db::AircraftDb;
 use super::{AdapterConfig, DepartureTrigger, Observation};
 use crate::adapters::{AdapterSettings, SetupError};
 use crate::horizon::HorizonConfig;
-use rosa_bus::messages::{FlightAnnouncement, FlightCancellation, FlightUpdate, Header};
+use rosa_bus::messages::{
+    FlightAnnouncement, FlightCancellation, FlightUpdate, Header, OperationKind, RunwayMovement,
+};
 use rosa_core::airport::surveillance::{
     LatLon, RunwayEndGeo, Surveillance, angle_between, bearing_deg, destination, distance_nm,
 };
@@ -38,6 +47,7 @@ pub enum TrackEvent {
     Announce(FlightAnnouncement),
     Update(FlightUpdate),
     Cancel(FlightCancellation),
+    Movement(RunwayMovement),
 }
 
 #[derive(Debug, Clone, Default, Serialize)]
@@ -65,6 +75,17 @@ pub struct TrackerStats {
     /// Tracks that would have been announced, but no active runway takes their operation
     /// (a runway configuration without arrival or without departure runways).
     pub no_active_runway_ignored: u64,
+    /// Take-offs and landings seen of flights never announced.
+    pub unannounced_takeoffs: u64,
+    pub unannounced_landings: u64,
+    /// Landings and take-offs whose positions matched no runway end.
+    pub movements_off_runway: u64,
+    /// Tracks that crossed the ring inbound but were too high for the approach still to fly
+    /// or descending too slowly, and headed for no neighbour (counted once per track; some
+    /// are announced later, once they descend).
+    pub arrivals_deferred: u64,
+    /// Arrivals of neighbouring airports passing through, per airport (once per track).
+    pub neighbour_arrivals_ignored: std::collections::BTreeMap<String, u64>,
 }
 
 /// One announced flight.
@@ -103,12 +124,24 @@ struct Track {
     inside_ring_since: Option<i64>,
     crossing_counted: bool,
     elsewhere_counted: bool,
+    deferred_counted: bool,
+    neighbour_counted: bool,
+    /// Airborne at the last assessment (None: not known yet).
+    was_airborne: Option<bool>,
+    /// The last position on the ground (where a take-off roll ends).
+    ground_fix: Option<LatLon>,
+    /// The last position in the air (where a landing flare ends).
+    air_fix: Option<LatLon>,
     no_runway_counted: bool,
     landed_ms: Option<i64>,
     flight: Option<Announced>,
     /// The flight has used the runway; nothing more to say about it.
     done: bool,
 }
+
+/// An announced arrival is cancelled as a neighbour's only when it is this much higher than
+/// any approach here allows: an announcement is not withdrawn on a borderline profile.
+const CANCEL_EXCESS_FT: f64 = 2000.0;
 
 /// Nominal approach speeds per class, from the threshold outwards: (segment length, speed).
 type Profile = Vec<(f64, f64)>;
@@ -351,6 +384,34 @@ impl Tracker {
     fn assess(&mut self, icao24: u32, t: i64, events: &mut Vec<TrackEvent>) {
         let turnaround_ms = (self.config.turnaround_s * 1000.0) as i64;
         let ring = self.geo.terminal_ring_nm;
+        let airborne = self.airborne(&self.tracks[&icao24]);
+        let radius = self.geo.airport_radius_nm;
+        let track = self.tracks.get_mut(&icao24).expect("tracked");
+        let before = track.was_airborne;
+        if airborne.is_some() {
+            track.was_airborne = airborne;
+        }
+        let at_airport = track.distance_nm.is_some_and(|d| d <= radius);
+        let unannounced = track.flight.is_none() && !track.done && at_airport;
+        match (before, airborne) {
+            (Some(false), Some(true)) if unannounced => {
+                self.stats.unannounced_takeoffs += 1;
+                self.movement(icao24, t, Operation::Departure, None, events);
+                let track = self.tracks.get_mut(&icao24).expect("tracked");
+                track.done = true;
+                track.landed_ms = None;
+                return;
+            }
+            (Some(true), Some(false)) if unannounced => {
+                self.stats.unannounced_landings += 1;
+                self.movement(icao24, t, Operation::Arrival, None, events);
+                let track = self.tracks.get_mut(&icao24).expect("tracked");
+                track.done = true;
+                track.landed_ms = Some(t);
+                return;
+            }
+            _ => {}
+        }
         let track = self.tracks.get_mut(&icao24).expect("tracked");
         if track.done {
             // A flight that used the runway ends; the aircraft may fly again: after its
@@ -370,7 +431,6 @@ impl Tracker {
             return;
         };
         let distance = track.distance_nm.unwrap_or(f64::INFINITY);
-        let airborne = self.airborne(track);
         match (&track.flight, airborne) {
             (Some(f), _) if f.operation == Operation::Arrival => {
                 self.follow_arrival(icao24, t, position, distance, airborne, events)
@@ -433,10 +493,21 @@ impl Tracker {
         let inbound = Self::course(track).is_some_and(|c| {
             angle_between(c, bearing_deg(position, geo.reference)) <= geo.inbound_tolerance_deg
         });
-        if !(low && inbound && Self::descending(track)) {
+        let descending = Self::descending(track);
+        let neighbour = self.neighbour_bound(track, position);
+        if let Some(n) = neighbour
+            .clone()
+            .filter(|_| descending && !(low && inbound))
+        {
+            self.count_neighbour(icao24, n);
+            return;
+        }
+        if !(low && inbound && descending) {
             // Too high or pointed away is an overflight; level and inbound may descend yet.
             let known = track.altitude.is_some() && Self::course(track).is_some();
-            if known && !(low && inbound) && !track.crossing_counted {
+            // A neighbour's arrival stays one as it flies on past the airport.
+            let counted = track.crossing_counted || track.neighbour_counted;
+            if known && !(low && inbound) && !counted {
                 self.tracks
                     .get_mut(&icao24)
                     .expect("tracked")
@@ -445,6 +516,20 @@ impl Tracker {
             }
             return;
         }
+        if self.descent_issue(track, position).is_some() {
+            match neighbour {
+                Some(n) => self.count_neighbour(icao24, n),
+                None => {
+                    let track = self.tracks.get_mut(&icao24).expect("tracked");
+                    if !track.deferred_counted {
+                        track.deferred_counted = true;
+                        self.stats.arrivals_deferred += 1;
+                    }
+                }
+            }
+            return;
+        }
+        let track = &self.tracks[&icao24];
         let (class, _) = self.class_of(track.icao_type.as_deref());
         let entry = track.inside_ring_since.unwrap_or(now);
         let Some(landing_in) = self.landing_in_ms(position, class) else {
@@ -474,17 +559,36 @@ impl Tracker {
     ) {
         let geo_radius = self.geo.airport_radius_nm;
         let outer = self.geo.terminal_ring_nm + self.config.exit_margin_nm;
+        // Far higher than any approach allows and heading for a neighbour: not coming here.
+        let bound_elsewhere = match airborne {
+            Some(true) => {
+                let track = &self.tracks[&icao24];
+                self.neighbour_bound(track, position)
+                    .zip(self.descent_issue(track, position))
+                    .filter(|(_, (excess_ft, _))| *excess_ft > CANCEL_EXCESS_FT)
+                    .map(|(n, (_, why))| format!("bound for {n}: {why}"))
+            }
+            _ => None,
+        };
+        if airborne == Some(false) && distance <= geo_radius {
+            let flight_id = self.tracks[&icao24]
+                .flight
+                .as_ref()
+                .map(|f| f.flight_id.clone());
+            self.movement(icao24, now, Operation::Arrival, flight_id, events);
+            let track = self.tracks.get_mut(&icao24).expect("tracked");
+            track.done = true;
+            track.landed_ms = Some(now);
+            self.stats.landed += 1;
+            return;
+        }
         let track = self.tracks.get_mut(&icao24).expect("tracked");
         let flight = track.flight.as_mut().expect("announced");
         // Downwind legs take arrivals past the airport and away from it, so only leaving
-        // the terminal area or landing elsewhere says a flight is not coming.
+        // the terminal area, landing elsewhere or being too high while heading for a
+        // neighbour says a flight is not coming.
         let gone = match airborne {
-            Some(false) if distance <= geo_radius => {
-                track.done = true;
-                track.landed_ms = Some(now);
-                self.stats.landed += 1;
-                return;
-            }
+            _ if bound_elsewhere.is_some() => bound_elsewhere.unwrap_or_default(),
             Some(false) => {
                 format!("landed elsewhere: on the ground {distance:.1} NM from the airport")
             }
@@ -567,6 +671,11 @@ impl Tracker {
         events: &mut Vec<TrackEvent>,
     ) {
         if airborne == Some(true) {
+            let flight_id = self.tracks[&icao24]
+                .flight
+                .as_ref()
+                .map(|f| f.flight_id.clone());
+            self.movement(icao24, now, Operation::Departure, flight_id, events);
             let track = self.tracks.get_mut(&icao24).expect("tracked");
             track.done = true;
             // Its next flight starts when it leaves the terminal area.
@@ -695,6 +804,113 @@ impl Tracker {
         }
     }
 
+    /// The neighbouring airport a track heads for: inside its ring, its course pointing at
+    /// it, and low enough to land there.
+    fn neighbour_bound(&self, t: &Track, p: LatLon) -> Option<String> {
+        let course = Self::course(t)?;
+        let (altitude, _) = t.altitude?;
+        self.geo
+            .neighbours
+            .iter()
+            .find(|n| {
+                let d = distance_nm(p, n.reference);
+                d <= n.ring_nm
+                    && angle_between(course, bearing_deg(p, n.reference))
+                        <= self.geo.inbound_tolerance_deg
+                    && altitude - n.elevation_ft <= self.geo.max_descent_ft_per_nm * d
+            })
+            .map(|n| n.icao.clone())
+    }
+
+    /// Why a track cannot be landing on an active arrival runway yet: (feet too high, reason)
+    /// — higher above the threshold than the approach still to fly allows, or (0 ft too high)
+    /// descending too slowly to be down by the threshold at its present speed. None: it can be.
+    fn descent_issue(&self, t: &Track, p: LatLon) -> Option<(f64, String)> {
+        let (altitude, now) = t.altitude?;
+        let (path_nm, end) = self
+            .arrival_ends
+            .iter()
+            .map(|e| (approach_path_nm(p, e, self.geo.final_gate_nm), e))
+            .min_by(|a, b| a.0.total_cmp(&b.0))?;
+        let above = altitude - end.elevation_ft;
+        let excess_ft = above - self.geo.max_descent_ft_per_nm * path_nm;
+        if excess_ft > 0.0 {
+            return Some((
+                excess_ft,
+                format!(
+                    "{above:.0} ft above {}'s threshold with {path_nm:.1} NM to go",
+                    end.id
+                ),
+            ));
+        }
+        let speed = t.ground_speed_kt.filter(|v| *v > 60.0).unwrap_or(250.0);
+        let needed_fpm = above / (path_nm / speed * 60.0).max(0.5);
+        let descent_fpm = match t.vertical_rate {
+            Some((rate, _)) => -rate,
+            None => t.altitudes.aged(now, 20_000).map_or(0.0, |(before, at)| {
+                (before - altitude) / ((now - at) as f64 / 60_000.0)
+            }),
+        };
+        (descent_fpm < self.geo.min_descent_share * needed_fpm).then(|| {
+            (
+                0.0,
+                format!(
+                    "descending {descent_fpm:.0} ft/min where {needed_fpm:.0} would reach {}'s \
+                     threshold",
+                    end.id
+                ),
+            )
+        })
+    }
+
+    fn count_neighbour(&mut self, icao24: u32, neighbour: String) {
+        let track = self.tracks.get_mut(&icao24).expect("tracked");
+        if !track.neighbour_counted {
+            track.neighbour_counted = true;
+            *self
+                .stats
+                .neighbour_arrivals_ignored
+                .entry(neighbour)
+                .or_default() += 1;
+        }
+    }
+
+    /// Publishes a landing or take-off with the runway end it used.
+    fn movement(
+        &mut self,
+        icao24: u32,
+        now: i64,
+        operation: Operation,
+        flight_id: Option<String>,
+        events: &mut Vec<TrackEvent>,
+    ) {
+        let track = &self.tracks[&icao24];
+        let course = Self::course(track);
+        // On the runway: the roll before lift-off, the first position after touchdown.
+        let fixes = match operation {
+            Operation::Departure => [track.ground_fix, track.position.map(|(p, _)| p)],
+            Operation::Arrival => [track.position.map(|(p, _)| p), track.air_fix],
+        };
+        let runway = fixes
+            .into_iter()
+            .flatten()
+            .find_map(|p| runway_at(&self.geo, p, course))
+            .map(|e| e.id.clone());
+        if runway.is_none() {
+            self.stats.movements_off_runway += 1;
+        }
+        events.push(TrackEvent::Movement(RunwayMovement {
+            header: Header::at(now),
+            icao24: format!("{icao24:06x}"),
+            callsign: track.callsign.clone(),
+            operation: OperationKind::from(operation),
+            runway,
+            time_ms: now,
+            flight_id,
+            source: self.source.clone(),
+        }));
+    }
+
     fn taxi_ms(&self, straight_nm: f64) -> i64 {
         let nm = (straight_nm - self.geo.holding_radius_nm).max(0.0) * self.geo.taxi_route_factor;
         (nm / self.taxi_kts * 3_600_000.0).round() as i64
@@ -712,6 +928,24 @@ impl Tracker {
         let ms = flying_time_s(profile, path) * 1000.0;
         ms.is_finite().then(|| ms.round() as i64)
     }
+}
+
+/// The runway end a position is on, moving on `course`: within the match distance of its
+/// centre line, between its thresholds (a little beyond, for the overrun), heading along it.
+pub fn runway_at(geo: &Surveillance, p: LatLon, course: Option<f64>) -> Option<&RunwayEndGeo> {
+    let course = course?;
+    geo.ends
+        .iter()
+        .filter(|e| angle_between(course, e.course_deg) <= 30.0)
+        .filter_map(|e| {
+            let d = distance_nm(e.threshold, p);
+            let off = (bearing_deg(e.threshold, p) - e.course_deg).to_radians();
+            let (along, across) = (d * off.cos(), (d * off.sin()).abs());
+            (across <= geo.runway_match_nm && (-0.3..=e.length_nm + 0.3).contains(&along))
+                .then_some((e, across))
+        })
+        .min_by(|a, b| a.1.total_cmp(&b.1))
+        .map(|(e, _)| e)
 }
 
 /// Path length from `p` to the threshold: via the final gate, unless already on final.
@@ -816,6 +1050,11 @@ fn merge(t: &mut Track, o: &Observation, reference: LatLon, ring_nm: f64) {
         let p = LatLon { lat, lon };
         let d = distance_nm(p, reference);
         let before = t.position.zip(t.distance_nm);
+        match o.on_ground.or(t.on_ground) {
+            Some(true) => t.ground_fix = Some(p),
+            Some(false) => t.air_fix = Some(p),
+            None => {}
+        }
         t.position = Some((p, now));
         t.positions.push(p, now);
         t.distance_nm = Some(d);
