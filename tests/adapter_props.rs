@@ -136,6 +136,11 @@ proptest! {
                     prop_assert!(cancelled.insert(c.flight_id.clone()), "{} cancelled twice", c.flight_id);
                     (c.flight_id.clone(), c.header.bus_time_ms)
                 }
+                // Busy traffic keeps to the configuration in use: no flow change.
+                TrackEvent::Configuration(c) => {
+                    prop_assert!(false, "{c:?}");
+                    unreachable!()
+                }
                 TrackEvent::Movement(m) => {
                     prop_assert!(m.runway.is_some(), "{m:?} on no runway");
                     movements += 1;
@@ -174,6 +179,8 @@ proptest! {
 fn a_runway_configuration_without_arrivals_or_departures_tracks_without_panicking() {
     let mut config = RosaConfig::default();
     config.horizon.scenario = 1;
+    // Flow detection would see the landings (or take-offs) and change to south flow.
+    config.adapter.flow_detection = false;
     let shipped = config.airport("iad", None).unwrap();
     let file = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("config/airports/iad.toml");
     let text = std::fs::read_to_string(file).unwrap();
@@ -226,4 +233,67 @@ fn a_runway_configuration_without_arrivals_or_departures_tracks_without_panickin
         assert!(announced.iter().all(|op| *op == kept), "{announced:?}");
         assert!(tracker.stats().no_active_runway_ignored > 0);
     }
+}
+
+/// A runway configuration from the bus is used from its effective time on: scenario 1
+/// departs from 30 only, so with the holding-area trigger the demo scene's N123AB, which
+/// leaves from 19L, is never announced; south flow (19L among its departure runways) in
+/// effect from the start announces it, the same change after its take-off does not.
+#[test]
+fn a_runway_configuration_from_the_bus_is_used_from_its_time_on() {
+    let mut config = RosaConfig::default();
+    config.horizon.scenario = 1;
+    config.adapter.departure_trigger = rosa_stream::adapters::DepartureTrigger::HoldingArea;
+    config.adapter.flow_detection = false;
+    let airport = config.airport("iad", None).unwrap();
+    let geo = airport.surveillance().cloned().unwrap();
+    let start = 1_797_267_000_000;
+    let flights = synthetic::demo_scene(&geo, start);
+    let change = |at: i64, configuration: &str| rosa_bus::messages::RunwayConfigChange {
+        header: rosa_bus::messages::Header::at(at),
+        configuration: configuration.into(),
+        effective_ms: at,
+        reason: "set by the test".into(),
+        source: "test".into(),
+    };
+    let new_tracker = || {
+        Tracker::new(
+            config.adapter_settings(),
+            &airport,
+            AircraftDb::default(),
+            "t",
+        )
+        .unwrap()
+    };
+    let run = |effective: Option<i64>| {
+        let mut tracker = new_tracker();
+        if let Some(at) = effective {
+            tracker
+                .schedule_configuration(&change(at, "south"))
+                .unwrap();
+        }
+        let events = track(&mut tracker, &flights);
+        let n123ab = events.iter().any(
+            |e| matches!(e, TrackEvent::Announce(a) if a.callsign.as_deref() == Some("N123AB")),
+        );
+        (n123ab, tracker.stats().clone())
+    };
+    let (announced, stats) = run(None);
+    assert!(!announced);
+    assert_eq!(stats.unannounced_takeoffs, 1);
+    assert_eq!(stats.configuration, "scenario-1");
+    let (announced, stats) = run(Some(start));
+    assert!(announced);
+    assert_eq!(stats.unannounced_takeoffs, 0);
+    assert_eq!(
+        (stats.configuration.as_str(), stats.configuration_changes),
+        ("south", 1)
+    );
+    let (announced, stats) = run(Some(start + 3_600_000));
+    assert!(!announced);
+    assert_eq!(stats.unannounced_takeoffs, 1);
+    let e = new_tracker()
+        .schedule_configuration(&change(start, "west"))
+        .unwrap_err();
+    assert!(e.contains("unknown runway configuration \"west\""), "{e}");
 }

@@ -11,8 +11,8 @@ use std::path::Path;
 use common::{Node, free_port, json, refused, rosa, stderr};
 use rosa_bus::decode;
 use rosa_bus::messages::{
-    FeedBatch, FlightAnnouncement, FlightCancellation, FlightUpdate, OperationKind,
-    RecommendedSchedule, Rejected, RunwayMovement,
+    FeedBatch, FlightAnnouncement, FlightCancellation, FlightUpdate, OperationKind, PlanningWindow,
+    RecommendedSchedule, Rejected, RunwayConfigChange, RunwayMovement, SlotSpec,
 };
 use rosa_bus::recording::RecordingReader;
 use rosa_stream::adapters::{jsonl, sbs};
@@ -1141,4 +1141,92 @@ fn an_endless_line_is_cut_reported_and_the_feed_goes_on() {
     assert_eq!(rejected[0].raw.len(), limit);
     assert_eq!(summary["adapter"]["source"]["lines"], 41);
     assert_eq!(summary["adapter"]["tracker"]["observations"], 40);
+}
+
+#[test]
+fn a_change_of_flow_is_detected_within_three_operations_and_planned_from_then_on() {
+    let dir = tempfile::tempdir().unwrap();
+    let capture = dir.path().join("flow-change.jsonl");
+    rosa(&[
+        "generate",
+        "feed",
+        "--scene",
+        "flow-change",
+        "--start",
+        "2026-12-14T16:00:00Z",
+        "--format",
+        "jsonl",
+        "--out",
+        capture.to_str().unwrap(),
+    ]);
+    let (summary, rec) = run_feed("--jsonl", capture.to_str().unwrap(), &[]);
+    let changes: Vec<RunwayConfigChange> = all(&rec, "runway-config");
+    assert_eq!(changes.len(), 1, "{changes:?}");
+    let change = &changes[0];
+    assert_eq!(change.configuration, "north-west");
+    assert_eq!(change.effective_ms, change.header.bus_time_ms);
+    assert!(change.reason.starts_with("detected"), "{}", change.reason);
+    // Counted from the first operation south flow (scenario 2) does not take: a landing on 30.
+    let movements: Vec<RunwayMovement> = all(&rec, "feed/movements");
+    let first_new = movements
+        .iter()
+        .position(|m| m.operation == OperationKind::Arrival && m.runway.as_deref() == Some("30"))
+        .unwrap();
+    let until_change = movements[first_new..]
+        .iter()
+        .filter(|m| m.time_ms <= change.effective_ms)
+        .count();
+    assert!((1..=3).contains(&until_change), "{until_change} operations");
+    assert!(
+        movements[first_new..]
+            .iter()
+            .all(|m| m.runway.as_deref() == Some("30"))
+    );
+    // From the change on every window plans on 30 alone.
+    let windows: Vec<PlanningWindow> = all(&rec, "horizon/window");
+    let after: Vec<&PlanningWindow> = windows
+        .iter()
+        .filter(|w| w.start_ms >= change.effective_ms)
+        .collect();
+    assert!(!after.is_empty());
+    for w in &windows {
+        let active: Vec<&str> = w
+            .runways
+            .iter()
+            .filter(|r| r.arrivals || r.departures)
+            .map(|r| r.id.as_str())
+            .collect();
+        if w.start_ms >= change.effective_ms {
+            assert_eq!(active, ["30"], "window {}", w.index);
+        } else {
+            assert_eq!(active, ["19C", "19L", "30"], "window {}", w.index);
+        }
+    }
+    let schedules: Vec<RecommendedSchedule> = all(&rec, "schedule/recommended");
+    let after_ids: BTreeSet<i64> = after.iter().map(|w| w.index).collect();
+    let planned_after: Vec<&SlotSpec> = schedules
+        .iter()
+        .filter(|s| after_ids.contains(&s.window_index))
+        .flat_map(|s| &s.slots)
+        .collect();
+    assert!(!planned_after.is_empty());
+    assert!(
+        planned_after.iter().all(|s| s.runway == "30"),
+        "{planned_after:?}"
+    );
+    let tracker = &summary["adapter"]["tracker"];
+    assert_eq!(tracker["configurations_detected"], 1);
+    assert_eq!(tracker["configuration"], "north-west");
+    assert_eq!(tracker["unannounced_takeoffs"], 0);
+    assert_eq!(tracker["unannounced_landings"], 0);
+    assert_eq!(summary["horizon"]["configuration_changes"], 1);
+
+    // Off, the flow stays what the configuration says.
+    let config = changed_config(
+        dir.path(),
+        &[("flow_detection = true", "flow_detection = false")],
+    );
+    let (summary, rec) = run_feed("--jsonl", capture.to_str().unwrap(), &["--config", &config]);
+    assert!(all::<RunwayConfigChange>(&rec, "runway-config").is_empty());
+    assert_eq!(summary["adapter"]["tracker"]["configuration"], "scenario-2");
 }

@@ -639,3 +639,106 @@ fn no_flight_is_planned_later_than_the_windows_fcfs_plan_plus_the_cap() {
         worst_over_fcfs(&free)
     );
 }
+
+fn runway_config(now: i64, configuration: &str, effective_ms: i64) -> RunwayConfigChange {
+    RunwayConfigChange {
+        header: Header::at(now),
+        configuration: configuration.into(),
+        effective_ms,
+        reason: "test".into(),
+        source: "test".into(),
+    }
+}
+
+/// The runway ends a window lets take new flights.
+fn active(w: &PlanningWindow) -> Vec<(&str, bool, bool)> {
+    w.runways
+        .iter()
+        .filter(|r| r.arrivals || r.departures)
+        .map(|r| (r.id.as_str(), r.arrivals, r.departures))
+        .collect()
+}
+
+#[test]
+fn a_runway_configuration_change_is_planned_from_its_time_on_and_frozen_slots_stay() {
+    let (mut h, ctx) = setup();
+    h.epochs_until(T0);
+    h.on_announcement(&arrival("A1", T0, T0 + 14 * MIN))
+        .unwrap();
+    let w0 = h.epochs_until(T0 + MIN).unwrap();
+    let scenario_2 = vec![
+        ("19C", true, false),
+        ("19L", true, true),
+        ("30", false, true),
+    ];
+    assert_eq!(active(&w0), scenario_2);
+    let a1 = slot(&answer(&mut h, &ctx, &w0), "A1").clone();
+    // Unknown configurations and changes in the past are refused with the reason.
+    let e = h
+        .on_runway_config(&runway_config(T0 + MIN, "west", T0 + 20 * MIN))
+        .unwrap_err();
+    assert!(
+        e.reason.contains("unknown runway configuration \"west\""),
+        "{}",
+        e.reason
+    );
+    assert!(e.reason.contains("north-west"), "{}", e.reason);
+    let e = h
+        .on_runway_config(&runway_config(T0 + MIN, "north-west", T0))
+        .unwrap_err();
+    assert!(e.reason.contains("cannot be in the past"), "{}", e.reason);
+    // Runway 30 alone from T0 + 16 min; a flight due after it is announced before.
+    h.on_runway_config(&runway_config(T0 + MIN, "north-west", T0 + 16 * MIN))
+        .unwrap();
+    h.on_announcement(&arrival("A2", T0 + MIN, T0 + 19 * MIN))
+        .unwrap();
+    let mut before = 0;
+    let mut change_window = None;
+    for k in 2..=30 {
+        let Some(w) = h.epochs_until(T0 + k * MIN) else {
+            continue;
+        };
+        let r = answer(&mut h, &ctx, &w);
+        let epoch = w.header.bus_time_ms;
+        if epoch < T0 + 16 * MIN {
+            before += 1;
+            assert_eq!(active(&w), scenario_2, "window {}", w.index);
+            // No slot at or after the change froze on a runway the change takes away.
+            assert!(
+                w.frozen
+                    .iter()
+                    .all(|z| z.time_ms < T0 + 16 * MIN || z.runway == "30")
+            );
+        } else {
+            change_window.get_or_insert(w.clone());
+            assert_eq!(active(&w), vec![("30", true, true)], "window {}", w.index);
+            assert!(r.slots.iter().all(|s| s.runway == "30"), "{r:?}");
+            // A1 froze on its runway before the change and stays there.
+            if let Some(z) = w.frozen.iter().find(|z| z.flight_id == "A1") {
+                assert_eq!(
+                    (z.runway.as_str(), z.time_ms),
+                    (a1.runway.as_str(), a1.time_ms)
+                );
+                assert!(w.runways.iter().any(|r| r.id == a1.runway));
+            }
+        }
+    }
+    assert!(before > 0);
+    let w = change_window.expect("windows after the change");
+    assert_eq!(
+        w.header.bus_time_ms,
+        T0 + 16 * MIN,
+        "an epoch at the change"
+    );
+    assert_eq!(w.trigger, "runway configuration north-west in effect");
+    assert!(ids(&w).contains(&"A2"), "A2 planned again on 30");
+    assert_eq!(h.frozen_slot("A1"), Some((a1.runway.clone(), a1.time_ms)));
+    assert_eq!(h.frozen_slot("A2").unwrap().0, "30");
+    let stats = h.stats();
+    assert_eq!(stats.configuration_changes, 1);
+    assert_eq!(stats.rejected, 2);
+    assert!(
+        stats.held_for_configuration > 0,
+        "A2's slot did not freeze on 19C or 19L"
+    );
+}

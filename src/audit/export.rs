@@ -27,6 +27,7 @@ fn decoded(topic: Topic, data: &[u8]) -> Result<Value, rosa_bus::CodecError> {
         Topic::Clock => as_json::<ClockTick>(data),
         Topic::Feed => as_json::<FeedBatch>(data),
         Topic::Movement => as_json::<RunwayMovement>(data),
+        Topic::RunwayConfig => as_json::<RunwayConfigChange>(data),
     }
 }
 

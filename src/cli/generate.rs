@@ -46,6 +46,10 @@ pub struct FeedArgs {
     /// SBS: the receiver clock's offset from UTC, minutes.
     #[arg(long, default_value_t = 0, allow_hyphen_values = true)]
     pub utc_offset_minutes: i32,
+    /// "demo": the test scene (two arrivals, two departures, an overflight, National's
+    /// traffic, a lost track); "flow-change": south flow, then runway 30 alone (north-west).
+    #[arg(long, value_parser = ["demo", "flow-change"], default_value = "demo")]
+    pub scene: String,
     #[arg(long)]
     pub out: PathBuf,
 }
@@ -105,6 +109,7 @@ fn feed(args: FeedArgs, config: RosaConfig) -> anyhow::Result<ExitCode> {
         start,
         format,
         utc_offset_minutes,
+        scene,
         out,
     } = args;
     let name = config.traffic.airport.clone();
@@ -116,7 +121,10 @@ fn feed(args: FeedArgs, config: RosaConfig) -> anyhow::Result<ExitCode> {
         ))
     })?;
     let start_ms = rosa_stream::adapters::jsonl::parse_time(&start).map_err(|e| bad(e.reason))?;
-    let flights = rosa_stream::adapters::synthetic::demo_scene(geo, start_ms);
+    let flights = match scene.as_str() {
+        "flow-change" => rosa_stream::adapters::synthetic::flow_change_scene(geo, start_ms),
+        _ => rosa_stream::adapters::synthetic::demo_scene(geo, start_ms),
+    };
     use rosa_stream::adapters::{FeedFormat, synthetic};
     let snapshots =
         |format| synthetic::snapshot_lines(&synthetic::jsonl_lines(&flights), format, Some(1000));

@@ -14,10 +14,11 @@ pub enum Topic {
     Clock,
     Feed,
     Movement,
+    RunwayConfig,
 }
 
 impl Topic {
-    pub const ALL: [Topic; 10] = [
+    pub const ALL: [Topic; 11] = [
         Topic::FlightArrival,
         Topic::FlightUpdate,
         Topic::FlightCancel,
@@ -28,13 +29,15 @@ impl Topic {
         Topic::Clock,
         Topic::Feed,
         Topic::Movement,
+        Topic::RunwayConfig,
     ];
 
     /// The inputs a replay republishes by default.
-    pub const INPUTS: [Topic; 3] = [
+    pub const INPUTS: [Topic; 4] = [
         Topic::FlightArrival,
         Topic::FlightUpdate,
         Topic::FlightCancel,
+        Topic::RunwayConfig,
     ];
 
     /// The key after `rosa/<airport>/`.
@@ -50,6 +53,7 @@ impl Topic {
             Topic::Clock => "clock",
             Topic::Feed => "feed/raw",
             Topic::Movement => "feed/movements",
+            Topic::RunwayConfig => "runway-config",
         }
     }
 
@@ -66,6 +70,7 @@ impl Topic {
             Topic::Clock => "rosa::bus::messages::ClockTick",
             Topic::Feed => "rosa::bus::messages::FeedBatch",
             Topic::Movement => "rosa::bus::messages::RunwayMovement",
+            Topic::RunwayConfig => "rosa::bus::messages::RunwayConfigChange",
         }
     }
 }

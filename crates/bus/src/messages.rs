@@ -321,6 +321,19 @@ pub struct ClockTick {
     pub final_tick: bool,
 }
 
+/// The runway configuration (flow) in use from `effective_ms` on: a configuration of the
+/// airport file (or `scenario-<id>`, a scenario's runways). Set by a person or detected by an
+/// adapter from the landings and take-offs it sees.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RunwayConfigChange {
+    pub header: Header,
+    pub configuration: String,
+    pub effective_ms: i64,
+    /// Why: who set it, or the operations that showed it.
+    pub reason: String,
+    pub source: String,
+}
+
 /// A landing or take-off the surveillance saw happen: on which runway end and when, and the
 /// announced flight it was (none: the flight was never announced, a gap in detection).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

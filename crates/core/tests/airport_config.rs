@@ -235,15 +235,31 @@ fn an_unknown_runway_is_refused() {
         },
         &["scenario[0]", "19Z"],
     );
+    // 12 restricted to arrivals (as it was before the single-runway configurations).
     refused(
         |t| {
             t.replacen(
+                "operations = [[\"arrival\", \"departure\"], [\"arrival\", \"departure\"]]\n\n# How",
+                "operations = [[\"arrival\"], [\"arrival\", \"departure\"]]\n\n# How",
+                1,
+            )
+            .replacen(
                 "departure_runways = [\"30\"]",
                 "departure_runways = [\"12\"]",
                 1,
             )
         },
         &["scenario[0]", "runway 12 to take departures"],
+    );
+    refused(
+        |t| {
+            t.replacen(
+                "arrival_runways = [\"30\"]",
+                "arrival_runways = [\"30\", \"01X\"]",
+                1,
+            )
+        },
+        &["configuration[2] (north-west).arrival_runways", "01X"],
     );
     let a = iad();
     let err = a

@@ -269,9 +269,29 @@ fn malformed_rosa_instances_are_refused() {
         r#"{"rosa_instance": 1, "airport": "iad", "runways": [{"id": "28", "operations": ["arrival"]}], "flights": []}"#,
     );
     assert!(e.contains("unknown runway \"28\""), "{e}");
-    let e = rosa_error(
-        r#"{"rosa_instance": 1, "airport": "iad", "runways": [{"id": "30", "operations": ["arrival"]}], "flights": []}"#,
+    // IAD's 30 takes both; an airport file beside the instance where it takes departures only.
+    let dir = tempfile::tempdir().unwrap();
+    let iad = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../config/airports/iad.toml"),
+    )
+    .unwrap();
+    let restricted = iad.replacen(
+        "operations = [[\"arrival\", \"departure\"], [\"arrival\", \"departure\"]]\n\n# How",
+        "operations = [[\"arrival\", \"departure\"], [\"departure\"]]\n\n# How",
+        1,
     );
+    assert_ne!(restricted, iad);
+    // (Its configurations landing on 30 go too.)
+    let restricted = restricted.replace("arrival_runways = [\"30\"]", "arrival_runways = [\"12\"]");
+    write(&dir, "restricted.toml", &restricted);
+    let path = write(
+        &dir,
+        "bad.json",
+        r#"{"rosa_instance": 1, "airport": "restricted.toml", "runways": [{"id": "30", "operations": ["arrival"]}], "flights": []}"#,
+    );
+    let e = load_instance(&path, Format::Auto, None, &config())
+        .expect_err("must be refused")
+        .to_string();
     assert!(e.contains("runway 30 does not take"), "{e}");
     let e = rosa_error(r#"{"rosa_instance": 2, "airport": "iad", "runways": [], "flights": []}"#);
     assert!(e.contains("format version 1"), "{e}");

@@ -18,7 +18,7 @@ use crate::source::{Backoff, LineReader, LineSource, SourceError, SourceStats};
 use crate::{reject, rejection};
 use rosa_bus::encode;
 use rosa_bus::keys::{Keys, Topic};
-use rosa_bus::messages::{FeedBatch, Header};
+use rosa_bus::messages::{FeedBatch, Header, RunwayConfigChange};
 use rosa_core::airport::Airport;
 use rosa_stream::adapters::aircraft_db::AircraftDb;
 use rosa_stream::adapters::snapshot::{RepeatFilter, Snapshot};
@@ -142,6 +142,7 @@ async fn publish_events(
             TrackEvent::Update(u) => (Topic::FlightUpdate, encode(u)),
             TrackEvent::Cancel(c) => (Topic::FlightCancel, encode(c)),
             TrackEvent::Movement(m) => (Topic::Movement, encode(m)),
+            TrackEvent::Configuration(c) => (Topic::RunwayConfig, encode(c)),
         };
         publish(session, &keys.key(topic), bytes).await?;
     }
@@ -165,6 +166,8 @@ struct Feed<'a> {
     last_line: Option<(std::time::Instant, i64)>,
     /// Snapshot feeds: the reports already taken.
     repeats: RepeatFilter,
+    /// Runway configuration changes from the bus (its own detections come back too).
+    configurations: crate::Inbox,
 }
 
 impl Feed<'_> {
@@ -219,7 +222,22 @@ impl Feed<'_> {
         Ok(())
     }
 
+    /// Takes the runway configuration changes the bus brought in.
+    fn take_configurations(&mut self) {
+        while let Some(m) = self.configurations.try_recv() {
+            match rosa_bus::decode::<RunwayConfigChange>(&m.payload) {
+                Ok(change) => {
+                    if let Err(e) = self.tracker.schedule_configuration(&change) {
+                        tracing::warn!("runway-config ignored: {e}");
+                    }
+                }
+                Err(e) => tracing::warn!("runway-config that does not decode ignored: {e}"),
+            }
+        }
+    }
+
     async fn track(&mut self, observation: &Observation) -> Result<(), BusError> {
+        self.take_configurations();
         let t = observation.time_ms;
         // Flush the raw lines before an epoch tick, so a window's input precedes it.
         if self.clock.next_tick_ms().is_some_and(|s| t >= s)
@@ -243,6 +261,7 @@ impl Feed<'_> {
             return Ok(());
         };
         let t = feed_ms + wall.elapsed().as_millis() as i64;
+        self.take_configurations();
         if self.clock.next_tick_ms().is_some_and(|s| t >= s) {
             let at = self.clock.bus_ms().unwrap_or(t);
             self.batch.flush(self.session, self.keys, at).await?;
@@ -286,8 +305,10 @@ pub async fn run(
         Duration::from_secs_f64(config.horizon.decision_timeout_s.max(0.0)),
     )
     .await?;
+    let configurations = crate::Inbox::subscribe(session, &[keys.key(Topic::RunwayConfig)]).await?;
     let _token = crate::announce_node(session, keys, &name).await?;
     let mut feed = Feed {
+        configurations,
         session,
         keys,
         name: name.clone(),

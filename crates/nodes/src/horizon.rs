@@ -1,5 +1,5 @@
-//! The horizon-manager node: flight announcements, updates, cancellations and clock ticks
-//! in; planning windows out. Decisions are read back as the flights' plans. Input is taken
+//! The horizon-manager node: flight announcements, updates, cancellations, runway
+//! configuration changes and clock ticks in; planning windows out. Decisions are read back as the flights' plans. Input is taken
 //! strictly in order, and while a window's decision is outstanding the input waits (for at
 //! most `horizon.decision_timeout_s`, then the next window says the decision is missing),
 //! so the windows do not depend on how fast the input comes or the optimizer answers.
@@ -16,7 +16,7 @@ use crate::{Inbox, Incoming, reject, rejection};
 use rosa_bus::keys::{Keys, Topic};
 use rosa_bus::messages::{
     ClockTick, FlightAnnouncement, FlightCancellation, FlightUpdate, PlanningWindow,
-    RecommendedSchedule,
+    RecommendedSchedule, RunwayConfigChange,
 };
 use rosa_bus::{decode, encode};
 use rosa_stream::horizon::{Horizon, HorizonStats, Refusal};
@@ -34,6 +34,7 @@ pub async fn run(
         Topic::FlightArrival,
         Topic::FlightUpdate,
         Topic::FlightCancel,
+        Topic::RunwayConfig,
         Topic::Clock,
     ];
     let mut inbox = Inbox::subscribe(&session, &inputs.map(|t| keys.key(t))).await?;
@@ -177,6 +178,10 @@ fn apply(
         Topic::FlightCancel => {
             let c: FlightCancellation = decoded(horizon, payload)?;
             horizon.on_cancel(&c).map(|_| None)
+        }
+        Topic::RunwayConfig => {
+            let m: RunwayConfigChange = decoded(horizon, payload)?;
+            horizon.on_runway_config(&m).map(|_| None)
         }
         Topic::Clock => {
             let c: ClockTick = decoded(horizon, payload)?;

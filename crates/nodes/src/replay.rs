@@ -16,7 +16,9 @@ use crate::clock::{BusClock, Pacing};
 use crate::session::{BusError, publish};
 use crate::{reject, rejection};
 use rosa_bus::keys::{Keys, Topic};
-use rosa_bus::messages::{FlightAnnouncement, FlightCancellation, FlightUpdate};
+use rosa_bus::messages::{
+    FlightAnnouncement, FlightCancellation, FlightUpdate, RunwayConfigChange,
+};
 use rosa_bus::recording::{RecordingError, RecordingReader};
 use rosa_bus::{decode, encode};
 use rosa_stream::horizon::HorizonConfig;
@@ -90,6 +92,12 @@ fn shifted(topic: Topic, data: &[u8], shift_ms: i64, pass: u32) -> Option<Vec<u8
             c.flight_id = id(&c.flight_id);
             Some(encode(&c))
         }
+        Topic::RunwayConfig => {
+            let mut m: RunwayConfigChange = decode(data).ok()?;
+            m.header.bus_time_ms += shift_ms;
+            m.effective_ms += shift_ms;
+            Some(encode(&m))
+        }
         _ => None,
     }
 }
@@ -153,6 +161,7 @@ pub async fn wait_for_subscribers(
         Topic::FlightArrival,
         Topic::FlightUpdate,
         Topic::FlightCancel,
+        Topic::RunwayConfig,
         Topic::Clock,
     ] {
         if !wait_for_match(session, &keys.key(topic), false, deadline).await? {

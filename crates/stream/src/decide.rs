@@ -199,9 +199,16 @@ fn instance_of(
     }
     let mut frozen = Vec::with_capacity(w.frozen.len());
     for z in &w.frozen {
+        // An operation frozen before a configuration change on an end no longer in use is
+        // carried by the end of the same physical runway the window uses, if any.
+        let physical = |end: &str| airport.find_end(end).map(|(i, _)| i);
         let runway = runways
             .iter()
             .position(|r| r.id == z.runway)
+            .or_else(|| {
+                let p = physical(&z.runway)?;
+                runways.iter().position(|r| physical(&r.id) == Some(p))
+            })
             .ok_or_else(|| {
                 bad(format!(
                     "frozen {}: unknown runway {}",

@@ -13,6 +13,12 @@
 //! horizon) issues no window: the previous plan still holds, because every unfrozen slot
 //! lies beyond the freeze horizon, which is at least the minimum lead.
 //!
+//! The runway configuration (flow) in use is an input too: a `runway-config` message names
+//! the configuration and when it takes effect. Every epoch from then on plans with its
+//! runways (an epoch is held at that time); frozen operations keep the runway they froze
+//! on, and before the change no slot at or after it freezes on a runway the new
+//! configuration does not give its operation (it is planned again once the change is in).
+//!
 //! Everything is decided by bus time, message order and the decisions read back, and one
 //! window is outstanding at a time (the caller holds further input until its decision is in
 //! or it gives up waiting), so a replay gives the same windows at any speed.
@@ -23,7 +29,8 @@ use serde::{Deserialize, Serialize};
 
 use rosa_bus::messages::{
     BudgetSpec, FlightAnnouncement, FlightCancellation, FlightUpdate, FrozenSlot, Header, LeadSpec,
-    OperationKind, PlanningWindow, RecommendedSchedule, RunwaySpec, SlotSpec, WindowFlight,
+    OperationKind, PlanningWindow, RecommendedSchedule, RunwayConfigChange, RunwaySpec, SlotSpec,
+    WindowFlight,
 };
 use rosa_core::model::ClassSet;
 
@@ -74,8 +81,13 @@ pub struct HorizonConfig {
     /// No flight planned later than the window's FCFS plan has it plus this (per operation
     /// type; absent = no cap): a re-sequence may not make one flight pay for the others.
     pub max_delay_over_fcfs_s: Option<PerOperation>,
-    /// The airport scenario whose runway configuration is in use.
+    /// The airport scenario (its traffic, and its runways unless `runway_configuration`
+    /// names others).
     pub scenario: u32,
+    /// The runway configuration in use at the start: an id of the airport file's
+    /// `[[configuration]]`s; absent = the scenario's runways (`scenario-<id>`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub runway_configuration: Option<String>,
     /// What the optimizer runs: "sbo", "deterministic", "greedy" or "fcfs".
     pub method: String,
     /// Seed of the searches (each window's seed derives from it and the window number).
@@ -112,6 +124,7 @@ impl Default for HorizonConfig {
                 departure: 30.0,
             }),
             scenario: 2,
+            runway_configuration: None,
             method: "sbo".into(),
             seed: 1,
             budget_evals: Some(1500),
@@ -307,6 +320,11 @@ pub struct HorizonStats {
     pub frozen: u64,
     /// Windows issued without the previous window's decision (it did not come in time).
     pub decisions_missing: u64,
+    /// Runway configuration changes taken into effect.
+    pub configuration_changes: u64,
+    /// Slots not frozen because a configuration change before them takes their runway away
+    /// from their operation (planned again once it is in).
+    pub held_for_configuration: u64,
 }
 
 /// A frozen operation.
@@ -316,12 +334,24 @@ struct Committed {
     runway: usize,
 }
 
+/// A runway configuration as windows name it: its id and the runway ends it uses.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ConfigurationRunways {
+    pub id: String,
+    pub runways: Vec<RunwaySpec>,
+}
+
 /// The rest of what a planning window names (from config).
 #[derive(Debug, Clone)]
 pub struct WindowTemplate {
     pub airport: String,
     pub scenario: u32,
-    pub runways: Vec<RunwaySpec>,
+    /// Every configuration the airport has; `configuration` indexes the one in use at the
+    /// start.
+    pub configurations: Vec<ConfigurationRunways>,
+    pub configuration: usize,
+    /// Physical runway of each runway end (two ends of one runway never both plan).
+    pub physical: HashMap<String, usize>,
     pub config_digest: String,
     pub seed: u64,
     pub budget: BudgetSpec,
@@ -361,6 +391,12 @@ pub struct Horizon {
     /// The latest window issued.
     latest: Option<i64>,
     committed: Vec<Committed>,
+    /// Every runway end a frozen operation used, in first-use order (`Committed::runway`).
+    ends: Vec<String>,
+    /// The configuration in use (index into the template's).
+    active: usize,
+    /// Changes still to come: (effective time, configuration), in time order.
+    pending: Vec<(i64, usize)>,
     finished: bool,
     stats: HorizonStats,
 }
@@ -368,6 +404,9 @@ pub struct Horizon {
 impl Horizon {
     pub fn new(config: HorizonConfig, template: WindowTemplate, classes: ClassSet) -> Horizon {
         Horizon {
+            active: template.configuration,
+            pending: Vec::new(),
+            ends: Vec::new(),
             config,
             template,
             classes,
@@ -429,7 +468,34 @@ impl Horizon {
         let mut next = *self
             .next_cadence_ms
             .get_or_insert_with(|| self.config.cadence_at_or_after(t_ms));
-        while next <= t_ms {
+        loop {
+            // A configuration change due by the next cadence epoch: an epoch of its own
+            // (standing for the cadence epoch at the same time).
+            if let Some((at, c)) = self
+                .pending
+                .first()
+                .copied()
+                .filter(|&(at, _)| at <= t_ms && at <= next)
+            {
+                if at == next {
+                    next = self.config.cadence_after(next);
+                }
+                self.now_ms = self.now_ms.max(at);
+                self.next_cadence_ms = Some(next);
+                if self.flights.values().any(|f| !f.frozen) {
+                    let name = &self.template.configurations[c].id;
+                    let why = format!("runway configuration {name} in effect");
+                    if let Some(w) = self.epoch(self.now_ms, Trigger::Urgent(why)) {
+                        return Some(w);
+                    }
+                } else {
+                    self.apply_configurations(self.now_ms);
+                }
+                continue;
+            }
+            if next > t_ms {
+                break;
+            }
             // Nothing left to plan or freeze: the clock may jump (one line dated years
             // ahead must not make it step through every epoch in between).
             if self.flights.values().all(|f| f.frozen) {
@@ -449,7 +515,87 @@ impl Horizon {
         }
         self.next_cadence_ms = Some(next);
         self.now_ms = self.now_ms.max(t_ms);
+        self.apply_configurations(self.now_ms);
         None
+    }
+
+    /// Takes the changes due by `t_ms` into effect; returns the configuration in use.
+    fn apply_configurations(&mut self, t_ms: i64) -> String {
+        while let Some(&(at, c)) = self.pending.first() {
+            if at > t_ms {
+                break;
+            }
+            self.pending.remove(0);
+            if c != self.active {
+                self.active = c;
+                self.stats.configuration_changes += 1;
+            }
+        }
+        self.template.configurations[self.active].id.clone()
+    }
+
+    /// The runways of the configuration in use.
+    fn active_runways(&self) -> &[RunwaySpec] {
+        &self.template.configurations[self.active].runways
+    }
+
+    /// The configuration in use at `t_ms`, counting the changes still to come.
+    fn configuration_at(&self, t_ms: i64) -> usize {
+        self.pending
+            .iter()
+            .take_while(|(at, _)| *at <= t_ms)
+            .last()
+            .map_or(self.active, |(_, c)| *c)
+    }
+
+    /// Takes a runway configuration change: refused when it names no configuration of the
+    /// airport or takes effect before bus time.
+    pub fn on_runway_config(&mut self, m: &RunwayConfigChange) -> Result<(), Refusal> {
+        let result = self.accept_runway_config(m);
+        if result.is_err() {
+            self.stats.rejected += 1;
+        }
+        result
+    }
+
+    fn accept_runway_config(&mut self, m: &RunwayConfigChange) -> Result<(), Refusal> {
+        let none = |reason: String| Refusal {
+            flight_id: None,
+            reason,
+        };
+        let known = &self.template.configurations;
+        let Some(index) = known.iter().position(|c| c.id == m.configuration) else {
+            return Err(none(format!(
+                "unknown runway configuration \"{}\" (known: {})",
+                m.configuration,
+                known
+                    .iter()
+                    .map(|c| c.id.as_str())
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            )));
+        };
+        self.check_time(m.effective_ms, false)?;
+        if self.now_ms != i64::MIN && m.effective_ms < self.now_ms {
+            return Err(none(format!(
+                "runway configuration {} to take effect at {}, before bus time {}: a change \
+                 cannot be in the past",
+                m.configuration,
+                rosa_core::utc::format_utc(m.effective_ms),
+                rosa_core::utc::format_utc(self.now_ms)
+            )));
+        }
+        // A later message for the same time or earlier overrides what it would follow.
+        self.pending.retain(|(at, _)| *at < m.effective_ms);
+        self.pending.push((m.effective_ms, index));
+        self.note_time(m.header.bus_time_ms);
+        self.changed = true;
+        if m.effective_ms <= self.now_ms {
+            self.urgent.get_or_insert_with(|| {
+                format!("runway configuration {} in effect", m.configuration)
+            });
+        }
+        Ok(())
     }
 
     /// Holds an epoch now for a flight the plan cannot serve in time, if one is pending.
@@ -475,6 +621,7 @@ impl Horizon {
 
     /// Freezes what the epoch reaches and issues its window (None: nothing to re-plan).
     fn epoch(&mut self, epoch_ms: i64, trigger: Trigger) -> Option<PlanningWindow> {
+        self.apply_configurations(epoch_ms);
         self.freeze(epoch_ms);
         let horizon_end = epoch_ms + self.config.window_ms();
         let mut ids: Vec<(u64, String)> = self
@@ -524,11 +671,29 @@ impl Horizon {
             .iter()
             .map(|c| (c.runway, c.slot.time_ms as f64))
             .collect();
-        let frozen =
+        let frozen: Vec<FrozenSlot> =
             rosa_core::model::frozen_tail(&ops, earliest as f64, self.template.reach_ms as f64)
                 .into_iter()
                 .map(|i| self.committed[i].slot.clone())
                 .collect();
+        // The configuration's runways, and the runways operations froze on before a change
+        // that the configuration no longer uses (taking nothing new): unless another end of
+        // the same physical runway is in use, which then carries them.
+        let mut runways = self.active_runways().to_vec();
+        for z in &frozen {
+            let physical = self.template.physical.get(&z.runway);
+            let carried = runways.iter().any(|r| {
+                r.id == z.runway
+                    || physical.is_some() && self.template.physical.get(&r.id) == physical
+            });
+            if !carried {
+                runways.push(RunwaySpec {
+                    id: z.runway.clone(),
+                    arrivals: false,
+                    departures: false,
+                });
+            }
+        }
         let index = self.latest.map_or(0, |k| k + 1);
         let t = &self.template;
         let window = PlanningWindow {
@@ -539,7 +704,7 @@ impl Horizon {
             start_ms: epoch_ms,
             end_ms: horizon_end,
             deadline_ms: epoch_ms + self.config.replan_ms(),
-            runways: t.runways.clone(),
+            runways,
             flights,
             frozen,
             previous,
@@ -574,25 +739,42 @@ impl Horizon {
     /// Flights whose recommended slot is within their freeze horizon of the epoch freeze.
     fn freeze(&mut self, epoch_ms: i64) {
         let mut newly: Vec<(u64, String)> = Vec::new();
+        let mut held = 0;
         for (id, s) in &self.flights {
             if let (false, Some(p)) = (s.frozen, &s.plan)
                 && p.time_ms - epoch_ms <= self.config.freeze_s.ms(s.flight.operation)
             {
-                newly.push((s.order, id.clone()));
+                // A change to come before the slot that takes its runway away: not frozen.
+                let then = &self.template.configurations[self.configuration_at(p.time_ms)];
+                let op = s.flight.operation;
+                let keeps = then.runways.iter().any(|r| {
+                    r.id == p.runway
+                        && match op {
+                            OperationKind::Arrival => r.arrivals,
+                            OperationKind::Departure => r.departures,
+                        }
+                });
+                if keeps {
+                    newly.push((s.order, id.clone()));
+                } else {
+                    held += 1;
+                }
             }
         }
+        self.stats.held_for_configuration += held;
         newly.sort();
         for (_, id) in newly {
             let s = self.flights.get_mut(&id).expect("listed");
             let p = s.plan.clone().expect("planned");
             s.frozen = true;
             self.stats.frozen += 1;
-            let runway = self
-                .template
-                .runways
-                .iter()
-                .position(|r| r.id == p.runway)
-                .expect("decisions name configured runways");
+            let runway = match self.ends.iter().position(|e| *e == p.runway) {
+                Some(i) => i,
+                None => {
+                    self.ends.push(p.runway.clone());
+                    self.ends.len() - 1
+                }
+            };
             self.committed.push(Committed {
                 slot: FrozenSlot {
                     flight_id: id,
@@ -665,7 +847,7 @@ impl Horizon {
             OperationKind::Arrival => r.arrivals,
             OperationKind::Departure => r.departures,
         };
-        if !self.template.runways.iter().any(takes) {
+        if !self.active_runways().iter().any(takes) {
             return Err(refuse(
                 id,
                 format!("no active runway takes {:?} operations", a.operation),

@@ -6,7 +6,8 @@ use rosa_core::airport::Airport;
 use rosa_core::model::ClassSet;
 
 use crate::config::RosaConfig;
-use crate::horizon::WindowTemplate;
+use crate::horizon::{ConfigurationRunways, WindowTemplate};
+use rosa_core::airport::RunwayConfiguration;
 
 #[derive(Debug, thiserror::Error)]
 pub enum TemplateError {
@@ -20,6 +21,12 @@ pub enum TemplateError {
     Separation(#[from] rosa_core::airport::RunwaySelectionError),
     #[error("horizon.method = \"{0}\": expected fcfs, greedy, deterministic or sbo")]
     UnknownMethod(String),
+    #[error("horizon.runway_configuration = \"{id}\": {airport} has configurations {known}")]
+    UnknownConfiguration {
+        id: String,
+        airport: String,
+        known: String,
+    },
 }
 
 /// The horizon manager's fixed part, from config.
@@ -41,8 +48,48 @@ pub fn window_template(
                 .join(", "),
         }
     })?;
-    let runways = airport.scenario_runways(scenario);
-    let separation = airport.separation_for(&runways)?;
+    let initial = config
+        .horizon
+        .runway_configuration
+        .clone()
+        .unwrap_or_else(|| RunwayConfiguration::scenario_id(scenario.id));
+    let configuration = airport
+        .configurations()
+        .iter()
+        .position(|c| c.id == initial)
+        .ok_or_else(|| TemplateError::UnknownConfiguration {
+            id: initial.clone(),
+            airport: airport.icao().to_owned(),
+            known: airport
+                .configurations()
+                .iter()
+                .map(|c| c.id.as_str())
+                .collect::<Vec<_>>()
+                .join(", "),
+        })?;
+    let mut configurations = Vec::new();
+    let mut max_gap = 0.0f64;
+    for c in airport.configurations() {
+        let runways = airport.configuration_runways(c);
+        max_gap = max_gap.max(airport.separation_for(&runways)?.max_gap());
+        configurations.push(ConfigurationRunways {
+            id: c.id.clone(),
+            runways: runways
+                .iter()
+                .map(|r| RunwaySpec {
+                    id: r.id.clone(),
+                    arrivals: r.arrivals,
+                    departures: r.departures,
+                })
+                .collect(),
+        });
+    }
+    let physical = airport
+        .configurations()
+        .iter()
+        .flat_map(|c| c.arrival_runways.iter().chain(&c.departure_runways))
+        .filter_map(|end| Some((end.clone(), airport.find_end(end)?.0)))
+        .collect();
     let rot = airport
         .rot()
         .iter()
@@ -55,20 +102,15 @@ pub fn window_template(
         WindowTemplate {
             airport: airport_name.to_lowercase(),
             scenario: scenario.id,
-            runways: runways
-                .iter()
-                .map(|r| RunwaySpec {
-                    id: r.id.clone(),
-                    arrivals: r.arrivals,
-                    departures: r.departures,
-                })
-                .collect(),
+            configurations,
+            configuration,
+            physical,
             config_digest: crate::decide::config_digest(config, airport),
             seed: config.horizon.seed,
             budget,
             method: config.horizon.method.clone(),
             max_delay_ms: (config.scheduling.max_delay_s * 1000.0).round() as i64,
-            reach_ms: (separation.max_gap().max(rot) * 1000.0).ceil() as i64,
+            reach_ms: (max_gap.max(rot) * 1000.0).ceil() as i64,
         },
         airport.classes().clone(),
     ))

@@ -183,6 +183,35 @@ pub struct Scenario {
     pub fleet_mix: Vec<f64>,
 }
 
+/// A runway configuration (flow): which runway ends take arrivals and which departures.
+/// The airport file's `[[configuration]]`s, and each scenario's runways as
+/// `scenario-<id>`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunwayConfiguration {
+    pub id: String,
+    pub name: String,
+    pub used: String,
+    pub arrival_runways: Vec<String>,
+    pub departure_runways: Vec<String>,
+}
+
+impl RunwayConfiguration {
+    /// Whether this configuration gives runway end `end` to `operation`.
+    pub fn takes(&self, operation: Operation, end: &str) -> bool {
+        match operation {
+            Operation::Arrival => &self.arrival_runways,
+            Operation::Departure => &self.departure_runways,
+        }
+        .iter()
+        .any(|e| e == end)
+    }
+
+    /// The configuration id a scenario's runways go by.
+    pub fn scenario_id(scenario: u32) -> String {
+        format!("scenario-{scenario}")
+    }
+}
+
 #[derive(Debug, Clone)]
 pub struct Airport {
     icao: String,
@@ -205,6 +234,7 @@ pub struct Airport {
     runways: Vec<PhysicalRunway>,
     relations: BTreeMap<(usize, usize), RunwayRelation>,
     scenarios: Vec<Scenario>,
+    configurations: Vec<RunwayConfiguration>,
     uncertainty: Uncertainty,
     /// ICAO type designator → wake class (`[wake.types]`).
     type_classes: BTreeMap<String, WakeClass>,
@@ -610,34 +640,7 @@ impl Checker<'_> {
             if scenarios.iter().any(|p| p.id == s.id) {
                 return c.fail(key("id"), "a unique scenario id");
             }
-            for (field, list, op) in [
-                ("arrival_runways", &s.arrival_runways, Operation::Arrival),
-                (
-                    "departure_runways",
-                    &s.departure_runways,
-                    Operation::Departure,
-                ),
-            ] {
-                for end in list {
-                    let Some(end_ref) = runways.iter().flat_map(|r| &r.ends).find(|e| &e.id == end)
-                    else {
-                        return c.fail(
-                            key(field),
-                            format!("a runway end of this airport, found \"{end}\""),
-                        );
-                    };
-                    let takes = match op {
-                        Operation::Arrival => end_ref.arrivals,
-                        Operation::Departure => end_ref.departures,
-                    };
-                    if !takes {
-                        return c.fail(
-                            key(field),
-                            format!("runway {end} to take {op}s (see its `operations`)"),
-                        );
-                    }
-                }
-            }
+            c.runway_ends(&key, runways, &s.arrival_runways, &s.departure_runways)?;
             let rate_a = c.non_negative(&key("arrivals_per_hour"), s.arrivals_per_hour)?;
             let rate_d = c.non_negative(&key("departures_per_hour"), s.departures_per_hour)?;
             // No runway system moves more than a few hundred operations an hour; a larger
@@ -686,6 +689,80 @@ impl Checker<'_> {
             });
         }
         Ok(scenarios)
+    }
+
+    /// Checks that every end listed is one of the airport's and may take the operation.
+    fn runway_ends(
+        &self,
+        key: &dyn Fn(&str) -> String,
+        runways: &[PhysicalRunway],
+        arrival_runways: &[String],
+        departure_runways: &[String],
+    ) -> Result<(), ConfigError> {
+        for (field, list, op) in [
+            ("arrival_runways", arrival_runways, Operation::Arrival),
+            ("departure_runways", departure_runways, Operation::Departure),
+        ] {
+            for end in list {
+                let Some(end_ref) = runways.iter().flat_map(|r| &r.ends).find(|e| &e.id == end)
+                else {
+                    return self.fail(
+                        key(field),
+                        format!("a runway end of this airport, found \"{end}\""),
+                    );
+                };
+                let takes = match op {
+                    Operation::Arrival => end_ref.arrivals,
+                    Operation::Departure => end_ref.departures,
+                };
+                if !takes {
+                    return self.fail(
+                        key(field),
+                        format!("runway {end} to take {op}s (see its `operations`)"),
+                    );
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// The file's configurations, then each scenario's runways as `scenario-<id>`.
+    fn configurations(
+        &self,
+        raw: &RawAirport,
+        runways: &[PhysicalRunway],
+        scenarios: &[Scenario],
+    ) -> Result<Vec<RunwayConfiguration>, ConfigError> {
+        let mut out: Vec<RunwayConfiguration> = Vec::new();
+        for (i, r) in raw.configuration.iter().enumerate() {
+            let key = |k: &str| format!("configuration[{i}] ({}).{k}", r.id);
+            let id = r.id.trim();
+            if id.is_empty() || id.starts_with("scenario-") || out.iter().any(|c| c.id == id) {
+                return self.fail(
+                    key("id"),
+                    "a unique, non-empty id not starting with \"scenario-\"",
+                );
+            }
+            if r.arrival_runways.is_empty() && r.departure_runways.is_empty() {
+                return self.fail(key("arrival_runways"), "at least one runway end");
+            }
+            self.runway_ends(&key, runways, &r.arrival_runways, &r.departure_runways)?;
+            out.push(RunwayConfiguration {
+                id: id.to_owned(),
+                name: r.name.clone(),
+                used: r.used.clone(),
+                arrival_runways: r.arrival_runways.clone(),
+                departure_runways: r.departure_runways.clone(),
+            });
+        }
+        out.extend(scenarios.iter().map(|s| RunwayConfiguration {
+            id: RunwayConfiguration::scenario_id(s.id),
+            name: s.name.clone(),
+            used: format!("the runways of scenario {}", s.id),
+            arrival_runways: s.arrival_runways.clone(),
+            departure_runways: s.departure_runways.clone(),
+        }));
+        Ok(out)
     }
 
     fn uncertainty(&self, raw: &RawAirport) -> Result<Uncertainty, ConfigError> {
@@ -863,6 +940,7 @@ impl Airport {
         let runways = c.runways(&raw)?;
         let relations = c.relations(&raw, &runways, &parallel_bands)?;
         let scenarios = c.scenarios(&raw, &runways, &classes)?;
+        let configurations = c.configurations(&raw, &runways, &scenarios)?;
         let uncertainty = c.uncertainty(&raw)?;
         let type_classes = surveillance::type_classes(&c, &raw.wake, &classes)?;
         let surveillance = match &raw.surveillance {
@@ -889,12 +967,27 @@ impl Airport {
             runways,
             relations,
             scenarios,
+            configurations,
             source: PathBuf::from(file),
         })
     }
 
     pub fn scenario(&self, id: u32) -> Option<&Scenario> {
         self.scenarios.iter().find(|s| s.id == id)
+    }
+
+    /// The runway configurations: the file's, then each scenario's (`scenario-<id>`).
+    pub fn configurations(&self) -> &[RunwayConfiguration] {
+        &self.configurations
+    }
+
+    pub fn configuration(&self, id: &str) -> Option<&RunwayConfiguration> {
+        self.configurations.iter().find(|c| c.id == id)
+    }
+
+    /// The runways a configuration uses, arrival ends first (as [`Self::scenario_runways`]).
+    pub fn configuration_runways(&self, c: &RunwayConfiguration) -> Vec<Runway> {
+        runways_taking(&c.arrival_runways, &c.departure_runways)
     }
 
     /// Mean runway occupancy of an operation of this class.
@@ -964,30 +1057,7 @@ impl Airport {
 
     /// The active runways of a scenario: each end once, with the operations the scenario gives it.
     pub fn scenario_runways(&self, scenario: &Scenario) -> Vec<Runway> {
-        let mut runways: Vec<Runway> = Vec::new();
-        for (list, op) in [
-            (&scenario.arrival_runways, Operation::Arrival),
-            (&scenario.departure_runways, Operation::Departure),
-        ] {
-            for id in list {
-                let index = match runways.iter().position(|r| &r.id == id) {
-                    Some(i) => i,
-                    None => {
-                        runways.push(Runway {
-                            id: id.clone(),
-                            arrivals: false,
-                            departures: false,
-                        });
-                        runways.len() - 1
-                    }
-                };
-                match op {
-                    Operation::Arrival => runways[index].arrivals = true,
-                    Operation::Departure => runways[index].departures = true,
-                }
-            }
-        }
-        runways
+        runways_taking(&scenario.arrival_runways, &scenario.departure_runways)
     }
 
     /// The separation model for a set of active runway ends. Refuses an unknown end, an end
@@ -1062,4 +1132,32 @@ pub enum RunwaySelectionError {
 fn segment_list() -> String {
     let keys: Vec<&str> = Segment::ALL.iter().map(|s| s.key()).collect();
     format!("one of the network segments: {}", keys.join(", "))
+}
+
+/// One runway per end listed, taking the operations it is listed for, arrival ends first.
+fn runways_taking(arrival_runways: &[String], departure_runways: &[String]) -> Vec<Runway> {
+    let mut runways: Vec<Runway> = Vec::new();
+    for (list, op) in [
+        (arrival_runways, Operation::Arrival),
+        (departure_runways, Operation::Departure),
+    ] {
+        for id in list {
+            let index = match runways.iter().position(|r| &r.id == id) {
+                Some(i) => i,
+                None => {
+                    runways.push(Runway {
+                        id: id.clone(),
+                        arrivals: false,
+                        departures: false,
+                    });
+                    runways.len() - 1
+                }
+            };
+            match op {
+                Operation::Arrival => runways[index].arrivals = true,
+                Operation::Departure => runways[index].departures = true,
+            }
+        }
+    }
+    runways
 }

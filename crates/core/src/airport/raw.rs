@@ -24,6 +24,9 @@ pub struct RawAirport {
     pub runway_pair: Vec<RawRunwayPair>,
     #[serde(default)]
     pub scenario: Vec<RawScenario>,
+    /// Runway configurations (flows) the airport operates.
+    #[serde(default)]
+    pub configuration: Vec<RawConfiguration>,
     /// Geography for the surveillance adapters (optional: only they need it).
     pub surveillance: Option<RawSurveillance>,
 }
@@ -133,6 +136,18 @@ pub struct RawRunwayPair {
     pub runways: Vec<String>,
     pub relation: String,
     pub spacing_ft: Option<f64>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawConfiguration {
+    pub id: String,
+    pub name: String,
+    /// When the airport uses it (documentation, shown to people).
+    #[serde(default)]
+    pub used: String,
+    pub arrival_runways: Vec<String>,
+    pub departure_runways: Vec<String>,
 }
 
 #[derive(Debug, Deserialize)]

@@ -69,6 +69,8 @@ pub enum SetupError {
     UnknownScenario(u32),
     #[error("runway end {0} has no threshold in [surveillance.thresholds]")]
     NoThreshold(String),
+    #[error("horizon.runway_configuration = \"{0}\": no such runway configuration")]
+    UnknownConfiguration(String),
 }
 
 /// The feed formats: SBS-1 and JSON lines (one message per line), readsb's `aircraft.json`
@@ -171,6 +173,12 @@ pub struct AdapterConfig {
     /// once `time_jump_confirmations` observations agree on the new time (`time_gate`).
     pub max_time_jump_s: f64,
     pub time_jump_confirmations: usize,
+    /// Publish a runway configuration change when the landings and take-offs seen show
+    /// another configuration (`tracker`'s flow detection).
+    pub flow_detection: bool,
+    /// How many landings or take-offs that the configuration in use does not take, and one
+    /// other does, make the change (hysteresis).
+    pub flow_change_operations: u32,
 }
 
 impl AdapterConfig {
@@ -224,6 +232,9 @@ impl AdapterConfig {
                 a.max_time_jump_s,
             );
         }
+        if a.flow_change_operations == 0 {
+            return bad("adapter.flow_change_operations", "at least 1", 0.0);
+        }
         if a.time_jump_confirmations == 0 {
             return bad("adapter.time_jump_confirmations", "at least 1", 0.0);
         }
@@ -255,6 +266,8 @@ impl Default for AdapterConfig {
             reconnect_max_ms: 30_000,
             max_time_jump_s: 600.0,
             time_jump_confirmations: 3,
+            flow_detection: true,
+            flow_change_operations: 2,
         }
     }
 }

@@ -399,6 +399,69 @@ pub fn demo_scene(geo: &Surveillance, start_ms: i64) -> Vec<Flight> {
     ]
 }
 
+/// South flow, then runway 30 alone (north-west flow), from `start_ms`: in the first part
+/// arrivals land on 19C and 19L and departures leave from 30 and 19L; from about 25 minutes
+/// in, every landing and take-off uses runway 30 (the first two operations of the new flow
+/// are a landing and a take-off on 30, which south flow also takes off from).
+pub fn flow_change_scene(geo: &Surveillance, start_ms: i64) -> Vec<Flight> {
+    let flight = |icao24: u32, callsign: &str, start_s: i64, path| Flight {
+        icao24,
+        callsign: callsign.to_owned(),
+        icao_type: Some("A320".to_owned()),
+        start_ms: start_ms + start_s * 1000,
+        path,
+        silent_after_s: None,
+    };
+    // (address, callsign, start s, path): south flow, then runway 30 alone (landings from
+    // the south-east, take-offs to the north-west).
+    let scene = [
+        (
+            0xA10001,
+            "SFL1",
+            0,
+            arrival(geo, "19C", 350.0, 45.0, 13_000.0),
+        ),
+        (0xA10002, "SFL2", 30, departure(geo, "30", 60.0, 30.0)),
+        (
+            0xA10003,
+            "SFL3",
+            120,
+            arrival(geo, "19L", 20.0, 45.0, 12_000.0),
+        ),
+        (0xA10004, "SFL4", 400, departure(geo, "19L", 60.0, 30.0)),
+        (
+            0xA10005,
+            "SFL5",
+            300,
+            arrival(geo, "19C", 330.0, 45.0, 12_500.0),
+        ),
+        (
+            0xA10006,
+            "NWF1",
+            900,
+            arrival(geo, "30", 150.0, 45.0, 12_000.0),
+        ),
+        (0xA10007, "NWF2", 1450, departure(geo, "30", 60.0, 0.0)),
+        (
+            0xA10008,
+            "NWF3",
+            1150,
+            arrival(geo, "30", 170.0, 45.0, 12_000.0),
+        ),
+        (0xA10009, "NWF4", 2150, departure(geo, "30", 60.0, 0.0)),
+        (
+            0xA1000A,
+            "NWF5",
+            1500,
+            arrival(geo, "30", 130.0, 45.0, 12_500.0),
+        ),
+    ];
+    scene
+        .into_iter()
+        .map(|(icao24, callsign, start_s, path)| flight(icao24, callsign, start_s, path))
+        .collect()
+}
+
 /// An arrival for Washington National: from `from_nm` out on bearing `from_deg`, over `over`
 /// at `over_ft` (descending slowly, as National's arrivals do over IAD), then down to
 /// National's runway 19 from the north.

@@ -16,6 +16,12 @@
 //!   ground within the airport, or back) is published with the runway end it used and the
 //!   announced flight it was; one never announced is counted (`unannounced_takeoffs`,
 //!   `unannounced_landings`), so a gap in detection shows in every run.
+//! - **Flow**: the runway configuration in use is set at the start (config), changed by
+//!   `runway-config` messages from the time they name, and, with flow detection on, by the
+//!   movements themselves: when `flow_change_operations` of them in a row use ends the
+//!   configuration in use does not give their operation and another configuration does
+//!   (movements both fit neither count nor break the run), that configuration is published
+//!   (in effect at once) and used.
 //! - **Update** when an estimate moves by more than `update_threshold_s`; **cancellation**
 //!   when a track is lost for `lost_timeout_s`, or an arrival lands elsewhere or leaves the
 //!   terminal area. Updates are not sent once the horizon may have frozen the flight (its
@@ -33,12 +39,13 @@ use super::{AdapterConfig, DepartureTrigger, Observation};
 use crate::adapters::{AdapterSettings, SetupError};
 use crate::horizon::HorizonConfig;
 use rosa_bus::messages::{
-    FlightAnnouncement, FlightCancellation, FlightUpdate, Header, OperationKind, RunwayMovement,
+    FlightAnnouncement, FlightCancellation, FlightUpdate, Header, OperationKind,
+    RunwayConfigChange, RunwayMovement,
 };
 use rosa_core::airport::surveillance::{
     LatLon, RunwayEndGeo, Surveillance, angle_between, bearing_deg, destination, distance_nm,
 };
-use rosa_core::airport::{Airport, Segment};
+use rosa_core::airport::{Airport, RunwayConfiguration, Segment};
 use rosa_core::model::{Operation, WakeClass};
 
 /// What the tracker asks to publish.
@@ -48,6 +55,7 @@ pub enum TrackEvent {
     Update(FlightUpdate),
     Cancel(FlightCancellation),
     Movement(RunwayMovement),
+    Configuration(RunwayConfigChange),
 }
 
 #[derive(Debug, Clone, Default, Serialize)]
@@ -86,6 +94,12 @@ pub struct TrackerStats {
     pub arrivals_deferred: u64,
     /// Arrivals of neighbouring airports passing through, per airport (once per track).
     pub neighbour_arrivals_ignored: std::collections::BTreeMap<String, u64>,
+    /// Runway configuration changes taken into effect (from the bus or detected).
+    pub configuration_changes: u64,
+    /// Of those, detected from the movements seen (and published).
+    pub configurations_detected: u64,
+    /// The configuration in use at the end.
+    pub configuration: String,
 }
 
 /// One announced flight.
@@ -161,6 +175,13 @@ pub struct Tracker {
     arrival_max_speedup: f64,
     arrival_ends: Vec<RunwayEndGeo>,
     departure_ends: Vec<RunwayEndGeo>,
+    configurations: Vec<RunwayConfiguration>,
+    active: usize,
+    /// Changes from the bus still to come: (effective time, configuration), in time order.
+    pending: Vec<(i64, usize)>,
+    /// The run of movements pointing away from the configuration in use: the configurations
+    /// all of them fit, and how many.
+    evidence: (Vec<usize>, u32),
     db: AircraftDb,
     tracks: HashMap<u32, Track>,
     ids: HashSet<String>,
@@ -185,15 +206,23 @@ impl Tracker {
         let scenario = airport
             .scenario(config.horizon.scenario)
             .ok_or(SetupError::UnknownScenario(config.horizon.scenario))?;
-        let ends = |ids: &[String]| -> Result<Vec<RunwayEndGeo>, SetupError> {
-            ids.iter()
-                .map(|id| {
-                    geo.end(id)
-                        .cloned()
-                        .ok_or_else(|| SetupError::NoThreshold(id.clone()))
-                })
-                .collect()
-        };
+        let initial = config
+            .horizon
+            .runway_configuration
+            .clone()
+            .unwrap_or_else(|| RunwayConfiguration::scenario_id(scenario.id));
+        let configurations = airport.configurations().to_vec();
+        let active = configurations
+            .iter()
+            .position(|c| c.id == initial)
+            .ok_or(SetupError::UnknownConfiguration(initial))?;
+        for c in &configurations {
+            for id in c.arrival_runways.iter().chain(&c.departure_runways) {
+                if geo.end(id).is_none() {
+                    return Err(SetupError::NoThreshold(id.clone()));
+                }
+            }
+        }
         let outward = [
             Segment::SafToThreshold,
             Segment::FafToSaf,
@@ -211,9 +240,13 @@ impl Tracker {
                     .collect()
             })
             .collect();
-        Ok(Tracker {
-            arrival_ends: ends(&scenario.arrival_runways)?,
-            departure_ends: ends(&scenario.departure_runways)?,
+        let mut tracker = Tracker {
+            arrival_ends: Vec::new(),
+            departure_ends: Vec::new(),
+            configurations,
+            active,
+            pending: Vec::new(),
+            evidence: (Vec::new(), 0),
             geo,
             source: source.to_owned(),
             config: config.adapter.clone(),
@@ -232,7 +265,121 @@ impl Tracker {
             now_ms: i64::MIN,
             last_sweep_ms: i64::MIN,
             stats: TrackerStats::default(),
-        })
+        };
+        tracker.use_configuration(active);
+        Ok(tracker)
+    }
+
+    /// Tracks with configuration `index` from now on.
+    fn use_configuration(&mut self, index: usize) {
+        let c = &self.configurations[index];
+        let ends = |ids: &[String]| -> Vec<RunwayEndGeo> {
+            ids.iter()
+                .filter_map(|id| self.geo.end(id).cloned())
+                .collect()
+        };
+        self.arrival_ends = ends(&c.arrival_runways);
+        self.departure_ends = ends(&c.departure_runways);
+        if index != self.active {
+            self.stats.configuration_changes += 1;
+        }
+        self.active = index;
+        self.stats.configuration = c.id.clone();
+        self.evidence = (Vec::new(), 0);
+    }
+
+    /// A runway configuration change from the bus: used from its effective time on (by the
+    /// feed's clock). An unknown configuration is an error (the horizon refuses it on record).
+    pub fn schedule_configuration(&mut self, m: &RunwayConfigChange) -> Result<(), String> {
+        let Some(index) = self
+            .configurations
+            .iter()
+            .position(|c| c.id == m.configuration)
+        else {
+            return Err(format!(
+                "unknown runway configuration \"{}\"",
+                m.configuration
+            ));
+        };
+        self.pending.retain(|(at, _)| *at < m.effective_ms);
+        self.pending.push((m.effective_ms, index));
+        self.apply_due_configurations();
+        Ok(())
+    }
+
+    fn apply_due_configurations(&mut self) {
+        while let Some(&(at, index)) = self.pending.first() {
+            if self.now_ms == i64::MIN || at > self.now_ms {
+                break;
+            }
+            self.pending.remove(0);
+            if index != self.active {
+                self.use_configuration(index);
+            }
+        }
+    }
+
+    /// Weighs a landing or take-off on `end` as evidence of the flow in use; publishes and
+    /// uses another configuration once the evidence is clear.
+    fn weigh_flow(
+        &mut self,
+        operation: Operation,
+        end: &str,
+        now: i64,
+        events: &mut Vec<TrackEvent>,
+    ) {
+        if !self.config.flow_detection {
+            return;
+        }
+        let fits = |c: &RunwayConfiguration| c.takes(operation, end);
+        let (mut run, mut count) = std::mem::take(&mut self.evidence);
+        if fits(&self.configurations[self.active]) {
+            // Fits the flow in use: neutral for the configurations it fits too, else the
+            // run is broken.
+            run.retain(|&i| fits(&self.configurations[i]));
+            self.evidence = if run.is_empty() {
+                (run, 0)
+            } else {
+                (run, count)
+            };
+            return;
+        }
+        let fitting: Vec<usize> = (0..self.configurations.len())
+            .filter(|&i| i != self.active && fits(&self.configurations[i]))
+            .collect();
+        run.retain(|i| fitting.contains(i));
+        if run.is_empty() {
+            (run, count) = (fitting, 0);
+        }
+        if run.is_empty() {
+            return;
+        }
+        count += 1;
+        if count < self.config.flow_change_operations {
+            self.evidence = (run, count);
+            return;
+        }
+        let (from, to) = (self.active, run[0]);
+        let reason = format!(
+            "detected: {count} landings and take-offs in a row on runways {} does not use for \
+             them (the last a {} on {end})",
+            self.configurations[from].id,
+            match operation {
+                Operation::Arrival => "landing",
+                Operation::Departure => "take-off",
+            }
+        );
+        tracing::info!(from = %self.configurations[from].id, to = %self.configurations[to].id, "{reason}");
+        events.push(TrackEvent::Configuration(RunwayConfigChange {
+            header: Header::at(now),
+            configuration: self.configurations[to].id.clone(),
+            effective_ms: now,
+            reason,
+            source: self.source.clone(),
+        }));
+        self.stats.configurations_detected += 1;
+        self.pending.retain(|(at, _)| *at <= now);
+        self.use_configuration(to);
     }
 
     pub fn stats(&self) -> &TrackerStats {
@@ -257,6 +404,7 @@ impl Tracker {
             return;
         }
         self.now_ms = self.now_ms.max(o.time_ms);
+        self.apply_due_configurations();
         let now = self.now_ms;
         let (reference, ring) = (self.geo.reference, self.geo.terminal_ring_nm);
         let track = self.tracks.entry(o.icao24).or_default();
@@ -276,6 +424,7 @@ impl Tracker {
     pub fn advance_clock(&mut self, now: i64, events: &mut Vec<TrackEvent>) {
         if now > self.now_ms {
             self.now_ms = now;
+            self.apply_due_configurations();
             self.sweep(now, events);
         }
     }
@@ -904,11 +1053,14 @@ impl Tracker {
             icao24: format!("{icao24:06x}"),
             callsign: track.callsign.clone(),
             operation: OperationKind::from(operation),
-            runway,
+            runway: runway.clone(),
             time_ms: now,
             flight_id,
             source: self.source.clone(),
         }));
+        if let Some(end) = runway {
+            self.weigh_flow(operation, &end, now, events);
+        }
     }
 
     fn taxi_ms(&self, straight_nm: f64) -> i64 {
