@@ -6,7 +6,7 @@ mod common;
 use common::*;
 
 use std::collections::{BTreeMap, HashMap};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::{Command, Stdio};
 
 use rosa_bus::messages::*;
@@ -234,30 +234,6 @@ fn the_same_replay_gives_identical_decisions_at_any_speed() {
     let c = path(&dir, "c.mcap");
     run(&a, &c, "3600", &[]);
     assert_eq!(slots(&c), sa);
-}
-
-/// A Python interpreter with `modules` importable: $ROSA_PYTHON, or the venv `.ci/run`
-/// makes. Outside CI a missing one skips the test (with a note); in CI it fails.
-fn python_with(modules: &[&str]) -> Option<PathBuf> {
-    let candidates = [
-        std::env::var_os("ROSA_PYTHON").map(PathBuf::from),
-        Some(Path::new(env!("CARGO_MANIFEST_DIR")).join("target/ci-venv/bin/python")),
-    ];
-    for p in candidates.into_iter().flatten() {
-        let ok = Command::new(&p)
-            .args(["-c", &format!("import {}", modules.join(", "))])
-            .status()
-            .is_ok_and(|s| s.success());
-        if ok {
-            return Some(p);
-        }
-    }
-    assert!(
-        std::env::var_os("CI").is_none(),
-        "CI must provide Python with {modules:?} (.ci/run installs them into target/ci-venv)"
-    );
-    eprintln!("skipping: no Python with {modules:?} (run .ci/run or set ROSA_PYTHON)");
-    None
 }
 
 #[test]

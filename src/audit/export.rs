@@ -10,27 +10,6 @@ use rosa_bus::Keys;
 use rosa_bus::keys::Topic;
 use rosa_bus::messages::*;
 
-fn decoded(topic: Topic, data: &[u8]) -> Result<Value, rosa_bus::CodecError> {
-    fn as_json<T: serde::de::DeserializeOwned + serde::Serialize>(
-        data: &[u8],
-    ) -> Result<Value, rosa_bus::CodecError> {
-        rosa_bus::decode::<T>(data).map(|m| serde_json::to_value(m).expect("messages serialise"))
-    }
-    match topic {
-        Topic::FlightArrival => as_json::<FlightAnnouncement>(data),
-        Topic::FlightUpdate => as_json::<FlightUpdate>(data),
-        Topic::FlightCancel => as_json::<FlightCancellation>(data),
-        Topic::Window => as_json::<PlanningWindow>(data),
-        Topic::Recommended => as_json::<RecommendedSchedule>(data),
-        Topic::Pareto => as_json::<ParetoSet>(data),
-        Topic::Errors => as_json::<Rejected>(data),
-        Topic::Clock => as_json::<ClockTick>(data),
-        Topic::Feed => as_json::<FeedBatch>(data),
-        Topic::Movement => as_json::<RunwayMovement>(data),
-        Topic::RunwayConfig => as_json::<RunwayConfigChange>(data),
-    }
-}
-
 fn csv_field(s: &str) -> String {
     if s.contains([',', '"', '\n']) {
         format!("\"{}\"", s.replace('"', "\"\""))
@@ -60,7 +39,7 @@ pub fn export(
             continue;
         }
         let message = match topic {
-            Some(t) => decoded(t, &e.data).unwrap_or_else(|err| {
+            Some(t) => rosa_bus::json::decode_json(t, &e.data).unwrap_or_else(|err| {
                 json!({ "undecodable": err.to_string(), "raw_hex": e.data.iter().map(|b| format!("{b:02x}")).collect::<String>() })
             }),
             None => json!({ "raw_hex": e.data.iter().map(|b| format!("{b:02x}")).collect::<String>() }),

@@ -9,6 +9,7 @@ pub mod html;
 pub mod info;
 pub mod read;
 pub mod recover;
+pub mod view;
 
 use rayon::prelude::*;
 use std::collections::{BTreeMap, HashMap};

@@ -30,6 +30,23 @@ pub struct Loaded {
     pub complete: bool,
 }
 
+impl Loaded {
+    /// Writes this recording's metadata records to another MCAP file (a recovered copy, a
+    /// view), so it names its airport, configuration and code version like the original.
+    pub fn write_metadata<W: std::io::Write + std::io::Seek>(
+        &self,
+        writer: &mut mcap::Writer<W>,
+    ) -> Result<(), mcap::McapError> {
+        for (name, metadata) in &self.metadata {
+            writer.write_metadata(&mcap::records::Metadata {
+                name: name.clone(),
+                metadata: metadata.clone(),
+            })?;
+        }
+        Ok(())
+    }
+}
+
 /// Reading errors are the recording module's (a file that is missing or not MCAP).
 pub type LoadError = rosa_bus::recording::RecordingError;
 

@@ -48,14 +48,9 @@ pub fn recover(input: &Path, output: &Path) -> Result<Recovered, RecoverError> {
         .profile("rosa")
         .create(BufWriter::new(file))
         .map_err(|e| werr(e.to_string()))?;
-    for (name, metadata) in &loaded.metadata {
-        writer
-            .write_metadata(&mcap::records::Metadata {
-                name: name.clone(),
-                metadata: metadata.clone(),
-            })
-            .map_err(|e| werr(e.to_string()))?;
-    }
+    loaded
+        .write_metadata(&mut writer)
+        .map_err(|e| werr(e.to_string()))?;
     let mut topics = std::collections::HashSet::new();
     for e in &loaded.entries {
         topics.insert(e.channel.topic.clone());

@@ -2,6 +2,7 @@
 #![allow(dead_code)]
 
 use serde_json::Value;
+use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 /// Runs the binary from the crate root (where `config/` is).
@@ -191,4 +192,28 @@ impl Drop for Node {
             let _ = child.wait();
         }
     }
+}
+
+/// A Python interpreter with `modules` importable: $ROSA_PYTHON, or the venv `.ci/run`
+/// makes. Outside CI a missing one skips the test (with a note); in CI it fails.
+pub fn python_with(modules: &[&str]) -> Option<PathBuf> {
+    let candidates = [
+        std::env::var_os("ROSA_PYTHON").map(PathBuf::from),
+        Some(Path::new(env!("CARGO_MANIFEST_DIR")).join("target/ci-venv/bin/python")),
+    ];
+    for p in candidates.into_iter().flatten() {
+        let ok = Command::new(&p)
+            .args(["-c", &format!("import {}", modules.join(", "))])
+            .status()
+            .is_ok_and(|s| s.success());
+        if ok {
+            return Some(p);
+        }
+    }
+    assert!(
+        std::env::var_os("CI").is_none(),
+        "CI must provide Python with {modules:?} (.ci/run installs them into target/ci-venv)"
+    );
+    eprintln!("skipping: no Python with {modules:?} (run .ci/run or set ROSA_PYTHON)");
+    None
 }

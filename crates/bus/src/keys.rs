@@ -93,6 +93,12 @@ impl Keys {
         format!("{}/{}", self.prefix, topic.suffix())
     }
 
+    /// A key under this airport's prefix that no bus topic uses (an export's derived
+    /// channels, e.g. `tracks/a1b2c3`).
+    pub fn under(&self, suffix: &str) -> String {
+        format!("{}/{suffix}", self.prefix)
+    }
+
     /// The liveliness token a node holds while it runs (`*` matches every node).
     pub fn node_token(&self, node: &str) -> String {
         format!("{}/node/{node}", self.prefix)

@@ -1,10 +1,11 @@
 //! rosa-bus: what travels on rosa's bus and how it is kept. The message types (the wire
-//! contract), their bincode codec, the key expressions, `[bus]`'s settings, and MCAP
+//! contract), their bincode codec and JSON form, the key expressions, `[bus]`'s settings, and MCAP
 //! recordings of the messages. No zenoh here: the session is opened by `rosa-nodes`, so
 //! the planning logic that speaks these messages builds and tests without it.
 
 pub mod codec;
 pub mod config;
+pub mod json;
 pub mod keys;
 pub mod messages;
 pub mod recording;

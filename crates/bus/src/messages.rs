@@ -2,12 +2,13 @@
 //! reader refuses versions it does not know) and the bus time the message speaks for.
 //! Times are integer milliseconds since the Unix epoch (UTC).
 
+use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
 /// The version of every message type below; bump it when any of them changes shape.
 pub const SCHEMA_VERSION: u16 = 2;
 
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
 pub struct Header {
     pub schema: u16,
     /// The time this message is about on the bus clock (replayed or live).
@@ -35,7 +36,9 @@ pub fn wall_clock_ms() -> i64 {
         .map_or(0, |d| d.as_millis() as i64)
 }
 
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize, JsonSchema,
+)]
 #[serde(rename_all = "kebab-case")]
 pub enum OperationKind {
     Arrival,
@@ -62,7 +65,7 @@ impl From<OperationKind> for rosa_core::model::Operation {
 
 /// A flight entering the system: an arrival at the terminal-area boundary, a departure at
 /// the runway holding area (or ready to taxi), with its estimated runway time.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 pub struct FlightAnnouncement {
     pub header: Header,
     pub flight_id: String,
@@ -85,7 +88,7 @@ pub struct FlightAnnouncement {
 }
 
 /// New estimates for a flight already announced.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 pub struct FlightUpdate {
     pub header: Header,
     pub flight_id: String,
@@ -96,7 +99,7 @@ pub struct FlightUpdate {
 }
 
 /// A flight that will not use the runway after all (track lost, diverted, cancelled).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 pub struct FlightCancellation {
     pub header: Header,
     pub flight_id: String,
@@ -104,7 +107,7 @@ pub struct FlightCancellation {
     pub source: String,
 }
 
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 pub struct RunwaySpec {
     pub id: String,
     pub arrivals: bool,
@@ -112,7 +115,7 @@ pub struct RunwaySpec {
 }
 
 /// A flight as the optimizer receives it in a window.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 pub struct WindowFlight {
     pub flight_id: String,
     pub callsign: Option<String>,
@@ -131,7 +134,7 @@ pub struct WindowFlight {
 
 /// A frozen operation (its runway and time never change) that can still constrain the
 /// window's flights.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 pub struct FrozenSlot {
     pub flight_id: String,
     pub operation: OperationKind,
@@ -141,7 +144,7 @@ pub struct FrozenSlot {
 }
 
 /// How long the optimizer may search.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
 pub struct BudgetSpec {
     pub evaluations: Option<u64>,
     pub wall_ms: Option<u64>,
@@ -149,7 +152,7 @@ pub struct BudgetSpec {
 
 /// The minimum lead per operation type: no slot is recommended earlier than the epoch plus
 /// this (the time a controller needs to pass the instruction).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
 pub struct LeadSpec {
     pub arrival_ms: i64,
     pub departure_ms: i64,
@@ -167,7 +170,7 @@ impl LeadSpec {
 /// One decision epoch of the re-planning horizon: everything the optimizer needs, and
 /// nothing else — with an evaluation budget the decision is a pure function of this
 /// message (and the config it names).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 pub struct PlanningWindow {
     /// Its bus time is the epoch.
     pub header: Header,
@@ -203,7 +206,7 @@ pub struct PlanningWindow {
     pub last: bool,
 }
 
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 pub struct SlotSpec {
     pub flight_id: String,
     pub operation: OperationKind,
@@ -213,7 +216,7 @@ pub struct SlotSpec {
     pub time_ms: i64,
 }
 
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, JsonSchema)]
 pub struct ObjectivesSpec {
     pub makespan_s: f64,
     pub unfairness: f64,
@@ -221,7 +224,7 @@ pub struct ObjectivesSpec {
     pub mean_delay_s: f64,
 }
 
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, JsonSchema)]
 pub struct ParetoSpec {
     pub makespan_s: f64,
     pub unfairness: f64,
@@ -229,7 +232,7 @@ pub struct ParetoSpec {
     pub infeasible_fraction: f64,
 }
 
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 pub struct SolverStats {
     pub evaluations: u64,
     pub candidates: u64,
@@ -244,7 +247,7 @@ pub struct SolverStats {
 }
 
 /// Where a decision came from, for an auditor a year later.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 pub struct Provenance {
     pub code_version: String,
     pub config_digest: String,
@@ -257,7 +260,7 @@ pub struct Provenance {
 }
 
 /// A flight that cannot be served in time, and why.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 pub struct LateFlight {
     pub flight_id: String,
     pub reason: String,
@@ -265,7 +268,7 @@ pub struct LateFlight {
 
 /// The optimizer's recommendation for one window: a slot for every flight of the window,
 /// none earlier than the epoch plus the minimum lead.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 pub struct RecommendedSchedule {
     pub header: Header,
     pub window_index: i64,
@@ -295,7 +298,7 @@ pub struct RecommendedSchedule {
 }
 
 /// The Pareto set alone, on its own topic for displays.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 pub struct ParetoSet {
     pub header: Header,
     pub window_index: i64,
@@ -303,7 +306,7 @@ pub struct ParetoSet {
 }
 
 /// Input a node could not accept: why, from which topic, and the raw bytes.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 pub struct Rejected {
     pub header: Header,
     pub node: String,
@@ -314,7 +317,7 @@ pub struct Rejected {
 }
 
 /// Bus time while replaying (live: wall-clock time).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
 pub struct ClockTick {
     pub header: Header,
     /// The input has ended: plan whatever is left.
@@ -324,7 +327,7 @@ pub struct ClockTick {
 /// The runway configuration (flow) in use from `effective_ms` on: a configuration of the
 /// airport file (or `scenario-<id>`, a scenario's runways). Set by a person or detected by an
 /// adapter from the landings and take-offs it sees.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 pub struct RunwayConfigChange {
     pub header: Header,
     pub configuration: String,
@@ -336,7 +339,7 @@ pub struct RunwayConfigChange {
 
 /// A landing or take-off the surveillance saw happen: on which runway end and when, and the
 /// announced flight it was (none: the flight was never announced, a gap in detection).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 pub struct RunwayMovement {
     pub header: Header,
     /// ICAO 24-bit address, six hex digits (a leading `~` for a non-ICAO address).
@@ -355,7 +358,7 @@ pub struct RunwayMovement {
 
 /// Raw lines of a surveillance feed, in order, as an adapter read them: recorded so a live
 /// day can be replayed through the adapter exactly (`rosa export --feed`).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 pub struct FeedBatch {
     /// Bus time of the batch's last line.
     pub header: Header,

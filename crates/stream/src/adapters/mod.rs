@@ -41,6 +41,16 @@ pub struct Observation {
     pub on_ground: Option<bool>,
 }
 
+/// An address as feeds write it: six hex digits, a leading `~` for one that is not an ICAO
+/// address (readsb's notation, [`snapshot::NON_ICAO`]).
+pub fn icao_hex(icao24: u32) -> String {
+    if icao24 & snapshot::NON_ICAO != 0 {
+        format!("~{:06x}", icao24 & !snapshot::NON_ICAO)
+    } else {
+        format!("{icao24:06x}")
+    }
+}
+
 /// A line that cannot be used: which field, and what was wrong with it.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[error("{field}: {reason}")]
@@ -269,5 +279,17 @@ impl Default for AdapterConfig {
             flow_detection: true,
             flow_change_operations: 2,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn addresses_are_written_as_feeds_write_them() {
+        assert_eq!(icao_hex(0xa1b2c3), "a1b2c3");
+        assert_eq!(icao_hex(0x00000f), "00000f");
+        assert_eq!(icao_hex(0xa1b2c3 | snapshot::NON_ICAO), "~a1b2c3");
     }
 }

@@ -1050,7 +1050,7 @@ impl Tracker {
         }
         events.push(TrackEvent::Movement(RunwayMovement {
             header: Header::at(now),
-            icao24: format!("{icao24:06x}"),
+            icao24: super::icao_hex(icao24),
             callsign: track.callsign.clone(),
             operation: OperationKind::from(operation),
             runway: runway.clone(),
