@@ -1,5 +1,6 @@
-//! SVG plots (plotters, SVG backend): generic charts — normalised Pareto fronts, lines over
-//! time, runway Gantt charts, arrivals vs departures per hour — and the study's set of them.
+//! SVG plots (plotters, SVG backend): generic charts — Pareto sets per window in real units,
+//! lines over time, runway Gantt charts with each flight labelled, arrivals vs departures per
+//! hour, histograms — and the study's set of them.
 //! The audit report draws the same charts from a recording.
 
 use std::path::{Path, PathBuf};
@@ -40,9 +41,6 @@ const PALETTE: [RGBColor; 6] = [
     RGBColor(140, 86, 75),
 ];
 
-/// A labelled front: (makespan, unfairness, recommended) per member.
-pub type Front = (String, Vec<(f64, f64, bool)>);
-
 type Chart2d<'a> = ChartContext<'a, SVGBackend<'a>, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
 
 /// Draws the series legend and writes the file.
@@ -56,68 +54,185 @@ fn finish(chart: &mut Chart2d<'_>, root: &DrawingArea<SVGBackend<'_>, Shift>) ->
     Ok(())
 }
 
-/// (makespan, unfairness) normalised to [0, 1] over the set (a flat objective maps to 0),
-/// with the recommended flag.
-pub fn normalised(points: &[(f64, f64, bool)]) -> Vec<(f64, f64, bool)> {
-    let range = |f: fn(&(f64, f64, bool)) -> f64| {
-        let lo = points.iter().map(f).fold(f64::INFINITY, f64::min);
-        let hi = points.iter().map(f).fold(f64::NEG_INFINITY, f64::max);
-        (lo, hi - lo)
+/// The members of a set no other member dominates (both objectives minimised; equal
+/// points both kept), sorted along the front by the first objective: what a front's line
+/// may join. Everything else in the set is drawn apart, as dominated.
+pub fn front_line(points: &[(f64, f64, bool)]) -> Vec<usize> {
+    let dominates = |a: &(f64, f64, bool), b: &(f64, f64, bool)| {
+        a.0 <= b.0 && a.1 <= b.1 && (a.0 < b.0 || a.1 < b.1)
     };
-    let (l1, s1) = range(|p| p.0);
-    let (l2, s2) = range(|p| p.1);
-    let scale = |v: f64, lo: f64, span: f64| if span > 0.0 { (v - lo) / span } else { 0.0 };
-    let mut out: Vec<(f64, f64, bool)> = points
-        .iter()
-        .map(|p| (scale(p.0, l1, s1), scale(p.1, l2, s2), p.2))
+    let mut front: Vec<usize> = (0..points.len())
+        .filter(|&i| !points.iter().any(|q| dominates(q, &points[i])))
         .collect();
-    out.sort_by(|a, b| a.0.total_cmp(&b.0));
-    out
+    front.sort_by(|&a, &b| {
+        points[a]
+            .0
+            .total_cmp(&points[b].0)
+            .then(points[a].1.total_cmp(&points[b].1))
+    });
+    front
 }
 
-/// Normalised Pareto fronts, one series per label; the recommended member ringed.
-pub fn fronts_chart(path: &Path, title: &str, fronts: &[Front]) -> PlotResult<()> {
-    let root = SVGBackend::new(path, (760, 560)).into_drawing_area();
+/// One window's set for a panel of [`front_panels`]: the members (first objective, second
+/// objective, recommended) and reference points to show beside them (e.g. FCFS), one per
+/// reference label of the chart.
+#[derive(Debug, Clone)]
+pub struct FrontPanel {
+    pub title: String,
+    pub points: Vec<(f64, f64, bool)>,
+    pub references: Vec<(f64, f64)>,
+}
+
+/// The unfairness axis: Σ |shift|·(start − target)² over the window's flights.
+pub const UNFAIRNESS_AXIS: &str = "unfairness, Σ |position shift from FCFS|·delay², s²";
+
+/// The crosses of the reference points, in order.
+const REFERENCE_COLOURS: [RGBColor; 2] = [BLACK, RGBColor(214, 39, 40)];
+
+/// Small multiples, one panel per window in real units: the front's members joined in order
+/// along the front, dominated members hollow and grey, the recommended member ringed in
+/// red, the reference points crosses (black, red). `about` says what the estimates are.
+pub fn front_panels(
+    path: &Path,
+    title: &str,
+    about: &str,
+    axes: (&str, &str),
+    reference_labels: &[&str],
+    panels: &[FrontPanel],
+) -> PlotResult<()> {
+    const COLUMNS: usize = 4;
+    const PANEL: (u32, u32) = (330, 250);
+    let rows = panels.len().div_ceil(COLUMNS).max(1);
+    let header = 96u32;
+    let root = SVGBackend::new(
+        path,
+        (PANEL.0 * COLUMNS as u32, header + PANEL.1 * rows as u32),
+    )
+    .into_drawing_area();
     root.fill(&WHITE)?;
-    let mut chart = ChartBuilder::on(&root)
-        .caption(title, ("sans-serif", 18))
-        .margin(15)
-        .x_label_area_size(40)
-        .y_label_area_size(50)
-        .build_cartesian_2d(-0.05f64..1.05f64, -0.05f64..1.05f64)?;
+    let (top, body) = root.split_vertically(header);
+    let text = |size: u32| ("sans-serif", size).into_font().color(&BLACK);
+    top.draw(&Text::new(title.to_owned(), (12, 8), text(18)))?;
+    top.draw(&Text::new(about.to_owned(), (12, 34), text(13)))?;
+    top.draw(&Text::new(
+        format!("x: {}    y: {}", axes.0, axes.1),
+        (12, 54),
+        text(13),
+    ))?;
+    // The legend, drawn with the same marks as the panels.
+    let y = 80;
+    top.draw(&Circle::new((18, y), 4, PALETTE[0].filled()))?;
+    top.draw(&Text::new(
+        "front member (joined along the front)",
+        (28, y - 7),
+        text(12),
+    ))?;
+    top.draw(&Circle::new(
+        (290, y),
+        4,
+        RGBColor(150, 150, 150).stroke_width(1),
+    ))?;
+    top.draw(&Text::new(
+        "dominated on these estimates",
+        (300, y - 7),
+        text(12),
+    ))?;
+    top.draw(&Circle::new((510, y), 8, PALETTE[3].stroke_width(2)))?;
+    top.draw(&Text::new("recommended", (524, y - 7), text(12)))?;
+    for (k, label) in reference_labels.iter().enumerate() {
+        let x = 640 + 240 * k as i32;
+        let colour = REFERENCE_COLOURS[k % REFERENCE_COLOURS.len()];
+        top.draw(&Cross::new((x, y), 5, colour.stroke_width(2)))?;
+        top.draw(&Text::new(label.to_string(), (x + 12, y - 7), text(12)))?;
+    }
+    let cells = body.split_evenly((rows, COLUMNS));
+    for (panel, area) in panels.iter().zip(cells.iter()) {
+        front_panel(panel, area)?;
+    }
+    root.present()?;
+    Ok(())
+}
+
+fn front_panel(panel: &FrontPanel, area: &DrawingArea<SVGBackend<'_>, Shift>) -> PlotResult<()> {
+    let all: Vec<(f64, f64)> = panel
+        .points
+        .iter()
+        .map(|p| (p.0, p.1))
+        .chain(panel.references.iter().copied())
+        .filter(|p| p.0.is_finite() && p.1.is_finite())
+        .collect();
+    let span = |v: &mut dyn Iterator<Item = f64>| {
+        let (lo, hi) = v.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
+            (a.min(x), b.max(x))
+        });
+        if !lo.is_finite() {
+            return (0.0, 1.0);
+        }
+        let pad = ((hi - lo) * 0.08).max(lo.abs() * 0.002).max(1e-3);
+        (lo - pad, hi + pad)
+    };
+    let (x0, x1) = span(&mut all.iter().map(|p| p.0));
+    let (y0, y1) = span(&mut all.iter().map(|p| p.1));
+    let mut chart = ChartBuilder::on(area)
+        .caption(&panel.title, ("sans-serif", 13))
+        .margin(8)
+        .x_label_area_size(22)
+        .y_label_area_size(48)
+        .build_cartesian_2d(x0..x1, y0..y1)?;
     chart
         .configure_mesh()
-        .x_desc("makespan (normalised over the window's set)")
-        .y_desc("unfairness (normalised)")
+        .x_labels(4)
+        .y_labels(4)
+        .label_style(("sans-serif", 10))
+        .x_label_formatter(&|v| tick(*v, x1 - x0))
+        .y_label_formatter(&|v| tick(*v, y1 - y0))
         .draw()?;
-    let legend = fronts.len() <= 8;
-    for (k, (label, points)) in fronts.iter().enumerate() {
-        let colour = PALETTE[k % PALETTE.len()];
-        let pts = normalised(points);
-        let series = chart.draw_series(LineSeries::new(
-            pts.iter().map(|p| (p.0, p.1)),
-            colour.mix(0.7),
-        ))?;
-        if legend {
-            series
-                .label(label.clone())
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], colour));
-        }
-        chart.draw_series(
-            pts.iter()
-                .map(|p| Circle::new((p.0, p.1), 3, colour.filled())),
-        )?;
-        chart.draw_series(
-            pts.iter()
-                .filter(|p| p.2)
-                .map(|p| Circle::new((p.0, p.1), 8, colour.stroke_width(2))),
-        )?;
+    let line = front_line(&panel.points);
+    let grey = RGBColor(150, 150, 150);
+    chart.draw_series(
+        panel
+            .points
+            .iter()
+            .enumerate()
+            .filter(|(i, _)| !line.contains(i))
+            .map(|(_, p)| Circle::new((p.0, p.1), 3, grey.stroke_width(1))),
+    )?;
+    chart.draw_series(LineSeries::new(
+        line.iter().map(|&i| (panel.points[i].0, panel.points[i].1)),
+        PALETTE[0].stroke_width(2),
+    ))?;
+    chart.draw_series(line.iter().map(|&i| {
+        Circle::new(
+            (panel.points[i].0, panel.points[i].1),
+            3,
+            PALETTE[0].filled(),
+        )
+    }))?;
+    chart.draw_series(
+        panel
+            .points
+            .iter()
+            .filter(|p| p.2)
+            .map(|p| Circle::new((p.0, p.1), 7, PALETTE[3].stroke_width(2))),
+    )?;
+    for (k, r) in panel.references.iter().enumerate() {
+        let colour = REFERENCE_COLOURS[k % REFERENCE_COLOURS.len()];
+        chart.draw_series(std::iter::once(Cross::new(*r, 5, colour.stroke_width(2))))?;
     }
-    if legend {
-        finish(&mut chart, &root)
+    Ok(())
+}
+
+/// A tick label with as many decimals as the axis' span needs (large values with thousands
+/// in `k`).
+fn tick(v: f64, span: f64) -> String {
+    if span >= 20_000.0 {
+        format!("{:.0}k", v / 1000.0)
+    } else if span >= 10.0 {
+        format!("{v:.0}")
+    } else if span >= 0.1 {
+        format!("{v:.2}")
     } else {
-        root.present()?;
-        Ok(())
+        format!("{v:.4}")
     }
 }
 
@@ -165,32 +280,38 @@ pub fn line_chart(
     finish(&mut chart, &root)
 }
 
-/// One planned operation: runway row, start and end (x units), landing or take-off.
-#[derive(Debug, Clone, Copy)]
+/// One planned operation: runway row, start and end (x units), landing or take-off, and
+/// the text written above it (flight and wake class; empty = none).
+#[derive(Debug, Clone)]
 pub struct Bar {
     pub runway: usize,
     pub start: f64,
     pub end: f64,
     pub arrival: bool,
+    pub label: String,
 }
 
-/// Each runway's operations as bars: blue landings, orange take-offs.
+/// Each runway's operations as bars: blue landings, orange take-offs, each bar's label
+/// written upwards above it. `span` fixes the x range (else the bars' own).
 pub fn gantt_chart(
     path: &Path,
     title: &str,
     x_desc: &str,
     runways: &[String],
     bars: &[Bar],
+    span: Option<(f64, f64)>,
 ) -> PlotResult<()> {
     let t0 = bars.iter().map(|b| b.start).fold(f64::INFINITY, f64::min);
     let t1 = bars.iter().map(|b| b.end).fold(f64::NEG_INFINITY, f64::max);
-    let (t0, t1) = if t0.is_finite() {
-        (t0, t1.max(t0 + 1.0))
-    } else {
-        (0.0, 1.0)
+    let (t0, t1) = match span {
+        Some(s) => s,
+        None if t0.is_finite() => (t0, t1.max(t0 + 1.0)),
+        None => (0.0, 1.0),
     };
     let n = runways.len().max(1);
-    let root = SVGBackend::new(path, (1100, 120 + 70 * n as u32)).into_drawing_area();
+    let labelled = bars.iter().any(|b| !b.label.is_empty());
+    let row = if labelled { 120 } else { 70 };
+    let root = SVGBackend::new(path, (1100, 120 + row * n as u32)).into_drawing_area();
     root.fill(&WHITE)?;
     let mut chart = ChartBuilder::on(&root)
         .caption(title, ("sans-serif", 18))
@@ -211,12 +332,27 @@ pub fn gantt_chart(
                 String::new()
             }
         })
+        .x_labels(13)
+        .x_label_formatter(&|v| format!("{v:.0}"))
         .x_desc(x_desc)
         .draw()?;
+    // Labelled: the bar low in its row, the text above it.
+    let (low, high) = if labelled { (0.08, 0.3) } else { (0.2, 0.8) };
     chart.draw_series(bars.iter().map(|b| {
         let colour = if b.arrival { PALETTE[0] } else { PALETTE[1] };
         let y = b.runway as f64;
-        Rectangle::new([(b.start, y + 0.2), (b.end, y + 0.8)], colour.filled())
+        Rectangle::new([(b.start, y + low), (b.end, y + high)], colour.filled())
+    }))?;
+    let font = ("sans-serif", 10)
+        .into_font()
+        .transform(FontTransform::Rotate270)
+        .color(&BLACK);
+    chart.draw_series(bars.iter().filter(|b| !b.label.is_empty()).map(|b| {
+        Text::new(
+            b.label.clone(),
+            (b.start, b.runway as f64 + high + 0.04),
+            font.clone(),
+        )
     }))?;
     root.present()?;
     Ok(())
@@ -328,35 +464,68 @@ pub fn histogram_chart(
     finish(&mut chart, &root)
 }
 
+/// How the study's plots read its Pareto sets: which first objective the search ranked on
+/// (`optimizer.throughput`) and how many replications re-scored each member.
+#[derive(Debug, Clone, Copy)]
+pub struct FrontEstimates {
+    pub throughput: rosa_core::problems::runway::Throughput,
+    pub replications: u64,
+}
+
 /// Writes every plot of the study into `dir` (created if missing); returns the files.
-pub fn study_plots(study: &Study, dir: &Path) -> PlotResult<Vec<PathBuf>> {
+pub fn study_plots(
+    study: &Study,
+    estimates: FrontEstimates,
+    dir: &Path,
+) -> PlotResult<Vec<PathBuf>> {
+    use rosa_core::problems::runway::Throughput;
     std::fs::create_dir_all(dir)?;
     let mut written = Vec::new();
     let pareto = dir.join("pareto.svg");
-    let fronts: Vec<Front> = study
+    // Drawn on the objectives the search ranked on, so its set is a front there.
+    let (first, x_desc) = match estimates.throughput {
+        Throughput::Makespan => (
+            (|p: &ParetoPoint| p.makespan_s) as fn(&ParetoPoint) -> f64,
+            "makespan, s",
+        ),
+        Throughput::MeanDelay => (
+            (|p: &ParetoPoint| p.mean_delay_s) as fn(&ParetoPoint) -> f64,
+            "mean delay, s",
+        ),
+    };
+    let panels: Vec<FrontPanel> = study
         .methods
         .iter()
         .filter(|m| m.method == rosa_core::solve::Method::Sbo)
         .flat_map(|m| &m.windows)
-        .map(|w| {
-            (
-                format!(
-                    "window {} ({} flights, {} points)",
-                    w.index,
-                    w.flights,
-                    w.pareto.len()
-                ),
-                w.pareto.iter().map(point).collect(),
-            )
+        .map(|w| FrontPanel {
+            title: format!(
+                "window {} · {} flights · {} points",
+                w.index,
+                w.flights,
+                w.pareto.len()
+            ),
+            points: w
+                .pareto
+                .iter()
+                .map(|p| (first(p), p.unfairness, p.recommended))
+                .collect(),
+            references: Vec::new(),
         })
         .collect();
-    fronts_chart(
+    front_panels(
         &pareto,
         &format!(
-            "SbO Pareto fronts per window, scenario {} (normalised; ring = recommended)",
-            study.params.scenario
+            "SbO Pareto set per window, scenario {} seed {}",
+            study.params.scenario, study.params.seed
         ),
-        &fronts,
+        &format!(
+            "Each member's estimates: means over {} simulation replications on fresh streams (the search's final re-scoring).",
+            estimates.replications
+        ),
+        (x_desc, UNFAIRNESS_AXIS),
+        &[],
+        &panels,
     )?;
     written.push(pareto);
     let delay = dir.join("delay.svg");
@@ -383,6 +552,7 @@ pub fn study_plots(study: &Study, dir: &Path) -> PlotResult<Vec<PathBuf>> {
                 start: s.time_s / 60.0,
                 end: (s.time_s + study.day.occupancy_s()[s.flight].max(5.0)) / 60.0,
                 arrival: study.day.flights()[s.flight].operation == Operation::Arrival,
+                label: bar_label(&study.day, s.flight),
             })
             .collect();
         let names: Vec<String> = study.day.runways().iter().map(|r| r.id.clone()).collect();
@@ -396,14 +566,21 @@ pub fn study_plots(study: &Study, dir: &Path) -> PlotResult<Vec<PathBuf>> {
             "minutes",
             &names,
             &bars,
+            None,
         )?;
         written.push(path);
     }
     Ok(written)
 }
 
-fn point(p: &ParetoPoint) -> (f64, f64, bool) {
-    (p.makespan_s, p.unfairness, p.recommended)
+/// A Gantt bar's text: the flight (callsign, else id) and its wake class.
+pub fn bar_label(instance: &rosa_core::model::Instance, flight: usize) -> String {
+    let f = &instance.flights()[flight];
+    format!(
+        "{} {}",
+        f.callsign.as_deref().unwrap_or(&f.id),
+        instance.classes().name(f.wake_class)
+    )
 }
 
 /// Mean simulated delay of `flights` per bin of target time: (bin centre, mean).
@@ -446,4 +623,34 @@ fn study_delays(study: &Study) -> Vec<(String, Vec<(f64, f64)>)> {
             )
         })
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_front_line_joins_only_undominated_members_in_order() {
+        // (1, 0.75) is dominated by (0, 0): the study's old plot joined it into the front.
+        let points = [(1.0, 0.75, false), (0.0, 0.0, true), (0.5, 0.5, false)];
+        assert_eq!(front_line(&points), vec![1]);
+        let points = [
+            (3.0, 1.0, false),
+            (1.0, 3.0, true),
+            (2.0, 2.0, false),
+            (2.5, 2.5, false),
+            (2.0, 2.0, false),
+        ];
+        // Sorted along the front; equal members both kept; (2.5, 2.5) left out.
+        assert_eq!(front_line(&points), vec![1, 2, 4, 0]);
+        assert!(front_line(&[]).is_empty());
+    }
+
+    #[test]
+    fn ticks_carry_the_decimals_their_axis_needs() {
+        assert_eq!(tick(125_000.0, 60_000.0), "125k");
+        assert_eq!(tick(1034.4, 120.0), "1034");
+        assert_eq!(tick(0.25, 1.0), "0.25");
+        assert_eq!(tick(0.0012, 0.002), "0.0012");
+    }
 }

@@ -183,7 +183,32 @@ fn the_html_report_renders_with_every_plot() {
     ] {
         assert!(html.contains(title), "missing {title}");
     }
-    assert_eq!(html.matches("<svg").count(), 5, "the plots are inline");
+    // One Gantt chart per UTC hour (the 40 minutes run touch one or two), inline like the rest.
+    let hours = html.matches("<figcaption>Runway Gantt chart ").count();
+    assert!((1..=2).contains(&hours), "{hours} hourly charts");
+    assert_eq!(
+        html.matches("<svg").count(),
+        4 + hours,
+        "the plots are inline"
+    );
+    // Every planned flight is named on the Gantt charts, with its wake class.
+    let recorded = rosa::audit::read::load(Path::new(&file)).unwrap();
+    let contents = rosa::audit::contents(&recorded);
+    let last = contents.decisions.last().unwrap();
+    let id = &last.slots[0].flight_id;
+    let announced = contents
+        .announcements
+        .iter()
+        .find(|a| &a.flight_id == id)
+        .unwrap();
+    let name = announced.callsign.as_ref().unwrap_or(id);
+    let label = format!("{name} {}", announced.wake_class);
+    assert!(
+        html.contains(&format!("\n{label}\n")) || html.contains(&format!(">{label}<")),
+        "{name} is not written on a Gantt chart with its class"
+    );
+    // The Pareto sets are panels in real units, FCFS beside them.
+    assert!(html.contains("makespan, s from the epoch") && html.contains("FCFS (planned)"));
     assert!(
         html.contains("id=\"advice\">0 of "),
         "no slot planned before its advice"

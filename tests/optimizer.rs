@@ -355,6 +355,30 @@ fn study_prints_every_method_and_writes_the_plots() {
             .iter()
             .all(|w| w["pareto"].as_array().is_some_and(|p| !p.is_empty()))
     );
+    // The plot draws each window's set on what the search ranked it on (optimizer.throughput:
+    // mean delay in the shipped config) and unfairness, where it is a front: no member
+    // dominates another.
+    for w in sbo_windows {
+        let set = w["pareto"].as_array().unwrap();
+        let at = |p: &serde_json::Value| {
+            (
+                p["mean_delay_s"].as_f64().unwrap(),
+                p["unfairness"].as_f64().unwrap(),
+            )
+        };
+        for p in set {
+            for q in set {
+                let (a, b) = (at(p), at(q));
+                assert!(
+                    !(a.0 <= b.0 && a.1 <= b.1 && (a.0 < b.0 || a.1 < b.1)),
+                    "window {}: {p} dominates {q}",
+                    w["index"]
+                );
+            }
+        }
+    }
+    let plot = std::fs::read_to_string(plots.join("pareto.svg")).unwrap();
+    assert!(plot.contains("mean delay, s") && plot.contains("window 0 "));
     assert_eq!(a["published"]["sbo"]["makespan_s"], 3189.0);
     for name in [
         "pareto.svg",

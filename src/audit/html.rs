@@ -4,7 +4,9 @@
 use std::path::{Path, PathBuf};
 
 use crate::audit::{AuditReport, Contents};
-use crate::plots::{Bar, fronts_chart, gantt_chart, histogram_chart, line_chart, throughput_chart};
+use crate::plots::{
+    Bar, FrontPanel, front_panels, gantt_chart, histogram_chart, line_chart, throughput_chart,
+};
 use rosa_core::model::{Instance, Operation, Schedule};
 
 fn esc(s: &str) -> String {
@@ -46,30 +48,61 @@ fn write_plots(
     contents: &Contents,
     day: Option<&(Instance, Schedule)>,
     dir: &Path,
-) -> crate::plots::PlotResult<Vec<(&'static str, PathBuf)>> {
-    let mut plots: Vec<(&'static str, PathBuf)> = Vec::new();
-    // Pareto fronts per window (the search's sets).
-    let fronts: Vec<crate::plots::Front> = contents
+) -> crate::plots::PlotResult<Vec<(String, PathBuf)>> {
+    let mut plots: Vec<(String, PathBuf)> = Vec::new();
+    // Pareto sets in real units, FCFS beside them: one window per planning-window length
+    // (every window of the day would be hundreds of panels; `rosa audit --json` has all).
+    let horizon_ms = contents
+        .windows
+        .first()
+        .map_or(1_200_000, |w| (w.end_ms - w.start_ms).max(60_000));
+    let mut next_ms = i64::MIN;
+    let mut panels: Vec<FrontPanel> = Vec::new();
+    for d in contents.decisions.iter().filter(|d| !d.pareto.is_empty()) {
+        if d.header.bus_time_ms < next_ms {
+            continue;
+        }
+        next_ms = d.header.bus_time_ms + horizon_ms;
+        panels.push(FrontPanel {
+            title: format!(
+                "window {} · {} UTC · {} flights · {} points",
+                d.window_index,
+                clock(d.header.bus_time_ms),
+                d.slots.len(),
+                d.pareto.len()
+            ),
+            points: d
+                .pareto
+                .iter()
+                .map(|p| (p.makespan_s, p.unfairness, p.recommended))
+                .collect(),
+            references: vec![
+                (d.fcfs_objectives.makespan_s, d.fcfs_objectives.unfairness),
+                (d.objectives.makespan_s, d.objectives.unfairness),
+            ],
+        });
+    }
+    let sampled = panels.len();
+    let decided = contents
         .decisions
         .iter()
-        .filter(|d| d.pareto.len() > 1)
-        .map(|d| {
-            (
-                format!("window {}", d.window_index),
-                d.pareto
-                    .iter()
-                    .map(|p| (p.makespan_s, p.unfairness, p.recommended))
-                    .collect(),
-            )
-        })
-        .collect();
-    let path = dir.join("pareto.svg");
-    fronts_chart(
-        &path,
-        "Pareto fronts per window (normalised; ring = recommended)",
-        &fronts,
-    )?;
-    plots.push(("Pareto fronts per window", path));
+        .filter(|d| !d.pareto.is_empty())
+        .count();
+    if !panels.is_empty() {
+        let path = dir.join("pareto.svg");
+        front_panels(
+            &path,
+            &format!(
+                "Pareto set per window, makespan vs unfairness: {sampled} of {decided} windows, one per {} min",
+                horizon_ms / 60_000
+            ),
+            "Members: the search's estimates under uncertainty (means over its final simulation replications); crosses: planned (deterministic) schedules.",
+            ("makespan, s from the epoch", crate::plots::UNFAIRNESS_AXIS),
+            &["FCFS (planned)", "recommended (planned)"],
+            &panels,
+        )?;
+        plots.push(("Pareto fronts per window".into(), path));
+    }
     // Lead of every first or changed slot: how long before the slot the advice came.
     let min_lead = contents
         .windows
@@ -86,7 +119,7 @@ fn write_plots(
         30.0,
         min_lead,
     )?;
-    plots.push(("Advice lead times", path));
+    plots.push(("Advice lead times".into(), path));
     if let Some(k) = &report.kpis {
         let series: Vec<(String, Vec<(f64, f64)>)> = k
             .iter()
@@ -100,7 +133,7 @@ fn write_plots(
             "mean delay, s",
             &series,
         )?;
-        plots.push(("Delay over the day", path));
+        plots.push(("Delay over the day".into(), path));
         if let Some(rosa) = k.get("rosa") {
             let path = dir.join("throughput.svg");
             throughput_chart(
@@ -108,30 +141,64 @@ fn write_plots(
                 "Planned arrivals and departures per hour",
                 &rosa.throughput_per_hour,
             )?;
-            plots.push(("Arrivals vs departures per hour", path));
+            plots.push(("Arrivals vs departures per hour".into(), path));
         }
     }
     if let Some((instance, schedule)) = day {
-        let bars: Vec<Bar> = schedule
-            .slots
-            .iter()
-            .map(|s| Bar {
-                runway: s.runway,
-                start: s.time_s / 3600.0,
-                end: (s.time_s + instance.occupancy_s()[s.flight].max(5.0)) / 3600.0,
-                arrival: instance.flights()[s.flight].operation == Operation::Arrival,
-            })
-            .collect();
-        let names: Vec<String> = instance.runways().iter().map(|r| r.id.clone()).collect();
-        let path = dir.join("gantt.svg");
+        plots.extend(hourly_gantts(instance, schedule, dir)?);
+    }
+    Ok(plots)
+}
+
+/// `HH:MM` UTC of epoch milliseconds.
+fn clock(ms: i64) -> String {
+    let t = rosa_core::utc::format_utc(ms);
+    t.get(11..16).unwrap_or(&t).to_owned()
+}
+
+/// The joined day's runway schedule, one chart per UTC hour with every flight and its wake
+/// class written above its bar.
+fn hourly_gantts(
+    instance: &Instance,
+    schedule: &Schedule,
+    dir: &Path,
+) -> crate::plots::PlotResult<Vec<(String, PathBuf)>> {
+    const HOUR_MS: i64 = 3_600_000;
+    let origin = instance.origin_utc_ms().unwrap_or(0);
+    let names: Vec<String> = instance.runways().iter().map(|r| r.id.clone()).collect();
+    let at = |s: &rosa_core::model::Slot| origin + (s.time_s * 1000.0).round() as i64;
+    let mut hours: std::collections::BTreeMap<i64, Vec<Bar>> = Default::default();
+    for s in &schedule.slots {
+        let t = at(s);
+        let hour = t.div_euclid(HOUR_MS) * HOUR_MS;
+        let minutes = |ms: i64| (ms - hour) as f64 / 60_000.0;
+        let occupancy_ms = (instance.occupancy_s()[s.flight].max(5.0) * 1000.0) as i64;
+        hours.entry(hour).or_default().push(Bar {
+            runway: s.runway,
+            start: minutes(t),
+            end: minutes(t + occupancy_ms),
+            arrival: instance.flights()[s.flight].operation == Operation::Arrival,
+            label: crate::plots::bar_label(instance, s.flight),
+        });
+    }
+    let mut plots = Vec::new();
+    for (hour, bars) in &hours {
+        let from = clock(*hour);
+        let to = clock(hour + HOUR_MS);
+        let stamp = rosa_core::utc::format_utc(*hour);
+        let path = dir.join(format!("gantt-{}.svg", stamp.get(..13).unwrap_or(&stamp)));
         gantt_chart(
             &path,
-            "Recommended runway schedule (blue = landing, orange = take-off)",
-            "hours from the first window's start",
+            &format!(
+                "Recommended runway schedule {from}–{to} UTC ({} operations; blue = landing, orange = take-off)",
+                bars.len()
+            ),
+            &format!("minutes past {from} UTC"),
             &names,
-            &bars,
+            bars,
+            Some((0.0, 60.0)),
         )?;
-        plots.push(("Runway Gantt chart", path));
+        plots.push((format!("Runway Gantt chart {from}–{to} UTC"), path));
     }
     Ok(plots)
 }
@@ -139,7 +206,7 @@ fn write_plots(
 /// The page's head and the recording's one-line summary.
 fn summary_html(report: &AuditReport) -> String {
     let mut html = String::from(
-        "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>rosa audit</title>\n<style>body{font-family:sans-serif;margin:2em;max-width:1200px}table{border-collapse:collapse;margin:1em 0}td,th{border:1px solid #ccc;padding:2px 8px;text-align:right}th{background:#eee}.bad{color:#b00}figure{margin:1em 0}</style></head><body>\n",
+        "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>rosa audit</title>\n<style>body{font-family:sans-serif;margin:2em;max-width:1400px}table{border-collapse:collapse;margin:1em 0}td,th{border:1px solid #ccc;padding:2px 8px;text-align:right}th{background:#eee}.bad{color:#b00}figure{margin:1em 0}</style></head><body>\n",
     );
     html += &format!(
         "<h1>Audit of {}</h1>\n<p>airport {} · {} windows · {} decisions · {} flights · {} rejected inputs · {} deadlines missed · {} windows undecided</p>\n",

@@ -107,8 +107,15 @@ pub fn run(args: StudyArgs, mut config: RosaConfig) -> anyhow::Result<ExitCode> 
     };
     let study = rosa_core::study::run_study(config, &airport, &params).map_err(study_error)?;
     if let Some(dir) = &args.plots {
-        let written = rosa::plots::study_plots(&study, dir)
-            .map_err(|e| anyhow::anyhow!("writing plots to {}: {e}", dir.display()))?;
+        let written = rosa::plots::study_plots(
+            &study,
+            rosa::plots::FrontEstimates {
+                throughput: config.optimizer.throughput,
+                replications: config.optimizer.final_replications,
+            },
+            dir,
+        )
+        .map_err(|e| anyhow::anyhow!("writing plots to {}: {e}", dir.display()))?;
         for path in written {
             eprintln!("wrote {}", path.display());
         }
