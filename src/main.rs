@@ -44,7 +44,7 @@ enum Command {
     Audit(cli::audit::AuditArgs),
     /// Rebuild a recording cut off by a crash (exit 0 nothing lost, 3 some loss, 1 nothing).
     Recover(cli::recover::RecoverArgs),
-    /// Decoded messages as JSON lines or CSV on standard output.
+    /// Decoded messages as JSON lines or CSV, or an MCAP file viewers decode.
     Export(cli::export::ExportArgs),
     /// The published IAD study: FCFS, deterministic and SbO in rolling horizon, simulated.
     Study(cli::study::StudyArgs),
@@ -53,6 +53,8 @@ enum Command {
     Bench(cli::bench::BenchCommand),
     /// A test certificate authority and node certificates for the secure bus (`--secure`).
     Certs(cli::certs::CertsArgs),
+    /// Set the runway configuration (flow) in use from a time on, on the bus.
+    RunwayConfig(cli::runway_config::RunwayConfigArgs),
 }
 
 fn main() -> ExitCode {
@@ -93,6 +95,7 @@ fn dispatch(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Recover(args) => cli::recover::run(args),
         Command::Export(args) => cli::export::run(args),
         Command::Certs(args) => cli::certs::run(args),
+        Command::RunwayConfig(args) => cli::runway_config::run(args, config),
         Command::Study(args) => cli::study::run(args, config),
         Command::Bench(command) => cli::bench::run(command, config),
     }

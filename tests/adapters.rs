@@ -969,16 +969,7 @@ fn the_adapter_runs_as_its_own_process() {
     let dir = tempfile::tempdir().unwrap();
     let rec = dir.path().join("nodes.mcap");
     let endpoint = format!("tcp/127.0.0.1:{}", free_port());
-    let recorder = Node::start(&[
-        "node",
-        "recorder",
-        "--listen",
-        &endpoint,
-        "--out",
-        rec.to_str().unwrap(),
-        "--stop-after-last",
-    ]);
-    recorder.wait_for_stderr("recording ", std::time::Duration::from_secs(60));
+    let recorder = common::recorder_node(&endpoint, &rec, &["--stop-after-last"]);
     let optimizer = Node::start(&["node", "optimizer", "--connect", &endpoint]);
     let horizon = Node::start(&["node", "horizon", "--connect", &endpoint]);
     let adapter = Node::start(&[

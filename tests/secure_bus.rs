@@ -52,7 +52,7 @@ fn tick(t: i64) -> Vec<u8> {
 fn the_recorder_takes_only_what_each_certificate_may_put() {
     let dir = tempfile::tempdir().unwrap();
     let certs = dir.path().join("certs");
-    make_certificates(&certs, &["intruder"]);
+    make_certificates(&certs, &["intruder", "supervisor"]);
     // A certificate not from rosa's authority: same names, another CA.
     let foreign = dir.path().join("foreign");
     make_certificates(&foreign, &[]);
@@ -136,7 +136,18 @@ fn the_recorder_takes_only_what_each_certificate_may_put() {
         session::publish(&optimizer, &recommended, tick(4_000))
             .await
             .unwrap();
-        for s in [plain, outsider, intruder, replay, optimizer] {
+        // The supervisor may set the runway configuration, and nothing else.
+        let supervisor = session::open(&joining(&hub, &certs, "supervisor"), "supervisor")
+            .await
+            .unwrap();
+        assert!(sees_recorder(supervisor.clone()).await);
+        session::publish(&supervisor, &clock, tick(4_500))
+            .await
+            .unwrap();
+        session::publish(&supervisor, &keys.key(Topic::RunwayConfig), tick(5_000))
+            .await
+            .unwrap();
+        for s in [plain, outsider, intruder, replay, optimizer, supervisor] {
             s.close().await.unwrap();
         }
     });
@@ -155,9 +166,10 @@ fn the_recorder_takes_only_what_each_certificate_may_put() {
         got,
         [
             ("clock".to_owned(), 3_000),
-            ("schedule/recommended".to_owned(), 4_000)
+            ("schedule/recommended".to_owned(), 4_000),
+            ("runway-config".to_owned(), 5_000)
         ],
-        "only the replay's clock and the optimizer's schedule may reach the recorder"
+        "only the replay's clock, the optimizer's schedule and the supervisor's runway configuration may reach the recorder"
     );
 }
 

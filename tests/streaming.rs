@@ -1010,3 +1010,48 @@ fn the_recorder_takes_everything_a_publisher_in_another_process_sends() {
     assert_eq!(info["messages"], 50_000);
     assert_eq!(info["complete"], true);
 }
+
+#[test]
+fn a_supervisor_sets_the_runway_configuration_on_the_bus_and_it_is_recorded() {
+    let dir = tempfile::tempdir().unwrap();
+    let rec = dir.path().join("flow.mcap");
+    let endpoint = format!("tcp/127.0.0.1:{}", free_port());
+    let recorder = recorder_node(&endpoint, &rec, &[]);
+    let sent = json(&rosa(&[
+        "runway-config",
+        "north-west",
+        "--at",
+        "2026-12-14T17:30:00Z",
+        "--reason",
+        "wind 310/18",
+        "--connect",
+        &endpoint,
+    ]));
+    assert_eq!(sent["configuration"], "north-west");
+    recorder.interrupt();
+    let out = recorder.wait_with_output();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let changes: Vec<RunwayConfigChange> = RecordingReader::open(&rec)
+        .unwrap()
+        .map(|m| m.unwrap())
+        .filter(|m| m.key == "rosa/iad/runway-config")
+        .map(|m| decode(&m.data).unwrap())
+        .collect();
+    assert_eq!(changes.len(), 1);
+    assert_eq!(changes[0].configuration, "north-west");
+    assert_eq!(changes[0].effective_ms, 1_797_269_400_000);
+    assert_eq!(changes[0].reason, "wind 310/18");
+    assert_eq!(changes[0].source, "supervisor");
+    // What the nodes would refuse is refused before the bus (exit 2, saying why).
+    let said = refused(&["runway-config", "west", "--at", "2026-12-14T17:30:00Z"]);
+    assert!(
+        said.contains("no such configuration") && said.contains("north-west"),
+        "{said}"
+    );
+    let said = refused(&["runway-config", "north", "--at", "half past five"]);
+    assert!(said.contains("--at half past five"), "{said}");
+}

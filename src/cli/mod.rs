@@ -161,5 +161,6 @@ pub mod node;
 pub mod optimize;
 pub mod recover;
 pub mod run;
+pub mod runway_config;
 pub mod simulate;
 pub mod study;

@@ -194,6 +194,20 @@ impl Drop for Node {
     }
 }
 
+/// `rosa node recorder` listening on `endpoint` and writing `out` (plus `extra` options),
+/// once it says it records.
+pub fn recorder_node(endpoint: &str, out: &Path, extra: &[&str]) -> Node {
+    let out = out.display().to_string();
+    let args = [
+        &["node", "recorder", "--listen", endpoint, "--out", &out][..],
+        extra,
+    ]
+    .concat();
+    let recorder = Node::start(&args);
+    recorder.wait_for_stderr("recording ", std::time::Duration::from_secs(60));
+    recorder
+}
+
 /// A Python interpreter with `modules` importable: $ROSA_PYTHON, or the venv `.ci/run`
 /// makes. Outside CI a missing one skips the test (with a note); in CI it fails.
 pub fn python_with(modules: &[&str]) -> Option<PathBuf> {

@@ -12,7 +12,7 @@ use rcgen::{
 };
 
 /// The nodes rosa runs, as named in `config/secure/acl.json5`.
-pub const NODES: [&str; 8] = [
+pub const NODES: [&str; 9] = [
     "adapter",
     "replay",
     "horizon",
@@ -21,6 +21,7 @@ pub const NODES: [&str; 8] = [
     "run",
     "study",
     "study-worker",
+    "supervisor",
 ];
 
 #[derive(Debug, thiserror::Error)]
