@@ -175,6 +175,59 @@ fn deterministic_improves_on_the_constructive_methods_and_rejects_wrong_objectiv
     assert!(e.contains("must be at least 1"), "{e}");
 }
 
+/// Scenario 2, seed 1, window 1: 48 flights whose minimum makespan, 2330.9 s, an exact
+/// constraint-programming model (OR-Tools CP-SAT, all pairs separated) proves (issue 20).
+#[test]
+fn deterministic_makespan_reaches_the_proven_optimum_of_a_congested_iad_window() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("s2-1-1.json").display().to_string();
+    let o = rosa(&[
+        "generate",
+        "scenario",
+        "--scenario",
+        "2",
+        "--seed",
+        "1",
+        "--window",
+        "1",
+        "--out",
+        &path,
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let makespan = |method: &str| {
+        let o = rosa(&[
+            "optimize",
+            "--instance",
+            &path,
+            "--method",
+            method,
+            "--objective",
+            "makespan",
+            "--budget-evals",
+            "20000",
+            "--json",
+        ]);
+        let v = json(&o);
+        assert_eq!(v["feasible"], true, "{method}: {v}");
+        assert_eq!(v["violations"], serde_json::json!([]), "{method}");
+        v["objectives"]["makespan_s"].as_f64().unwrap()
+    };
+    let (fcfs, greedy, det) = (
+        makespan("fcfs"),
+        makespan("greedy"),
+        makespan("deterministic"),
+    );
+    assert!(
+        det < fcfs.min(greedy),
+        "deterministic {det} vs fcfs {fcfs}, greedy {greedy}"
+    );
+    // Never below a proven optimum (that would be an unsafe schedule), and here on it.
+    assert!(
+        (det - 2330.9).abs() < 0.05,
+        "deterministic makespan {det}, optimum 2330.9"
+    );
+}
+
 #[test]
 fn deterministic_et_cost_reaches_the_optimum_of_airland1_on_one_and_two_runways() {
     let airland = format!(

@@ -497,7 +497,7 @@ proptest! {
         config.optimizer.max_position_shift = mps;
         config.optimizer.max_delay_over_fcfs_s = cap.map(|(arrival, departure)| rosa_stream::horizon::PerOperation { arrival, departure });
         let budget = SearchBudget { evaluations: Some(150), wall_ms: None };
-        for (method, objective) in [(Method::Deterministic, Objective::Deviation), (Method::Sbo, Objective::Makespan)] {
+        for (method, objective) in [(Method::Deterministic, Objective::Deviation), (Method::Deterministic, Objective::Makespan), (Method::Sbo, Objective::Makespan)] {
             let request = Request { method, objective, seed, budget, laws: Some(iad_laws()), warm: None };
             let outcome = solve(&instance, &request, &config).expect("the solver's result passes the checker");
             assert_clean(&instance, &outcome.timetable);
@@ -512,7 +512,7 @@ proptest! {
                 prop_assert!(shifts.iter().all(|s| s.unsigned_abs() as usize <= limit), "shift beyond {limit}: {shifts:?}");
             }
             if let Some((arrival_cap, departure_cap)) = cap {
-                let policy = if method == Method::Sbo { TimingPolicy::Earliest } else { TimingPolicy::NotBeforeTarget };
+                let policy = objective.timing();
                 let reference = fcfs(&instance, policy).schedule;
                 for s in &outcome.timetable.schedule.slots {
                     let own = reference.slot_of(s.flight).unwrap().time_s;
@@ -522,10 +522,16 @@ proptest! {
             }
             prop_assert_eq!(search.pareto.iter().filter(|p| p.recommended).count(), 1);
             if method == Method::Deterministic && mps.is_none() && cap.is_none() {
-                let seeds = [greedy(&instance, &config.greedy, TimingPolicy::NotBeforeTarget), fcfs(&instance, TimingPolicy::NotBeforeTarget)];
+                let policy = objective.timing();
+                let score = |o: &rosa_core::objectives::Objectives| match objective {
+                    Objective::Makespan => o.makespan_s,
+                    _ => o.total_deviation_s,
+                };
+                let seeds = [greedy(&instance, &config.greedy, policy), fcfs(&instance, policy)];
                 for s in seeds.iter().filter(|s| s.is_feasible()) {
-                    let own = rosa_core::objectives::evaluate(&instance, &s.schedule).total_deviation_s;
-                    prop_assert!(outcome.objectives.total_deviation_s <= own + 1e-6, "deterministic {} worse than its seed {}", outcome.objectives.total_deviation_s, own);
+                    let own = score(&rosa_core::objectives::evaluate(&instance, &s.schedule));
+                    let got = score(&outcome.objectives);
+                    prop_assert!(got <= own + 1e-6, "deterministic {} {got} worse than its seed {own}", objective.name());
                 }
             }
         }

@@ -77,11 +77,6 @@ pub fn objective_of(
                 "--objective: sbo optimises makespan and unfairness (leave --objective out)",
             ));
         }
-        (Method::Deterministic, Some(ObjectiveArg::Makespan)) => {
-            return Err(bad(
-                "--objective makespan: deterministic minimises deviation or et-cost",
-            ));
-        }
         (Method::Deterministic, None) if !instance.has_cost_weights() => {
             return Ok(Objective::Deviation);
         }

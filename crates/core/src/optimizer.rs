@@ -135,22 +135,24 @@ fn seed_timetables(
     seeds
 }
 
-/// Deterministic baseline: one objective (total |t − δ|, or the OR-Library cost when
-/// `et_cost`) on the deterministic timetable, never before target; no simulation.
+/// Deterministic optimizer: one objective on the deterministic timetable, no simulation —
+/// total |t − δ| or the OR-Library cost (never before target), or makespan (every
+/// operation as early as it can go).
 pub fn deterministic(
     instance: &Instance,
-    et_cost: bool,
+    objective: crate::solve::Objective,
     config: &CoreConfig,
     seed: u64,
     budget: SearchBudget,
     warm: Option<&Schedule>,
 ) -> (Timetable, SearchReport) {
-    let policy = TimingPolicy::NotBeforeTarget;
+    use crate::solve::Objective;
+    let policy = objective.timing();
     let seeds = seed_timetables(instance, config, policy, warm);
-    let scoring = if et_cost {
-        Scoring::EtCost
-    } else {
-        Scoring::Deviation
+    let scoring = match objective {
+        Objective::EtCost => Scoring::EtCost,
+        Objective::Deviation => Scoring::Deviation,
+        Objective::Makespan => Scoring::Makespan,
     };
     let problem = capped(
         RunwayProblem::new(

@@ -19,7 +19,8 @@ use crate::timetable::{Timetable, TimingPolicy};
 pub enum Method {
     Fcfs,
     Greedy,
-    /// The Tabu/Scatter Search on one objective of the deterministic timetable.
+    /// The Tabu/Scatter Search on one objective of the deterministic timetable (makespan,
+    /// deviation or et-cost).
     Deterministic,
     /// Simulation-based optimisation: makespan and unfairness under uncertainty.
     Sbo,
@@ -177,7 +178,7 @@ pub fn solve(
         Method::Deterministic => {
             let (t, r) = deterministic(
                 instance,
-                objective == Objective::EtCost,
+                objective,
                 config,
                 request.seed,
                 request.budget,

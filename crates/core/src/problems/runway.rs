@@ -131,6 +131,10 @@ pub enum Scoring {
     },
     /// Baseline: [total |t − δ|] on the deterministic timetable.
     Deviation,
+    /// Throughput: [makespan] on the deterministic timetable, ties broken towards earlier
+    /// operations overall (the term stays under a millisecond, so it never outweighs a real
+    /// makespan difference; it gives the search a slope on makespan's plateaus).
+    Makespan,
     /// Baseline: [OR-Library earliness/tardiness cost] on the deterministic timetable.
     EtCost,
 }
@@ -340,10 +344,17 @@ impl<'a> RunwayProblem<'a> {
                 vec![objectives.makespan_s + p, objectives.unfairness + p2]
             }
             Scoring::Deviation => vec![objectives.total_deviation_s + p],
+            Scoring::Makespan => vec![objectives.makespan_s + p + Self::earliness_tie(objectives)],
             Scoring::EtCost => {
                 vec![objectives.et_cost.unwrap_or(objectives.total_deviation_s) + p2]
             }
         }
+    }
+
+    /// Makespan's tie-breaker: increasing in the mean delay (the mean start less a constant
+    /// of the instance), squeezed into (0, 0.001) s.
+    fn earliness_tie(objectives: &Objectives) -> f64 {
+        1e-3 * (0.5 + (objectives.mean_delay_s / 600.0).atan() / std::f64::consts::PI)
     }
 
     /// One replication's [makespan, unfairness], penalised when infeasible.
