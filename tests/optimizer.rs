@@ -8,20 +8,29 @@ use std::process::Command;
 
 /// A generated IAD window (scenario 3, the densest).
 fn window(dir: &tempfile::TempDir) -> String {
-    let path = dir.path().join("w1.json").display().to_string();
+    scenario_window(dir, "3", "5", "1")
+}
+
+/// `rosa generate scenario` of one window, written into `dir`.
+fn scenario_window(dir: &tempfile::TempDir, scenario: &str, seed: &str, window: &str) -> String {
+    let path = dir
+        .path()
+        .join(format!("s{scenario}-{seed}-w{window}.json"))
+        .display()
+        .to_string();
     let o = rosa(&[
         "generate",
         "scenario",
         "--scenario",
-        "3",
+        scenario,
         "--seed",
-        "5",
+        seed,
         "--window",
-        "1",
+        window,
         "--out",
         &path,
     ]);
-    assert!(o.status.success());
+    assert!(o.status.success(), "{}", stderr(&o));
     path
 }
 
@@ -180,20 +189,7 @@ fn deterministic_improves_on_the_constructive_methods_and_rejects_wrong_objectiv
 #[test]
 fn deterministic_makespan_reaches_the_proven_optimum_of_a_congested_iad_window() {
     let dir = tempfile::tempdir().unwrap();
-    let path = dir.path().join("s2-1-1.json").display().to_string();
-    let o = rosa(&[
-        "generate",
-        "scenario",
-        "--scenario",
-        "2",
-        "--seed",
-        "1",
-        "--window",
-        "1",
-        "--out",
-        &path,
-    ]);
-    assert!(o.status.success(), "{}", stderr(&o));
+    let path = scenario_window(&dir, "2", "1", "1");
     let makespan = |method: &str| {
         let o = rosa(&[
             "optimize",
