@@ -99,3 +99,41 @@ pub fn evaluate(instance: &Instance, schedule: &Schedule) -> Objectives {
         et_cost,
     }
 }
+
+/// What the schedule is optimised for; for the constructive methods it sets the timing.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Objective {
+    /// Throughput: every operation as early as it can go.
+    Makespan,
+    /// OR-Library weighted earliness/tardiness cost: never before target.
+    EtCost,
+    /// Total |t − δ|: never before target.
+    Deviation,
+}
+
+impl Objective {
+    pub fn name(self) -> &'static str {
+        match self {
+            Objective::Makespan => "makespan",
+            Objective::EtCost => "et-cost",
+            Objective::Deviation => "deviation",
+        }
+    }
+
+    /// et-cost where every flight has cost weights, else makespan.
+    pub fn default_for(instance: &Instance) -> Objective {
+        if instance.has_cost_weights() {
+            Objective::EtCost
+        } else {
+            Objective::Makespan
+        }
+    }
+
+    pub fn timing(self) -> crate::timetable::TimingPolicy {
+        use crate::timetable::TimingPolicy;
+        match self {
+            Objective::Makespan => TimingPolicy::Earliest,
+            Objective::EtCost | Objective::Deviation => TimingPolicy::NotBeforeTarget,
+        }
+    }
+}

@@ -140,13 +140,13 @@ fn seed_timetables(
 /// operation as early as it can go).
 pub fn deterministic(
     instance: &Instance,
-    objective: crate::solve::Objective,
+    objective: crate::objectives::Objective,
     config: &CoreConfig,
     seed: u64,
     budget: SearchBudget,
     warm: Option<&Schedule>,
 ) -> (Timetable, SearchReport) {
-    use crate::solve::Objective;
+    use crate::objectives::Objective;
     let policy = objective.timing();
     let seeds = seed_timetables(instance, config, policy, warm);
     let scoring = match objective {

@@ -9,11 +9,12 @@ use std::time::Instant;
 use crate::checker::{Violation, check};
 use crate::heuristics::{fcfs, greedy};
 use crate::model::{Instance, Schedule};
+pub use crate::objectives::Objective;
 use crate::objectives::{Objectives, evaluate};
 use crate::optimizer::{SearchBudget, SearchReport, deterministic, sbo};
 use crate::settings::CoreConfig;
 use crate::sim::model::SimLaws;
-use crate::timetable::{Timetable, TimingPolicy};
+use crate::timetable::Timetable;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Method {
@@ -67,43 +68,6 @@ impl Request {
             },
             laws: None,
             warm: None,
-        }
-    }
-}
-
-/// What the schedule is optimised for; for the constructive methods it sets the timing.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Objective {
-    /// Throughput: every operation as early as it can go.
-    Makespan,
-    /// OR-Library weighted earliness/tardiness cost: never before target.
-    EtCost,
-    /// Total |t − δ|: never before target.
-    Deviation,
-}
-
-impl Objective {
-    pub fn name(self) -> &'static str {
-        match self {
-            Objective::Makespan => "makespan",
-            Objective::EtCost => "et-cost",
-            Objective::Deviation => "deviation",
-        }
-    }
-
-    /// et-cost where every flight has cost weights, else makespan.
-    pub fn default_for(instance: &Instance) -> Objective {
-        if instance.has_cost_weights() {
-            Objective::EtCost
-        } else {
-            Objective::Makespan
-        }
-    }
-
-    pub fn timing(self) -> TimingPolicy {
-        match self {
-            Objective::Makespan => TimingPolicy::Earliest,
-            Objective::EtCost | Objective::Deviation => TimingPolicy::NotBeforeTarget,
         }
     }
 }
