@@ -59,6 +59,12 @@ pub struct MooArgs {
     pub json: bool,
 }
 
+/// The quality benchmarks' default budgets: evaluations, so that a result does not depend on
+/// the machine's speed. The study's 20 000 per window; airland's 50 000 per run put the
+/// deterministic search on the optimum in 74 of 75 runs (seeds 1–3), where 20 000 did in 24 of 25.
+const STUDY_EVALUATIONS: u64 = 20_000;
+const AIRLAND_EVALUATIONS: u64 = 50_000;
+
 #[derive(Args)]
 pub struct StudyArgs {
     /// Scenarios, comma-separated.
@@ -138,7 +144,7 @@ pub struct AirlandArgs {
     #[arg(long, default_value_t = 5)]
     pub repeat: usize,
     /// Also run `--method deterministic --objective et-cost` on seeds 1..=--seeds, with
-    /// the budget given (default: `optimizer.budget_ms`).
+    /// the budget given (default: 50 000 evaluations, the same result on any machine).
     #[arg(long)]
     pub deterministic: bool,
     #[arg(long, default_value_t = 1)]
@@ -256,7 +262,7 @@ fn study(args: StudyArgs, config: RosaConfig) -> anyhow::Result<ExitCode> {
     let airport = config
         .airport(&config.traffic.airport, None)
         .map_err(input)?;
-    let budget = budget.resolve(&config)?;
+    let budget = budget.resolve_for_quality(STUDY_EVALUATIONS)?;
     let bar = seeds_bar(scenarios.len() as u64 * seeds);
     let rows = match shared.workers {
         None => bench::study(
@@ -433,7 +439,7 @@ fn airland(args: AirlandArgs, config: RosaConfig) -> anyhow::Result<ExitCode> {
     let search = if deterministic {
         Some(bench::AirlandSearch {
             seeds,
-            budget: budget.resolve(&config)?,
+            budget: budget.resolve_for_quality(AIRLAND_EVALUATIONS)?,
         })
     } else {
         None

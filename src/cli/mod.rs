@@ -52,12 +52,25 @@ pub struct BudgetArgs {
     /// Evaluation budget (objective samples): the result is a pure function of the seed.
     #[arg(long)]
     pub budget_evals: Option<u64>,
-    /// Wall-clock budget in milliseconds (default: `optimizer.budget_ms` when neither is given).
+    /// Wall-clock budget in milliseconds (default: `optimizer.budget_ms` when neither is given;
+    /// the quality benchmarks default to an evaluation budget instead).
     #[arg(long)]
     pub budget_ms: Option<u64>,
 }
 
 impl BudgetArgs {
+    /// For a benchmark of quality: `default_evaluations` when no budget is given, so its
+    /// result is the same on any machine (a wall-clock budget only when asked for).
+    pub fn resolve_for_quality(self, default_evaluations: u64) -> anyhow::Result<SearchBudget> {
+        if self.budget_evals == Some(0) || self.budget_ms == Some(0) {
+            return Err(bad("--budget-evals and --budget-ms must be at least 1"));
+        }
+        let evaluations = self
+            .budget_evals
+            .or(self.budget_ms.is_none().then_some(default_evaluations));
+        Ok(SearchBudget::resolve(evaluations, self.budget_ms, 0))
+    }
+
     pub fn resolve(self, config: &RosaConfig) -> anyhow::Result<SearchBudget> {
         if self.budget_evals == Some(0) || self.budget_ms == Some(0) {
             return Err(bad("--budget-evals and --budget-ms must be at least 1"));
@@ -164,3 +177,27 @@ pub mod run;
 pub mod runway_config;
 pub mod simulate;
 pub mod study;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn args(budget_evals: Option<u64>, budget_ms: Option<u64>) -> BudgetArgs {
+        BudgetArgs {
+            budget_evals,
+            budget_ms,
+        }
+    }
+
+    #[test]
+    fn a_quality_benchmark_counts_evaluations_unless_told_otherwise() {
+        let b = args(None, None).resolve_for_quality(20_000).unwrap();
+        assert_eq!((b.evaluations, b.wall_ms), (Some(20_000), None));
+        assert!(b.reproducible());
+        let b = args(Some(300), None).resolve_for_quality(20_000).unwrap();
+        assert_eq!((b.evaluations, b.wall_ms), (Some(300), None));
+        let b = args(None, Some(5000)).resolve_for_quality(20_000).unwrap();
+        assert_eq!((b.evaluations, b.wall_ms), (None, Some(5000)));
+        assert!(args(Some(0), None).resolve_for_quality(1).is_err());
+    }
+}
