@@ -48,6 +48,9 @@ with open(sys.argv[1], "rb") as f:
         t = out["topics"].setdefault(channel.topic, {
             "schema": schema.name, "schema_encoding": schema.encoding,
             "message_encoding": channel.message_encoding, "times": [], "docs": []})
+        t.setdefault("keys", list(doc.keys()))
+        if doc.get("rows"):
+            t.setdefault("row_keys", list(doc["rows"][0].keys()))
         t["times"].append([message.log_time, message.publish_time])
         t["docs"].append(doc)
     out["metadata"] = [m.name for m in reader.iter_metadata()]
@@ -128,6 +131,8 @@ fn a_feed_run_exports_to_json_every_message_matching_its_schema_with_tracks_and_
                     .unwrap()
                     .starts_with("rosa::bus::messages::")
             );
+            // Fields in the order the type declares them, as a viewer lists them.
+            assert_eq!(t["keys"][0], "header", "{key}");
             let mut times: Vec<(u64, u64)> = messages.iter().map(|m| (m.0, m.1)).collect();
             let mut exported: Vec<(u64, u64)> = serde_json::from_value(t["times"].clone()).unwrap();
             times.sort();
@@ -208,9 +213,13 @@ fn a_feed_run_exports_to_json_every_message_matching_its_schema_with_tracks_and_
             .iter()
             .map(|m| decode(&m.2).unwrap())
             .collect();
-        let tables = topics["rosa/iad/schedule/table"]["docs"]
-            .as_array()
-            .unwrap();
+        let table_topic = &topics["rosa/iad/schedule/table"];
+        assert_eq!(
+            table_topic["row_keys"][0], "time_utc",
+            "columns in reading order"
+        );
+        assert_eq!(table_topic["row_keys"][1], "runway");
+        let tables = table_topic["docs"].as_array().unwrap();
         assert_eq!(tables.len(), schedules.len());
         assert_eq!(summary["tables"], schedules.len());
         let mut rows_seen = 0;

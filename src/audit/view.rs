@@ -76,7 +76,8 @@ struct ViewMessage {
     log_time_ns: u64,
     publish_time_ns: u64,
     sequence: u32,
-    json: Value,
+    /// The JSON text.
+    data: Vec<u8>,
 }
 
 #[derive(Default)]
@@ -97,14 +98,23 @@ impl View {
         self.channels.len() - 1
     }
 
-    fn push(&mut self, channel: usize, e: &Entry, json: Value) {
+    /// A message at the times of `e`: JSON text, or a value serialised in its fields' order.
+    fn push(&mut self, channel: usize, e: &Entry, data: Vec<u8>) {
         self.messages.push(ViewMessage {
             channel,
             log_time_ns: e.log_time_ns,
             publish_time_ns: e.publish_time_ns,
             sequence: e.sequence,
-            json,
+            data,
         });
+    }
+
+    fn push_value<T: Serialize>(&mut self, channel: usize, e: &Entry, value: &T) {
+        self.push(
+            channel,
+            e,
+            serde_json::to_vec(value).expect("view messages serialise"),
+        );
     }
 }
 
@@ -135,7 +145,7 @@ pub fn export_view(
         if topic.is_some_and(|t| !wanted(t)) {
             continue;
         }
-        let decoded = topic.map(|t| (t, rosa_bus::json::decode_json(t, &e.data)));
+        let decoded = topic.map(|t| (t, rosa_bus::json::json_bytes(t, &e.data)));
         match decoded {
             Some((t, Ok(message))) => {
                 let ch = view.channel(&e.channel.topic, || recorded_channel(t, e));
@@ -157,7 +167,7 @@ pub fn export_view(
                             let table = schedule_table(&r, windows.get(&r.window_index));
                             let topic = keys.under("schedule/table");
                             let ch = view.channel(&topic, || table_channel(&topic));
-                            view.push(ch, e, table);
+                            view.push_value(ch, e, &table);
                             summary.tables += 1;
                         }
                     }
@@ -230,11 +240,51 @@ fn undecodable(view: &mut View, keys: &Keys, e: &Entry, reason: &str) {
     });
     let raw_hex: String = e.data.iter().map(|b| format!("{b:02x}")).collect();
     let schema = e.channel.schema.as_ref().map(|s| s.name.clone());
-    view.push(
+    view.push_value(
         ch,
         e,
-        json!({ "topic": e.channel.topic, "schema": schema, "reason": reason, "raw_hex": raw_hex }),
+        &Undecodable {
+            topic: &e.channel.topic,
+            schema,
+            reason,
+            raw_hex,
+        },
     );
+}
+
+#[derive(Serialize)]
+struct Undecodable<'a> {
+    topic: &'a str,
+    schema: Option<String>,
+    reason: &'a str,
+    raw_hex: String,
+}
+
+/// `{sec, nsec}` of epoch milliseconds (Foxglove's time).
+#[derive(Serialize)]
+struct Stamp {
+    sec: i64,
+    nsec: i64,
+}
+
+impl Stamp {
+    fn of(ms: i64) -> Stamp {
+        Stamp {
+            sec: ms.div_euclid(1000),
+            nsec: ms.rem_euclid(1000) * 1_000_000,
+        }
+    }
+}
+
+#[derive(Serialize)]
+struct LocationFix {
+    timestamp: Stamp,
+    frame_id: String,
+    latitude: f64,
+    longitude: f64,
+    altitude: f64,
+    position_covariance: [f64; 9],
+    position_covariance_type: u8,
 }
 
 /// The aircraft positions of the recorded feed batches.
@@ -311,16 +361,16 @@ impl Tracks {
             schema: location_fix_schema(),
             metadata: BTreeMap::from([("icao24".to_owned(), hex.clone())]),
         });
-        let fix = json!({
-            "timestamp": { "sec": o.time_ms.div_euclid(1000), "nsec": o.time_ms.rem_euclid(1000) * 1_000_000 },
-            "frame_id": frame,
-            "latitude": lat,
-            "longitude": lon,
-            "altitude": altitude_m,
-            "position_covariance": vec![0.0; 9],
-            "position_covariance_type": 0
-        });
-        view.push(ch, e, fix);
+        let fix = LocationFix {
+            timestamp: Stamp::of(o.time_ms),
+            frame_id: frame,
+            latitude: lat,
+            longitude: lon,
+            altitude: altitude_m,
+            position_covariance: [0.0; 9],
+            position_covariance_type: 0,
+        };
+        view.push_value(ch, e, &fix);
         self.points += 1;
         true
     }
@@ -358,7 +408,7 @@ fn location_fix_schema() -> Value {
 
 /// A recommended schedule as rows in slot-time order, with what the window said of each
 /// flight (callsign, type, class, target).
-fn schedule_table(r: &RecommendedSchedule, window: Option<&PlanningWindow>) -> Value {
+fn schedule_table(r: &RecommendedSchedule, window: Option<&PlanningWindow>) -> ScheduleTable {
     let flights: HashMap<&str, _> = window
         .map(|w| {
             w.flights
@@ -374,39 +424,70 @@ fn schedule_table(r: &RecommendedSchedule, window: Option<&PlanningWindow>) -> V
         .collect();
     let mut slots: Vec<_> = r.slots.iter().collect();
     slots.sort_by(|a, b| (a.time_ms, &a.runway).cmp(&(b.time_ms, &b.runway)));
-    let rows: Vec<Value> = slots
+    let rows = slots
         .iter()
         .map(|s| {
             let f = flights.get(s.flight_id.as_str());
-            json!({
-                "time_utc": format_utc(s.time_ms),
-                "runway": s.runway,
-                "position": s.position,
-                "flight_id": s.flight_id,
-                "callsign": f.and_then(|f| f.callsign.clone()),
-                "icao_type": f.and_then(|f| f.icao_type.clone()),
-                "wake_class": f.map(|f| f.wake_class.clone()),
-                "operation": s.operation,
-                "lead_s": (s.time_ms - r.header.bus_time_ms) as f64 / 1000.0,
-                "target_utc": f.map(|f| format_utc(f.target_ms)),
-                "delay_s": f.map(|f| (s.time_ms - f.target_ms) as f64 / 1000.0),
-                "late": late.get(s.flight_id.as_str()).copied(),
-                "time_ms": s.time_ms,
-            })
+            TableRow {
+                time_utc: format_utc(s.time_ms),
+                runway: s.runway.clone(),
+                position: s.position,
+                flight_id: s.flight_id.clone(),
+                callsign: f.and_then(|f| f.callsign.clone()),
+                icao_type: f.and_then(|f| f.icao_type.clone()),
+                wake_class: f.map(|f| f.wake_class.clone()),
+                operation: s.operation,
+                lead_s: (s.time_ms - r.header.bus_time_ms) as f64 / 1000.0,
+                target_utc: f.map(|f| format_utc(f.target_ms)),
+                delay_s: f.map(|f| (s.time_ms - f.target_ms) as f64 / 1000.0),
+                late: late.get(s.flight_id.as_str()).map(|r| r.to_string()),
+                time_ms: s.time_ms,
+            }
         })
         .collect();
     let t = r.header.bus_time_ms;
-    json!({
-        "timestamp": { "sec": t.div_euclid(1000), "nsec": t.rem_euclid(1000) * 1_000_000 },
-        "published_utc": format_utc(t),
-        "window_index": r.window_index,
-        "method": r.method,
-        "flights": r.slots.len(),
-        "makespan_s": r.objectives.makespan_s,
-        "fcfs_makespan_s": r.fcfs_objectives.makespan_s,
-        "revisions": r.revisions,
-        "rows": rows,
-    })
+    ScheduleTable {
+        timestamp: Stamp::of(t),
+        published_utc: format_utc(t),
+        window_index: r.window_index,
+        method: r.method.clone(),
+        flights: r.slots.len(),
+        makespan_s: r.objectives.makespan_s,
+        fcfs_makespan_s: r.fcfs_objectives.makespan_s,
+        revisions: r.revisions,
+        rows,
+    }
+}
+
+/// A recommended schedule as a table (`rosa.ScheduleTable`), columns in reading order.
+#[derive(Serialize)]
+struct ScheduleTable {
+    timestamp: Stamp,
+    published_utc: String,
+    window_index: i64,
+    method: String,
+    flights: usize,
+    makespan_s: f64,
+    fcfs_makespan_s: f64,
+    revisions: u32,
+    rows: Vec<TableRow>,
+}
+
+#[derive(Serialize)]
+struct TableRow {
+    time_utc: String,
+    runway: String,
+    position: u32,
+    flight_id: String,
+    callsign: Option<String>,
+    icao_type: Option<String>,
+    wake_class: Option<String>,
+    operation: rosa_bus::messages::OperationKind,
+    lead_s: f64,
+    target_utc: Option<String>,
+    delay_s: Option<f64>,
+    late: Option<String>,
+    time_ms: i64,
 }
 
 fn table_channel(topic: &str) -> ViewChannel {
@@ -523,7 +604,6 @@ fn write(
     let mut order: Vec<&ViewMessage> = view.messages.iter().collect();
     order.sort_by_key(|m| m.log_time_ns);
     for m in order {
-        let data = serde_json::to_vec(&m.json).expect("JSON values serialise");
         writer
             .write_to_known_channel(
                 &mcap::records::MessageHeader {
@@ -532,7 +612,7 @@ fn write(
                     log_time: m.log_time_ns,
                     publish_time: m.publish_time_ns,
                 },
-                &data,
+                &m.data,
             )
             .map_err(|e| werr(e.to_string()))?;
     }

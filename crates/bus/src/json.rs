@@ -12,26 +12,44 @@ use crate::codec::{CodecError, decode};
 use crate::keys::Topic;
 use crate::messages::*;
 
-/// The message `data` of `topic`, decoded and as JSON.
+/// Calls `$f::<T>($args)` with `T` the message type of `$topic`.
+macro_rules! for_type_of {
+    ($topic:expr, $f:ident ( $($args:expr),* )) => {
+        match $topic {
+            Topic::FlightArrival => $f::<FlightAnnouncement>($($args),*),
+            Topic::FlightUpdate => $f::<FlightUpdate>($($args),*),
+            Topic::FlightCancel => $f::<FlightCancellation>($($args),*),
+            Topic::Window => $f::<PlanningWindow>($($args),*),
+            Topic::Recommended => $f::<RecommendedSchedule>($($args),*),
+            Topic::Pareto => $f::<ParetoSet>($($args),*),
+            Topic::Errors => $f::<Rejected>($($args),*),
+            Topic::Clock => $f::<ClockTick>($($args),*),
+            Topic::Feed => $f::<FeedBatch>($($args),*),
+            Topic::Movement => $f::<RunwayMovement>($($args),*),
+            Topic::RunwayConfig => $f::<RunwayConfigChange>($($args),*),
+        }
+    };
+}
+
+/// The message `data` of `topic`, decoded and as a JSON value (object keys sorted).
 pub fn decode_json(topic: Topic, data: &[u8]) -> Result<Value, CodecError> {
-    fn as_json<T: serde::de::DeserializeOwned + serde::Serialize>(
+    fn as_value<T: serde::de::DeserializeOwned + serde::Serialize>(
         data: &[u8],
     ) -> Result<Value, CodecError> {
         decode::<T>(data).map(|m| serde_json::to_value(m).expect("bus messages serialise"))
     }
-    match topic {
-        Topic::FlightArrival => as_json::<FlightAnnouncement>(data),
-        Topic::FlightUpdate => as_json::<FlightUpdate>(data),
-        Topic::FlightCancel => as_json::<FlightCancellation>(data),
-        Topic::Window => as_json::<PlanningWindow>(data),
-        Topic::Recommended => as_json::<RecommendedSchedule>(data),
-        Topic::Pareto => as_json::<ParetoSet>(data),
-        Topic::Errors => as_json::<Rejected>(data),
-        Topic::Clock => as_json::<ClockTick>(data),
-        Topic::Feed => as_json::<FeedBatch>(data),
-        Topic::Movement => as_json::<RunwayMovement>(data),
-        Topic::RunwayConfig => as_json::<RunwayConfigChange>(data),
+    for_type_of!(topic, as_value(data))
+}
+
+/// The message `data` of `topic` as JSON text, its fields in the order the type declares
+/// them (the header first), as a viewer shows them.
+pub fn json_bytes(topic: Topic, data: &[u8]) -> Result<Vec<u8>, CodecError> {
+    fn as_bytes<T: serde::de::DeserializeOwned + serde::Serialize>(
+        data: &[u8],
+    ) -> Result<Vec<u8>, CodecError> {
+        decode::<T>(data).map(|m| serde_json::to_vec(&m).expect("bus messages serialise"))
     }
+    for_type_of!(topic, as_bytes(data))
 }
 
 /// The JSON Schema of the messages on `topic`, every subschema inlined (viewers that do
@@ -43,19 +61,7 @@ pub fn json_schema(topic: Topic) -> Value {
             .into_generator();
         generator.into_root_schema_for::<T>().to_value()
     }
-    let mut schema = match topic {
-        Topic::FlightArrival => of::<FlightAnnouncement>(),
-        Topic::FlightUpdate => of::<FlightUpdate>(),
-        Topic::FlightCancel => of::<FlightCancellation>(),
-        Topic::Window => of::<PlanningWindow>(),
-        Topic::Recommended => of::<RecommendedSchedule>(),
-        Topic::Pareto => of::<ParetoSet>(),
-        Topic::Errors => of::<Rejected>(),
-        Topic::Clock => of::<ClockTick>(),
-        Topic::Feed => of::<FeedBatch>(),
-        Topic::Movement => of::<RunwayMovement>(),
-        Topic::RunwayConfig => of::<RunwayConfigChange>(),
-    };
+    let mut schema = for_type_of!(topic, of());
     admit_null_numbers(&mut schema);
     schema["title"] = Value::from(topic.type_name());
     schema
@@ -127,5 +133,9 @@ mod tests {
         assert_eq!(v["header"]["bus_time_ms"], 1_000);
         assert_eq!(v["final_tick"], true);
         assert!(decode_json(Topic::Window, &crate::encode(&m)).is_err());
+        let text =
+            String::from_utf8(json_bytes(Topic::Clock, &crate::encode(&m)).unwrap()).unwrap();
+        assert!(text.starts_with(r#"{"header":{"schema":"#), "{text}");
+        assert_eq!(serde_json::from_str::<Value>(&text).unwrap(), v);
     }
 }
