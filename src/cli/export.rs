@@ -11,6 +11,7 @@ use super::{bad, emit, input};
 
 #[derive(Args)]
 pub struct ExportArgs {
+    /// The recording (MCAP).
     pub file: PathBuf,
     #[arg(long, value_enum, default_value_t = ExportFormat::Jsonl)]
     pub format: ExportFormat,
