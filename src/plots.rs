@@ -483,15 +483,14 @@ pub fn study_plots(
     let mut written = Vec::new();
     let pareto = dir.join("pareto.svg");
     // Drawn on the objectives the search ranked on, so its set is a front there.
-    let (first, x_desc) = match estimates.throughput {
-        Throughput::Makespan => (
-            (|p: &ParetoPoint| p.makespan_s) as fn(&ParetoPoint) -> f64,
-            "makespan, s",
-        ),
-        Throughput::MeanDelay => (
-            (|p: &ParetoPoint| p.mean_delay_s) as fn(&ParetoPoint) -> f64,
-            "mean delay, s",
-        ),
+    let throughput = estimates.throughput;
+    let first = |p: &ParetoPoint| match throughput {
+        Throughput::Makespan => p.makespan_s,
+        Throughput::MeanDelay => p.mean_delay_s,
+    };
+    let x_desc = match throughput {
+        Throughput::Makespan => "makespan, s",
+        Throughput::MeanDelay => "mean delay, s",
     };
     let panels: Vec<FrontPanel> = study
         .methods

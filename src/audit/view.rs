@@ -38,7 +38,7 @@ pub struct ViewExport {
     /// Recorded messages written as JSON.
     pub messages: usize,
     pub channels: usize,
-    /// Aircraft positions on `tracks/…`, and the aircraft.
+    /// Aircraft positions on `tracks/…`, and the aircraft that have one.
     pub track_points: usize,
     pub aircraft: usize,
     /// Recommended schedules written as tables.
@@ -98,7 +98,7 @@ impl View {
         self.channels.len() - 1
     }
 
-    /// A message at the times of `e`: JSON text, or a value serialised in its fields' order.
+    /// A message (JSON text) at the times of `e`.
     fn push(&mut self, channel: usize, e: &Entry, data: Vec<u8>) {
         self.messages.push(ViewMessage {
             channel,
@@ -108,14 +108,11 @@ impl View {
             data,
         });
     }
+}
 
-    fn push_value<T: Serialize>(&mut self, channel: usize, e: &Entry, value: &T) {
-        self.push(
-            channel,
-            e,
-            serde_json::to_vec(value).expect("view messages serialise"),
-        );
-    }
+/// JSON text of a value, its fields in the order its type declares them.
+fn json_of<T: Serialize>(value: &T) -> Vec<u8> {
+    serde_json::to_vec(value).expect("view messages serialise")
 }
 
 /// Writes the view of `loaded` to `output`; `topics` (suffixes) filters the recorded topics,
@@ -145,47 +142,50 @@ pub fn export_view(
         if topic.is_some_and(|t| !wanted(t)) {
             continue;
         }
-        let decoded = topic.map(|t| (t, rosa_bus::json::json_bytes(t, &e.data)));
+        let Some(t) = topic else {
+            undecodable(&mut view, &keys, e, "not a rosa topic of this airport");
+            summary.undecodable += 1;
+            continue;
+        };
+        // Decoded once: the topics views are derived from as their types, the rest as JSON.
+        let decoded = match t {
+            Topic::Feed => rosa_bus::decode::<FeedBatch>(&e.data).map(|batch| {
+                tracks.batch(&batch, e, &keys, &mut view);
+                json_of(&batch)
+            }),
+            Topic::Window => rosa_bus::decode::<PlanningWindow>(&e.data).map(|w| {
+                let json = json_of(&w);
+                windows.insert(w.index, w);
+                json
+            }),
+            Topic::Recommended => rosa_bus::decode::<RecommendedSchedule>(&e.data).map(|r| {
+                let table = schedule_table(&r, windows.get(&r.window_index));
+                let topic = keys.under("schedule/table");
+                let ch = view.channel(&topic, || table_channel(&topic));
+                view.push(ch, e, json_of(&table));
+                summary.tables += 1;
+                json_of(&r)
+            }),
+            _ => rosa_bus::json::json_bytes(t, &e.data),
+        };
         match decoded {
-            Some((t, Ok(message))) => {
+            Ok(message) => {
                 let ch = view.channel(&e.channel.topic, || recorded_channel(t, e));
                 view.push(ch, e, message);
                 summary.messages += 1;
-                match t {
-                    Topic::Feed => {
-                        if let Ok(batch) = rosa_bus::decode::<FeedBatch>(&e.data) {
-                            tracks.batch(&batch, e, &keys, &mut view);
-                        }
-                    }
-                    Topic::Window => {
-                        if let Ok(w) = rosa_bus::decode::<PlanningWindow>(&e.data) {
-                            windows.insert(w.index, w);
-                        }
-                    }
-                    Topic::Recommended => {
-                        if let Ok(r) = rosa_bus::decode::<RecommendedSchedule>(&e.data) {
-                            let table = schedule_table(&r, windows.get(&r.window_index));
-                            let topic = keys.under("schedule/table");
-                            let ch = view.channel(&topic, || table_channel(&topic));
-                            view.push_value(ch, e, &table);
-                            summary.tables += 1;
-                        }
-                    }
-                    _ => {}
-                }
             }
-            Some((_, Err(err))) => {
+            Err(err) => {
                 undecodable(&mut view, &keys, e, &err.to_string());
-                summary.undecodable += 1;
-            }
-            None => {
-                undecodable(&mut view, &keys, e, "not a rosa topic of this airport");
                 summary.undecodable += 1;
             }
         }
     }
     summary.track_points = tracks.points;
-    summary.aircraft = tracks.aircraft.len();
+    summary.aircraft = view
+        .channels
+        .iter()
+        .filter(|c| c.schema_name == LOCATION_FIX)
+        .count();
     summary.feed_lines_without_position = tracks.lines_without_position;
     summary.channels = view.channels.len();
     write(loaded, &view, output, &summary)?;
@@ -240,15 +240,15 @@ fn undecodable(view: &mut View, keys: &Keys, e: &Entry, reason: &str) {
     });
     let raw_hex: String = e.data.iter().map(|b| format!("{b:02x}")).collect();
     let schema = e.channel.schema.as_ref().map(|s| s.name.clone());
-    view.push_value(
+    view.push(
         ch,
         e,
-        &Undecodable {
+        json_of(&Undecodable {
             topic: &e.channel.topic,
             schema,
             reason,
             raw_hex,
-        },
+        }),
     );
 }
 
@@ -357,7 +357,7 @@ impl Tracks {
         let topic = keys.under(&format!("tracks/{hex}"));
         let ch = view.channel(&topic, || ViewChannel {
             topic: topic.clone(),
-            schema_name: "foxglove.LocationFix".into(),
+            schema_name: LOCATION_FIX.into(),
             schema: location_fix_schema(),
             metadata: BTreeMap::from([("icao24".to_owned(), hex.clone())]),
         });
@@ -370,11 +370,14 @@ impl Tracks {
             position_covariance: [0.0; 9],
             position_covariance_type: 0,
         };
-        view.push_value(ch, e, &fix);
+        view.push(ch, e, json_of(&fix));
         self.points += 1;
         true
     }
 }
+
+/// The schema name viewers know a position by.
+const LOCATION_FIX: &str = "foxglove.LocationFix";
 
 /// Foxglove's `foxglove.LocationFix`, as its published JSON Schema describes it.
 fn location_fix_schema() -> Value {

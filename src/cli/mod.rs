@@ -62,23 +62,28 @@ impl BudgetArgs {
     /// For a benchmark of quality: `default_evaluations` when no budget is given, so its
     /// result is the same on any machine (a wall-clock budget only when asked for).
     pub fn resolve_for_quality(self, default_evaluations: u64) -> anyhow::Result<SearchBudget> {
-        if self.budget_evals == Some(0) || self.budget_ms == Some(0) {
-            return Err(bad("--budget-evals and --budget-ms must be at least 1"));
-        }
         let evaluations = self
             .budget_evals
             .or(self.budget_ms.is_none().then_some(default_evaluations));
-        Ok(SearchBudget::resolve(evaluations, self.budget_ms, 0))
+        BudgetArgs {
+            budget_evals: evaluations,
+            ..self
+        }
+        .resolve_with_default_ms(0)
     }
 
     pub fn resolve(self, config: &RosaConfig) -> anyhow::Result<SearchBudget> {
+        self.resolve_with_default_ms(config.optimizer.budget_ms)
+    }
+
+    fn resolve_with_default_ms(self, default_ms: u64) -> anyhow::Result<SearchBudget> {
         if self.budget_evals == Some(0) || self.budget_ms == Some(0) {
             return Err(bad("--budget-evals and --budget-ms must be at least 1"));
         }
         Ok(SearchBudget::resolve(
             self.budget_evals,
             self.budget_ms,
-            config.optimizer.budget_ms,
+            default_ms,
         ))
     }
 }
