@@ -225,6 +225,65 @@ fn deterministic_makespan_reaches_the_proven_optimum_of_a_congested_iad_window()
 }
 
 #[test]
+fn the_exact_method_proves_the_optimum_makespan_of_congested_iad_windows() {
+    let dir = tempfile::tempdir().unwrap();
+    let exact_run = |path: &str, more: &[&str]| {
+        let mut args = vec![
+            "optimize",
+            "--instance",
+            path,
+            "--method",
+            "exact",
+            "--json",
+        ];
+        args.extend_from_slice(more);
+        json(&rosa(&args))
+    };
+    // 2330.9 is OR-Tools CP-SAT's proven optimum (issue 20); in both windows the makespan is
+    // pinned by how the last flights fit together, not by the last ready time.
+    for (scenario, seed, window, optimum) in [("2", "1", "1", 2330.9), ("2", "2", "1", 2335.5)] {
+        let path = scenario_window(&dir, scenario, seed, window);
+        let v = exact_run(&path, &[]);
+        assert_eq!(v["objective"], "makespan");
+        assert_eq!(v["feasible"], true, "{v}");
+        assert_eq!(v["violations"], serde_json::json!([]));
+        let exact = &v["exact"];
+        assert_eq!(exact["proven"], true, "{exact}");
+        assert_eq!(exact["gap_percent"], 0.0);
+        let makespan = v["objectives"]["makespan_s"].as_f64().unwrap();
+        assert!(
+            (makespan - optimum).abs() < 0.05,
+            "exact {makespan}, optimum {optimum}"
+        );
+        assert_eq!(exact["lower_bound"].as_f64(), Some(makespan));
+    }
+    // A budget too small to finish: the best found, its bound and the gap, never a claim.
+    let path = scenario_window(&dir, "2", "1", "1");
+    let exact = exact_run(&path, &["--budget-evals", "50"])["exact"].clone();
+    assert_eq!(exact["proven"], false);
+    assert_eq!(exact["stopped_by"], "nodes");
+    let (value, bound) = (
+        exact["value"].as_f64().unwrap(),
+        exact["lower_bound"].as_f64().unwrap(),
+    );
+    assert!(
+        bound <= 2330.9 + 1e-6 && value >= 2330.9 - 1e-6 && bound < value,
+        "{exact}"
+    );
+    // et-cost lets flights go early, which the branch and bound does not model: refused.
+    let o = rosa(&[
+        "optimize",
+        "--instance",
+        &path,
+        "--method",
+        "exact",
+        "--objective",
+        "et-cost",
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+}
+
+#[test]
 fn deterministic_et_cost_reaches_the_optimum_of_airland1_on_one_and_two_runways() {
     let airland = format!(
         "{}/../shared/data/airland/airland1.txt",

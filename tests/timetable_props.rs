@@ -537,3 +537,112 @@ proptest! {
         }
     }
 }
+
+/// Every schedule of a small instance the timetabler can build: each order of the flights
+/// with each choice of runways, placed one after another. Returns the best value of those
+/// keeping every due time on `objective` (None when none does).
+fn best_placed_schedule(
+    instance: &Instance,
+    objective: rosa_core::solve::Objective,
+) -> Option<f64> {
+    use rosa_core::timetable::TimetableBuilder;
+    let n = instance.flights().len();
+    let options: Vec<Vec<usize>> = (0..n).map(|f| instance.runways_for(f).collect()).collect();
+    let mut order: Vec<usize> = (0..n).collect();
+    let mut best: Option<f64> = None;
+    let mut permutations = permutohedron_like(&mut order);
+    while let Some(order) = permutations.next_order() {
+        let mut choice = vec![0usize; n];
+        loop {
+            let mut builder = TimetableBuilder::new(instance, objective.timing());
+            for &f in &order {
+                builder.place(f, options[f][choice[f]]);
+            }
+            let timetable = builder.finish();
+            if timetable.is_feasible() {
+                let value = objective.value(instance, &timetable.schedule);
+                best = Some(best.map_or(value, |b: f64| b.min(value)));
+            }
+            // Next runway choice (odometer).
+            let mut k = 0;
+            while k < n {
+                choice[k] += 1;
+                if choice[k] < options[k].len() {
+                    break;
+                }
+                choice[k] = 0;
+                k += 1;
+            }
+            if k == n {
+                break;
+            }
+        }
+    }
+    best
+}
+
+/// Lexicographic permutations of a slice, first the sorted one.
+struct Orders {
+    current: Vec<usize>,
+    started: bool,
+}
+
+fn permutohedron_like(order: &mut [usize]) -> Orders {
+    order.sort_unstable();
+    Orders {
+        current: order.to_vec(),
+        started: false,
+    }
+}
+
+impl Orders {
+    fn next_order(&mut self) -> Option<Vec<usize>> {
+        if !self.started {
+            self.started = true;
+            return Some(self.current.clone());
+        }
+        let v = &mut self.current;
+        let i = (1..v.len()).rev().find(|&i| v[i - 1] < v[i])?;
+        let j = (i..v.len())
+            .rev()
+            .find(|&j| v[j] > v[i - 1])
+            .expect("a larger element");
+        v.swap(i - 1, j);
+        v[i..].reverse();
+        Some(v.clone())
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(40))]
+
+    /// The exact method's proven optimum is no worse than any schedule the timetabler can
+    /// build by placing the flights of a small instance in any order on any runways, and it
+    /// passes the checker; when no such schedule keeps every due time it may prove none
+    /// exists, and when one does it never claims there is none.
+    #[test]
+    fn the_exact_method_is_never_beaten_on_small_instances(instance in instance_strategy()) {
+        use rosa_core::solve::{Method, Objective, Request, solve};
+        let keep = if instance.runways().len() > 2 { 5 } else { 6 };
+        let first: Vec<usize> = (0..instance.flights().len().min(keep)).collect();
+        let instance = instance.subset(&first, "small".into()).unwrap();
+        let config = search_config();
+        for objective in [Objective::Makespan, Objective::Deviation] {
+            let mut request = Request::simple(Method::Exact, objective);
+            request.budget.evaluations = Some(2_000_000);
+            let outcome = solve(&instance, &request, &config).expect("the exact schedule passes the checker");
+            let exact = outcome.exact.as_ref().unwrap();
+            prop_assert!(exact.proven, "{} not proven on {} flights", objective.name(), instance.flights().len());
+            let brute = best_placed_schedule(&instance, objective);
+            match (brute, exact.value) {
+                (Some(b), Some(v)) => {
+                    prop_assert!(v <= b + 1e-6, "exact {} {v} but a placed schedule has {b}", objective.name());
+                    prop_assert!(outcome.feasible());
+                    prop_assert!((objective.value(&instance, &outcome.timetable.schedule) - v).abs() < 1e-6);
+                }
+                (Some(b), None) => prop_assert!(false, "exact found no schedule keeping the due times, one has {b}"),
+                (None, _) => {}
+            }
+        }
+    }
+}

@@ -38,6 +38,9 @@ pub enum MethodArg {
     Deterministic,
     /// Simulation-based optimisation of makespan and unfairness.
     Sbo,
+    /// Branch and bound: proves the optimum makespan (default) or deviation, or reports the
+    /// best found with its lower bound and gap (`--budget-evals` counts nodes).
+    Exact,
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -62,6 +65,7 @@ pub fn method_of(arg: MethodArg) -> Method {
         MethodArg::Greedy => Method::Greedy,
         MethodArg::Deterministic => Method::Deterministic,
         MethodArg::Sbo => Method::Sbo,
+        MethodArg::Exact => Method::Exact,
     }
 }
 
@@ -79,6 +83,13 @@ pub fn objective_of(
         }
         (Method::Deterministic, None) if !instance.has_cost_weights() => {
             return Ok(Objective::Deviation);
+        }
+        (Method::Exact, None) => return Ok(Objective::Makespan),
+        (Method::Exact, Some(ObjectiveArg::EtCost)) => {
+            return Err(bad(
+                "--objective et-cost: the exact method proves makespan and deviation; et-cost lets \
+                 flights go early, which it does not model yet (use --method deterministic)",
+            ));
         }
         _ => {}
     }
@@ -126,7 +137,11 @@ pub fn request_for(
         method,
         objective,
         seed,
-        budget: budget.resolve(config)?,
+        budget: if method == Method::Exact {
+            budget.resolve_for_quality(rosa_core::exact::ExactBudget::DEFAULT_NODES)?
+        } else {
+            budget.resolve(config)?
+        },
         laws,
         warm: None,
     })

@@ -49,7 +49,8 @@ impl BusArgs {
 /// Search budgets (deterministic and sbo methods).
 #[derive(Args, Clone, Copy)]
 pub struct BudgetArgs {
-    /// Evaluation budget (objective samples): the result is a pure function of the seed.
+    /// Evaluation budget (objective samples; branch-and-bound nodes for the exact method): the
+    /// result is a pure function of the seed.
     #[arg(long)]
     pub budget_evals: Option<u64>,
     /// Wall-clock budget in milliseconds (default: `optimizer.budget_ms` when neither is given;

@@ -21,6 +21,9 @@ pub struct OptimizeReport {
     #[serde(skip_serializing_if = "Option::is_none")]
     pub evaluations: Option<u64>,
     pub feasible: bool,
+    /// What the branch and bound proved (exact method).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub exact: Option<rosa_core::exact::ExactReport>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub fell_back_to_greedy: Option<bool>,
     pub flights: usize,
@@ -54,6 +57,7 @@ impl OptimizeReport {
             elapsed_ms: outcome.elapsed_ms,
             evaluations: search.map(|s| s.evaluations),
             feasible: outcome.feasible(),
+            exact: outcome.exact.clone(),
             fell_back_to_greedy: search.map(|s| s.fell_back),
             flights: instance.flights().len(),
             instance: instance.name().to_owned(),
@@ -136,6 +140,9 @@ pub fn outcome_table(instance: &Instance, outcome: &Outcome) -> String {
             }
         }
     }
+    if let Some(exact) = &outcome.exact {
+        out += &exact_line(exact);
+    }
     out += "\n";
     out += &format!(
         "{:>4}  {:<10} {:<7} {:>4}  {:<9} {:<5} {:>10} {:>10} {:>9}\n",
@@ -162,4 +169,29 @@ pub fn outcome_table(instance: &Instance, outcome: &Outcome) -> String {
         out += &format!("late: {}\n", late.describe(instance));
     }
     out
+}
+
+/// What the branch and bound proved, in one line.
+fn exact_line(exact: &rosa_core::exact::ExactReport) -> String {
+    let objective = exact.objective;
+    match (exact.proven, exact.value, exact.gap_percent) {
+        (true, Some(v), _) => format!(
+            "exact: {objective} {v:.1} proven optimal ({} nodes)\n",
+            exact.nodes
+        ),
+        (true, None, _) => format!(
+            "exact: proven that no schedule keeps every due time ({} nodes)\n",
+            exact.nodes
+        ),
+        (false, Some(v), Some(gap)) => format!(
+            "exact: best {objective} {v:.1}, lower bound {:.1}, gap {gap:.2} % (the budget of {} nodes ran out by {})\n",
+            exact.lower_bound,
+            exact.nodes,
+            exact.stopped_by.unwrap_or("budget")
+        ),
+        _ => format!(
+            "exact: no schedule keeping every due time found, lower bound {:.1} (the budget ran out after {} nodes)\n",
+            exact.lower_bound, exact.nodes
+        ),
+    }
 }

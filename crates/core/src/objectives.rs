@@ -129,6 +129,16 @@ impl Objective {
         }
     }
 
+    /// The schedule's value on this objective (lower is better; et-cost needs cost weights).
+    pub fn value(self, instance: &Instance, schedule: &Schedule) -> f64 {
+        let o = evaluate(instance, schedule);
+        match self {
+            Objective::Makespan => o.makespan_s,
+            Objective::Deviation => o.total_deviation_s,
+            Objective::EtCost => o.et_cost.unwrap_or(f64::INFINITY),
+        }
+    }
+
     pub fn timing(self) -> crate::timetable::TimingPolicy {
         use crate::timetable::TimingPolicy;
         match self {

@@ -7,6 +7,7 @@ use std::sync::Arc;
 use std::time::Instant;
 
 use crate::checker::{Violation, check};
+use crate::exact::{ExactBudget, ExactError, ExactReport, exact};
 use crate::heuristics::{fcfs, greedy};
 use crate::model::{Instance, Schedule};
 pub use crate::objectives::Objective;
@@ -14,7 +15,7 @@ use crate::objectives::{Objectives, evaluate};
 use crate::optimizer::{SearchBudget, SearchReport, deterministic, sbo};
 use crate::settings::CoreConfig;
 use crate::sim::model::SimLaws;
-use crate::timetable::Timetable;
+use crate::timetable::{Timetable, timetable_sequences};
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Method {
@@ -25,6 +26,9 @@ pub enum Method {
     Deterministic,
     /// Simulation-based optimisation: makespan and unfairness under uncertainty.
     Sbo,
+    /// Branch and bound: the proven optimum of makespan or deviation (or the best found, its
+    /// lower bound and the gap when the budget runs out).
+    Exact,
 }
 
 impl Method {
@@ -34,16 +38,18 @@ impl Method {
             Method::Greedy => "greedy",
             Method::Deterministic => "deterministic",
             Method::Sbo => "sbo",
+            Method::Exact => "exact",
         }
     }
 
     pub fn searches(self) -> bool {
-        matches!(self, Method::Deterministic | Method::Sbo)
+        matches!(self, Method::Deterministic | Method::Sbo | Method::Exact)
     }
 }
 
 /// What to solve with: the method, its objective, and for the searches their seed, budget
-/// and (SbO) the airport's simulation laws.
+/// and (SbO) the airport's simulation laws. For the exact method the budget's evaluations
+/// count branch-and-bound nodes.
 #[derive(Debug, Clone)]
 pub struct Request {
     pub method: Method,
@@ -81,8 +87,10 @@ pub struct Outcome {
     /// Checker findings; only due-time violations of flights in `timetable.late` remain here.
     pub violations: Vec<Violation>,
     pub elapsed_ms: f64,
-    /// What the search did (search methods only).
+    /// What the search did (the Tabu/Scatter searches).
     pub search: Option<SearchReport>,
+    /// What the branch and bound proved (exact method).
+    pub exact: Option<ExactReport>,
 }
 
 impl Outcome {
@@ -99,6 +107,8 @@ pub enum SolveError {
     /// A request for SbO without `Request::laws` (the airport's uncertainty model).
     #[error("method sbo needs the simulation laws of an airport (Request::laws)")]
     NoLaws,
+    #[error(transparent)]
+    Exact(#[from] ExactError),
 }
 
 /// The checker found something the scheduler did not account for.
@@ -136,9 +146,15 @@ pub fn solve(
 ) -> Result<Outcome, SolveError> {
     let started = Instant::now();
     let (method, objective) = (request.method, request.objective);
+    let mut exact_report = None;
     let (timetable, search) = match method {
         Method::Fcfs => (fcfs(instance, objective.timing()), None),
         Method::Greedy => (greedy(instance, &config.greedy, objective.timing()), None),
+        Method::Exact => {
+            let (t, r) = exact_with_constructive_start(instance, request, config)?;
+            exact_report = Some(r);
+            (t, None)
+        }
         Method::Deterministic => {
             let (t, r) = deterministic(
                 instance,
@@ -181,5 +197,40 @@ pub fn solve(
         violations,
         elapsed_ms,
         search,
+        exact: exact_report,
     })
+}
+
+/// The branch and bound, its incumbent the best of greedy, FCFS and the warm start under the
+/// objective's timing. Where it knows no schedule keeping every due time, the greedy one
+/// (with its late flights) is returned.
+fn exact_with_constructive_start(
+    instance: &Instance,
+    request: &Request,
+    config: &CoreConfig,
+) -> Result<(Timetable, ExactReport), ExactError> {
+    let policy = request.objective.timing();
+    let greedy = greedy(instance, &config.greedy, policy);
+    let mut starts = vec![fcfs(instance, policy)];
+    starts.extend(request.warm.as_ref().and_then(|w| {
+        timetable_sequences(instance, &w.sequences(instance.runways().len()), policy).ok()
+    }));
+    let budget = ExactBudget {
+        nodes: request.budget.evaluations,
+        wall_ms: request.budget.wall_ms,
+    };
+    let incumbent = std::iter::once(&greedy)
+        .chain(&starts)
+        .filter(|t| t.is_feasible())
+        .min_by(|a, b| {
+            let score = |t: &Timetable| request.objective.value(instance, &t.schedule);
+            score(a).total_cmp(&score(b))
+        });
+    let (found, report) = exact(
+        instance,
+        request.objective,
+        incumbent.map(|t| &t.schedule),
+        budget,
+    )?;
+    Ok((found.unwrap_or(greedy), report))
 }

@@ -125,12 +125,99 @@ pub enum SequenceError {
     RunwayRule { flight: String, runway: String },
 }
 
+/// An operation on the timetable: its separation view, start and occupancy.
 #[derive(Debug, Clone, Copy)]
-struct Placed {
-    op: OpRef,
-    id: OpId,
-    time_s: Seconds,
-    occupancy_s: Seconds,
+pub(crate) struct Placed {
+    pub(crate) op: OpRef,
+    pub(crate) id: OpId,
+    pub(crate) time_s: Seconds,
+    pub(crate) occupancy_s: Seconds,
+}
+
+/// The instance's frozen operations on each runway, in time order.
+pub(crate) fn frozen_by_runway(instance: &Instance) -> Vec<Vec<Placed>> {
+    let mut frozen: Vec<(usize, &crate::model::FrozenOp)> =
+        instance.frozen().iter().enumerate().collect();
+    frozen.sort_by(|a, b| a.1.time_s.total_cmp(&b.1.time_s));
+    let mut fixed = vec![Vec::new(); instance.runways().len()];
+    for (i, op) in frozen {
+        fixed[op.runway].push(Placed {
+            op: instance.frozen_ref(op),
+            id: OpId::Frozen(i),
+            time_s: op.time_s,
+            occupancy_s: op.occupancy_s,
+        });
+    }
+    fixed
+}
+
+/// Moves `best` (a start of `flight` on `best.runway`) past every operation that holds it
+/// and is fixed in time rather than in sequence: `lists` are such operations in time order,
+/// each flagged when it is on the flight's own runway. Each forbids the open interval
+/// `(t_k − gap(new→k), t_k + gap(k→new))`; on the same runway the interval also keeps the
+/// runway clear (occupancy) both ways. Repeats until no interval holds the time.
+pub(crate) fn step_past_fixed<'p>(
+    instance: &Instance,
+    flight: usize,
+    mut best: Placement,
+    lists: impl Iterator<Item = (&'p [Placed], bool)> + Clone,
+) -> Placement {
+    let sep = instance.separation();
+    let reach_s = instance.reach_s();
+    let me = instance.op_ref(flight, best.runway);
+    let own_occupancy = instance.occupancy_s()[flight];
+    loop {
+        let mut moved = false;
+        for (ops, same) in lists.clone() {
+            let first = ops.partition_point(|k| k.time_s + reach_s <= best.time_s);
+            for k in &ops[first..] {
+                if k.time_s >= best.time_s + reach_s {
+                    break;
+                }
+                let mut ahead = sep.required_gap(&k.op, &me);
+                let mut behind = sep.required_gap(&me, &k.op);
+                if same {
+                    ahead = Some(ahead.unwrap_or(0.0).max(k.occupancy_s));
+                    behind = Some(behind.unwrap_or(0.0).max(own_occupancy));
+                }
+                if ahead.is_none() && behind.is_none() {
+                    continue;
+                }
+                let lo = k.time_s - behind.unwrap_or(0.0);
+                let hi = k.time_s + ahead.unwrap_or(0.0);
+                // A tie with a frozen operation on the same runway counts as following
+                // it (as the checker reads it), so it needs the gap ahead.
+                let inside = best.time_s > lo + TIME_EPS && best.time_s < hi - TIME_EPS
+                    || same
+                        && (best.time_s - k.time_s).abs() <= TIME_EPS
+                        && hi > k.time_s + TIME_EPS;
+                if inside {
+                    let occupancy_binds =
+                        same && k.occupancy_s >= sep.required_gap(&k.op, &me).unwrap_or(0.0);
+                    best = Placement {
+                        runway: best.runway,
+                        time_s: hi,
+                        cause: if occupancy_binds {
+                            Cause::Occupancy {
+                                leader: k.id,
+                                required_s: k.occupancy_s,
+                            }
+                        } else {
+                            Cause::Separation {
+                                leader: k.id,
+                                required_s: ahead.unwrap_or(0.0),
+                            }
+                        },
+                        leader_time_s: Some(k.time_s),
+                    };
+                    moved = true;
+                }
+            }
+        }
+        if !moved {
+            return best;
+        }
+    }
 }
 
 /// Places flights one at a time at their earliest feasible start.
@@ -150,25 +237,11 @@ pub struct TimetableBuilder<'a> {
 impl<'a> TimetableBuilder<'a> {
     /// Starts an empty timetable holding the instance's frozen operations.
     pub fn new(instance: &'a Instance, policy: TimingPolicy) -> TimetableBuilder<'a> {
-        let runways = instance.runways().len();
-        let mut frozen: Vec<(usize, &crate::model::FrozenOp)> =
-            instance.frozen().iter().enumerate().collect();
-        frozen.sort_by(|a, b| a.1.time_s.total_cmp(&b.1.time_s));
-        let placed = vec![Vec::new(); runways];
-        let mut fixed = vec![Vec::new(); runways];
-        for (i, op) in frozen {
-            fixed[op.runway].push(Placed {
-                op: instance.frozen_ref(op),
-                id: OpId::Frozen(i),
-                time_s: op.time_s,
-                occupancy_s: op.occupancy_s,
-            });
-        }
         TimetableBuilder {
             instance,
             policy,
-            placed,
-            frozen: fixed,
+            placed: vec![Vec::new(); instance.runways().len()],
+            frozen: frozen_by_runway(instance),
             slots: vec![None; instance.flights().len()],
             late: Vec::new(),
         }
@@ -235,67 +308,17 @@ impl<'a> TimetableBuilder<'a> {
                 };
             }
         }
-        // Frozen operations on this runway, and everything on dependent runways, forbid an
-        // interval around their start: step past each until none holds the time. On the
-        // same runway the interval also keeps the runway clear (occupancy) both ways.
-        let own_occupancy = inst.occupancy_s()[flight];
-        loop {
-            let mut moved = false;
-            let lists = std::iter::once((&self.frozen[runway], true)).chain(
-                inst.dependent_runways(runway)
-                    .iter()
-                    .flat_map(|&o| [(&self.placed[o], false), (&self.frozen[o], false)]),
-            );
-            for (ops, same) in lists {
-                let first = ops.partition_point(|k| k.time_s + reach_s <= best.time_s);
-                for k in &ops[first..] {
-                    if k.time_s >= best.time_s + reach_s {
-                        break;
-                    }
-                    let mut ahead = sep.required_gap(&k.op, &me);
-                    let mut behind = sep.required_gap(&me, &k.op);
-                    if same {
-                        ahead = Some(ahead.unwrap_or(0.0).max(k.occupancy_s));
-                        behind = Some(behind.unwrap_or(0.0).max(own_occupancy));
-                    }
-                    if ahead.is_none() && behind.is_none() {
-                        continue;
-                    }
-                    let lo = k.time_s - behind.unwrap_or(0.0);
-                    let hi = k.time_s + ahead.unwrap_or(0.0);
-                    // A tie with a frozen operation on the same runway counts as following
-                    // it (as the checker reads it), so it needs the gap ahead.
-                    let inside = best.time_s > lo + TIME_EPS && best.time_s < hi - TIME_EPS
-                        || same
-                            && (best.time_s - k.time_s).abs() <= TIME_EPS
-                            && hi > k.time_s + TIME_EPS;
-                    if inside {
-                        let occupancy_binds =
-                            same && k.occupancy_s >= sep.required_gap(&k.op, &me).unwrap_or(0.0);
-                        best = Placement {
-                            runway,
-                            time_s: hi,
-                            cause: if occupancy_binds {
-                                Cause::Occupancy {
-                                    leader: k.id,
-                                    required_s: k.occupancy_s,
-                                }
-                            } else {
-                                Cause::Separation {
-                                    leader: k.id,
-                                    required_s: ahead.unwrap_or(0.0),
-                                }
-                            },
-                            leader_time_s: Some(k.time_s),
-                        };
-                        moved = true;
-                    }
-                }
-            }
-            if !moved {
-                return best;
-            }
-        }
+        // Frozen operations on this runway, and everything on dependent runways, are fixed
+        // in time: the new flight may go before or after each.
+        let lists = std::iter::once((self.frozen[runway].as_slice(), true)).chain(
+            inst.dependent_runways(runway).iter().flat_map(|&o| {
+                [
+                    (self.placed[o].as_slice(), false),
+                    (self.frozen[o].as_slice(), false),
+                ]
+            }),
+        );
+        step_past_fixed(inst, flight, best, lists)
     }
 
     /// The runway (among those taking the flight) with the earliest start; ties go to the

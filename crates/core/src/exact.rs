@@ -1,0 +1,736 @@
+//! Exact runway scheduling by branch and bound: proves the optimum of a window, or returns
+//! the best schedule found with a lower bound and the gap between them.
+//!
+//! Both objectives it handles only grow when an operation moves later — makespan (every
+//! operation from its ready time) and total deviation never before target (`Σ t − δ` with
+//! `t ≥ δ`). For such objectives it is enough to build schedules one operation at a time in
+//! start-time order, each at the earliest its ready time, every operation before it and the
+//! frozen ones allow, and not before the one before it: retiming any optimal schedule that
+//! way, in its own time order, can only move operations earlier. A node is such a prefix; a
+//! child appends one unscheduled flight on one runway. Every pair in the prefix is separated
+//! by the instance's rules (all pairs, not only neighbours: separations need not be
+//! triangular, nor symmetric — a pair may constrain each other in one order only), and
+//! operations frozen by earlier windows are fixed in time, so a new one may go before or
+//! after them.
+//!
+//! What keeps the tree small:
+//! - **Order of independent operations.** A flight that neither constrains nor is
+//!   constrained by the prefix's last operation, and could start strictly earlier before it
+//!   (or at the same time, first in a fixed order), is only explored there.
+//! - **Same-class dominance.** Two flights that the rules cannot tell apart (same operation,
+//!   wake class and occupancy, class-based separations) are interchangeable; if one is ready,
+//!   due (and, for deviation, targeted) no later than the other, some optimum starts it first,
+//!   so the other is not a candidate while it waits.
+//! - **Twin runways.** Of two runways that take the same operations and meet every other
+//!   runway under the same rules, a flight goes on the second only once the first is in use.
+//! - **Runway relaxation bound.** Drop every rule between runways and between arrivals and
+//!   departures, and give every gap its smallest value: each operation is then a unit job of
+//!   that length on the runways taking it, released at its earliest start now. Among any
+//!   schedule's starts sorted ascending, the k-th is at least the k-th release and, with m
+//!   runways, at least the (k−m)-th start plus the gap; that recurrence bounds the last start
+//!   (makespan) and the sum of starts (deviation) of what remains.
+//! - **Due times.** A node where some flight can no longer start by its due time is cut.
+//!
+//! The budget counts nodes (reproducible), optionally capped by wall-clock time for live use.
+
+use std::time::{Duration, Instant};
+
+use serde::{Deserialize, Serialize};
+
+use crate::model::{Instance, Operation, Schedule, Seconds, SeparationModel, Slot};
+use crate::objectives::Objective;
+use crate::timetable::{
+    Cause, Placed, Placement, TIME_EPS, Timetable, frozen_by_runway, step_past_fixed,
+};
+
+/// How much the branch and bound may explore: nodes (reproducible) and/or wall-clock time.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub struct ExactBudget {
+    pub nodes: Option<u64>,
+    pub wall_ms: Option<u64>,
+}
+
+impl ExactBudget {
+    /// What a proof of an IAD window or an airland instance needs, with room to spare.
+    pub const DEFAULT_NODES: u64 = 2_000_000;
+}
+
+/// What the branch and bound did and proved.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ExactReport {
+    pub objective: &'static str,
+    pub nodes: u64,
+    /// True when the search finished: the value is optimal, or no schedule keeps every due time.
+    pub proven: bool,
+    /// The objective of the returned schedule when it keeps every due time.
+    pub value: Option<f64>,
+    /// No schedule is better than this (the value itself when proven).
+    pub lower_bound: f64,
+    /// `(value − lower bound) / value`, percent (0 when proven; None without a value).
+    pub gap_percent: Option<f64>,
+    /// Set when the budget ran out: "nodes" or "time".
+    pub stopped_by: Option<&'static str>,
+    pub budget: ExactBudget,
+}
+
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ExactError {
+    #[error(
+        "the exact method proves makespan and deviation; {0} lets flights go early, which it does not model yet"
+    )]
+    Objective(&'static str),
+}
+
+/// One flight placed in the prefix.
+#[derive(Debug, Clone, Copy)]
+struct Step {
+    flight: usize,
+    runway: usize,
+    time_s: Seconds,
+}
+
+struct Search<'a> {
+    instance: &'a Instance,
+    objective: Objective,
+    /// Earliest start allowed by the objective's timing: ready, or max(ready, target).
+    release: Vec<Seconds>,
+    /// Flights each flight must precede (same-class dominance).
+    dominated: Vec<Vec<usize>>,
+    /// Per flight, how many unscheduled flights must still go before it.
+    waiting_for: Vec<usize>,
+    /// Position in a total order that agrees with dominance (ties in start time follow it).
+    rank: Vec<usize>,
+    /// Per runway, a lower-index twin (see the module comment).
+    twin: Vec<Option<usize>>,
+    /// Per flight, the smallest gap it needs after a flight of its operation on its runway.
+    min_gap_before: Vec<Seconds>,
+    frozen: Vec<Vec<Placed>>,
+    prefix: Vec<Step>,
+    scheduled: Vec<bool>,
+    in_use: Vec<usize>,
+    cost: f64,
+    best: Option<(f64, Vec<Step>)>,
+    nodes: u64,
+    node_limit: u64,
+    deadline: Option<Instant>,
+    stopped_by: Option<&'static str>,
+    /// A lower bound on the whole instance known before the search (see
+    /// [`late_flights_floor`]).
+    floor: f64,
+}
+
+/// Tolerance for pruning: a node must promise at least this much better than the incumbent.
+const IMPROVEMENT: f64 = 1e-6;
+
+/// Branch and bound on `instance` for `objective`. `incumbent` (a schedule keeping every due
+/// time) starts the upper bound; a schedule is returned whenever one keeping every due time
+/// is known, with the report saying whether it is proven optimal.
+pub fn exact(
+    instance: &Instance,
+    objective: Objective,
+    incumbent: Option<&Schedule>,
+    budget: ExactBudget,
+) -> Result<(Option<Timetable>, ExactReport), ExactError> {
+    if objective == Objective::EtCost {
+        return Err(ExactError::Objective(objective.name()));
+    }
+    Ok(branch_and_bound(
+        instance, objective, incumbent, budget, true,
+    ))
+}
+
+fn branch_and_bound(
+    instance: &Instance,
+    objective: Objective,
+    incumbent: Option<&Schedule>,
+    budget: ExactBudget,
+    with_floor: bool,
+) -> (Option<Timetable>, ExactReport) {
+    let mut search = Search::new(instance, objective, budget);
+    if let Some(schedule) = incumbent {
+        search.offer(schedule);
+    }
+    if with_floor {
+        let (floor, nodes) = late_flights_floor(instance, objective, &search.release, budget);
+        search.floor = floor;
+        search.nodes = nodes;
+    }
+    let root = search.expand();
+    let value = search.best.as_ref().map(|b| b.0);
+    let lower_bound = root.min(value.unwrap_or(f64::INFINITY));
+    let proven = search.stopped_by.is_none();
+    let gap_percent = value.map(|v| {
+        if proven || v <= 0.0 {
+            0.0
+        } else {
+            ((v - lower_bound) / v * 100.0).max(0.0)
+        }
+    });
+    let report = ExactReport {
+        objective: objective.name(),
+        nodes: search.nodes,
+        proven,
+        value,
+        lower_bound: if proven {
+            value.unwrap_or(f64::INFINITY)
+        } else {
+            lower_bound
+        },
+        gap_percent,
+        stopped_by: search.stopped_by,
+        budget,
+    };
+    let timetable = search.best.map(|(_, steps)| timetable_of(instance, &steps));
+    (timetable, report)
+}
+
+/// How many of the latest-ready flights the floor's sub-instances hold (each is solved with
+/// the floors of the smaller ones).
+const FLOOR_SIZES: [usize; 5] = [6, 10, 14, 18, 24];
+/// The node budget of each of them.
+const FLOOR_NODES: u64 = 250_000;
+
+/// A lower bound from the flights ready last. Leaving flights out can only help, so the
+/// optimum of the latest-ready few alone bounds the makespan of all (for deviation, with the
+/// others at their earliest). The search's own bound sees each flight's release but not how
+/// the last few fit together, which is what pins a congested window's makespan.
+fn late_flights_floor(
+    instance: &Instance,
+    objective: Objective,
+    release: &[Seconds],
+    budget: ExactBudget,
+) -> (f64, u64) {
+    let n = instance.flights().len();
+    let mut by_release: Vec<usize> = (0..n).collect();
+    by_release.sort_by(|&a, &b| release[b].total_cmp(&release[a]).then(a.cmp(&b)));
+    let (mut floor, mut nodes) = (f64::NEG_INFINITY, 0);
+    for size in FLOOR_SIZES.into_iter().filter(|&k| k < n) {
+        let mut late = by_release[..size].to_vec();
+        late.sort_unstable();
+        let Ok(sub) = instance.subset(&late, format!("{} (latest {size})", instance.name())) else {
+            continue;
+        };
+        let left = budget.nodes.unwrap_or(u64::MAX).saturating_sub(nodes);
+        if left == 0 {
+            break;
+        }
+        let sub_budget = ExactBudget {
+            nodes: Some(FLOOR_NODES.min(left)),
+            wall_ms: budget.wall_ms,
+        };
+        let (_, report) = branch_and_bound(&sub, objective, None, sub_budget, true);
+        nodes += report.nodes;
+
+        let others: f64 = match objective {
+            Objective::Makespan => 0.0,
+            _ => (0..n)
+                .filter(|f| late.binary_search(f).is_err())
+                .map(|f| release[f] - instance.flights()[f].target_s)
+                .sum(),
+        };
+        floor = floor.max(report.lower_bound + others);
+        if !report.proven {
+            break; // a larger one would not be proven either
+        }
+    }
+    (floor, nodes)
+}
+
+fn timetable_of(instance: &Instance, steps: &[Step]) -> Timetable {
+    let mut count = vec![0usize; instance.runways().len()];
+    let mut slots: Vec<Slot> = steps
+        .iter()
+        .map(|s| {
+            count[s.runway] += 1;
+            Slot {
+                flight: s.flight,
+                runway: s.runway,
+                position: count[s.runway] - 1,
+                time_s: s.time_s,
+            }
+        })
+        .collect();
+    slots.sort_by_key(|s| s.flight);
+    Timetable {
+        schedule: Schedule { slots },
+        late: Vec::new(),
+    }
+}
+
+impl<'a> Search<'a> {
+    fn new(instance: &'a Instance, objective: Objective, budget: ExactBudget) -> Search<'a> {
+        let flights = instance.flights();
+        let n = flights.len();
+        let release: Vec<Seconds> = flights
+            .iter()
+            .map(|f| match objective {
+                Objective::Makespan => f.ready_s,
+                _ => f.ready_s.max(f.target_s),
+            })
+            .collect();
+        let mut order: Vec<usize> = (0..n).collect();
+        let key = |i: usize| (release[i], flights[i].due_s, flights[i].target_s);
+        order.sort_by(|&a, &b| {
+            let (ka, kb) = (key(a), key(b));
+            ka.0.total_cmp(&kb.0)
+                .then(ka.1.total_cmp(&kb.1))
+                .then(ka.2.total_cmp(&kb.2))
+                .then(a.cmp(&b))
+        });
+        let mut rank = vec![0; n];
+        for (r, &f) in order.iter().enumerate() {
+            rank[f] = r;
+        }
+        let class_based = matches!(instance.separation(), SeparationModel::Wake { .. });
+        let dominated: Vec<Vec<usize>> = (0..n)
+            .map(|a| {
+                (0..n)
+                    .filter(|&b| {
+                        class_based
+                            && a != b
+                            && precedes(instance, objective, &release, &rank, a, b)
+                    })
+                    .collect()
+            })
+            .collect();
+        let mut waiting_for = vec![0; n];
+        for &b in dominated.iter().flatten() {
+            waiting_for[b] += 1;
+        }
+        let runways = instance.runways().len();
+        let frozen = frozen_by_runway(instance);
+        let twin = (0..runways)
+            .map(|r| (0..r).rev().find(|&q| twins(instance, &frozen, q, r)))
+            .collect();
+        let min_gap_before = (0..n)
+            .map(|b| {
+                let runway = instance.runways_for(b).next().unwrap_or(0);
+                (0..n)
+                    .filter(|&a| a != b && flights[a].operation == flights[b].operation)
+                    .map(|a| same_runway_gap(instance, a, b, runway))
+                    .fold(f64::INFINITY, f64::min)
+            })
+            .collect();
+        let started = Instant::now();
+        Search {
+            instance,
+            objective,
+            release,
+            dominated,
+            waiting_for,
+            rank,
+            twin,
+            min_gap_before,
+            frozen,
+            prefix: Vec::with_capacity(n),
+            scheduled: vec![false; n],
+            in_use: vec![0; runways],
+            cost: 0.0,
+            best: None,
+            nodes: 0,
+            node_limit: budget.nodes.unwrap_or(u64::MAX),
+            deadline: budget.wall_ms.map(|ms| started + Duration::from_millis(ms)),
+            stopped_by: None,
+            floor: f64::NEG_INFINITY,
+        }
+    }
+
+    /// Takes a complete schedule as the incumbent if it keeps every due time and the
+    /// objective's timing, and is better.
+    fn offer(&mut self, schedule: &Schedule) {
+        let flights = self.instance.flights();
+        if schedule.slots.len() != flights.len() {
+            return;
+        }
+        let mut steps: Vec<Step> = schedule
+            .slots
+            .iter()
+            .map(|s| Step {
+                flight: s.flight,
+                runway: s.runway,
+                time_s: s.time_s,
+            })
+            .collect();
+        let within = steps.iter().all(|s| {
+            s.time_s >= self.release[s.flight] - TIME_EPS
+                && s.time_s <= flights[s.flight].due_s + TIME_EPS
+        });
+        if !within {
+            return;
+        }
+        steps.sort_by(|a, b| a.time_s.total_cmp(&b.time_s).then(a.flight.cmp(&b.flight)));
+        let value = self.value_of(&steps);
+        if self.best.as_ref().is_none_or(|b| value < b.0) {
+            self.best = Some((value, steps));
+        }
+    }
+
+    fn value_of(&self, steps: &[Step]) -> f64 {
+        match self.objective {
+            Objective::Makespan => steps.iter().map(|s| s.time_s).fold(0.0, f64::max),
+            _ => steps
+                .iter()
+                .map(|s| self.delay_cost(s.flight, s.time_s))
+                .sum(),
+        }
+    }
+
+    fn delay_cost(&self, flight: usize, time_s: Seconds) -> f64 {
+        time_s - self.instance.flights()[flight].target_s
+    }
+
+    fn last_time(&self) -> Seconds {
+        self.prefix.last().map_or(f64::NEG_INFINITY, |s| s.time_s)
+    }
+
+    /// The earliest start of `flight` on `runway` that its release and every operation of
+    /// the prefix that constrains it allow (frozen operations aside).
+    fn after_prefix(&self, flight: usize, runway: usize) -> Seconds {
+        let instance = self.instance;
+        let sep = instance.separation();
+        let reach_s = instance.reach_s();
+        let me = instance.op_ref(flight, runway);
+        let mut time_s = self.release[flight];
+        for step in self.prefix.iter().rev() {
+            if step.time_s + reach_s <= time_s {
+                break; // the prefix is in time order: nothing earlier can bind
+            }
+            let gap = if step.runway == runway {
+                Some(same_runway_gap(instance, step.flight, flight, runway))
+            } else {
+                sep.required_gap(&instance.op_ref(step.flight, step.runway), &me)
+            };
+            if let Some(gap) = gap {
+                time_s = time_s.max(step.time_s + gap);
+            }
+        }
+        time_s
+    }
+
+    /// The earliest start of `flight` on `runway` from `time_s` on that keeps clear of the
+    /// frozen operations.
+    fn clear_of_frozen(&self, flight: usize, runway: usize, time_s: Seconds) -> Seconds {
+        if self.frozen.iter().all(Vec::is_empty) {
+            return time_s;
+        }
+        let start = Placement {
+            runway,
+            time_s,
+            cause: Cause::Ready,
+            leader_time_s: None,
+        };
+        let instance = self.instance;
+        let lists = std::iter::once((self.frozen[runway].as_slice(), true)).chain(
+            instance
+                .dependent_runways(runway)
+                .iter()
+                .map(|&o| (self.frozen[o].as_slice(), false)),
+        );
+        step_past_fixed(instance, flight, start, lists).time_s
+    }
+
+    fn out_of_budget(&mut self) -> bool {
+        if self.stopped_by.is_some() {
+            return true;
+        }
+        if self.nodes >= self.node_limit {
+            self.stopped_by = Some("nodes");
+        } else if self.nodes % 512 == 0 && self.deadline.is_some_and(|d| Instant::now() >= d) {
+            self.stopped_by = Some("time");
+        }
+        self.stopped_by.is_some()
+    }
+
+    /// Explores the node of the current prefix. Returns a lower bound on every schedule
+    /// below it that is better than the incumbent and was not explored (infinity when the
+    /// whole subtree was).
+    fn expand(&mut self) -> f64 {
+        let flights = self.instance.flights();
+        let n = flights.len();
+        if self.prefix.len() == n {
+            let value = self.value_of(&self.prefix);
+            if self.best.as_ref().is_none_or(|b| value < b.0 - IMPROVEMENT) {
+                self.best = Some((value, self.prefix.clone()));
+            }
+            return f64::INFINITY;
+        }
+        self.nodes += 1;
+        let last = self.last_time();
+        // Each unscheduled flight's earliest start on each runway it may use.
+        let mut children: Vec<(Seconds, usize, usize)> = Vec::new();
+        let mut releases: [Vec<(Seconds, Seconds)>; 2] = [Vec::new(), Vec::new()];
+        let mut targets = 0.0;
+        for flight in (0..n).filter(|&f| !self.scheduled[f]) {
+            let candidate = self.waiting_for[flight] == 0;
+            let mut soonest = f64::INFINITY;
+            for runway in self.instance.runways_for(flight) {
+                let after_prefix = self.after_prefix(flight, runway);
+                let time_s = self.clear_of_frozen(flight, runway, after_prefix.max(last));
+                soonest = soonest.min(time_s);
+                let twin_idle = self.twin[runway].is_some_and(|q| self.in_use[q] == 0);
+                if candidate
+                    && !twin_idle
+                    && time_s <= flights[flight].due_s + TIME_EPS
+                    && !self.better_before_last(flight, runway, after_prefix, time_s)
+                {
+                    children.push((time_s, flight, runway));
+                }
+            }
+            let soonest = soonest.max(last);
+            if soonest > flights[flight].due_s + TIME_EPS {
+                return f64::INFINITY; // it can no longer keep its due time
+            }
+            let op = flights[flight].operation.index();
+            releases[op].push((soonest, self.min_gap_before[flight]));
+            targets += flights[flight].target_s;
+        }
+        let bound = self.bound(releases, targets).max(self.floor);
+
+        if self
+            .best
+            .as_ref()
+            .is_some_and(|b| bound >= b.0 - IMPROVEMENT)
+        {
+            return f64::INFINITY;
+        }
+        if self.out_of_budget() {
+            return bound;
+        }
+        children.sort_by(|a, b| {
+            a.0.total_cmp(&b.0)
+                .then(self.rank[a.1].cmp(&self.rank[b.1]))
+                .then(a.2.cmp(&b.2))
+        });
+        let mut unexplored = f64::INFINITY;
+        for (i, &(time_s, flight, runway)) in children.iter().enumerate() {
+            if self.out_of_budget() {
+                if i < children.len() {
+                    unexplored = unexplored.min(bound);
+                }
+                break;
+            }
+            self.push(flight, runway, time_s);
+            unexplored = unexplored.min(self.expand());
+            self.pop();
+        }
+        unexplored.max(bound)
+    }
+
+    /// Whether appending `flight` on `runway` at `time_s` (its earliest after the prefix is
+    /// `after_prefix`) is no better than putting it before the prefix's last operation,
+    /// which is explored instead: the two do not constrain each other in either order, the
+    /// last one need not go first (dominance), and there the flight starts strictly earlier,
+    /// or at the same time and first in `rank` (so of two equal schedules one is explored).
+    fn better_before_last(
+        &self,
+        flight: usize,
+        runway: usize,
+        after_prefix: Seconds,
+        time_s: Seconds,
+    ) -> bool {
+        let Some(&last) = self.prefix.last() else {
+            return false;
+        };
+        if runway == last.runway || self.dominated[last.flight].contains(&flight) {
+            return false;
+        }
+        let instance = self.instance;
+        let sep = instance.separation();
+        let (a, b) = (
+            instance.op_ref(last.flight, last.runway),
+            instance.op_ref(flight, runway),
+        );
+        if sep.required_gap(&a, &b).is_some() || sep.required_gap(&b, &a).is_some() {
+            return false;
+        }
+        let before_last = self
+            .prefix
+            .len()
+            .checked_sub(2)
+            .map_or(f64::NEG_INFINITY, |i| self.prefix[i].time_s);
+        let there = self.clear_of_frozen(flight, runway, after_prefix.max(before_last));
+        there < last.time_s - TIME_EPS
+            || (there - last.time_s).abs() <= TIME_EPS
+                && (time_s - last.time_s).abs() <= TIME_EPS
+                && self.rank[flight] < self.rank[last.flight]
+    }
+
+    /// The runway relaxation (module comment): a lower bound on the objective of any
+    /// completion of the prefix, from each remaining flight's earliest start now and the
+    /// smallest gap it needs behind another of its operation.
+    fn bound(&self, mut releases: [Vec<(Seconds, Seconds)>; 2], targets: f64) -> f64 {
+        let mut last_start = self.last_time().max(0.0);
+        let mut sum_of_starts = 0.0;
+        for op in Operation::ALL {
+            let jobs = &mut releases[op.index()];
+            if jobs.is_empty() {
+                continue;
+            }
+            let runways = self
+                .instance
+                .runways()
+                .iter()
+                .filter(|r| r.takes(op))
+                .count()
+                .max(1);
+            jobs.sort_by(|a, b| a.0.total_cmp(&b.0));
+            last_start = last_start.max(last_start_bound(jobs, runways));
+            if self.objective != Objective::Makespan {
+                sum_of_starts += starts_bound(jobs, runways).iter().sum::<f64>();
+            }
+        }
+        match self.objective {
+            Objective::Makespan => last_start,
+            _ => self.cost + sum_of_starts - targets,
+        }
+    }
+
+    fn push(&mut self, flight: usize, runway: usize, time_s: Seconds) {
+        self.prefix.push(Step {
+            flight,
+            runway,
+            time_s,
+        });
+        self.scheduled[flight] = true;
+        self.in_use[runway] += 1;
+        self.cost += self.delay_cost(flight, time_s);
+        for &b in &self.dominated[flight] {
+            self.waiting_for[b] -= 1;
+        }
+    }
+
+    fn pop(&mut self) {
+        let step = self.prefix.pop().expect("a step to undo");
+        self.scheduled[step.flight] = false;
+        self.in_use[step.runway] -= 1;
+        self.cost -= self.delay_cost(step.flight, step.time_s);
+        for &b in &self.dominated[step.flight] {
+            self.waiting_for[b] += 1;
+        }
+    }
+}
+
+/// Order statistics of the starts of unit jobs `(release, gap)` sorted by release on
+/// `runways` machines: the k-th start is at least the k-th release and the (k − m)-th start
+/// plus the smallest gap.
+fn starts_bound(jobs: &[(Seconds, Seconds)], runways: usize) -> Vec<Seconds> {
+    let gap = jobs.iter().map(|j| j.1).fold(f64::INFINITY, f64::min);
+    let gap = if gap.is_finite() { gap } else { 0.0 };
+    let mut starts: Vec<Seconds> = Vec::with_capacity(jobs.len());
+    for (k, &(release, _)) in jobs.iter().enumerate() {
+        let start = if k >= runways {
+            release.max(starts[k - runways] + gap)
+        } else {
+            release
+        };
+        starts.push(start);
+    }
+    starts
+}
+
+/// A lower bound on the last start of jobs `(release, gap before)` sorted by release on
+/// `runways` machines. For each release time τ, the jobs released from τ on all start after
+/// it: the busiest machine takes ⌈n/m⌉ of them, so after τ it needs at least the sum of the
+/// ⌈n/m⌉ − 1 smallest gaps; and all machines together need every gap but the m largest
+/// (the first job on each machine may follow the prefix), shared among m.
+fn last_start_bound(jobs: &[(Seconds, Seconds)], runways: usize) -> Seconds {
+    let mut best = jobs.last().map_or(0.0, |j| j.0);
+    let mut gaps: Vec<Seconds> = Vec::with_capacity(jobs.len());
+    let mut total = 0.0;
+    for &(release, gap) in jobs.iter().rev() {
+        let gap = if gap.is_finite() { gap } else { 0.0 };
+        let at = gaps.partition_point(|&g| g < gap);
+        gaps.insert(at, gap);
+        total += gap;
+        let n = gaps.len();
+        let busiest = n.div_ceil(runways) - 1;
+        let smallest: Seconds = gaps[..busiest].iter().sum();
+        let largest: Seconds = gaps[n.saturating_sub(runways)..].iter().sum();
+        let shared = (total - largest).max(0.0) / runways as f64;
+        best = best.max(release + smallest.max(shared));
+    }
+    best
+}
+
+/// The gap a follower needs after a leader on the same runway: separation and the leader's
+/// occupancy.
+fn same_runway_gap(instance: &Instance, leader: usize, follower: usize, runway: usize) -> f64 {
+    let sep = instance
+        .separation()
+        .required_gap(
+            &instance.op_ref(leader, runway),
+            &instance.op_ref(follower, runway),
+        )
+        .unwrap_or(0.0);
+    sep.max(instance.occupancy_s()[leader])
+}
+
+/// Whether some optimum has `a` before `b`: the rules cannot tell them apart (class-based
+/// separations, same operation, class and occupancy) and `a` is ready, due and (for
+/// deviation) targeted no later; exact ties go by rank.
+fn precedes(
+    instance: &Instance,
+    objective: Objective,
+    release: &[Seconds],
+    rank: &[usize],
+    a: usize,
+    b: usize,
+) -> bool {
+    let (fa, fb) = (&instance.flights()[a], &instance.flights()[b]);
+    let alike = fa.operation == fb.operation
+        && fa.wake_class == fb.wake_class
+        && instance.occupancy_s()[a] == instance.occupancy_s()[b];
+    let no_later = |x: f64, y: f64| x <= y;
+    alike
+        && no_later(release[a], release[b])
+        && no_later(fa.due_s, fb.due_s)
+        && (objective == Objective::Makespan || no_later(fa.target_s, fb.target_s))
+        && rank[a] < rank[b]
+}
+
+/// Runways `q < r` that nothing tells apart: the same operations, nothing frozen on either,
+/// and the same rules towards every other runway and between themselves.
+fn twins(instance: &Instance, frozen: &[Vec<Placed>], q: usize, r: usize) -> bool {
+    let runways = instance.runways();
+    if runways[q].arrivals != runways[r].arrivals
+        || runways[q].departures != runways[r].departures
+        || !frozen[q].is_empty()
+        || !frozen[r].is_empty()
+    {
+        return false;
+    }
+    match instance.separation() {
+        SeparationModel::PerPair { .. } => true,
+        SeparationModel::Wake {
+            runways: count,
+            cross,
+            ..
+        } => {
+            let rule = |a: usize, b: usize| cross[a * count + b];
+            (0..*count)
+                .filter(|&o| o != q && o != r)
+                .all(|o| rule(q, o) == rule(r, o) && rule(o, q) == rule(o, r))
+                && rule(q, r) == rule(r, q)
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_relaxation_bounds_follow_the_busiest_runway_and_the_shared_load() {
+        // Four jobs released at 0 with gaps 60 on two runways: two per runway, one gap each.
+        let jobs = [(0.0, 60.0); 4];
+        assert_eq!(last_start_bound(&jobs, 2), 60.0);
+        assert_eq!(starts_bound(&jobs, 2), vec![0.0, 0.0, 60.0, 60.0]);
+        // One runway: a chain of three gaps; a late release dominates when it is late enough.
+        assert_eq!(last_start_bound(&jobs, 1), 180.0);
+        let late = [(0.0, 60.0), (0.0, 60.0), (500.0, 60.0)];
+        assert_eq!(last_start_bound(&late, 1), 500.0);
+        // Different gaps: the busiest runway pays its smallest ones (60 + 60 of 60, 60, 150).
+        let mixed = [(0.0, 150.0), (0.0, 60.0), (0.0, 60.0)];
+        assert_eq!(last_start_bound(&mixed, 1), 120.0);
+    }
+}
