@@ -334,6 +334,48 @@ impl Instance {
         Ok(out)
     }
 
+    /// Per runway, the number of its group: runways that constrain each other or that one
+    /// flight may choose between are in one group (numbered 0, 1, … by first runway). Groups
+    /// are independent problems.
+    pub fn runway_groups(&self) -> Vec<usize> {
+        let n = self.runways.len();
+        let mut parent: Vec<usize> = (0..n).collect();
+        fn root(parent: &mut [usize], mut r: usize) -> usize {
+            while parent[r] != r {
+                parent[r] = parent[parent[r]];
+                r = parent[r];
+            }
+            r
+        }
+        let join = |parent: &mut Vec<usize>, a: usize, b: usize| {
+            let (ra, rb) = (root(parent, a), root(parent, b));
+            parent[ra.max(rb)] = ra.min(rb);
+        };
+        for r in 0..n {
+            for &d in self.dependent_runways(r) {
+                join(&mut parent, r, d);
+            }
+        }
+        for flight in 0..self.flights.len() {
+            let options: Vec<usize> = self.runways_for(flight).collect();
+            for w in options.windows(2) {
+                join(&mut parent, w[0], w[1]);
+            }
+        }
+        let mut id = vec![usize::MAX; n];
+        let mut next = 0;
+        (0..n)
+            .map(|r| {
+                let g = root(&mut parent, r);
+                if id[g] == usize::MAX {
+                    id[g] = next;
+                    next += 1;
+                }
+                id[g]
+            })
+            .collect()
+    }
+
     /// True when every flight has earliness/tardiness weights (OR-Library instances).
     pub fn has_cost_weights(&self) -> bool {
         !self.flights.is_empty() && self.flights.iter().all(|f| f.cost.is_some())

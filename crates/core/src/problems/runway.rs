@@ -80,46 +80,6 @@ impl RunwaySolution {
     }
 }
 
-/// Union of runways that constrain each other or share a flight (see `RunwayProblem::groups`).
-fn runway_groups(instance: &Instance, runways_for: &[Vec<u8>]) -> Vec<usize> {
-    let n = instance.runways().len();
-    let mut parent: Vec<usize> = (0..n).collect();
-    fn root(parent: &mut [usize], mut r: usize) -> usize {
-        while parent[r] != r {
-            parent[r] = parent[parent[r]];
-            r = parent[r];
-        }
-        r
-    }
-    let join = |parent: &mut Vec<usize>, a: usize, b: usize| {
-        let (ra, rb) = (root(parent, a), root(parent, b));
-        parent[ra.max(rb)] = ra.min(rb);
-    };
-    for r in 0..n {
-        for &d in instance.dependent_runways(r) {
-            join(&mut parent, r, d);
-        }
-    }
-    for options in runways_for {
-        for w in options.windows(2) {
-            join(&mut parent, w[0] as usize, w[1] as usize);
-        }
-    }
-    // Number the groups 0, 1, … in order of their first runway.
-    let mut id = vec![usize::MAX; n];
-    let mut next = 0;
-    (0..n)
-        .map(|r| {
-            let g = root(&mut parent, r);
-            if id[g] == usize::MAX {
-                id[g] = next;
-                next += 1;
-            }
-            id[g]
-        })
-        .collect()
-}
-
 /// What a candidate is scored on.
 #[derive(Debug, Clone)]
 pub enum Scoring {
@@ -246,7 +206,7 @@ impl<'a> RunwayProblem<'a> {
         let runways_for: Vec<Vec<u8>> = (0..n)
             .map(|f| instance.runways_for(f).map(|r| r as u8).collect())
             .collect();
-        let groups = runway_groups(instance, &runways_for);
+        let groups = instance.runway_groups();
         RunwayProblem {
             latest_over_fcfs: Vec::new(),
             instance,

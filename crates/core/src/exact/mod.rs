@@ -33,6 +33,8 @@
 //!
 //! The budget counts nodes (reproducible), optionally capped by wall-clock time for live use.
 
+mod memo;
+
 use std::time::{Duration, Instant};
 
 use serde::{Deserialize, Serialize};
@@ -42,6 +44,7 @@ use crate::objectives::Objective;
 use crate::timetable::{
     Cause, Placed, Placement, TIME_EPS, Timetable, frozen_by_runway, step_past_fixed,
 };
+use memo::{Memo, State};
 
 /// How much the branch and bound may explore: nodes (reproducible) and/or wall-clock time.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -117,7 +120,17 @@ struct Search<'a> {
     /// A lower bound on the whole instance known before the search (see
     /// [`late_flights_floor`]).
     floor: f64,
+    memo: Memo,
+    /// Per flight, a random key; `placed_set` is the xor of those placed.
+    zobrist: Vec<u128>,
+    placed_set: u128,
+    /// Per flight, what the rules see of it: flights with the same kind are interchangeable
+    /// as leaders (class-based separations), else each is its own.
+    kind: Vec<u32>,
 }
+
+/// How many prefixes the memo remembers (a few hundred bytes each).
+const MEMO_ENTRIES: usize = 500_000;
 
 /// Tolerance for pruning: a node must promise at least this much better than the incumbent.
 const IMPROVEMENT: f64 = 1e-6;
@@ -134,9 +147,102 @@ pub fn exact(
     if objective == Objective::EtCost {
         return Err(ExactError::Objective(objective.name()));
     }
-    Ok(branch_and_bound(
-        instance, objective, incumbent, budget, true,
-    ))
+    let groups = independent_groups(instance);
+    if groups.len() <= 1 {
+        return Ok(branch_and_bound(
+            instance, objective, incumbent, budget, true,
+        ));
+    }
+    Ok(by_groups(instance, objective, incumbent, budget, &groups))
+}
+
+/// The flights in groups that share no runway and whose runways do not constrain each other
+/// (IAD scenario 1: arrivals on 19C/19L, departures on 30): each is its own problem.
+fn independent_groups(instance: &Instance) -> Vec<Vec<usize>> {
+    let group_of = instance.runway_groups();
+    let count = group_of.iter().max().map_or(0, |g| g + 1);
+    let mut groups = vec![Vec::new(); count];
+    for flight in 0..instance.flights().len() {
+        let runway = instance.runways_for(flight).next().unwrap_or(0);
+        groups[group_of[runway]].push(flight);
+    }
+    groups.retain(|g| !g.is_empty());
+    groups
+}
+
+/// Each independent group solved on its own, under what is left of the budget; the makespan
+/// is the largest of theirs, the deviation the sum.
+fn by_groups(
+    instance: &Instance,
+    objective: Objective,
+    incumbent: Option<&Schedule>,
+    budget: ExactBudget,
+    groups: &[Vec<usize>],
+) -> (Option<Timetable>, ExactReport) {
+    let started = Instant::now();
+    let combine = |a: f64, b: f64| match objective {
+        Objective::Makespan => a.max(b),
+        _ => a + b,
+    };
+    let (mut nodes, mut proven, mut stopped_by) = (0, true, None);
+    let (mut value, mut lower_bound) = (Some(0.0), 0.0);
+    let mut slots: Vec<Slot> = Vec::new();
+    for flights in groups {
+        let name = format!(
+            "{} ({} flights of one runway group)",
+            instance.name(),
+            flights.len()
+        );
+        let Ok(sub) = instance.subset(flights, name) else {
+            return branch_and_bound(instance, objective, incumbent, budget, true);
+        };
+        let own_incumbent = incumbent.map(|s| Schedule {
+            slots: s
+                .slots
+                .iter()
+                .filter_map(|slot| {
+                    let k = flights.iter().position(|&f| f == slot.flight)?;
+                    Some(Slot { flight: k, ..*slot })
+                })
+                .collect(),
+        });
+        let left = ExactBudget {
+            nodes: budget.nodes.map(|n| n.saturating_sub(nodes)),
+            wall_ms: budget
+                .wall_ms
+                .map(|ms| ms.saturating_sub(started.elapsed().as_millis() as u64)),
+        };
+        let (timetable, report) =
+            branch_and_bound(&sub, objective, own_incumbent.as_ref(), left, true);
+        nodes += report.nodes;
+        proven &= report.proven;
+        stopped_by = stopped_by.or(report.stopped_by);
+        lower_bound = combine(lower_bound, report.lower_bound);
+        value = value.zip(report.value).map(|(a, b)| combine(a, b));
+        if let Some(t) = timetable {
+            slots.extend(t.schedule.slots.iter().map(|slot| Slot {
+                flight: flights[slot.flight],
+                ..*slot
+            }));
+        }
+    }
+    let timetable = (value.is_some() && slots.len() == instance.flights().len()).then(|| {
+        slots.sort_by_key(|s| s.flight);
+        Timetable {
+            schedule: Schedule { slots },
+            late: Vec::new(),
+        }
+    });
+    let report = report_of(
+        objective,
+        nodes,
+        value,
+        lower_bound,
+        proven,
+        stopped_by,
+        budget,
+    );
+    (timetable, report)
 }
 
 fn branch_and_bound(
@@ -159,6 +265,28 @@ fn branch_and_bound(
     let value = search.best.as_ref().map(|b| b.0);
     let lower_bound = root.min(value.unwrap_or(f64::INFINITY));
     let proven = search.stopped_by.is_none();
+    let report = report_of(
+        objective,
+        search.nodes,
+        value,
+        lower_bound,
+        proven,
+        search.stopped_by,
+        budget,
+    );
+    let timetable = search.best.map(|(_, steps)| timetable_of(instance, &steps));
+    (timetable, report)
+}
+
+fn report_of(
+    objective: Objective,
+    nodes: u64,
+    value: Option<f64>,
+    lower_bound: f64,
+    proven: bool,
+    stopped_by: Option<&'static str>,
+    budget: ExactBudget,
+) -> ExactReport {
     let gap_percent = value.map(|v| {
         if proven || v <= 0.0 {
             0.0
@@ -166,9 +294,9 @@ fn branch_and_bound(
             ((v - lower_bound) / v * 100.0).max(0.0)
         }
     });
-    let report = ExactReport {
+    ExactReport {
         objective: objective.name(),
-        nodes: search.nodes,
+        nodes,
         proven,
         value,
         lower_bound: if proven {
@@ -177,11 +305,9 @@ fn branch_and_bound(
             lower_bound
         },
         gap_percent,
-        stopped_by: search.stopped_by,
+        stopped_by,
         budget,
-    };
-    let timetable = search.best.map(|(_, steps)| timetable_of(instance, &steps));
-    (timetable, report)
+    }
 }
 
 /// How many of the latest-ready flights the floor's sub-instances hold (each is solved with
@@ -332,6 +458,10 @@ impl<'a> Search<'a> {
             deadline: budget.wall_ms.map(|ms| started + Duration::from_millis(ms)),
             stopped_by: None,
             floor: f64::NEG_INFINITY,
+            memo: Memo::new(MEMO_ENTRIES),
+            zobrist: zobrist_keys(n),
+            placed_set: 0,
+            kind: kinds(instance, class_based),
         }
     }
 
@@ -455,6 +585,9 @@ impl<'a> Search<'a> {
             return f64::INFINITY;
         }
         self.nodes += 1;
+        if self.stopped_by.is_none() && self.seen_no_worse() {
+            return f64::INFINITY;
+        }
         let last = self.last_time();
         // Each unscheduled flight's earliest start on each runway it may use.
         let mut children: Vec<(Seconds, usize, usize)> = Vec::new();
@@ -514,6 +647,41 @@ impl<'a> Search<'a> {
             self.pop();
         }
         unexplored.max(bound)
+    }
+
+    /// Whether a prefix explored before holds the same flights and leaves every completion at
+    /// least as early and cheap (see [`memo`]); remembers this one otherwise.
+    fn seen_no_worse(&mut self) -> bool {
+        let Some(&last) = self.prefix.last() else {
+            return false;
+        };
+        let horizon = last.time_s - self.instance.reach_s();
+        let mut recent: Vec<(u32, Seconds)> = self
+            .prefix
+            .iter()
+            .rev()
+            .take_while(|s| s.time_s > horizon)
+            .map(|s| (((s.runway as u32) << 20) | self.kind[s.flight], s.time_s))
+            .collect();
+        recent.sort_by(|a, b| a.0.cmp(&b.0).then(a.1.total_cmp(&b.1)));
+        let mut shape: Vec<u32> = recent.iter().map(|r| r.0).collect();
+        shape.extend([last.flight as u32, last.runway as u32]);
+        shape.extend(self.in_use.chunks(32).map(|c| {
+            c.iter()
+                .enumerate()
+                .fold(0u32, |m, (i, &u)| m | ((u == 0) as u32) << i)
+        }));
+        let times: Vec<Seconds> = recent.iter().map(|r| r.1).collect();
+        let cost = match self.objective {
+            Objective::Makespan => 0.0,
+            _ => self.cost,
+        };
+        self.memo.dominated(&State {
+            set: self.placed_set,
+            shape: &shape,
+            times: &times,
+            cost,
+        })
     }
 
     /// Whether appending `flight` on `runway` at `time_s` (its earliest after the prefix is
@@ -592,6 +760,7 @@ impl<'a> Search<'a> {
             time_s,
         });
         self.scheduled[flight] = true;
+        self.placed_set ^= self.zobrist[flight];
         self.in_use[runway] += 1;
         self.cost += self.delay_cost(flight, time_s);
         for &b in &self.dominated[flight] {
@@ -602,6 +771,7 @@ impl<'a> Search<'a> {
     fn pop(&mut self) {
         let step = self.prefix.pop().expect("a step to undo");
         self.scheduled[step.flight] = false;
+        self.placed_set ^= self.zobrist[step.flight];
         self.in_use[step.runway] -= 1;
         self.cost -= self.delay_cost(step.flight, step.time_s);
         for &b in &self.dominated[step.flight] {
@@ -650,6 +820,48 @@ fn last_start_bound(jobs: &[(Seconds, Seconds)], runways: usize) -> Seconds {
         best = best.max(release + smallest.max(shared));
     }
     best
+}
+
+/// Fixed pseudo-random keys (splitmix64), so runs are reproducible.
+fn zobrist_keys(n: usize) -> Vec<u128> {
+    let mut state: u64 = 0x9E37_79B9_7F4A_7C15;
+    let mut next = || {
+        state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = state;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    };
+    (0..n)
+        .map(|_| ((next() as u128) << 64) | next() as u128)
+        .collect()
+}
+
+/// Per flight, an id shared by the flights the rules cannot tell apart as leaders: same
+/// operation, class and occupancy under class-based separations; per-pair separations tell
+/// every flight apart.
+fn kinds(instance: &Instance, class_based: bool) -> Vec<u32> {
+    let mut seen: Vec<(Operation, u8, u64)> = Vec::new();
+    instance
+        .flights()
+        .iter()
+        .enumerate()
+        .map(|(i, f)| {
+            if !class_based {
+                return i as u32;
+            }
+            let key = (
+                f.operation,
+                f.wake_class.0,
+                instance.occupancy_s()[i].to_bits(),
+            );
+            let id = seen.iter().position(|k| *k == key).unwrap_or_else(|| {
+                seen.push(key);
+                seen.len() - 1
+            });
+            id as u32
+        })
+        .collect()
 }
 
 /// The gap a follower needs after a leader on the same runway: separation and the leader's
