@@ -118,7 +118,7 @@ struct Search<'a> {
     deadline: Option<Instant>,
     stopped_by: Option<&'static str>,
     /// A lower bound on the whole instance known before the search (see
-    /// [`late_flights_floor`]).
+    /// [`subset_floor`]).
     floor: f64,
     memo: Memo,
     /// Per flight, a random key; `placed_set` is the xor of those placed.
@@ -257,7 +257,7 @@ fn branch_and_bound(
         search.offer(schedule);
     }
     if with_floor {
-        let (floor, nodes) = late_flights_floor(instance, objective, &search.release, budget);
+        let (floor, nodes) = subset_floor(instance, objective, &search.release, budget);
         search.floor = floor;
         search.nodes = nodes;
     }
@@ -316,11 +316,13 @@ const FLOOR_SIZES: [usize; 5] = [6, 10, 14, 18, 24];
 /// The node budget of each of them.
 const FLOOR_NODES: u64 = 250_000;
 
-/// A lower bound from the flights ready last. Leaving flights out can only help, so the
-/// optimum of the latest-ready few alone bounds the makespan of all (for deviation, with the
-/// others at their earliest). The search's own bound sees each flight's release but not how
-/// the last few fit together, which is what pins a congested window's makespan.
-fn late_flights_floor(
+/// A lower bound from some of the flights alone: the latest-ready few, and each operation's.
+/// Leaving flights out can only help, so such a subset's optimum bounds the makespan of all
+/// (for deviation, with the others at their earliest). The search's own bound sees each
+/// flight's release but not how the last few fit together, nor a queue of one operation
+/// whose wake classes cost more than its smallest gaps, which is what pins a congested
+/// window's makespan.
+fn subset_floor(
     instance: &Instance,
     objective: Objective,
     release: &[Seconds],
@@ -329,11 +331,32 @@ fn late_flights_floor(
     let n = instance.flights().len();
     let mut by_release: Vec<usize> = (0..n).collect();
     by_release.sort_by(|&a, &b| release[b].total_cmp(&release[a]).then(a.cmp(&b)));
+    let latest = FLOOR_SIZES
+        .into_iter()
+        .filter(|&k| k < n)
+        .map(|size| by_release[..size].to_vec());
+    // Then each operation's flights alone: where a queue of one kind sets the makespan.
+    let one_operation = Operation::ALL.into_iter().filter_map(|op| {
+        let of: Vec<usize> = (0..n)
+            .filter(|&f| instance.flights()[f].operation == op)
+            .collect();
+        (of.len() > 1 && of.len() < n).then_some(of)
+    });
     let (mut floor, mut nodes) = (f64::NEG_INFINITY, 0);
-    for size in FLOOR_SIZES.into_iter().filter(|&k| k < n) {
-        let mut late = by_release[..size].to_vec();
+    let mut latest_proven = true;
+    for (kind, mut late) in latest
+        .map(|s| (true, s))
+        .chain(one_operation.map(|s| (false, s)))
+    {
+        if kind && !latest_proven {
+            continue; // a larger one would not be proven either
+        }
+        let size = late.len();
         late.sort_unstable();
-        let Ok(sub) = instance.subset(&late, format!("{} (latest {size})", instance.name())) else {
+        let Ok(sub) = instance.subset(
+            &late,
+            format!("{} ({size} of its flights)", instance.name()),
+        ) else {
             continue;
         };
         let left = budget.nodes.unwrap_or(u64::MAX).saturating_sub(nodes);
@@ -355,9 +378,7 @@ fn late_flights_floor(
                 .sum(),
         };
         floor = floor.max(report.lower_bound + others);
-        if !report.proven {
-            break; // a larger one would not be proven either
-        }
+        latest_proven &= report.proven || !kind;
     }
     (floor, nodes)
 }
