@@ -26,6 +26,9 @@ struct Cli {
 enum Command {
     /// Schedule an instance and print the schedule.
     Optimize(cli::optimize::OptimizeArgs),
+    /// An instance with its airport's rules resolved (flights, runways, frozen operations,
+    /// separation tables and runway rules), as JSON for other solvers.
+    Resolve(cli::resolve::ResolveArgs),
     /// Check a schedule file against an instance with the independent separation checker.
     Check(cli::check::CheckArgs),
     /// Simulate a method's schedule (or a schedule file) under uncertainty and summarise it.
@@ -86,6 +89,7 @@ fn dispatch(cli: Cli) -> anyhow::Result<ExitCode> {
     match cli.command {
         Command::Optimize(args) => cli::optimize::run(args, &config),
         Command::Check(args) => cli::check::run(args, &config),
+        Command::Resolve(args) => cli::resolve::run(args, &config),
         Command::Simulate(args) => cli::simulate::run(args, &config),
         Command::Generate(command) => cli::generate::run(command, config),
         Command::Run(args) => cli::run::run(args, config),

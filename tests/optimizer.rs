@@ -746,3 +746,57 @@ fn bench_study_seeds_run_in_parallel_give_what_one_thread_gives() {
     assert_eq!(one.len(), 12);
     assert_eq!(one, three);
 }
+
+#[test]
+fn resolve_writes_the_rules_the_checker_enforces_for_other_solvers() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = scenario_window(&dir, "3", "1", "0");
+    let v = json(&rosa(&["resolve", "--instance", &path]));
+    let runways: Vec<&str> = v["runways"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|r| r.as_str().unwrap())
+        .collect();
+    assert_eq!(runways, ["19C", "19L", "19R", "30"]);
+    let sep = &v["separation"];
+    assert_eq!(sep["kind"], "wake");
+    assert_eq!(sep["classes"], serde_json::json!(["H", "B757", "L", "S"]));
+    // Arrival → arrival, H → S on one runway (config/airports/iad.toml), and S → H.
+    assert_eq!(sep["same_runway"][0][0][0][3], 196.0);
+    assert_eq!(sep["same_runway"][0][0][3][0], 60.0);
+    // 30 and the 19s are independent; every ordered runway pair has a 2 × 2 rule.
+    assert_eq!(sep["cross"][3][1][1][1], "independent");
+    assert_eq!(sep["cross"].as_array().unwrap().len(), 4);
+    for flight in v["flights"].as_array().unwrap() {
+        let usable: Vec<u64> = flight["runways"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|r| r.as_u64().unwrap())
+            .collect();
+        match flight["operation"].as_str().unwrap() {
+            "arrival" => assert_eq!(usable, [0, 1, 2]),
+            _ => assert_eq!(usable, [1, 3]),
+        }
+        assert!(flight["ready_s"].as_f64() <= flight["due_s"].as_f64());
+    }
+    // OR-Library: the per-pair matrix as given, and the cost weights.
+    let airland = format!(
+        "{}/../shared/data/airland/airland1.txt",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    let v = json(&rosa(&[
+        "resolve",
+        "--instance",
+        &airland,
+        "--runways",
+        "2",
+    ]));
+    assert_eq!(v["separation"]["kind"], "per-pair");
+    let gaps = v["separation"]["gaps"].as_array().unwrap();
+    assert_eq!(gaps.len(), 10);
+    assert!(gaps.iter().all(|row| row.as_array().unwrap().len() == 10));
+    assert_eq!(v["flights"][0]["cost_early"], 10.0);
+    assert_eq!(v["flights"][0]["runways"], serde_json::json!([0, 1]));
+}

@@ -179,6 +179,7 @@ pub mod instance;
 pub mod node;
 pub mod optimize;
 pub mod recover;
+pub mod resolve;
 pub mod run;
 pub mod runway_config;
 pub mod simulate;

@@ -1,0 +1,97 @@
+#!/usr/bin/env bash
+# rosa's exact and deterministic methods and OR-Tools CP-SAT side by side, per instance:
+# objective, proven bound, status and time. Not part of `cargo test`.
+#
+# IAD windows (`rosa generate scenario`, makespan): rosa --method exact (default node budget),
+# rosa --method deterministic --objective makespan (20 000 evaluations), CP-SAT.
+# OR-Library airland1–8 (et-cost, every runway count with a published optimum): rosa
+# --method deterministic (50 000 evaluations), CP-SAT, and the published optimum.
+# Both solvers read the same instance: `rosa resolve` writes it with the airport's rules
+# resolved, and benches/peers/cpsat_runway.py models it on its own.
+#
+# Installs ortools into target/peers-venv (pip only). Settings via the environment:
+#   SCENARIOS="1 2 3" SEEDS="1 2 3 4 5" WINDOWS="0 1 2" AIRLAND=1 LIMIT=60 WORKERS=2
+#   ROSA=target/release/rosa (built here unless given)
+set -euo pipefail
+cd "$(dirname "$0")/../.."
+SCENARIOS=${SCENARIOS:-"1 2 3"}
+SEEDS=${SEEDS:-"1 2 3 4 5"}
+WINDOWS=${WINDOWS:-"0 1 2"}
+AIRLAND=${AIRLAND:-1}
+LIMIT=${LIMIT:-60}
+WORKERS=${WORKERS:-2}
+venv=target/peers-venv
+[ -x "$venv/bin/python" ] || python3 -m venv "$venv"
+"$venv/bin/python" -c "import ortools" 2>/dev/null || "$venv/bin/pip" install -q ortools
+if [ -z "${ROSA:-}" ]; then
+  cargo build --release -q
+  ROSA=target/release/rosa
+fi
+work=target/peers/cpsat
+mkdir -p "$work"
+cpsat() { "$venv/bin/python" benches/peers/cpsat_runway.py --time-limit "$LIMIT" --workers "$WORKERS" "$@"; }
+
+row() { # name, objective, rosa-exact.json|-, rosa-det.json, cpsat.json, published optimum|-
+  python3 - "$@" <<'PY'
+import json, sys
+name, objective, exact, det, cp, published = sys.argv[1:]
+def load(p):
+    return json.load(open(p)) if p != "-" else None
+e, d, c = load(exact), load(det), load(cp)
+def value(r):
+    o = r["objectives"]
+    return o["makespan_s"] if objective == "makespan" else o["et_cost"]
+cols = [f"{name:<22}", f"{c['flights']:>4}", f"{c['runways']:>2}"]
+if e:
+    x = e["exact"]
+    lb = x["lower_bound"]
+    cols.append(f"{value(e):>9.1f} {lb:>9.1f} {'proven' if x['proven'] else 'open':>6} {e['elapsed_ms']:>8.0f}")
+else:
+    cols.append(f"{'-':>9} {'-':>9} {'-':>6} {'-':>8}")
+cols.append(f"{value(d):>9.1f} {d['elapsed_ms']:>8.0f}")
+cv = "-" if c["value"] is None else f"{c['value']:.1f}"
+cb = "-" if c["bound"] is None else f"{c['bound']:.1f}"
+cols.append(f"{cv:>9} {cb:>9} {c['status']:>8} {c['wall_s'] * 1000:>8.0f}")
+cols.append(f"{published:>9}")
+print(" | ".join(cols))
+PY
+}
+
+printf '%-22s | %4s %2s | %9s %9s %6s %8s | %9s %8s | %9s %9s %8s %8s | %9s\n' instance n R \
+  'exact' 'bound' '' 'ms' 'determ.' 'ms' 'CP-SAT' 'bound' 'status' 'ms' 'published'
+for s in $SCENARIOS; do
+  for seed in $SEEDS; do
+    for w in $WINDOWS; do
+      base="$work/s$s-$seed-w$w"
+      "$ROSA" generate scenario --scenario "$s" --seed "$seed" --window "$w" --out "$base.json" >/dev/null 2>&1
+      "$ROSA" resolve --instance "$base.json" --out "$base.resolved.json"
+      "$ROSA" optimize --instance "$base.json" --method exact --json > "$base.exact.json" || true
+      "$ROSA" optimize --instance "$base.json" --method deterministic --objective makespan \
+        --budget-evals 20000 --json > "$base.det.json" || true
+      cpsat --instance "$base.resolved.json" --objective makespan > "$base.cpsat.json"
+      row "iad s$s seed $seed w$w" makespan "$base.exact.json" "$base.det.json" "$base.cpsat.json" -
+    done
+  done
+done
+if [ "$AIRLAND" = 1 ]; then
+  data=../shared/data/airland
+  python3 - "$data/README.md" <<'PY' > "$work/airland-optima.txt"
+import sys
+for line in open(sys.argv[1]):
+    cells = [c.strip() for c in line.strip().strip("|").split("|")]
+    if cells and cells[0].startswith("airland"):
+        for runways, c in enumerate(cells[2:], start=1):
+            try:
+                print(cells[0], runways, float(c))
+            except ValueError:
+                pass
+PY
+  while read -r name runways optimum; do
+    base="$work/$name-r$runways"
+    "$ROSA" resolve --instance "$data/$name.txt" --runways "$runways" --out "$base.resolved.json"
+    "$ROSA" optimize --instance "$data/$name.txt" --runways "$runways" --method deterministic \
+      --budget-evals 50000 --json > "$base.det.json" || true
+    cpsat --instance "$base.resolved.json" --objective et-cost > "$base.cpsat.json"
+    row "$name ${runways}rw" et-cost - "$base.det.json" "$base.cpsat.json" "$optimum"
+  done < "$work/airland-optima.txt"
+fi
