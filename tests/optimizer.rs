@@ -222,6 +222,25 @@ fn deterministic_makespan_reaches_the_proven_optimum_of_a_congested_iad_window()
         (det - 2330.9).abs() < 0.05,
         "deterministic makespan {det}, optimum 2330.9"
     );
+    // Where the search alone stopped 0.7 % above CP-SAT's optimum (3562.8 against 3537.4),
+    // the branch and bound it runs first proves the optimum and the search is not needed.
+    let path = scenario_window(&dir, "3", "1", "2");
+    let v = json(&rosa(&[
+        "optimize",
+        "--instance",
+        &path,
+        "--method",
+        "deterministic",
+        "--objective",
+        "makespan",
+        "--budget-evals",
+        "20000",
+        "--json",
+    ]));
+    assert_eq!(v["exact"]["proven"], true, "{}", v["exact"]);
+    assert_eq!(v["evaluations"], 0);
+    let makespan = v["objectives"]["makespan_s"].as_f64().unwrap();
+    assert!((makespan - 3537.4).abs() < 0.05, "deterministic {makespan}");
 }
 
 #[test]

@@ -9,6 +9,7 @@ use std::time::{Duration, Instant};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
+use crate::exact::{ExactBudget, ExactReport, exact};
 use crate::heuristics::{fcfs, greedy};
 use crate::model::{Instance, Schedule};
 use crate::problems::runway::{Prepared, RunwayProblem, RunwaySettings, RunwaySolution, Scoring};
@@ -145,10 +146,18 @@ pub fn deterministic(
     seed: u64,
     budget: SearchBudget,
     warm: Option<&Schedule>,
-) -> (Timetable, SearchReport) {
+) -> (Timetable, SearchReport, Option<ExactReport>) {
     use crate::objectives::Objective;
     let policy = objective.timing();
-    let seeds = seed_timetables(instance, config, policy, warm);
+    let mut seeds = seed_timetables(instance, config, policy, warm);
+    let proof = prove_first(instance, objective, config, &seeds);
+    if let Some((found, report)) = &proof {
+        if report.proven {
+            let report = single_point_report(instance, found, budget);
+            return (found.clone(), report, proof.map(|p| p.1));
+        }
+        seeds.push(found.clone());
+    }
     let scoring = match objective {
         Objective::EtCost => Scoring::EtCost,
         Objective::Deviation => Scoring::Deviation,
@@ -182,12 +191,86 @@ pub fn deterministic(
         Some((_, p)) => (p.timetable, false),
         None => (seeds[0].clone(), true),
     };
-    let objectives = crate::objectives::evaluate(instance, &timetable.schedule);
     let report = SearchReport {
         evaluations: outcome.evaluations,
         candidates: outcome.solutions_evaluated,
-        sim_replications: 0,
         rebuilds: outcome.rebuilds,
+        fell_back,
+        ..single_point_report(instance, &timetable, budget)
+    };
+    // What is proven of the schedule returned: the bound holds whatever found it.
+    let proof = proof.map(|(_, bound)| {
+        let value = objective.value(instance, &timetable.schedule);
+        let proven = timetable.is_feasible() && value <= bound.lower_bound + 1e-6;
+        let gap = (value > 0.0).then(|| ((value - bound.lower_bound) / value * 100.0).max(0.0));
+        ExactReport {
+            value: timetable.is_feasible().then_some(value),
+            lower_bound: if proven { value } else { bound.lower_bound },
+            gap_percent: if proven { Some(0.0) } else { gap },
+            proven,
+            ..bound
+        }
+    });
+    (timetable, report, proof)
+}
+
+/// The branch and bound under `optimizer.exact_nodes`, from the best seed keeping every due
+/// time: its best schedule and what it proved (None when off, or for et-cost).
+fn prove_first(
+    instance: &Instance,
+    objective: crate::objectives::Objective,
+    config: &CoreConfig,
+    seeds: &[Timetable],
+) -> Option<(Timetable, ExactReport)> {
+    let nodes = config.optimizer.exact_nodes;
+    // Position-shift limits are not modelled by the branch and bound.
+    if nodes == 0
+        || objective == crate::objectives::Objective::EtCost
+        || config.optimizer.max_position_shift.is_some()
+    {
+        return None;
+    }
+    // A cap on the delay over FCFS is a due time.
+    let capped;
+    let instance = match config.optimizer.max_delay_over_fcfs_s {
+        Some(cap) => {
+            let fcfs = &seeds[FCFS_SEED].schedule;
+            let mut due: Vec<f64> = instance.flights().iter().map(|f| f.due_s).collect();
+            for slot in &fcfs.slots {
+                let operation = instance.flights()[slot.flight].operation;
+                due[slot.flight] = slot.time_s + cap.of(operation);
+            }
+            capped = instance.with_earlier_due(&due).ok()?;
+            &capped
+        }
+        None => instance,
+    };
+    let incumbent = seeds.iter().filter(|t| t.is_feasible()).min_by(|a, b| {
+        let value = |t: &Timetable| objective.value(instance, &t.schedule);
+        value(a).total_cmp(&value(b))
+    });
+    let budget = ExactBudget {
+        nodes: Some(nodes),
+        wall_ms: None,
+    };
+    let (found, report) =
+        exact(instance, objective, incumbent.map(|t| &t.schedule), budget).ok()?;
+    Some((found?, report))
+}
+
+/// The report of a deterministic result: its one point recommended, no search counted (the
+/// branch and bound proved it, unless the caller fills in what the search did).
+fn single_point_report(
+    instance: &Instance,
+    found: &Timetable,
+    budget: SearchBudget,
+) -> SearchReport {
+    let objectives = crate::objectives::evaluate(instance, &found.schedule);
+    SearchReport {
+        evaluations: 0,
+        candidates: 0,
+        sim_replications: 0,
+        rebuilds: 0,
         pareto: vec![ParetoPoint {
             makespan_s: objectives.makespan_s,
             mean_delay_s: objectives.mean_delay_s,
@@ -196,9 +279,8 @@ pub fn deterministic(
             infeasible_fraction: 0.0,
         }],
         budget,
-        fell_back,
-    };
-    (timetable, report)
+        fell_back: false,
+    }
 }
 
 /// The Pareto front of re-scored candidates among those with the fewest infeasible

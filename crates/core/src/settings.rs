@@ -137,6 +137,10 @@ pub struct OptimizerConfig {
     pub arrival_delay_weight: f64,
     /// Replications re-scoring the final Pareto candidates on fresh streams.
     pub final_replications: u64,
+    /// Branch-and-bound nodes the deterministic optimizer spends first on proving the
+    /// window's optimum (makespan, deviation); the search runs only when that budget does not
+    /// close it, seeded with the best found. 0 = search only.
+    pub exact_nodes: u64,
     /// Engine parameters for runway schedules (SEDR comes from `[sedr]`).
     pub search: crate::search::SearchParams,
 }
@@ -153,6 +157,7 @@ impl Default for OptimizerConfig {
             max_delay_over_fcfs_s: None,
             arrival_delay_weight: 1.0,
             final_replications: 20,
+            exact_nodes: 500_000,
             search: crate::search::SearchParams {
                 population: 120,
                 refset: 22,

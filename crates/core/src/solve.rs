@@ -156,7 +156,7 @@ pub fn solve(
             (t, None)
         }
         Method::Deterministic => {
-            let (t, r) = deterministic(
+            let (t, r, proof) = deterministic(
                 instance,
                 objective,
                 config,
@@ -164,6 +164,7 @@ pub fn solve(
                 request.budget,
                 request.warm.as_ref(),
             );
+            exact_report = proof;
             (t, Some(r))
         }
         Method::Sbo => {

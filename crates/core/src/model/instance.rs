@@ -320,11 +320,21 @@ impl Instance {
 
     /// The same instance behind other frozen operations (validated like any instance).
     pub fn with_frozen(&self, frozen: Vec<FrozenOp>) -> Result<Instance, InstanceError> {
+        self.rebuilt(self.flights.clone(), frozen)
+    }
+
+    /// The same runways, rules and airport with other flights (same count and order) and
+    /// frozen operations, validated like any instance.
+    fn rebuilt(
+        &self,
+        flights: Vec<Flight>,
+        frozen: Vec<FrozenOp>,
+    ) -> Result<Instance, InstanceError> {
         let mut out = Instance::new(
             self.name.clone(),
             self.classes.clone(),
             self.runways.clone(),
-            self.flights.clone(),
+            flights,
             frozen,
             self.separation.clone(),
             self.occupancy_s.clone(),
@@ -374,6 +384,16 @@ impl Instance {
                 id[g]
             })
             .collect()
+    }
+
+    /// The same instance with the flights' due times tightened to `due` where earlier
+    /// (validated like any instance).
+    pub fn with_earlier_due(&self, due: &[Seconds]) -> Result<Instance, InstanceError> {
+        let mut flights = self.flights.clone();
+        for (flight, &d) in flights.iter_mut().zip(due) {
+            flight.due_s = flight.due_s.min(d);
+        }
+        self.rebuilt(flights, self.frozen.clone())
     }
 
     /// True when every flight has earliness/tardiness weights (OR-Library instances).
