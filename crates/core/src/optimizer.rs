@@ -283,6 +283,11 @@ fn single_point_report(
     }
 }
 
+/// Where a seed's schedule is among the re-scored candidates.
+fn scored_seed(scored: &[(Timetable, Rescored)], seed: &Timetable) -> Option<usize> {
+    scored.iter().position(|s| s.0.schedule == seed.schedule)
+}
+
 /// The Pareto front of re-scored candidates among those with the fewest infeasible
 /// replications: indices into `scored`, by makespan, equal objective pairs once.
 fn pareto_front(scored: &[(Timetable, Rescored)]) -> Vec<usize> {
@@ -381,7 +386,19 @@ pub fn sbo(
 ) -> (Timetable, SearchReport) {
     let started = Instant::now();
     let policy = TimingPolicy::Earliest;
-    let seeds = seed_timetables(instance, config, policy, warm);
+    let mut seeds = seed_timetables(instance, config, policy, warm);
+    // The window's best known deterministic makespan (proven where the branch and bound
+    // closes it) is a seed, and stays in the set whatever the simulation says of it.
+    let shortest = prove_first(
+        instance,
+        crate::objectives::Objective::Makespan,
+        config,
+        &seeds,
+    )
+    .map(|(found, _)| {
+        seeds.push(found);
+        seeds.len() - 1
+    });
     let antithetic = config.simulation.antithetic;
     let per_sample = if antithetic { 2 } else { 1 };
     let problem = capped(
@@ -451,9 +468,15 @@ pub fn sbo(
         }
     }
     scored.extend(polished);
-    let front = pareto_front(&scored);
+    let mut front = pareto_front(&scored);
     let front_points: Vec<[f64; 2]> = front.iter().map(|&i| scored[i].1.objectives).collect();
     let choice = recommend(&front_points, config.optimizer.recommend_weights);
+    // Kept after the choice, so that it does not move the normalisation the choice uses.
+    if let Some(k) = shortest.and_then(|s| scored_seed(&scored, &seeds[s])) {
+        if !front.contains(&k) {
+            front.push(k);
+        }
+    }
     let rescored_reps = scored.len() as u64 * reps;
     let (timetable, fell_back) = match choice {
         Some(c) => (scored[front[c]].0.clone(), false),
