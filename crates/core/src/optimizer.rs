@@ -101,6 +101,13 @@ fn capped<'a>(
     }
 }
 
+/// The engine's budget for what is left of `budget` since `started` (wall-clock part only).
+fn engine_budget_after(budget: SearchBudget, started: Instant) -> Budget {
+    let mut b = engine_budget(budget);
+    b.wall = b.wall.map(|w| w.saturating_sub(started.elapsed()));
+    b
+}
+
 fn engine_budget(budget: SearchBudget) -> Budget {
     Budget {
         evaluations: budget.evaluations.unwrap_or(u64::MAX),
@@ -148,9 +155,10 @@ pub fn deterministic(
     warm: Option<&Schedule>,
 ) -> (Timetable, SearchReport, Option<ExactReport>) {
     use crate::objectives::Objective;
+    let started = Instant::now();
     let policy = objective.timing();
     let mut seeds = seed_timetables(instance, config, policy, warm);
-    let proof = prove_first(instance, objective, config, &seeds);
+    let proof = prove_first(instance, objective, config, &seeds, budget);
     if let Some((found, report)) = &proof {
         if report.proven {
             let report = single_point_report(instance, found, budget);
@@ -176,7 +184,12 @@ pub fn deterministic(
     );
     let mut params = config.optimizer.search.clone();
     params.sedr = None;
-    let outcome = run(&problem, &params, engine_budget(budget), seed);
+    let outcome = run(
+        &problem,
+        &params,
+        engine_budget_after(budget, started),
+        seed,
+    );
     // The archive's best, or a seed as its method timed it if that is better (timetabling
     // a seed's sequences may interleave dependent runways differently).
     let best = outcome
@@ -221,6 +234,7 @@ fn prove_first(
     objective: crate::objectives::Objective,
     config: &CoreConfig,
     seeds: &[Timetable],
+    budget: SearchBudget,
 ) -> Option<(Timetable, ExactReport)> {
     let nodes = config.optimizer.exact_nodes;
     // Position-shift limits are not modelled by the branch and bound.
@@ -249,9 +263,11 @@ fn prove_first(
         let value = |t: &Timetable| objective.value(instance, &t.schedule);
         value(a).total_cmp(&value(b))
     });
+    // Under a wall-clock budget the proof takes at most a quarter of it (the search gets
+    // what is left); evaluation budgets keep the result a pure function of the inputs.
     let budget = ExactBudget {
         nodes: Some(nodes),
-        wall_ms: None,
+        wall_ms: budget.wall_ms.map(|ms| ms / 4),
     };
     let (found, report) =
         exact(instance, objective, incumbent.map(|t| &t.schedule), budget).ok()?;
@@ -394,6 +410,7 @@ pub fn sbo(
         crate::objectives::Objective::Makespan,
         config,
         &seeds,
+        budget,
     )
     .map(|(found, _)| {
         seeds.push(found);
@@ -425,7 +442,9 @@ pub fn sbo(
     });
     // Leave a twentieth of a wall-clock budget for re-scoring.
     let mut search_budget = engine_budget(budget);
-    search_budget.wall = search_budget.wall.map(|w| w.mul_f64(0.95));
+    search_budget.wall = search_budget
+        .wall
+        .map(|w| w.mul_f64(0.95).saturating_sub(started.elapsed()));
     let outcome = run(&problem, &params, search_budget, seed);
     let rescore_seed = stream_seed(seed, 0xF17A1);
     let reps = config.optimizer.final_replications;
