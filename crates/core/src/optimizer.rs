@@ -77,6 +77,9 @@ pub struct SearchReport {
     pub budget: SearchBudget,
     /// True when the archive held no acceptable schedule and the greedy one was returned.
     pub fell_back: bool,
+    /// The set's schedules, in `pareto`'s order (not serialised: a decision carries its own).
+    #[serde(skip)]
+    pub members: Vec<Schedule>,
 }
 
 fn settings(config: &CoreConfig) -> RunwaySettings {
@@ -296,7 +299,27 @@ fn single_point_report(
         }],
         budget,
         fell_back: false,
+        members: vec![found.schedule.clone()],
     }
+}
+
+/// The final set: the Pareto front of `scored` and the member recommended on it, then `kept`
+/// (an index into `scored`) added when it is not a member — after the choice, so that it
+/// does not move the normalisation the choice uses.
+fn final_set(
+    scored: &[(Timetable, Rescored)],
+    kept: Option<usize>,
+    weights: [f64; 2],
+) -> (Vec<usize>, Option<usize>) {
+    let mut front = pareto_front(scored);
+    let points: Vec<[f64; 2]> = front.iter().map(|&i| scored[i].1.objectives).collect();
+    let choice = recommend(&points, weights);
+    if let Some(k) = kept
+        && !front.contains(&k)
+    {
+        front.push(k);
+    }
+    (front, choice)
 }
 
 /// Where a seed's schedule is among the re-scored candidates.
@@ -487,15 +510,8 @@ pub fn sbo(
         }
     }
     scored.extend(polished);
-    let mut front = pareto_front(&scored);
-    let front_points: Vec<[f64; 2]> = front.iter().map(|&i| scored[i].1.objectives).collect();
-    let choice = recommend(&front_points, config.optimizer.recommend_weights);
-    // Kept after the choice, so that it does not move the normalisation the choice uses.
-    if let Some(k) = shortest.and_then(|s| scored_seed(&scored, &seeds[s])) {
-        if !front.contains(&k) {
-            front.push(k);
-        }
-    }
+    let kept = shortest.and_then(|s| scored_seed(&scored, &seeds[s]));
+    let (front, choice) = final_set(&scored, kept, config.optimizer.recommend_weights);
     let rescored_reps = scored.len() as u64 * reps;
     let (timetable, fell_back) = match choice {
         Some(c) => (scored[front[c]].0.clone(), false),
@@ -520,6 +536,10 @@ pub fn sbo(
         pareto,
         budget,
         fell_back,
+        members: front
+            .iter()
+            .map(|&i| scored[i].0.schedule.clone())
+            .collect(),
     };
     tracing::debug!(
         elapsed_ms = started.elapsed().as_secs_f64() * 1e3,
@@ -527,4 +547,41 @@ pub fn sbo(
         "sbo search done"
     );
     (timetable, report)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn candidate(objectives: [f64; 2]) -> (Timetable, Rescored) {
+        let timetable = Timetable {
+            schedule: Schedule::default(),
+            late: Vec::new(),
+        };
+        let rescored = Rescored {
+            objectives,
+            makespan_s: objectives[0],
+            mean_delay_s: objectives[0],
+            infeasible: 0.0,
+        };
+        (timetable, rescored)
+    }
+
+    #[test]
+    fn a_kept_schedule_joins_the_set_without_moving_the_recommendation() {
+        // Two non-dominated candidates and one dominated by both.
+        let scored = [
+            candidate([10.0, 30.0]),
+            candidate([30.0, 10.0]),
+            candidate([40.0, 40.0]),
+        ];
+        let (front, choice) = final_set(&scored, None, [0.75, 0.25]);
+        assert_eq!(front, [0, 1]);
+        let (kept_front, kept_choice) = final_set(&scored, Some(2), [0.75, 0.25]);
+        assert_eq!(kept_front, [0, 1, 2]);
+        assert_eq!(kept_choice, choice);
+        assert_eq!(choice, Some(0));
+        // A member already in the set is not listed twice.
+        assert_eq!(final_set(&scored, Some(1), [0.75, 0.25]).0, [0, 1]);
+    }
 }
