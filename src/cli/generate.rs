@@ -19,6 +19,23 @@ pub enum GenerateCommand {
     Feed(FeedArgs),
     /// Poisson traffic for one of the airport's scenarios (SPEC §2.5).
     Scenario(ScenarioArgs),
+    /// A large aircraft-landing instance in the OR-Library airland format (the structure of
+    /// airland1–8: three plane types, non-triangular separations, earliness/lateness costs).
+    Airland(AirlandArgs),
+}
+
+#[derive(Args)]
+pub struct AirlandArgs {
+    /// Number of planes.
+    #[arg(long)]
+    pub planes: usize,
+    /// Planes appearing per time unit on average (airland8: about 0.1).
+    #[arg(long, default_value_t = 0.1)]
+    pub density: f64,
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    #[arg(long)]
+    pub out: PathBuf,
 }
 
 #[derive(Args)]
@@ -75,7 +92,33 @@ pub fn run(command: GenerateCommand, config: RosaConfig) -> anyhow::Result<ExitC
         GenerateCommand::Day(args) => day(args, config),
         GenerateCommand::Feed(args) => feed(args, config),
         GenerateCommand::Scenario(args) => scenario(args, config),
+        GenerateCommand::Airland(args) => airland(args),
     }
+}
+
+fn airland(args: AirlandArgs) -> anyhow::Result<ExitCode> {
+    if args.planes < 2 || args.planes > rosa_core::model::MAX_FLIGHTS {
+        return Err(bad(format!(
+            "--planes: between 2 and {}, found {}",
+            rosa_core::model::MAX_FLIGHTS,
+            args.planes
+        )));
+    }
+    if !(args.density.is_finite() && args.density > 0.0) {
+        return Err(bad(format!(
+            "--density: planes per time unit > 0, found {}",
+            args.density
+        )));
+    }
+    let text = rosa_core::io::airland_generator::generate(args.planes, args.density, args.seed);
+    std::fs::write(&args.out, text).with_context(|| format!("writing {}", args.out.display()))?;
+    eprintln!(
+        "wrote {} planes (seed {}) to {}",
+        args.planes,
+        args.seed,
+        args.out.display()
+    );
+    Ok(ExitCode::SUCCESS)
 }
 
 fn day(args: DayArgs, config: RosaConfig) -> anyhow::Result<ExitCode> {

@@ -3,6 +3,7 @@
 //! the line where it can be known, the field and the reason.
 
 pub mod airland;
+pub mod airland_generator;
 pub mod resolved;
 pub mod rosa_json;
 pub mod schedule_file;
