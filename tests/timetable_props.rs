@@ -522,18 +522,6 @@ proptest! {
             }
             prop_assert_eq!(search.pareto.iter().filter(|p| p.recommended).count(), 1);
             prop_assert_eq!(search.members.len(), search.pareto.len());
-            // SbO keeps the best known deterministic makespan in its set: where the branch and
-            // bound proves the optimum, some member reaches it.
-            if method == Method::Sbo && mps.is_none() && cap.is_none() {
-                let budget = rosa_core::exact::ExactBudget { nodes: Some(config.optimizer.exact_nodes), wall_ms: None };
-                let seeds = [greedy(&instance, &config.greedy, TimingPolicy::Earliest), fcfs(&instance, TimingPolicy::Earliest)];
-                let best_seed = seeds.iter().filter(|s| s.is_feasible()).min_by(|a, b| Objective::Makespan.value(&instance, &a.schedule).total_cmp(&Objective::Makespan.value(&instance, &b.schedule)));
-                let (_, proof) = rosa_core::exact::exact(&instance, Objective::Makespan, best_seed.map(|t| &t.schedule), budget).unwrap();
-                if let (true, Some(optimum)) = (proof.proven, proof.value) {
-                    let shortest = search.members.iter().map(|m| Objective::Makespan.value(&instance, m)).fold(f64::INFINITY, f64::min);
-                    prop_assert!(shortest <= optimum + 1e-6, "the set's shortest makespan {shortest}, optimum {optimum}");
-                }
-            }
             if method == Method::Deterministic && mps.is_none() && cap.is_none() {
                 let policy = objective.timing();
                 let score = |o: &rosa_core::objectives::Objectives| match objective {

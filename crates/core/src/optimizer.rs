@@ -303,30 +303,6 @@ fn single_point_report(
     }
 }
 
-/// The final set: the Pareto front of `scored` and the member recommended on it, then `kept`
-/// (an index into `scored`) added when it is not a member — after the choice, so that it
-/// does not move the normalisation the choice uses.
-fn final_set(
-    scored: &[(Timetable, Rescored)],
-    kept: Option<usize>,
-    weights: [f64; 2],
-) -> (Vec<usize>, Option<usize>) {
-    let mut front = pareto_front(scored);
-    let points: Vec<[f64; 2]> = front.iter().map(|&i| scored[i].1.objectives).collect();
-    let choice = recommend(&points, weights);
-    if let Some(k) = kept
-        && !front.contains(&k)
-    {
-        front.push(k);
-    }
-    (front, choice)
-}
-
-/// Where a seed's schedule is among the re-scored candidates.
-fn scored_seed(scored: &[(Timetable, Rescored)], seed: &Timetable) -> Option<usize> {
-    scored.iter().position(|s| s.0.schedule == seed.schedule)
-}
-
 /// The Pareto front of re-scored candidates among those with the fewest infeasible
 /// replications: indices into `scored`, by makespan, equal objective pairs once.
 fn pareto_front(scored: &[(Timetable, Rescored)]) -> Vec<usize> {
@@ -427,18 +403,16 @@ pub fn sbo(
     let policy = TimingPolicy::Earliest;
     let mut seeds = seed_timetables(instance, config, policy, warm);
     // The window's best known deterministic makespan (proven where the branch and bound
-    // closes it) is a seed, and stays in the set whatever the simulation says of it.
-    let shortest = prove_first(
+    // closes it) is a seed: the search starts from it and it is re-scored with the archive.
+    if let Some((found, _)) = prove_first(
         instance,
         crate::objectives::Objective::Makespan,
         config,
         &seeds,
         budget,
-    )
-    .map(|(found, _)| {
+    ) {
         seeds.push(found);
-        seeds.len() - 1
-    });
+    }
     let antithetic = config.simulation.antithetic;
     let per_sample = if antithetic { 2 } else { 1 };
     let problem = capped(
@@ -510,8 +484,9 @@ pub fn sbo(
         }
     }
     scored.extend(polished);
-    let kept = shortest.and_then(|s| scored_seed(&scored, &seeds[s]));
-    let (front, choice) = final_set(&scored, kept, config.optimizer.recommend_weights);
+    let front = pareto_front(&scored);
+    let front_points: Vec<[f64; 2]> = front.iter().map(|&i| scored[i].1.objectives).collect();
+    let choice = recommend(&front_points, config.optimizer.recommend_weights);
     let rescored_reps = scored.len() as u64 * reps;
     let (timetable, fell_back) = match choice {
         Some(c) => (scored[front[c]].0.clone(), false),
@@ -547,41 +522,4 @@ pub fn sbo(
         "sbo search done"
     );
     (timetable, report)
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    fn candidate(objectives: [f64; 2]) -> (Timetable, Rescored) {
-        let timetable = Timetable {
-            schedule: Schedule::default(),
-            late: Vec::new(),
-        };
-        let rescored = Rescored {
-            objectives,
-            makespan_s: objectives[0],
-            mean_delay_s: objectives[0],
-            infeasible: 0.0,
-        };
-        (timetable, rescored)
-    }
-
-    #[test]
-    fn a_kept_schedule_joins_the_set_without_moving_the_recommendation() {
-        // Two non-dominated candidates and one dominated by both.
-        let scored = [
-            candidate([10.0, 30.0]),
-            candidate([30.0, 10.0]),
-            candidate([40.0, 40.0]),
-        ];
-        let (front, choice) = final_set(&scored, None, [0.75, 0.25]);
-        assert_eq!(front, [0, 1]);
-        let (kept_front, kept_choice) = final_set(&scored, Some(2), [0.75, 0.25]);
-        assert_eq!(kept_front, [0, 1, 2]);
-        assert_eq!(kept_choice, choice);
-        assert_eq!(choice, Some(0));
-        // A member already in the set is not listed twice.
-        assert_eq!(final_set(&scored, Some(1), [0.75, 0.25]).0, [0, 1]);
-    }
 }
