@@ -551,7 +551,7 @@ fn best_placed_schedule(
     let options: Vec<Vec<usize>> = (0..n).map(|f| instance.runways_for(f).collect()).collect();
     let mut order: Vec<usize> = (0..n).collect();
     let mut best: Option<f64> = None;
-    let mut permutations = permutohedron_like(&mut order);
+    let mut permutations = orders_of(&mut order);
     while let Some(order) = permutations.next_order() {
         let mut choice = vec![0usize; n];
         loop {
@@ -588,7 +588,7 @@ struct Orders {
     started: bool,
 }
 
-fn permutohedron_like(order: &mut [usize]) -> Orders {
+fn orders_of(order: &mut [usize]) -> Orders {
     order.sort_unstable();
     Orders {
         current: order.to_vec(),

@@ -75,9 +75,8 @@ def build(inst, objective):
     n = len(flights)
     lo, hi, start, on = [], [], [], []
     for f in flights:
-        earliest = f["ready_s"] if objective == "makespan" else max(f["ready_s"], f["target_s"])
-        if objective == "et-cost":
-            earliest = f["ready_s"]
+        # Deviation never starts before target; et-cost may land early (OR-Library).
+        earliest = max(f["ready_s"], f["target_s"]) if objective == "deviation" else f["ready_s"]
         a, b = ticks(earliest, True), ticks(f["due_s"], False)
         lo.append(a)
         hi.append(b)

@@ -123,7 +123,7 @@ fn engine_budget(budget: SearchBudget) -> Budget {
 /// Where the FCFS schedule is among the seeds.
 const FCFS_SEED: usize = 1;
 
-fn seed_timetables(
+pub(crate) fn seed_timetables(
     instance: &Instance,
     config: &CoreConfig,
     policy: TimingPolicy,
@@ -215,18 +215,10 @@ pub fn deterministic(
         ..single_point_report(instance, &timetable, budget)
     };
     // What is proven of the schedule returned: the bound holds whatever found it.
-    let proof = proof.map(|(_, bound)| {
-        let value = objective.value(instance, &timetable.schedule);
-        let proven = timetable.is_feasible() && value <= bound.lower_bound + 1e-6;
-        let gap = (value > 0.0).then(|| ((value - bound.lower_bound) / value * 100.0).max(0.0));
-        ExactReport {
-            value: timetable.is_feasible().then_some(value),
-            lower_bound: if proven { value } else { bound.lower_bound },
-            gap_percent: if proven { Some(0.0) } else { gap },
-            proven,
-            ..bound
-        }
-    });
+    let value = timetable
+        .is_feasible()
+        .then(|| objective.value(instance, &timetable.schedule));
+    let proof = proof.map(|(_, bound)| bound.for_value(value));
     (timetable, report, proof)
 }
 
@@ -262,10 +254,7 @@ fn prove_first(
         }
         None => instance,
     };
-    let incumbent = seeds.iter().filter(|t| t.is_feasible()).min_by(|a, b| {
-        let value = |t: &Timetable| objective.value(instance, &t.schedule);
-        value(a).total_cmp(&value(b))
-    });
+    let incumbent = best_feasible(instance, objective, seeds);
     // Under a wall-clock budget the proof takes at most a quarter of it (the search gets
     // what is left); evaluation budgets keep the result a pure function of the inputs.
     let budget = ExactBudget {
@@ -275,6 +264,18 @@ fn prove_first(
     let (found, report) =
         exact(instance, objective, incumbent.map(|t| &t.schedule), budget).ok()?;
     Some((found?, report))
+}
+
+/// The seed keeping every due time that is best on `objective` (the first of equals).
+pub(crate) fn best_feasible<'a>(
+    instance: &Instance,
+    objective: crate::objectives::Objective,
+    seeds: &'a [Timetable],
+) -> Option<&'a Timetable> {
+    seeds.iter().filter(|t| t.is_feasible()).min_by(|a, b| {
+        let value = |t: &Timetable| objective.value(instance, &t.schedule);
+        value(a).total_cmp(&value(b))
+    })
 }
 
 /// The report of a deterministic result: its one point recommended, no search counted (the

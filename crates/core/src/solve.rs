@@ -12,10 +12,12 @@ use crate::heuristics::{fcfs, greedy};
 use crate::model::{Instance, Schedule};
 pub use crate::objectives::Objective;
 use crate::objectives::{Objectives, evaluate};
-use crate::optimizer::{SearchBudget, SearchReport, deterministic, sbo};
+use crate::optimizer::{
+    SearchBudget, SearchReport, best_feasible, deterministic, sbo, seed_timetables,
+};
 use crate::settings::CoreConfig;
 use crate::sim::model::SimLaws;
-use crate::timetable::{Timetable, timetable_sequences};
+use crate::timetable::Timetable;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Method {
@@ -211,27 +213,18 @@ fn exact_with_constructive_start(
     config: &CoreConfig,
 ) -> Result<(Timetable, ExactReport), ExactError> {
     let policy = request.objective.timing();
-    let greedy = greedy(instance, &config.greedy, policy);
-    let mut starts = vec![fcfs(instance, policy)];
-    starts.extend(request.warm.as_ref().and_then(|w| {
-        timetable_sequences(instance, &w.sequences(instance.runways().len()), policy).ok()
-    }));
+    let seeds = seed_timetables(instance, config, policy, request.warm.as_ref());
     let budget = ExactBudget {
         nodes: request.budget.evaluations,
         wall_ms: request.budget.wall_ms,
     };
-    let incumbent = std::iter::once(&greedy)
-        .chain(&starts)
-        .filter(|t| t.is_feasible())
-        .min_by(|a, b| {
-            let score = |t: &Timetable| request.objective.value(instance, &t.schedule);
-            score(a).total_cmp(&score(b))
-        });
+    let incumbent = best_feasible(instance, request.objective, &seeds);
     let (found, report) = exact(
         instance,
         request.objective,
         incumbent.map(|t| &t.schedule),
         budget,
     )?;
-    Ok((found.unwrap_or(greedy), report))
+    // Greedy comes first among the seeds.
+    Ok((found.unwrap_or_else(|| seeds[0].clone()), report))
 }

@@ -107,6 +107,8 @@ struct Search<'a> {
     twin: Vec<Option<usize>>,
     /// Per flight, the smallest gap it needs after a flight of its operation on its runway.
     min_gap_before: Vec<Seconds>,
+    /// Per operation (arrival, departure), how many runways take it (at least 1).
+    runways_taking: [usize; 2],
     frozen: Vec<Vec<Placed>>,
     prefix: Vec<Step>,
     scheduled: Vec<bool>,
@@ -149,9 +151,7 @@ pub fn exact(
     }
     let groups = independent_groups(instance);
     if groups.len() <= 1 {
-        return Ok(branch_and_bound(
-            instance, objective, incumbent, budget, true,
-        ));
+        return Ok(branch_and_bound(instance, objective, incumbent, budget));
     }
     Ok(by_groups(instance, objective, incumbent, budget, &groups))
 }
@@ -194,7 +194,7 @@ fn by_groups(
             flights.len()
         );
         let Ok(sub) = instance.subset(flights, name) else {
-            return branch_and_bound(instance, objective, incumbent, budget, true);
+            return branch_and_bound(instance, objective, incumbent, budget);
         };
         let own_incumbent = incumbent.map(|s| Schedule {
             slots: s
@@ -212,8 +212,7 @@ fn by_groups(
                 .wall_ms
                 .map(|ms| ms.saturating_sub(started.elapsed().as_millis() as u64)),
         };
-        let (timetable, report) =
-            branch_and_bound(&sub, objective, own_incumbent.as_ref(), left, true);
+        let (timetable, report) = branch_and_bound(&sub, objective, own_incumbent.as_ref(), left);
         nodes += report.nodes;
         proven &= report.proven;
         stopped_by = stopped_by.or(report.stopped_by);
@@ -250,17 +249,14 @@ fn branch_and_bound(
     objective: Objective,
     incumbent: Option<&Schedule>,
     budget: ExactBudget,
-    with_floor: bool,
 ) -> (Option<Timetable>, ExactReport) {
     let mut search = Search::new(instance, objective, budget);
     if let Some(schedule) = incumbent {
         search.offer(schedule);
     }
-    if with_floor {
-        let (floor, nodes) = subset_floor(instance, objective, &search.release, budget);
-        search.floor = floor;
-        search.nodes = nodes;
-    }
+    let (floor, nodes) = subset_floor(instance, objective, &search.release, budget);
+    search.floor = floor;
+    search.nodes = nodes;
     let root = search.expand();
     let value = search.best.as_ref().map(|b| b.0);
     let lower_bound = root.min(value.unwrap_or(f64::INFINITY));
@@ -287,13 +283,7 @@ fn report_of(
     stopped_by: Option<&'static str>,
     budget: ExactBudget,
 ) -> ExactReport {
-    let gap_percent = value.map(|v| {
-        if proven || v <= 0.0 {
-            0.0
-        } else {
-            ((v - lower_bound) / v * 100.0).max(0.0)
-        }
-    });
+    let gap_percent = value.map(|v| gap_percent(v, lower_bound, proven));
     ExactReport {
         objective: objective.name(),
         nodes,
@@ -307,6 +297,33 @@ fn report_of(
         gap_percent,
         stopped_by,
         budget,
+    }
+}
+
+/// `(value − lower bound) / value` in percent; 0 when proven (or the value is not positive).
+fn gap_percent(value: f64, lower_bound: f64, proven: bool) -> f64 {
+    if proven || value <= 0.0 {
+        0.0
+    } else {
+        ((value - lower_bound) / value * 100.0).max(0.0)
+    }
+}
+
+impl ExactReport {
+    /// What this report's bound proves of another schedule of the same instance with
+    /// `value` on its objective (None: it misses a due time).
+    pub fn for_value(&self, value: Option<f64>) -> ExactReport {
+        let proven = value.is_some_and(|v| v <= self.lower_bound + IMPROVEMENT);
+        ExactReport {
+            value,
+            lower_bound: match value {
+                Some(v) if proven => v,
+                _ => self.lower_bound,
+            },
+            gap_percent: value.map(|v| gap_percent(v, self.lower_bound, proven)),
+            proven,
+            ..self.clone()
+        }
     }
 }
 
@@ -367,7 +384,7 @@ fn subset_floor(
             nodes: Some(FLOOR_NODES.min(left)),
             wall_ms: budget.wall_ms,
         };
-        let (_, report) = branch_and_bound(&sub, objective, None, sub_budget, true);
+        let (_, report) = branch_and_bound(&sub, objective, None, sub_budget);
         nodes += report.nodes;
 
         let others: f64 = match objective {
@@ -468,6 +485,14 @@ impl<'a> Search<'a> {
             rank,
             twin,
             min_gap_before,
+            runways_taking: Operation::ALL.map(|op| {
+                instance
+                    .runways()
+                    .iter()
+                    .filter(|r| r.takes(op))
+                    .count()
+                    .max(1)
+            }),
             frozen,
             prefix: Vec::with_capacity(n),
             scheduled: vec![false; n],
@@ -755,13 +780,7 @@ impl<'a> Search<'a> {
             if jobs.is_empty() {
                 continue;
             }
-            let runways = self
-                .instance
-                .runways()
-                .iter()
-                .filter(|r| r.takes(op))
-                .count()
-                .max(1);
+            let runways = self.runways_taking[op.index()];
             jobs.sort_by(|a, b| a.0.total_cmp(&b.0));
             last_start = last_start.max(last_start_bound(jobs, runways));
             if self.objective != Objective::Makespan {
