@@ -335,9 +335,9 @@ fn deterministic_et_cost_reaches_the_optimum_of_airland1_on_one_and_two_runways(
     }
 }
 
-/// The deterministic et-cost search prepares (retimes) neighbours on all threads once they
-/// prove slow (airland8 on one runway: a linear program each); the result must not depend on
-/// how many threads there are.
+/// The deterministic et-cost result must not depend on how many threads there are (its
+/// seeds are built and, where the sequence search does not apply, its neighbours retimed on
+/// all threads): airland8 on one runway, non-triangular separations.
 #[test]
 fn deterministic_et_cost_does_not_depend_on_the_thread_count() {
     let airland = format!(
@@ -818,4 +818,42 @@ fn resolve_writes_the_rules_the_checker_enforces_for_other_solvers() {
     assert!(gaps.iter().all(|row| row.as_array().unwrap().len() == 10));
     assert_eq!(v["flights"][0]["cost_early"], 10.0);
     assert_eq!(v["flights"][0]["runways"], serde_json::json!([0, 1]));
+}
+
+/// A generated 100-plane instance on one runway: the sequence search lands far below greedy
+/// (which never lands early) within 5000 evaluations, checker-clean, the same for the same
+/// seed.
+#[test]
+fn deterministic_et_cost_scales_to_a_generated_hundred_plane_instance() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("gen100.txt");
+    let path = path.to_str().unwrap();
+    rosa(&[
+        "generate", "airland", "--planes", "100", "--seed", "1", "--out", path,
+    ]);
+    let run = |method: &str| {
+        json(&rosa(&[
+            "optimize",
+            "--instance",
+            path,
+            "--method",
+            method,
+            "--budget-evals",
+            "5000",
+            "--seed",
+            "1",
+            "--json",
+        ]))
+    };
+    let (greedy, det) = (run("greedy"), run("deterministic"));
+    let cost = |v: &serde_json::Value| v["objectives"]["et_cost"].as_f64().unwrap();
+    assert_eq!(det["violations"].as_array().map(Vec::len), Some(0));
+    assert_eq!(det["slots"].as_array().map(Vec::len), Some(100));
+    assert!(
+        cost(&det) * 3.0 < cost(&greedy),
+        "{} vs greedy {}",
+        cost(&det),
+        cost(&greedy)
+    );
+    assert_eq!(run("deterministic")["slots"], det["slots"]);
 }

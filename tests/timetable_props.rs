@@ -424,6 +424,29 @@ proptest! {
             prop_assert!(violations.is_empty(), "{:?}", violations);
         }
     }
+
+    /// The deterministic et-cost method (the sequence search on these instances) returns a
+    /// complete, checker-clean schedule no costlier than greedy or FCFS, within its budget
+    /// (plus the one construction pass over the flights and runways).
+    #[test]
+    fn et_cost_sequence_search_is_clean_and_never_worse(n in 1usize..12, runways in 1usize..3, seed in any::<u64>()) {
+        use rosa_core::optimizer::SearchBudget;
+        use rosa_core::solve::{Method, Objective, Request, solve};
+        let instance = rosa_core::io::airland::parse(&airland_text(n, seed), "random.txt", "random", runways).unwrap();
+        let budget = SearchBudget { evaluations: Some(300), wall_ms: None };
+        let request = Request { method: Method::Deterministic, objective: Objective::EtCost, seed, budget, laws: None, warm: None };
+        let outcome = solve(&instance, &request, &search_config()).expect("the solver's result passes the checker");
+        assert_clean(&instance, &outcome.timetable);
+        let evaluations = outcome.search.as_ref().unwrap().evaluations;
+        prop_assert!(evaluations <= 300 + (3 + n as u64) * runways as u64, "{evaluations} evaluations");
+        let got = outcome.objectives.et_cost.unwrap();
+        for s in [greedy(&instance, &GreedyConfig::default(), TimingPolicy::NotBeforeTarget), fcfs(&instance, TimingPolicy::NotBeforeTarget)] {
+            if s.is_feasible() {
+                let own = rosa_core::objectives::evaluate(&instance, &s.schedule).et_cost.unwrap();
+                prop_assert!(got <= own + 1e-6, "{got} worse than a seed's {own}");
+            }
+        }
+    }
 }
 
 proptest! {

@@ -6,20 +6,27 @@
 # rosa --method deterministic --objective makespan (20 000 evaluations), CP-SAT.
 # OR-Library airland1–8 (et-cost, every runway count with a published optimum): rosa
 # --method deterministic (50 000 evaluations), CP-SAT, and the published optimum.
+# Large generated instances (`rosa generate airland`, et-cost, LARGE planes x LARGE_RUNWAYS):
+# rosa --method deterministic (LARGE_EVALS evaluations) and CP-SAT; the last column is when
+# CP-SAT first reached rosa's value (or "-": not within its limit).
 # Both solvers read the same instance: `rosa resolve` writes it with the airport's rules
 # resolved, and benches/peers/cpsat_runway.py models it on its own.
 #
 # Installs ortools into target/peers-venv (pip only). Settings via the environment:
 #   SCENARIOS="1 2 3" SEEDS="1 2 3 4 5" WINDOWS="0 1 2" AIRLAND=1 LIMIT=60 WORKERS=2
+#   LARGE="100 200 300 500" LARGE_RUNWAYS="1 2 3 4 5" LARGE_EVALS=200000 (LARGE="" skips them)
 #   ROSA=target/release/rosa (built here unless given)
 set -euo pipefail
 cd "$(dirname "$0")/../.."
-SCENARIOS=${SCENARIOS:-"1 2 3"}
+SCENARIOS=${SCENARIOS-"1 2 3"}
 SEEDS=${SEEDS:-"1 2 3 4 5"}
 WINDOWS=${WINDOWS:-"0 1 2"}
 AIRLAND=${AIRLAND:-1}
 LIMIT=${LIMIT:-60}
 WORKERS=${WORKERS:-2}
+LARGE=${LARGE-"100 200 300 500"}
+LARGE_RUNWAYS=${LARGE_RUNWAYS:-"1 2 3 4 5"}
+LARGE_EVALS=${LARGE_EVALS:-200000}
 venv=target/peers-venv
 [ -x "$venv/bin/python" ] || python3 -m venv "$venv"
 "$venv/bin/python" -c "import ortools" 2>/dev/null || "$venv/bin/pip" install -q ortools
@@ -53,12 +60,15 @@ cv = "-" if c["value"] is None else f"{c['value']:.1f}"
 cb = "-" if c["bound"] is None else f"{c['bound']:.1f}"
 cols.append(f"{cv:>9} {cb:>9} {c['status']:>8} {c['wall_s'] * 1000:>8.0f}")
 cols.append(f"{published:>9}")
+# When CP-SAT first matched rosa's value (deterministic), from its improving solutions.
+reached = [t for t, v in c.get("incumbents", []) if v <= value(d) + 1e-6]
+cols.append(f"{reached[0] * 1000:>8.0f}" if reached else f"{'-':>8}")
 print(" | ".join(cols))
 PY
 }
 
-printf '%-22s | %4s %2s | %9s %9s %6s %8s | %9s %8s | %9s %9s %8s %8s | %9s\n' instance n R \
-  'exact' 'bound' '' 'ms' 'determ.' 'ms' 'CP-SAT' 'bound' 'status' 'ms' 'published'
+printf '%-22s | %4s %2s | %9s %9s %6s %8s | %9s %8s | %9s %9s %8s %8s | %9s | %8s\n' instance n R \
+  'exact' 'bound' '' 'ms' 'determ.' 'ms' 'CP-SAT' 'bound' 'status' 'ms' 'published' 'cp=det@ms'
 for s in $SCENARIOS; do
   for seed in $SEEDS; do
     for w in $WINDOWS; do
@@ -95,3 +105,15 @@ PY
     row "$name ${runways}rw" et-cost - "$base.det.json" "$base.cpsat.json" "$optimum"
   done < "$work/airland-optima.txt"
 fi
+for planes in $LARGE; do
+  instance="$work/gen$planes.txt"
+  "$ROSA" generate airland --planes "$planes" --seed 1 --out "$instance" >/dev/null
+  for runways in $LARGE_RUNWAYS; do
+    base="$work/gen$planes-r$runways"
+    "$ROSA" resolve --instance "$instance" --runways "$runways" --out "$base.resolved.json"
+    "$ROSA" optimize --instance "$instance" --runways "$runways" --method deterministic \
+      --budget-evals "$LARGE_EVALS" --seed 1 --json > "$base.det.json" || true
+    cpsat --instance "$base.resolved.json" --objective et-cost > "$base.cpsat.json"
+    row "gen$planes ${runways}rw" et-cost - "$base.det.json" "$base.cpsat.json" -
+  done
+done

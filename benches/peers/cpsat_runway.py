@@ -15,7 +15,9 @@ per-pair matrix) and models what rosa's checker enforces, in its own formulation
 - objective makespan (latest start), deviation (sum of start - target, never before target) or
   et-cost (the OR-Library weighted earliness and tardiness, flights may go early).
 
-Prints one JSON object: status, objective and best bound (seconds, or cost), wall time.
+Prints one JSON object: status, objective and best bound (seconds, or cost), wall time, and
+every improving solution with the time it was found (so that the time CP-SAT needed to reach
+another solver's value can be read off).
 """
 import argparse
 import json
@@ -155,7 +157,14 @@ def main():
     solver = cp_model.CpSolver()
     solver.parameters.max_time_in_seconds = args.time_limit
     solver.parameters.num_workers = args.workers
-    status = solver.Solve(model)
+    incumbents = []
+
+    class Incumbents(cp_model.CpSolverSolutionCallback):
+        def on_solution_callback(self):
+            value = self.ObjectiveValue() / scale
+            incumbents.append([round(time.perf_counter() - started, 3), value])
+
+    status = solver.Solve(model, Incumbents())
     wall = time.perf_counter() - started
     name = solver.StatusName(status)
     found = status in (cp_model.OPTIMAL, cp_model.FEASIBLE)
@@ -170,6 +179,7 @@ def main():
             "bound": solver.BestObjectiveBound() / scale if found else None,
             "wall_s": round(wall, 3),
             "workers": args.workers,
+            "incumbents": incumbents,
         },
         sys.stdout,
     )

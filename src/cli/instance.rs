@@ -34,7 +34,7 @@ pub enum FormatArg {
 pub enum MethodArg {
     Fcfs,
     Greedy,
-    /// Tabu/Scatter Search on total |t − δ| (or et-cost) of the deterministic timetable.
+    /// Tabu/Scatter Search on total |t − δ| or makespan of the deterministic timetable; et-cost by a sequence search with exact timing (OR-Library case).
     Deterministic,
     /// Simulation-based optimisation of makespan and unfairness.
     Sbo,

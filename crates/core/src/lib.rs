@@ -19,6 +19,7 @@ pub mod problems;
 pub mod retime;
 pub mod rng;
 pub mod search;
+pub mod sequence_search;
 pub mod settings;
 pub mod sim;
 pub mod solve;

@@ -169,6 +169,30 @@ pub fn deterministic(
         }
         seeds.push(found.clone());
     }
+    // The sequence search knows no position-shift limit or delay cap.
+    let unconstrained = config.optimizer.max_position_shift.is_none()
+        && config.optimizer.max_delay_over_fcfs_s.is_none();
+    if objective == Objective::EtCost && unconstrained {
+        let starts: Vec<&Schedule> = seeds.iter().map(|t| &t.schedule).collect();
+        if let Some((found, evaluations)) = crate::sequence_search::search(
+            instance,
+            &starts,
+            engine_budget_after(budget, started),
+            seed,
+        ) {
+            // Never worse than a seed as its method timed it.
+            let mut candidates = seeds;
+            candidates.insert(0, found);
+            let found = best_feasible(instance, objective, &candidates)
+                .unwrap_or(&candidates[0])
+                .clone();
+            let report = SearchReport {
+                evaluations,
+                ..single_point_report(instance, &found, budget)
+            };
+            return (found, report, None);
+        }
+    }
     let scoring = match objective {
         Objective::EtCost => Scoring::EtCost,
         Objective::Deviation => Scoring::Deviation,

@@ -65,7 +65,7 @@ pub fn retime_et_cost(instance: &Instance, timetable: &Timetable) -> Option<Time
 
 /// The required gap from leader `a` to follower `b` on `runway` (separation and the
 /// leader's occupancy).
-fn gap(instance: &Instance, runway: usize, a: usize, b: usize) -> f64 {
+pub(crate) fn gap(instance: &Instance, runway: usize, a: usize, b: usize) -> f64 {
     let sep = instance
         .separation()
         .required_gap(&instance.op_ref(a, runway), &instance.op_ref(b, runway))
@@ -94,13 +94,24 @@ fn solve_runway(instance: &Instance, runway: usize, sequence: &[usize]) -> Optio
                 .collect()
         })
         .collect();
+    exact_times(instance, sequence, &gaps)
+}
+
+/// Optimal times of `sequence` (in its order) given every ordered pair's gap
+/// (`gaps[i][j]`, i before j): [`solve_runway`] once the gaps are known.
+pub(crate) fn exact_times(
+    instance: &Instance,
+    sequence: &[usize],
+    gaps: &[Vec<f64>],
+) -> Option<Vec<f64>> {
+    let m = sequence.len();
     let consecutive: Vec<f64> = (1..m).map(|j| gaps[j - 1][j]).collect();
-    let relaxed = solve_chain(instance, sequence, &consecutive);
+    let relaxed = chain_times(instance, sequence, &consecutive);
     let times = match relaxed {
-        Some(times) if keeps_every_gap(&times, &gaps) => times,
-        relaxed => solve_lp(instance, sequence, &gaps, relaxed.as_deref())?,
+        Some(times) if keeps_every_gap(&times, gaps) => times,
+        relaxed => solve_lp(instance, sequence, gaps, relaxed.as_deref())?,
     };
-    push_forward(instance, sequence, &gaps, &times)
+    push_forward(instance, sequence, gaps, &times)
 }
 
 /// The ordered pairs `(i, j)`, i before j, whose gap `times` (in sequence order) break.
@@ -212,7 +223,11 @@ impl Convex {
 /// programming over convex piecewise-linear costs, O(m²). `F_k(t)`, the cheapest cost of
 /// flights 0..=k with flight k at t, is flight k's own cost plus the prefix minimum of
 /// `F_(k-1)` shifted by the gap; the times follow backwards from each `F_k`'s minimiser.
-fn solve_chain(instance: &Instance, sequence: &[usize], consecutive: &[f64]) -> Option<Vec<f64>> {
+pub(crate) fn chain_times(
+    instance: &Instance,
+    sequence: &[usize],
+    consecutive: &[f64],
+) -> Option<Vec<f64>> {
     let mut f = Convex {
         lo: f64::NEG_INFINITY,
         hi: f64::INFINITY,
@@ -410,7 +425,7 @@ mod tests {
                 .map(|i| (0..n).map(|j| if i < j { gap(&instance, 0, sequence[i], sequence[j]) } else { 0.0 }).collect())
                 .collect();
             let consecutive: Vec<f64> = (1..n).map(|j| gaps[j - 1][j]).collect();
-            let chain = solve_chain(&instance, &sequence, &consecutive).unwrap();
+            let chain = chain_times(&instance, &sequence, &consecutive).unwrap();
             let lp = solve_lp(&instance, &sequence, &gaps, Some(&chain)).unwrap();
             proptest::prop_assert!(keeps_every_gap(&lp, &gaps));
             let (a, b) = (cost(&instance, &sequence, &chain), cost(&instance, &sequence, &lp));

@@ -1,0 +1,548 @@
+//! Iterated local search over runway sequences for the OR-Library earliness/tardiness
+//! cost, where runways do not constrain each other and nothing is frozen
+//! ([`retime::applies`]).
+//!
+//! The general search re-times every runway of every candidate with the timetabler, never
+//! before target. Here a candidate differs from the current schedule on one or two runways,
+//! and only those are re-timed, each by the chain dynamic program of [`retime`] (optimal
+//! times, early landings included, when only consecutive flights' gaps bind). Where the
+//! chain's times leave a pair further apart too close (separations that are not
+//! triangular), the gap before that pair's follower is widened until the gaps between them
+//! add up to the pair's, and the chain is solved again: always feasible, optimal when
+//! nothing needed widening, and close to it otherwise (the exact linear program, tried in
+//! every move, cost five times the time for no better schedules on airland1–8 or the
+//! generated instances). Moves: relocate a flight to any usable runway within a few
+//! positions of where its target would put it, or swap two flights close in sequence. A
+//! local optimum is perturbed (a short segment of one runway shuffled, one of its flights
+//! moved to another runway) and the search goes on from the best found. The best is finally
+//! timed by the exact program over all pairs.
+//!
+//! Every re-timed runway counts as one evaluation, so an evaluation budget gives the same
+//! schedule on any machine; all choices come from the seeded stream.
+
+use rand::Rng;
+use rand::seq::SliceRandom;
+
+use crate::model::{Instance, Schedule};
+use crate::retime;
+use crate::rng::seeded;
+use crate::search::Budget;
+use crate::timetable::Timetable;
+
+/// Positions either side of a flight's anchor that moves try.
+const REACH: usize = 5;
+/// Longest segment a perturbation shuffles.
+const SHUFFLE_LEN: usize = 6;
+/// A change must gain at least this much to count (cost units).
+const GAIN_EPS: f64 = 1e-7;
+
+/// The best schedule found from `starts` (complete schedules of `instance`), with the
+/// evaluations used; None when the instance is out of scope or no start can be timed.
+pub fn search(
+    instance: &Instance,
+    starts: &[&Schedule],
+    budget: Budget,
+    seed: u64,
+) -> Option<(Timetable, u64)> {
+    if !retime::applies(instance) || instance.flights().is_empty() {
+        return None;
+    }
+    let started = std::time::Instant::now();
+    let mut timer = RunwayTimer::new(instance, budget, started);
+    let mut current = starts
+        .iter()
+        .map(|s| s.sequences(instance.runways().len()))
+        .chain(std::iter::once(by_target_greedy(&mut timer)))
+        .filter_map(|runs| State::new(&mut timer, runs))
+        .min_by(|a, b| a.total().total_cmp(&b.total()))?;
+    let mut rng = seeded(seed);
+    descend(&mut timer, &mut current, &mut rng);
+    let mut best = current.clone();
+    while !timer.spent() && best.total() > GAIN_EPS {
+        perturb(&mut timer, &mut current, &mut rng);
+        descend(&mut timer, &mut current, &mut rng);
+        if current.total() < best.total() - GAIN_EPS {
+            best = current.clone();
+        } else if current.total() > best.total() + GAIN_EPS {
+            current = best.clone();
+        }
+    }
+    let timetable = best.timetable(&mut timer)?;
+    Some((timetable, timer.evaluations))
+}
+
+/// Times runway sequences and counts it.
+struct RunwayTimer<'a> {
+    instance: &'a Instance,
+    /// Per runway, the required gap from leader a to follower b at `a * n + b`.
+    gaps: Vec<Vec<f64>>,
+    /// Per runway, the longest gap: pairs further apart than that in time never bind.
+    longest: Vec<f64>,
+    evaluations: u64,
+    budget: Budget,
+    started: std::time::Instant,
+}
+
+impl<'a> RunwayTimer<'a> {
+    fn new(instance: &'a Instance, budget: Budget, started: std::time::Instant) -> Self {
+        let n = instance.flights().len();
+        let gaps: Vec<Vec<f64>> = (0..instance.runways().len())
+            .map(|r| {
+                (0..n * n)
+                    .map(|k| retime::gap(instance, r, k / n, k % n))
+                    .collect()
+            })
+            .collect();
+        let longest = gaps
+            .iter()
+            .map(|g| g.iter().copied().fold(0.0, f64::max))
+            .collect();
+        RunwayTimer {
+            instance,
+            gaps,
+            longest,
+            evaluations: 0,
+            budget,
+            started,
+        }
+    }
+
+    fn spent(&self) -> bool {
+        self.evaluations >= self.budget.evaluations
+            || self
+                .budget
+                .wall
+                .is_some_and(|wall| self.started.elapsed() >= wall)
+    }
+
+    /// Consecutive gaps of `sequence` on `runway`, each widened so that with them every
+    /// earlier flight is at least its own gap ahead.
+    fn consecutive_gaps(&self, runway: usize, sequence: &[usize]) -> Vec<f64> {
+        let n = self.instance.flights().len();
+        let gaps = &self.gaps[runway];
+        let longest = self.longest[runway];
+        let mut consecutive: Vec<f64> = Vec::with_capacity(sequence.len().saturating_sub(1));
+        for j in 1..sequence.len() {
+            let follower = sequence[j];
+            let mut i = j - 1;
+            let mut needed = gaps[sequence[i] * n + follower];
+            // `between`: the consecutive gaps from i to j − 1.
+            let mut between = 0.0;
+            while i > 0 && between < longest {
+                between += consecutive[i - 1];
+                i -= 1;
+                needed = f64::max(needed, gaps[sequence[i] * n + follower] - between);
+            }
+            consecutive.push(needed);
+        }
+        consecutive
+    }
+
+    /// The cost of `times` for `sequence`.
+    fn cost_of(&self, sequence: &[usize], times: &[f64]) -> f64 {
+        let flights = self.instance.flights();
+        sequence
+            .iter()
+            .zip(times)
+            .map(|(&f, &t)| {
+                let flight = &flights[f];
+                let weights = flight.cost.expect("in scope: every flight has weights");
+                weights.early * (flight.target_s - t).max(0.0)
+                    + weights.late * (t - flight.target_s).max(0.0)
+            })
+            .sum()
+    }
+
+    /// Feasible times of `sequence` on `runway` (optimal when the separations are
+    /// triangular) and their cost, or None if none were found.
+    fn time(&mut self, runway: usize, sequence: &[usize]) -> Option<(Vec<f64>, f64)> {
+        self.evaluations += 1;
+        let consecutive = self.raw_gaps(runway, sequence);
+        let relaxed = retime::chain_times(self.instance, sequence, &consecutive)?;
+        self.repaired(runway, sequence, consecutive, relaxed)
+    }
+
+    /// The consecutive gaps of `sequence` on `runway`.
+    fn raw_gaps(&self, runway: usize, sequence: &[usize]) -> Vec<f64> {
+        let n = self.instance.flights().len();
+        let gaps = &self.gaps[runway];
+        sequence.windows(2).map(|w| gaps[w[0] * n + w[1]]).collect()
+    }
+
+    /// Feasible times from the chain's `times` under `consecutive` gaps: while some pair
+    /// further apart is too close, the gap just before its follower grows until the gaps
+    /// between them add up to that pair's (so it holds whatever the times), and the chain is
+    /// solved again. Widening only where a pair is broken stays closer to the optimum than
+    /// widening every pair that could be; after a few rounds every pair is widened.
+    fn repaired(
+        &self,
+        runway: usize,
+        sequence: &[usize],
+        mut consecutive: Vec<f64>,
+        mut times: Vec<f64>,
+    ) -> Option<(Vec<f64>, f64)> {
+        const ROUNDS: usize = 6;
+        let n = self.instance.flights().len();
+        let (gaps, longest) = (&self.gaps[runway], self.longest[runway]);
+        for _ in 0..ROUNDS {
+            let mut widened = false;
+            for j in 2..sequence.len() {
+                let mut between = consecutive[j - 2];
+                for i in (0..j - 1).rev() {
+                    if times[j] - times[i] >= longest {
+                        break;
+                    }
+                    let needed = gaps[sequence[i] * n + sequence[j]];
+                    if times[j] - times[i] < needed - 1e-6 {
+                        consecutive[j - 1] = consecutive[j - 1].max(needed - between);
+                        widened = true;
+                    }
+                    if i > 0 {
+                        between += consecutive[i - 1];
+                    }
+                }
+            }
+            if !widened {
+                let cost = self.cost_of(sequence, &times);
+                return Some((times, cost));
+            }
+            times = retime::chain_times(self.instance, sequence, &consecutive)?;
+        }
+        let consecutive = self.consecutive_gaps(runway, sequence);
+        let times = retime::chain_times(self.instance, sequence, &consecutive)?;
+        let cost = self.cost_of(sequence, &times);
+        Some((times, cost))
+    }
+
+    /// The optimal times of `sequence` on `runway` over all pairs (the relaxation where it
+    /// keeps them, else the linear program).
+    fn exact_times(&mut self, runway: usize, sequence: &[usize]) -> Option<Vec<f64>> {
+        self.evaluations += 1;
+        let n = self.instance.flights().len();
+        let gaps = &self.gaps[runway];
+        let pairs: Vec<Vec<f64>> = sequence
+            .iter()
+            .map(|&a| sequence.iter().map(|&b| gaps[a * n + b]).collect())
+            .collect();
+        retime::exact_times(self.instance, sequence, &pairs)
+    }
+
+    /// The feasible-times cost of `sequence` (widened gaps; triangular-exact, cheap).
+    fn cost(&mut self, runway: usize, sequence: &[usize]) -> Option<f64> {
+        self.time(runway, sequence).map(|(_, cost)| cost)
+    }
+}
+
+/// Runway sequences and their costs.
+#[derive(Clone)]
+struct State {
+    runs: Vec<Vec<usize>>,
+    costs: Vec<f64>,
+}
+
+impl State {
+    fn new(timer: &mut RunwayTimer, runs: Vec<Vec<usize>>) -> Option<State> {
+        let placed: usize = runs.iter().map(Vec::len).sum();
+        if placed != timer.instance.flights().len() {
+            return None;
+        }
+        let costs = runs
+            .iter()
+            .enumerate()
+            .map(|(r, run)| timer.cost(r, run))
+            .collect::<Option<Vec<f64>>>()?;
+        Some(State { runs, costs })
+    }
+
+    fn total(&self) -> f64 {
+        self.costs.iter().sum()
+    }
+
+    fn timetable(&self, timer: &mut RunwayTimer) -> Option<Timetable> {
+        let mut timed = Vec::with_capacity(timer.instance.flights().len());
+        for (r, run) in self.runs.iter().enumerate() {
+            let times = match timer.exact_times(r, run) {
+                Some(times) => times,
+                None => timer.time(r, run)?.0,
+            };
+            timed.extend(run.iter().zip(times).map(|(&f, t)| (f, r, t)));
+        }
+        Some(Timetable {
+            schedule: Schedule::from_timed(self.runs.len(), &timed),
+            late: Vec::new(),
+        })
+    }
+}
+
+/// Flights in target order, each appended to the runway where it adds the least cost.
+fn by_target_greedy(timer: &mut RunwayTimer) -> Vec<Vec<usize>> {
+    let instance = timer.instance;
+    let mut order: Vec<usize> = (0..instance.flights().len()).collect();
+    order.sort_by(|&a, &b| {
+        let (fa, fb) = (&instance.flights()[a], &instance.flights()[b]);
+        fa.target_s.total_cmp(&fb.target_s).then(a.cmp(&b))
+    });
+    let mut runs: Vec<Vec<usize>> = vec![Vec::new(); instance.runways().len()];
+    let mut costs = vec![0.0; runs.len()];
+    for f in order {
+        if timer.spent() {
+            return Vec::new(); // rejected as incomplete: the seeds are the starts
+        }
+        let mut best: Option<(f64, usize, f64)> = None;
+        for r in instance.runways_for(f) {
+            runs[r].push(f);
+            if let Some(cost) = timer.cost(r, &runs[r]) {
+                let added = cost - costs[r];
+                if best.is_none_or(|b| added < b.0) {
+                    best = Some((added, r, cost));
+                }
+            }
+            runs[r].pop();
+        }
+        // A flight no runway can take keeps the first usable one: the start is then
+        // rejected as a whole.
+        match best {
+            Some((_, r, cost)) => {
+                runs[r].push(f);
+                costs[r] = cost;
+            }
+            None => match instance.runways_for(f).next() {
+                Some(r) => runs[r].push(f),
+                None => return Vec::new(),
+            },
+        }
+    }
+    runs
+}
+
+/// Where `flight` would go in `run` by target time (the first later target).
+fn anchor(instance: &Instance, run: &[usize], flight: usize) -> usize {
+    let target = instance.flights()[flight].target_s;
+    run.iter()
+        .position(|&g| instance.flights()[g].target_s > target)
+        .unwrap_or(run.len())
+}
+
+/// Positions within [`REACH`] of `around` in a run of `len` slots where one may insert.
+fn near(around: usize, len: usize) -> std::ops::RangeInclusive<usize> {
+    around.saturating_sub(REACH)..=(around + REACH).min(len)
+}
+
+/// A change to one or two runways and what it gains.
+struct Change {
+    runs: Vec<(usize, Vec<usize>, f64)>,
+    gain: f64,
+}
+
+/// First-improvement descent: each flight in turn (random order) takes its best improving
+/// relocation or swap; until a whole pass gains nothing or the budget is spent.
+fn descend(timer: &mut RunwayTimer, state: &mut State, rng: &mut impl Rng) {
+    let n = timer.instance.flights().len();
+    let mut order: Vec<usize> = (0..n).collect();
+    loop {
+        order.shuffle(rng);
+        let mut improved = false;
+        for &flight in &order {
+            if timer.spent() {
+                return;
+            }
+            if let Some(change) = best_change(timer, state, flight) {
+                for (r, run, cost) in change.runs {
+                    state.runs[r] = run;
+                    state.costs[r] = cost;
+                }
+                improved = true;
+            }
+        }
+        if !improved {
+            return;
+        }
+    }
+}
+
+/// The best improving relocation or swap of `flight`, if any.
+fn best_change(timer: &mut RunwayTimer, state: &State, flight: usize) -> Option<Change> {
+    let instance = timer.instance;
+    let (home, at) = locate(state, flight);
+    let mut best: Option<Change> = None;
+    let mut without = state.runs[home].clone();
+    without.remove(at);
+    let without = if instance.runways().len() > 1 {
+        timer.cost(home, &without).map(|cost| (without, cost))
+    } else {
+        None
+    };
+    let mut candidates: Vec<Vec<(usize, Vec<usize>)>> = Vec::new();
+    for r in instance.runways_for(flight).collect::<Vec<_>>() {
+        candidates.clear();
+        // Relocations.
+        if r == home {
+            let mut base = state.runs[home].clone();
+            base.remove(at);
+            let mut positions: Vec<usize> = near(anchor(instance, &base, flight), base.len())
+                .chain(near(at, base.len()))
+                .filter(|&p| p != at)
+                .collect();
+            positions.sort_unstable();
+            positions.dedup();
+            for p in positions {
+                let mut run = base.clone();
+                run.insert(p, flight);
+                candidates.push(vec![(r, run)]);
+            }
+        } else if without.is_some() {
+            let base = &state.runs[r];
+            for p in near(anchor(instance, base, flight), base.len()) {
+                let mut run = base.clone();
+                run.insert(p, flight);
+                candidates.push(vec![(r, run)]);
+            }
+        }
+        // Swaps with a flight close by (later on the same runway; around the anchor on
+        // another), which must be able to use this flight's runway.
+        if r == home {
+            for j in at + 1..(at + 1 + REACH).min(state.runs[r].len()) {
+                let mut run = state.runs[r].clone();
+                run.swap(at, j);
+                candidates.push(vec![(r, run)]);
+            }
+        } else {
+            let run = &state.runs[r];
+            let around = anchor(instance, run, flight);
+            for j in around.saturating_sub(REACH)..(around + REACH).min(run.len()) {
+                let other = run[j];
+                if !instance.runways_for(other).any(|x| x == home) {
+                    continue;
+                }
+                let mut mine = state.runs[home].clone();
+                mine[at] = other;
+                let mut theirs = run.clone();
+                theirs[j] = flight;
+                candidates.push(vec![(home, mine), (r, theirs)]);
+            }
+        }
+        for runs in candidates.drain(..) {
+            let mut parts = Vec::with_capacity(2);
+            // A relocation to another runway also empties this flight's place at home.
+            if runs.len() == 1 && runs[0].0 != home {
+                let (left, cost) = without.as_ref().expect("relocations need it");
+                parts.push((home, left.clone(), *cost));
+            }
+            let mut fits = true;
+            for (r, run) in runs {
+                match timer.cost(r, &run) {
+                    Some(cost) => parts.push((r, run, cost)),
+                    None => fits = false,
+                }
+            }
+            let gain: f64 = parts
+                .iter()
+                .map(|(r, _, cost)| state.costs[*r] - cost)
+                .sum();
+            if fits && gain > best.as_ref().map_or(GAIN_EPS, |b| b.gain + GAIN_EPS) {
+                best = Some(Change { runs: parts, gain });
+            }
+        }
+    }
+    best
+}
+
+/// The runway and position of `flight`.
+fn locate(state: &State, flight: usize) -> (usize, usize) {
+    state
+        .runs
+        .iter()
+        .enumerate()
+        .find_map(|(r, run)| run.iter().position(|&f| f == flight).map(|p| (r, p)))
+        .expect("every flight is on a runway")
+}
+
+/// A kick out of a local optimum: a short segment of a random runway shuffled and, with
+/// several runways, one of its flights moved to another runway by its target. Changes that
+/// no times fit are not made.
+fn perturb(timer: &mut RunwayTimer, state: &mut State, rng: &mut impl Rng) {
+    let instance = timer.instance;
+    let busy: Vec<usize> = (0..state.runs.len())
+        .filter(|&r| state.runs[r].len() >= 2)
+        .collect();
+    let Some(&r) = busy.get(rng.random_range(0..busy.len().max(1))) else {
+        return;
+    };
+    let len = rng.random_range(2..=SHUFFLE_LEN.min(state.runs[r].len()));
+    let start = rng.random_range(0..=state.runs[r].len() - len);
+    let mut run = state.runs[r].clone();
+    run[start..start + len].shuffle(rng);
+    if let Some(cost) = timer.cost(r, &run) {
+        state.runs[r] = run;
+        state.costs[r] = cost;
+    }
+    if state.runs.len() < 2 {
+        return;
+    }
+    let flight = state.runs[r][start + rng.random_range(0..len)];
+    let others: Vec<usize> = instance.runways_for(flight).filter(|&x| x != r).collect();
+    let Some(&to) = others.get(rng.random_range(0..others.len().max(1))) else {
+        return;
+    };
+    let mut from = state.runs[r].clone();
+    from.retain(|&f| f != flight);
+    let mut into = state.runs[to].clone();
+    into.insert(anchor(instance, &into, flight), flight);
+    if let (Some(a), Some(b)) = (timer.cost(r, &from), timer.cost(to, &into)) {
+        state.runs[r] = from;
+        state.costs[r] = a;
+        state.runs[to] = into;
+        state.costs[to] = b;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::checker::check;
+    use crate::io::airland;
+    use crate::objectives::evaluate;
+
+    fn budget(evaluations: u64) -> Budget {
+        Budget {
+            evaluations,
+            wall: None,
+        }
+    }
+
+    /// airland1 on one runway: the published optimum 700 is reached from FCFS, the schedule
+    /// passes the checker, and the same seed gives the same schedule.
+    #[test]
+    fn reaches_airland1s_optimum_and_is_reproducible() {
+        let path = concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../../../shared/data/airland/airland1.txt"
+        );
+        let text = std::fs::read_to_string(path).expect("the shared benchmark data");
+        let instance = airland::parse(&text, path, "airland1", 1).expect("parses");
+        let fcfs =
+            crate::heuristics::fcfs(&instance, crate::timetable::TimingPolicy::NotBeforeTarget);
+        let (found, evaluations) =
+            search(&instance, &[&fcfs.schedule], budget(20_000), 1).expect("in scope");
+        assert!(evaluations <= 20_000 + 2 * instance.flights().len() as u64);
+        assert!(check(&instance, &found.schedule).is_empty());
+        let cost = evaluate(&instance, &found.schedule).et_cost.unwrap();
+        assert!((cost - 700.0).abs() < 1e-6, "cost {cost}");
+        let (again, _) = search(&instance, &[&fcfs.schedule], budget(20_000), 1).unwrap();
+        assert_eq!(again.schedule, found.schedule);
+    }
+
+    /// Widened consecutive gaps keep every pair: a leader 3 → 1 apart needs 20 from the
+    /// flight two behind it, so the second gap grows to 20 − 3.
+    #[test]
+    fn consecutive_gaps_keep_every_pair() {
+        let text = "3 10\n\
+                    0 0 100 1000 1 1\n99999 3 20\n\
+                    0 0 100 1000 1 1\n3 99999 3\n\
+                    0 0 100 1000 1 1\n3 3 99999\n";
+        let instance = airland::parse(text, "t.txt", "t", 1).expect("parses");
+        let timer = RunwayTimer::new(&instance, budget(10), std::time::Instant::now());
+        assert_eq!(timer.consecutive_gaps(0, &[0, 1, 2]), vec![3.0, 17.0]);
+        assert_eq!(timer.consecutive_gaps(0, &[2, 1, 0]), vec![3.0, 3.0]);
+    }
+}
