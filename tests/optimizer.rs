@@ -289,7 +289,7 @@ fn the_exact_method_proves_the_optimum_makespan_of_congested_iad_windows() {
         bound <= 2330.9 + 1e-6 && value >= 2330.9 - 1e-6 && bound < value,
         "{exact}"
     );
-    // et-cost lets flights go early, which the branch and bound does not model: refused.
+    // et-cost needs cost weights, which an airport window does not have: refused.
     let o = rosa(&[
         "optimize",
         "--instance",
@@ -856,4 +856,48 @@ fn deterministic_et_cost_scales_to_a_generated_hundred_plane_instance() {
         cost(&greedy)
     );
     assert_eq!(run("deterministic")["slots"], det["slots"]);
+}
+
+/// The exact et-cost: airland5 on one runway proven at the published 3100 (triangular
+/// separations); airland8 on one runway open above a relaxation bound (its separations are not
+/// triangular), with the published 1950 as its value; on several runways a zero cost is
+/// proven and a positive one reported open with the reason.
+#[test]
+fn the_exact_et_cost_proves_airland_optima_on_one_runway() {
+    let exact = |name: &str, runways: &str| {
+        let path = format!(
+            "{}/../shared/data/airland/{name}.txt",
+            env!("CARGO_MANIFEST_DIR")
+        );
+        let v = json(&rosa(&[
+            "optimize",
+            "--instance",
+            &path,
+            "--runways",
+            runways,
+            "--method",
+            "exact",
+            "--json",
+        ]));
+        assert_eq!(v["objective"], "et-cost");
+        assert_eq!(v["violations"].as_array().map(Vec::len), Some(0));
+        v["exact"].clone()
+    };
+    let a5 = exact("airland5", "1");
+    assert_eq!(a5["proven"], true, "{a5}");
+    assert_eq!(a5["value"].as_f64(), Some(3100.0));
+    let a8 = exact("airland8", "1");
+    assert_eq!(a8["proven"], false, "{a8}");
+    assert_eq!(a8["stopped_by"], "relaxation");
+    assert_eq!(a8["value"].as_f64(), Some(1950.0));
+    let bound = a8["lower_bound"].as_f64().unwrap();
+    assert!(bound > 1500.0 && bound <= 1950.0, "{a8}");
+    let three = exact("airland8", "3");
+    assert_eq!(
+        (three["proven"].clone(), three["value"].as_f64()),
+        (true.into(), Some(0.0))
+    );
+    let two = exact("airland4", "2");
+    assert_eq!(two["stopped_by"], "runways", "{two}");
+    assert_eq!(two["value"].as_f64(), Some(640.0));
 }

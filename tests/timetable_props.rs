@@ -380,6 +380,12 @@ fn a_transplant_changes_only_its_own_independent_runway_group() {
 /// A random OR-Library-style instance (text, as the files are): `n` planes with time windows
 /// around their targets, E/T weights and a non-triangular separation matrix.
 fn airland_text(n: usize, seed: u64) -> String {
+    airland_text_with(n, seed, false)
+}
+
+/// As [`airland_text`]; with `triangular` the separation from i to j is a_i + b_j (never
+/// more than going through a third plane).
+fn airland_text_with(n: usize, seed: u64, triangular: bool) -> String {
     let mut rng = Lcg(seed | 1);
     let mut text = format!("{n} 0\n");
     for i in 0..n {
@@ -391,10 +397,13 @@ fn airland_text(n: usize, seed: u64) -> String {
             1 + rng.below(9),
             1 + rng.below(9)
         );
+        let part = |k: usize| (seed.wrapping_mul(31).wrapping_add(k as u64 * 7919)) % 40;
         let row: Vec<String> = (0..n)
             .map(|j| {
                 if i == j {
                     "99999".to_string()
+                } else if triangular {
+                    (part(i) + part(j + n)).to_string()
                 } else {
                     rng.below(90).to_string()
                 }
@@ -422,6 +431,35 @@ proptest! {
             prop_assert_eq!(better.schedule.sequences(runways), g.schedule.sequences(runways));
             let violations = check(&instance, &better.schedule);
             prop_assert!(violations.is_empty(), "{:?}", violations);
+        }
+    }
+
+    /// The exact et-cost method on one runway is never beaten by any order of the planes
+    /// (each timed exactly), its bound never exceeds the best of them, and with triangular
+    /// separations it proves the optimum.
+    #[test]
+    fn the_exact_et_cost_is_never_beaten_on_small_instances(n in 1usize..7, seed in any::<u64>(), triangular in any::<bool>()) {
+        use rosa_core::solve::{Method, Objective, Request, solve};
+        let instance = rosa_core::io::airland::parse(&airland_text_with(n, seed, triangular), "random.txt", "random", 1).unwrap();
+        let outcome = solve(&instance, &Request::simple(Method::Exact, Objective::EtCost), &search_config()).expect("in scope");
+        let exact = outcome.exact.clone().expect("an exact report");
+        let mut best = f64::INFINITY;
+        let mut orders = orders_of(&mut (0..n).collect::<Vec<_>>());
+        while let Some(order) = orders.next_order() {
+            let timed = timetable_sequences(&instance, &[order], TimingPolicy::NotBeforeTarget).unwrap();
+            if !timed.is_feasible() {
+                continue;
+            }
+            let timed = rosa_core::retime::retime_et_cost(&instance, &timed).unwrap_or(timed);
+            best = best.min(rosa_core::objectives::evaluate(&instance, &timed.schedule).et_cost.unwrap());
+        }
+        prop_assert!(exact.lower_bound <= best + 1e-6, "bound {} above an order's {best}", exact.lower_bound);
+        if let Some(value) = exact.value {
+            assert_clean(&instance, &outcome.timetable);
+            prop_assert!(value <= best + 1e-6, "{value} beaten by an order's {best}");
+        }
+        if triangular && best.is_finite() {
+            prop_assert!(exact.proven, "not proven: {exact:?}");
         }
     }
 

@@ -38,8 +38,8 @@ pub enum MethodArg {
     Deterministic,
     /// Simulation-based optimisation of makespan and unfairness.
     Sbo,
-    /// Branch and bound: proves the optimum makespan (default) or deviation, or reports the
-    /// best found with its lower bound and gap (`--budget-evals` counts nodes).
+    /// Proves the optimum makespan, deviation or et-cost (one runway), or reports the best
+    /// found with its lower bound and gap (`--budget-evals` counts nodes).
     Exact,
 }
 
@@ -83,13 +83,6 @@ pub fn objective_of(
         }
         (Method::Deterministic, None) if !instance.has_cost_weights() => {
             return Ok(Objective::Deviation);
-        }
-        (Method::Exact, None) => return Ok(Objective::Makespan),
-        (Method::Exact, Some(ObjectiveArg::EtCost)) => {
-            return Err(bad(
-                "--objective et-cost: the exact method proves makespan and deviation; et-cost lets \
-                 flights go early, which it does not model yet (use --method deterministic)",
-            ));
         }
         _ => {}
     }

@@ -171,6 +171,20 @@ pub fn outcome_table(instance: &Instance, outcome: &Outcome) -> String {
     out
 }
 
+/// Why a report is not a proof.
+fn why_open(exact: &rosa_core::exact::ExactReport) -> String {
+    match exact.stopped_by {
+        Some("time") => format!("time ran out after {} nodes", exact.nodes),
+        Some("relaxation") => format!(
+            "after {} nodes the bound, a relaxation keeping only the last flight's gap, stays below: separations not triangular",
+            exact.nodes
+        ),
+        Some("runways") => "no bound is computed for several runways yet".to_string(),
+        Some("fractional times") => "its bound needs whole-second data".to_string(),
+        _ => format!("the budget of {} nodes ran out", exact.nodes),
+    }
+}
+
 /// What the branch and bound proved, in one line.
 fn exact_line(exact: &rosa_core::exact::ExactReport) -> String {
     let objective = exact.objective;
@@ -184,10 +198,9 @@ fn exact_line(exact: &rosa_core::exact::ExactReport) -> String {
             exact.nodes
         ),
         (false, Some(v), Some(gap)) => format!(
-            "exact: best {objective} {v:.1}, lower bound {:.1}, gap {gap:.2} % (the budget of {} nodes ran out by {})\n",
+            "exact: best {objective} {v:.1}, lower bound {:.1}, gap {gap:.2} % ({})\n",
             exact.lower_bound,
-            exact.nodes,
-            exact.stopped_by.unwrap_or("budget")
+            why_open(exact)
         ),
         _ => format!(
             "exact: no schedule keeping every due time found, lower bound {:.1} (the budget ran out after {} nodes)\n",

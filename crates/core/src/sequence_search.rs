@@ -23,7 +23,7 @@
 use rand::Rng;
 use rand::seq::SliceRandom;
 
-use crate::model::{Instance, Schedule};
+use crate::model::{Instance, Schedule, Slot};
 use crate::retime;
 use crate::rng::seeded;
 use crate::search::Budget;
@@ -259,16 +259,29 @@ impl State {
     }
 
     fn timetable(&self, timer: &mut RunwayTimer) -> Option<Timetable> {
-        let mut timed = Vec::with_capacity(timer.instance.flights().len());
+        let mut slots = Vec::with_capacity(timer.instance.flights().len());
         for (r, run) in self.runs.iter().enumerate() {
             let times = match timer.exact_times(r, run) {
                 Some(times) => times,
                 None => timer.time(r, run)?.0,
             };
-            timed.extend(run.iter().zip(times).map(|(&f, t)| (f, r, t)));
+            // Positions are the sequence's: with a zero gap two flights may share a time,
+            // and their order is then the one the gaps were kept in.
+            slots.extend(
+                run.iter()
+                    .zip(times)
+                    .enumerate()
+                    .map(|(position, (&flight, time_s))| Slot {
+                        flight,
+                        runway: r,
+                        position,
+                        time_s,
+                    }),
+            );
         }
+        slots.sort_by_key(|s| s.flight);
         Some(Timetable {
-            schedule: Schedule::from_timed(self.runs.len(), &timed),
+            schedule: Schedule { slots },
             late: Vec::new(),
         })
     }

@@ -33,6 +33,7 @@
 //!
 //! The budget counts nodes (reproducible), optionally capped by wall-clock time for live use.
 
+mod cost;
 mod memo;
 
 use std::time::{Duration, Instant};
@@ -71,17 +72,17 @@ pub struct ExactReport {
     pub lower_bound: f64,
     /// `(value − lower bound) / value`, percent (0 when proven; None without a value).
     pub gap_percent: Option<f64>,
-    /// Set when the budget ran out: "nodes" or "time".
+    /// Why it is not proven: the budget ran out ("nodes" or "time"), or for et-cost the
+    /// bound falls short ("relaxation": separations not triangular), is not computed for
+    /// several runways ("runways") or needs whole-second data ("fractional times").
     pub stopped_by: Option<&'static str>,
     pub budget: ExactBudget,
 }
 
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ExactError {
-    #[error(
-        "the exact method proves makespan and deviation; {0} lets flights go early, which it does not model yet"
-    )]
-    Objective(&'static str),
+    #[error("the exact method cannot take this instance: {0}")]
+    OutOfScope(&'static str),
 }
 
 /// One flight placed in the prefix.
@@ -147,7 +148,10 @@ pub fn exact(
     budget: ExactBudget,
 ) -> Result<(Option<Timetable>, ExactReport), ExactError> {
     if objective == Objective::EtCost {
-        return Err(ExactError::Objective(objective.name()));
+        if let Some(why) = cost::out_of_scope(instance) {
+            return Err(ExactError::OutOfScope(why));
+        }
+        return Ok(cost::et_cost(instance, incumbent, budget));
     }
     let groups = independent_groups(instance);
     if groups.len() <= 1 {
