@@ -434,29 +434,35 @@ proptest! {
         }
     }
 
-    /// The exact et-cost method on one runway is never beaten by any order of the planes
-    /// (each timed exactly), its bound never exceeds the best of them, and with triangular
-    /// separations it proves the optimum.
+    /// The exact et-cost method on one or two runways is never beaten by any order and runway
+    /// choice of the planes (each timed exactly), its bound never exceeds the best of them,
+    /// and with triangular separations it proves the optimum.
     #[test]
-    fn the_exact_et_cost_is_never_beaten_on_small_instances(n in 1usize..7, seed in any::<u64>(), triangular in any::<bool>()) {
+    fn the_exact_et_cost_is_never_beaten_on_small_instances(n in 1usize..6, runways in 1usize..3, seed in any::<u64>(), triangular in any::<bool>()) {
         use rosa_core::solve::{Method, Objective, Request, solve};
-        let instance = rosa_core::io::airland::parse(&airland_text_with(n, seed, triangular), "random.txt", "random", 1).unwrap();
+        let instance = rosa_core::io::airland::parse(&airland_text_with(n, seed, triangular), "random.txt", "random", runways).unwrap();
         let outcome = solve(&instance, &Request::simple(Method::Exact, Objective::EtCost), &search_config()).expect("in scope");
         let exact = outcome.exact.clone().expect("an exact report");
         let mut best = f64::INFINITY;
         let mut orders = orders_of(&mut (0..n).collect::<Vec<_>>());
         while let Some(order) = orders.next_order() {
-            let timed = timetable_sequences(&instance, &[order], TimingPolicy::NotBeforeTarget).unwrap();
-            if !timed.is_feasible() {
-                continue;
+            for choice in 0..runways.pow(n as u32) {
+                let runway_of = |k: usize| choice / runways.pow(k as u32) % runways;
+                let sequences: Vec<Vec<usize>> = (0..runways)
+                    .map(|r| order.iter().copied().filter(|&f| runway_of(f) == r).collect())
+                    .collect();
+                let timed = timetable_sequences(&instance, &sequences, TimingPolicy::NotBeforeTarget).unwrap();
+                if !timed.is_feasible() {
+                    continue;
+                }
+                let timed = rosa_core::retime::retime_et_cost(&instance, &timed).unwrap_or(timed);
+                best = best.min(rosa_core::objectives::evaluate(&instance, &timed.schedule).et_cost.unwrap());
             }
-            let timed = rosa_core::retime::retime_et_cost(&instance, &timed).unwrap_or(timed);
-            best = best.min(rosa_core::objectives::evaluate(&instance, &timed.schedule).et_cost.unwrap());
         }
-        prop_assert!(exact.lower_bound <= best + 1e-6, "bound {} above an order's {best}", exact.lower_bound);
+        prop_assert!(exact.lower_bound <= best + 1e-6, "bound {} above a schedule's {best}", exact.lower_bound);
         if let Some(value) = exact.value {
             assert_clean(&instance, &outcome.timetable);
-            prop_assert!(value <= best + 1e-6, "{value} beaten by an order's {best}");
+            prop_assert!(value <= best + 1e-6, "{value} beaten by a schedule's {best}");
         }
         if triangular && best.is_finite() {
             prop_assert!(exact.proven, "not proven: {exact:?}");
@@ -464,8 +470,7 @@ proptest! {
     }
 
     /// The deterministic et-cost method (the sequence search on these instances) returns a
-    /// complete, checker-clean schedule no costlier than greedy or FCFS, within its budget
-    /// (plus the one construction pass over the flights and runways).
+    /// complete, checker-clean schedule no costlier than greedy or FCFS, within its budget.
     #[test]
     fn et_cost_sequence_search_is_clean_and_never_worse(n in 1usize..12, runways in 1usize..3, seed in any::<u64>()) {
         use rosa_core::optimizer::SearchBudget;
@@ -476,7 +481,9 @@ proptest! {
         let outcome = solve(&instance, &request, &search_config()).expect("the solver's result passes the checker");
         assert_clean(&instance, &outcome.timetable);
         let evaluations = outcome.search.as_ref().unwrap().evaluations;
-        prop_assert!(evaluations <= 300 + (3 + n as u64) * runways as u64, "{evaluations} evaluations");
+        // Past the budget: timing the three starts (twice per runway at most) and finishing
+        // one candidate (two runways, each bounded and settled).
+        prop_assert!(evaluations <= 300 + 6 * runways as u64 + 4, "{evaluations} evaluations");
         let got = outcome.objectives.et_cost.unwrap();
         for s in [greedy(&instance, &GreedyConfig::default(), TimingPolicy::NotBeforeTarget), fcfs(&instance, TimingPolicy::NotBeforeTarget)] {
             if s.is_feasible() {

@@ -31,6 +31,10 @@ use crate::timetable::Timetable;
 
 /// Positions either side of a flight's anchor that moves try.
 const REACH: usize = 5;
+/// Longest runway sequence whose candidates are timed by the exact program when the
+/// repaired chain may be above it (beyond, the program's cost outgrows what it finds: on
+/// 100–200-flight runways five times the time for no better schedule).
+const EXACT_TIMING_LEN: usize = 64;
 /// Longest segment a perturbation shuffles.
 const SHUFFLE_LEN: usize = 6;
 /// A change must gain at least this much to count (cost units).
@@ -231,6 +235,46 @@ impl<'a> RunwayTimer<'a> {
     fn cost(&mut self, runway: usize, sequence: &[usize]) -> Option<f64> {
         self.time(runway, sequence).map(|(_, cost)| cost)
     }
+
+    /// The cost of `sequence` on `runway` between a lower bound (the consecutive gaps alone:
+    /// a relaxation) and an upper one (the repaired, feasible times; infinite when those fit
+    /// no window); equal when nothing needed repair. None if not even the relaxation fits.
+    fn bounds(&mut self, runway: usize, sequence: &[usize]) -> Option<Bounds> {
+        self.evaluations += 1;
+        let consecutive = self.raw_gaps(runway, sequence);
+        let relaxed = retime::chain_times(self.instance, sequence, &consecutive)?;
+        let lower = self.cost_of(sequence, &relaxed);
+        let upper = self
+            .repaired(runway, sequence, consecutive, relaxed)
+            .map_or(f64::INFINITY, |(_, cost)| cost);
+        Some(Bounds { lower, upper })
+    }
+
+    /// The optimal cost of `sequence` over all pairs: the exact program where the bounds
+    /// differ and the runway is short enough for it to be cheap, else the upper bound.
+    fn settle(&mut self, runway: usize, sequence: &[usize], bounds: Bounds) -> f64 {
+        if bounds.upper <= bounds.lower + GAIN_EPS || sequence.len() > EXACT_TIMING_LEN {
+            return bounds.upper;
+        }
+        let exact = self
+            .exact_times(runway, sequence)
+            .map_or(f64::INFINITY, |times| self.cost_of(sequence, &times));
+        exact.min(bounds.upper)
+    }
+
+    /// [`Self::settle`]d cost of `sequence`.
+    fn settled_cost(&mut self, runway: usize, sequence: &[usize]) -> Option<f64> {
+        let bounds = self.bounds(runway, sequence)?;
+        let cost = self.settle(runway, sequence, bounds);
+        cost.is_finite().then_some(cost)
+    }
+}
+
+/// What timing one runway's sequence costs at least and at most.
+#[derive(Debug, Clone, Copy)]
+struct Bounds {
+    lower: f64,
+    upper: f64,
 }
 
 /// Runway sequences and their costs.
@@ -249,7 +293,7 @@ impl State {
         let costs = runs
             .iter()
             .enumerate()
-            .map(|(r, run)| timer.cost(r, run))
+            .map(|(r, run)| timer.settled_cost(r, run))
             .collect::<Option<Vec<f64>>>()?;
         Some(State { runs, costs })
     }
@@ -381,7 +425,11 @@ fn best_change(timer: &mut RunwayTimer, state: &State, flight: usize) -> Option<
     let mut without = state.runs[home].clone();
     without.remove(at);
     let without = if instance.runways().len() > 1 {
-        timer.cost(home, &without).map(|cost| (without, cost))
+        // Settled once here rather than in every relocation that needs it.
+        timer.bounds(home, &without).map(|bounds| {
+            let upper = timer.settle(home, &without, bounds);
+            (without, Bounds { upper, ..bounds })
+        })
     } else {
         None
     };
@@ -435,29 +483,57 @@ fn best_change(timer: &mut RunwayTimer, state: &State, flight: usize) -> Option<
             }
         }
         for runs in candidates.drain(..) {
+            if timer.spent() {
+                break;
+            }
             let mut parts = Vec::with_capacity(2);
             // A relocation to another runway also empties this flight's place at home.
             if runs.len() == 1 && runs[0].0 != home {
-                let (left, cost) = without.as_ref().expect("relocations need it");
-                parts.push((home, left.clone(), *cost));
+                let (left, bounds) = without.as_ref().expect("relocations need it");
+                parts.push((home, left.clone(), *bounds));
             }
             let mut fits = true;
             for (r, run) in runs {
-                match timer.cost(r, &run) {
-                    Some(cost) => parts.push((r, run, cost)),
+                match timer.bounds(r, &run) {
+                    Some(bounds) => parts.push((r, run, bounds)),
                     None => fits = false,
                 }
             }
-            let gain: f64 = parts
-                .iter()
-                .map(|(r, _, cost)| state.costs[*r] - cost)
-                .sum();
-            if fits && gain > best.as_ref().map_or(GAIN_EPS, |b| b.gain + GAIN_EPS) {
-                best = Some(Change { runs: parts, gain });
+            let to_beat = best.as_ref().map_or(GAIN_EPS, |b| b.gain + GAIN_EPS);
+            if let Some(change) = fits.then(|| assess(timer, state, parts, to_beat)).flatten() {
+                best = Some(change);
             }
         }
     }
     best
+}
+
+/// The change to `parts` (runway, new sequence, its cost bounds) if it gains more than
+/// `to_beat`: by the feasible costs when they suffice, else by the exact costs where those
+/// are cheap to find; None at once when even the lower bounds gain too little.
+fn assess(
+    timer: &mut RunwayTimer,
+    state: &State,
+    parts: Vec<(usize, Vec<usize>, Bounds)>,
+    to_beat: f64,
+) -> Option<Change> {
+    let current: f64 = parts.iter().map(|(r, _, _)| state.costs[*r]).sum();
+    if current - parts.iter().map(|p| p.2.lower).sum::<f64>() <= to_beat {
+        return None;
+    }
+    let mut runs: Vec<(usize, Vec<usize>, f64)> = Vec::with_capacity(parts.len());
+    let upper: f64 = parts.iter().map(|p| p.2.upper).sum();
+    let settle = current - upper <= to_beat;
+    for (r, run, bounds) in parts {
+        let cost = if settle {
+            timer.settle(r, &run, bounds)
+        } else {
+            bounds.upper
+        };
+        runs.push((r, run, cost));
+    }
+    let gain = current - runs.iter().map(|p| p.2).sum::<f64>();
+    (gain > to_beat).then_some(Change { runs, gain })
 }
 
 /// The runway and position of `flight`.

@@ -70,13 +70,26 @@ pub(super) fn et_cost(
             nodes: 0,
             stopped_by: None,
         }
-    } else if instance.runways().len() == 1 {
-        match Grid::new(instance) {
-            Some(grid) => grid.bound(upper, budget, started),
-            None => Bound::unknown("fractional times"),
-        }
     } else {
-        Bound::unknown("runways")
+        let mut meter = Meter {
+            nodes: 0,
+            budget,
+            started,
+        };
+        let runways = instance.runways().len();
+        match Grid::new(instance) {
+            None => Bound::unknown("fractional times"),
+            Some(grid) if runways == 1 => {
+                let (lower, complete) = grid.bound_of(grid.all(), upper, &mut meter);
+                Bound {
+                    lower,
+                    nodes: meter.nodes,
+                    stopped_by: if complete { None } else { meter.spent() },
+                }
+            }
+            Some(_) if !identical_runways(instance) => Bound::unknown("runways"),
+            Some(grid) => grid.bound_on_runways(runways, upper, &mut meter),
+        }
     };
     let proven = outcome.stopped_by.is_none() && outcome.lower >= upper - IMPROVEMENT;
     let lower_bound = if proven { upper } else { outcome.lower };
@@ -95,6 +108,18 @@ pub(super) fn et_cost(
         budget,
     };
     (found, report)
+}
+
+/// Whether every runway takes every flight with the same gaps (the runways are then
+/// interchangeable).
+fn identical_runways(instance: &Instance) -> bool {
+    let n = instance.flights().len();
+    (0..n).all(|f| instance.runways_for(f).count() == instance.runways().len())
+        && (1..instance.runways().len()).all(|r| {
+            (0..n * n).all(|k| {
+                retime::gap(instance, r, k / n, k % n) == retime::gap(instance, 0, k / n, k % n)
+            })
+        })
 }
 
 fn cost(instance: &Instance, schedule: &Schedule) -> f64 {
@@ -122,7 +147,30 @@ impl Bound {
     }
 }
 
-/// One runway's data on whole seconds.
+/// Nodes expanded against the budget.
+struct Meter {
+    nodes: u64,
+    budget: ExactBudget,
+    started: Instant,
+}
+
+impl Meter {
+    fn spent(&self) -> Option<&'static str> {
+        if self.budget.nodes.is_some_and(|limit| self.nodes >= limit) {
+            Some("nodes")
+        } else if self
+            .budget
+            .wall_ms
+            .is_some_and(|ms| self.started.elapsed().as_millis() >= u128::from(ms))
+        {
+            Some("time")
+        } else {
+            None
+        }
+    }
+}
+
+/// The runways' data on whole seconds (they are identical).
 struct Grid<'a> {
     instance: &'a Instance,
     ready: Vec<i64>,
@@ -182,6 +230,15 @@ impl<'a> Grid<'a> {
         })
     }
 
+    fn all(&self) -> u128 {
+        let n = self.ready.len();
+        if n == 128 {
+            u128::MAX
+        } else {
+            (1u128 << n) - 1
+        }
+    }
+
     fn own_cost(&self, flight: usize, t: i64) -> f64 {
         let weights = self.instance.flights()[flight]
             .cost
@@ -194,103 +251,159 @@ impl<'a> Grid<'a> {
         }
     }
 
-    /// Layer by layer (one more flight landed each), every state's costs below `upper`
-    /// with the remaining flights' forced lateness; the cheapest complete state, or
-    /// `upper` when none survives.
-    fn bound(&self, upper: f64, budget: ExactBudget, started: Instant) -> Bound {
+    /// Layer by layer (one more flight landed each), every state's costs below `upper` with
+    /// the remaining flights' forced lateness, for the flights of `subset` alone: the
+    /// cheapest complete state, or `upper` when none survives (nothing of `subset` costs
+    /// less). When the meter runs out, the cheapest state of the layer (every schedule
+    /// cheaper than `upper` passes through one) and false.
+    fn bound_of(&self, subset: u128, upper: f64, meter: &mut Meter) -> (f64, bool) {
         let n = self.ready.len();
-        let all: u128 = if n == 128 {
-            u128::MAX
-        } else {
-            (1u128 << n) - 1
-        };
+        let members: Vec<usize> = (0..n).filter(|&j| subset & 1 << j != 0).collect();
         let mut layer: HashMap<(u128, usize), Costs> = HashMap::new();
-        let mut nodes = 0u64;
         let start = Costs {
             first: i64::MIN / 4,
             values: vec![0.0],
         };
-        for j in 0..n {
-            if self.before[j] == 0 {
-                nodes += 1;
-                if let Some(costs) = self.extend(None, &start, j, 0, upper) {
+        for &j in &members {
+            if self.before[j] & subset == 0 {
+                meter.nodes += 1;
+                if let Some(costs) = self.extend(None, &start, j, subset, 1 << j, upper) {
                     merge(&mut layer, (1u128 << j, j), costs);
                 }
             }
         }
-        for _ in 1..n {
+        let cheapest = |layer: &HashMap<(u128, usize), Costs>| {
+            layer
+                .values()
+                .flat_map(|c| c.values.iter().copied())
+                .fold(upper, f64::min)
+        };
+        for _ in 1..members.len() {
+            if meter.spent().is_some() {
+                return (cheapest(&layer), false);
+            }
             let mut next: HashMap<(u128, usize), Costs> = HashMap::new();
             // A fixed order of the states: the bound must not depend on hashing.
             let mut states: Vec<_> = layer.into_iter().collect();
             states.sort_unstable_by_key(|(key, _)| *key);
             for ((landed, last), costs) in &states {
-                let spent = budget.nodes.is_some_and(|limit| nodes >= limit)
-                    || budget
-                        .wall_ms
-                        .is_some_and(|ms| started.elapsed().as_millis() >= u128::from(ms));
-                if spent {
-                    // Every schedule better than `upper` passes through one of this layer's
-                    // states, and costs at least its cheapest.
-                    let lower = states
-                        .iter()
-                        .flat_map(|(_, c)| c.values.iter().copied())
-                        .fold(upper, f64::min);
-                    let why = if budget.nodes.is_some_and(|limit| nodes >= limit) {
-                        "nodes"
-                    } else {
-                        "time"
-                    };
-                    return Bound {
-                        lower,
-                        nodes,
-                        stopped_by: Some(why),
-                    };
-                }
-                let prefix_min = running_min(&costs.values);
                 let reduced = Costs {
                     first: costs.first,
-                    values: prefix_min,
+                    values: running_min(&costs.values),
                 };
-                let rest = all & !landed;
-                for j in (0..n).filter(|&j| rest & 1 << j != 0) {
-                    if self.before[j] & !landed != 0 {
+                for &j in &members {
+                    if landed & 1 << j != 0 || self.before[j] & subset & !landed != 0 {
                         continue;
                     }
-                    nodes += 1;
+                    meter.nodes += 1;
                     let landed = landed | 1 << j;
-                    if let Some(extended) = self.extend(Some(*last), &reduced, j, landed, upper) {
+                    if let Some(extended) =
+                        self.extend(Some(*last), &reduced, j, subset, landed, upper)
+                    {
                         merge(&mut next, (landed, j), extended);
                     }
                 }
             }
             layer = next;
         }
-        let lower = layer
-            .values()
-            .flat_map(|c| c.values.iter().copied())
-            .fold(upper, f64::min);
+        (cheapest(&layer), true)
+    }
+
+    /// Several identical runways: best-first search over the runway of each flight in
+    /// target order. A node's bound is the sum over runways of [`Self::bound_of`] the
+    /// flights given to it so far (leaving the others out can only help, and the runways do
+    /// not constrain each other); a new runway is opened only in index order (they are
+    /// interchangeable). When the cheapest open node reaches `upper`, nothing beats it.
+    fn bound_on_runways(&self, runways: usize, upper: f64, meter: &mut Meter) -> Bound {
+        use std::cmp::Reverse;
+        use std::collections::BinaryHeap;
+        let n = self.ready.len();
+        let mut order: Vec<usize> = (0..n).collect();
+        order.sort_by_key(|&f| (self.target[f], f));
+        // Each subset's bound, with whether it is its relaxed optimum (else "at least").
+        let mut known: HashMap<u128, (f64, bool)> = HashMap::new();
+        let mut subset_bound = |grid: &Grid, set: u128, cutoff: f64, meter: &mut Meter| {
+            if let Some(&(value, exact)) = known.get(&set) {
+                if exact || value >= cutoff {
+                    return value;
+                }
+            }
+            let (value, complete) = grid.bound_of(set, cutoff, meter);
+            if complete {
+                known.insert(set, (value, value < cutoff));
+            }
+            value
+        };
+        // Open nodes: (bound, flights placed, serial) — the cheapest first, the deepest on
+        // ties, then the oldest — and their runway sets and per-runway bounds by serial.
+        let key = |bound: f64| Reverse(bound.max(0.0).to_bits());
+        let mut nodes: Vec<(Vec<u128>, Vec<f64>)> = vec![(vec![0; runways], vec![0.0; runways])];
+        let mut open = BinaryHeap::new();
+        open.push((key(0.0), 0usize, Reverse(0usize)));
+        while let Some((Reverse(bits), placed, Reverse(serial))) = open.pop() {
+            let bound = f64::from_bits(bits);
+            if bound >= upper - IMPROVEMENT {
+                break;
+            }
+            if placed == n {
+                // A partition cheaper than the incumbent by the relaxation: the bound.
+                return Bound {
+                    lower: bound,
+                    nodes: meter.nodes,
+                    stopped_by: None,
+                };
+            }
+            if let Some(why) = meter.spent() {
+                return Bound {
+                    lower: bound,
+                    nodes: meter.nodes,
+                    stopped_by: Some(why),
+                };
+            }
+            let (sets, parts) = std::mem::take(&mut nodes[serial]);
+            let flight = order[placed];
+            let first_empty = sets.iter().position(|&s| s == 0).unwrap_or(runways);
+            for r in 0..runways.min(first_empty + 1) {
+                let others: f64 = parts
+                    .iter()
+                    .enumerate()
+                    .filter(|&(q, _)| q != r)
+                    .map(|(_, p)| p)
+                    .sum();
+                let set = sets[r] | 1 << flight;
+                let part = subset_bound(self, set, upper - others, meter);
+                if others + part < upper - IMPROVEMENT {
+                    let (mut sets, mut parts) = (sets.clone(), parts.clone());
+                    sets[r] = set;
+                    parts[r] = part;
+                    open.push((key(others + part), placed + 1, Reverse(nodes.len())));
+                    nodes.push((sets, parts));
+                }
+            }
+        }
         Bound {
-            lower,
-            nodes,
+            lower: upper,
+            nodes: meter.nodes,
             stopped_by: None,
         }
     }
 
     /// Flight `j` after `last` (None: first) whose state's running-minimum costs are
-    /// `before`: j's costs at each time it may land, kept where they and the remaining
-    /// flights' forced lateness stay below `upper`; None if no time does.
+    /// `before`, making the flights `landed` of `subset`: j's costs at each time it may
+    /// land, kept where they and the remaining flights' forced lateness stay below `upper`;
+    /// None if no time does.
     fn extend(
         &self,
         last: Option<usize>,
         before: &Costs,
         j: usize,
+        subset: u128,
         landed: u128,
         upper: f64,
     ) -> Option<Costs> {
         let n = self.ready.len();
         let gap = last.map_or(0, |l| self.gap[l * n + j]);
-        let landed = landed | 1 << j;
-        let remaining: Vec<usize> = (0..n).filter(|&k| landed & 1 << k == 0).collect();
+        let remaining: Vec<usize> = (0..n).filter(|&k| subset & !landed & 1 << k != 0).collect();
         // Every remaining flight lands at least its gap after j, before its due time.
         let latest_for_rest = remaining
             .iter()
@@ -383,6 +496,132 @@ fn merge(layer: &mut HashMap<(u128, usize), Costs>, key: (u128, usize), costs: C
                 }
             }
             *old = Costs { first, values };
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::io::airland;
+
+    /// A small instance with triangular separations (a_i + b_j) from `seed`.
+    fn triangular(n: usize, seed: u64, runways: usize) -> Instance {
+        let mut x = seed | 1;
+        let mut next = |m: u64| {
+            x = x
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (x >> 33) % m
+        };
+        let (a, b): (Vec<u64>, Vec<u64>) = (0..n).map(|_| (next(30), next(30))).unzip();
+        let mut text = format!("{n} 0\n");
+        for (i, leader) in a.iter().enumerate() {
+            let target = 100 + next(200);
+            text += &format!(
+                "0 {} {target} {} {} {}\n",
+                target - next(60),
+                target + 300,
+                1 + next(9),
+                1 + next(9)
+            );
+            let row: Vec<String> = (0..n)
+                .map(|j| {
+                    if i == j {
+                        "99999".into()
+                    } else {
+                        (leader + b[j]).to_string()
+                    }
+                })
+                .collect();
+            text += &(row.join(" ") + "\n");
+        }
+        airland::parse(&text, "t.txt", "t", runways).expect("parses")
+    }
+
+    /// The cheapest schedule over every order and runway choice, each timed exactly.
+    fn brute_force(instance: &Instance, runways: usize) -> f64 {
+        let n = instance.flights().len();
+        let mut best = f64::INFINITY;
+        let mut order: Vec<usize> = (0..n).collect();
+        permutations(&mut order, 0, &mut |order| {
+            for choice in 0..runways.pow(n as u32) {
+                let mut total = 0.0;
+                for r in 0..runways {
+                    let run: Vec<usize> = order
+                        .iter()
+                        .copied()
+                        .filter(|&f| choice / runways.pow(f as u32) % runways == r)
+                        .collect();
+                    let gaps: Vec<Vec<f64>> = run
+                        .iter()
+                        .map(|&a| {
+                            run.iter()
+                                .map(|&b| retime::gap(instance, r, a, b))
+                                .collect()
+                        })
+                        .collect();
+                    total += match retime::exact_times(instance, &run, &gaps) {
+                        Some(times) => run
+                            .iter()
+                            .zip(&times)
+                            .map(|(&f, &t)| {
+                                let flight = &instance.flights()[f];
+                                let w = flight.cost.unwrap();
+                                w.early * (flight.target_s - t).max(0.0)
+                                    + w.late * (t - flight.target_s).max(0.0)
+                            })
+                            .sum(),
+                        None => f64::INFINITY,
+                    };
+                }
+                best = best.min(total);
+            }
+        });
+        best
+    }
+
+    fn permutations(v: &mut Vec<usize>, k: usize, visit: &mut impl FnMut(&[usize])) {
+        if k == v.len() {
+            visit(v);
+            return;
+        }
+        for i in k..v.len() {
+            v.swap(k, i);
+            permutations(v, k + 1, visit);
+            v.swap(k, i);
+        }
+    }
+
+    /// With no incumbent to cut by, the bounds of one and of two runways are the optimum
+    /// itself (the separations are triangular): never above it, and not below either.
+    #[test]
+    fn the_bounds_are_the_optimum_with_triangular_separations() {
+        for seed in 0..40 {
+            for runways in 1..=2 {
+                let n = 2 + (seed as usize % 4);
+                let instance = triangular(n, seed, runways);
+                let grid = Grid::new(&instance).expect("whole seconds");
+                let mut meter = Meter {
+                    nodes: 0,
+                    budget: ExactBudget {
+                        nodes: None,
+                        wall_ms: None,
+                    },
+                    started: Instant::now(),
+                };
+                let bound = if runways == 1 {
+                    grid.bound_of(grid.all(), f64::INFINITY, &mut meter).0
+                } else {
+                    grid.bound_on_runways(runways, f64::INFINITY, &mut meter)
+                        .lower
+                };
+                let optimum = brute_force(&instance, runways);
+                assert!(
+                    (bound - optimum).abs() < 1e-6,
+                    "seed {seed}, {runways} runway(s): bound {bound}, optimum {optimum}"
+                );
+            }
         }
     }
 }
