@@ -824,3 +824,42 @@ fn bench_airland_rejects_search_flags_without_the_search() {
     let e = refused(&["bench", "airland", "--deterministic", "--seeds", "0"]);
     assert!(e.contains("--seeds must be at least 1"), "{e}");
 }
+
+/// `rosa bench exact`: an IAD window proven at CP-SAT's optimum, and every airland row with
+/// triangular separations proven at its published optimum (airland8's two positive rows stay
+/// open, with their reasons).
+#[test]
+fn bench_exact_proves_the_iad_window_and_the_airland_optima() {
+    let data = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data/airland");
+    let rows = json(&rosa(&[
+        "bench",
+        "exact",
+        "--scenarios",
+        "2",
+        "--seeds",
+        "1",
+        "--windows",
+        "1",
+        "--data",
+        data.to_str().unwrap(),
+        "--json",
+    ]));
+    let rows = rows.as_array().unwrap();
+    assert_eq!(rows.len(), 1 + 25);
+    let window = &rows[0];
+    assert_eq!(window["instance"], "s2 seed 1 w1");
+    assert_eq!(window["report"]["proven"], true, "{window}");
+    assert!((window["report"]["value"].as_f64().unwrap() - 2330.9).abs() < 0.05);
+    for row in &rows[1..] {
+        let published = row["published"].as_f64().unwrap();
+        let report = &row["report"];
+        let value = report["value"].as_f64().unwrap();
+        assert!((value - published).abs() < 1e-6, "{row}");
+        assert!(
+            report["lower_bound"].as_f64().unwrap() <= published + 1e-6,
+            "{row}"
+        );
+        let open = row["instance"] == "airland8" && published > 0.0;
+        assert_eq!(report["proven"], !open, "{row}");
+    }
+}

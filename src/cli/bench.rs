@@ -30,6 +30,9 @@ pub enum BenchCommand {
     /// FCFS and greedy et-cost on OR-Library airland1–8 against the published optima (and the
     /// deterministic search with --deterministic).
     Airland(AirlandArgs),
+    /// `--method exact` on generated IAD windows (makespan) and airland1–8 (et-cost): what
+    /// it proves, the bound and gap where it does not, and the time, under one node budget.
+    Exact(ExactArgs),
 }
 
 #[derive(Args)]
@@ -155,6 +158,30 @@ pub struct AirlandArgs {
     pub json: bool,
 }
 
+#[derive(Args)]
+pub struct ExactArgs {
+    /// Scenarios of the airport's generated traffic (comma-separated).
+    #[arg(long, default_value = "1,2,3", value_delimiter = ',')]
+    pub scenarios: Vec<u32>,
+    /// Seeds 1..=N of each scenario.
+    #[arg(long, default_value_t = 5)]
+    pub seeds: u64,
+    /// 20-minute windows of each seed's hour (comma-separated).
+    #[arg(long, default_value = "0,1,2", value_delimiter = ',')]
+    pub windows: Vec<u32>,
+    /// Directory with airlandN.txt and the README.md optima table.
+    #[arg(long, default_value = "../shared/data/airland")]
+    pub data: PathBuf,
+    /// Leave the airland rows out.
+    #[arg(long)]
+    pub no_airland: bool,
+    /// Node budget per instance (the same result on any machine).
+    #[arg(long, default_value_t = rosa_core::exact::ExactBudget::DEFAULT_NODES)]
+    pub nodes: u64,
+    #[arg(long)]
+    pub json: bool,
+}
+
 /// Sharing `rosa bench study` out to study workers on the bus.
 #[derive(Args)]
 pub struct SharedStudyArgs {
@@ -180,6 +207,7 @@ pub fn run(command: BenchCommand, config: RosaConfig) -> anyhow::Result<ExitCode
         BenchCommand::Adapter(args) => adapter(args, config),
         BenchCommand::Sim(args) => sim(args, config),
         BenchCommand::Airland(args) => airland(args, config),
+        BenchCommand::Exact(args) => exact(args, config),
     }
 }
 
@@ -449,6 +477,37 @@ fn airland(args: AirlandArgs, config: RosaConfig) -> anyhow::Result<ExitCode> {
         other => bad(other),
     })?;
     emit(json, &rows, || report::airland_table(&rows))?;
+    Ok(ExitCode::SUCCESS)
+}
+
+fn exact(args: ExactArgs, config: RosaConfig) -> anyhow::Result<ExitCode> {
+    let ExactArgs {
+        scenarios,
+        seeds,
+        windows,
+        data,
+        no_airland,
+        nodes,
+        json,
+    } = args;
+    if nodes == 0 {
+        return Err(bad("--nodes must be at least 1"));
+    }
+    let airport = config
+        .airport(&config.traffic.airport, None)
+        .map_err(input)?;
+    let spec = bench::ExactSpec {
+        scenarios,
+        seeds,
+        windows,
+        airland: (!no_airland).then_some(data),
+        nodes,
+    };
+    let rows = bench::exact(&config, &airport, &spec).map_err(|e| match e {
+        bench::BenchError::Unsafe(u) => anyhow::Error::from(u),
+        other => bad(other),
+    })?;
+    emit(json, &rows, || report::exact_table(&rows))?;
     Ok(ExitCode::SUCCESS)
 }
 

@@ -201,3 +201,62 @@ pub fn adapter_bench_table(r: &rosa_stream::adapters::bench::AdapterBench) -> St
         r.tracks_peak
     )
 }
+
+/// `rosa bench exact`: a row per instance, then how many were proven and how fast.
+pub fn exact_table(rows: &[rosa_core::bench::ExactRow]) -> String {
+    let mut out = format!(
+        "{:<20} {:>4} {:>2} {:>9} | {:>10} {:>10} {:>7} {:>6} {:>9} {:>8} | {:>9}\n",
+        "instance",
+        "n",
+        "R",
+        "objective",
+        "value",
+        "bound",
+        "gap %",
+        "proof",
+        "nodes",
+        "ms",
+        "published"
+    );
+    let number = |v: Option<f64>| v.map_or("-".to_string(), |v| format!("{v:.1}"));
+    for r in rows {
+        let e = &r.report;
+        let proof = if e.proven {
+            "proven".to_string()
+        } else {
+            e.stopped_by.unwrap_or("open").to_string()
+        };
+        out += &format!(
+            "{:<20} {:>4} {:>2} {:>9} | {:>10} {:>10.1} {:>7} {:>6} {:>9} {:>8.0} | {:>9}\n",
+            r.instance,
+            r.flights,
+            r.runways,
+            e.objective,
+            number(e.value),
+            e.lower_bound,
+            e.gap_percent.map_or("-".to_string(), |g| format!("{g:.2}")),
+            proof,
+            e.nodes,
+            r.elapsed_ms,
+            number(r.published),
+        );
+    }
+    let proven: Vec<&rosa_core::bench::ExactRow> =
+        rows.iter().filter(|r| r.report.proven).collect();
+    let slowest = proven.iter().map(|r| r.elapsed_ms).fold(0.0, f64::max);
+    let at_published = rows
+        .iter()
+        .filter(|r| {
+            r.published.is_some_and(|p| {
+                r.report.proven && r.report.value.is_some_and(|v| (v - p).abs() < 1e-6)
+            })
+        })
+        .count();
+    out += &format!(
+        "proven: {} of {} (slowest proof {slowest:.0} ms); proven at the published optimum: {at_published} of {}\n",
+        proven.len(),
+        rows.len(),
+        rows.iter().filter(|r| r.published.is_some()).count()
+    );
+    out
+}

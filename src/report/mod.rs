@@ -11,7 +11,9 @@ mod simulate;
 mod study;
 
 pub use audit::audit_table;
-pub use bench::{adapter_bench_table, airland_table, moo_table, sim_bench_text, study_bench_table};
+pub use bench::{
+    adapter_bench_table, airland_table, exact_table, moo_table, sim_bench_text, study_bench_table,
+};
 pub use check::{CheckReport, violations_text};
 pub use optimize::{OptimizeReport, outcome_table};
 pub use run::{advice_rows, run_table};

@@ -585,3 +585,88 @@ pub fn study_rows(scenarios: &[u32], outcomes: &[SeedOutcome]) -> Vec<StudyBench
     }
     rows
 }
+
+/// One instance of `rosa bench exact`: what `--method exact` proved, and how long it took.
+#[derive(Debug, Clone, Serialize)]
+pub struct ExactRow {
+    pub instance: String,
+    pub flights: usize,
+    pub runways: usize,
+    pub report: crate::exact::ExactReport,
+    pub elapsed_ms: f64,
+    /// The published optimum (airland rows).
+    pub published: Option<f64>,
+}
+
+/// What `rosa bench exact` runs: generated IAD windows on makespan, and the airland rows
+/// with a published optimum on et-cost, each under the same node budget.
+#[derive(Debug, Clone)]
+pub struct ExactSpec {
+    pub scenarios: Vec<u32>,
+    pub seeds: u64,
+    pub windows: Vec<u32>,
+    pub airland: Option<std::path::PathBuf>,
+    pub nodes: u64,
+}
+
+/// `--method exact` on every instance of `spec`, one after the other (so that each time is
+/// its own).
+pub fn exact(
+    config: &CoreConfig,
+    airport: &crate::airport::Airport,
+    spec: &ExactSpec,
+) -> Result<Vec<ExactRow>, BenchError> {
+    let run = |instance: &crate::model::Instance, objective, published| {
+        let request = Request {
+            method: Method::Exact,
+            objective,
+            seed: 0,
+            budget: crate::optimizer::SearchBudget {
+                evaluations: Some(spec.nodes),
+                wall_ms: None,
+            },
+            laws: None,
+            warm: None,
+        };
+        let outcome = solve(instance, &request, config)?;
+        Ok::<_, BenchError>(ExactRow {
+            instance: instance.name().to_string(),
+            flights: instance.flights().len(),
+            runways: instance.runways().len(),
+            report: outcome.exact.expect("the exact method reports"),
+            elapsed_ms: outcome.elapsed_ms,
+            published,
+        })
+    };
+    let mut rows = Vec::new();
+    for &scenario in &spec.scenarios {
+        let traffic = airport.scenario(scenario).ok_or_else(|| {
+            BenchError::Input(format!(
+                "scenario {scenario}: {} has no such scenario",
+                airport.icao()
+            ))
+        })?;
+        for seed in 1..=spec.seeds {
+            for &window in &spec.windows {
+                let instance =
+                    crate::traffic::generate(airport, traffic, config, seed, Some(window))?;
+                let mut row = run(&instance, Objective::Makespan, None)?;
+                row.instance = format!("s{scenario} seed {seed} w{window}");
+                rows.push(row);
+            }
+        }
+    }
+    if let Some(dir) = &spec.airland {
+        let readme_path = dir.join("README.md");
+        let readme = std::fs::read_to_string(&readme_path)
+            .map_err(|e| BenchError::Readme(readme_path.display().to_string(), e))?;
+        for (name, optima) in known_optima(&readme) {
+            for (runways, optimum) in optima {
+                let path = dir.join(format!("{name}.txt"));
+                let instance = load_instance(&path, Format::Airland, Some(runways), config)?;
+                rows.push(run(&instance, Objective::EtCost, Some(optimum))?);
+            }
+        }
+    }
+    Ok(rows)
+}

@@ -9,9 +9,9 @@
 //! chain's times leave a pair further apart too close (separations that are not
 //! triangular), the gap before that pair's follower is widened until the gaps between them
 //! add up to the pair's, and the chain is solved again: always feasible, optimal when
-//! nothing needed widening, and close to it otherwise (the exact linear program, tried in
-//! every move, cost five times the time for no better schedules on airland1–8 or the
-//! generated instances). Moves: relocate a flight to any usable runway within a few
+//! nothing needed widening. The unrepaired chain is a lower bound; a candidate whose bounds
+//! straddle the gain it must beat is timed by the exact linear program where its runway is
+//! short (see [`EXACT_TIMING_LEN`]). Moves: relocate a flight to any usable runway within a few
 //! positions of where its target would put it, or swap two flights close in sequence. A
 //! local optimum is perturbed (a short segment of one runway shuffled, one of its flights
 //! moved to another runway) and the search goes on from the best found. The best is finally
