@@ -858,12 +858,12 @@ fn deterministic_et_cost_scales_to_a_generated_hundred_plane_instance() {
     assert_eq!(run("deterministic")["slots"], det["slots"]);
 }
 
-/// The exact et-cost: airland5 on one runway proven at the published 3100 (triangular
-/// separations); airland8 on one runway open above a relaxation bound (its separations are not
-/// triangular), with the published 1950 as its value; on several runways a zero cost is
-/// proven and a positive one reported open with the reason.
+/// The exact et-cost: airland5 on one runway and airland4 on two proven at the published
+/// 3100 and 640 (triangular separations); airland8 on one and two runways open (its
+/// separations are not triangular) with the published 1950 and 135 as values, the first above
+/// a relaxation bound; airland8's zero cost on three runways proven.
 #[test]
-fn the_exact_et_cost_proves_airland_optima_on_one_runway() {
+fn the_exact_et_cost_proves_airland_optima() {
     let exact = |name: &str, runways: &str| {
         let path = format!(
             "{}/../shared/data/airland/{name}.txt",
@@ -898,6 +898,9 @@ fn the_exact_et_cost_proves_airland_optima_on_one_runway() {
         (true.into(), Some(0.0))
     );
     let two = exact("airland4", "2");
-    assert_eq!(two["stopped_by"], "runways", "{two}");
+    assert_eq!(two["proven"], true, "{two}");
     assert_eq!(two["value"].as_f64(), Some(640.0));
+    let open_two = exact("airland8", "2");
+    assert_eq!(open_two["proven"], false, "{open_two}");
+    assert_eq!(open_two["value"].as_f64(), Some(135.0));
 }

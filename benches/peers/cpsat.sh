@@ -5,7 +5,8 @@
 # IAD windows (`rosa generate scenario`, makespan): rosa --method exact (default node budget),
 # rosa --method deterministic --objective makespan (20 000 evaluations), CP-SAT.
 # OR-Library airland1–8 (et-cost, every runway count with a published optimum): rosa
-# --method deterministic (50 000 evaluations), CP-SAT, and the published optimum.
+# --method exact, rosa --method deterministic (50 000 evaluations), CP-SAT, and the published
+# optimum.
 # Large generated instances (`rosa generate airland`, et-cost, LARGE planes x LARGE_RUNWAYS):
 # rosa --method deterministic (LARGE_EVALS evaluations) and CP-SAT; the last column is when
 # CP-SAT first reached rosa's value (or "-": not within its limit).
@@ -14,7 +15,7 @@
 #
 # Installs ortools into target/peers-venv (pip only). Settings via the environment:
 #   SCENARIOS="1 2 3" SEEDS="1 2 3 4 5" WINDOWS="0 1 2" AIRLAND=1 LIMIT=60 WORKERS=2
-#   LARGE="100 200 300 500" LARGE_RUNWAYS="1 2 3 4 5" LARGE_EVALS=200000 (LARGE="" skips them)
+#   LARGE="100 200 300 500" LARGE_RUNWAYS="1 2 3 4 5" LARGE_EVALS=150000 (LARGE="" skips them)
 #   ROSA=target/release/rosa (built here unless given)
 set -euo pipefail
 cd "$(dirname "$0")/../.."
@@ -26,7 +27,7 @@ LIMIT=${LIMIT:-60}
 WORKERS=${WORKERS:-2}
 LARGE=${LARGE-"100 200 300 500"}
 LARGE_RUNWAYS=${LARGE_RUNWAYS:-"1 2 3 4 5"}
-LARGE_EVALS=${LARGE_EVALS:-200000}
+LARGE_EVALS=${LARGE_EVALS:-150000}
 venv=target/peers-venv
 [ -x "$venv/bin/python" ] || python3 -m venv "$venv"
 "$venv/bin/python" -c "import ortools" 2>/dev/null || "$venv/bin/pip" install -q ortools
@@ -99,10 +100,12 @@ PY
   while read -r name runways optimum; do
     base="$work/$name-r$runways"
     "$ROSA" resolve --instance "$data/$name.txt" --runways "$runways" --out "$base.resolved.json"
+    "$ROSA" optimize --instance "$data/$name.txt" --runways "$runways" --method exact \
+      --json > "$base.exact.json" || true
     "$ROSA" optimize --instance "$data/$name.txt" --runways "$runways" --method deterministic \
       --budget-evals 50000 --json > "$base.det.json" || true
     cpsat --instance "$base.resolved.json" --objective et-cost > "$base.cpsat.json"
-    row "$name ${runways}rw" et-cost - "$base.det.json" "$base.cpsat.json" "$optimum"
+    row "$name ${runways}rw" et-cost "$base.exact.json" "$base.det.json" "$base.cpsat.json" "$optimum"
   done < "$work/airland-optima.txt"
 fi
 for planes in $LARGE; do

@@ -60,11 +60,12 @@ pub fn search(
         .filter_map(|runs| State::new(&mut timer, runs))
         .min_by(|a, b| a.total().total_cmp(&b.total()))?;
     let mut rng = seeded(seed);
-    descend(&mut timer, &mut current, &mut rng);
+    let everyone: Vec<usize> = (0..instance.flights().len()).collect();
+    descend(&mut timer, &mut current, &mut rng, everyone);
     let mut best = current.clone();
     while !timer.spent() && best.total() > GAIN_EPS {
-        perturb(&mut timer, &mut current, &mut rng);
-        descend(&mut timer, &mut current, &mut rng);
+        let kicked = perturb(&mut timer, &mut current, &mut rng);
+        descend(&mut timer, &mut current, &mut rng, kicked);
         if current.total() < best.total() - GAIN_EPS {
             best = current.clone();
         } else if current.total() > best.total() + GAIN_EPS {
@@ -391,28 +392,48 @@ struct Change {
     gain: f64,
 }
 
-/// First-improvement descent: each flight in turn (random order) takes its best improving
-/// relocation or swap; until a whole pass gains nothing or the budget is spent.
-fn descend(timer: &mut RunwayTimer, state: &mut State, rng: &mut impl Rng) {
+/// First-improvement descent: each flight of `focus` in turn (random order) takes its best
+/// improving relocation or swap; a change puts the flights near it on either runway back in
+/// the queue (only they can gain from it), until the queue is empty or the budget spent.
+/// After a kick only the kicked flights start in the queue, so one round costs what the kick
+/// disturbed, not a pass over every flight.
+fn descend(timer: &mut RunwayTimer, state: &mut State, rng: &mut impl Rng, mut focus: Vec<usize>) {
     let n = timer.instance.flights().len();
-    let mut order: Vec<usize> = (0..n).collect();
-    loop {
-        order.shuffle(rng);
-        let mut improved = false;
-        for &flight in &order {
-            if timer.spent() {
-                return;
-            }
-            if let Some(change) = best_change(timer, state, flight) {
-                for (r, run, cost) in change.runs {
-                    state.runs[r] = run;
-                    state.costs[r] = cost;
-                }
-                improved = true;
-            }
+    focus.shuffle(rng);
+    let mut queued = vec![false; n];
+    let mut queue = std::collections::VecDeque::with_capacity(n);
+    for f in focus {
+        if !queued[f] {
+            queued[f] = true;
+            queue.push_back(f);
         }
-        if !improved {
+    }
+    while let Some(flight) = queue.pop_front() {
+        queued[flight] = false;
+        if timer.spent() {
             return;
+        }
+        let Some(change) = best_change(timer, state, flight) else {
+            continue;
+        };
+        for (r, run, cost) in change.runs {
+            let old = &state.runs[r];
+            let first = (0..run.len().min(old.len()))
+                .find(|&k| run[k] != old[k])
+                .unwrap_or(run.len().min(old.len()));
+            let last = (0..run.len().min(old.len()))
+                .find(|&k| run[run.len() - 1 - k] != old[old.len() - 1 - k])
+                .map_or(first, |k| run.len() - 1 - k);
+            let near =
+                first.saturating_sub(REACH + 1)..(last.max(first) + REACH + 2).min(run.len());
+            for &f in &run[near] {
+                if !queued[f] {
+                    queued[f] = true;
+                    queue.push_back(f);
+                }
+            }
+            state.runs[r] = run;
+            state.costs[r] = cost;
         }
     }
 }
@@ -548,30 +569,31 @@ fn locate(state: &State, flight: usize) -> (usize, usize) {
 
 /// A kick out of a local optimum: a short segment of a random runway shuffled and, with
 /// several runways, one of its flights moved to another runway by its target. Changes that
-/// no times fit are not made.
-fn perturb(timer: &mut RunwayTimer, state: &mut State, rng: &mut impl Rng) {
+/// no times fit are not made. Returns the flights kicked.
+fn perturb(timer: &mut RunwayTimer, state: &mut State, rng: &mut impl Rng) -> Vec<usize> {
     let instance = timer.instance;
     let busy: Vec<usize> = (0..state.runs.len())
         .filter(|&r| state.runs[r].len() >= 2)
         .collect();
     let Some(&r) = busy.get(rng.random_range(0..busy.len().max(1))) else {
-        return;
+        return Vec::new();
     };
     let len = rng.random_range(2..=SHUFFLE_LEN.min(state.runs[r].len()));
     let start = rng.random_range(0..=state.runs[r].len() - len);
     let mut run = state.runs[r].clone();
     run[start..start + len].shuffle(rng);
+    let kicked = run[start..start + len].to_vec();
     if let Some(cost) = timer.cost(r, &run) {
         state.runs[r] = run;
         state.costs[r] = cost;
     }
     if state.runs.len() < 2 {
-        return;
+        return kicked;
     }
     let flight = state.runs[r][start + rng.random_range(0..len)];
     let others: Vec<usize> = instance.runways_for(flight).filter(|&x| x != r).collect();
     let Some(&to) = others.get(rng.random_range(0..others.len().max(1))) else {
-        return;
+        return kicked;
     };
     let mut from = state.runs[r].clone();
     from.retain(|&f| f != flight);
@@ -583,6 +605,7 @@ fn perturb(timer: &mut RunwayTimer, state: &mut State, rng: &mut impl Rng) {
         state.runs[to] = into;
         state.costs[to] = b;
     }
+    kicked
 }
 
 #[cfg(test)]
