@@ -324,6 +324,10 @@ fn deterministic_et_cost_reaches_the_optimum_of_airland1_on_one_and_two_runways(
         let v = json(&o);
         assert_eq!(v["objective"], "et-cost");
         assert_eq!(v["violations"].as_array().map(Vec::len), Some(0));
+        if method == "deterministic" {
+            // The bound after the search proves it.
+            assert_eq!(v["exact"]["proven"], true, "{}", v["exact"]);
+        }
         v["objectives"]["et_cost"].as_f64().unwrap()
     };
     // Known optima (Beasley et al. 2000): 700 on one runway, 90 on two. Greedy needs early

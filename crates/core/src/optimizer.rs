@@ -148,7 +148,9 @@ pub(crate) fn seed_timetables(
 
 /// Deterministic optimizer: one objective on the deterministic timetable, no simulation —
 /// total |t − δ| or the OR-Library cost (never before target), or makespan (every
-/// operation as early as it can go).
+/// operation as early as it can go). Makespan and deviation run the branch and bound first;
+/// et-cost (OR-Library case) runs the sequence search and then its bound. Either way the
+/// third value says what is proven of the schedule returned.
 pub fn deterministic(
     instance: &Instance,
     objective: crate::objectives::Objective,
@@ -174,12 +176,15 @@ pub fn deterministic(
         && config.optimizer.max_delay_over_fcfs_s.is_none();
     if objective == Objective::EtCost && unconstrained {
         let starts: Vec<&Schedule> = seeds.iter().map(|t| &t.schedule).collect();
-        if let Some((found, evaluations)) = crate::sequence_search::search(
-            instance,
-            &starts,
-            engine_budget_after(budget, started),
-            seed,
-        ) {
+        // Under a wall-clock budget the proof after the search takes at most a quarter.
+        let nodes = config.optimizer.exact_nodes;
+        let mut search_budget = engine_budget_after(budget, started);
+        if nodes > 0 {
+            search_budget.wall = search_budget.wall.map(|w| w * 3 / 4);
+        }
+        if let Some((found, evaluations)) =
+            crate::sequence_search::search(instance, &starts, search_budget, seed)
+        {
             // Never worse than a seed as its method timed it.
             let mut candidates = seeds;
             candidates.insert(0, found);
@@ -190,7 +195,19 @@ pub fn deterministic(
                 evaluations,
                 ..single_point_report(instance, &found, budget)
             };
-            return (found, report, None);
+            // What the et-cost bound proves of it, where it applies.
+            let proof = (nodes > 0).then(|| {
+                let proof_budget = ExactBudget {
+                    nodes: Some(nodes),
+                    wall_ms: budget.wall_ms.map(|ms| ms / 4),
+                };
+                crate::exact::et_cost_proof(
+                    instance,
+                    found.is_feasible().then_some(&found),
+                    proof_budget,
+                )
+            });
+            return (found, report, proof);
         }
     }
     let scoring = match objective {

@@ -47,7 +47,6 @@ pub(super) fn et_cost(
     incumbent: Option<&Schedule>,
     budget: ExactBudget,
 ) -> (Option<Timetable>, ExactReport) {
-    let started = Instant::now();
     let starts: Vec<&Schedule> = incumbent.into_iter().collect();
     let search_budget = Budget {
         evaluations: INCUMBENT_EVALUATIONS,
@@ -62,7 +61,19 @@ pub(super) fn et_cost(
         }))
         .filter(|t| t.is_feasible())
         .min_by(|a, b| cost(instance, &a.schedule).total_cmp(&cost(instance, &b.schedule)));
-    let value = found.as_ref().map(|t| cost(instance, &t.schedule));
+    let report = et_cost_proof(instance, found.as_ref(), budget);
+    (found, report)
+}
+
+/// What the bound proves of `found` (the best schedule known, keeping every due time), under
+/// `budget`.
+pub fn et_cost_proof(
+    instance: &Instance,
+    found: Option<&Timetable>,
+    budget: ExactBudget,
+) -> ExactReport {
+    let started = Instant::now();
+    let value = found.map(|t| cost(instance, &t.schedule));
     let upper = value.unwrap_or(f64::INFINITY);
     let outcome = if upper <= IMPROVEMENT {
         Bound {
@@ -97,7 +108,7 @@ pub(super) fn et_cost(
         None if !proven => Some("relaxation"),
         why => why,
     };
-    let report = ExactReport {
+    ExactReport {
         objective: "et-cost",
         nodes: outcome.nodes,
         proven,
@@ -106,8 +117,7 @@ pub(super) fn et_cost(
         gap_percent: value.map(|v| gap_percent(v, lower_bound, proven)),
         stopped_by,
         budget,
-    };
-    (found, report)
+    }
 }
 
 /// Whether every runway takes every flight with the same gaps (the runways are then

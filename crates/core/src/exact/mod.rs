@@ -36,6 +36,8 @@
 mod cost;
 mod memo;
 
+pub use cost::et_cost_proof;
+
 use std::time::{Duration, Instant};
 
 use serde::{Deserialize, Serialize};
