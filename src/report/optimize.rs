@@ -179,8 +179,9 @@ fn why_open(exact: &rosa_core::exact::ExactReport) -> String {
             "after {} nodes the bound, a relaxation keeping only the last flight's gap, stays below: separations not triangular",
             exact.nodes
         ),
-        Some("runways") => "no bound is computed for several runways yet".to_string(),
+        Some("runways") => "no bound is computed for runways that differ".to_string(),
         Some("fractional times") => "its bound needs whole-second data".to_string(),
+        Some("flights") => "its bound takes at most 128 flights".to_string(),
         _ => format!("the budget of {} nodes ran out", exact.nodes),
     }
 }

@@ -89,8 +89,8 @@ pub fn et_cost_proof(
         };
         let runways = instance.runways().len();
         match Grid::new(instance) {
-            None => Bound::unknown("fractional times"),
-            Some(grid) if runways == 1 => {
+            Err(why) => Bound::unknown(why),
+            Ok(grid) if runways == 1 => {
                 let (lower, complete) = grid.bound_of(grid.all(), upper, &mut meter);
                 Bound {
                     lower,
@@ -98,8 +98,8 @@ pub fn et_cost_proof(
                     stopped_by: if complete { None } else { meter.spent() },
                 }
             }
-            Some(_) if !identical_runways(instance) => Bound::unknown("runways"),
-            Some(grid) => grid.bound_on_runways(runways, upper, &mut meter),
+            Ok(_) if !identical_runways(instance) => Bound::unknown("runways"),
+            Ok(grid) => grid.bound_on_runways(runways, upper, &mut meter),
         }
     };
     let proven = outcome.stopped_by.is_none() && outcome.lower >= upper - IMPROVEMENT;
@@ -142,8 +142,8 @@ fn cost(instance: &Instance, schedule: &Schedule) -> f64 {
 struct Bound {
     lower: f64,
     nodes: u64,
-    /// "nodes" or "time" when the budget ran out; "runways" or "fractional times" when no
-    /// bound is computed for such instances (see [`ExactReport::stopped_by`]).
+    /// "nodes" or "time" when the budget ran out; "runways", "fractional times" or "flights"
+    /// when no bound is computed for such instances (see [`ExactReport::stopped_by`]).
     stopped_by: Option<&'static str>,
 }
 
@@ -201,11 +201,18 @@ struct Costs {
 }
 
 impl<'a> Grid<'a> {
-    fn new(instance: &'a Instance) -> Option<Grid<'a>> {
+    /// The grid of `instance`, or why there is none ("fractional times", "flights": more
+    /// than the landed-set mask holds).
+    fn new(instance: &'a Instance) -> Result<Grid<'a>, &'static str> {
         let n = instance.flights().len();
         if n > MAX_FLIGHTS {
-            return None;
+            return Err("flights");
         }
+        Self::on_whole_seconds(instance).ok_or("fractional times")
+    }
+
+    fn on_whole_seconds(instance: &'a Instance) -> Option<Grid<'a>> {
+        let n = instance.flights().len();
         let whole = |x: f64| (x.fract() == 0.0 && x.abs() < 1e15).then_some(x as i64);
         let flights = instance.flights();
         let ready = flights

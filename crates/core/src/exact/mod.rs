@@ -75,8 +75,9 @@ pub struct ExactReport {
     /// `(value − lower bound) / value`, percent (0 when proven; None without a value).
     pub gap_percent: Option<f64>,
     /// Why it is not proven: the budget ran out ("nodes" or "time"), or for et-cost the
-    /// bound falls short ("relaxation": separations not triangular), is not computed for
-    /// several runways ("runways") or needs whole-second data ("fractional times").
+    /// bound falls short ("relaxation": separations not triangular) or is not computed:
+    /// runways that are not interchangeable ("runways"), data not on whole seconds
+    /// ("fractional times"), more than 128 flights ("flights").
     pub stopped_by: Option<&'static str>,
     pub budget: ExactBudget,
 }
