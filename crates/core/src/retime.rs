@@ -153,21 +153,52 @@ fn push_forward(
 }
 
 /// A convex piecewise-linear function of one time on `[lo, hi]`: its slope just right of
-/// `lo` and its kinks (time, slope increase) in time order, all strictly inside.
+/// `lo` and its kinks (time, slope increase) in time order, all strictly inside. Kink times
+/// are stored less `offset`, so that moving the function right costs nothing; `rises` is the
+/// sum of the kinks' increases (the slope at the right end is `slope + rises`). Each step
+/// of the chain touches only the kinks it removes and those after its minimiser, which is
+/// near the end (the targets of a sequence mostly increase), so a step costs amortised
+/// constant time instead of a pass over every kink.
 struct Convex {
     lo: f64,
     hi: f64,
     slope: f64,
-    kinks: Vec<(f64, f64)>,
+    kinks: std::collections::VecDeque<(f64, f64)>,
+    offset: f64,
+    rises: f64,
 }
 
+/// Slopes this close to zero count as zero: the running sums drift by rounding, and the
+/// smallest real slope (cost weights of two decimals) is far larger.
+const FLAT: f64 = 1e-9;
+
 impl Convex {
+    fn unbounded() -> Convex {
+        Convex {
+            lo: f64::NEG_INFINITY,
+            hi: f64::INFINITY,
+            slope: 0.0,
+            kinks: std::collections::VecDeque::new(),
+            offset: 0.0,
+            rises: 0.0,
+        }
+    }
+
+    fn x(&self, k: usize) -> f64 {
+        self.kinks[k].0 + self.offset
+    }
+
     fn add_kink(&mut self, x: f64, rise: f64) {
         if x <= self.lo {
             self.slope += rise;
         } else if x < self.hi {
-            let at = self.kinks.partition_point(|&(k, _)| k <= x);
-            self.kinks.insert(at, (x, rise));
+            // After every kink at or before x, searching from the back.
+            let mut at = self.kinks.len();
+            while at > 0 && self.x(at - 1) > x {
+                at -= 1;
+            }
+            self.kinks.insert(at, (x - self.offset, rise));
+            self.rises += rise;
         }
     }
 
@@ -178,62 +209,73 @@ impl Convex {
         if self.lo > self.hi {
             return false;
         }
-        let (lo, hi) = (self.lo, self.hi);
-        let folded: f64 = self.kinks.iter().filter(|k| k.0 <= lo).map(|k| k.1).sum();
-        self.slope += folded;
-        self.kinks.retain(|&(x, _)| x > lo && x < hi);
+        while !self.kinks.is_empty() && self.x(0) <= self.lo {
+            let (_, rise) = self.kinks.pop_front().expect("not empty");
+            self.slope += rise;
+            self.rises -= rise;
+        }
+        while !self.kinks.is_empty() && self.x(self.kinks.len() - 1) >= self.hi {
+            let (_, rise) = self.kinks.pop_back().expect("not empty");
+            self.rises -= rise;
+        }
+        if self.kinks.is_empty() {
+            self.rises = 0.0;
+        }
         true
     }
 
-    /// The leftmost minimiser, and how many kinks lie before it.
+    /// The leftmost minimiser, and how many kinks lie before it: from the right end, back
+    /// to the first kink left of which the slope is negative.
     fn argmin(&self) -> (f64, usize) {
-        let mut slope = self.slope;
-        if slope >= 0.0 {
-            return (self.lo, 0);
+        let mut right = self.slope + self.rises;
+        if right < -FLAT {
+            return (self.hi, self.kinks.len());
         }
-        for (n, &(x, rise)) in self.kinks.iter().enumerate() {
-            slope += rise;
-            if slope >= 0.0 {
-                return (x, n);
+        for n in (0..self.kinks.len()).rev() {
+            let left = right - self.kinks[n].1;
+            if left < -FLAT {
+                return (self.x(n), n);
             }
+            right = left;
         }
-        (self.hi, self.kinks.len())
+        (self.lo, 0)
     }
 
     /// `t ↦ min over s ≤ t − shift` of the function: flat from the minimiser on, moved
     /// right by `shift`, with no upper end.
     fn prefix_min_shifted(&mut self, shift: f64) {
         let (at, before) = self.argmin();
-        self.kinks.truncate(before);
-        let slope_at_min = self.slope + self.kinks.iter().map(|k| k.1).sum::<f64>();
-        if at > self.lo && slope_at_min < 0.0 {
-            self.kinks.push((at, -slope_at_min));
+        while self.kinks.len() > before {
+            let (_, rise) = self.kinks.pop_back().expect("not empty");
+            self.rises -= rise;
+        }
+        if self.kinks.is_empty() {
+            self.rises = 0.0;
+        }
+        let slope_at_min = self.slope + self.rises;
+        if at > self.lo && slope_at_min < -FLAT {
+            self.kinks.push_back((at - self.offset, -slope_at_min));
+            self.rises += -slope_at_min;
         } else if at <= self.lo {
             self.slope = 0.0;
         }
         self.lo += shift;
         self.hi = f64::INFINITY;
-        for kink in &mut self.kinks {
-            kink.0 += shift;
-        }
+        self.offset += shift;
     }
 }
 
 /// Optimal times of a sequence when only consecutive flights' gaps bind: dynamic
-/// programming over convex piecewise-linear costs, O(m²). `F_k(t)`, the cheapest cost of
-/// flights 0..=k with flight k at t, is flight k's own cost plus the prefix minimum of
-/// `F_(k-1)` shifted by the gap; the times follow backwards from each `F_k`'s minimiser.
+/// programming over convex piecewise-linear costs, O(m²) at worst and about linear in
+/// practice. `F_k(t)`, the cheapest cost of flights 0..=k with flight k at t, is flight
+/// k's own cost plus the prefix minimum of `F_(k-1)` shifted by the gap; the times follow
+/// backwards from each `F_k`'s minimiser.
 pub(crate) fn chain_times(
     instance: &Instance,
     sequence: &[usize],
     consecutive: &[f64],
 ) -> Option<Vec<f64>> {
-    let mut f = Convex {
-        lo: f64::NEG_INFINITY,
-        hi: f64::INFINITY,
-        slope: 0.0,
-        kinks: Vec::new(),
-    };
+    let mut f = Convex::unbounded();
     let mut minimisers = Vec::with_capacity(sequence.len());
     for (k, &flight) in sequence.iter().enumerate() {
         if k > 0 {
@@ -437,6 +479,13 @@ mod tests {
             }
             let cold = solve_lp(&instance, &sequence, &gaps, None).unwrap();
             proptest::prop_assert!((cost(&instance, &sequence, &cold) - b).abs() < 1e-6);
+            // The chain is exactly the program of the consecutive gaps alone.
+            let only_consecutive: Vec<Vec<f64>> = (0..n)
+                .map(|i| (0..n).map(|j| if j == i + 1 { gaps[i][j] } else { 0.0 }).collect())
+                .collect();
+            let relaxed = solve_lp(&instance, &sequence, &only_consecutive, None).unwrap();
+            let c = cost(&instance, &sequence, &relaxed);
+            proptest::prop_assert!((a - c).abs() < 1e-6, "chain {} vs its program {}", a, c);
         }
     }
 }
