@@ -184,6 +184,22 @@ fn deterministic_improves_on_the_constructive_methods_and_rejects_wrong_objectiv
     assert!(e.contains("must be at least 1"), "{e}");
 }
 
+/// `rosa optimize --json` of `path` for the makespan by `method` under `evals` evaluations.
+fn optimize_makespan(path: &str, method: &str, evals: &str) -> serde_json::Value {
+    json(&rosa(&[
+        "optimize",
+        "--instance",
+        path,
+        "--method",
+        method,
+        "--objective",
+        "makespan",
+        "--budget-evals",
+        evals,
+        "--json",
+    ]))
+}
+
 /// Scenario 2, seed 1, window 1: 48 flights whose minimum makespan, 2330.9 s, an exact
 /// constraint-programming model (OR-Tools CP-SAT, all pairs separated) proves (issue 20).
 #[test]
@@ -191,19 +207,7 @@ fn deterministic_makespan_reaches_the_proven_optimum_of_a_congested_iad_window()
     let dir = tempfile::tempdir().unwrap();
     let path = scenario_window(&dir, "2", "1", "1");
     let makespan = |method: &str| {
-        let o = rosa(&[
-            "optimize",
-            "--instance",
-            &path,
-            "--method",
-            method,
-            "--objective",
-            "makespan",
-            "--budget-evals",
-            "20000",
-            "--json",
-        ]);
-        let v = json(&o);
+        let v = optimize_makespan(&path, method, "20000");
         assert_eq!(v["feasible"], true, "{method}: {v}");
         assert_eq!(v["violations"], serde_json::json!([]), "{method}");
         v["objectives"]["makespan_s"].as_f64().unwrap()
@@ -241,6 +245,30 @@ fn deterministic_makespan_reaches_the_proven_optimum_of_a_congested_iad_window()
     assert_eq!(v["evaluations"], 0);
     let makespan = v["objectives"]["makespan_s"].as_f64().unwrap();
     assert!((makespan - 3537.4).abs() < 0.05, "deterministic {makespan}");
+}
+
+/// Scenario 3, seed 4, window 0: 57 flights whose optimum neither the branch and bound nor
+/// CP-SAT proves (CP-SAT's best in 120 s on two workers: 1154.1 s). The makespan sequence
+/// search reaches it under an evaluation budget, and the exact method, taking it as its
+/// incumbent, returns it with a lower bound below it; the general search alone stopped at
+/// 1180.0 s.
+#[test]
+fn the_makespan_sequence_search_reaches_cp_sats_best_on_an_open_iad_window() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = scenario_window(&dir, "3", "4", "0");
+    for method in ["deterministic", "exact"] {
+        let v = optimize_makespan(&path, method, "100000");
+        assert_eq!(v["feasible"], true, "{method}: {v}");
+        assert_eq!(v["violations"], serde_json::json!([]), "{method}");
+        let makespan = v["objectives"]["makespan_s"].as_f64().unwrap();
+        assert!(makespan <= 1154.1 + 0.05, "{method}: makespan {makespan}");
+        let bound = v["exact"]["lower_bound"].as_f64().unwrap();
+        assert!(
+            bound <= makespan,
+            "{method}: bound {bound} above {makespan}"
+        );
+        assert_eq!(v["exact"]["proven"], false, "{method}: {}", v["exact"]);
+    }
 }
 
 #[test]

@@ -3,7 +3,7 @@
 # objective, proven bound, status and time. Not part of `cargo test`.
 #
 # IAD windows (`rosa generate scenario`, makespan): rosa --method exact (default node budget),
-# rosa --method deterministic --objective makespan (20 000 evaluations), CP-SAT.
+# rosa --method deterministic --objective makespan (200 000 evaluations), CP-SAT.
 # OR-Library airland1–8 (et-cost, every runway count with a published optimum): rosa
 # --method exact, rosa --method deterministic (50 000 evaluations), CP-SAT, and the published
 # optimum.
@@ -78,7 +78,7 @@ for s in $SCENARIOS; do
       "$ROSA" resolve --instance "$base.json" --out "$base.resolved.json"
       "$ROSA" optimize --instance "$base.json" --method exact --json > "$base.exact.json" || true
       "$ROSA" optimize --instance "$base.json" --method deterministic --objective makespan \
-        --budget-evals 20000 --json > "$base.det.json" || true
+        --budget-evals 200000 --json > "$base.det.json" || true
       cpsat --instance "$base.resolved.json" --objective makespan > "$base.cpsat.json"
       row "iad s$s seed $seed w$w" makespan "$base.exact.json" "$base.det.json" "$base.cpsat.json" -
     done

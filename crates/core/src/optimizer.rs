@@ -160,6 +160,7 @@ pub fn deterministic(
     warm: Option<&Schedule>,
 ) -> (Timetable, SearchReport, Option<ExactReport>) {
     use crate::objectives::Objective;
+    use crate::sequence_search::Goal;
     let started = Instant::now();
     let policy = objective.timing();
     let mut seeds = seed_timetables(instance, config, policy, warm);
@@ -174,27 +175,48 @@ pub fn deterministic(
     // The sequence search knows no position-shift limit or delay cap.
     let unconstrained = config.optimizer.max_position_shift.is_none()
         && config.optimizer.max_delay_over_fcfs_s.is_none();
+    // The makespan's sequence search, where it applies; the general search otherwise.
+    if objective == Objective::Makespan
+        && unconstrained
+        && crate::sequence_search::applies(instance, Goal::Makespan)
+    {
+        let search_budget = engine_budget_after(budget, started);
+        let goal = Goal::Makespan;
+        let searched = sequence_searched(
+            instance,
+            objective,
+            goal,
+            &seeds,
+            seed,
+            search_budget,
+            budget,
+        );
+        if let Some((found, report)) = searched {
+            let value = found
+                .is_feasible()
+                .then(|| objective.value(instance, &found.schedule));
+            let proof = proof.map(|(_, bound)| bound.for_value(value));
+            return (found, report, proof);
+        }
+    }
     if objective == Objective::EtCost && unconstrained {
-        let starts: Vec<&Schedule> = seeds.iter().map(|t| &t.schedule).collect();
         // Under a wall-clock budget the proof after the search takes at most a quarter.
         let nodes = config.optimizer.exact_nodes;
         let mut search_budget = engine_budget_after(budget, started);
         if nodes > 0 {
             search_budget.wall = search_budget.wall.map(|w| w * 3 / 4);
         }
-        if let Some((found, evaluations)) =
-            crate::sequence_search::search(instance, &starts, search_budget, seed)
-        {
-            // Never worse than a seed as its method timed it.
-            let mut candidates = seeds;
-            candidates.insert(0, found);
-            let found = best_feasible(instance, objective, &candidates)
-                .unwrap_or(&candidates[0])
-                .clone();
-            let report = SearchReport {
-                evaluations,
-                ..single_point_report(instance, &found, budget)
-            };
+        let goal = Goal::EtCost;
+        let searched = sequence_searched(
+            instance,
+            objective,
+            goal,
+            &seeds,
+            seed,
+            search_budget,
+            budget,
+        );
+        if let Some((found, report)) = searched {
             // What the et-cost bound proves of it, where it applies.
             let proof = (nodes > 0).then(|| {
                 let proof_budget = ExactBudget {
@@ -261,6 +283,33 @@ pub fn deterministic(
         .then(|| objective.value(instance, &timetable.schedule));
     let proof = proof.map(|(_, bound)| bound.for_value(value));
     (timetable, report, proof)
+}
+
+/// The sequence search for `goal` from the seeds, under a search budget (and the method's
+/// budget, for the report): its best schedule, or a seed as its method timed it where that is
+/// better, with its report. None out of its scope.
+fn sequence_searched(
+    instance: &Instance,
+    objective: crate::objectives::Objective,
+    goal: crate::sequence_search::Goal,
+    seeds: &[Timetable],
+    seed: u64,
+    search_budget: Budget,
+    budget: SearchBudget,
+) -> Option<(Timetable, SearchReport)> {
+    let starts: Vec<&Schedule> = seeds.iter().map(|t| &t.schedule).collect();
+    let (found, evaluations) =
+        crate::sequence_search::search(instance, goal, &starts, search_budget, seed)?;
+    let mut candidates = vec![found];
+    candidates.extend(seeds.iter().cloned());
+    let best = best_feasible(instance, objective, &candidates)
+        .unwrap_or(&candidates[0])
+        .clone();
+    let report = SearchReport {
+        evaluations,
+        ..single_point_report(instance, &best, budget)
+    };
+    Some((best, report))
 }
 
 /// The branch and bound under `optimizer.exact_nodes`, from the best seed keeping every due

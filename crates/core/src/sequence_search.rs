@@ -1,6 +1,6 @@
-//! Iterated local search over runway sequences for the OR-Library earliness/tardiness
-//! cost, where runways do not constrain each other and nothing is frozen
-//! ([`retime::applies`]).
+//! Iterated local search over runway sequences, where runways do not constrain each other
+//! and nothing is frozen ([`applies`]), for the OR-Library earliness/tardiness cost or for
+//! the makespan ([`Goal`]).
 //!
 //! The general search re-times every runway of every candidate with the timetabler, never
 //! before target. Here a candidate differs from the current schedule on one or two runways,
@@ -16,6 +16,12 @@
 //! local optimum is perturbed (a short segment of one runway shuffled, one of its flights
 //! moved to another runway) and the search goes on from the best found. The best is finally
 //! timed by the exact program over all pairs.
+//!
+//! For the makespan every flight goes as early as its sequence allows (exact for a fixed
+//! sequence, so the bounds coincide). The makespan alone is flat — most moves leave the
+//! latest runway's end where it was — so a schedule's score adds, far below it, the sum of
+//! the runways' ends and then of all start times: moves that free a runway earlier or
+//! compact a queue count, and open the room a later move needs to lower the makespan.
 //!
 //! Every re-timed runway counts as one evaluation, so an evaluation budget gives the same
 //! schedule on any machine; all choices come from the seeded stream.
@@ -37,38 +43,93 @@ const REACH: usize = 5;
 const EXACT_TIMING_LEN: usize = 64;
 /// Longest segment a perturbation shuffles.
 const SHUFFLE_LEN: usize = 6;
-/// A change must gain at least this much to count (cost units).
-const GAIN_EPS: f64 = 1e-7;
+/// What the search minimises.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Goal {
+    /// The OR-Library weighted earliness and tardiness; flights may go before target.
+    EtCost,
+    /// The latest start, every flight as early as its ready time and sequence allow.
+    Makespan,
+}
+
+/// Weights of a makespan score: the latest end, then the sum of the runways' ends, then the
+/// sum of start times (seconds). A second of makespan outweighs what one move can change
+/// below it on the windows rosa plans.
+const MAKESPAN_WEIGHTS: [f64; 3] = [1e4, 1e2, 1.0];
+
+impl Goal {
+    /// A change must gain at least this much to count (score units).
+    fn eps(self) -> f64 {
+        match self {
+            Goal::EtCost => 1e-7,
+            Goal::Makespan => 1e-6,
+        }
+    }
+
+    /// The score of runways of these values (lower is better).
+    fn score(self, values: impl Iterator<Item = RunwayValue>) -> f64 {
+        match self {
+            Goal::EtCost => values.map(|v| v.cost).sum(),
+            Goal::Makespan => {
+                let (mut latest, mut ends, mut starts) = (0.0, 0.0, 0.0);
+                for v in values {
+                    latest = f64::max(latest, v.last);
+                    ends += v.last;
+                    starts += v.cost;
+                }
+                let [a, b, c] = MAKESPAN_WEIGHTS;
+                a * latest + b * ends + c * starts
+            }
+        }
+    }
+}
+
+/// Whether the search applies: nothing frozen, runways that do not constrain each other and,
+/// for the et-cost, every flight with cost weights.
+pub fn applies(instance: &Instance, goal: Goal) -> bool {
+    match goal {
+        Goal::EtCost => retime::applies(instance),
+        Goal::Makespan => {
+            instance.frozen().is_empty()
+                && (0..instance.runways().len()).all(|r| instance.dependent_runways(r).is_empty())
+        }
+    }
+}
 
 /// The best schedule found from `starts` (complete schedules of `instance`), with the
 /// evaluations used; None when the instance is out of scope or no start can be timed.
 pub fn search(
     instance: &Instance,
+    goal: Goal,
     starts: &[&Schedule],
     budget: Budget,
     seed: u64,
 ) -> Option<(Timetable, u64)> {
-    if !retime::applies(instance) || instance.flights().is_empty() {
+    if !applies(instance, goal) || instance.flights().is_empty() {
         return None;
     }
     let started = std::time::Instant::now();
-    let mut timer = RunwayTimer::new(instance, budget, started);
+    let mut timer = RunwayTimer::new(instance, goal, budget, started);
+    let eps = goal.eps();
     let mut current = starts
         .iter()
         .map(|s| s.sequences(instance.runways().len()))
         .chain(std::iter::once(by_target_greedy(&mut timer)))
         .filter_map(|runs| State::new(&mut timer, runs))
-        .min_by(|a, b| a.total().total_cmp(&b.total()))?;
+        .min_by(|a, b| a.total(goal).total_cmp(&b.total(goal)))?;
     let mut rng = seeded(seed);
     let everyone: Vec<usize> = (0..instance.flights().len()).collect();
     descend(&mut timer, &mut current, &mut rng, everyone);
     let mut best = current.clone();
-    while !timer.spent() && best.total() > GAIN_EPS {
+    while !timer.spent() && best.total(goal) > eps {
         let kicked = perturb(&mut timer, &mut current, &mut rng);
+        if kicked.is_empty() {
+            break; // no runway holds two flights: nothing to reorder or move
+        }
         descend(&mut timer, &mut current, &mut rng, kicked);
-        if current.total() < best.total() - GAIN_EPS {
+        if current.total(goal) < best.total(goal) - eps {
             best = current.clone();
-        } else if current.total() > best.total() + GAIN_EPS {
+        } else if current.total(goal) > best.total(goal) + eps {
             current = best.clone();
         }
     }
@@ -79,6 +140,7 @@ pub fn search(
 /// Times runway sequences and counts it.
 struct RunwayTimer<'a> {
     instance: &'a Instance,
+    goal: Goal,
     /// Per runway, the required gap from leader a to follower b at `a * n + b`.
     gaps: Vec<Vec<f64>>,
     /// Per runway, the longest gap: pairs further apart than that in time never bind.
@@ -89,7 +151,12 @@ struct RunwayTimer<'a> {
 }
 
 impl<'a> RunwayTimer<'a> {
-    fn new(instance: &'a Instance, budget: Budget, started: std::time::Instant) -> Self {
+    fn new(
+        instance: &'a Instance,
+        goal: Goal,
+        budget: Budget,
+        started: std::time::Instant,
+    ) -> Self {
         let n = instance.flights().len();
         let gaps: Vec<Vec<f64>> = (0..instance.runways().len())
             .map(|r| {
@@ -104,11 +171,22 @@ impl<'a> RunwayTimer<'a> {
             .collect();
         RunwayTimer {
             instance,
+            goal,
             gaps,
             longest,
             evaluations: 0,
             budget,
             started,
+        }
+    }
+
+    /// The time a flight's natural place in a sequence is ordered by: its target for the
+    /// et-cost, its ready time for the makespan.
+    fn key(&self, flight: usize) -> f64 {
+        let flight = &self.instance.flights()[flight];
+        match self.goal {
+            Goal::EtCost => flight.target_s,
+            Goal::Makespan => flight.ready_s,
         }
     }
 
@@ -143,25 +221,58 @@ impl<'a> RunwayTimer<'a> {
         consecutive
     }
 
-    /// The cost of `times` for `sequence`.
-    fn cost_of(&self, sequence: &[usize], times: &[f64]) -> f64 {
+    /// What `times` for `sequence` cost (for the makespan, the sum of the times).
+    fn cost_of(&self, sequence: &[usize], times: &[f64]) -> RunwayValue {
         let flights = self.instance.flights();
-        sequence
-            .iter()
-            .zip(times)
-            .map(|(&f, &t)| {
-                let flight = &flights[f];
-                let weights = flight.cost.expect("in scope: every flight has weights");
-                weights.early * (flight.target_s - t).max(0.0)
-                    + weights.late * (t - flight.target_s).max(0.0)
-            })
-            .sum()
+        let last = times.iter().copied().fold(0.0, f64::max);
+        let cost = match self.goal {
+            Goal::Makespan => times.iter().sum(),
+            Goal::EtCost => sequence
+                .iter()
+                .zip(times)
+                .map(|(&f, &t)| {
+                    let flight = &flights[f];
+                    let weights = flight.cost.expect("in scope: every flight has weights");
+                    weights.early * (flight.target_s - t).max(0.0)
+                        + weights.late * (t - flight.target_s).max(0.0)
+                })
+                .sum(),
+        };
+        RunwayValue { cost, last }
+    }
+
+    /// Each flight of `sequence` on `runway` as early as its ready time and every flight
+    /// ahead of it allow (the optimal times for the makespan), or None past a due time.
+    fn earliest_times(&self, runway: usize, sequence: &[usize]) -> Option<Vec<f64>> {
+        let n = self.instance.flights().len();
+        let (gaps, longest) = (&self.gaps[runway], self.longest[runway]);
+        let mut times: Vec<f64> = Vec::with_capacity(sequence.len());
+        for (j, &f) in sequence.iter().enumerate() {
+            let flight = &self.instance.flights()[f];
+            let mut t = flight.ready_s;
+            for i in (0..j).rev() {
+                t = t.max(times[i] + gaps[sequence[i] * n + f]);
+                if times[j - 1] - times[i] >= longest {
+                    break; // anything earlier is further ahead than any gap
+                }
+            }
+            if t > flight.due_s + 1e-6 {
+                return None;
+            }
+            times.push(t);
+        }
+        Some(times)
     }
 
     /// Feasible times of `sequence` on `runway` (optimal when the separations are
-    /// triangular) and their cost, or None if none were found.
-    fn time(&mut self, runway: usize, sequence: &[usize]) -> Option<(Vec<f64>, f64)> {
+    /// triangular, always for the makespan) and their cost, or None if none were found.
+    fn time(&mut self, runway: usize, sequence: &[usize]) -> Option<(Vec<f64>, RunwayValue)> {
         self.evaluations += 1;
+        if self.goal == Goal::Makespan {
+            let times = self.earliest_times(runway, sequence)?;
+            let value = self.cost_of(sequence, &times);
+            return Some((times, value));
+        }
         let consecutive = self.raw_gaps(runway, sequence);
         let relaxed = retime::chain_times(self.instance, sequence, &consecutive)?;
         self.repaired(runway, sequence, consecutive, relaxed)
@@ -185,7 +296,7 @@ impl<'a> RunwayTimer<'a> {
         sequence: &[usize],
         mut consecutive: Vec<f64>,
         mut times: Vec<f64>,
-    ) -> Option<(Vec<f64>, f64)> {
+    ) -> Option<(Vec<f64>, RunwayValue)> {
         const ROUNDS: usize = 6;
         let n = self.instance.flights().len();
         let (gaps, longest) = (&self.gaps[runway], self.longest[runway]);
@@ -223,6 +334,9 @@ impl<'a> RunwayTimer<'a> {
     /// keeps them, else the linear program).
     fn exact_times(&mut self, runway: usize, sequence: &[usize]) -> Option<Vec<f64>> {
         self.evaluations += 1;
+        if self.goal == Goal::Makespan {
+            return self.earliest_times(runway, sequence);
+        }
         let n = self.instance.flights().len();
         let gaps = &self.gaps[runway];
         let pairs: Vec<Vec<f64>> = sequence
@@ -233,7 +347,7 @@ impl<'a> RunwayTimer<'a> {
     }
 
     /// The feasible-times cost of `sequence` (widened gaps; triangular-exact, cheap).
-    fn cost(&mut self, runway: usize, sequence: &[usize]) -> Option<f64> {
+    fn cost(&mut self, runway: usize, sequence: &[usize]) -> Option<RunwayValue> {
         self.time(runway, sequence).map(|(_, cost)| cost)
     }
 
@@ -241,48 +355,78 @@ impl<'a> RunwayTimer<'a> {
     /// a relaxation) and an upper one (the repaired, feasible times; infinite when those fit
     /// no window); equal when nothing needed repair. None if not even the relaxation fits.
     fn bounds(&mut self, runway: usize, sequence: &[usize]) -> Option<Bounds> {
+        if self.goal == Goal::Makespan {
+            let (_, value) = self.time(runway, sequence)?;
+            return Some(Bounds {
+                lower: value,
+                upper: value,
+            });
+        }
         self.evaluations += 1;
         let consecutive = self.raw_gaps(runway, sequence);
         let relaxed = retime::chain_times(self.instance, sequence, &consecutive)?;
         let lower = self.cost_of(sequence, &relaxed);
         let upper = self
             .repaired(runway, sequence, consecutive, relaxed)
-            .map_or(f64::INFINITY, |(_, cost)| cost);
+            .map_or(RunwayValue::INFEASIBLE, |(_, cost)| cost);
         Some(Bounds { lower, upper })
     }
 
     /// The optimal cost of `sequence` over all pairs: the exact program where the bounds
     /// differ and the runway is short enough for it to be cheap, else the upper bound.
-    fn settle(&mut self, runway: usize, sequence: &[usize], bounds: Bounds) -> f64 {
-        if bounds.upper <= bounds.lower + GAIN_EPS || sequence.len() > EXACT_TIMING_LEN {
+    fn settle(&mut self, runway: usize, sequence: &[usize], bounds: Bounds) -> RunwayValue {
+        let eps = self.goal.eps();
+        if bounds.upper.cost <= bounds.lower.cost + eps || sequence.len() > EXACT_TIMING_LEN {
             return bounds.upper;
         }
         let exact = self
             .exact_times(runway, sequence)
-            .map_or(f64::INFINITY, |times| self.cost_of(sequence, &times));
-        exact.min(bounds.upper)
+            .map_or(RunwayValue::INFEASIBLE, |times| {
+                self.cost_of(sequence, &times)
+            });
+        if exact.cost < bounds.upper.cost {
+            exact
+        } else {
+            bounds.upper
+        }
     }
 
     /// [`Self::settle`]d cost of `sequence`.
-    fn settled_cost(&mut self, runway: usize, sequence: &[usize]) -> Option<f64> {
+    fn settled_cost(&mut self, runway: usize, sequence: &[usize]) -> Option<RunwayValue> {
         let bounds = self.bounds(runway, sequence)?;
         let cost = self.settle(runway, sequence, bounds);
-        cost.is_finite().then_some(cost)
+        cost.cost.is_finite().then_some(cost)
     }
+}
+
+/// What one runway's timing costs (for the makespan, the sum of its start times) and its
+/// last start.
+#[derive(Debug, Clone, Copy)]
+struct RunwayValue {
+    cost: f64,
+    last: f64,
+}
+
+impl RunwayValue {
+    /// No times fit.
+    const INFEASIBLE: RunwayValue = RunwayValue {
+        cost: f64::INFINITY,
+        last: f64::INFINITY,
+    };
 }
 
 /// What timing one runway's sequence costs at least and at most.
 #[derive(Debug, Clone, Copy)]
 struct Bounds {
-    lower: f64,
-    upper: f64,
+    lower: RunwayValue,
+    upper: RunwayValue,
 }
 
 /// Runway sequences and their costs.
 #[derive(Clone)]
 struct State {
     runs: Vec<Vec<usize>>,
-    costs: Vec<f64>,
+    costs: Vec<RunwayValue>,
 }
 
 impl State {
@@ -295,12 +439,23 @@ impl State {
             .iter()
             .enumerate()
             .map(|(r, run)| timer.settled_cost(r, run))
-            .collect::<Option<Vec<f64>>>()?;
+            .collect::<Option<Vec<RunwayValue>>>()?;
         Some(State { runs, costs })
     }
 
-    fn total(&self) -> f64 {
-        self.costs.iter().sum()
+    fn total(&self, goal: Goal) -> f64 {
+        goal.score(self.costs.iter().copied())
+    }
+
+    /// The score with the runways of `changed` at these values instead.
+    fn total_with(&self, goal: Goal, changed: &[(usize, RunwayValue)]) -> f64 {
+        goal.score((0..self.costs.len()).map(|r| {
+            changed
+                .iter()
+                .rev()
+                .find(|c| c.0 == r)
+                .map_or(self.costs[r], |c| c.1)
+        }))
     }
 
     fn timetable(&self, timer: &mut RunwayTimer) -> Option<Timetable> {
@@ -332,14 +487,12 @@ impl State {
     }
 }
 
-/// Flights in target order, each appended to the runway where it adds the least cost.
+/// Flights in order of their [`RunwayTimer::key`], each appended to the runway where it adds
+/// the least cost.
 fn by_target_greedy(timer: &mut RunwayTimer) -> Vec<Vec<usize>> {
     let instance = timer.instance;
     let mut order: Vec<usize> = (0..instance.flights().len()).collect();
-    order.sort_by(|&a, &b| {
-        let (fa, fb) = (&instance.flights()[a], &instance.flights()[b]);
-        fa.target_s.total_cmp(&fb.target_s).then(a.cmp(&b))
-    });
+    order.sort_by(|&a, &b| timer.key(a).total_cmp(&timer.key(b)).then(a.cmp(&b)));
     let mut runs: Vec<Vec<usize>> = vec![Vec::new(); instance.runways().len()];
     let mut costs = vec![0.0; runs.len()];
     for f in order {
@@ -349,7 +502,7 @@ fn by_target_greedy(timer: &mut RunwayTimer) -> Vec<Vec<usize>> {
         let mut best: Option<(f64, usize, f64)> = None;
         for r in instance.runways_for(f) {
             runs[r].push(f);
-            if let Some(cost) = timer.cost(r, &runs[r]) {
+            if let Some(cost) = timer.cost(r, &runs[r]).map(|v| v.cost) {
                 let added = cost - costs[r];
                 if best.is_none_or(|b| added < b.0) {
                     best = Some((added, r, cost));
@@ -373,11 +526,11 @@ fn by_target_greedy(timer: &mut RunwayTimer) -> Vec<Vec<usize>> {
     runs
 }
 
-/// Where `flight` would go in `run` by target time (the first later target).
-fn anchor(instance: &Instance, run: &[usize], flight: usize) -> usize {
-    let target = instance.flights()[flight].target_s;
+/// Where `flight` would go in `run` by its key (before the first flight of a later key).
+fn anchor(timer: &RunwayTimer, run: &[usize], flight: usize) -> usize {
+    let key = timer.key(flight);
     run.iter()
-        .position(|&g| instance.flights()[g].target_s > target)
+        .position(|&g| timer.key(g) > key)
         .unwrap_or(run.len())
 }
 
@@ -388,7 +541,7 @@ fn near(around: usize, len: usize) -> std::ops::RangeInclusive<usize> {
 
 /// A change to one or two runways and what it gains.
 struct Change {
-    runs: Vec<(usize, Vec<usize>, f64)>,
+    runs: Vec<(usize, Vec<usize>, RunwayValue)>,
     gain: f64,
 }
 
@@ -461,7 +614,7 @@ fn best_change(timer: &mut RunwayTimer, state: &State, flight: usize) -> Option<
         if r == home {
             let mut base = state.runs[home].clone();
             base.remove(at);
-            let mut positions: Vec<usize> = near(anchor(instance, &base, flight), base.len())
+            let mut positions: Vec<usize> = near(anchor(timer, &base, flight), base.len())
                 .chain(near(at, base.len()))
                 .filter(|&p| p != at)
                 .collect();
@@ -474,7 +627,7 @@ fn best_change(timer: &mut RunwayTimer, state: &State, flight: usize) -> Option<
             }
         } else if without.is_some() {
             let base = &state.runs[r];
-            for p in near(anchor(instance, base, flight), base.len()) {
+            for p in near(anchor(timer, base, flight), base.len()) {
                 let mut run = base.clone();
                 run.insert(p, flight);
                 candidates.push(vec![(r, run)]);
@@ -490,7 +643,7 @@ fn best_change(timer: &mut RunwayTimer, state: &State, flight: usize) -> Option<
             }
         } else {
             let run = &state.runs[r];
-            let around = anchor(instance, run, flight);
+            let around = anchor(timer, run, flight);
             for j in around.saturating_sub(REACH)..(around + REACH).min(run.len()) {
                 let other = run[j];
                 if !instance.runways_for(other).any(|x| x == home) {
@@ -520,7 +673,8 @@ fn best_change(timer: &mut RunwayTimer, state: &State, flight: usize) -> Option<
                     None => fits = false,
                 }
             }
-            let to_beat = best.as_ref().map_or(GAIN_EPS, |b| b.gain + GAIN_EPS);
+            let eps = timer.goal.eps();
+            let to_beat = best.as_ref().map_or(eps, |b| b.gain + eps);
             if let Some(change) = fits.then(|| assess(timer, state, parts, to_beat)).flatten() {
                 best = Some(change);
             }
@@ -538,13 +692,14 @@ fn assess(
     parts: Vec<(usize, Vec<usize>, Bounds)>,
     to_beat: f64,
 ) -> Option<Change> {
-    let current: f64 = parts.iter().map(|(r, _, _)| state.costs[*r]).sum();
-    if current - parts.iter().map(|p| p.2.lower).sum::<f64>() <= to_beat {
+    let goal = timer.goal;
+    let lower: Vec<(usize, RunwayValue)> = parts.iter().map(|p| (p.0, p.2.lower)).collect();
+    if gain(goal, state, &lower) <= to_beat {
         return None;
     }
-    let mut runs: Vec<(usize, Vec<usize>, f64)> = Vec::with_capacity(parts.len());
-    let upper: f64 = parts.iter().map(|p| p.2.upper).sum();
-    let settle = current - upper <= to_beat;
+    let upper: Vec<(usize, RunwayValue)> = parts.iter().map(|p| (p.0, p.2.upper)).collect();
+    let settle = gain(goal, state, &upper) <= to_beat;
+    let mut runs: Vec<(usize, Vec<usize>, RunwayValue)> = Vec::with_capacity(parts.len());
     for (r, run, bounds) in parts {
         let cost = if settle {
             timer.settle(r, &run, bounds)
@@ -553,8 +708,21 @@ fn assess(
         };
         runs.push((r, run, cost));
     }
-    let gain = current - runs.iter().map(|p| p.2).sum::<f64>();
+    let changed: Vec<(usize, RunwayValue)> = runs.iter().map(|p| (p.0, p.2)).collect();
+    let gain = gain(goal, state, &changed);
     (gain > to_beat).then_some(Change { runs, gain })
+}
+
+/// What putting the runways of `changed` (distinct) at these values gains over `state`. For
+/// the et-cost, the difference on those runways alone (the others' costs cancel).
+fn gain(goal: Goal, state: &State, changed: &[(usize, RunwayValue)]) -> f64 {
+    match goal {
+        Goal::EtCost => {
+            let current: f64 = changed.iter().map(|c| state.costs[c.0].cost).sum();
+            current - changed.iter().map(|c| c.1.cost).sum::<f64>()
+        }
+        Goal::Makespan => state.total(goal) - state.total_with(goal, changed),
+    }
 }
 
 /// The runway and position of `flight`.
@@ -598,7 +766,7 @@ fn perturb(timer: &mut RunwayTimer, state: &mut State, rng: &mut impl Rng) -> Ve
     let mut from = state.runs[r].clone();
     from.retain(|&f| f != flight);
     let mut into = state.runs[to].clone();
-    into.insert(anchor(instance, &into, flight), flight);
+    into.insert(anchor(timer, &into, flight), flight);
     if let (Some(a), Some(b)) = (timer.cost(r, &from), timer.cost(to, &into)) {
         state.runs[r] = from;
         state.costs[r] = a;
@@ -634,13 +802,26 @@ mod tests {
         let instance = airland::parse(&text, path, "airland1", 1).expect("parses");
         let fcfs =
             crate::heuristics::fcfs(&instance, crate::timetable::TimingPolicy::NotBeforeTarget);
-        let (found, evaluations) =
-            search(&instance, &[&fcfs.schedule], budget(20_000), 1).expect("in scope");
+        let (found, evaluations) = search(
+            &instance,
+            Goal::EtCost,
+            &[&fcfs.schedule],
+            budget(20_000),
+            1,
+        )
+        .expect("in scope");
         assert!(evaluations <= 20_000 + 2 * instance.flights().len() as u64);
         assert!(check(&instance, &found.schedule).is_empty());
         let cost = evaluate(&instance, &found.schedule).et_cost.unwrap();
         assert!((cost - 700.0).abs() < 1e-6, "cost {cost}");
-        let (again, _) = search(&instance, &[&fcfs.schedule], budget(20_000), 1).unwrap();
+        let (again, _) = search(
+            &instance,
+            Goal::EtCost,
+            &[&fcfs.schedule],
+            budget(20_000),
+            1,
+        )
+        .unwrap();
         assert_eq!(again.schedule, found.schedule);
     }
 
@@ -653,7 +834,12 @@ mod tests {
                     0 0 100 1000 1 1\n3 99999 3\n\
                     0 0 100 1000 1 1\n3 3 99999\n";
         let instance = airland::parse(text, "t.txt", "t", 1).expect("parses");
-        let timer = RunwayTimer::new(&instance, budget(10), std::time::Instant::now());
+        let timer = RunwayTimer::new(
+            &instance,
+            Goal::EtCost,
+            budget(10),
+            std::time::Instant::now(),
+        );
         assert_eq!(timer.consecutive_gaps(0, &[0, 1, 2]), vec![3.0, 17.0]);
         assert_eq!(timer.consecutive_gaps(0, &[2, 1, 0]), vec![3.0, 3.0]);
     }

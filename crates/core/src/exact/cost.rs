@@ -52,15 +52,21 @@ pub(super) fn et_cost(
         evaluations: INCUMBENT_EVALUATIONS,
         wall: None,
     };
-    let found = crate::sequence_search::search(instance, &starts, search_budget, 1)
-        .map(|(timetable, _)| timetable)
-        .into_iter()
-        .chain(incumbent.map(|s| Timetable {
-            schedule: s.clone(),
-            late: Vec::new(),
-        }))
-        .filter(|t| t.is_feasible())
-        .min_by(|a, b| cost(instance, &a.schedule).total_cmp(&cost(instance, &b.schedule)));
+    let found = crate::sequence_search::search(
+        instance,
+        crate::sequence_search::Goal::EtCost,
+        &starts,
+        search_budget,
+        1,
+    )
+    .map(|(timetable, _)| timetable)
+    .into_iter()
+    .chain(incumbent.map(|s| Timetable {
+        schedule: s.clone(),
+        late: Vec::new(),
+    }))
+    .filter(|t| t.is_feasible())
+    .min_by(|a, b| cost(instance, &a.schedule).total_cmp(&cost(instance, &b.schedule)));
     let report = et_cost_proof(instance, found.as_ref(), budget);
     (found, report)
 }

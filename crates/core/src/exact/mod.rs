@@ -156,11 +156,41 @@ pub fn exact(
         }
         return Ok(cost::et_cost(instance, incumbent, budget));
     }
+    let searched = searched_incumbent(instance, objective, incumbent);
+    let incumbent = searched.as_ref().or(incumbent);
     let groups = independent_groups(instance);
     if groups.len() <= 1 {
         return Ok(branch_and_bound(instance, objective, incumbent, budget));
     }
     Ok(by_groups(instance, objective, incumbent, budget, &groups))
+}
+
+/// Evaluations of the makespan sequence search that gives the branch and bound its incumbent
+/// (a fraction of a second on an IAD window).
+const MAKESPAN_INCUMBENT_EVALUATIONS: u64 = 100_000;
+
+/// For the makespan, where the sequence search applies, its best schedule from `incumbent`
+/// when it is better: a tight incumbent prunes most of the tree, and where no proof comes it
+/// is the schedule returned. A fixed evaluation budget keeps the result machine-independent.
+fn searched_incumbent(
+    instance: &Instance,
+    objective: Objective,
+    incumbent: Option<&Schedule>,
+) -> Option<Schedule> {
+    use crate::sequence_search::{Goal, applies, search};
+    if objective != Objective::Makespan || !applies(instance, Goal::Makespan) {
+        return None;
+    }
+    let starts: Vec<&Schedule> = incumbent.into_iter().collect();
+    let budget = crate::search::Budget {
+        evaluations: MAKESPAN_INCUMBENT_EVALUATIONS,
+        wall: None,
+    };
+    let (found, _) = search(instance, Goal::Makespan, &starts, budget, 1)?;
+    let makespan = |s: &Schedule| objective.value(instance, s);
+    let better = found.is_feasible()
+        && incumbent.is_none_or(|s| makespan(&found.schedule) < makespan(s) - IMPROVEMENT);
+    better.then_some(found.schedule)
 }
 
 /// The flights in groups that share no runway and whose runways do not constrain each other
