@@ -247,7 +247,7 @@ fn deterministic_makespan_reaches_the_proven_optimum_of_a_congested_iad_window()
     assert!((makespan - 3537.4).abs() < 0.05, "deterministic {makespan}");
 }
 
-/// Scenario 3, seed 4, window 0: 57 flights whose optimum neither the branch and bound nor
+/// Scenario 3, seed 4, window 0: 66 flights whose optimum neither the branch and bound nor
 /// CP-SAT proves (CP-SAT's best in 120 s on two workers: 1154.1 s). The makespan sequence
 /// search reaches it under an evaluation budget, and the exact method, taking it as its
 /// incumbent, returns it with a lower bound below it; the general search alone stopped at
