@@ -33,7 +33,7 @@ use crate::model::{Instance, Schedule, Slot};
 use crate::retime;
 use crate::rng::seeded;
 use crate::search::Budget;
-use crate::timetable::Timetable;
+use crate::timetable::{Cause, Placed, Placement, Timetable, frozen_by_runway, step_past_fixed};
 
 /// Positions either side of a flight's anchor that moves try.
 const REACH: usize = 5;
@@ -84,14 +84,14 @@ impl Goal {
     }
 }
 
-/// Whether the search applies: nothing frozen, runways that do not constrain each other and,
-/// for the et-cost, every flight with cost weights.
+/// Whether the search applies: runways that do not constrain each other and, for the
+/// et-cost, nothing frozen and every flight with cost weights (the makespan steps past frozen
+/// operations).
 pub fn applies(instance: &Instance, goal: Goal) -> bool {
     match goal {
         Goal::EtCost => retime::applies(instance),
         Goal::Makespan => {
-            instance.frozen().is_empty()
-                && (0..instance.runways().len()).all(|r| instance.dependent_runways(r).is_empty())
+            (0..instance.runways().len()).all(|r| instance.dependent_runways(r).is_empty())
         }
     }
 }
@@ -145,6 +145,8 @@ struct RunwayTimer<'a> {
     gaps: Vec<Vec<f64>>,
     /// Per runway, the longest gap: pairs further apart than that in time never bind.
     longest: Vec<f64>,
+    /// Per runway, the operations frozen by earlier windows, in time order.
+    frozen: Vec<Vec<Placed>>,
     evaluations: u64,
     budget: Budget,
     started: std::time::Instant,
@@ -174,6 +176,7 @@ impl<'a> RunwayTimer<'a> {
             goal,
             gaps,
             longest,
+            frozen: frozen_by_runway(instance),
             evaluations: 0,
             budget,
             started,
@@ -255,6 +258,17 @@ impl<'a> RunwayTimer<'a> {
                 if times[j - 1] - times[i] >= longest {
                     break; // anything earlier is further ahead than any gap
                 }
+            }
+            if !self.frozen[runway].is_empty() {
+                // Later only: every gap to the flights ahead still holds.
+                let start = Placement {
+                    runway,
+                    time_s: t,
+                    cause: Cause::Ready,
+                    leader_time_s: None,
+                };
+                let own = std::iter::once((self.frozen[runway].as_slice(), true));
+                t = step_past_fixed(self.instance, f, start, own).time_s;
             }
             if t > flight.due_s + 1e-6 {
                 return None;
@@ -461,7 +475,13 @@ impl State {
     fn timetable(&self, timer: &mut RunwayTimer) -> Option<Timetable> {
         let mut slots = Vec::with_capacity(timer.instance.flights().len());
         for (r, run) in self.runs.iter().enumerate() {
-            let times = match timer.exact_times(r, run) {
+            // The makespan's times are those its search scored: timing them again costs
+            // no evaluation.
+            let exact = match timer.goal {
+                Goal::Makespan => timer.earliest_times(r, run),
+                Goal::EtCost => timer.exact_times(r, run),
+            };
+            let times = match exact {
                 Some(times) => times,
                 None => timer.time(r, run)?.0,
             };
