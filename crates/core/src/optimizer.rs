@@ -175,38 +175,21 @@ pub fn deterministic(
     // The sequence search knows no position-shift limit or delay cap.
     let unconstrained = config.optimizer.max_position_shift.is_none()
         && config.optimizer.max_delay_over_fcfs_s.is_none();
-    // The makespan's sequence search, where it applies; the general search otherwise.
-    if objective == Objective::Makespan
-        && unconstrained
-        && crate::sequence_search::applies(instance, Goal::Makespan)
-    {
-        let search_budget = engine_budget_after(budget, started);
-        let goal = Goal::Makespan;
-        let searched = sequence_searched(
-            instance,
-            objective,
-            goal,
-            &seeds,
-            seed,
-            search_budget,
-            budget,
-        );
-        if let Some((found, report)) = searched {
-            let value = found
-                .is_feasible()
-                .then(|| objective.value(instance, &found.schedule));
-            let proof = proof.map(|(_, bound)| bound.for_value(value));
-            return (found, report, proof);
-        }
-    }
-    if objective == Objective::EtCost && unconstrained {
-        // Under a wall-clock budget the proof after the search takes at most a quarter.
+    // The sequence search where it applies (it says so by returning a schedule), the general
+    // search otherwise.
+    let goal = match objective {
+        Objective::Makespan => Some(Goal::Makespan),
+        Objective::EtCost => Some(Goal::EtCost),
+        Objective::Deviation => None,
+    };
+    if let Some(goal) = goal.filter(|_| unconstrained) {
         let nodes = config.optimizer.exact_nodes;
+        let et_cost_proof = goal == Goal::EtCost && nodes > 0;
         let mut search_budget = engine_budget_after(budget, started);
-        if nodes > 0 {
+        // Under a wall-clock budget the et-cost proof after the search takes at most a quarter.
+        if et_cost_proof {
             search_budget.wall = search_budget.wall.map(|w| w * 3 / 4);
         }
-        let goal = Goal::EtCost;
         let searched = sequence_searched(
             instance,
             objective,
@@ -217,18 +200,23 @@ pub fn deterministic(
             budget,
         );
         if let Some((found, report)) = searched {
-            // What the et-cost bound proves of it, where it applies.
-            let proof = (nodes > 0).then(|| {
-                let proof_budget = ExactBudget {
-                    nodes: Some(nodes),
-                    wall_ms: budget.wall_ms.map(|ms| ms / 4),
-                };
-                crate::exact::et_cost_proof(
-                    instance,
-                    found.is_feasible().then_some(&found),
-                    proof_budget,
-                )
-            });
+            let proof = if goal == Goal::Makespan {
+                // The branch and bound's bound, against the schedule returned.
+                proven_of(instance, objective, proof, &found)
+            } else {
+                // What the et-cost bound proves of it, where it applies.
+                et_cost_proof.then(|| {
+                    let proof_budget = ExactBudget {
+                        nodes: Some(nodes),
+                        wall_ms: budget.wall_ms.map(|ms| ms / 4),
+                    };
+                    crate::exact::et_cost_proof(
+                        instance,
+                        found.is_feasible().then_some(&found),
+                        proof_budget,
+                    )
+                })
+            };
             return (found, report, proof);
         }
     }
@@ -277,12 +265,22 @@ pub fn deterministic(
         fell_back,
         ..single_point_report(instance, &timetable, budget)
     };
-    // What is proven of the schedule returned: the bound holds whatever found it.
-    let value = timetable
-        .is_feasible()
-        .then(|| objective.value(instance, &timetable.schedule));
-    let proof = proof.map(|(_, bound)| bound.for_value(value));
+    let proof = proven_of(instance, objective, proof, &timetable);
     (timetable, report, proof)
+}
+
+/// What the branch and bound run first proves of the schedule returned: its bound holds
+/// whatever found the schedule.
+fn proven_of(
+    instance: &Instance,
+    objective: crate::objectives::Objective,
+    proof: Option<(Timetable, ExactReport)>,
+    returned: &Timetable,
+) -> Option<ExactReport> {
+    let value = returned
+        .is_feasible()
+        .then(|| objective.value(instance, &returned.schedule));
+    proof.map(|(_, bound)| bound.for_value(value))
 }
 
 /// The sequence search for `goal` from the seeds, under a search budget (and the method's

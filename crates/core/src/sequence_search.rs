@@ -1,6 +1,6 @@
 //! Iterated local search over runway sequences, where runways do not constrain each other
-//! and nothing is frozen ([`applies`]), for the OR-Library earliness/tardiness cost or for
-//! the makespan ([`Goal`]).
+//! ([`applies`]), for the OR-Library earliness/tardiness cost (nothing frozen) or for the
+//! makespan, which steps past frozen operations ([`Goal`]).
 //!
 //! The general search re-times every runway of every candidate with the timetabler, never
 //! before target. Here a candidate differs from the current schedule on one or two runways,
@@ -345,12 +345,13 @@ impl<'a> RunwayTimer<'a> {
     }
 
     /// The optimal times of `sequence` on `runway` over all pairs (the relaxation where it
-    /// keeps them, else the linear program).
+    /// keeps them, else the linear program). For the makespan these are the earliest times the
+    /// search already scored, so finding them again costs no evaluation.
     fn exact_times(&mut self, runway: usize, sequence: &[usize]) -> Option<Vec<f64>> {
-        self.evaluations += 1;
         if self.goal == Goal::Makespan {
             return self.earliest_times(runway, sequence);
         }
+        self.evaluations += 1;
         let n = self.instance.flights().len();
         let gaps = &self.gaps[runway];
         let pairs: Vec<Vec<f64>> = sequence
@@ -475,13 +476,7 @@ impl State {
     fn timetable(&self, timer: &mut RunwayTimer) -> Option<Timetable> {
         let mut slots = Vec::with_capacity(timer.instance.flights().len());
         for (r, run) in self.runs.iter().enumerate() {
-            // The makespan's times are those its search scored: timing them again costs
-            // no evaluation.
-            let exact = match timer.goal {
-                Goal::Makespan => timer.earliest_times(r, run),
-                Goal::EtCost => timer.exact_times(r, run),
-            };
-            let times = match exact {
+            let times = match timer.exact_times(r, run) {
                 Some(times) => times,
                 None => timer.time(r, run)?.0,
             };
