@@ -77,6 +77,12 @@ fn sbo_with_an_evaluation_budget_is_reproducible_and_recommends_one_pareto_membe
         pareto.iter().filter(|p| p["recommended"] == true).count(),
         1
     );
+    // The front members come first; at most one point follows them (the best planned
+    // schedule), never recommended.
+    let front: Vec<&Value> = pareto.iter().filter(|p| p["on_front"] == true).collect();
+    assert!(front.len() + 1 >= pareto.len());
+    assert!(pareto[..front.len()].iter().all(|p| p["on_front"] == true));
+    let pareto = &front;
     // Mutually non-dominated in f1 (the shipped `optimizer.throughput`, mean delay) and f2.
     let f = |p: &Value| {
         (
@@ -84,8 +90,8 @@ fn sbo_with_an_evaluation_budget_is_reproducible_and_recommends_one_pareto_membe
             p["unfairness"].as_f64().unwrap(),
         )
     };
-    for p in pareto {
-        for q in pareto {
+    for &p in pareto {
+        for &q in pareto {
             let (a, b) = (f(p), f(q));
             assert!(
                 !(a.0 <= b.0 && a.1 <= b.1 && (a.0 < b.0 || a.1 < b.1)),
@@ -116,7 +122,10 @@ fn sbo_with_an_evaluation_budget_is_reproducible_and_recommends_one_pareto_membe
         };
         0.75 * n(f(p).0, 0) + 0.25 * n(f(p).1, 1)
     };
-    let best = pareto.iter().map(score).fold(f64::INFINITY, f64::min);
+    let best = pareto
+        .iter()
+        .map(|p| score(p))
+        .fold(f64::INFINITY, f64::min);
     let chosen = pareto.iter().find(|p| p["recommended"] == true).unwrap();
     assert!((score(chosen) - best).abs() < 1e-12);
     // Another seed searches differently.
@@ -133,6 +142,57 @@ fn sbo_with_an_evaluation_budget_is_reproducible_and_recommends_one_pareto_membe
         out.to_str().unwrap(),
     ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stdout));
+}
+
+#[test]
+fn sbos_pareto_set_holds_the_proven_makespan_optimum_of_the_window() {
+    // Scenario 1 seed 4 window 0: the simulation ranks every schedule planned at the
+    // optimum off its front (the front's shortest plan is 1275.5 s with 2000 evaluations).
+    let dir = tempfile::tempdir().unwrap();
+    let path = scenario_window(&dir, "1", "4", "0");
+    let exact = json(&rosa(&[
+        "optimize",
+        "--instance",
+        &path,
+        "--method",
+        "exact",
+        "--json",
+    ]));
+    assert_eq!(exact["exact"]["proven"], true);
+    let optimum = exact["objectives"]["makespan_s"].as_f64().unwrap();
+    let sbo = json(&rosa(&[
+        "optimize",
+        "--instance",
+        &path,
+        "--method",
+        "sbo",
+        "--budget-evals",
+        "2000",
+        "--json",
+    ]));
+    let pareto = sbo["pareto"].as_array().unwrap();
+    let planned = |p: &Value| p["planned_makespan_s"].as_f64().unwrap();
+    let (front, added): (Vec<&Value>, Vec<&Value>) =
+        pareto.iter().partition(|p| p["on_front"] == true);
+    let shortest = front
+        .iter()
+        .map(|p| planned(p))
+        .fold(f64::INFINITY, f64::min);
+    assert!(
+        shortest > optimum + 1.0,
+        "{shortest} on the front, {optimum}"
+    );
+    assert_eq!(added.len(), 1, "{pareto:?}");
+    assert_eq!(pareto.last().unwrap()["on_front"], false);
+    assert_eq!(added[0]["recommended"], false);
+    assert!((planned(added[0]) - optimum).abs() < 1e-6, "{pareto:?}");
+    // Its simulated means are reported like any member's.
+    assert!(added[0]["makespan_s"].as_f64().unwrap() > 0.0);
+    // The recommendation's planned makespan is that of the written schedule.
+    let recommended = pareto.iter().find(|p| p["recommended"] == true).unwrap();
+    assert!(
+        (planned(recommended) - sbo["objectives"]["makespan_s"].as_f64().unwrap()).abs() < 1e-6
+    );
 }
 
 #[test]
@@ -515,18 +575,20 @@ fn study_prints_every_method_and_writes_the_plots() {
             .all(|w| w["pareto"].as_array().is_some_and(|p| !p.is_empty()))
     );
     // The plot draws each window's set on what the search ranked it on (optimizer.throughput:
-    // mean delay in the shipped config) and unfairness, where it is a front: no member
-    // dominates another.
+    // mean delay in the shipped config) and unfairness, where its front members dominate no
+    // other (the best planned schedule, if added, follows them off the front).
     for w in sbo_windows {
-        let set = w["pareto"].as_array().unwrap();
+        let all = w["pareto"].as_array().unwrap();
+        let set: Vec<&serde_json::Value> = all.iter().filter(|p| p["on_front"] == true).collect();
+        assert!(set.len() + 1 >= all.len() && all[0]["on_front"] == true);
         let at = |p: &serde_json::Value| {
             (
                 p["mean_delay_s"].as_f64().unwrap(),
                 p["unfairness"].as_f64().unwrap(),
             )
         };
-        for p in set {
-            for q in set {
+        for &p in &set {
+            for &q in &set {
                 let (a, b) = (at(p), at(q));
                 assert!(
                     !(a.0 <= b.0 && a.1 <= b.1 && (a.0 < b.0 || a.1 < b.1)),
@@ -612,14 +674,16 @@ fn the_study_can_score_sbo_by_mean_delay_instead_of_makespan() {
             .collect()
     };
     assert_ne!(fronts(&makespan), fronts(&mean_delay));
-    // Each set is non-dominated in its own f1 and unfairness, and the re-scoring reports
-    // both throughput measures.
+    // Each set's front is non-dominated in its own f1 and unfairness (the best planned
+    // schedule may follow it, off the front), and the re-scoring reports both throughput
+    // measures.
     for (study, f1) in [(&makespan, "makespan_s"), (&mean_delay, "mean_delay_s")] {
         for front in fronts(study) {
             let points: Vec<(f64, f64)> = front
                 .as_array()
                 .unwrap()
                 .iter()
+                .filter(|p| p["on_front"] == true)
                 .map(|p| {
                     assert!(p["makespan_s"].is_f64() && p["mean_delay_s"].is_f64());
                     (p[f1].as_f64().unwrap(), p["unfairness"].as_f64().unwrap())

@@ -128,14 +128,20 @@ pub fn outcome_table(instance: &Instance, outcome: &Outcome) -> String {
             }
         );
         if search.pareto.len() > 1 {
-            out += "pareto set (simulated means):\n";
+            out += "pareto set (simulated means; planned makespan):\n";
             for p in &search.pareto {
                 out += &format!(
-                    "  {} makespan {:>9.1} s   unfairness {:>12.0}   infeasible {:>5.1} %\n",
+                    "  {} makespan {:>9.1} s   unfairness {:>12.0}   infeasible {:>5.1} %   planned {:>9.1} s{}\n",
                     if p.recommended { "*" } else { " " },
                     p.makespan_s,
                     p.unfairness,
-                    100.0 * p.infeasible_fraction
+                    100.0 * p.infeasible_fraction,
+                    p.planned_makespan_s,
+                    if p.on_front {
+                        ""
+                    } else {
+                        "   (off the front: the best planned makespan)"
+                    }
                 );
             }
         }

@@ -6,7 +6,7 @@ use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
 /// The version of every message type below; bump it when any of them changes shape.
-pub const SCHEMA_VERSION: u16 = 2;
+pub const SCHEMA_VERSION: u16 = 3;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
 pub struct Header {
@@ -224,12 +224,18 @@ pub struct ObjectivesSpec {
     pub mean_delay_s: f64,
 }
 
+/// A member of the Pareto set: its simulated means, and its makespan as planned.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, JsonSchema)]
 pub struct ParetoSpec {
     pub makespan_s: f64,
     pub unfairness: f64,
     pub recommended: bool,
     pub infeasible_fraction: f64,
+    /// The makespan as planned, without uncertainty.
+    pub planned_makespan_s: f64,
+    /// On the front of the simulated objectives; false for the one point added because no
+    /// front member plans as short a makespan as the best known schedule.
+    pub on_front: bool,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]

@@ -63,6 +63,11 @@ pub struct ParetoPoint {
     pub recommended: bool,
     /// Fraction of the re-scoring replications that broke a holding limit or a due time.
     pub infeasible_fraction: f64,
+    /// The makespan as planned, without uncertainty (the deterministic objective).
+    pub planned_makespan_s: f64,
+    /// On the front of the simulated objectives. The one point that is not: the schedule
+    /// with the best planned makespan known, added where no front member plans as short.
+    pub on_front: bool,
 }
 
 /// What a search did.
@@ -385,6 +390,8 @@ fn single_point_report(
             unfairness: objectives.unfairness,
             recommended: true,
             infeasible_fraction: 0.0,
+            planned_makespan_s: objectives.makespan_s,
+            on_front: true,
         }],
         budget,
         fell_back: false,
@@ -415,6 +422,17 @@ fn pareto_front(scored: &[(Timetable, Rescored)]) -> Vec<usize> {
     front.sort_by(|&a, &b| f(a)[0].total_cmp(&f(b)[0]).then(a.cmp(&b)));
     front.dedup_by(|a, b| f(*a) == f(*b));
     front
+}
+
+/// The candidate with the shortest planned makespan among those keeping every due time as
+/// planned (among all where none does); the first of equals.
+fn best_planned(instance: &Instance, scored: &[(Timetable, Rescored)]) -> Option<usize> {
+    let makespan =
+        |i: usize| crate::objectives::evaluate(instance, &scored[i].0.schedule).makespan_s;
+    let any_feasible = scored.iter().any(|s| s.0.is_feasible());
+    (0..scored.len())
+        .filter(|&i| !any_feasible || scored[i].0.is_feasible())
+        .min_by(|&a, &b| makespan(a).total_cmp(&makespan(b)).then(a.cmp(&b)))
 }
 
 /// A schedule re-simulated on fresh streams: means over the replications.
@@ -581,7 +599,17 @@ pub fn sbo(
         Some(c) => (scored[front[c]].0.clone(), false),
         None => (seeds[0].clone(), true),
     };
-    let pareto = front
+    let planned =
+        |i: usize| crate::objectives::evaluate(instance, &scored[i].0.schedule).makespan_s;
+    // The set shows what the best deterministic plan would do under uncertainty even where
+    // the simulation ranks it off the front (more infeasible replications, or dominated).
+    let mut members = front.clone();
+    if let Some(best) = best_planned(instance, &scored)
+        && front.iter().all(|&i| planned(i) > planned(best))
+    {
+        members.push(best);
+    }
+    let pareto = members
         .iter()
         .enumerate()
         .map(|(k, &i)| ParetoPoint {
@@ -590,6 +618,8 @@ pub fn sbo(
             unfairness: scored[i].1.objectives[1],
             recommended: Some(k) == choice,
             infeasible_fraction: scored[i].1.infeasible,
+            planned_makespan_s: planned(i),
+            on_front: k < front.len(),
         })
         .collect();
     let report = SearchReport {
@@ -600,7 +630,7 @@ pub fn sbo(
         pareto,
         budget,
         fell_back,
-        members: front
+        members: members
             .iter()
             .map(|&i| scored[i].0.schedule.clone())
             .collect(),

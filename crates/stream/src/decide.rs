@@ -645,6 +645,8 @@ fn pareto_specs(search: &rosa_core::optimizer::SearchReport) -> Vec<ParetoSpec> 
             unfairness: p.unfairness,
             recommended: p.recommended,
             infeasible_fraction: p.infeasible_fraction,
+            planned_makespan_s: p.planned_makespan_s,
+            on_front: p.on_front,
         })
         .collect()
 }
