@@ -73,15 +73,44 @@ pub fn front_line(points: &[(f64, f64, bool)]) -> Vec<usize> {
     front
 }
 
-/// One window's set for a panel of [`front_panels`]: the members (first objective, second
-/// objective, recommended) and reference points to show beside them (e.g. FCFS), one per
+/// One window's set for a panel of [`front_panels`]: the front's members (first objective,
+/// second objective, recommended), the schedule with the best planned makespan where the set
+/// adds it off the front, and reference points to show beside them (e.g. FCFS), one per
 /// reference label of the chart.
 #[derive(Debug, Clone)]
 pub struct FrontPanel {
     pub title: String,
     pub points: Vec<(f64, f64, bool)>,
+    pub best_planned: Option<(f64, f64)>,
     pub references: Vec<(f64, f64)>,
 }
+
+impl FrontPanel {
+    /// A panel of `members` (first objective, second, recommended, on the front).
+    pub fn of_members(
+        title: String,
+        members: impl Iterator<Item = (f64, f64, bool, bool)>,
+        references: Vec<(f64, f64)>,
+    ) -> FrontPanel {
+        let (mut points, mut best_planned) = (Vec::new(), None);
+        for (x, y, recommended, on_front) in members {
+            if on_front {
+                points.push((x, y, recommended));
+            } else {
+                best_planned = Some((x, y));
+            }
+        }
+        FrontPanel {
+            title,
+            points,
+            best_planned,
+            references,
+        }
+    }
+}
+
+/// The mark of the schedule with the best planned makespan, added off the front.
+const BEST_PLANNED_COLOUR: RGBColor = RGBColor(44, 160, 44);
 
 /// The unfairness axis: Σ |shift|·(start − target)² over the window's flights.
 pub const UNFAIRNESS_AXIS: &str = "unfairness, Σ |position shift from FCFS|·delay², s²";
@@ -139,8 +168,18 @@ pub fn front_panels(
     ))?;
     top.draw(&Circle::new((510, y), 8, PALETTE[3].stroke_width(2)))?;
     top.draw(&Text::new("recommended", (524, y - 7), text(12)))?;
+    top.draw(&TriangleMarker::new(
+        (640, y),
+        6,
+        BEST_PLANNED_COLOUR.filled(),
+    ))?;
+    top.draw(&Text::new(
+        "best planned makespan (off the front)",
+        (652, y - 7),
+        text(12),
+    ))?;
     for (k, label) in reference_labels.iter().enumerate() {
-        let x = 640 + 240 * k as i32;
+        let x = 900 + 240 * k as i32;
         let colour = REFERENCE_COLOURS[k % REFERENCE_COLOURS.len()];
         top.draw(&Cross::new((x, y), 5, colour.stroke_width(2)))?;
         top.draw(&Text::new(label.to_string(), (x + 12, y - 7), text(12)))?;
@@ -158,6 +197,7 @@ fn front_panel(panel: &FrontPanel, area: &DrawingArea<SVGBackend<'_>, Shift>) ->
         .points
         .iter()
         .map(|p| (p.0, p.1))
+        .chain(panel.best_planned)
         .chain(panel.references.iter().copied())
         .filter(|p| p.0.is_finite() && p.1.is_finite())
         .collect();
@@ -214,6 +254,12 @@ fn front_panel(panel: &FrontPanel, area: &DrawingArea<SVGBackend<'_>, Shift>) ->
             .iter()
             .filter(|p| p.2)
             .map(|p| Circle::new((p.0, p.1), 7, PALETTE[3].stroke_width(2))),
+    )?;
+    chart.draw_series(
+        panel
+            .best_planned
+            .iter()
+            .map(|&p| TriangleMarker::new(p, 6, BEST_PLANNED_COLOUR.filled())),
     )?;
     for (k, r) in panel.references.iter().enumerate() {
         let colour = REFERENCE_COLOURS[k % REFERENCE_COLOURS.len()];
@@ -497,19 +543,19 @@ pub fn study_plots(
         .iter()
         .filter(|m| m.method == rosa_core::solve::Method::Sbo)
         .flat_map(|m| &m.windows)
-        .map(|w| FrontPanel {
-            title: format!(
-                "window {} · {} flights · {} points",
-                w.index,
-                w.flights,
-                w.pareto.len()
-            ),
-            points: w
-                .pareto
-                .iter()
-                .map(|p| (first(p), p.unfairness, p.recommended))
-                .collect(),
-            references: Vec::new(),
+        .map(|w| {
+            FrontPanel::of_members(
+                format!(
+                    "window {} · {} flights · {} points",
+                    w.index,
+                    w.flights,
+                    w.pareto.len()
+                ),
+                w.pareto
+                    .iter()
+                    .map(|p| (first(p), p.unfairness, p.recommended, p.on_front)),
+                Vec::new(),
+            )
         })
         .collect();
     front_panels(
@@ -643,6 +689,45 @@ mod tests {
         // Sorted along the front; equal members both kept; (2.5, 2.5) left out.
         assert_eq!(front_line(&points), vec![1, 2, 4, 0]);
         assert!(front_line(&[]).is_empty());
+    }
+
+    #[test]
+    fn the_best_planned_schedule_is_marked_apart_from_the_front() {
+        // (0.5, 0.5) is off the front: not joined into the line, drawn as its own mark.
+        let panel = FrontPanel::of_members(
+            "window 0".into(),
+            [
+                (1.0, 0.0, true, true),
+                (0.0, 1.0, false, true),
+                (0.5, 0.5, false, false),
+            ]
+            .into_iter(),
+            Vec::new(),
+        );
+        assert_eq!(panel.points, vec![(1.0, 0.0, true), (0.0, 1.0, false)]);
+        assert_eq!(panel.best_planned, Some((0.5, 0.5)));
+        let dir = tempfile::tempdir().unwrap();
+        let draw = |panel: &FrontPanel, name: &str| {
+            let path = dir.path().join(name);
+            front_panels(
+                &path,
+                "t",
+                "a",
+                ("x", "y"),
+                &[],
+                std::slice::from_ref(panel),
+            )
+            .unwrap();
+            let svg = std::fs::read_to_string(path).unwrap();
+            svg.matches("#2CA02C").count()
+        };
+        let without = FrontPanel {
+            best_planned: None,
+            ..panel.clone()
+        };
+        // The legend's mark, and the panel's only where the set has the point.
+        assert_eq!(draw(&without, "without.svg"), 1);
+        assert_eq!(draw(&panel, "with.svg"), 2);
     }
 
     #[test]

@@ -63,24 +63,22 @@ fn write_plots(
             continue;
         }
         next_ms = d.header.bus_time_ms + horizon_ms;
-        panels.push(FrontPanel {
-            title: format!(
+        panels.push(FrontPanel::of_members(
+            format!(
                 "window {} · {} UTC · {} flights · {} points",
                 d.window_index,
                 clock(d.header.bus_time_ms),
                 d.slots.len(),
                 d.pareto.len()
             ),
-            points: d
-                .pareto
+            d.pareto
                 .iter()
-                .map(|p| (p.makespan_s, p.unfairness, p.recommended))
-                .collect(),
-            references: vec![
+                .map(|p| (p.makespan_s, p.unfairness, p.recommended, p.on_front)),
+            vec![
                 (d.fcfs_objectives.makespan_s, d.fcfs_objectives.unfairness),
                 (d.objectives.makespan_s, d.objectives.unfairness),
             ],
-        });
+        ));
     }
     let sampled = panels.len();
     let decided = contents
