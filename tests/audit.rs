@@ -120,23 +120,19 @@ fn info_and_audit_agree_with_the_recording_and_every_decision_is_reproduced() {
     assert_eq!(planned, a["flights"].as_u64().unwrap());
 }
 
-/// Rewrites a recording with one recommended schedule changed by `edit`.
-fn tamper(src: &str, dst: &str, mut edit: impl FnMut(&mut RecommendedSchedule) -> bool) {
-    let loaded = rosa::audit::read::load(Path::new(src)).unwrap();
+/// Writes `src`'s messages to `dst`, each with the channel and bytes `edit` gives it.
+fn rewrite(
+    src: &Path,
+    dst: &Path,
+    mut edit: impl FnMut(&rosa::audit::read::Entry) -> (std::sync::Arc<mcap::Channel<'static>>, Vec<u8>),
+) {
+    let loaded = rosa::audit::read::load(src).unwrap();
     let file = std::fs::File::create(dst).unwrap();
     let mut w = mcap::Writer::new(std::io::BufWriter::new(file)).unwrap();
-    let mut done = false;
     for e in &loaded.entries {
-        let mut data = e.data.clone();
-        if !done && e.channel.topic.ends_with("schedule/recommended") {
-            let mut r: RecommendedSchedule = rosa_bus::decode(&data).unwrap();
-            if edit(&mut r) {
-                data = rosa_bus::encode(&r);
-                done = true;
-            }
-        }
+        let (channel, data) = edit(e);
         w.write(&mcap::Message {
-            channel: e.channel.clone(),
+            channel,
             sequence: e.sequence,
             log_time: e.log_time_ns,
             publish_time: e.publish_time_ns,
@@ -145,6 +141,22 @@ fn tamper(src: &str, dst: &str, mut edit: impl FnMut(&mut RecommendedSchedule) -
         .unwrap();
     }
     w.finish().unwrap();
+}
+
+/// Rewrites a recording with one recommended schedule changed by `edit`.
+fn tamper(src: &str, dst: &str, mut edit: impl FnMut(&mut RecommendedSchedule) -> bool) {
+    let mut done = false;
+    rewrite(Path::new(src), Path::new(dst), |e| {
+        let mut data = e.data.clone();
+        if !done && e.channel.topic.ends_with("schedule/recommended") {
+            let mut r: RecommendedSchedule = rosa_bus::decode(&data).unwrap();
+            if edit(&mut r) {
+                data = rosa_bus::encode(&r);
+                done = true;
+            }
+        }
+        (e.channel.clone(), data)
+    });
     assert!(done, "nothing to tamper with");
 }
 
@@ -521,4 +533,65 @@ fn a_recording_for_an_airport_this_config_lacks_audits_under_the_config_it_holds
     // Without it, the current configuration cannot load that airport, and says so.
     let e = refused(&["audit", &file, "--no-kpis", "--current-config"]);
     assert!(e.contains("the recording is for airport \"kzzz\""), "{e}");
+}
+
+/// The shipped day as a build of schema version `version` would have recorded it: every
+/// channel's schema version and every message's first byte (the header's version) changed.
+fn recorded_as_version(dst: &Path, version: u8) {
+    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("replay/iad-day.mcap");
+    let mut channels = std::collections::HashMap::new();
+    rewrite(&src, dst, |e| {
+        let channel = channels
+            .entry(e.channel.topic.clone())
+            .or_insert_with(|| {
+                let mut c = (*e.channel).clone();
+                c.metadata
+                    .insert("schema_version".into(), version.to_string());
+                std::sync::Arc::new(c)
+            })
+            .clone();
+        let mut data = e.data.clone();
+        data[0] = version;
+        (channel, data)
+    });
+}
+
+#[test]
+fn a_recording_of_another_schema_version_is_refused_by_name_not_replayed_empty() {
+    let dir = tempfile::tempdir().unwrap();
+    let old = dir.path().join("old.mcap");
+    recorded_as_version(&old, 2);
+    let old = old.to_str().unwrap();
+    let out = dir.path().join("out.mcap");
+    for args in [
+        vec!["run", "--replay", old, "--record", out.to_str().unwrap()],
+        vec!["audit", old],
+    ] {
+        let e = refused(&args);
+        assert!(
+            e.contains("schema version 2")
+                && e.contains("reads version 3")
+                && e.contains("rosa/iad/flight-arrival"),
+            "{args:?}: {e}"
+        );
+    }
+    assert!(!out.exists(), "nothing was run");
+    // Its messages stay readable as raw bytes.
+    let o = rosa(&["export", old, "--format", "jsonl"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = stdout(&o);
+    assert!(text.contains("\"undecodable\"") && text.contains("raw_hex"));
+    // The same file with this build's version replays.
+    let current = dir.path().join("current.mcap");
+    recorded_as_version(&current, rosa_bus::messages::SCHEMA_VERSION as u8);
+    let o = rosa(&[
+        "run",
+        "--replay",
+        current.to_str().unwrap(),
+        "--until",
+        "600",
+        "--budget-evals",
+        "200",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
 }

@@ -54,6 +54,16 @@ pub fn run(args: AuditArgs, current: &RosaConfig) -> anyhow::Result<ExitCode> {
             file.display()
         )));
     }
+    // Decisions of another schema version would not decode: say so instead of auditing
+    // an empty day.
+    rosa_bus::recording::check_schema_version(
+        &loaded.path,
+        loaded
+            .entries
+            .iter()
+            .map(|e| (e.channel.topic.as_str(), &e.channel.metadata)),
+    )
+    .map_err(input)?;
     // The configuration the recording was made with, when it holds it.
     let recorded = match rosa_stream::recorded_config::load(&loaded.metadata) {
         Some(Ok(found)) if !current_config => Some(found),

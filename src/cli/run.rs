@@ -228,8 +228,8 @@ pub fn replay_options(
     if !file.is_file() {
         return Err(missing(format!("{}: no such replay file", file.display())));
     }
-    // Refuse what is not MCAP before any node starts.
-    rosa_bus::recording::RecordingReader::open(&file).map_err(input)?;
+    // Refuse what is not MCAP, or of another schema version, before any node starts.
+    rosa_bus::recording::RecordingReader::open_to_replay(&file).map_err(input)?;
     replay_settings(args, config, file)
 }
 

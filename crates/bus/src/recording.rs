@@ -30,6 +30,38 @@ pub enum RecordingError {
     NotMcap { path: String },
     #[error("{path}: {reason}")]
     Mcap { path: String, reason: String },
+    #[error(
+        "{path}: recorded with bus schema version {found} (channel {channel}); this build reads version {expected}. Replay or audit it with the rosa build that recorded it; `rosa export --format jsonl` lists its messages with their raw bytes"
+    )]
+    OtherSchema {
+        path: String,
+        channel: String,
+        found: String,
+        expected: u16,
+    },
+}
+
+/// Refuses a recording whose rosa channels name another schema version than this build's
+/// (its messages would all be rejected one by one). `channels`: each channel's topic and
+/// metadata; channels without a schema version (raw input) pass.
+pub fn check_schema_version<'a>(
+    path: &str,
+    channels: impl IntoIterator<Item = (&'a str, &'a BTreeMap<String, String>)>,
+) -> Result<(), RecordingError> {
+    for (topic, metadata) in channels {
+        match metadata.get("schema_version") {
+            Some(v) if v.parse::<u16>().ok() != Some(SCHEMA_VERSION) => {
+                return Err(RecordingError::OtherSchema {
+                    path: path.to_owned(),
+                    channel: topic.to_owned(),
+                    found: v.clone(),
+                    expected: SCHEMA_VERSION,
+                });
+            }
+            _ => {}
+        }
+    }
+    Ok(())
 }
 
 /// Writes a recording.
@@ -204,6 +236,23 @@ pub struct RecordingReader {
 }
 
 impl RecordingReader {
+    /// Opens a recording to replay: as [`Self::open`], and refused where its first message
+    /// on a rosa channel names another schema version (a recording is written by one build).
+    pub fn open_to_replay(path: &Path) -> Result<RecordingReader, RecordingError> {
+        let mut probe = RecordingReader::open(path)?;
+        let first = probe.inner.by_ref().find_map(|m| {
+            let m = m.ok()?;
+            m.channel
+                .metadata
+                .contains_key("schema_version")
+                .then(|| (m.channel.topic.clone(), m.channel.metadata.clone()))
+        });
+        if let Some((topic, metadata)) = &first {
+            check_schema_version(&probe.path, [(topic.as_str(), metadata)])?;
+        }
+        RecordingReader::open(path)
+    }
+
     pub fn open(path: &Path) -> Result<RecordingReader, RecordingError> {
         let shown = path.display().to_string();
         let io = |source| RecordingError::Io {
