@@ -576,6 +576,14 @@ fn a_recording_of_another_schema_version_is_refused_by_name_not_replayed_empty()
         );
     }
     assert!(!out.exists(), "nothing was run");
+    // `rosa info` names the version and the one this build reads.
+    let o = rosa(&["info", old]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        stdout(&o).contains("schema versions 2 (this build reads 3"),
+        "{}",
+        stdout(&o)
+    );
     // Its messages stay readable as raw bytes.
     let o = rosa(&["export", old, "--format", "jsonl"]);
     assert!(o.status.success(), "{}", stderr(&o));
@@ -584,6 +592,8 @@ fn a_recording_of_another_schema_version_is_refused_by_name_not_replayed_empty()
     // The same file with this build's version replays.
     let current = dir.path().join("current.mcap");
     recorded_as_version(&current, rosa_bus::messages::SCHEMA_VERSION as u8);
+    let o = rosa(&["info", current.to_str().unwrap()]);
+    assert!(stdout(&o).contains("schema versions 3\n"), "{}", stdout(&o));
     let o = rosa(&[
         "run",
         "--replay",

@@ -46,6 +46,8 @@ pub struct RosaInfo {
     pub config_digests: Vec<String>,
     pub code_versions: Vec<String>,
     pub methods: Vec<String>,
+    /// The bus schema versions its rosa channels name (this build reads one).
+    pub schema_versions: Vec<String>,
 }
 
 pub fn info(loaded: &Loaded) -> Info {
@@ -134,6 +136,13 @@ pub fn info(loaded: &Loaded) -> Info {
                     .collect(),
             ),
             methods: sorted(c.decisions.iter().map(|d| d.method.clone()).collect()),
+            schema_versions: sorted(
+                loaded
+                    .entries
+                    .iter()
+                    .filter_map(|e| e.channel.metadata.get("schema_version").cloned())
+                    .collect(),
+            ),
         },
     }
 }
@@ -191,6 +200,20 @@ pub fn info_text(i: &Info) -> String {
         r.config_digests.join(", "),
         r.code_versions.join(", "),
     );
+    let current = rosa_bus::messages::SCHEMA_VERSION.to_string();
+    if !r.schema_versions.is_empty() {
+        out += &format!(
+            "  schema versions {}{}\n",
+            r.schema_versions.join(", "),
+            if r.schema_versions.iter().all(|v| *v == current) {
+                String::new()
+            } else {
+                format!(
+                    " (this build reads {current}: replay or audit it with the build that recorded it)"
+                )
+            }
+        );
+    }
     for (topic, n) in &r.undecodable {
         out += &format!("  {n} undecodable message(s) on {topic} (recorded bad input)\n");
     }
