@@ -427,12 +427,16 @@ fn pareto_front(scored: &[(Timetable, Rescored)]) -> Vec<usize> {
 /// The candidate with the shortest planned makespan among those keeping every due time as
 /// planned (among all where none does); the first of equals.
 fn best_planned(instance: &Instance, scored: &[(Timetable, Rescored)]) -> Option<usize> {
-    let makespan =
-        |i: usize| crate::objectives::evaluate(instance, &scored[i].0.schedule).makespan_s;
+    let makespan = |i: usize| planned_makespan(instance, &scored[i].0);
     let any_feasible = scored.iter().any(|s| s.0.is_feasible());
     (0..scored.len())
         .filter(|&i| !any_feasible || scored[i].0.is_feasible())
         .min_by(|&a, &b| makespan(a).total_cmp(&makespan(b)).then(a.cmp(&b)))
+}
+
+/// The makespan of a timetable as planned (no uncertainty).
+fn planned_makespan(instance: &Instance, timetable: &Timetable) -> f64 {
+    crate::objectives::evaluate(instance, &timetable.schedule).makespan_s
 }
 
 /// A schedule re-simulated on fresh streams: means over the replications.
@@ -497,7 +501,9 @@ pub fn recommend(points: &[[f64; 2]], weights: [f64; 2]) -> Option<usize> {
 
 /// SbO: the search scores candidates by simulation (SEDR, common random numbers); the
 /// archive's schedules are re-scored on fresh streams, those with the fewest infeasible
-/// replications form the Pareto set, and the recommended one is chosen by the weights.
+/// replications form the Pareto front, and the recommended one is chosen by the weights.
+/// The set reported is the front, plus the best planned makespan's schedule where no front
+/// member plans as short.
 pub fn sbo(
     instance: &Instance,
     laws: Arc<SimLaws>,
@@ -599,8 +605,7 @@ pub fn sbo(
         Some(c) => (scored[front[c]].0.clone(), false),
         None => (seeds[0].clone(), true),
     };
-    let planned =
-        |i: usize| crate::objectives::evaluate(instance, &scored[i].0.schedule).makespan_s;
+    let planned = |i: usize| planned_makespan(instance, &scored[i].0);
     // The set shows what the best deterministic plan would do under uncertainty even where
     // the simulation ranks it off the front (more infeasible replications, or dominated).
     let mut members = front.clone();
