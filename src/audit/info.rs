@@ -136,13 +136,14 @@ pub fn info(loaded: &Loaded) -> Info {
                     .collect(),
             ),
             methods: sorted(c.decisions.iter().map(|d| d.method.clone()).collect()),
-            schema_versions: sorted(
-                loaded
-                    .entries
-                    .iter()
-                    .filter_map(|e| e.channel.metadata.get("schema_version").cloned())
-                    .collect(),
-            ),
+            schema_versions: loaded
+                .entries
+                .iter()
+                .filter_map(|e| e.channel.metadata.get("schema_version").map(String::as_str))
+                .collect::<std::collections::BTreeSet<&str>>()
+                .into_iter()
+                .map(str::to_owned)
+                .collect(),
         },
     }
 }

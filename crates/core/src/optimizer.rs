@@ -424,19 +424,13 @@ fn pareto_front(scored: &[(Timetable, Rescored)]) -> Vec<usize> {
     front
 }
 
-/// The candidate with the shortest planned makespan among those keeping every due time as
-/// planned (among all where none does); the first of equals.
-fn best_planned(instance: &Instance, scored: &[(Timetable, Rescored)]) -> Option<usize> {
-    let makespan = |i: usize| planned_makespan(instance, &scored[i].0);
+/// The candidate with the shortest planned makespan (`planned`, by candidate) among those
+/// keeping every due time as planned (among all where none does); the first of equals.
+fn best_planned(scored: &[(Timetable, Rescored)], planned: &[f64]) -> Option<usize> {
     let any_feasible = scored.iter().any(|s| s.0.is_feasible());
     (0..scored.len())
         .filter(|&i| !any_feasible || scored[i].0.is_feasible())
-        .min_by(|&a, &b| makespan(a).total_cmp(&makespan(b)).then(a.cmp(&b)))
-}
-
-/// The makespan of a timetable as planned (no uncertainty).
-fn planned_makespan(instance: &Instance, timetable: &Timetable) -> f64 {
-    crate::objectives::evaluate(instance, &timetable.schedule).makespan_s
+        .min_by(|&a, &b| planned[a].total_cmp(&planned[b]).then(a.cmp(&b)))
 }
 
 /// A schedule re-simulated on fresh streams: means over the replications.
@@ -605,12 +599,16 @@ pub fn sbo(
         Some(c) => (scored[front[c]].0.clone(), false),
         None => (seeds[0].clone(), true),
     };
-    let planned = |i: usize| planned_makespan(instance, &scored[i].0);
+    // Each candidate's makespan as planned (no uncertainty), evaluated once.
+    let planned: Vec<f64> = scored
+        .iter()
+        .map(|s| crate::objectives::evaluate(instance, &s.0.schedule).makespan_s)
+        .collect();
     // The set shows what the best deterministic plan would do under uncertainty even where
     // the simulation ranks it off the front (more infeasible replications, or dominated).
     let mut members = front.clone();
-    if let Some(best) = best_planned(instance, &scored)
-        && front.iter().all(|&i| planned(i) > planned(best))
+    if let Some(best) = best_planned(&scored, &planned)
+        && front.iter().all(|&i| planned[i] > planned[best])
     {
         members.push(best);
     }
@@ -623,7 +621,7 @@ pub fn sbo(
             unfairness: scored[i].1.objectives[1],
             recommended: Some(k) == choice,
             infeasible_fraction: scored[i].1.infeasible,
-            planned_makespan_s: planned(i),
+            planned_makespan_s: planned[i],
             on_front: k < front.len(),
         })
         .collect();
