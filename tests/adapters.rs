@@ -51,7 +51,7 @@ fn recorded(file: &Path) -> BTreeMap<String, Vec<Vec<u8>>> {
     by_topic
 }
 
-fn all<T: serde::de::DeserializeOwned>(r: &BTreeMap<String, Vec<Vec<u8>>>, topic: &str) -> Vec<T> {
+fn all<T: rosa_bus::BusMessage>(r: &BTreeMap<String, Vec<Vec<u8>>>, topic: &str) -> Vec<T> {
     r.get(topic)
         .map(|v| v.iter().map(|b| decode(b).unwrap()).collect())
         .unwrap_or_default()

@@ -557,10 +557,10 @@ fn recorded_as_version(dst: &Path, version: u8) {
 }
 
 #[test]
-fn a_recording_of_another_schema_version_is_refused_by_name_not_replayed_empty() {
+fn a_recording_of_an_unreadable_schema_version_is_refused_by_name_not_replayed_empty() {
     let dir = tempfile::tempdir().unwrap();
     let old = dir.path().join("old.mcap");
-    recorded_as_version(&old, 2);
+    recorded_as_version(&old, 1);
     let old = old.to_str().unwrap();
     let out = dir.path().join("out.mcap");
     for args in [
@@ -569,18 +569,18 @@ fn a_recording_of_another_schema_version_is_refused_by_name_not_replayed_empty()
     ] {
         let e = refused(&args);
         assert!(
-            e.contains("schema version 2")
-                && e.contains("reads version 3")
+            e.contains("schema version 1")
+                && e.contains("reads versions 2 to 3")
                 && e.contains("rosa/iad/flight-arrival"),
             "{args:?}: {e}"
         );
     }
     assert!(!out.exists(), "nothing was run");
-    // `rosa info` names the version and the one this build reads.
+    // `rosa info` names the version and the ones this build reads.
     let o = rosa(&["info", old]);
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(
-        stdout(&o).contains("schema versions 2 (this build reads 3"),
+        stdout(&o).contains("schema versions 1 (this build reads 2 to 3"),
         "{}",
         stdout(&o)
     );
@@ -604,4 +604,81 @@ fn a_recording_of_another_schema_version_is_refused_by_name_not_replayed_empty()
         "200",
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
+}
+
+/// 90 minutes of the shipped day recorded by the build of schema version 2 (commit ea3e2a3),
+/// before the Pareto members gained their planned makespan and `on_front`.
+const SCHEMA_2_RECORDING: &str = "tests/data/iad-schema2.mcap";
+
+#[test]
+fn a_recording_of_schema_version_2_is_read_audited_and_re_decided_by_this_build() {
+    let o = rosa(&["info", SCHEMA_2_RECORDING]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        stdout(&o).contains("decisions 80")
+            && stdout(&o).contains("schema versions 2 (read as version 3"),
+        "{}",
+        stdout(&o)
+    );
+    // What the schema-2 build's own audit reported of it, and every decision re-made
+    // identically on what version 2 records (the front's simulated means, slots, objectives).
+    let o = rosa(&[
+        "audit",
+        SCHEMA_2_RECORDING,
+        "--verify",
+        "--redecide",
+        "--no-kpis",
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let audit: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+    assert_eq!(audit["decisions"], 80);
+    assert_eq!(audit["flights"], 132);
+    assert_eq!(audit["verified"], true);
+    assert_eq!(audit["separation_violations"], 0);
+    assert_eq!(audit["advice"]["judged_slots"], 384);
+    assert_eq!(audit["advice"]["planned_before_decision"], 0);
+    assert_eq!(audit["advice"]["revisions"], 252);
+    assert_eq!(audit["advice"]["frozen_changes"], 0);
+    assert_eq!(audit["redecided_identical"], 80, "{audit}");
+    assert_eq!(audit["redecided_total"], 80);
+    // Exported, its Pareto members read as on the front, their planned makespan unrecorded.
+    let o = rosa(&["export", SCHEMA_2_RECORDING, "--format", "jsonl"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let sets: Vec<serde_json::Value> = stdout(&o)
+        .lines()
+        .map(|l| serde_json::from_str::<serde_json::Value>(l).unwrap())
+        .filter(|m| m["topic"] == "rosa/iad/schedule/pareto")
+        .collect();
+    assert_eq!(sets.len(), 80);
+    for set in &sets {
+        assert_eq!(set["message"]["header"]["schema"], 2);
+        for p in set["message"]["points"].as_array().unwrap() {
+            assert!(
+                p["on_front"] == true && p["planned_makespan_s"].is_null(),
+                "{p}"
+            );
+        }
+    }
+    // And replayed: its announcements drive today's pipeline.
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("again.mcap");
+    let o = rosa(&[
+        "run",
+        "--replay",
+        SCHEMA_2_RECORDING,
+        "--until",
+        "900",
+        "--budget-evals",
+        "200",
+        "--record",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = rosa(&["info", out.to_str().unwrap()]);
+    assert!(
+        stdout(&o).contains("schema versions 3\n") && !stdout(&o).contains("decisions 0"),
+        "{}",
+        stdout(&o)
+    );
 }

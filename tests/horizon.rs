@@ -520,6 +520,7 @@ fn the_codec_round_trips_and_refuses_what_it_cannot_read() {
     match decode::<FlightAnnouncement>(&encode(&future)) {
         Err(CodecError::UnknownSchema {
             found: 99,
+            oldest: 2,
             expected: SCHEMA_VERSION,
         }) => {}
         other => panic!("{other:?}"),

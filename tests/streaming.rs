@@ -53,7 +53,7 @@ impl Recorded {
         Recorded { by_topic }
     }
 
-    fn all<T: serde::de::DeserializeOwned>(&self, topic: &str) -> Vec<T> {
+    fn all<T: rosa_bus::BusMessage>(&self, topic: &str) -> Vec<T> {
         self.by_topic
             .get(topic)
             .map(|v| v.iter().filter_map(|b| decode(b).ok()).collect())

@@ -46,7 +46,7 @@ pub struct RosaInfo {
     pub config_digests: Vec<String>,
     pub code_versions: Vec<String>,
     pub methods: Vec<String>,
-    /// The bus schema versions its rosa channels name (this build reads one).
+    /// The bus schema versions its rosa channels name.
     pub schema_versions: Vec<String>,
 }
 
@@ -201,19 +201,20 @@ pub fn info_text(i: &Info) -> String {
         r.config_digests.join(", "),
         r.code_versions.join(", "),
     );
-    let current = rosa_bus::messages::SCHEMA_VERSION.to_string();
     if !r.schema_versions.is_empty() {
-        out += &format!(
-            "  schema versions {}{}\n",
-            r.schema_versions.join(", "),
-            if r.schema_versions.iter().all(|v| *v == current) {
-                String::new()
-            } else {
-                format!(
-                    " (this build reads {current}: replay or audit it with the build that recorded it)"
-                )
-            }
-        );
+        let unread = |v: &String| !v.parse().is_ok_and(rosa_bus::messages::readable_schema);
+        let current = rosa_bus::messages::SCHEMA_VERSION.to_string();
+        let note = if r.schema_versions.iter().any(unread) {
+            format!(
+                " (this build reads {} to {current}: replay or audit it with the build that recorded it)",
+                rosa_bus::messages::OLDEST_READABLE_SCHEMA
+            )
+        } else if r.schema_versions.iter().any(|v| *v != current) {
+            format!(" (read as version {current}: fields added since are not recorded)")
+        } else {
+            String::new()
+        };
+        out += &format!("  schema versions {}{note}\n", r.schema_versions.join(", "));
     }
     for (topic, n) in &r.undecodable {
         out += &format!("  {n} undecodable message(s) on {topic} (recorded bad input)\n");

@@ -487,7 +487,7 @@ fn verify(c: &Contents, airport: &Airport) -> Result<Vec<Finding>, AuditError> {
 }
 
 /// Every reproducible decision decided again from its recorded window with today's config:
-/// how many came out bit for bit the same.
+/// how many came out bit for bit the same (on what the recording's schema version holds).
 fn redecide(
     c: &Contents,
     decided: &HashMap<i64, &RecommendedSchedule>,
@@ -524,8 +524,9 @@ fn redecide(
         .par_iter()
         .map(|(w, recorded)| {
             let same = decide(w, &ctx).is_ok_and(|again| {
+                let version = recorded.header.schema;
                 again.slots == recorded.slots
-                    && again.pareto == recorded.pareto
+                    && rosa_bus::legacy::same_pareto(version, &recorded.pareto, &again.pareto)
                     && again.objectives == recorded.objectives
             });
             (w.index, same)

@@ -8,7 +8,7 @@
 use schemars::JsonSchema;
 use serde_json::Value;
 
-use crate::codec::{CodecError, decode};
+use crate::codec::{BusMessage, CodecError, decode};
 use crate::keys::Topic;
 use crate::messages::*;
 
@@ -33,9 +33,7 @@ macro_rules! for_type_of {
 
 /// The message `data` of `topic`, decoded and as a JSON value (object keys sorted).
 pub fn decode_json(topic: Topic, data: &[u8]) -> Result<Value, CodecError> {
-    fn as_value<T: serde::de::DeserializeOwned + serde::Serialize>(
-        data: &[u8],
-    ) -> Result<Value, CodecError> {
+    fn as_value<T: BusMessage>(data: &[u8]) -> Result<Value, CodecError> {
         decode::<T>(data).map(|m| serde_json::to_value(m).expect("bus messages serialise"))
     }
     for_type_of!(topic, as_value(data))
@@ -44,9 +42,7 @@ pub fn decode_json(topic: Topic, data: &[u8]) -> Result<Value, CodecError> {
 /// The message `data` of `topic` as JSON text, its fields in the order the type declares
 /// them (the header first), as a viewer shows them.
 pub fn json_bytes(topic: Topic, data: &[u8]) -> Result<Vec<u8>, CodecError> {
-    fn as_bytes<T: serde::de::DeserializeOwned + serde::Serialize>(
-        data: &[u8],
-    ) -> Result<Vec<u8>, CodecError> {
+    fn as_bytes<T: BusMessage>(data: &[u8]) -> Result<Vec<u8>, CodecError> {
         decode::<T>(data).map(|m| serde_json::to_vec(&m).expect("bus messages serialise"))
     }
     for_type_of!(topic, as_bytes(data))

@@ -7,9 +7,10 @@ pub mod codec;
 pub mod config;
 pub mod json;
 pub mod keys;
+pub mod legacy;
 pub mod messages;
 pub mod recording;
 
-pub use codec::{CodecError, decode, encode};
+pub use codec::{BusMessage, CodecError, decode, encode};
 pub use config::BusConfig;
 pub use keys::{Keys, Topic};

@@ -5,8 +5,17 @@
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
-/// The version of every message type below; bump it when any of them changes shape.
+/// The version written of every message type below. Bump it when any of them changes shape,
+/// and freeze the old layout in [`crate::legacy`] so that older recordings stay readable.
 pub const SCHEMA_VERSION: u16 = 3;
+
+/// The oldest bus schema version this build reads.
+pub const OLDEST_READABLE_SCHEMA: u16 = 2;
+
+/// Whether this build reads messages of schema `version`.
+pub fn readable_schema(version: u16) -> bool {
+    (OLDEST_READABLE_SCHEMA..=SCHEMA_VERSION).contains(&version)
+}
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
 pub struct Header {

@@ -12,7 +12,7 @@ use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
 use crate::keys::Topic;
-use crate::messages::SCHEMA_VERSION;
+use crate::messages::{OLDEST_READABLE_SCHEMA, SCHEMA_VERSION, readable_schema};
 
 /// Message encoding of every channel.
 pub const MESSAGE_ENCODING: &str = "bincode";
@@ -31,18 +31,20 @@ pub enum RecordingError {
     #[error("{path}: {reason}")]
     Mcap { path: String, reason: String },
     #[error(
-        "{path}: recorded with bus schema version {found} (channel {channel}); this build reads version {expected}. Replay or audit it with the rosa build that recorded it; `rosa export --format jsonl` lists its messages with their raw bytes"
+        "{path}: recorded with bus schema version {found} (channel {channel}); this build reads versions {oldest} to {expected}. Replay or audit it with the rosa build that recorded it; `rosa export --format jsonl` lists its messages with their raw bytes"
     )]
     OtherSchema {
         path: String,
         channel: String,
         found: String,
+        oldest: u16,
         expected: u16,
     },
 }
 
-/// Refuses a recording whose rosa channels name another schema version than this build's
-/// (its messages would all be rejected one by one). `channels`: each channel's topic and
+/// Refuses a recording whose rosa channels name a schema version this build does not read
+/// (its messages would all be rejected one by one); older readable versions are upgraded
+/// message by message. `channels`: each channel's topic and
 /// metadata; channels without a schema version (raw input) pass.
 pub fn check_schema_version<'a>(
     path: &str,
@@ -50,11 +52,12 @@ pub fn check_schema_version<'a>(
 ) -> Result<(), RecordingError> {
     for (topic, metadata) in channels {
         match metadata.get("schema_version") {
-            Some(v) if v.parse::<u16>().ok() != Some(SCHEMA_VERSION) => {
+            Some(v) if !v.parse::<u16>().is_ok_and(readable_schema) => {
                 return Err(RecordingError::OtherSchema {
                     path: path.to_owned(),
                     channel: topic.to_owned(),
                     found: v.clone(),
+                    oldest: OLDEST_READABLE_SCHEMA,
                     expected: SCHEMA_VERSION,
                 });
             }

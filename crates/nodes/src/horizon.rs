@@ -145,10 +145,7 @@ async fn issue(session: &Session, keys: &Keys, w: &PlanningWindow) -> Result<(),
 }
 
 /// Decodes an input; a message that does not decode is counted as rejected.
-fn decoded<T: serde::de::DeserializeOwned>(
-    horizon: &mut Horizon,
-    payload: &[u8],
-) -> Result<T, Refusal> {
+fn decoded<T: rosa_bus::BusMessage>(horizon: &mut Horizon, payload: &[u8]) -> Result<T, Refusal> {
     decode(payload).map_err(|e| {
         horizon.count_rejected();
         Refusal {

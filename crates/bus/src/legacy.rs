@@ -1,0 +1,244 @@
+//! Message layouts of older schema versions that this build still reads, frozen as they were
+//! recorded, and how each becomes the current type. A recording outlives the build that
+//! wrote it: an auditor a year later must still read its decisions.
+//!
+//! Only types whose layout changed since [`OLDEST_READABLE_SCHEMA`] appear here; the
+//! others decode as they are (see [`BusMessage::LAYOUT_SINCE`]). The sub-structures these
+//! frozen layouts share with the current ones are unchanged since then; when one of those
+//! changes, freeze its old layout here too.
+
+use serde::{Deserialize, Serialize};
+
+use crate::codec::BusMessage;
+use crate::messages::*;
+
+/// Schema 2: a Pareto member held its simulated means only, and every member was on the
+/// front.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct ParetoSpecV2 {
+    pub makespan_s: f64,
+    pub unfairness: f64,
+    pub recommended: bool,
+    pub infeasible_fraction: f64,
+}
+
+impl From<ParetoSpecV2> for ParetoSpec {
+    fn from(p: ParetoSpecV2) -> ParetoSpec {
+        ParetoSpec {
+            makespan_s: p.makespan_s,
+            unfairness: p.unfairness,
+            recommended: p.recommended,
+            infeasible_fraction: p.infeasible_fraction,
+            // Not recorded before schema 3 (NaN, `null` in JSON).
+            planned_makespan_s: f64::NAN,
+            on_front: true,
+        }
+    }
+}
+
+impl From<ParetoSpec> for ParetoSpecV2 {
+    fn from(p: ParetoSpec) -> ParetoSpecV2 {
+        ParetoSpecV2 {
+            makespan_s: p.makespan_s,
+            unfairness: p.unfairness,
+            recommended: p.recommended,
+            infeasible_fraction: p.infeasible_fraction,
+        }
+    }
+}
+
+/// Whether a Pareto set decided today is the one recorded in a message of schema
+/// `version`, on what that version records: from version 3 every field of every member;
+/// version 2 held the front only, without planned makespans.
+pub fn same_pareto(version: u16, recorded: &[ParetoSpec], today: &[ParetoSpec]) -> bool {
+    if version >= 3 {
+        return recorded == today;
+    }
+    let as_v2 = |points: &[ParetoSpec]| -> Vec<ParetoSpecV2> {
+        points
+            .iter()
+            .filter(|p| p.on_front)
+            .map(|&p| p.into())
+            .collect()
+    };
+    as_v2(recorded) == as_v2(today)
+}
+
+/// Schema 2's recommendation: as now, but with [`ParetoSpecV2`] members.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RecommendedScheduleV2 {
+    pub header: Header,
+    pub window_index: i64,
+    pub window_start_ms: i64,
+    pub method: String,
+    pub slots: Vec<SlotSpec>,
+    pub objectives: ObjectivesSpec,
+    pub fcfs_objectives: ObjectivesSpec,
+    pub pareto: Vec<ParetoSpecV2>,
+    pub stats: SolverStats,
+    pub provenance: Provenance,
+    pub late_flights: Vec<String>,
+    pub late_announced: Vec<String>,
+    pub late: Vec<LateFlight>,
+    pub revisions: u32,
+    pub kept_previous: bool,
+    pub last: bool,
+}
+
+impl From<RecommendedScheduleV2> for RecommendedSchedule {
+    fn from(r: RecommendedScheduleV2) -> RecommendedSchedule {
+        RecommendedSchedule {
+            header: r.header,
+            window_index: r.window_index,
+            window_start_ms: r.window_start_ms,
+            method: r.method,
+            slots: r.slots,
+            objectives: r.objectives,
+            fcfs_objectives: r.fcfs_objectives,
+            pareto: r.pareto.into_iter().map(ParetoSpec::from).collect(),
+            stats: r.stats,
+            provenance: r.provenance,
+            late_flights: r.late_flights,
+            late_announced: r.late_announced,
+            late: r.late,
+            revisions: r.revisions,
+            kept_previous: r.kept_previous,
+            last: r.last,
+        }
+    }
+}
+
+/// Schema 2's Pareto set message.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ParetoSetV2 {
+    pub header: Header,
+    pub window_index: i64,
+    pub points: Vec<ParetoSpecV2>,
+}
+
+impl From<ParetoSetV2> for ParetoSet {
+    fn from(p: ParetoSetV2) -> ParetoSet {
+        ParetoSet {
+            header: p.header,
+            window_index: p.window_index,
+            points: p.points.into_iter().map(ParetoSpec::from).collect(),
+        }
+    }
+}
+
+impl BusMessage for RecommendedSchedule {
+    const LAYOUT_SINCE: u16 = 3;
+    fn decode_older(version: u16, bytes: &[u8]) -> Result<(Self, usize), crate::CodecError> {
+        debug_assert_eq!(version, 2);
+        crate::codec::decode_layout::<RecommendedScheduleV2>(bytes).map(|(m, n)| (m.into(), n))
+    }
+}
+
+impl BusMessage for ParetoSet {
+    const LAYOUT_SINCE: u16 = 3;
+    fn decode_older(version: u16, bytes: &[u8]) -> Result<(Self, usize), crate::CodecError> {
+        debug_assert_eq!(version, 2);
+        crate::codec::decode_layout::<ParetoSetV2>(bytes).map(|(m, n)| (m.into(), n))
+    }
+}
+
+/// Types whose layout is the same in every readable version.
+macro_rules! unchanged_since_oldest {
+    ($($t:ty),* $(,)?) => {
+        $(impl BusMessage for $t {
+            const LAYOUT_SINCE: u16 = OLDEST_READABLE_SCHEMA;
+        })*
+    };
+}
+
+unchanged_since_oldest!(
+    Header,
+    FlightAnnouncement,
+    FlightUpdate,
+    FlightCancellation,
+    PlanningWindow,
+    Rejected,
+    ClockTick,
+    RunwayConfigChange,
+    RunwayMovement,
+    FeedBatch,
+    StudyJob,
+    StudyDone,
+    StudyRefused,
+);
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{CodecError, decode, encode};
+
+    fn v2_point(makespan_s: f64, recommended: bool) -> ParetoSpecV2 {
+        ParetoSpecV2 {
+            makespan_s,
+            unfairness: 12.5,
+            recommended,
+            infeasible_fraction: 0.0,
+        }
+    }
+
+    #[test]
+    fn a_schema_2_pareto_set_reads_as_the_front_without_planned_makespans() {
+        let old = ParetoSetV2 {
+            header: Header {
+                schema: 2,
+                bus_time_ms: 7,
+            },
+            window_index: 4,
+            points: vec![v2_point(900.0, true), v2_point(950.0, false)],
+        };
+        let read: ParetoSet = decode(&encode(&old)).unwrap();
+        assert_eq!((read.header.schema, read.window_index), (2, 4));
+        assert_eq!(read.points.len(), 2);
+        assert!(
+            read.points
+                .iter()
+                .all(|p| p.on_front && p.planned_makespan_s.is_nan())
+        );
+        assert_eq!(read.points[0].makespan_s, 900.0);
+        assert!(read.points[0].recommended && !read.points[1].recommended);
+        // The same bytes claiming today's version are not misread as today's layout.
+        let mut claimed = old.clone();
+        claimed.header.schema = SCHEMA_VERSION;
+        assert!(decode::<ParetoSet>(&encode(&claimed)).is_err());
+        // Nor is a version older than the oldest readable one.
+        claimed.header.schema = 1;
+        assert!(matches!(
+            decode::<ParetoSet>(&encode(&claimed)),
+            Err(CodecError::UnknownSchema { found: 1, .. })
+        ));
+    }
+
+    #[test]
+    fn a_schema_2_front_compares_with_todays_on_the_fields_it_recorded() {
+        let today = |planned: f64| {
+            let mut front: Vec<ParetoSpec> = [v2_point(900.0, true), v2_point(950.0, false)]
+                .into_iter()
+                .map(|p| ParetoSpec {
+                    planned_makespan_s: planned,
+                    ..p.into()
+                })
+                .collect();
+            // The point added off the front since version 3.
+            front.push(ParetoSpec {
+                on_front: false,
+                ..front[1]
+            });
+            front
+        };
+        let recorded: Vec<ParetoSpec> = [v2_point(900.0, true), v2_point(950.0, false)]
+            .into_iter()
+            .map(ParetoSpec::from)
+            .collect();
+        assert!(same_pareto(2, &recorded, &today(880.0)));
+        assert!(!same_pareto(3, &recorded, &today(880.0)));
+        let mut moved = today(880.0);
+        moved[0].makespan_s += 1.0;
+        assert!(!same_pareto(2, &recorded, &moved));
+        assert!(same_pareto(3, &today(880.0), &today(880.0)));
+    }
+}
