@@ -1,8 +1,8 @@
 //! Dominance between prefixes of the branch and bound: two prefixes holding the same flights,
-//! ending in the same operation, with the same runways idle, and whose recent operations (those
-//! that can still constrain what follows) are alike — same runways, operations, classes and
-//! occupancies, in the same order — differ only in times and cost. One that is no later
-//! anywhere and no costlier leaves no better completion to the other, which is then cut.
+//! ending in the same operation, with the same runways idle, differ for what follows only in
+//! times (and cost): their last starts and, per runway and kind of flight still to place, the
+//! earliest start each allows it there. One that is no later anywhere and no costlier leaves
+//! no better completion to the other, which is then cut.
 
 use std::collections::HashMap;
 use std::hash::{DefaultHasher, Hash, Hasher};
@@ -12,16 +12,15 @@ use crate::model::Seconds;
 /// Slack in comparing times and costs.
 const EPS: f64 = 1e-9;
 /// Prefixes remembered per key before new ones are only compared.
-const PER_KEY: usize = 8;
+const PER_KEY: usize = 16;
 
 /// What one prefix looks like to the memo.
 pub(super) struct State<'s> {
     /// Hash of the set of flights placed (Zobrist).
     pub set: u128,
-    /// What must be equal: the recent operations' kinds by runway, the last operation, the
-    /// idle runways.
+    /// What must be equal: the last operation, the idle runways.
     pub shape: &'s [u32],
-    /// The recent operations' start times, in the order of `shape`.
+    /// What is compared, in the same order for prefixes of the same flights.
     pub times: &'s [Seconds],
     pub cost: f64,
 }

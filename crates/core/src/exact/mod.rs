@@ -30,6 +30,10 @@
 //!   runways, at least the (k−m)-th start plus the gap; that recurrence bounds the last start
 //!   (makespan) and the sum of starts (deviation) of what remains.
 //! - **Due times.** A node where some flight can no longer start by its due time is cut.
+//! - **Memo of prefixes** ([`memo`]). Two prefixes of the same flights, ending in the same
+//!   operation with the same runways idle, are compared by their last two starts and, for each
+//!   runway and kind of flight still to place, the earliest start each allows it there (every
+//!   earlier operation counted): one no later in all and no costlier cuts the other.
 //!
 //! The budget counts nodes (reproducible), optionally capped by wall-clock time for live use.
 
@@ -369,6 +373,9 @@ impl ExactReport {
 const FLOOR_SIZES: [usize; 5] = [6, 10, 14, 18, 24];
 /// The node budget of each of them.
 const FLOOR_NODES: u64 = 250_000;
+/// The node budget of each operation's flights alone: where both share a runway (IAD's 19L)
+/// one alone can take longer to prove (arrivals of scenario 3 seed 4 window 0: 524 329 nodes).
+const ONE_OPERATION_FLOOR_NODES: u64 = 600_000;
 
 /// A lower bound from some of the flights alone: the latest-ready few, and each operation's.
 /// Leaving flights out can only help, so such a subset's optimum bounds the makespan of all
@@ -418,7 +425,14 @@ fn subset_floor(
             break;
         }
         let sub_budget = ExactBudget {
-            nodes: Some(FLOOR_NODES.min(left)),
+            nodes: Some(
+                if kind {
+                    FLOOR_NODES
+                } else {
+                    ONE_OPERATION_FLOOR_NODES
+                }
+                .min(left),
+            ),
             wall_ms: budget.wall_ms,
         };
         let (_, report) = branch_and_bound(&sub, objective, None, sub_budget);
@@ -599,11 +613,17 @@ impl<'a> Search<'a> {
     /// The earliest start of `flight` on `runway` that its release and every operation of
     /// the prefix that constrains it allow (frozen operations aside).
     fn after_prefix(&self, flight: usize, runway: usize) -> Seconds {
+        self.prefix_allows(flight, runway, self.release[flight])
+    }
+
+    /// The earliest start of `flight` on `runway`, not before `from`, that every operation of
+    /// the prefix that constrains it allows (frozen operations aside).
+    fn prefix_allows(&self, flight: usize, runway: usize, from: Seconds) -> Seconds {
         let instance = self.instance;
         let sep = instance.separation();
         let reach_s = instance.reach_s();
         let me = instance.op_ref(flight, runway);
-        let mut time_s = self.release[flight];
+        let mut time_s = from;
         for step in self.prefix.iter().rev() {
             if step.time_s + reach_s <= time_s {
                 break; // the prefix is in time order: nothing earlier can bind
@@ -738,23 +758,36 @@ impl<'a> Search<'a> {
         let Some(&last) = self.prefix.last() else {
             return false;
         };
-        let horizon = last.time_s - self.instance.reach_s();
-        let mut recent: Vec<(u32, Seconds)> = self
-            .prefix
-            .iter()
-            .rev()
-            .take_while(|s| s.time_s > horizon)
-            .map(|s| (((s.runway as u32) << 20) | self.kind[s.flight], s.time_s))
-            .collect();
-        recent.sort_by(|a, b| a.0.cmp(&b.0).then(a.1.total_cmp(&b.1)));
-        let mut shape: Vec<u32> = recent.iter().map(|r| r.0).collect();
-        shape.extend([last.flight as u32, last.runway as u32]);
+        // What the rest of the search sees of a prefix: the flights placed (the key), the
+        // last operation and the idle runways (which children are explored), and then only
+        // times — its last start, the one before (where a flight may go before the last), and
+        // for every runway and kind of flight still to place, the earliest start the prefix
+        // allows it there (from the one before the last on: what a child or a move before the
+        // last can use). Completions only ever take the later of those and their own
+        // releases, so a prefix no later in any of them is no worse.
+        let mut shape: Vec<u32> = vec![last.flight as u32, last.runway as u32];
         shape.extend(self.in_use.chunks(32).map(|c| {
             c.iter()
                 .enumerate()
                 .fold(0u32, |m, (i, &u)| m | ((u == 0) as u32) << i)
         }));
-        let times: Vec<Seconds> = recent.iter().map(|r| r.1).collect();
+        let horizon = last.time_s - self.instance.reach_s();
+        let before_last = self
+            .prefix
+            .len()
+            .checked_sub(2)
+            .map_or(horizon, |i| self.prefix[i].time_s.max(horizon));
+        let mut times: Vec<Seconds> = vec![last.time_s, before_last];
+        let mut seen: Vec<(usize, u32)> = Vec::new();
+        for flight in (0..self.scheduled.len()).filter(|&f| !self.scheduled[f]) {
+            for runway in self.instance.runways_for(flight) {
+                let kind = (runway, self.kind[flight]);
+                if !seen.contains(&kind) {
+                    seen.push(kind);
+                    times.push(self.prefix_allows(flight, runway, before_last));
+                }
+            }
+        }
         let cost = match self.objective {
             Objective::Makespan => 0.0,
             _ => self.cost,
