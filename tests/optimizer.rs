@@ -331,6 +331,38 @@ fn the_makespan_sequence_search_reaches_cp_sats_best_on_an_open_iad_window() {
     }
 }
 
+/// Scenario 3, seed 5, window 1, which the branch and bound does not close in its default
+/// 2 000 000 nodes: the sequence search then runs again from its best schedule and reaches
+/// CP-SAT's best in 120 s (2310.7 s; the first search's incumbent was 2315.7 s). The bound
+/// stands, the gap is reported against the schedule returned.
+#[test]
+fn where_the_exact_method_proves_nothing_a_longer_search_narrows_the_gap() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = scenario_window(&dir, "3", "5", "1");
+    let v = json(&rosa(&[
+        "optimize",
+        "--instance",
+        &path,
+        "--method",
+        "exact",
+        "--json",
+    ]));
+    assert_eq!(v["feasible"], true, "{v}");
+    assert_eq!(v["violations"], serde_json::json!([]));
+    let exact = &v["exact"];
+    assert_eq!(exact["proven"], false, "{exact}");
+    let makespan = v["objectives"]["makespan_s"].as_f64().unwrap();
+    assert_eq!(exact["value"].as_f64(), Some(makespan), "{exact}");
+    assert!(makespan <= 2310.7 + 0.05, "makespan {makespan}");
+    let bound = exact["lower_bound"].as_f64().unwrap();
+    let gap = exact["gap_percent"].as_f64().unwrap();
+    assert!(bound < makespan, "{exact}");
+    assert!(
+        (gap - (makespan - bound) / makespan * 100.0).abs() < 1e-9,
+        "{exact}"
+    );
+}
+
 #[test]
 fn the_exact_method_proves_the_optimum_makespan_of_congested_iad_windows() {
     let dir = tempfile::tempdir().unwrap();

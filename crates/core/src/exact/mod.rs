@@ -160,36 +160,83 @@ pub fn exact(
         }
         return Ok(cost::et_cost(instance, incumbent, budget));
     }
-    let searched = searched_incumbent(instance, objective, incumbent);
+    let started = Instant::now();
+    let searched = searched_incumbent(instance, objective, incumbent, INCUMBENT_EVALUATIONS, None);
     let incumbent = searched.as_ref().or(incumbent);
     let groups = independent_groups(instance);
-    if groups.len() <= 1 {
-        return Ok(branch_and_bound(instance, objective, incumbent, budget));
-    }
-    Ok(by_groups(instance, objective, incumbent, budget, &groups))
+    let (timetable, report) = if groups.len() <= 1 {
+        branch_and_bound(instance, objective, incumbent, budget)
+    } else {
+        by_groups(instance, objective, incumbent, budget, &groups)
+    };
+    Ok(polished(
+        instance, objective, timetable, report, budget, started,
+    ))
 }
 
 /// Evaluations of the makespan sequence search that gives the branch and bound its incumbent
 /// (a fraction of a second on an IAD window).
-const MAKESPAN_INCUMBENT_EVALUATIONS: u64 = 100_000;
+const INCUMBENT_EVALUATIONS: u64 = 100_000;
+
+/// Where the branch and bound proves nothing, the makespan sequence search runs longer from
+/// its best schedule, with this many evaluations per node of the budget (1 000 000 for the
+/// default 2 000 000 nodes): the bound stands, a better schedule narrows the gap (on the
+/// open IAD windows of scenario 3, seed 3 window 1: 2365.9 → 2363.2 s, seed 5 window 1:
+/// 2315.7 → 2310.7 s, CP-SAT's best).
+const POLISH_EVALUATIONS_PER_NODE: f64 = 0.5;
+
+fn polished(
+    instance: &Instance,
+    objective: Objective,
+    timetable: Option<Timetable>,
+    report: ExactReport,
+    budget: ExactBudget,
+    started: Instant,
+) -> (Option<Timetable>, ExactReport) {
+    let Some(found) = timetable.as_ref().filter(|_| !report.proven) else {
+        return (timetable, report);
+    };
+    let evaluations = (budget.nodes.unwrap_or(ExactBudget::DEFAULT_NODES) as f64
+        * POLISH_EVALUATIONS_PER_NODE) as u64;
+    let wall = budget
+        .wall_ms
+        .map(|ms| Duration::from_millis(ms).saturating_sub(started.elapsed()));
+    match searched_incumbent(
+        instance,
+        objective,
+        Some(&found.schedule),
+        evaluations,
+        wall,
+    ) {
+        Some(better) => {
+            let report = report.for_value(Some(objective.value(instance, &better)));
+            let timetable = Timetable {
+                schedule: better,
+                late: Vec::new(),
+            };
+            (Some(timetable), report)
+        }
+        None => (timetable, report),
+    }
+}
 
 /// For the makespan, where the sequence search applies, its best schedule from `incumbent`
-/// when it is better: a tight incumbent prunes most of the tree, and where no proof comes it
-/// is the schedule returned. A fixed evaluation budget keeps the result machine-independent.
+/// in `evaluations` when it is better: a tight incumbent prunes most of the tree, and where no
+/// proof comes it is the schedule returned. An evaluation budget keeps the result
+/// machine-independent (`wall` caps it in live use).
 fn searched_incumbent(
     instance: &Instance,
     objective: Objective,
     incumbent: Option<&Schedule>,
+    evaluations: u64,
+    wall: Option<Duration>,
 ) -> Option<Schedule> {
     use crate::sequence_search::{Goal, applies, search};
     if objective != Objective::Makespan || !applies(instance, Goal::Makespan) {
         return None;
     }
     let starts: Vec<&Schedule> = incumbent.into_iter().collect();
-    let budget = crate::search::Budget {
-        evaluations: MAKESPAN_INCUMBENT_EVALUATIONS,
-        wall: None,
-    };
+    let budget = crate::search::Budget { evaluations, wall };
     let (found, _) = search(instance, Goal::Makespan, &starts, budget, 1)?;
     let makespan = |s: &Schedule| objective.value(instance, s);
     let better = found.is_feasible()
