@@ -150,14 +150,7 @@ fn sbos_pareto_set_holds_the_proven_makespan_optimum_of_the_window() {
     // optimum off its front (the front's shortest plan is 1275.5 s with 2000 evaluations).
     let dir = tempfile::tempdir().unwrap();
     let path = scenario_window(&dir, "1", "4", "0");
-    let exact = json(&rosa(&[
-        "optimize",
-        "--instance",
-        &path,
-        "--method",
-        "exact",
-        "--json",
-    ]));
+    let exact = optimize_makespan(&path, "exact", "2000000");
     assert_eq!(exact["exact"]["proven"], true);
     let optimum = exact["objectives"]["makespan_s"].as_f64().unwrap();
     let sbo = json(&rosa(&[
@@ -339,14 +332,7 @@ fn the_makespan_sequence_search_reaches_cp_sats_best_on_an_open_iad_window() {
 fn where_the_exact_method_proves_nothing_a_longer_search_narrows_the_gap() {
     let dir = tempfile::tempdir().unwrap();
     let path = scenario_window(&dir, "3", "5", "1");
-    let v = json(&rosa(&[
-        "optimize",
-        "--instance",
-        &path,
-        "--method",
-        "exact",
-        "--json",
-    ]));
+    let v = optimize_makespan(&path, "exact", "2000000");
     assert_eq!(v["feasible"], true, "{v}");
     assert_eq!(v["violations"], serde_json::json!([]));
     let exact = &v["exact"];
