@@ -15,6 +15,7 @@ use crate::messages::*;
 /// Schema 2: a Pareto member held its simulated means only, and every member was on the
 /// front.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(rename = "ParetoSpec")] // the name it had (for the layout snapshots)
 pub struct ParetoSpecV2 {
     pub makespan_s: f64,
     pub unfairness: f64,
@@ -66,6 +67,7 @@ pub fn same_pareto(version: u16, recorded: &[ParetoSpec], today: &[ParetoSpec]) 
 
 /// Schema 2's recommendation: as now, but with [`ParetoSpecV2`] members.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(rename = "RecommendedSchedule")]
 pub struct RecommendedScheduleV2 {
     pub header: Header,
     pub window_index: i64,
@@ -110,6 +112,7 @@ impl From<RecommendedScheduleV2> for RecommendedSchedule {
 
 /// Schema 2's Pareto set message.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(rename = "ParetoSet")]
 pub struct ParetoSetV2 {
     pub header: Header,
     pub window_index: i64,
