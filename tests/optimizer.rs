@@ -976,27 +976,50 @@ fn deterministic_et_cost_scales_to_a_generated_hundred_plane_instance() {
 /// 3100 and 640 (triangular separations); airland8 on one and two runways open (its
 /// separations are not triangular) with the published 1950 and 135 as values, the first above
 /// a relaxation bound; airland8's zero cost on three runways proven.
+/// `rosa optimize --method exact` on an OR-Library instance: its `exact` report.
+fn exact_airland(name: &str, runways: &str, nodes: &str) -> serde_json::Value {
+    let path = format!(
+        "{}/../shared/data/airland/{name}.txt",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    let v = json(&rosa(&[
+        "optimize",
+        "--instance",
+        &path,
+        "--runways",
+        runways,
+        "--method",
+        "exact",
+        "--budget-evals",
+        nodes,
+        "--json",
+    ]));
+    assert_eq!(v["objective"], "et-cost");
+    assert_eq!(v["violations"].as_array().map(Vec::len), Some(0));
+    v["exact"].clone()
+}
+
+/// airland8 on two runways, which the best-first search over runway assignments does not
+/// close: a larger node budget never reports a lower bound than a smaller one (it did: 70 at
+/// 300 000 nodes, 30 at 1 000 000, when a one-runway program cut short by the budget gave a
+/// child less than its parent's bound), and no bound passes the published optimum, 135.
+#[test]
+fn the_et_cost_bound_only_rises_with_the_node_budget() {
+    let bounds: Vec<f64> = ["100000", "300000", "1000000"]
+        .iter()
+        .map(|nodes| {
+            let report = exact_airland("airland8", "2", nodes);
+            assert_eq!(report["proven"], false, "{report}");
+            report["lower_bound"].as_f64().unwrap()
+        })
+        .collect();
+    assert!(bounds.windows(2).all(|w| w[0] <= w[1]), "{bounds:?}");
+    assert!(bounds[0] > 0.0 && bounds[2] <= 135.0, "{bounds:?}");
+}
+
 #[test]
 fn the_exact_et_cost_proves_airland_optima() {
-    let exact = |name: &str, runways: &str| {
-        let path = format!(
-            "{}/../shared/data/airland/{name}.txt",
-            env!("CARGO_MANIFEST_DIR")
-        );
-        let v = json(&rosa(&[
-            "optimize",
-            "--instance",
-            &path,
-            "--runways",
-            runways,
-            "--method",
-            "exact",
-            "--json",
-        ]));
-        assert_eq!(v["objective"], "et-cost");
-        assert_eq!(v["violations"].as_array().map(Vec::len), Some(0));
-        v["exact"].clone()
-    };
+    let exact = |name: &str, runways: &str| exact_airland(name, runways, "2000000");
     let a5 = exact("airland5", "1");
     assert_eq!(a5["proven"], true, "{a5}");
     assert_eq!(a5["value"].as_f64(), Some(3100.0));

@@ -395,11 +395,14 @@ impl<'a> Grid<'a> {
                     .sum();
                 let set = sets[r] | 1 << flight;
                 let part = subset_bound(self, set, upper - others, meter);
-                if others + part < upper - IMPROVEMENT {
+                // The parent's bound holds below it too: a program cut short by the budget
+                // must not report less than was proven already.
+                let child = (others + part).max(bound);
+                if child < upper - IMPROVEMENT {
                     let (mut sets, mut parts) = (sets.clone(), parts.clone());
                     sets[r] = set;
                     parts[r] = part;
-                    open.push((key(others + part), placed + 1, Reverse(nodes.len())));
+                    open.push((key(child), placed + 1, Reverse(nodes.len())));
                     nodes.push((sets, parts));
                 }
             }
