@@ -36,6 +36,9 @@
 //!   earlier operation counted): one no later in all and no costlier cuts the other.
 //!
 //! The budget counts nodes (reproducible), optionally capped by wall-clock time for live use.
+//! For the makespan the incumbent comes from the sequence search, and where the tree is not
+//! closed that search runs again from the best schedule found (its evaluations scale with the
+//! node budget): the bound stands, a better schedule narrows the gap.
 
 mod cost;
 mod memo;
@@ -185,6 +188,8 @@ const INCUMBENT_EVALUATIONS: u64 = 100_000;
 /// 2315.7 → 2310.7 s, CP-SAT's best).
 const POLISH_EVALUATIONS_PER_NODE: f64 = 0.5;
 
+/// The branch and bound's result, or, where it proved nothing, a better schedule of the
+/// makespan sequence search started from its best, reported against the same bound.
 fn polished(
     instance: &Instance,
     objective: Objective,
