@@ -154,21 +154,31 @@ macro_rules! unchanged_since_oldest {
     };
 }
 
-unchanged_since_oldest!(
-    Header,
-    FlightAnnouncement,
-    FlightUpdate,
-    FlightCancellation,
-    PlanningWindow,
-    Rejected,
-    ClockTick,
-    RunwayConfigChange,
-    RunwayMovement,
-    FeedBatch,
-    StudyJob,
-    StudyDone,
-    StudyRefused,
-);
+/// Calls `$callback!` with every message type whose layout is the same in every readable
+/// version (named unqualified: the caller imports `rosa_bus::messages::*`). One list for the
+/// impls here and for the layout snapshot test, so a new type is covered by both.
+#[macro_export]
+macro_rules! with_unchanged_message_types {
+    ($callback:ident) => {
+        $callback! {
+            Header,
+            FlightAnnouncement,
+            FlightUpdate,
+            FlightCancellation,
+            PlanningWindow,
+            Rejected,
+            ClockTick,
+            RunwayConfigChange,
+            RunwayMovement,
+            FeedBatch,
+            StudyJob,
+            StudyDone,
+            StudyRefused,
+        }
+    };
+}
+
+with_unchanged_message_types!(unchanged_since_oldest);
 
 #[cfg(test)]
 mod tests {

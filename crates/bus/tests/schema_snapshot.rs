@@ -37,20 +37,7 @@ fn traced(version: u16) -> Registry {
         rosa_core::settings::FcfsTiming,
         rosa_core::problems::runway::Throughput,
     );
-    current!(
-        FlightAnnouncement,
-        FlightUpdate,
-        FlightCancellation,
-        PlanningWindow,
-        Rejected,
-        ClockTick,
-        RunwayConfigChange,
-        RunwayMovement,
-        FeedBatch,
-        StudyJob,
-        StudyDone,
-        StudyRefused,
-    );
+    rosa_bus::with_unchanged_message_types!(current);
     if version >= 3 {
         current!(RecommendedSchedule, ParetoSet);
     } else {
