@@ -825,9 +825,8 @@ fn bench_airland_rejects_search_flags_without_the_search() {
     assert!(e.contains("--seeds must be at least 1"), "{e}");
 }
 
-/// `rosa bench exact`: an IAD window proven at CP-SAT's optimum, and every airland row with
-/// triangular separations proven at its published optimum (airland8's two positive rows stay
-/// open, with their reasons).
+/// `rosa bench exact`: an IAD window proven at CP-SAT's optimum, and every airland row proven
+/// at its published optimum (airland8 on one and two runways open before stop 32).
 #[test]
 fn bench_exact_proves_the_iad_window_and_the_airland_optima() {
     let data = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data/airland");
@@ -859,7 +858,6 @@ fn bench_exact_proves_the_iad_window_and_the_airland_optima() {
             report["lower_bound"].as_f64().unwrap() <= published + 1e-6,
             "{row}"
         );
-        let open = row["instance"] == "airland8" && published > 0.0;
-        assert_eq!(report["proven"], !open, "{row}");
+        assert_eq!(report["proven"], true, "{row}");
     }
 }

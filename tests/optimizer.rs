@@ -972,20 +972,21 @@ fn deterministic_et_cost_scales_to_a_generated_hundred_plane_instance() {
     assert_eq!(run("deterministic")["slots"], det["slots"]);
 }
 
-/// The exact et-cost: airland5 on one runway and airland4 on two proven at the published
-/// 3100 and 640 (triangular separations); airland8 on one and two runways open (its
-/// separations are not triangular) with the published 1950 and 135 as values, the first above
-/// a relaxation bound; airland8's zero cost on three runways proven.
 /// `rosa optimize --method exact` on an OR-Library instance: its `exact` report.
 fn exact_airland(name: &str, runways: &str, nodes: &str) -> serde_json::Value {
     let path = format!(
         "{}/../shared/data/airland/{name}.txt",
         env!("CARGO_MANIFEST_DIR")
     );
+    exact_et_cost(&path, runways, nodes)
+}
+
+/// `rosa optimize --method exact` on the airland-format file `path`: its `exact` report.
+fn exact_et_cost(path: &str, runways: &str, nodes: &str) -> serde_json::Value {
     let v = json(&rosa(&[
         "optimize",
         "--instance",
-        &path,
+        path,
         "--runways",
         runways,
         "--method",
@@ -999,24 +1000,43 @@ fn exact_airland(name: &str, runways: &str, nodes: &str) -> serde_json::Value {
     v["exact"].clone()
 }
 
-/// airland8 on two runways, which the best-first search over runway assignments does not
-/// close: a larger node budget never reports a lower bound than a smaller one (it did: 70 at
-/// 300 000 nodes, 30 at 1 000 000, when a one-runway program cut short by the budget gave a
-/// child less than its parent's bound), and no bound passes the published optimum, 135.
+/// A generated 40-plane instance on two runways, which the best-first search over runway
+/// assignments does not close: a larger node budget never reports a lower bound than a
+/// smaller one (it did before stop 31: on airland8, 70 at 300 000 nodes and 30 at 1 000 000,
+/// when a one-runway program cut short by the budget gave a child less than its parent's
+/// bound), and none passes the value found.
 #[test]
 fn the_et_cost_bound_only_rises_with_the_node_budget() {
-    let bounds: Vec<f64> = ["100000", "300000", "1000000"]
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("gen40.txt");
+    let path = path.to_str().unwrap();
+    rosa(&[
+        "generate", "airland", "--planes", "40", "--seed", "2", "--out", path,
+    ]);
+    let reports: Vec<serde_json::Value> = ["20000", "300000", "1000000"]
         .iter()
-        .map(|nodes| {
-            let report = exact_airland("airland8", "2", nodes);
-            assert_eq!(report["proven"], false, "{report}");
-            report["lower_bound"].as_f64().unwrap()
-        })
+        .map(|nodes| exact_et_cost(path, "2", nodes))
         .collect();
+    let bounds: Vec<f64> = reports
+        .iter()
+        .map(|r| r["lower_bound"].as_f64().unwrap())
+        .collect();
+    for report in &reports {
+        assert_eq!(report["proven"], false, "{report}");
+        assert!(
+            report["lower_bound"].as_f64() <= report["value"].as_f64(),
+            "{report}"
+        );
+    }
     assert!(bounds.windows(2).all(|w| w[0] <= w[1]), "{bounds:?}");
-    assert!(bounds[0] > 0.0 && bounds[2] <= 135.0, "{bounds:?}");
+    assert!(bounds[0] > 0.0, "{bounds:?}");
 }
 
+/// The exact et-cost: airland5 on one runway and airland4 on two proven at the published
+/// 3100 and 640 (triangular separations); airland8 on one and two runways proven at 1950 and
+/// 135 (its separations are not triangular: before stop 32 the one-runway program kept only
+/// the last landing's gap, its bound stopped at 1860, and on two runways at 110 with these
+/// nodes); airland8's zero cost on three runways proven.
 #[test]
 fn the_exact_et_cost_proves_airland_optima() {
     let exact = |name: &str, runways: &str| exact_airland(name, runways, "2000000");
@@ -1024,11 +1044,8 @@ fn the_exact_et_cost_proves_airland_optima() {
     assert_eq!(a5["proven"], true, "{a5}");
     assert_eq!(a5["value"].as_f64(), Some(3100.0));
     let a8 = exact("airland8", "1");
-    assert_eq!(a8["proven"], false, "{a8}");
-    assert_eq!(a8["stopped_by"], "relaxation");
+    assert_eq!(a8["proven"], true, "{a8}");
     assert_eq!(a8["value"].as_f64(), Some(1950.0));
-    let bound = a8["lower_bound"].as_f64().unwrap();
-    assert!(bound > 1500.0 && bound <= 1950.0, "{a8}");
     let three = exact("airland8", "3");
     assert_eq!(
         (three["proven"].clone(), three["value"].as_f64()),
@@ -1037,7 +1054,7 @@ fn the_exact_et_cost_proves_airland_optima() {
     let two = exact("airland4", "2");
     assert_eq!(two["proven"], true, "{two}");
     assert_eq!(two["value"].as_f64(), Some(640.0));
-    let open_two = exact("airland8", "2");
-    assert_eq!(open_two["proven"], false, "{open_two}");
-    assert_eq!(open_two["value"].as_f64(), Some(135.0));
+    let a8_two = exact("airland8", "2");
+    assert_eq!(a8_two["proven"], true, "{a8_two}");
+    assert_eq!(a8_two["value"].as_f64(), Some(135.0));
 }

@@ -181,8 +181,8 @@ pub fn outcome_table(instance: &Instance, outcome: &Outcome) -> String {
 fn why_open(exact: &rosa_core::exact::ExactReport) -> String {
     match exact.stopped_by {
         Some("time") => format!("time ran out after {} nodes", exact.nodes),
-        Some("relaxation") => format!(
-            "after {} nodes the bound, a relaxation keeping only the last flight's gap, stays below: separations not triangular",
+        Some("not rebuilt") => format!(
+            "after {} nodes the dynamic program finds a cheaper schedule (its cost is the bound), which it does not rebuild",
             exact.nodes
         ),
         Some("runways") => "no bound is computed for runways that differ".to_string(),

@@ -3,17 +3,25 @@
 //! may be before the earliest it could go, to make room for a costlier one.
 //!
 //! The incumbent comes from the sequence search ([`crate::sequence_search`]). On one runway
-//! the bound is dynamic programming over (flights landed, last flight), each state holding
-//! the cheapest cost of its flights as a function of the last one's landing time. With
-//! integer data the cheapest times of a fixed sequence are integers (the timing program's
-//! constraints are differences: its matrix is totally unimodular), so the function is kept
-//! on whole seconds. A state extends by any flight whose predecessors-by-window have landed:
-//! its cost at each time plus the state's cheapest cost at least one gap earlier. Only the
-//! last flight's gap is applied (earlier ones' too where separations are triangular), which
-//! makes the program a relaxation: its optimum bounds the true one from below. Times (and
-//! whole states) whose cost plus the lateness every remaining flight must then take (it lands
-//! a gap after the last at least) reach the incumbent's are dropped; when no state survives
-//! to the end nothing beats the incumbent, which is then proven optimal.
+//! the bound is dynamic programming over (flights landed, last flight, what the landings
+//! before the last still ask of the flights to come), each state holding the cheapest cost of
+//! its flights as a function of the last one's landing time. With integer data the cheapest
+//! times of a fixed sequence are integers (the timing program's constraints are differences:
+//! its matrix is totally unimodular), so the function is kept on whole seconds. A state
+//! extends by any flight whose predecessors-by-window have landed: its cost at each time plus
+//! the state's cheapest cost at least one gap earlier. Where separations are not triangular
+//! (airland8) a landing before the last can bind a later flight more than the last does, so
+//! the state carries, per flight still to land, the earliest that such landings allow it
+//! (past what it could not land before anyway: every landing after the last one is at least
+//! the last one's narrowest gap after it). A flight landing within that reach of the last
+//! makes one state per whole second after it, each with what it passes on; later landings
+//! pass nothing on and share the cheapest cost before. Of two states of the same flights and
+//! last flight, one asking no more than the other makes the other's times where it costs no
+//! less useless. The program is exact; times (and whole states) whose cost plus the lateness
+//! every remaining flight must then take (it lands a gap after the last at least) reach the
+//! incumbent's are dropped; when no state survives to the end nothing beats the incumbent,
+//! which is then proven optimal. A state that survives is a cheaper schedule, which the
+//! program does not rebuild: its cost is the bound (`stopped_by` "not rebuilt").
 //!
 //! Several runways: a zero-cost incumbent is optimal; otherwise no bound is computed yet
 //! (the report says so).
@@ -31,6 +39,10 @@ use crate::timetable::Timetable;
 /// Evaluations of the sequence search that finds the incumbent (airland1–8 reach their
 /// optima within this on every runway count and seed tried).
 const INCUMBENT_EVALUATIONS: u64 = 50_000;
+/// Flights in the blocks whose one-runway optima bound what the flights still to land cost.
+const FLOOR_BLOCK: usize = 4;
+/// Flights in the blocks whose optima bound the flights not yet given a runway.
+const TAIL_BLOCK: usize = 4;
 /// Flights at most (the landed set is a bit mask).
 const MAX_FLIGHTS: usize = 128;
 
@@ -94,7 +106,7 @@ pub fn et_cost_proof(
             started,
         };
         let runways = instance.runways().len();
-        match Grid::new(instance) {
+        match Grid::new(instance).map(|grid| grid.with_block_floors(&mut meter)) {
             Err(why) => Bound::unknown(why),
             Ok(grid) if runways == 1 => {
                 let (lower, complete) = grid.bound_of(grid.all(), upper, &mut meter);
@@ -111,7 +123,7 @@ pub fn et_cost_proof(
     let proven = outcome.stopped_by.is_none() && outcome.lower >= upper - IMPROVEMENT;
     let lower_bound = if proven { upper } else { outcome.lower };
     let stopped_by = match outcome.stopped_by {
-        None if !proven => Some("relaxation"),
+        None if !proven => Some("not rebuilt"),
         why => why,
     };
     ExactReport {
@@ -196,6 +208,30 @@ struct Grid<'a> {
     gap: Vec<i64>,
     /// Flights that must land before each (the other order misses a due time).
     before: Vec<u128>,
+    /// Whether every gap is at most the sum of the two around any third flight: then only
+    /// the last landing constrains the next one, and states carry no history.
+    triangular: bool,
+    /// Blocks of flights consecutive in target order, with the one-runway optimum of each
+    /// part of each (by the part's bits among the block's members): see [`Grid::floor_of`].
+    blocks: Vec<(Vec<usize>, Vec<f64>)>,
+}
+
+/// A state of the program: the flights landed, the last of them, and what the landings
+/// before the last still ask of flights to come (see [`Pending`]).
+type Key = (u128, usize, Pending);
+/// Flights still to land that an earlier landing than the last binds beyond what every
+/// landing after the last is anyway, by flight: the earliest each may land, in seconds
+/// after the last. Empty where separations are triangular (the last's gap implies the rest).
+type Pending = Vec<(u8, i64)>;
+
+/// When the flights still to land after one must go at the latest (their due times less
+/// its gap to them), and where each starts to be late if it lands its gap after it:
+/// `(time, lateness cost per second)` ascending.
+/// `floor`: what they cost at least on their own ([`Grid::floor_of`]).
+struct Rest {
+    latest: i64,
+    kinks: Vec<(i64, f64)>,
+    floor: f64,
 }
 
 /// A state's cost as a function of its last flight's time: `values[k]` at `first + k`
@@ -243,6 +279,13 @@ impl<'a> Grid<'a> {
                     .fold(0u128, |mask, i| mask | 1 << i)
             })
             .collect();
+        let triangular = (0..n).all(|i| {
+            (0..n).filter(|&j| j != i).all(|j| {
+                (0..n)
+                    .filter(|&k| k != i && k != j)
+                    .all(|k| gap[i * n + k] <= gap[i * n + j] + gap[j * n + k])
+            })
+        });
         Some(Grid {
             instance,
             ready,
@@ -250,7 +293,52 @@ impl<'a> Grid<'a> {
             due,
             gap,
             before,
+            triangular,
+            blocks: Vec::new(),
         })
+    }
+
+    /// Computes the blocks of [`Grid::floor_of`] (left without where the budget runs out).
+    fn with_block_floors(mut self, meter: &mut Meter) -> Grid<'a> {
+        let mut order: Vec<usize> = (0..self.ready.len()).collect();
+        order.sort_by_key(|&f| (self.target[f], f));
+        let mut blocks = Vec::new();
+        for members in order.chunks(FLOOR_BLOCK) {
+            let mut optima = vec![0.0; 1 << members.len()];
+            for (part, optimum) in optima.iter_mut().enumerate().skip(1) {
+                let set = members
+                    .iter()
+                    .enumerate()
+                    .filter(|&(b, _)| part & 1 << b != 0)
+                    .fold(0u128, |set, (_, &f)| set | 1 << f);
+                let (value, complete) = self.bound_of(set, f64::INFINITY, meter);
+                if !complete {
+                    return self;
+                }
+                *optimum = value;
+            }
+            blocks.push((members.to_vec(), optima));
+        }
+        self.blocks = blocks;
+        self
+    }
+
+    /// A lower bound on what the flights of `set` cost on one runway: the sum over blocks of
+    /// flights consecutive in target order of the optimum of their flights in `set`. A
+    /// schedule of a set restricted to part of it is a schedule of that part (every gap among
+    /// them kept), so the costs of disjoint parts add up to at most the whole's.
+    fn floor_of(&self, set: u128) -> f64 {
+        self.blocks
+            .iter()
+            .map(|(members, optima)| {
+                let part = members
+                    .iter()
+                    .enumerate()
+                    .filter(|&(_, &f)| set & 1 << f != 0)
+                    .fold(0usize, |part, (b, _)| part | 1 << b);
+                optima[part]
+            })
+            .sum()
     }
 
     fn all(&self) -> u128 {
@@ -282,7 +370,7 @@ impl<'a> Grid<'a> {
     fn bound_of(&self, subset: u128, upper: f64, meter: &mut Meter) -> (f64, bool) {
         let n = self.ready.len();
         let members: Vec<usize> = (0..n).filter(|&j| subset & 1 << j != 0).collect();
-        let mut layer: HashMap<(u128, usize), Costs> = HashMap::new();
+        let mut layer: HashMap<Key, Costs> = HashMap::new();
         let start = Costs {
             first: i64::MIN / 4,
             values: vec![0.0],
@@ -290,12 +378,13 @@ impl<'a> Grid<'a> {
         for &j in &members {
             if self.before[j] & subset == 0 {
                 meter.nodes += 1;
-                if let Some(costs) = self.extend(None, &start, j, subset, 1 << j, upper) {
-                    merge(&mut layer, (1u128 << j, j), costs);
+                let rest = self.rest_after(j, subset, 1 << j);
+                if let Some(costs) = self.extend(&start, 0, false, j, &rest, upper) {
+                    merge(&mut layer, (1u128 << j, j, Vec::new()), costs);
                 }
             }
         }
-        let cheapest = |layer: &HashMap<(u128, usize), Costs>| {
+        let cheapest = |layer: &HashMap<Key, Costs>| {
             layer
                 .values()
                 .flat_map(|c| c.values.iter().copied())
@@ -305,11 +394,14 @@ impl<'a> Grid<'a> {
             if meter.spent().is_some() {
                 return (cheapest(&layer), false);
             }
-            let mut next: HashMap<(u128, usize), Costs> = HashMap::new();
+            let mut next: HashMap<Key, Costs> = HashMap::new();
             // A fixed order of the states: the bound must not depend on hashing.
             let mut states: Vec<_> = layer.into_iter().collect();
-            states.sort_unstable_by_key(|(key, _)| *key);
-            for ((landed, last), costs) in &states {
+            states.sort_unstable_by(|(a, _), (b, _)| a.cmp(b));
+            if !self.triangular {
+                drop_dominated(&mut states);
+            }
+            for ((landed, last, pending), costs) in &states {
                 let reduced = Costs {
                     first: costs.first,
                     values: running_min(&costs.values),
@@ -320,10 +412,56 @@ impl<'a> Grid<'a> {
                     }
                     meter.nodes += 1;
                     let landed = landed | 1 << j;
+                    let rest_after = self.rest_after(j, subset, landed);
+                    // j lands at least `gap` after the last, to keep every gap binding it.
+                    let gap = pending
+                        .binary_search_by_key(&(j as u8), |e| e.0)
+                        .map_or(0, |at| pending[at].1)
+                        .max(self.gap[*last * n + j]);
+                    // What the last and the landings before it ask of each flight still to
+                    // come, from the last's time; landed `shift` after the last, j passes on
+                    // what exceeds its own narrowest gap to them (every later landing is at
+                    // least that after j). From `unbound` on nothing does, and only the
+                    // cheapest cost up to that long before matters.
+                    let rest = subset & !landed;
+                    let narrowest = (0..n)
+                        .filter(|&k| rest & 1 << k != 0)
+                        .map(|k| self.gap[j * n + k])
+                        .min()
+                        .unwrap_or(0);
+                    let asks: Vec<(u8, i64)> = if self.triangular {
+                        Vec::new()
+                    } else {
+                        let mut earlier = pending.iter().peekable();
+                        (0..n)
+                            .filter(|&k| rest & 1 << k != 0)
+                            .filter_map(|k| {
+                                while earlier.next_if(|e| (e.0 as usize) < k).is_some() {}
+                                let before =
+                                    earlier.next_if(|e| e.0 as usize == k).map_or(0, |e| e.1);
+                                let ask = before.max(self.gap[*last * n + k]);
+                                (ask > narrowest + gap).then_some((k as u8, ask))
+                            })
+                            .collect()
+                    };
+                    let unbound = asks.iter().map(|e| e.1 - narrowest).fold(gap, i64::max);
+                    for shift in gap..unbound {
+                        meter.nodes += 1; // one node per extension, as below
+                        let passed: Pending = asks
+                            .iter()
+                            .filter(|e| e.1 - shift > narrowest)
+                            .map(|&(k, ask)| (k, ask - shift))
+                            .collect();
+                        if let Some(extended) =
+                            self.extend(costs, shift, true, j, &rest_after, upper)
+                        {
+                            merge(&mut next, (landed, j, passed), extended);
+                        }
+                    }
                     if let Some(extended) =
-                        self.extend(Some(*last), &reduced, j, subset, landed, upper)
+                        self.extend(&reduced, unbound, false, j, &rest_after, upper)
                     {
-                        merge(&mut next, (landed, j), extended);
+                        merge(&mut next, (landed, j, Vec::new()), extended);
                     }
                 }
             }
@@ -333,16 +471,55 @@ impl<'a> Grid<'a> {
     }
 
     /// Several identical runways: best-first search over the runway of each flight in
-    /// target order. A node's bound is the sum over runways of [`Self::bound_of`] the
-    /// flights given to it so far (leaving the others out can only help, and the runways do
-    /// not constrain each other); a new runway is opened only in index order (they are
-    /// interchangeable). When the cheapest open node reaches `upper`, nothing beats it.
+    /// target order ([`Self::partition_bound`]), the flights not yet given a runway bounded
+    /// by blocks of consecutive ones ([`Self::tail_bounds`]).
     fn bound_on_runways(&self, runways: usize, upper: f64, meter: &mut Meter) -> Bound {
-        use std::cmp::Reverse;
-        use std::collections::BinaryHeap;
         let n = self.ready.len();
         let mut order: Vec<usize> = (0..n).collect();
         order.sort_by_key(|&f| (self.target[f], f));
+        let tail = self.tail_bounds(&order, runways, meter);
+        self.partition_bound(&order, runways, upper, &tail, meter)
+    }
+
+    /// For each k, a lower bound on the cost of the flights `order[k..]` alone on `runways`
+    /// runways: the costliest split of them into blocks of at most [`TAIL_BLOCK`] consecutive
+    /// flights, each at its proven optimum. A schedule of a set restricted to part of it is a
+    /// schedule of that part (every gap among them kept), so the costs of disjoint parts add
+    /// up to at most the whole's.
+    fn tail_bounds(&self, order: &[usize], runways: usize, meter: &mut Meter) -> Vec<f64> {
+        let n = order.len();
+        let mut tail = vec![0.0; n + 1];
+        let none = vec![0.0; TAIL_BLOCK + 1];
+        for k in (0..n).rev() {
+            for end in k + 1..=n.min(k + TAIL_BLOCK) {
+                let block = &order[k..end];
+                let optimum = self.partition_bound(block, runways, f64::INFINITY, &none, meter);
+                if optimum.stopped_by.is_some() {
+                    return vec![0.0; n + 1]; // out of budget: no tail bound
+                }
+                tail[k] = f64::max(tail[k], optimum.lower + tail[end]);
+            }
+        }
+        tail
+    }
+
+    /// Best-first search over the runway of each flight of `order`, in that order. A node's
+    /// bound is the sum over runways of [`Self::bound_of`] the flights given to it so far
+    /// (leaving the others out can only help, and the runways do not constrain each other)
+    /// plus `tail[k]` for the flights from the k-th on not yet given one; a new runway is
+    /// opened only in index order (they are interchangeable). When the cheapest open node
+    /// reaches `upper`, nothing beats it.
+    fn partition_bound(
+        &self,
+        order: &[usize],
+        runways: usize,
+        upper: f64,
+        tail: &[f64],
+        meter: &mut Meter,
+    ) -> Bound {
+        use std::cmp::Reverse;
+        use std::collections::BinaryHeap;
+        let n = order.len();
         // Each subset's bound, with whether it is its relaxed optimum (else "at least").
         let mut known: HashMap<u128, (f64, bool)> = HashMap::new();
         let mut subset_bound = |grid: &Grid, set: u128, cutoff: f64, meter: &mut Meter| {
@@ -362,7 +539,7 @@ impl<'a> Grid<'a> {
         let key = |bound: f64| Reverse(bound.max(0.0).to_bits());
         let mut nodes: Vec<(Vec<u128>, Vec<f64>)> = vec![(vec![0; runways], vec![0.0; runways])];
         let mut open = BinaryHeap::new();
-        open.push((key(0.0), 0usize, Reverse(0usize)));
+        open.push((key(tail[0]), 0usize, Reverse(0usize)));
         while let Some((Reverse(bits), placed, Reverse(serial))) = open.pop() {
             let bound = f64::from_bits(bits);
             if bound >= upper - IMPROVEMENT {
@@ -394,10 +571,11 @@ impl<'a> Grid<'a> {
                     .map(|(_, p)| p)
                     .sum();
                 let set = sets[r] | 1 << flight;
-                let part = subset_bound(self, set, upper - others, meter);
+                let rest = tail[placed + 1];
+                let part = subset_bound(self, set, upper - others - rest, meter);
                 // The parent's bound holds below it too: a program cut short by the budget
                 // must not report less than was proven already.
-                let child = (others + part).max(bound);
+                let child = (others + part + rest).max(bound);
                 if child < upper - IMPROVEMENT {
                     let (mut sets, mut parts) = (sets.clone(), parts.clone());
                     sets[r] = set;
@@ -414,43 +592,53 @@ impl<'a> Grid<'a> {
         }
     }
 
-    /// Flight `j` after `last` (None: first) whose state's running-minimum costs are
-    /// `before`, making the flights `landed` of `subset`: j's costs at each time it may
-    /// land, kept where they and the remaining flights' forced lateness stay below `upper`;
-    /// None if no time does.
-    fn extend(
-        &self,
-        last: Option<usize>,
-        before: &Costs,
-        j: usize,
-        subset: u128,
-        landed: u128,
-        upper: f64,
-    ) -> Option<Costs> {
+    /// What the flights of `subset` not yet `landed` ask of `j` landing before all of them.
+    fn rest_after(&self, j: usize, subset: u128, landed: u128) -> Rest {
         let n = self.ready.len();
-        let gap = last.map_or(0, |l| self.gap[l * n + j]);
-        let remaining: Vec<usize> = (0..n).filter(|&k| subset & !landed & 1 << k != 0).collect();
+        let remaining = (0..n).filter(|&k| subset & !landed & 1 << k != 0);
         // Every remaining flight lands at least its gap after j, before its due time.
-        let latest_for_rest = remaining
-            .iter()
-            .map(|&k| self.due[k] - self.gap[j * n + k])
+        let latest = remaining
+            .clone()
+            .map(|k| self.due[k] - self.gap[j * n + k])
             .min()
             .unwrap_or(i64::MAX);
-        let lo = self.ready[j].max(before.first.saturating_add(gap));
-        let hi = self.due[j].min(latest_for_rest);
-        if lo > hi {
-            return None;
-        }
-        // Forced lateness of the rest at time t: Σ late_k · (t + gap(j, k) − target_k)⁺,
-        // swept upwards from lo by its slope.
         let mut kinks: Vec<(i64, f64)> = remaining
-            .iter()
-            .map(|&k| {
+            .map(|k| {
                 let late = self.instance.flights()[k].cost.map_or(0.0, |c| c.late);
                 (self.target[k] - self.gap[j * n + k], late)
             })
             .collect();
         kinks.sort_unstable_by(|a, b| a.0.cmp(&b.0).then(a.1.total_cmp(&b.1)));
+        let floor = self.floor_of(subset & !landed);
+        Rest {
+            latest,
+            kinks,
+            floor,
+        }
+    }
+
+    /// Flight `j` after a state whose costs are `before`, making the flights `landed` of
+    /// `subset`: j's costs at each time it may land, kept where they and what the remaining
+    /// flights must cost stay below `upper`; None if no time does. j lands `gap` after the
+    /// state's last landing `exactly`, or at least `gap` after it (then `before` is a running
+    /// minimum: the cheapest landing no later than each time).
+    fn extend(
+        &self,
+        before: &Costs,
+        gap: i64,
+        exactly: bool,
+        j: usize,
+        rest_after: &Rest,
+        upper: f64,
+    ) -> Option<Costs> {
+        let lo = self.ready[j].max(before.first.saturating_add(gap));
+        let hi = self.due[j].min(rest_after.latest);
+        if lo > hi {
+            return None;
+        }
+        // Forced lateness of the rest at time t: Σ late_k · (t + gap(j, k) − target_k)⁺,
+        // swept upwards from lo by its slope.
+        let kinks = &rest_after.kinks;
         let mut rest = 0.0;
         let mut slope = 0.0;
         let mut next_kink = 0;
@@ -470,16 +658,19 @@ impl<'a> Grid<'a> {
                     next_kink += 1;
                 }
             }
-            let at = (t - gap - before.first).min(last_index);
-            let value = self.own_cost(j, t) + before.values[at as usize];
-            if value + rest < upper - IMPROVEMENT {
+            let at = t - gap - before.first;
+            if exactly && at > last_index {
+                break; // the state has no landing that long before
+            }
+            let value = self.own_cost(j, t) + before.values[at.min(last_index) as usize];
+            if value + rest.max(rest_after.floor) < upper - IMPROVEMENT {
                 if first.is_none() {
                     first = Some(t);
                 }
                 let offset = (t - first.expect("set")) as usize;
                 kept.resize(offset, f64::INFINITY);
                 kept.push(value);
-            } else if t >= self.target[j] && t - gap - before.first >= last_index {
+            } else if !exactly && t >= self.target[j] && at >= last_index {
                 // From here on j's own cost, the state's and the rest's only grow.
                 break;
             }
@@ -504,8 +695,54 @@ fn running_min(values: &[f64]) -> Vec<f64> {
         .collect()
 }
 
+/// Of states of the same flights and last flight (adjacent in `states`), one asking no more
+/// of the flights to come than another makes that one's times where it costs no less
+/// useless; states left with none are dropped.
+fn drop_dominated(states: &mut Vec<(Key, Costs)>) {
+    let asks_no_more = |a: &Pending, b: &Pending| {
+        a.iter().all(|&(k, ask)| {
+            b.binary_search_by_key(&k, |e| e.0)
+                .is_ok_and(|at| b[at].1 >= ask)
+        })
+    };
+    let mut start = 0;
+    while start < states.len() {
+        let (landed, last) = (states[start].0.0, states[start].0.1);
+        let end = start
+            + states[start..]
+                .iter()
+                .take_while(|(key, _)| key.0 == landed && key.1 == last)
+                .count();
+        for b in start..end {
+            for a in start..end {
+                if a == b || !asks_no_more(&states[a].0.2, &states[b].0.2) {
+                    continue;
+                }
+                // Equal asks are one state (merged), so this never drops both of two.
+                let (weaker, stronger) = if a < b {
+                    let (x, y) = states.split_at_mut(b);
+                    (&x[a].1, &mut y[0].1)
+                } else {
+                    let (x, y) = states.split_at_mut(a);
+                    (&y[0].1, &mut x[b].1)
+                };
+                for (k, value) in stronger.values.iter_mut().enumerate() {
+                    let at = stronger.first + k as i64 - weaker.first;
+                    if (0..weaker.values.len() as i64).contains(&at)
+                        && weaker.values[at as usize] <= *value
+                    {
+                        *value = f64::INFINITY;
+                    }
+                }
+            }
+        }
+        start = end;
+    }
+    states.retain(|(_, costs)| costs.values.iter().any(|v| v.is_finite()));
+}
+
 /// Pointwise minimum of a state's costs with `costs`.
-fn merge(layer: &mut HashMap<(u128, usize), Costs>, key: (u128, usize), costs: Costs) {
+fn merge(layer: &mut HashMap<Key, Costs>, key: Key, costs: Costs) {
     match layer.get_mut(&key) {
         None => {
             layer.insert(key, costs);
@@ -531,8 +768,10 @@ mod tests {
     use super::*;
     use crate::io::airland;
 
-    /// A small instance with triangular separations (a_i + b_j) from `seed`.
-    fn triangular(n: usize, seed: u64, runways: usize) -> Instance {
+    /// A small instance from `seed`: with triangular separations (a_i + b_j), or with each
+    /// pair's gap drawn on its own (rarely triangular: a landing before the last often
+    /// binds) and targets close enough for the gaps to matter.
+    fn generated(n: usize, seed: u64, runways: usize, triangular: bool) -> Instance {
         let mut x = seed | 1;
         let mut next = |m: u64| {
             x = x
@@ -541,9 +780,10 @@ mod tests {
             (x >> 33) % m
         };
         let (a, b): (Vec<u64>, Vec<u64>) = (0..n).map(|_| (next(30), next(30))).unzip();
+        let spread = if triangular { 200 } else { 40 };
         let mut text = format!("{n} 0\n");
         for (i, leader) in a.iter().enumerate() {
-            let target = 100 + next(200);
+            let target = 100 + next(spread);
             text += &format!(
                 "0 {} {target} {} {} {}\n",
                 target - next(60),
@@ -552,12 +792,10 @@ mod tests {
                 1 + next(9)
             );
             let row: Vec<String> = (0..n)
-                .map(|j| {
-                    if i == j {
-                        "99999".into()
-                    } else {
-                        (leader + b[j]).to_string()
-                    }
+                .map(|j| match (i == j, triangular) {
+                    (true, _) => "99999".into(),
+                    (false, true) => (leader + b[j]).to_string(),
+                    (false, false) => (1 + next(40)).to_string(),
                 })
                 .collect();
             text += &(row.join(" ") + "\n");
@@ -619,29 +857,34 @@ mod tests {
         }
     }
 
+    /// The bound of one runway, or of `runways`, with no incumbent to cut by.
+    fn unbounded_program(instance: &Instance, runways: usize) -> f64 {
+        let grid = Grid::new(instance).expect("whole seconds");
+        let mut meter = Meter {
+            nodes: 0,
+            budget: ExactBudget {
+                nodes: None,
+                wall_ms: None,
+            },
+            started: Instant::now(),
+        };
+        if runways == 1 {
+            grid.bound_of(grid.all(), f64::INFINITY, &mut meter).0
+        } else {
+            grid.bound_on_runways(runways, f64::INFINITY, &mut meter)
+                .lower
+        }
+    }
+
     /// With no incumbent to cut by, the bounds of one and of two runways are the optimum
-    /// itself (the separations are triangular): never above it, and not below either.
+    /// itself: never above it, and not below either.
     #[test]
     fn the_bounds_are_the_optimum_with_triangular_separations() {
         for seed in 0..40 {
             for runways in 1..=2 {
                 let n = 2 + (seed as usize % 4);
-                let instance = triangular(n, seed, runways);
-                let grid = Grid::new(&instance).expect("whole seconds");
-                let mut meter = Meter {
-                    nodes: 0,
-                    budget: ExactBudget {
-                        nodes: None,
-                        wall_ms: None,
-                    },
-                    started: Instant::now(),
-                };
-                let bound = if runways == 1 {
-                    grid.bound_of(grid.all(), f64::INFINITY, &mut meter).0
-                } else {
-                    grid.bound_on_runways(runways, f64::INFINITY, &mut meter)
-                        .lower
-                };
+                let instance = generated(n, seed, runways, true);
+                let bound = unbounded_program(&instance, runways);
                 let optimum = brute_force(&instance, runways);
                 assert!(
                     (bound - optimum).abs() < 1e-6,
@@ -649,5 +892,27 @@ mod tests {
                 );
             }
         }
+    }
+
+    /// Where separations are not triangular (the flights landed before the last carried in
+    /// the state), too; most of these instances are not, and many have an optimum that a
+    /// program applying the last landing's gap alone would undercut.
+    #[test]
+    fn the_bounds_are_the_optimum_with_separations_that_are_not_triangular() {
+        let mut not_triangular = 0;
+        for seed in 0..60 {
+            for runways in 1..=2 {
+                let n = 3 + (seed as usize % 4);
+                let instance = generated(n, seed, runways, false);
+                not_triangular += usize::from(!Grid::new(&instance).unwrap().triangular);
+                let bound = unbounded_program(&instance, runways);
+                let optimum = brute_force(&instance, runways);
+                assert!(
+                    (bound - optimum).abs() < 1e-6,
+                    "seed {seed}, {runways} runway(s): bound {bound}, optimum {optimum}"
+                );
+            }
+        }
+        assert!(not_triangular >= 100, "{not_triangular} of 120");
     }
 }
