@@ -23,8 +23,13 @@
 //! which is then proven optimal. A state that survives is a cheaper schedule, which the
 //! program does not rebuild: its cost is the bound (`stopped_by` "not rebuilt").
 //!
-//! Several runways: a zero-cost incumbent is optimal; otherwise no bound is computed yet
-//! (the report says so).
+//! Several identical runways: a best-first search gives each flight, in target order, a
+//! runway; a node's bound adds up the one-runway program of each runway's flights so far and
+//! a bound on the flights not yet given one (blocks of consecutive flights at their optimum
+//! on all the runways). One runway: what the flights still to land must cost is bounded the
+//! same way, by blocks of consecutive flights at their one-runway optimum. Both rest on one
+//! fact: a schedule restricted to part of its flights is a schedule of that part (every gap
+//! among them kept), so the optima of disjoint parts add up to at most the whole's.
 
 use std::collections::HashMap;
 use std::time::Instant;
@@ -224,13 +229,14 @@ type Key = (u128, usize, Pending);
 /// after the last. Empty where separations are triangular (the last's gap implies the rest).
 type Pending = Vec<(u8, i64)>;
 
-/// When the flights still to land after one must go at the latest (their due times less
-/// its gap to them), and where each starts to be late if it lands its gap after it:
-/// `(time, lateness cost per second)` ascending.
-/// `floor`: what they cost at least on their own ([`Grid::floor_of`]).
+/// What the flights still to land after one ask of it.
 struct Rest {
+    /// The latest it may land: their due times less its gap to them.
     latest: i64,
+    /// Where each starts to be late if it lands its gap after it: `(time, lateness cost per
+    /// second)` ascending.
     kinks: Vec<(i64, f64)>,
+    /// What they cost at least on their own ([`Grid::floor_of`]).
     floor: f64,
 }
 
