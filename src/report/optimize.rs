@@ -182,7 +182,7 @@ fn why_open(exact: &rosa_core::exact::ExactReport) -> String {
     match exact.stopped_by {
         Some("time") => format!("time ran out after {} nodes", exact.nodes),
         Some("not rebuilt") => format!(
-            "after {} nodes the dynamic program finds a cheaper schedule (its cost is the bound), which it does not rebuild",
+            "after {} nodes the dynamic program ends on a cheaper schedule (its cost is the bound), too large to rebuild",
             exact.nodes
         ),
         Some("runways") => "no bound is computed for runways that differ".to_string(),

@@ -204,22 +204,31 @@ pub fn deterministic(
             search_budget,
             budget,
         );
-        if let Some((found, report)) = searched {
+        if let Some((mut found, mut report)) = searched {
             let proof = if goal == Goal::Makespan {
                 // The branch and bound's bound, against the schedule returned.
                 proven_of(instance, objective, proof, &found)
             } else {
-                // What the et-cost bound proves of it, where it applies.
+                // What the et-cost bound proves of it, where it applies; the program's own
+                // schedule where it is cheaper.
                 et_cost_proof.then(|| {
                     let proof_budget = ExactBudget {
                         nodes: Some(nodes),
                         wall_ms: budget.wall_ms.map(|ms| ms / 4),
                     };
-                    crate::exact::et_cost_proof(
+                    let (proof, cheaper) = crate::exact::et_cost_proof(
                         instance,
                         found.is_feasible().then_some(&found),
                         proof_budget,
-                    )
+                    );
+                    if let Some(cheaper) = cheaper {
+                        report = SearchReport {
+                            evaluations: report.evaluations,
+                            ..single_point_report(instance, &cheaper, budget)
+                        };
+                        found = cheaper;
+                    }
+                    proof
                 })
             };
             return (found, report, proof);

@@ -20,8 +20,11 @@
 //! less useless. The program is exact; times (and whole states) whose cost plus the lateness
 //! every remaining flight must then take (it lands a gap after the last at least) reach the
 //! incumbent's are dropped; when no state survives to the end nothing beats the incumbent,
-//! which is then proven optimal. A state that survives is a cheaper schedule, which the
-//! program does not rebuild: its cost is the bound (`stopped_by` "not rebuilt").
+//! which is then proven optimal. A state that survives is a cheaper schedule: the program runs
+//! again keeping its layers and rebuilds it from the last landing back (each kept cost is what
+//! one state before it passes on), checks it and returns it, proven. Only where the layers
+//! would hold more than [`MAX_KEPT_VALUES`] costs is it not rebuilt (`stopped_by` "not
+//! rebuilt", its cost the bound).
 //!
 //! Several identical runways: a best-first search gives each flight, in target order, a
 //! runway; a node's bound adds up the one-runway program of each runway's flights so far and
@@ -35,19 +38,23 @@ use std::collections::HashMap;
 use std::time::Instant;
 
 use super::{ExactBudget, ExactReport, IMPROVEMENT, gap_percent};
-use crate::model::{Instance, Schedule};
+use crate::checker::check;
+use crate::model::{Instance, Schedule, Slot};
 use crate::objectives::evaluate;
 use crate::retime;
 use crate::search::Budget;
 use crate::timetable::Timetable;
 
-/// Evaluations of the sequence search that finds the incumbent (airland1–8 reach their
-/// optima within this on every runway count and seed tried).
-const INCUMBENT_EVALUATIONS: u64 = 50_000;
+/// Evaluations of the sequence search that finds the incumbent. It only prunes: where it is
+/// not optimal the program rebuilds the cheaper schedule it ends on. (airland1–8 reach their
+/// optima within 2 000 on every runway count tried.)
+const INCUMBENT_EVALUATIONS: u64 = 5_000;
 /// Flights in the blocks whose one-runway optima bound what the flights still to land cost.
 const FLOOR_BLOCK: usize = 4;
 /// Flights in the blocks whose optima bound the flights not yet given a runway.
 const TAIL_BLOCK: usize = 4;
+/// Costs the program keeps at most to rebuild a schedule from (8 bytes each).
+const MAX_KEPT_VALUES: usize = 20_000_000;
 /// Flights at most (the landed set is a bit mask).
 const MAX_FLIGHTS: usize = 128;
 
@@ -84,26 +91,29 @@ pub(super) fn et_cost(
     }))
     .filter(|t| t.is_feasible())
     .min_by(|a, b| cost(instance, &a.schedule).total_cmp(&cost(instance, &b.schedule)));
-    let report = et_cost_proof(instance, found.as_ref(), budget);
-    (found, report)
+    let (report, cheaper) = et_cost_proof(instance, found.as_ref(), budget);
+    (cheaper.or(found), report)
 }
 
 /// What the bound proves of `found` (the best schedule known, keeping every due time), under
-/// `budget`.
+/// `budget`; and the cheaper schedule the program ends on where `found` is not optimal,
+/// rebuilt and checked (the report is then of it).
 pub fn et_cost_proof(
     instance: &Instance,
     found: Option<&Timetable>,
     budget: ExactBudget,
-) -> ExactReport {
+) -> (ExactReport, Option<Timetable>) {
     let started = Instant::now();
     let value = found.map(|t| cost(instance, &t.schedule));
     let upper = value.unwrap_or(f64::INFINITY);
-    let outcome = if upper <= IMPROVEMENT {
-        Bound {
+    let (outcome, rebuilt) = if upper <= IMPROVEMENT {
+        let proven = Bound {
+            cheaper: None,
             lower: 0.0,
             nodes: 0,
             stopped_by: None,
-        }
+        };
+        (proven, None)
     } else {
         let mut meter = Meter {
             nodes: 0,
@@ -112,26 +122,49 @@ pub fn et_cost_proof(
         };
         let runways = instance.runways().len();
         match Grid::new(instance).map(|grid| grid.with_block_floors(&mut meter)) {
-            Err(why) => Bound::unknown(why),
-            Ok(grid) if runways == 1 => {
-                let (lower, complete) = grid.bound_of(grid.all(), upper, &mut meter);
-                Bound {
-                    lower,
-                    nodes: meter.nodes,
-                    stopped_by: if complete { None } else { meter.spent() },
-                }
+            Err(why) => (Bound::unknown(why), None),
+            Ok(grid) => {
+                let bound = if runways == 1 {
+                    let (lower, complete) = grid.bound_of(grid.all(), upper, &mut meter);
+                    Bound {
+                        cheaper: (complete && lower < upper - IMPROVEMENT)
+                            .then(|| vec![(grid.all(), lower)]),
+                        lower,
+                        nodes: meter.nodes,
+                        stopped_by: if complete { None } else { meter.spent() },
+                    }
+                } else if !identical_runways(instance) {
+                    Bound::unknown("runways")
+                } else {
+                    grid.bound_on_runways(runways, upper, &mut meter)
+                };
+                // A cheaper schedule than the incumbent, rebuilt and checked.
+                let rebuilt = bound
+                    .cheaper
+                    .as_ref()
+                    .and_then(|parts| grid.schedule_of(parts))
+                    .filter(|s| {
+                        check(instance, s).is_empty() && cost(instance, s) < upper - IMPROVEMENT
+                    })
+                    .map(|schedule| Timetable {
+                        schedule,
+                        late: Vec::new(),
+                    });
+                (bound, rebuilt)
             }
-            Ok(_) if !identical_runways(instance) => Bound::unknown("runways"),
-            Ok(grid) => grid.bound_on_runways(runways, upper, &mut meter),
         }
     };
+    let value = rebuilt
+        .as_ref()
+        .map_or(value, |t| Some(cost(instance, &t.schedule)));
+    let upper = value.unwrap_or(f64::INFINITY);
     let proven = outcome.stopped_by.is_none() && outcome.lower >= upper - IMPROVEMENT;
     let lower_bound = if proven { upper } else { outcome.lower };
     let stopped_by = match outcome.stopped_by {
         None if !proven => Some("not rebuilt"),
         why => why,
     };
-    ExactReport {
+    let report = ExactReport {
         objective: "et-cost",
         nodes: outcome.nodes,
         proven,
@@ -140,7 +173,8 @@ pub fn et_cost_proof(
         gap_percent: value.map(|v| gap_percent(v, lower_bound, proven)),
         stopped_by,
         budget,
-    }
+    };
+    (report, rebuilt)
 }
 
 /// Whether every runway takes every flight with the same gaps (the runways are then
@@ -168,11 +202,15 @@ struct Bound {
     /// "nodes" or "time" when the budget ran out; "runways", "fractional times" or "flights"
     /// when no bound is computed for such instances (see [`ExactReport::stopped_by`]).
     stopped_by: Option<&'static str>,
+    /// Where the program ends on a schedule cheaper than the incumbent: the flights of each
+    /// runway, with what their schedule costs (to rebuild it from).
+    cheaper: Option<Vec<(u128, f64)>>,
 }
 
 impl Bound {
     fn unknown(why: &'static str) -> Bound {
         Bound {
+            cheaper: None,
             lower: 0.0,
             nodes: 0,
             stopped_by: Some(why),
@@ -188,6 +226,18 @@ struct Meter {
 }
 
 impl Meter {
+    /// A meter that never runs out (rebuilding what a metered program found).
+    fn unlimited() -> Meter {
+        Meter {
+            nodes: 0,
+            budget: ExactBudget {
+                nodes: None,
+                wall_ms: None,
+            },
+            started: Instant::now(),
+        }
+    }
+
     fn spent(&self) -> Option<&'static str> {
         if self.budget.nodes.is_some_and(|limit| self.nodes >= limit) {
             Some("nodes")
@@ -238,6 +288,21 @@ struct Rest {
     kinks: Vec<(i64, f64)>,
     /// What they cost at least on their own ([`Grid::floor_of`]).
     floor: f64,
+}
+
+/// What [`Grid::program`] found: the cheapest complete state (or the cheapest of the layer
+/// it stopped at, and `complete` false), and its layers when kept.
+struct Program {
+    value: f64,
+    complete: bool,
+    layers: Vec<Vec<(Key, Costs)>>,
+}
+
+/// How far after the state's last landing the next one lands: exactly, or at least.
+#[derive(Debug, Clone, Copy)]
+enum Link {
+    Exactly(i64),
+    AtLeast(i64),
 }
 
 /// A state's cost as a function of its last flight's time: `values[k]` at `first + k`
@@ -374,106 +439,266 @@ impl<'a> Grid<'a> {
     /// less). When the meter runs out, the cheapest state of the layer (every schedule
     /// cheaper than `upper` passes through one) and false.
     fn bound_of(&self, subset: u128, upper: f64, meter: &mut Meter) -> (f64, bool) {
+        let program = self.program(subset, upper, meter, false);
+        (program.value, program.complete)
+    }
+
+    /// The cheapest schedule of the flights of `subset` on one runway if it costs less than
+    /// `upper` (with its cost: `(flight, time)` in landing order), or None when none does or
+    /// the meter runs out.
+    fn optimum_of(
+        &self,
+        subset: u128,
+        upper: f64,
+        meter: &mut Meter,
+    ) -> Option<(f64, Vec<(usize, i64)>)> {
+        let program = self.program(subset, upper, meter, true);
+        if !program.complete || program.value >= upper - IMPROVEMENT {
+            return None;
+        }
+        Some((program.value, self.rebuilt(subset, &program.layers, upper)))
+    }
+
+    /// The schedule of `parts` (per runway, its flights and what their cheapest schedule
+    /// costs), each runway's rebuilt by the program; None where one holds more states than
+    /// are kept ([`MAX_KEPT_VALUES`]).
+    fn schedule_of(&self, parts: &[(u128, f64)]) -> Option<Schedule> {
+        let mut meter = Meter::unlimited();
+        let mut slots = Vec::with_capacity(self.ready.len());
+        for (runway, &(set, optimum)) in parts.iter().enumerate() {
+            if set == 0 {
+                continue;
+            }
+            let (_, landings) = self.optimum_of(set, optimum + 1.0, &mut meter)?;
+            slots.extend(
+                landings
+                    .into_iter()
+                    .enumerate()
+                    .map(|(position, (flight, t))| Slot {
+                        flight,
+                        runway,
+                        position,
+                        time_s: t as f64,
+                    }),
+            );
+        }
+        slots.sort_by_key(|s| s.flight);
+        Some(Schedule { slots })
+    }
+
+    /// The program of [`Self::bound_of`], keeping every layer when `keep` (to rebuild the
+    /// cheapest schedule from; it stops incomplete past [`MAX_KEPT_VALUES`]).
+    fn program(&self, subset: u128, upper: f64, meter: &mut Meter, keep: bool) -> Program {
         let n = self.ready.len();
         let members: Vec<usize> = (0..n).filter(|&j| subset & 1 << j != 0).collect();
         let mut layer: HashMap<Key, Costs> = HashMap::new();
-        let start = Costs {
-            first: i64::MIN / 4,
-            values: vec![0.0],
-        };
         for &j in &members {
             if self.before[j] & subset == 0 {
                 meter.nodes += 1;
-                let rest = self.rest_after(j, subset, 1 << j);
-                if let Some(costs) = self.extend(&start, 0, false, j, &rest, upper) {
-                    merge(&mut layer, (1u128 << j, j, Vec::new()), costs);
+                if let Some((key, costs, _)) = self.first_landing(subset, j, upper) {
+                    merge(&mut layer, key, costs);
                 }
             }
         }
-        let cheapest = |layer: &HashMap<Key, Costs>| {
-            layer
-                .values()
-                .flat_map(|c| c.values.iter().copied())
+        let mut layers: Vec<Vec<(Key, Costs)>> = Vec::new();
+        let mut kept = 0usize;
+        let cheapest = |states: &[(Key, Costs)]| {
+            states
+                .iter()
+                .flat_map(|(_, c)| c.values.iter().copied())
                 .fold(upper, f64::min)
         };
-        for _ in 1..members.len() {
-            if meter.spent().is_some() {
-                return (cheapest(&layer), false);
-            }
-            let mut next: HashMap<Key, Costs> = HashMap::new();
+        for depth in 0..members.len() {
             // A fixed order of the states: the bound must not depend on hashing.
             let mut states: Vec<_> = layer.into_iter().collect();
             states.sort_unstable_by(|(a, _), (b, _)| a.cmp(b));
             if !self.triangular {
                 drop_dominated(&mut states);
             }
-            for ((landed, last, pending), costs) in &states {
-                let reduced = Costs {
-                    first: costs.first,
-                    values: running_min(&costs.values),
+            if depth + 1 == members.len() || meter.spent().is_some() {
+                let value = cheapest(&states);
+                let complete = depth + 1 == members.len();
+                if keep {
+                    layers.push(states);
+                }
+                return Program {
+                    value,
+                    complete,
+                    layers,
                 };
+            }
+            let mut next: HashMap<Key, Costs> = HashMap::new();
+            for (key, costs) in &states {
                 for &j in &members {
-                    if landed & 1 << j != 0 || self.before[j] & subset & !landed != 0 {
-                        continue;
-                    }
-                    meter.nodes += 1;
-                    let landed = landed | 1 << j;
-                    let rest_after = self.rest_after(j, subset, landed);
-                    // j lands at least `gap` after the last, to keep every gap binding it.
-                    let gap = pending
-                        .binary_search_by_key(&(j as u8), |e| e.0)
-                        .map_or(0, |at| pending[at].1)
-                        .max(self.gap[*last * n + j]);
-                    // What the last and the landings before it ask of each flight still to
-                    // come, from the last's time; landed `shift` after the last, j passes on
-                    // what exceeds its own narrowest gap to them (every later landing is at
-                    // least that after j). From `unbound` on nothing does, and only the
-                    // cheapest cost up to that long before matters.
-                    let rest = subset & !landed;
-                    let narrowest = (0..n)
-                        .filter(|&k| rest & 1 << k != 0)
-                        .map(|k| self.gap[j * n + k])
-                        .min()
-                        .unwrap_or(0);
-                    let asks: Vec<(u8, i64)> = if self.triangular {
-                        Vec::new()
-                    } else {
-                        let mut earlier = pending.iter().peekable();
-                        (0..n)
-                            .filter(|&k| rest & 1 << k != 0)
-                            .filter_map(|k| {
-                                while earlier.next_if(|e| (e.0 as usize) < k).is_some() {}
-                                let before =
-                                    earlier.next_if(|e| e.0 as usize == k).map_or(0, |e| e.1);
-                                let ask = before.max(self.gap[*last * n + k]);
-                                (ask > narrowest + gap).then_some((k as u8, ask))
-                            })
-                            .collect()
-                    };
-                    let unbound = asks.iter().map(|e| e.1 - narrowest).fold(gap, i64::max);
-                    for shift in gap..unbound {
-                        meter.nodes += 1; // one node per extension, as below
-                        let passed: Pending = asks
-                            .iter()
-                            .filter(|e| e.1 - shift > narrowest)
-                            .map(|&(k, ask)| (k, ask - shift))
-                            .collect();
-                        if let Some(extended) =
-                            self.extend(costs, shift, true, j, &rest_after, upper)
-                        {
-                            merge(&mut next, (landed, j, passed), extended);
-                        }
-                    }
-                    if let Some(extended) =
-                        self.extend(&reduced, unbound, false, j, &rest_after, upper)
-                    {
-                        merge(&mut next, (landed, j, Vec::new()), extended);
+                    for (key, costs, _) in self.landings(subset, key, costs, j, upper, meter) {
+                        merge(&mut next, key, costs);
                     }
                 }
             }
+            if keep {
+                kept += states.iter().map(|(_, c)| c.values.len()).sum::<usize>();
+                if kept > MAX_KEPT_VALUES {
+                    return Program {
+                        value: upper,
+                        complete: false,
+                        layers: Vec::new(),
+                    };
+                }
+                layers.push(states);
+            }
             layer = next;
         }
-        (cheapest(&layer), true)
+        Program {
+            value: upper,
+            complete: true,
+            layers,
+        }
+    }
+
+    /// The state of `j` landing first, with its costs (below `upper`).
+    fn first_landing(&self, subset: u128, j: usize, upper: f64) -> Option<(Key, Costs, Link)> {
+        let start = Costs {
+            first: i64::MIN / 4,
+            values: vec![0.0],
+        };
+        let rest = self.rest_after(j, subset, 1 << j);
+        let costs = self.extend(&start, 0, false, j, &rest, upper)?;
+        Some(((1u128 << j, j, Vec::new()), costs, Link::AtLeast(0)))
+    }
+
+    /// The states of `j` landing after the state `key` whose costs are `costs`, with their
+    /// costs (below `upper`) and how far after its last landing j lands; none where j may
+    /// not land next.
+    fn landings(
+        &self,
+        subset: u128,
+        key: &Key,
+        costs: &Costs,
+        j: usize,
+        upper: f64,
+        meter: &mut Meter,
+    ) -> Vec<(Key, Costs, Link)> {
+        let n = self.ready.len();
+        let (landed, last, pending) = key;
+        let mut out = Vec::new();
+        if landed & 1 << j != 0 || self.before[j] & subset & !landed != 0 {
+            return out;
+        }
+        meter.nodes += 1;
+        let landed = landed | 1 << j;
+        let rest_after = self.rest_after(j, subset, landed);
+        // j lands at least `gap` after the last, to keep every gap binding it.
+        let gap = pending
+            .binary_search_by_key(&(j as u8), |e| e.0)
+            .map_or(0, |at| pending[at].1)
+            .max(self.gap[*last * n + j]);
+        // What the last and the landings before it ask of each flight still to come, from
+        // the last's time; landed `shift` after the last, j passes on what exceeds its own
+        // narrowest gap to them (every later landing is at least that after j). From
+        // `unbound` on nothing does, and only the cheapest cost up to that long before
+        // matters.
+        let rest = subset & !landed;
+        let narrowest = (0..n)
+            .filter(|&k| rest & 1 << k != 0)
+            .map(|k| self.gap[j * n + k])
+            .min()
+            .unwrap_or(0);
+        let asks: Vec<(u8, i64)> = if self.triangular {
+            Vec::new()
+        } else {
+            let mut earlier = pending.iter().peekable();
+            (0..n)
+                .filter(|&k| rest & 1 << k != 0)
+                .filter_map(|k| {
+                    while earlier.next_if(|e| (e.0 as usize) < k).is_some() {}
+                    let before = earlier.next_if(|e| e.0 as usize == k).map_or(0, |e| e.1);
+                    let ask = before.max(self.gap[*last * n + k]);
+                    (ask > narrowest + gap).then_some((k as u8, ask))
+                })
+                .collect()
+        };
+        let unbound = asks.iter().map(|e| e.1 - narrowest).fold(gap, i64::max);
+        for shift in gap..unbound {
+            meter.nodes += 1; // one node per extension, as below
+            let passed: Pending = asks
+                .iter()
+                .filter(|e| e.1 - shift > narrowest)
+                .map(|&(k, ask)| (k, ask - shift))
+                .collect();
+            if let Some(extended) = self.extend(costs, shift, true, j, &rest_after, upper) {
+                out.push(((landed, j, passed), extended, Link::Exactly(shift)));
+            }
+        }
+        let reduced = Costs {
+            first: costs.first,
+            values: running_min(&costs.values),
+        };
+        if let Some(extended) = self.extend(&reduced, unbound, false, j, &rest_after, upper) {
+            out.push(((landed, j, Vec::new()), extended, Link::AtLeast(unbound)));
+        }
+        out
+    }
+
+    /// The cheapest complete schedule of the program's `layers` (kept by
+    /// [`Self::program`] for `subset` under `upper`), from the last landing back: each
+    /// state's cost at its time is what one state before it passes on, recomputed.
+    fn rebuilt(&self, subset: u128, layers: &[Vec<(Key, Costs)>], upper: f64) -> Vec<(usize, i64)> {
+        let at = |costs: &Costs, t: i64| {
+            usize::try_from(t - costs.first)
+                .ok()
+                .and_then(|k| costs.values.get(k).copied())
+                .unwrap_or(f64::INFINITY)
+        };
+        let last_layer = layers.last().expect("a complete program has layers");
+        let (mut key, mut t, mut value) = last_layer
+            .iter()
+            .flat_map(|(key, costs)| {
+                costs
+                    .values
+                    .iter()
+                    .enumerate()
+                    .map(move |(k, &v)| (key, costs.first + k as i64, v))
+            })
+            .min_by(|a, b| a.2.total_cmp(&b.2).then(a.0.cmp(b.0)).then(a.1.cmp(&b.1)))
+            .map(|(key, t, v)| (key.clone(), t, v))
+            .expect("a cheapest state");
+        let mut landings = vec![(key.1, t)];
+        let mut spare = Meter::unlimited();
+        for layer in layers[..layers.len() - 1].iter().rev() {
+            let j = key.1;
+            let before = key.0 & !(1 << j);
+            let mut found = None;
+            for (earlier, costs) in layer.iter().filter(|(k, _)| k.0 == before) {
+                for (next, extended, link) in
+                    self.landings(subset, earlier, costs, j, upper, &mut spare)
+                {
+                    if next != key || at(&extended, t) > value {
+                        continue;
+                    }
+                    // The landing before: exactly `shift` earlier, or the cheapest at least
+                    // `unbound` earlier (the latest of equal ones).
+                    let time = match link {
+                        Link::Exactly(shift) => Some(t - shift),
+                        Link::AtLeast(unbound) => (costs.first..=t - unbound)
+                            .rev()
+                            .find(|&s| at(costs, s) + self.own_cost(j, t) <= value),
+                    };
+                    if let Some(time) =
+                        time.filter(|&s| at(costs, s) + self.own_cost(j, t) <= value)
+                    {
+                        found = Some((earlier.clone(), time, at(costs, time)));
+                        break;
+                    }
+                }
+                if found.is_some() {
+                    break;
+                }
+            }
+            (key, t, value) = found.expect("every kept cost comes from a state before");
+            landings.push((key.1, t));
+        }
+        landings.reverse();
+        landings
     }
 
     /// Several identical runways: best-first search over the runway of each flight in
@@ -552,8 +777,10 @@ impl<'a> Grid<'a> {
                 break;
             }
             if placed == n {
-                // A partition cheaper than the incumbent by the relaxation: the bound.
+                // A partition cheaper than the incumbent: the optimum.
+                let (sets, parts) = std::mem::take(&mut nodes[serial]);
                 return Bound {
+                    cheaper: Some(sets.into_iter().zip(parts).collect()),
                     lower: bound,
                     nodes: meter.nodes,
                     stopped_by: None,
@@ -561,6 +788,7 @@ impl<'a> Grid<'a> {
             }
             if let Some(why) = meter.spent() {
                 return Bound {
+                    cheaper: None,
                     lower: bound,
                     nodes: meter.nodes,
                     stopped_by: Some(why),
@@ -592,6 +820,7 @@ impl<'a> Grid<'a> {
             }
         }
         Bound {
+            cheaper: None,
             lower: upper,
             nodes: meter.nodes,
             stopped_by: None,
@@ -866,14 +1095,7 @@ mod tests {
     /// The bound of one runway, or of `runways`, with no incumbent to cut by.
     fn unbounded_program(instance: &Instance, runways: usize) -> f64 {
         let grid = Grid::new(instance).expect("whole seconds");
-        let mut meter = Meter {
-            nodes: 0,
-            budget: ExactBudget {
-                nodes: None,
-                wall_ms: None,
-            },
-            started: Instant::now(),
-        };
+        let mut meter = Meter::unlimited();
         if runways == 1 {
             grid.bound_of(grid.all(), f64::INFINITY, &mut meter).0
         } else {
@@ -920,5 +1142,46 @@ mod tests {
             }
         }
         assert!(not_triangular >= 100, "{not_triangular} of 120");
+    }
+
+    /// Given a worse incumbent (first come, first served), the program ends on a cheaper
+    /// schedule: it is rebuilt, passes the checker, costs the optimum and is proven, on one
+    /// runway and two, separations triangular or not.
+    #[test]
+    fn a_cheaper_schedule_than_the_incumbent_is_rebuilt_checked_and_proven() {
+        let unlimited = ExactBudget {
+            nodes: None,
+            wall_ms: None,
+        };
+        let mut rebuilt = 0;
+        for seed in 0..40 {
+            for runways in 1..=2 {
+                let n = 3 + (seed as usize % 4);
+                let instance = generated(n, seed, runways, seed % 2 == 0);
+                let fcfs = crate::heuristics::fcfs(
+                    &instance,
+                    crate::timetable::TimingPolicy::NotBeforeTarget,
+                );
+                if !fcfs.is_feasible() {
+                    continue;
+                }
+                let optimum = brute_force(&instance, runways);
+                let (report, cheaper) = et_cost_proof(&instance, Some(&fcfs), unlimited);
+                assert!(
+                    report.proven,
+                    "seed {seed}, {runways} runway(s): {report:?}"
+                );
+                assert!((report.value.unwrap() - optimum).abs() < 1e-6, "{report:?}");
+                if cost(&instance, &fcfs.schedule) > optimum + 1e-6 {
+                    let cheaper = cheaper.expect("a cheaper schedule, rebuilt");
+                    assert!(check(&instance, &cheaper.schedule).is_empty());
+                    assert!((cost(&instance, &cheaper.schedule) - optimum).abs() < 1e-6);
+                    rebuilt += 1;
+                } else {
+                    assert!(cheaper.is_none());
+                }
+            }
+        }
+        assert!(rebuilt >= 20, "{rebuilt} rebuilt");
     }
 }

@@ -82,8 +82,8 @@ pub struct ExactReport {
     /// `(value − lower bound) / value`, percent (0 when proven; None without a value).
     pub gap_percent: Option<f64>,
     /// Why it is not proven: the budget ran out ("nodes" or "time"), or for et-cost the
-    /// exact program finds a cheaper schedule than the one returned, which it does not rebuild
-    /// ("not rebuilt": its cost is the bound) or the bound is not computed:
+    /// exact program ends on a cheaper schedule too large to rebuild ("not rebuilt": its cost
+    /// is the bound) or the bound is not computed:
     /// runways that are not interchangeable ("runways"), data not on whole seconds
     /// ("fractional times"), more than 128 flights ("flights").
     pub stopped_by: Option<&'static str>,
