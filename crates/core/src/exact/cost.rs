@@ -456,7 +456,7 @@ impl<'a> Grid<'a> {
         if !program.complete || program.value >= upper - IMPROVEMENT {
             return None;
         }
-        Some((program.value, self.rebuilt(subset, &program.layers, upper)))
+        Some((program.value, self.rebuilt(subset, &program.layers, upper)?))
     }
 
     /// The schedule of `parts` (per runway, its flights and what their cheapest schedule
@@ -641,15 +641,21 @@ impl<'a> Grid<'a> {
 
     /// The cheapest complete schedule of the program's `layers` (kept by
     /// [`Self::program`] for `subset` under `upper`), from the last landing back: each
-    /// state's cost at its time is what one state before it passes on, recomputed.
-    fn rebuilt(&self, subset: u128, layers: &[Vec<(Key, Costs)>], upper: f64) -> Vec<(usize, i64)> {
+    /// state's cost at its time is what one state before it passes on, recomputed (None if
+    /// some is not, which would be a defect).
+    fn rebuilt(
+        &self,
+        subset: u128,
+        layers: &[Vec<(Key, Costs)>],
+        upper: f64,
+    ) -> Option<Vec<(usize, i64)>> {
         let at = |costs: &Costs, t: i64| {
             usize::try_from(t - costs.first)
                 .ok()
                 .and_then(|k| costs.values.get(k).copied())
                 .unwrap_or(f64::INFINITY)
         };
-        let last_layer = layers.last().expect("a complete program has layers");
+        let last_layer = layers.last()?;
         let (mut key, mut t, mut value) = last_layer
             .iter()
             .flat_map(|(key, costs)| {
@@ -660,8 +666,7 @@ impl<'a> Grid<'a> {
                     .map(move |(k, &v)| (key, costs.first + k as i64, v))
             })
             .min_by(|a, b| a.2.total_cmp(&b.2).then(a.0.cmp(b.0)).then(a.1.cmp(&b.1)))
-            .map(|(key, t, v)| (key.clone(), t, v))
-            .expect("a cheapest state");
+            .map(|(key, t, v)| (key.clone(), t, v))?;
         let mut landings = vec![(key.1, t)];
         let mut spare = Meter::unlimited();
         for layer in layers[..layers.len() - 1].iter().rev() {
@@ -694,11 +699,13 @@ impl<'a> Grid<'a> {
                     break;
                 }
             }
-            (key, t, value) = found.expect("every kept cost comes from a state before");
+            // Every kept cost comes from a state before; None would be a defect, reported by
+            // the caller as a schedule not rebuilt rather than a panic.
+            (key, t, value) = found?;
             landings.push((key.1, t));
         }
         landings.reverse();
-        landings
+        Some(landings)
     }
 
     /// Several identical runways: best-first search over the runway of each flight in
