@@ -758,7 +758,7 @@ impl<'a> Grid<'a> {
         use std::cmp::Reverse;
         use std::collections::BinaryHeap;
         let n = order.len();
-        // Each subset's bound, with whether it is its relaxed optimum (else "at least").
+        // Each subset's bound, with whether it is its optimum (else "at least": cut off).
         let mut known: HashMap<u128, (f64, bool)> = HashMap::new();
         let mut subset_bound = |grid: &Grid, set: u128, cutoff: f64, meter: &mut Meter| {
             if let Some(&(value, exact)) = known.get(&set) {
