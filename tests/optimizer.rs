@@ -1000,6 +1000,34 @@ fn exact_et_cost(path: &str, runways: &str, nodes: &str) -> serde_json::Value {
     v["exact"].clone()
 }
 
+/// The deterministic optimizer with a search budget too small to find airland4's optimum on
+/// two runways (5 evaluations: 700): its et-cost proof ends on a cheaper schedule, rebuilds it
+/// and returns it — the published 640, proven, checker-clean, the objectives its own (before
+/// stop 32: 700, unproven).
+#[test]
+fn the_deterministic_optimizer_returns_the_schedule_its_et_cost_proof_rebuilds() {
+    let path = format!(
+        "{}/../shared/data/airland/airland4.txt",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    let v = json(&rosa(&[
+        "optimize",
+        "--instance",
+        &path,
+        "--runways",
+        "2",
+        "--method",
+        "deterministic",
+        "--budget-evals",
+        "5",
+        "--json",
+    ]));
+    assert_eq!(v["violations"].as_array().map(Vec::len), Some(0), "{v}");
+    assert_eq!(v["objectives"]["et_cost"].as_f64(), Some(640.0), "{v}");
+    assert_eq!(v["exact"]["proven"], true, "{v}");
+    assert_eq!(v["exact"]["value"].as_f64(), Some(640.0), "{v}");
+}
+
 /// A generated 40-plane instance on two runways, which the best-first search over runway
 /// assignments does not close: a larger node budget never reports a lower bound than a
 /// smaller one (it did before stop 31: on airland8, 70 at 300 000 nodes and 30 at 1 000 000,
