@@ -529,8 +529,10 @@ impl<'a> Grid<'a> {
             }
             let mut next: HashMap<Key, Costs> = HashMap::new();
             for (key, costs) in &states {
+                let reduced = costs.running_min();
                 for &j in &members {
-                    for (key, costs, _) in self.landings(subset, key, costs, j, upper, meter) {
+                    let landings = self.landings(subset, (key, costs), &reduced, j, upper, meter);
+                    for (key, costs, _) in landings {
                         merge(&mut next, key, costs);
                     }
                 }
@@ -566,14 +568,14 @@ impl<'a> Grid<'a> {
         Some(((1u128 << j, j, Vec::new()), costs, Link::AtLeast(0)))
     }
 
-    /// The states of `j` landing after the state `key` whose costs are `costs`, with their
-    /// costs (below `upper`) and how far after its last landing j lands; none where j may
-    /// not land next.
+    /// The states of `j` landing after the state `key` whose costs are `costs` (and their
+    /// running minimum `reduced`, computed once per state), with their costs (below `upper`)
+    /// and how far after its last landing j lands; none where j may not land next.
     fn landings(
         &self,
         subset: u128,
-        key: &Key,
-        costs: &Costs,
+        (key, costs): (&Key, &Costs),
+        reduced: &Costs,
         j: usize,
         upper: f64,
         meter: &mut Meter,
@@ -629,11 +631,7 @@ impl<'a> Grid<'a> {
                 out.push(((landed, j, passed), extended, Link::Exactly(shift)));
             }
         }
-        let reduced = Costs {
-            first: costs.first,
-            values: running_min(&costs.values),
-        };
-        if let Some(extended) = self.extend(&reduced, unbound, false, j, &rest_after, upper) {
+        if let Some(extended) = self.extend(reduced, unbound, false, j, &rest_after, upper) {
             out.push(((landed, j, Vec::new()), extended, Link::AtLeast(unbound)));
         }
         out
@@ -674,23 +672,23 @@ impl<'a> Grid<'a> {
             let before = key.0 & !(1 << j);
             let mut found = None;
             for (earlier, costs) in layer.iter().filter(|(k, _)| k.0 == before) {
+                let reduced = costs.running_min();
                 for (next, extended, link) in
-                    self.landings(subset, earlier, costs, j, upper, &mut spare)
+                    self.landings(subset, (earlier, costs), &reduced, j, upper, &mut spare)
                 {
                     if next != key || at(&extended, t) > value {
                         continue;
                     }
                     // The landing before: exactly `shift` earlier, or the cheapest at least
                     // `unbound` earlier (the latest of equal ones).
+                    let passes_on = |s: i64| at(costs, s) + self.own_cost(j, t) <= value;
                     let time = match link {
-                        Link::Exactly(shift) => Some(t - shift),
-                        Link::AtLeast(unbound) => (costs.first..=t - unbound)
-                            .rev()
-                            .find(|&s| at(costs, s) + self.own_cost(j, t) <= value),
+                        Link::Exactly(shift) => Some(t - shift).filter(|&s| passes_on(s)),
+                        Link::AtLeast(unbound) => {
+                            (costs.first..=t - unbound).rev().find(|&s| passes_on(s))
+                        }
                     };
-                    if let Some(time) =
-                        time.filter(|&s| at(costs, s) + self.own_cost(j, t) <= value)
-                    {
+                    if let Some(time) = time {
                         found = Some((earlier.clone(), time, at(costs, time)));
                         break;
                     }
@@ -921,6 +919,16 @@ impl<'a> Grid<'a> {
             first,
             values: kept,
         })
+    }
+}
+
+impl Costs {
+    /// The cheapest landing no later than each time.
+    fn running_min(&self) -> Costs {
+        Costs {
+            first: self.first,
+            values: running_min(&self.values),
+        }
     }
 }
 
