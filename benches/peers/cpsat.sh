@@ -16,6 +16,8 @@
 # Installs ortools into target/peers-venv (pip only). Settings via the environment:
 #   SCENARIOS="1 2 3" SEEDS="1 2 3 4 5" WINDOWS="0 1 2" AIRLAND=1 LIMIT=60 WORKERS=2
 #   LARGE="100 200 300 500" LARGE_RUNWAYS="1 2 3 4 5" LARGE_EVALS=150000 (LARGE="" skips them)
+#   FILES="" (OR-Library airland files of your own, e.g. airland9–13: each run like the large
+#   generated instances, on LARGE_RUNWAYS)
 #   ROSA=target/release/rosa (built here unless given)
 set -euo pipefail
 cd "$(dirname "$0")/../.."
@@ -28,6 +30,7 @@ WORKERS=${WORKERS:-2}
 LARGE=${LARGE-"100 200 300 500"}
 LARGE_RUNWAYS=${LARGE_RUNWAYS:-"1 2 3 4 5"}
 LARGE_EVALS=${LARGE_EVALS:-150000}
+FILES=${FILES:-}
 venv=target/peers-venv
 [ -x "$venv/bin/python" ] || python3 -m venv "$venv"
 "$venv/bin/python" -c "import ortools" 2>/dev/null || "$venv/bin/pip" install -q ortools
@@ -108,15 +111,22 @@ PY
     row "$name ${runways}rw" et-cost "$base.exact.json" "$base.det.json" "$base.cpsat.json" "$optimum"
   done < "$work/airland-optima.txt"
 fi
+# One row per runway count of LARGE_RUNWAYS: rosa deterministic and CP-SAT on an airland file.
+large_rows() { # instance file, row name
+  for runways in $LARGE_RUNWAYS; do
+    base="$work/$2-r$runways"
+    "$ROSA" resolve --instance "$1" --runways "$runways" --out "$base.resolved.json"
+    "$ROSA" optimize --instance "$1" --runways "$runways" --method deterministic \
+      --budget-evals "$LARGE_EVALS" --seed 1 --json > "$base.det.json" || true
+    cpsat --instance "$base.resolved.json" --objective et-cost > "$base.cpsat.json"
+    row "$2 ${runways}rw" et-cost - "$base.det.json" "$base.cpsat.json" -
+  done
+}
 for planes in $LARGE; do
   instance="$work/gen$planes.txt"
   "$ROSA" generate airland --planes "$planes" --seed 1 --out "$instance" >/dev/null
-  for runways in $LARGE_RUNWAYS; do
-    base="$work/gen$planes-r$runways"
-    "$ROSA" resolve --instance "$instance" --runways "$runways" --out "$base.resolved.json"
-    "$ROSA" optimize --instance "$instance" --runways "$runways" --method deterministic \
-      --budget-evals "$LARGE_EVALS" --seed 1 --json > "$base.det.json" || true
-    cpsat --instance "$base.resolved.json" --objective et-cost > "$base.cpsat.json"
-    row "gen$planes ${runways}rw" et-cost - "$base.det.json" "$base.cpsat.json" -
-  done
+  large_rows "$instance" "gen$planes"
+done
+for file in $FILES; do
+  large_rows "$file" "$(basename "$file" .txt)"
 done

@@ -41,6 +41,13 @@ const REACH: usize = 5;
 /// repaired chain may be above it (beyond, the program's cost outgrows what it finds: on
 /// 100–200-flight runways five times the time for no better schedule).
 const EXACT_TIMING_LEN: usize = 64;
+/// Longest runway sequence whose candidates are timed whole; longer ones are re-timed only
+/// around their change ([`RunwayTimer::bounds_near`]): on 250–500-flight runways the whole
+/// chain was most of an evaluation's cost.
+const WHOLE_TIMING_LEN: usize = EXACT_TIMING_LEN;
+/// A link is slack when its flights are further apart than their gap by more than this
+/// (seconds): the solved times carry rounding.
+const SLACK: f64 = 1e-6;
 /// Longest segment a perturbation shuffles.
 const SHUFFLE_LEN: usize = 6;
 /// What the search minimises.
@@ -369,22 +376,164 @@ impl<'a> RunwayTimer<'a> {
     /// The cost of `sequence` on `runway` between a lower bound (the consecutive gaps alone:
     /// a relaxation) and an upper one (the repaired, feasible times; infinite when those fit
     /// no window); equal when nothing needed repair. None if not even the relaxation fits.
-    fn bounds(&mut self, runway: usize, sequence: &[usize]) -> Option<Bounds> {
+    /// With the times of the upper one (the relaxation's where none are feasible).
+    fn bounds_timed(&mut self, runway: usize, sequence: &[usize]) -> Option<(Bounds, Vec<f64>)> {
         if self.goal == Goal::Makespan {
-            let (_, value) = self.time(runway, sequence)?;
-            return Some(Bounds {
+            let (times, value) = self.time(runway, sequence)?;
+            let bounds = Bounds {
                 lower: value,
                 upper: value,
-            });
+            };
+            return Some((bounds, times));
         }
         self.evaluations += 1;
         let consecutive = self.raw_gaps(runway, sequence);
         let relaxed = retime::chain_times(self.instance, sequence, &consecutive)?;
         let lower = self.cost_of(sequence, &relaxed);
-        let upper = self
-            .repaired(runway, sequence, consecutive, relaxed)
-            .map_or(RunwayValue::INFEASIBLE, |(_, cost)| cost);
-        Some(Bounds { lower, upper })
+        Some(
+            match self.repaired(runway, sequence, consecutive, relaxed.clone()) {
+                Some((times, upper)) => (Bounds { lower, upper }, times),
+                None => {
+                    let upper = RunwayValue::INFEASIBLE;
+                    (Bounds { lower, upper }, relaxed)
+                }
+            },
+        )
+    }
+
+    /// [`Self::bounds_timed`] of `new`, a change to `current` (timed by the chain), re-timing
+    /// only the flights around the change: the shortest stretch that contains it and is
+    /// bounded by links where `current`'s times are slack. Past such a link the flights on
+    /// either side are optimal on their own, so when the stretch, timed on its own, keeps its
+    /// gaps to the unchanged flights, the times together are optimal for `new` (they are
+    /// optimal for the problem without those two links and fit them). Otherwise the stretch
+    /// grows to the next slack link and is timed again. Exact where the chain is (triangular
+    /// separations); elsewhere the repaired times, feasible over all pairs. Short runways
+    /// and the makespan are timed whole.
+    fn bounds_near(
+        &mut self,
+        runway: usize,
+        current: (&[usize], &[f64]),
+        new: &[usize],
+    ) -> Option<(Bounds, Vec<f64>)> {
+        let (old, old_times) = current;
+        if self.goal != Goal::EtCost
+            || new.len() <= WHOLE_TIMING_LEN
+            || old.len() != old_times.len()
+        {
+            return self.bounds_timed(runway, new);
+        }
+        let common = old.len().min(new.len());
+        let first = (0..common).find(|&k| old[k] != new[k]).unwrap_or(common);
+        let same_tail = (0..common - first)
+            .take_while(|&k| old[old.len() - 1 - k] == new[new.len() - 1 - k])
+            .count();
+        // The stretch is new[from..to], in place of old[from..old_to].
+        let mut from = self.slack_link_at_or_before(runway, current, first);
+        let mut old_to = self.slack_link_at_or_after(runway, current, old.len() - same_tail);
+        self.evaluations += 1;
+        loop {
+            let to = old_to + new.len() - old.len();
+            let stretch = &new[from..to];
+            let consecutive = self.raw_gaps(runway, stretch);
+            let relaxed = retime::chain_times(self.instance, stretch, &consecutive)?;
+            let lower = self.cost_of(stretch, &relaxed).cost;
+            let Some((times, upper)) = self.repaired(runway, stretch, consecutive, relaxed.clone())
+            else {
+                self.evaluations -= 1; // counted again by the whole timing
+                return self.bounds_timed(runway, new);
+            };
+            let mut all = Vec::with_capacity(new.len());
+            all.extend_from_slice(&old_times[..from]);
+            all.extend_from_slice(&times);
+            all.extend_from_slice(&old_times[old_to..]);
+            let left_holds = from == 0 || self.keeps_gaps_across(runway, new, &all, from);
+            let right_holds = old_to == old.len() || self.keeps_gaps_across(runway, new, &all, to);
+            if left_holds && right_holds {
+                let value = self.cost_of(new, &all);
+                let lower = RunwayValue {
+                    cost: value.cost - upper.cost + lower,
+                    ..value
+                };
+                return Some((
+                    Bounds {
+                        lower,
+                        upper: value,
+                    },
+                    all,
+                ));
+            }
+            if !left_holds {
+                from = self.slack_link_at_or_before(runway, current, from - 1);
+            }
+            if !right_holds {
+                old_to = self.slack_link_at_or_after(runway, current, old_to + 1);
+            }
+        }
+    }
+
+    /// Whether the link before position `k` of `run` (timed `times`) is slack: every pair
+    /// across it further apart than its gap. Always at either end.
+    fn slack_link(&self, runway: usize, run: &[usize], times: &[f64], k: usize) -> bool {
+        k >= run.len() || self.room_across(runway, run, times, k) > SLACK
+    }
+
+    /// Whether `times` keep every gap between a flight of `run` before position `k` and one
+    /// from `k` on.
+    fn keeps_gaps_across(&self, runway: usize, run: &[usize], times: &[f64], k: usize) -> bool {
+        self.room_across(runway, run, times, k) >= -1e-6
+    }
+
+    /// The least time beyond its gap between a flight of `run` before position `k` and one
+    /// from `k` on (infinite when none is that close, or at either end).
+    fn room_across(&self, runway: usize, run: &[usize], times: &[f64], k: usize) -> f64 {
+        let n = self.instance.flights().len();
+        let (gaps, longest) = (&self.gaps[runway], self.longest[runway]);
+        let mut room = f64::INFINITY;
+        if k == 0 {
+            return room;
+        }
+        for j in k..run.len() {
+            if times[j] - times[k - 1] >= longest {
+                break;
+            }
+            for i in (0..k).rev() {
+                let apart = times[j] - times[i];
+                if apart >= longest {
+                    break;
+                }
+                room = room.min(apart - gaps[run[i] * n + run[j]]);
+            }
+        }
+        room
+    }
+
+    /// The last slack link of `current` at or before position `k`.
+    fn slack_link_at_or_before(
+        &self,
+        runway: usize,
+        current: (&[usize], &[f64]),
+        k: usize,
+    ) -> usize {
+        let (run, times) = current;
+        (0..=k)
+            .rev()
+            .find(|&k| self.slack_link(runway, run, times, k))
+            .unwrap_or(0)
+    }
+
+    /// The first slack link of `current` at or after position `k` (at most its length).
+    fn slack_link_at_or_after(
+        &self,
+        runway: usize,
+        current: (&[usize], &[f64]),
+        k: usize,
+    ) -> usize {
+        let (run, times) = current;
+        let k = k.min(run.len());
+        (k..=run.len())
+            .find(|&k| self.slack_link(runway, run, times, k))
+            .unwrap_or(run.len())
     }
 
     /// The optimal cost of `sequence` over all pairs: the exact program where the bounds
@@ -404,13 +553,6 @@ impl<'a> RunwayTimer<'a> {
         } else {
             bounds.upper
         }
-    }
-
-    /// [`Self::settle`]d cost of `sequence`.
-    fn settled_cost(&mut self, runway: usize, sequence: &[usize]) -> Option<RunwayValue> {
-        let bounds = self.bounds(runway, sequence)?;
-        let cost = self.settle(runway, sequence, bounds);
-        cost.cost.is_finite().then_some(cost)
     }
 }
 
@@ -437,11 +579,13 @@ struct Bounds {
     upper: RunwayValue,
 }
 
-/// Runway sequences and their costs.
+/// Runway sequences, their costs and the times those costs are of (for the makespan and
+/// the et-cost's feasible times; a short runway's cost may be the exact program's, below).
 #[derive(Clone)]
 struct State {
     runs: Vec<Vec<usize>>,
     costs: Vec<RunwayValue>,
+    times: Vec<Vec<f64>>,
 }
 
 impl State {
@@ -450,12 +594,30 @@ impl State {
         if placed != timer.instance.flights().len() {
             return None;
         }
-        let costs = runs
-            .iter()
-            .enumerate()
-            .map(|(r, run)| timer.settled_cost(r, run))
-            .collect::<Option<Vec<RunwayValue>>>()?;
-        Some(State { runs, costs })
+        let mut costs = Vec::with_capacity(runs.len());
+        let mut times = Vec::with_capacity(runs.len());
+        for (r, run) in runs.iter().enumerate() {
+            let (bounds, timed) = timer.bounds_timed(r, run)?;
+            let cost = timer.settle(r, run, bounds);
+            if !cost.cost.is_finite() {
+                return None;
+            }
+            costs.push(cost);
+            times.push(timed);
+        }
+        Some(State { runs, costs, times })
+    }
+
+    /// Runway `r`'s sequence and times.
+    fn timed(&self, r: usize) -> (&[usize], &[f64]) {
+        (&self.runs[r], &self.times[r])
+    }
+
+    /// Puts runway `r` at `run`, timed `times` at `cost`.
+    fn set(&mut self, r: usize, run: Vec<usize>, cost: RunwayValue, times: Vec<f64>) {
+        self.runs[r] = run;
+        self.costs[r] = cost;
+        self.times[r] = times;
     }
 
     fn total(&self, goal: Goal) -> f64 {
@@ -554,9 +716,9 @@ fn near(around: usize, len: usize) -> std::ops::RangeInclusive<usize> {
     around.saturating_sub(REACH)..=(around + REACH).min(len)
 }
 
-/// A change to one or two runways and what it gains.
+/// A change to one or two runways (each: runway, sequence, cost, times) and what it gains.
 struct Change {
-    runs: Vec<(usize, Vec<usize>, RunwayValue)>,
+    runs: Vec<(usize, Vec<usize>, RunwayValue, Vec<f64>)>,
     gain: f64,
 }
 
@@ -584,7 +746,7 @@ fn descend(timer: &mut RunwayTimer, state: &mut State, rng: &mut impl Rng, mut f
         let Some(change) = best_change(timer, state, flight) else {
             continue;
         };
-        for (r, run, cost) in change.runs {
+        for (r, run, cost, times) in change.runs {
             let old = &state.runs[r];
             let first = (0..run.len().min(old.len()))
                 .find(|&k| run[k] != old[k])
@@ -600,8 +762,7 @@ fn descend(timer: &mut RunwayTimer, state: &mut State, rng: &mut impl Rng, mut f
                     queue.push_back(f);
                 }
             }
-            state.runs[r] = run;
-            state.costs[r] = cost;
+            state.set(r, run, cost, times);
         }
     }
 }
@@ -615,10 +776,12 @@ fn best_change(timer: &mut RunwayTimer, state: &State, flight: usize) -> Option<
     without.remove(at);
     let without = if instance.runways().len() > 1 {
         // Settled once here rather than in every relocation that needs it.
-        timer.bounds(home, &without).map(|bounds| {
-            let upper = timer.settle(home, &without, bounds);
-            (without, Bounds { upper, ..bounds })
-        })
+        timer
+            .bounds_near(home, state.timed(home), &without)
+            .map(|(bounds, times)| {
+                let upper = timer.settle(home, &without, bounds);
+                (without, Bounds { upper, ..bounds }, times)
+            })
     } else {
         None
     };
@@ -678,13 +841,13 @@ fn best_change(timer: &mut RunwayTimer, state: &State, flight: usize) -> Option<
             let mut parts = Vec::with_capacity(2);
             // A relocation to another runway also empties this flight's place at home.
             if runs.len() == 1 && runs[0].0 != home {
-                let (left, bounds) = without.as_ref().expect("relocations need it");
-                parts.push((home, left.clone(), *bounds));
+                let (left, bounds, times) = without.as_ref().expect("relocations need it");
+                parts.push((home, left.clone(), *bounds, times.clone()));
             }
             let mut fits = true;
             for (r, run) in runs {
-                match timer.bounds(r, &run) {
-                    Some(bounds) => parts.push((r, run, bounds)),
+                match timer.bounds_near(r, state.timed(r), &run) {
+                    Some((bounds, times)) => parts.push((r, run, bounds, times)),
                     None => fits = false,
                 }
             }
@@ -698,13 +861,16 @@ fn best_change(timer: &mut RunwayTimer, state: &State, flight: usize) -> Option<
     best
 }
 
-/// The change to `parts` (runway, new sequence, its cost bounds) if it gains more than
-/// `to_beat`: by the feasible costs when they suffice, else by the exact costs where those
-/// are cheap to find; None at once when even the lower bounds gain too little.
+/// A runway, a new sequence for it, its cost bounds and the times of the upper one.
+type Part = (usize, Vec<usize>, Bounds, Vec<f64>);
+
+/// The change to `parts` if it gains more than `to_beat`: by the feasible costs when they
+/// suffice, else by the exact costs where those are cheap to find; None at once when even
+/// the lower bounds gain too little.
 fn assess(
     timer: &mut RunwayTimer,
     state: &State,
-    parts: Vec<(usize, Vec<usize>, Bounds)>,
+    parts: Vec<Part>,
     to_beat: f64,
 ) -> Option<Change> {
     let goal = timer.goal;
@@ -714,14 +880,14 @@ fn assess(
     }
     let upper: Vec<(usize, RunwayValue)> = parts.iter().map(|p| (p.0, p.2.upper)).collect();
     let settle = gain(goal, state, &upper) <= to_beat;
-    let mut runs: Vec<(usize, Vec<usize>, RunwayValue)> = Vec::with_capacity(parts.len());
-    for (r, run, bounds) in parts {
+    let mut runs = Vec::with_capacity(parts.len());
+    for (r, run, bounds, times) in parts {
         let cost = if settle {
             timer.settle(r, &run, bounds)
         } else {
             bounds.upper
         };
-        runs.push((r, run, cost));
+        runs.push((r, run, cost, times));
     }
     let changed: Vec<(usize, RunwayValue)> = runs.iter().map(|p| (p.0, p.2)).collect();
     let gain = gain(goal, state, &changed);
@@ -766,9 +932,10 @@ fn perturb(timer: &mut RunwayTimer, state: &mut State, rng: &mut impl Rng) -> Ve
     let mut run = state.runs[r].clone();
     run[start..start + len].shuffle(rng);
     let kicked = run[start..start + len].to_vec();
-    if let Some(cost) = timer.cost(r, &run) {
-        state.runs[r] = run;
-        state.costs[r] = cost;
+    if let Some((bounds, times)) = timer.bounds_near(r, state.timed(r), &run) {
+        if bounds.upper.cost.is_finite() {
+            state.set(r, run, bounds.upper, times);
+        }
     }
     if state.runs.len() < 2 {
         return kicked;
@@ -782,11 +949,13 @@ fn perturb(timer: &mut RunwayTimer, state: &mut State, rng: &mut impl Rng) -> Ve
     from.retain(|&f| f != flight);
     let mut into = state.runs[to].clone();
     into.insert(anchor(timer, &into, flight), flight);
-    if let (Some(a), Some(b)) = (timer.cost(r, &from), timer.cost(to, &into)) {
-        state.runs[r] = from;
-        state.costs[r] = a;
-        state.runs[to] = into;
-        state.costs[to] = b;
+    let left = timer.bounds_near(r, state.timed(r), &from);
+    let joined = timer.bounds_near(to, state.timed(to), &into);
+    if let (Some((a, a_times)), Some((b, b_times))) = (left, joined) {
+        if a.upper.cost.is_finite() && b.upper.cost.is_finite() {
+            state.set(r, from, a.upper, a_times);
+            state.set(to, into, b.upper, b_times);
+        }
     }
     kicked
 }
@@ -838,6 +1007,116 @@ mod tests {
         )
         .unwrap();
         assert_eq!(again.schedule, found.schedule);
+    }
+
+    /// A long runway as OR-Library text: targets about 40 apart with windows around them;
+    /// separations a leader's plus a follower's part (triangular) or drawn per pair.
+    fn long_runway(n: usize, seed: u64, triangular: bool) -> Instance {
+        let mut rng = seeded(seed);
+        let parts: Vec<(u32, u32)> = (0..n)
+            .map(|_| (rng.random_range(0..30), rng.random_range(0..30)))
+            .collect();
+        let mut text = format!("{n} 0\n");
+        for (i, leader) in parts.iter().enumerate() {
+            let target = 200 + 40 * i as u32 + rng.random_range(0..60);
+            let earliest = target - rng.random_range(0..120);
+            let costs = (rng.random_range(1..10), rng.random_range(1..10));
+            text += &format!(
+                "0 {earliest} {target} {} {} {}\n",
+                target + 600,
+                costs.0,
+                costs.1
+            );
+            let row: Vec<String> = parts
+                .iter()
+                .enumerate()
+                .map(|(j, follower)| match (i == j, triangular) {
+                    (true, _) => "99999".into(),
+                    (false, true) => (leader.0 + follower.1).to_string(),
+                    (false, false) => rng.random_range(1..60).to_string(),
+                })
+                .collect();
+            text += &row.join(" ");
+            text += "\n";
+        }
+        airland::parse(&text, "long.txt", "long", 1).expect("parses")
+    }
+
+    /// Timing only the flights around a change gives what timing the whole runway gives
+    /// where separations are triangular, and times that keep every pair's gap where they
+    /// are not; along a walk of random relocations and swaps on 120-flight runways.
+    #[test]
+    fn timing_around_a_change_matches_timing_the_whole_runway() {
+        let mut around = 0;
+        for seed in 0..30 {
+            for triangular in [true, false] {
+                let instance = long_runway(120, seed, triangular);
+                let n = instance.flights().len();
+                let mut timer = RunwayTimer::new(
+                    &instance,
+                    Goal::EtCost,
+                    budget(u64::MAX),
+                    std::time::Instant::now(),
+                );
+                let mut rng = seeded(seed);
+                let mut run: Vec<usize> = (0..n).collect();
+                let (_, mut times) = timer.bounds_timed(0, &run).expect("fits in target order");
+                for _ in 0..60 {
+                    let i = rng.random_range(0..n);
+                    let j = (i + rng.random_range(1..=REACH)).min(n - 1);
+                    let mut new = run.clone();
+                    if rng.random_bool(0.5) {
+                        new.swap(i, j);
+                    } else {
+                        let f = new.remove(i);
+                        new.insert(j, f);
+                    }
+                    if timer.slack_link_at_or_before(0, (&run, &times), i) > 0 {
+                        around += 1;
+                    }
+                    let whole = timer.bounds_timed(0, &new);
+                    let near = timer.bounds_near(0, (&run, &times), &new);
+                    let (Some((whole, _)), Some((near, near_times))) = (whole, near) else {
+                        assert!(
+                            timer.bounds_timed(0, &new).is_none(),
+                            "seed {seed}: only the whole runway timed"
+                        );
+                        continue;
+                    };
+                    if triangular {
+                        assert!(
+                            (near.upper.cost - whole.upper.cost).abs() < 1e-6,
+                            "seed {seed}: {} around the change, {} whole",
+                            near.upper.cost,
+                            whole.upper.cost
+                        );
+                    }
+                    if !near.upper.cost.is_finite() {
+                        continue;
+                    }
+                    for a in 0..n {
+                        let flight = &instance.flights()[new[a]];
+                        assert!(near_times[a] >= flight.ready_s - 1e-6);
+                        assert!(near_times[a] <= flight.due_s + 1e-6);
+                        for b in a + 1..n {
+                            let gap = timer.gaps[0][new[a] * n + new[b]];
+                            assert!(
+                                near_times[b] - near_times[a] >= gap - 1e-6,
+                                "seed {seed}: {} then {} too close",
+                                new[a],
+                                new[b]
+                            );
+                        }
+                    }
+                    run = new;
+                    times = near_times;
+                }
+            }
+        }
+        assert!(
+            around >= 1000,
+            "only {around} changes had a slack link before them"
+        );
     }
 
     /// Widened consecutive gaps keep every pair: a leader 3 → 1 apart needs 20 from the
