@@ -15,7 +15,7 @@
 #
 # Installs ortools into target/peers-venv (pip only). Settings via the environment:
 #   SCENARIOS="1 2 3" SEEDS="1 2 3 4 5" WINDOWS="0 1 2" AIRLAND=1 LIMIT=60 WORKERS=2
-#   LARGE="100 200 300 500" LARGE_RUNWAYS="1 2 3 4 5" LARGE_EVALS=150000 (LARGE="" skips them)
+#   LARGE="100 200 300 500" LARGE_RUNWAYS="1 2 3 4 5" LARGE_EVALS=1000000 (LARGE="" skips them)
 #   FILES="" (OR-Library airland files of your own, e.g. airland9–13: each run like the large
 #   generated instances, on LARGE_RUNWAYS)
 #   ROSA=target/release/rosa (built here unless given)
@@ -29,7 +29,7 @@ LIMIT=${LIMIT:-60}
 WORKERS=${WORKERS:-2}
 LARGE=${LARGE-"100 200 300 500"}
 LARGE_RUNWAYS=${LARGE_RUNWAYS:-"1 2 3 4 5"}
-LARGE_EVALS=${LARGE_EVALS:-150000}
+LARGE_EVALS=${LARGE_EVALS:-1000000}
 FILES=${FILES:-}
 venv=target/peers-venv
 [ -x "$venv/bin/python" ] || python3 -m venv "$venv"

@@ -45,10 +45,20 @@ use crate::retime;
 use crate::search::Budget;
 use crate::timetable::Timetable;
 
-/// Evaluations of the sequence search that finds the incumbent. It only prunes: where it is
-/// not optimal the program rebuilds the cheaper schedule it ends on. (airland1–8 reach their
-/// optima within 2 000 on every runway count tried.)
+/// Evaluations of the sequence search that finds the incumbent on up to
+/// [`SMALL_INSTANCE`] flights. It only prunes there: where it is not optimal the program
+/// rebuilds the cheaper schedule it ends on. (airland1–8 reach their optima within 2 000 on
+/// every runway count tried.)
 const INCUMBENT_EVALUATIONS: u64 = 5_000;
+/// Flights up to which [`INCUMBENT_EVALUATIONS`] suffice. On larger instances the program
+/// over all flights rarely closes (or cannot run: more than [`MAX_FLIGHTS`]), so the
+/// incumbent is the answer and the bound from blocks around its deviations proves it only
+/// where it is optimal: it gets [`INCUMBENT_EVALUATIONS_PER_FLIGHT`] (airland9 on 2 runways:
+/// 452.92 at 5 000 evaluations, the optimum 444.10 at 150 000).
+const SMALL_INSTANCE: usize = 64;
+/// Evaluations per flight of the incumbent's search on larger instances (1 000 000 at 500
+/// flights: a few seconds).
+const INCUMBENT_EVALUATIONS_PER_FLIGHT: u64 = 2_000;
 /// Flights in the blocks whose one-runway optima bound what the flights still to land cost.
 const FLOOR_BLOCK: usize = 4;
 /// Flights in the blocks whose optima bound the flights not yet given a runway.
@@ -71,9 +81,32 @@ pub(super) fn et_cost(
     incumbent: Option<&Schedule>,
     budget: ExactBudget,
 ) -> (Option<Timetable>, ExactReport) {
+    searched_and_proven(instance, incumbent, budget, Blocks::AroundDeviations)
+}
+
+/// Whether a proof also bounds the cost by blocks around the incumbent's deviating flights
+/// (see [`bound_around_deviations`]); not for those blocks themselves.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Blocks {
+    AroundDeviations,
+    None,
+}
+
+/// [`et_cost`], with or without the bound from blocks.
+fn searched_and_proven(
+    instance: &Instance,
+    incumbent: Option<&Schedule>,
+    budget: ExactBudget,
+    blocks: Blocks,
+) -> (Option<Timetable>, ExactReport) {
     let starts: Vec<&Schedule> = incumbent.into_iter().collect();
+    let n = instance.flights().len();
     let search_budget = Budget {
-        evaluations: INCUMBENT_EVALUATIONS,
+        evaluations: if n <= SMALL_INSTANCE {
+            INCUMBENT_EVALUATIONS
+        } else {
+            INCUMBENT_EVALUATIONS_PER_FLIGHT * n as u64
+        },
         wall: None,
     };
     let found = crate::sequence_search::search(
@@ -91,7 +124,7 @@ pub(super) fn et_cost(
     }))
     .filter(|t| t.is_feasible())
     .min_by(|a, b| cost(instance, &a.schedule).total_cmp(&cost(instance, &b.schedule)));
-    let (report, cheaper) = et_cost_proof(instance, found.as_ref(), budget);
+    let (report, cheaper) = proof(instance, found.as_ref(), budget, blocks);
     (cheaper.or(found), report)
 }
 
@@ -103,9 +136,38 @@ pub fn et_cost_proof(
     found: Option<&Timetable>,
     budget: ExactBudget,
 ) -> (ExactReport, Option<Timetable>) {
+    proof(instance, found, budget, Blocks::AroundDeviations)
+}
+
+/// [`et_cost_proof`], with or without the bound from blocks around the deviations: it runs
+/// first, on a quarter of the nodes (all of them beyond [`MAX_FLIGHTS`]), and where it does
+/// not reach the incumbent the program runs on what is left and the larger bound counts.
+fn proof(
+    instance: &Instance,
+    found: Option<&Timetable>,
+    budget: ExactBudget,
+    blocks: Blocks,
+) -> (ExactReport, Option<Timetable>) {
     let started = Instant::now();
     let value = found.map(|t| cost(instance, &t.schedule));
     let upper = value.unwrap_or(f64::INFINITY);
+    let (around, around_nodes) = match found {
+        Some(found) if blocks == Blocks::AroundDeviations && upper > IMPROVEMENT => {
+            // All of it where the program over all flights cannot run.
+            let share = ExactBudget {
+                nodes: budget.nodes.map(|nodes| {
+                    if instance.flights().len() > MAX_FLIGHTS {
+                        nodes
+                    } else {
+                        nodes / 4
+                    }
+                }),
+                ..budget
+            };
+            bound_around_deviations(instance, &found.schedule, upper, share)
+        }
+        _ => (0.0, 0),
+    };
     let (outcome, rebuilt) = if upper <= IMPROVEMENT {
         let proven = Bound {
             cheaper: None,
@@ -114,9 +176,17 @@ pub fn et_cost_proof(
             stopped_by: None,
         };
         (proven, None)
+    } else if around >= upper - IMPROVEMENT {
+        let proven = Bound {
+            cheaper: None,
+            lower: around,
+            nodes: around_nodes,
+            stopped_by: None,
+        };
+        (proven, None)
     } else {
         let mut meter = Meter {
-            nodes: 0,
+            nodes: around_nodes,
             budget,
             started,
         };
@@ -154,6 +224,11 @@ pub fn et_cost_proof(
             }
         }
     };
+    let outcome = Bound {
+        lower: outcome.lower.max(around),
+        nodes: outcome.nodes.max(around_nodes),
+        ..outcome
+    };
     let value = rebuilt
         .as_ref()
         .map_or(value, |t| Some(cost(instance, &t.schedule)));
@@ -175,6 +250,111 @@ pub fn et_cost_proof(
         budget,
     };
     (report, rebuilt)
+}
+
+/// Flights either side of a deviating one (in target order) that a block around it takes,
+/// smallest first; each margin gives a bound and the best counts.
+const BLOCK_MARGINS: [usize; 3] = [2, 4, 8];
+
+/// A lower bound from blocks around the flights `found` lands off target: the flights
+/// within a margin of one in target order, merged where blocks meet, each block's optimum
+/// alone (or its proven bound) summed. A schedule restricted to some flights is a schedule
+/// of them, so disjoint blocks' optima add up to at most the whole's. Where an incumbent's
+/// costs lie in a few clusters (the OR-Library's 100–500-plane files on 2–4 runways), blocks
+/// of 5–20 flights reach it: proofs the program over all flights cannot give (more than 128
+/// flights) or gives only with many more nodes. Blocks of more than 128 flights count 0.
+/// Returns the bound and the nodes spent (at most the budget's).
+fn bound_around_deviations(
+    instance: &Instance,
+    found: &Schedule,
+    upper: f64,
+    budget: ExactBudget,
+) -> (f64, u64) {
+    let flights = instance.flights();
+    let n = flights.len();
+    let mut order: Vec<usize> = (0..n).collect();
+    order.sort_by(|&a, &b| {
+        flights[a]
+            .target_s
+            .total_cmp(&flights[b].target_s)
+            .then(a.cmp(&b))
+    });
+    let mut time = vec![f64::NAN; n];
+    for slot in &found.slots {
+        time[slot.flight] = slot.time_s;
+    }
+    let deviating: Vec<usize> = (0..n)
+        .filter(|&rank| (time[order[rank]] - flights[order[rank]].target_s).abs() > 1e-9)
+        .collect();
+    let started = Instant::now();
+    let (mut best, mut nodes) = (0.0_f64, 0_u64);
+    for margin in BLOCK_MARGINS {
+        let mut blocks: Vec<(usize, usize)> = Vec::new();
+        for &rank in &deviating {
+            let (lo, hi) = (rank.saturating_sub(margin), (rank + margin + 1).min(n));
+            match blocks.last_mut() {
+                Some(last) if lo <= last.1 => last.1 = hi,
+                _ => blocks.push((lo, hi)),
+            }
+        }
+        if blocks == [(0, n)] {
+            break; // the whole instance: the program over all flights does that
+        }
+        let mut sum = 0.0;
+        for &(lo, hi) in &blocks {
+            let left = ExactBudget {
+                nodes: budget.nodes.map(|limit| limit.saturating_sub(nodes)),
+                wall_ms: budget.wall_ms.map(|ms| {
+                    ms.saturating_sub(u64::try_from(started.elapsed().as_millis()).unwrap_or(ms))
+                }),
+            };
+            if hi - lo > MAX_FLIGHTS || left.nodes == Some(0) || left.wall_ms == Some(0) {
+                continue;
+            }
+            let members = &order[lo..hi];
+            let Ok(block) = instance.subset(members, format!("{} block", instance.name())) else {
+                continue;
+            };
+            let restricted = restricted_to(found, members);
+            let (_, report) = searched_and_proven(&block, Some(&restricted), left, Blocks::None);
+            sum += report.lower_bound;
+            nodes += report.nodes;
+        }
+        best = best.max(sum);
+        if best >= upper - IMPROVEMENT {
+            break;
+        }
+    }
+    (best, nodes)
+}
+
+/// `schedule`'s slots of `members`, renumbered as their positions in it (the flights of
+/// [`Instance::subset`]), with positions again counted per runway by time.
+fn restricted_to(schedule: &Schedule, members: &[usize]) -> Schedule {
+    let mut slots: Vec<Slot> = schedule
+        .slots
+        .iter()
+        .filter_map(|slot| {
+            let flight = members.iter().position(|&f| f == slot.flight)?;
+            Some(Slot { flight, ..*slot })
+        })
+        .collect();
+    slots.sort_by(|a, b| {
+        (a.runway, a.time_s, a.position)
+            .partial_cmp(&(b.runway, b.time_s, b.position))
+            .unwrap_or(std::cmp::Ordering::Equal)
+    });
+    let mut position = 0;
+    for k in 0..slots.len() {
+        position = if k > 0 && slots[k - 1].runway == slots[k].runway {
+            position + 1
+        } else {
+            0
+        };
+        slots[k].position = position;
+    }
+    slots.sort_by_key(|s| s.flight);
+    Schedule { slots }
 }
 
 /// Whether every runway takes every flight with the same gaps (the runways are then
@@ -1022,6 +1202,17 @@ mod tests {
     /// pair's gap drawn on its own (rarely triangular: a landing before the last often
     /// binds) and targets close enough for the gaps to matter.
     fn generated(n: usize, seed: u64, runways: usize, triangular: bool) -> Instance {
+        generated_over(n, seed, runways, triangular, 0)
+    }
+
+    /// [`generated`] with the k-th flight's target `spacing · k` later.
+    fn generated_over(
+        n: usize,
+        seed: u64,
+        runways: usize,
+        triangular: bool,
+        spacing: u64,
+    ) -> Instance {
         let mut x = seed | 1;
         let mut next = |m: u64| {
             x = x
@@ -1033,7 +1224,7 @@ mod tests {
         let spread = if triangular { 200 } else { 40 };
         let mut text = format!("{n} 0\n");
         for (i, leader) in a.iter().enumerate() {
-            let target = 100 + next(spread);
+            let target = 100 + spacing * i as u64 + next(spread);
             text += &format!(
                 "0 {} {target} {} {} {}\n",
                 target - next(60),
@@ -1198,5 +1389,87 @@ mod tests {
             }
         }
         assert!(rebuilt >= 20, "{rebuilt} rebuilt");
+    }
+
+    /// Blocks around an incumbent's deviating flights bound the cost from below: never above
+    /// the optimum the program over all flights proves (around the optimal schedule's
+    /// deviations and around first come, first served's), and on several runways of flights
+    /// spread in time often at it, which is then proven without that program.
+    #[test]
+    fn blocks_around_the_deviations_bound_the_optimum() {
+        let unlimited = ExactBudget {
+            nodes: None,
+            wall_ms: None,
+        };
+        let budget = ExactBudget {
+            nodes: Some(200_000),
+            wall_ms: None,
+        };
+        let (mut at_optimum, mut compared) = (0, 0);
+        for seed in 0..30 {
+            for runways in 2..=3 {
+                let instance = generated_over(24, seed, runways, seed % 2 == 0, 25);
+                let fcfs = crate::heuristics::fcfs(
+                    &instance,
+                    crate::timetable::TimingPolicy::NotBeforeTarget,
+                );
+                if !fcfs.is_feasible() {
+                    continue;
+                }
+                let (optimal, report) =
+                    searched_and_proven(&instance, Some(&fcfs.schedule), budget, Blocks::None);
+                if !report.proven {
+                    continue;
+                }
+                let optimum = report.value.expect("a schedule");
+                let optimal = optimal.expect("a schedule");
+                for around in [&optimal.schedule, &fcfs.schedule] {
+                    let upper = cost(&instance, around);
+                    let (bound, _) = bound_around_deviations(&instance, around, upper, unlimited);
+                    assert!(
+                        bound <= optimum + 1e-6,
+                        "seed {seed}, {runways} runways: bound {bound} above the optimum {optimum}"
+                    );
+                }
+                let (bound, _) =
+                    bound_around_deviations(&instance, &optimal.schedule, optimum, unlimited);
+                compared += 1;
+                if optimum > 0.0 && bound >= optimum - 1e-6 {
+                    at_optimum += 1;
+                }
+            }
+        }
+        assert!(compared >= 30, "{compared} instances compared");
+        assert!(
+            at_optimum >= 10,
+            "{at_optimum} of {compared} at a positive optimum"
+        );
+    }
+
+    /// Beyond 128 flights, where the program over all flights cannot run, blocks around the
+    /// incumbent's deviations still prove flights spread in time on three runways; where
+    /// they do not, the bound stays below the schedule returned.
+    #[test]
+    fn more_than_128_flights_are_proven_by_blocks_around_the_deviations() {
+        let budget = ExactBudget {
+            nodes: Some(500_000),
+            wall_ms: None,
+        };
+        let mut proven = 0;
+        for seed in 0..6 {
+            let instance = generated_over(150, seed, 3, true, 25);
+            let (found, report) = et_cost(&instance, None, budget);
+            let found = found.expect("the sequence search schedules it");
+            assert!(check(&instance, &found.schedule).is_empty());
+            let value = report.value.expect("a value");
+            assert!((cost(&instance, &found.schedule) - value).abs() < 1e-6);
+            assert!(report.lower_bound <= value + 1e-6, "{report:?}");
+            if report.proven {
+                proven += usize::from(value > 0.0);
+            } else {
+                assert_eq!(report.stopped_by, Some("flights"), "{report:?}");
+            }
+        }
+        assert!(proven >= 3, "{proven} of 6 proven at a positive cost");
     }
 }
