@@ -252,18 +252,22 @@ fn proof(
     (report, rebuilt)
 }
 
-/// Flights either side of a deviating one (in target order) that a block around it takes,
-/// smallest first; each margin gives a bound and the best counts.
-const BLOCK_MARGINS: [usize; 3] = [2, 4, 8];
+/// Flights either side of a deviating one (in target order) that its block starts with.
+const BLOCK_MARGIN: usize = 2;
+/// Flights added on either side of a block whose bound is below the incumbent's cost of
+/// its flights, one step after the other while the sum stays below the incumbent's.
+const BLOCK_GROWTH: [usize; 3] = [2, 4, 8];
 
 /// A lower bound from blocks around the flights `found` lands off target: the flights
-/// within a margin of one in target order, merged where blocks meet, each block's optimum
-/// alone (or its proven bound) summed. A schedule restricted to some flights is a schedule
-/// of them, so disjoint blocks' optima add up to at most the whole's. Where an incumbent's
-/// costs lie in a few clusters (the OR-Library's 100–500-plane files on 2–4 runways), blocks
-/// of 5–20 flights reach it: proofs the program over all flights cannot give (more than 128
-/// flights) or gives only with many more nodes. Blocks of more than 128 flights count 0.
-/// Returns the bound and the nodes spent (at most the budget's).
+/// within [`BLOCK_MARGIN`] of one in target order, merged where blocks meet, each block's
+/// optimum alone (or its proven bound), summed. A schedule restricted to some flights is a
+/// schedule of them, so disjoint blocks' optima add up to at most the whole's. A block
+/// whose bound stays below what `found` costs on its flights grows by [`BLOCK_GROWTH`] on
+/// either side, taking in the blocks it meets, and replaces them where its bound is larger.
+/// Where an incumbent's costs lie in clusters (the OR-Library's 100–500-plane files on 2–4
+/// runways), blocks of 5–20 flights reach it: proofs the program over all flights cannot
+/// give (more than 128 flights) or gives only with many more nodes. Blocks of more than
+/// 128 flights are not solved. Returns the bound and the nodes spent (at most the budget's).
 fn bound_around_deviations(
     instance: &Instance,
     found: &Schedule,
@@ -283,49 +287,98 @@ fn bound_around_deviations(
     for slot in &found.slots {
         time[slot.flight] = slot.time_s;
     }
-    let deviating: Vec<usize> = (0..n)
-        .filter(|&rank| (time[order[rank]] - flights[order[rank]].target_s).abs() > 1e-9)
-        .collect();
     let started = Instant::now();
-    let (mut best, mut nodes) = (0.0_f64, 0_u64);
-    for margin in BLOCK_MARGINS {
-        let mut blocks: Vec<(usize, usize)> = Vec::new();
-        for &rank in &deviating {
-            let (lo, hi) = (rank.saturating_sub(margin), (rank + margin + 1).min(n));
-            match blocks.last_mut() {
-                Some(last) if lo <= last.1 => last.1 = hi,
-                _ => blocks.push((lo, hi)),
-            }
+    let mut nodes = 0_u64;
+    // The block of flights `order[lo..hi]`: its bound and what `found` costs on it.
+    let mut solve = |lo: usize, hi: usize| -> Option<Block> {
+        let left = ExactBudget {
+            nodes: budget.nodes.map(|limit| limit.saturating_sub(nodes)),
+            wall_ms: budget.wall_ms.map(|ms| {
+                ms.saturating_sub(u64::try_from(started.elapsed().as_millis()).unwrap_or(ms))
+            }),
+        };
+        if hi - lo > MAX_FLIGHTS || left.nodes == Some(0) || left.wall_ms == Some(0) {
+            return None;
         }
-        if blocks == [(0, n)] {
-            break; // the whole instance: the program over all flights does that
+        let members = &order[lo..hi];
+        let block = instance
+            .subset(members, format!("{} block", instance.name()))
+            .ok()?;
+        let restricted = restricted_to(found, members);
+        let (_, report) = searched_and_proven(&block, Some(&restricted), left, Blocks::None);
+        nodes += report.nodes;
+        Some(Block {
+            lo,
+            hi,
+            lower: report.lower_bound,
+            part: cost(&block, &restricted),
+        })
+    };
+    let mut spans: Vec<(usize, usize)> = Vec::new();
+    for rank in 0..n {
+        if (time[order[rank]] - flights[order[rank]].target_s).abs() <= 1e-9 {
+            continue;
         }
-        let mut sum = 0.0;
-        for &(lo, hi) in &blocks {
-            let left = ExactBudget {
-                nodes: budget.nodes.map(|limit| limit.saturating_sub(nodes)),
-                wall_ms: budget.wall_ms.map(|ms| {
-                    ms.saturating_sub(u64::try_from(started.elapsed().as_millis()).unwrap_or(ms))
-                }),
-            };
-            if hi - lo > MAX_FLIGHTS || left.nodes == Some(0) || left.wall_ms == Some(0) {
-                continue;
-            }
-            let members = &order[lo..hi];
-            let Ok(block) = instance.subset(members, format!("{} block", instance.name())) else {
-                continue;
-            };
-            let restricted = restricted_to(found, members);
-            let (_, report) = searched_and_proven(&block, Some(&restricted), left, Blocks::None);
-            sum += report.lower_bound;
-            nodes += report.nodes;
-        }
-        best = best.max(sum);
-        if best >= upper - IMPROVEMENT {
-            break;
+        let (lo, hi) = (
+            rank.saturating_sub(BLOCK_MARGIN),
+            (rank + BLOCK_MARGIN + 1).min(n),
+        );
+        match spans.last_mut() {
+            Some(last) if lo <= last.1 => last.1 = hi,
+            _ => spans.push((lo, hi)),
         }
     }
-    (best, nodes)
+    if spans == [(0, n)] {
+        return (0.0, 0); // the whole instance: the program over all flights does that
+    }
+    // Blocks not solved bound nothing (0).
+    let mut blocks: Vec<Block> = spans
+        .iter()
+        .map(|&(lo, hi)| {
+            solve(lo, hi).unwrap_or(Block {
+                lo,
+                hi,
+                lower: 0.0,
+                part: f64::INFINITY,
+            })
+        })
+        .collect();
+    let total = |blocks: &[Block]| blocks.iter().map(|b| b.lower).sum::<f64>();
+    for growth in BLOCK_GROWTH {
+        let mut k = 0;
+        while k < blocks.len() && total(&blocks) < upper - IMPROVEMENT {
+            if blocks[k].lower >= blocks[k].part - IMPROVEMENT {
+                k += 1;
+                continue;
+            }
+            let (lo, hi) = (
+                blocks[k].lo.saturating_sub(growth),
+                (blocks[k].hi + growth).min(n),
+            );
+            // The blocks it meets, merged into it.
+            let first = blocks.iter().position(|b| b.hi >= lo).unwrap_or(k);
+            let last = blocks.iter().rposition(|b| b.lo <= hi).unwrap_or(k);
+            let (lo, hi) = (lo.min(blocks[first].lo), hi.max(blocks[last].hi));
+            let replaced: f64 = blocks[first..=last].iter().map(|b| b.lower).sum();
+            match solve(lo, hi) {
+                Some(grown) if grown.lower > replaced + IMPROVEMENT => {
+                    blocks.splice(first..=last, std::iter::once(grown));
+                    k = first + 1;
+                }
+                _ => k += 1,
+            }
+        }
+    }
+    (total(&blocks), nodes)
+}
+
+/// A block of consecutive flights in target order (`lo..hi`): a lower bound on its
+/// optimum alone and what the incumbent costs on its flights.
+struct Block {
+    lo: usize,
+    hi: usize,
+    lower: f64,
+    part: f64,
 }
 
 /// `schedule`'s slots of `members`, renumbered as their positions in it (the flights of
