@@ -1028,18 +1028,28 @@ fn the_deterministic_optimizer_returns_the_schedule_its_et_cost_proof_rebuilds()
     assert_eq!(v["exact"]["value"].as_f64(), Some(640.0), "{v}");
 }
 
-/// A generated 40-plane instance on two runways, which the best-first search over runway
-/// assignments does not close: a larger node budget never reports a lower bound than a
-/// smaller one (it did before stop 31: on airland8, 70 at 300 000 nodes and 30 at 1 000 000,
-/// when a one-runway program cut short by the budget gave a child less than its parent's
-/// bound), and none passes the value found.
+/// A generated 40-plane instance, dense (0.3 planes per unit), on two runways, which the
+/// best-first search over runway assignments does not close: a larger node budget never
+/// reports a lower bound than a smaller one (it did before stop 31: on airland8, 70 at
+/// 300 000 nodes and 30 at 1 000 000, when a one-runway program cut short by the budget gave
+/// a child less than its parent's bound), and none passes the value found. (Until stop 33
+/// the default density's seed 2 served; blocks around its deviations now prove it.)
 #[test]
 fn the_et_cost_bound_only_rises_with_the_node_budget() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("gen40.txt");
     let path = path.to_str().unwrap();
     rosa(&[
-        "generate", "airland", "--planes", "40", "--seed", "2", "--out", path,
+        "generate",
+        "airland",
+        "--planes",
+        "40",
+        "--density",
+        "0.3",
+        "--seed",
+        "3",
+        "--out",
+        path,
     ]);
     let reports: Vec<serde_json::Value> = ["20000", "300000", "1000000"]
         .iter()
