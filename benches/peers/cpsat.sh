@@ -8,8 +8,9 @@
 # --method exact, rosa --method deterministic (50 000 evaluations), CP-SAT, and the published
 # optimum.
 # Large generated instances (`rosa generate airland`, et-cost, LARGE planes x LARGE_RUNWAYS):
-# rosa --method deterministic (LARGE_EVALS evaluations) and CP-SAT; the last column is when
-# CP-SAT first reached rosa's value (or "-": not within its limit).
+# rosa --method exact (default node budget), rosa --method deterministic (LARGE_EVALS
+# evaluations) and CP-SAT; the last column is when CP-SAT first reached rosa's deterministic
+# value (or "-": not within its limit).
 # Both solvers read the same instance: `rosa resolve` writes it with the airport's rules
 # resolved, and benches/peers/cpsat_runway.py models it on its own.
 #
@@ -53,15 +54,16 @@ def value(r):
     o = r["objectives"]
     return o["makespan_s"] if objective == "makespan" else o["et_cost"]
 cols = [f"{name:<22}", f"{c['flights']:>4}", f"{c['runways']:>2}"]
+p = 2 if objective == "et-cost" else 1  # OR-Library weights have two decimals
 if e:
     x = e["exact"]
     lb = x["lower_bound"]
-    cols.append(f"{value(e):>9.1f} {lb:>9.1f} {'proven' if x['proven'] else 'open':>6} {e['elapsed_ms']:>8.0f}")
+    cols.append(f"{value(e):>9.{p}f} {lb:>9.{p}f} {'proven' if x['proven'] else 'open':>6} {e['elapsed_ms']:>8.0f}")
 else:
     cols.append(f"{'-':>9} {'-':>9} {'-':>6} {'-':>8}")
-cols.append(f"{value(d):>9.1f} {d['elapsed_ms']:>8.0f}")
-cv = "-" if c["value"] is None else f"{c['value']:.1f}"
-cb = "-" if c["bound"] is None else f"{c['bound']:.1f}"
+cols.append(f"{value(d):>9.{p}f} {d['elapsed_ms']:>8.0f}")
+cv = "-" if c["value"] is None else f"{c['value']:.{p}f}"
+cb = "-" if c["bound"] is None else f"{c['bound']:.{p}f}"
 cols.append(f"{cv:>9} {cb:>9} {c['status']:>8} {c['wall_s'] * 1000:>8.0f}")
 cols.append(f"{published:>9}")
 # When CP-SAT first matched rosa's value (deterministic), from its improving solutions.
@@ -116,10 +118,12 @@ large_rows() { # instance file, row name
   for runways in $LARGE_RUNWAYS; do
     base="$work/$2-r$runways"
     "$ROSA" resolve --instance "$1" --runways "$runways" --out "$base.resolved.json"
+    "$ROSA" optimize --instance "$1" --runways "$runways" --method exact \
+      --json > "$base.exact.json" || true
     "$ROSA" optimize --instance "$1" --runways "$runways" --method deterministic \
       --budget-evals "$LARGE_EVALS" --seed 1 --json > "$base.det.json" || true
     cpsat --instance "$base.resolved.json" --objective et-cost > "$base.cpsat.json"
-    row "$2 ${runways}rw" et-cost - "$base.det.json" "$base.cpsat.json" -
+    row "$2 ${runways}rw" et-cost "$base.exact.json" "$base.det.json" "$base.cpsat.json" -
   done
 }
 for planes in $LARGE; do
