@@ -290,6 +290,9 @@ fn bound_around_deviations(
     let started = Instant::now();
     let mut nodes = 0_u64;
     // The block of flights `order[lo..hi]`: its bound and what `found` costs on it.
+    // Set once a block shows the program cannot run on these data (times off whole seconds,
+    // runways that differ): every block would.
+    let mut out_of_scope = false;
     let mut solve = |lo: usize, hi: usize| -> Option<Block> {
         let left = ExactBudget {
             nodes: budget.nodes.map(|limit| limit.saturating_sub(nodes)),
@@ -297,7 +300,8 @@ fn bound_around_deviations(
                 ms.saturating_sub(u64::try_from(started.elapsed().as_millis()).unwrap_or(ms))
             }),
         };
-        if hi - lo > MAX_FLIGHTS || left.nodes == Some(0) || left.wall_ms == Some(0) {
+        if out_of_scope || hi - lo > MAX_FLIGHTS || left.nodes == Some(0) || left.wall_ms == Some(0)
+        {
             return None;
         }
         let members = &order[lo..hi];
@@ -307,6 +311,7 @@ fn bound_around_deviations(
         let restricted = restricted_to(found, members);
         let (_, report) = searched_and_proven(&block, Some(&restricted), left, Blocks::None);
         nodes += report.nodes;
+        out_of_scope = matches!(report.stopped_by, Some("fractional times" | "runways"));
         Some(Block {
             lo,
             hi,
