@@ -53,12 +53,14 @@ const INCUMBENT_EVALUATIONS: u64 = 5_000;
 /// Flights up to which [`INCUMBENT_EVALUATIONS`] suffice. On larger instances the program
 /// over all flights rarely closes (or cannot run: more than [`MAX_FLIGHTS`]), so the
 /// incumbent is the answer and the bound from blocks around its deviations proves it only
-/// where it is optimal: it gets [`INCUMBENT_EVALUATIONS_PER_FLIGHT`] (airland9 on 2 runways:
+/// where it is optimal: it gets [`LARGE_INCUMBENT_EVALUATIONS`] (airland9 on 2 runways:
 /// 452.92 at 5 000 evaluations, the optimum 444.10 at 150 000).
 const SMALL_INSTANCE: usize = 64;
-/// Evaluations per flight of the incumbent's search on larger instances (1 000 000 at 500
-/// flights: a few seconds).
-const INCUMBENT_EVALUATIONS_PER_FLIGHT: u64 = 2_000;
+/// Evaluations of the incumbent's search on larger instances: what the large-instance
+/// bench gives the deterministic optimizer (2–6 s on 100–500 planes). With 2 000 per flight,
+/// airland10 on 2 runways stayed at 1155.90 and airland12 on 3 at 228.38, above the bounds
+/// (1143.70, 221.97) that prove the optimum this finds.
+const LARGE_INCUMBENT_EVALUATIONS: u64 = 1_000_000;
 /// Flights in the blocks whose one-runway optima bound what the flights still to land cost.
 const FLOOR_BLOCK: usize = 4;
 /// Flights in the blocks whose optima bound the flights not yet given a runway.
@@ -105,7 +107,7 @@ fn searched_and_proven(
         evaluations: if n <= SMALL_INSTANCE {
             INCUMBENT_EVALUATIONS
         } else {
-            INCUMBENT_EVALUATIONS_PER_FLIGHT * n as u64
+            LARGE_INCUMBENT_EVALUATIONS
         },
         wall: None,
     };
