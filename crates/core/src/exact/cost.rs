@@ -91,7 +91,7 @@ pub(super) fn et_cost(
 #[derive(Clone, Copy, PartialEq, Eq)]
 enum Blocks {
     AroundDeviations,
-    None,
+    Off,
 }
 
 /// [`et_cost`], with or without the bound from blocks.
@@ -311,7 +311,7 @@ fn bound_around_deviations(
             .subset(members, format!("{} block", instance.name()))
             .ok()?;
         let restricted = restricted_to(found, members);
-        let (_, report) = searched_and_proven(&block, Some(&restricted), left, Blocks::None);
+        let (_, report) = searched_and_proven(&block, Some(&restricted), left, Blocks::Off);
         nodes += report.nodes;
         out_of_scope = matches!(report.stopped_by, Some("fractional times" | "runways"));
         Some(Block {
@@ -1477,7 +1477,7 @@ mod tests {
                     continue;
                 }
                 let (optimal, report) =
-                    searched_and_proven(&instance, Some(&fcfs.schedule), budget, Blocks::None);
+                    searched_and_proven(&instance, Some(&fcfs.schedule), budget, Blocks::Off);
                 if !report.proven {
                     continue;
                 }
