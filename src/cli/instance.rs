@@ -38,7 +38,7 @@ pub enum MethodArg {
     Deterministic,
     /// Simulation-based optimisation of makespan and unfairness.
     Sbo,
-    /// Proves the optimum makespan, deviation or et-cost (one runway), or reports the best
+    /// Proves the optimum makespan, deviation or et-cost (identical runways), or reports the best
     /// found with its lower bound and gap (`--budget-evals` counts nodes).
     Exact,
 }
