@@ -515,11 +515,7 @@ impl<'a> RunwayTimer<'a> {
         current: (&[usize], &[f64]),
         k: usize,
     ) -> usize {
-        let (run, times) = current;
-        (0..=k)
-            .rev()
-            .find(|&k| self.slack_link(runway, run, times, k))
-            .unwrap_or(0)
+        self.first_slack_link(runway, current, (0..=k).rev(), 0)
     }
 
     /// The first slack link of `current` at or after position `k` (at most its length).
@@ -529,11 +525,22 @@ impl<'a> RunwayTimer<'a> {
         current: (&[usize], &[f64]),
         k: usize,
     ) -> usize {
+        let len = current.0.len();
+        self.first_slack_link(runway, current, k.min(len)..=len, len)
+    }
+
+    /// The first of `positions` whose link in `current` is slack, else `otherwise`.
+    fn first_slack_link(
+        &self,
+        runway: usize,
+        current: (&[usize], &[f64]),
+        mut positions: impl Iterator<Item = usize>,
+        otherwise: usize,
+    ) -> usize {
         let (run, times) = current;
-        let k = k.min(run.len());
-        (k..=run.len())
+        positions
             .find(|&k| self.slack_link(runway, run, times, k))
-            .unwrap_or(run.len())
+            .unwrap_or(otherwise)
     }
 
     /// The optimal cost of `sequence` over all pairs: the exact program where the bounds
