@@ -1,6 +1,7 @@
-//! Iterated local search over runway sequences, where runways do not constrain each other
-//! ([`applies`]), for the OR-Library earliness/tardiness cost (nothing frozen) or for the
-//! makespan, which steps past frozen operations ([`Goal`]).
+//! Iterated local search over runway sequences, for the OR-Library earliness/tardiness cost
+//! where runways do not constrain each other and nothing is frozen ([`applies`]), or for the
+//! makespan, which steps past frozen operations and times runways that constrain each other
+//! together ([`Goal`]).
 //!
 //! The general search re-times every runway of every candidate with the timetabler, never
 //! before target. Here a candidate differs from the current schedule on one or two runways,
@@ -18,7 +19,10 @@
 //! timed by the exact program over all pairs.
 //!
 //! For the makespan every flight goes as early as its sequence allows (exact for a fixed
-//! sequence, so the bounds coincide). The makespan alone is flat — most moves leave the
+//! sequence, so the bounds coincide). Runways that constrain each other (close parallels)
+//! are timed as one group whenever one of them changes, their sequences merged as the
+//! timetabler merges them (the head that can start first goes next), so the search scores
+//! exactly the schedule it returns. The makespan alone is flat — most moves leave the
 //! latest runway's end where it was — so a schedule's score adds, far below it, the sum of
 //! the runways' ends and then of all start times: moves that free a runway earlier or
 //! compact a queue count, and open the room a later move needs to lower the makespan.
@@ -33,7 +37,10 @@ use crate::model::{Instance, Schedule, Slot};
 use crate::retime;
 use crate::rng::seeded;
 use crate::search::Budget;
-use crate::timetable::{Cause, Placed, Placement, Timetable, frozen_by_runway, step_past_fixed};
+use crate::timetable::{
+    Cause, Placed, Placement, TIME_EPS, Timetable, TimetableBuilder, TimingPolicy,
+    frozen_by_runway, step_past_fixed,
+};
 
 /// Positions either side of a flight's anchor that moves try.
 const REACH: usize = 5;
@@ -91,15 +98,13 @@ impl Goal {
     }
 }
 
-/// Whether the search applies: runways that do not constrain each other and, for the
-/// et-cost, nothing frozen and every flight with cost weights (the makespan steps past frozen
-/// operations).
+/// Whether the search applies: for the et-cost, runways that do not constrain each other,
+/// nothing frozen and every flight with cost weights; the makespan always (it steps past
+/// frozen operations and times dependent runways together).
 pub fn applies(instance: &Instance, goal: Goal) -> bool {
     match goal {
         Goal::EtCost => retime::applies(instance),
-        Goal::Makespan => {
-            (0..instance.runways().len()).all(|r| instance.dependent_runways(r).is_empty())
-        }
+        Goal::Makespan => true,
     }
 }
 
@@ -154,6 +159,9 @@ struct RunwayTimer<'a> {
     longest: Vec<f64>,
     /// Per runway, the operations frozen by earlier windows, in time order.
     frozen: Vec<Vec<Placed>>,
+    /// Per runway, the runways timed with it (ascending): those it constrains or is
+    /// constrained by, directly or through another; just itself on independent runways.
+    linked: Vec<Vec<usize>>,
     evaluations: u64,
     budget: Budget,
     started: std::time::Instant,
@@ -184,10 +192,97 @@ impl<'a> RunwayTimer<'a> {
             gaps,
             longest,
             frozen: frozen_by_runway(instance),
+            linked: linked_runways(instance),
             evaluations: 0,
             budget,
             started,
         }
+    }
+
+    /// Whether `runway` is timed together with others.
+    fn is_linked(&self, runway: usize) -> bool {
+        self.linked[runway].len() > 1
+    }
+
+    /// The earliest times of `runs`, the sequences of the dependent runways `group`
+    /// (ascending), merged as [`crate::timetable::timetable_sequences`] merges them: the head
+    /// that can start first goes next, ties to the lower runway. With each runway's value;
+    /// None past a due time. One evaluation per runway.
+    fn time_together(
+        &mut self,
+        group: &[usize],
+        runs: &[&[usize]],
+    ) -> Option<Vec<(Vec<f64>, RunwayValue)>> {
+        self.evaluations += group.len() as u64;
+        let mut builder = TimetableBuilder::new(self.instance, TimingPolicy::Earliest);
+        let mut times: Vec<Vec<f64>> = runs
+            .iter()
+            .map(|run| Vec::with_capacity(run.len()))
+            .collect();
+        loop {
+            let mut next: Option<(usize, usize, Placement)> = None;
+            for (i, (&runway, run)) in group.iter().zip(runs).enumerate() {
+                if let Some(&flight) = run.get(times[i].len()) {
+                    let at = builder.earliest(flight, runway);
+                    if next.is_none_or(|n| at.time_s < n.2.time_s - TIME_EPS) {
+                        next = Some((i, flight, at));
+                    }
+                }
+            }
+            let Some((i, flight, at)) = next else { break };
+            if at.time_s > self.instance.flights()[flight].due_s + 1e-6 {
+                return None;
+            }
+            builder.commit(flight, at);
+            times[i].push(at.time_s);
+        }
+        Some(
+            runs.iter()
+                .zip(times)
+                .map(|(run, times)| {
+                    let value = self.cost_of(run, &times);
+                    (times, value)
+                })
+                .collect(),
+        )
+    }
+
+    /// The parts of the change that puts the runways of `changed` (distinct) at their new
+    /// sequences: each runway timed around its change, or, where runways constrain each
+    /// other, every runway of its group timed together (the unchanged ones at their current
+    /// sequences, their times moved by the change). None if no times fit.
+    fn retimed(&mut self, state: &State, changed: Vec<(usize, Vec<usize>)>) -> Option<Vec<Part>> {
+        let mut parts: Vec<Part> = Vec::with_capacity(changed.len());
+        let mut groups: Vec<usize> = Vec::new();
+        for (r, run) in &changed {
+            if !self.is_linked(*r) {
+                let (bounds, times) = self.bounds_near(*r, state.timed(*r), run)?;
+                parts.push((*r, run.clone(), bounds, times));
+            } else if !groups.contains(&self.linked[*r][0]) {
+                groups.push(self.linked[*r][0]);
+            }
+        }
+        for leader in groups {
+            let group = self.linked[leader].clone();
+            let runs: Vec<&[usize]> = group
+                .iter()
+                .map(|&g| {
+                    changed
+                        .iter()
+                        .find(|c| c.0 == g)
+                        .map_or(state.runs[g].as_slice(), |c| c.1.as_slice())
+                })
+                .collect();
+            let timed = self.time_together(&group, &runs)?;
+            for ((&g, run), (times, value)) in group.iter().zip(runs).zip(timed) {
+                let bounds = Bounds {
+                    lower: value,
+                    upper: value,
+                };
+                parts.push((g, run.to_vec(), bounds, times));
+            }
+        }
+        Some(parts)
     }
 
     /// The time a flight's natural place in a sequence is ordered by: its target for the
@@ -601,16 +696,29 @@ impl State {
         if placed != timer.instance.flights().len() {
             return None;
         }
-        let mut costs = Vec::with_capacity(runs.len());
-        let mut times = Vec::with_capacity(runs.len());
+        let mut costs = vec![RunwayValue::INFEASIBLE; runs.len()];
+        let mut times = vec![Vec::new(); runs.len()];
         for (r, run) in runs.iter().enumerate() {
+            if timer.is_linked(r) {
+                let group = timer.linked[r].clone();
+                if group[0] == r {
+                    let members: Vec<&[usize]> =
+                        group.iter().map(|&g| runs[g].as_slice()).collect();
+                    let timed = timer.time_together(&group, &members)?;
+                    for (&g, (t, value)) in group.iter().zip(timed) {
+                        costs[g] = value;
+                        times[g] = t;
+                    }
+                }
+                continue;
+            }
             let (bounds, timed) = timer.bounds_timed(r, run)?;
             let cost = timer.settle(r, run, bounds);
             if !cost.cost.is_finite() {
                 return None;
             }
-            costs.push(cost);
-            times.push(timed);
+            costs[r] = cost;
+            times[r] = timed;
         }
         Some(State { runs, costs, times })
     }
@@ -625,6 +733,16 @@ impl State {
         self.runs[r] = run;
         self.costs[r] = cost;
         self.times[r] = times;
+    }
+
+    /// Makes the change of `parts` at their feasible costs, if every one has them.
+    fn apply(&mut self, parts: Option<Vec<Part>>) {
+        let Some(parts) = parts else { return };
+        if parts.iter().all(|p| p.2.upper.cost.is_finite()) {
+            for (r, run, bounds, times) in parts {
+                self.set(r, run, bounds.upper, times);
+            }
+        }
     }
 
     fn total(&self, goal: Goal) -> f64 {
@@ -645,9 +763,14 @@ impl State {
     fn timetable(&self, timer: &mut RunwayTimer) -> Option<Timetable> {
         let mut slots = Vec::with_capacity(timer.instance.flights().len());
         for (r, run) in self.runs.iter().enumerate() {
-            let times = match timer.exact_times(r, run) {
-                Some(times) => times,
-                None => timer.time(r, run)?.0,
+            let times = if timer.is_linked(r) {
+                // Kept in step with the sequences by every change (the earliest times).
+                self.times[r].clone()
+            } else {
+                match timer.exact_times(r, run) {
+                    Some(times) => times,
+                    None => timer.time(r, run)?.0,
+                }
             };
             // Positions are the sequence's: with a zero gap two flights may share a time,
             // and their order is then the one the gaps were kept in.
@@ -671,6 +794,28 @@ impl State {
     }
 }
 
+/// Per runway, the runways linked to it by separations across them, directly or through
+/// others, itself included (ascending).
+fn linked_runways(instance: &Instance) -> Vec<Vec<usize>> {
+    let n = instance.runways().len();
+    let mut linked: Vec<Vec<usize>> = Vec::with_capacity(n);
+    for r in 0..n {
+        let mut group = vec![r];
+        let mut k = 0;
+        while k < group.len() {
+            for &d in instance.dependent_runways(group[k]) {
+                if !group.contains(&d) {
+                    group.push(d);
+                }
+            }
+            k += 1;
+        }
+        group.sort_unstable();
+        linked.push(group);
+    }
+    linked
+}
+
 /// Flights in order of their [`RunwayTimer::key`], each appended to the runway where it adds
 /// the least cost.
 fn by_target_greedy(timer: &mut RunwayTimer) -> Vec<Vec<usize>> {
@@ -678,6 +823,7 @@ fn by_target_greedy(timer: &mut RunwayTimer) -> Vec<Vec<usize>> {
     let mut order: Vec<usize> = (0..instance.flights().len()).collect();
     order.sort_by(|&a, &b| timer.key(a).total_cmp(&timer.key(b)).then(a.cmp(&b)));
     let mut runs: Vec<Vec<usize>> = vec![Vec::new(); instance.runways().len()];
+    // Per runway group (at its first runway), what its runways cost together.
     let mut costs = vec![0.0; runs.len()];
     for f in order {
         if timer.spent() {
@@ -686,8 +832,9 @@ fn by_target_greedy(timer: &mut RunwayTimer) -> Vec<Vec<usize>> {
         let mut best: Option<(f64, usize, f64)> = None;
         for r in instance.runways_for(f) {
             runs[r].push(f);
-            if let Some(cost) = timer.cost(r, &runs[r]).map(|v| v.cost) {
-                let added = cost - costs[r];
+            let leader = timer.linked[r][0];
+            if let Some(cost) = group_cost(timer, &runs, r) {
+                let added = cost - costs[leader];
                 if best.is_none_or(|b| added < b.0) {
                     best = Some((added, r, cost));
                 }
@@ -699,7 +846,7 @@ fn by_target_greedy(timer: &mut RunwayTimer) -> Vec<Vec<usize>> {
         match best {
             Some((_, r, cost)) => {
                 runs[r].push(f);
-                costs[r] = cost;
+                costs[timer.linked[r][0]] = cost;
             }
             None => match instance.runways_for(f).next() {
                 Some(r) => runs[r].push(f),
@@ -708,6 +855,18 @@ fn by_target_greedy(timer: &mut RunwayTimer) -> Vec<Vec<usize>> {
         }
     }
     runs
+}
+
+/// What the runways timed with `runway` cost together at `runs` (just `runway`'s cost where
+/// it is independent); None if no times fit.
+fn group_cost(timer: &mut RunwayTimer, runs: &[Vec<usize>], runway: usize) -> Option<f64> {
+    if !timer.is_linked(runway) {
+        return timer.cost(runway, &runs[runway]).map(|v| v.cost);
+    }
+    let group = timer.linked[runway].clone();
+    let members: Vec<&[usize]> = group.iter().map(|&g| runs[g].as_slice()).collect();
+    let timed = timer.time_together(&group, &members)?;
+    Some(timed.iter().map(|(_, value)| value.cost).sum())
 }
 
 /// Where `flight` would go in `run` by its key (before the first flight of a later key).
@@ -755,6 +914,11 @@ fn descend(timer: &mut RunwayTimer, state: &mut State, rng: &mut impl Rng, mut f
         };
         for (r, run, cost, times) in change.runs {
             let old = &state.runs[r];
+            if run == *old {
+                // Only re-timed, as a runway constraining a changed one.
+                state.set(r, run, cost, times);
+                continue;
+            }
             let first = (0..run.len().min(old.len()))
                 .find(|&k| run[k] != old[k])
                 .unwrap_or(run.len().min(old.len()));
@@ -781,13 +945,19 @@ fn best_change(timer: &mut RunwayTimer, state: &State, flight: usize) -> Option<
     let mut best: Option<Change> = None;
     let mut without = state.runs[home].clone();
     without.remove(at);
-    let without = if instance.runways().len() > 1 {
-        // Settled once here rather than in every relocation that needs it.
+    // What taking the flight off its runway changes, settled once here rather than in every
+    // relocation that needs it.
+    let left: Option<Vec<Part>> = if instance.runways().len() > 1 {
         timer
-            .bounds_near(home, state.timed(home), &without)
-            .map(|(bounds, times)| {
-                let upper = timer.settle(home, &without, bounds);
-                (without, Bounds { upper, ..bounds }, times)
+            .retimed(state, vec![(home, without.clone())])
+            .map(|parts| {
+                parts
+                    .into_iter()
+                    .map(|(r, run, bounds, times)| {
+                        let upper = timer.settle(r, &run, bounds);
+                        (r, run, Bounds { upper, ..bounds }, times)
+                    })
+                    .collect()
             })
     } else {
         None
@@ -810,7 +980,7 @@ fn best_change(timer: &mut RunwayTimer, state: &State, flight: usize) -> Option<
                 run.insert(p, flight);
                 candidates.push(vec![(r, run)]);
             }
-        } else if without.is_some() {
+        } else if left.is_some() {
             let base = &state.runs[r];
             for p in near(anchor(timer, base, flight), base.len()) {
                 let mut run = base.clone();
@@ -846,21 +1016,23 @@ fn best_change(timer: &mut RunwayTimer, state: &State, flight: usize) -> Option<
                 break;
             }
             let mut parts = Vec::with_capacity(2);
-            // A relocation to another runway also empties this flight's place at home.
+            let mut runs = runs;
+            // A relocation to another runway also empties this flight's place at home: timed
+            // with it where the two runways constrain each other.
             if runs.len() == 1 && runs[0].0 != home {
-                let (left, bounds, times) = without.as_ref().expect("relocations need it");
-                parts.push((home, left.clone(), *bounds, times.clone()));
-            }
-            let mut fits = true;
-            for (r, run) in runs {
-                match timer.bounds_near(r, state.timed(r), &run) {
-                    Some((bounds, times)) => parts.push((r, run, bounds, times)),
-                    None => fits = false,
+                if timer.linked[home].contains(&runs[0].0) {
+                    runs.push((home, without.clone()));
+                } else {
+                    parts.extend(left.clone().expect("relocations need it"));
                 }
             }
+            let Some(changed) = timer.retimed(state, runs) else {
+                continue;
+            };
+            parts.extend(changed);
             let eps = timer.goal.eps();
             let to_beat = best.as_ref().map_or(eps, |b| b.gain + eps);
-            if let Some(change) = fits.then(|| assess(timer, state, parts, to_beat)).flatten() {
+            if let Some(change) = assess(timer, state, parts, to_beat) {
                 best = Some(change);
             }
         }
@@ -939,11 +1111,8 @@ fn perturb(timer: &mut RunwayTimer, state: &mut State, rng: &mut impl Rng) -> Ve
     let mut run = state.runs[r].clone();
     run[start..start + len].shuffle(rng);
     let kicked = run[start..start + len].to_vec();
-    if let Some((bounds, times)) = timer.bounds_near(r, state.timed(r), &run) {
-        if bounds.upper.cost.is_finite() {
-            state.set(r, run, bounds.upper, times);
-        }
-    }
+    let shuffled = timer.retimed(state, vec![(r, run)]);
+    state.apply(shuffled);
     if state.runs.len() < 2 {
         return kicked;
     }
@@ -956,14 +1125,8 @@ fn perturb(timer: &mut RunwayTimer, state: &mut State, rng: &mut impl Rng) -> Ve
     from.retain(|&f| f != flight);
     let mut into = state.runs[to].clone();
     into.insert(anchor(timer, &into, flight), flight);
-    let left = timer.bounds_near(r, state.timed(r), &from);
-    let joined = timer.bounds_near(to, state.timed(to), &into);
-    if let (Some((a, a_times)), Some((b, b_times))) = (left, joined) {
-        if a.upper.cost.is_finite() && b.upper.cost.is_finite() {
-            state.set(r, from, a.upper, a_times);
-            state.set(to, into, b.upper, b_times);
-        }
-    }
+    let moved = timer.retimed(state, vec![(r, from), (to, into)]);
+    state.apply(moved);
     kicked
 }
 

@@ -397,3 +397,79 @@ fn library_calls_with_arguments_out_of_range_are_errors_not_panics() {
     assert_eq!(e.field, "runways");
     assert!(e.reason.contains("at most 256 runways"), "{e}");
 }
+
+/// IAD with its parallels moved close (01R–01C 2 000 ft: departures and arrivals on 19L and
+/// 19C separated as on one runway; 01C–01L 3 000 ft: arrivals 40 s apart), and the traffic
+/// of scenario 3, seed 2, window 1 on it (55 flights).
+fn close_parallels_window() -> Instance {
+    let text = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../config/airports/iad.toml"),
+    )
+    .unwrap()
+    .replace("spacing_ft = 6680", "spacing_ft = 2000")
+    .replace("spacing_ft = 4300\n", "spacing_ft = 3000\n");
+    // Without the surveyed thresholds, which would contradict the hypothetical spacings.
+    let text = text[..text.find("\n[surveillance]").unwrap()].to_owned();
+    let airport = Airport::from_toml(&text, "close.toml").unwrap();
+    let scenario = airport.scenario(3).unwrap().clone();
+    let config = rosa_core::settings::CoreConfig::default();
+    rosa_core::traffic::generate(&airport, &scenario, &config, 2, Some(1)).unwrap()
+}
+
+/// On runways that constrain each other the makespan sequence search times them together:
+/// its schedule passes the checker, is exactly what the timetabler makes of its sequences,
+/// improves on its starts (FCFS and greedy), and is the same on a second run. With the
+/// exact method's incumbent budget (100 000 evaluations) it reaches the optimum the branch
+/// and bound proves (2241.2 s; from 20 000 it stops at 2283.1).
+#[test]
+fn the_makespan_search_times_close_parallels_together() {
+    use rosa_core::exact::{ExactBudget, exact};
+    use rosa_core::objectives::Objective;
+    use rosa_core::search::Budget;
+    use rosa_core::sequence_search::{Goal, applies, search};
+    let instance = close_parallels_window();
+    let linked = (0..instance.runways().len())
+        .filter(|&r| !instance.dependent_runways(r).is_empty())
+        .count();
+    assert!(
+        linked >= 2,
+        "the case needs runways that constrain each other"
+    );
+    assert!(applies(&instance, Goal::Makespan));
+    let fcfs = rosa_core::heuristics::fcfs(&instance, TimingPolicy::Earliest);
+    let greedy =
+        rosa_core::heuristics::greedy(&instance, &Default::default(), TimingPolicy::Earliest);
+    let starts = [&fcfs.schedule, &greedy.schedule];
+    let budget = Budget {
+        evaluations: 100_000,
+        wall: None,
+    };
+    let (found, evaluations) =
+        search(&instance, Goal::Makespan, &starts, budget, 1).expect("in scope");
+    assert!(evaluations <= 100_000 + 4 * instance.runways().len() as u64);
+    assert!(found.is_feasible());
+    assert_eq!(check(&instance, &found.schedule), Vec::<Violation>::new());
+    let sequences = found.schedule.sequences(instance.runways().len());
+    let retimed = timetable_sequences(&instance, &sequences, TimingPolicy::Earliest).unwrap();
+    assert_eq!(retimed.schedule, found.schedule);
+    let makespan = |s: &Schedule| Objective::Makespan.value(&instance, s);
+    assert!(
+        starts
+            .iter()
+            .all(|s| makespan(&found.schedule) < makespan(s))
+    );
+    let nodes = ExactBudget {
+        nodes: Some(ExactBudget::DEFAULT_NODES),
+        wall_ms: None,
+    };
+    let (_, proof) = exact(&instance, Objective::Makespan, None, nodes).unwrap();
+    assert!(proof.proven, "{proof:?}");
+    assert!(
+        (makespan(&found.schedule) - proof.value.unwrap()).abs() < 1e-6,
+        "{} against the optimum {:?}",
+        makespan(&found.schedule),
+        proof.value
+    );
+    let (again, _) = search(&instance, Goal::Makespan, &starts, budget, 1).expect("in scope");
+    assert_eq!(again.schedule, found.schedule);
+}
