@@ -20,6 +20,10 @@
 #   FILES="" (OR-Library airland files of your own, e.g. airland9–13: each run like the large
 #   generated instances, on LARGE_RUNWAYS)
 #   ROSA=target/release/rosa (built here unless given)
+#   CLOSE_PARALLELS=1: the IAD windows on IAD with its parallels moved close (01R-01C
+#   2 000 ft: 19L and 19C separated as one runway for departure-departure, departure-arrival
+#   and arrival-arrival; 01C-01L 3 000 ft: arrivals 40 s apart), derived from
+#   config/airports/iad.toml without its surveyed thresholds, which would contradict it
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 SCENARIOS=${SCENARIOS-"1 2 3"}
@@ -32,6 +36,7 @@ LARGE=${LARGE-"100 200 300 500"}
 LARGE_RUNWAYS=${LARGE_RUNWAYS:-"1 2 3 4 5"}
 LARGE_EVALS=${LARGE_EVALS:-1000000}
 FILES=${FILES:-}
+CLOSE_PARALLELS=${CLOSE_PARALLELS:-0}
 venv=target/peers-venv
 [ -x "$venv/bin/python" ] || python3 -m venv "$venv"
 "$venv/bin/python" -c "import ortools" 2>/dev/null || "$venv/bin/pip" install -q ortools
@@ -41,6 +46,17 @@ if [ -z "${ROSA:-}" ]; then
 fi
 work=target/peers/cpsat
 mkdir -p "$work"
+airport=() label=iad
+if [ "$CLOSE_PARALLELS" = 1 ]; then
+  label=close
+  python3 - config/airports/iad.toml "$work/iad-close-parallels.toml" <<'PY'
+import sys
+text = open(sys.argv[1]).read()
+text = text.replace("spacing_ft = 6680", "spacing_ft = 2000").replace("spacing_ft = 4300\n", "spacing_ft = 3000\n")
+open(sys.argv[2], "w").write(text[: text.index("\n[surveillance]")] + "\n")
+PY
+  airport=(--airport "$PWD/$work/iad-close-parallels.toml")
+fi
 cpsat() { "$venv/bin/python" benches/peers/cpsat_runway.py --time-limit "$LIMIT" --workers "$WORKERS" "$@"; }
 
 row() { # name, objective, rosa-exact.json|-, rosa-det.json, cpsat.json, published optimum|-
@@ -57,8 +73,12 @@ cols = [f"{name:<22}", f"{c['flights']:>4}", f"{c['runways']:>2}"]
 p = 2 if objective == "et-cost" else 1  # OR-Library weights have two decimals
 if e:
     x = e["exact"]
-    lb = x["lower_bound"]
-    cols.append(f"{value(e):>9.{p}f} {lb:>9.{p}f} {'proven' if x['proven'] else 'open':>6} {e['elapsed_ms']:>8.0f}")
+    if x["value"] is None:  # no schedule keeps every due time
+        status = "infeas" if x["proven"] else "open"
+        cols.append(f"{'-':>9} {'-':>9} {status:>6} {e['elapsed_ms']:>8.0f}")
+    else:
+        lb = x["lower_bound"]
+        cols.append(f"{value(e):>9.{p}f} {lb:>9.{p}f} {'proven' if x['proven'] else 'open':>6} {e['elapsed_ms']:>8.0f}")
 else:
     cols.append(f"{'-':>9} {'-':>9} {'-':>6} {'-':>8}")
 cols.append(f"{value(d):>9.{p}f} {d['elapsed_ms']:>8.0f}")
@@ -78,14 +98,15 @@ printf '%-22s | %4s %2s | %9s %9s %6s %8s | %9s %8s | %9s %9s %8s %8s | %9s | %8
 for s in $SCENARIOS; do
   for seed in $SEEDS; do
     for w in $WINDOWS; do
-      base="$work/s$s-$seed-w$w"
-      "$ROSA" generate scenario --scenario "$s" --seed "$seed" --window "$w" --out "$base.json" >/dev/null 2>&1
+      base="$work/$label-s$s-$seed-w$w"
+      "$ROSA" generate scenario "${airport[@]}" --scenario "$s" --seed "$seed" --window "$w" \
+        --out "$base.json" >/dev/null 2>&1
       "$ROSA" resolve --instance "$base.json" --out "$base.resolved.json"
       "$ROSA" optimize --instance "$base.json" --method exact --json > "$base.exact.json" || true
       "$ROSA" optimize --instance "$base.json" --method deterministic --objective makespan \
         --budget-evals 200000 --json > "$base.det.json" || true
       cpsat --instance "$base.resolved.json" --objective makespan > "$base.cpsat.json"
-      row "iad s$s seed $seed w$w" makespan "$base.exact.json" "$base.det.json" "$base.cpsat.json" -
+      row "$label s$s seed $seed w$w" makespan "$base.exact.json" "$base.det.json" "$base.cpsat.json" -
     done
   done
 done
