@@ -882,7 +882,8 @@ fn near(around: usize, len: usize) -> std::ops::RangeInclusive<usize> {
     around.saturating_sub(REACH)..=(around + REACH).min(len)
 }
 
-/// A change to one or two runways (each: runway, sequence, cost, times) and what it gains.
+/// A change to one or two runways, with every runway timed with them (each: runway,
+/// sequence, cost, times), and what it gains.
 struct Change {
     runs: Vec<(usize, Vec<usize>, RunwayValue, Vec<f64>)>,
     gain: f64,
@@ -1040,7 +1041,8 @@ fn best_change(timer: &mut RunwayTimer, state: &State, flight: usize) -> Option<
     best
 }
 
-/// A runway, a new sequence for it, its cost bounds and the times of the upper one.
+/// A runway, its sequence after a change (unchanged where it is only timed with a changed
+/// runway), its cost bounds and the times of the upper one.
 type Part = (usize, Vec<usize>, Bounds, Vec<f64>);
 
 /// The change to `parts` if it gains more than `to_beat`: by the feasible costs when they
