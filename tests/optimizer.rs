@@ -1096,3 +1096,31 @@ fn the_exact_et_cost_proves_airland_optima() {
     assert_eq!(a8_two["proven"], true, "{a8_two}");
     assert_eq!(a8_two["value"].as_f64(), Some(135.0));
 }
+
+/// `--method deterministic` proves airland8 on one runway inside its own node budget
+/// (`optimizer.exact_nodes`, 500 000): the blocks around the deviations need 349 477 nodes,
+/// which their three quarters of it hold (at a quarter the bound stopped at 785).
+#[test]
+fn the_deterministic_optimizer_proves_airland8_on_one_runway() {
+    let airland = format!(
+        "{}/../shared/data/airland/airland8.txt",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    let v = json(&rosa(&[
+        "optimize",
+        "--instance",
+        &airland,
+        "--runways",
+        "1",
+        "--method",
+        "deterministic",
+        "--budget-evals",
+        "50000",
+        "--json",
+    ]));
+    assert_eq!(v["violations"].as_array().map(Vec::len), Some(0));
+    assert_eq!(v["objectives"]["et_cost"].as_f64(), Some(1950.0));
+    let proof = &v["exact"];
+    assert_eq!(proof["proven"], true, "{proof}");
+    assert_eq!(proof["lower_bound"].as_f64(), Some(1950.0), "{proof}");
+}

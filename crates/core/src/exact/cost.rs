@@ -142,8 +142,8 @@ pub fn et_cost_proof(
 }
 
 /// [`et_cost_proof`], with or without the bound from blocks around the deviations: it runs
-/// first, on a quarter of the nodes (all of them beyond [`MAX_FLIGHTS`]), and where it does
-/// not reach the incumbent the program runs on what is left and the larger bound counts.
+/// first, on [`BLOCK_SHARE`] of the nodes (all of them beyond [`MAX_FLIGHTS`]), and where it
+/// does not reach the incumbent the program runs on what is left and the larger bound counts.
 fn proof(
     instance: &Instance,
     found: Option<&Timetable>,
@@ -161,7 +161,7 @@ fn proof(
                     if instance.flights().len() > MAX_FLIGHTS {
                         nodes
                     } else {
-                        nodes / 4
+                        nodes / BLOCK_SHARE.1 * BLOCK_SHARE.0
                     }
                 }),
                 ..budget
@@ -256,6 +256,12 @@ fn proof(
 
 /// Flights either side of a deviating one (in target order) that its block starts with.
 const BLOCK_MARGIN: usize = 2;
+/// The part of the node budget (numerator, denominator) the blocks around the deviations may
+/// use up to [`MAX_FLIGHTS`] flights. Where they do not prove the incumbent they stop well
+/// short of it (airland1–8 and generated 100–128 planes: the same proofs and node counts at a
+/// quarter), and airland8 on one runway needs 349 477 nodes for its proof: three quarters of
+/// the deterministic optimizer's 500 000 hold them, a quarter did not.
+const BLOCK_SHARE: (u64, u64) = (3, 4);
 /// Flights added on either side of a block whose bound is below the incumbent's cost of
 /// its flights, one step after the other while the sum stays below the incumbent's.
 const BLOCK_GROWTH: [usize; 3] = [2, 4, 8];
