@@ -983,6 +983,12 @@ fn exact_airland(name: &str, runways: &str, nodes: &str) -> serde_json::Value {
 
 /// `rosa optimize --method exact` on the airland-format file `path`: its `exact` report.
 fn exact_et_cost(path: &str, runways: &str, nodes: &str) -> serde_json::Value {
+    optimize_et_cost(path, runways, "exact", nodes)["exact"].clone()
+}
+
+/// `rosa optimize --method <method>` on the airland-format file `path` (et-cost): its JSON,
+/// checked to have no violations.
+fn optimize_et_cost(path: &str, runways: &str, method: &str, budget: &str) -> serde_json::Value {
     let v = json(&rosa(&[
         "optimize",
         "--instance",
@@ -990,14 +996,14 @@ fn exact_et_cost(path: &str, runways: &str, nodes: &str) -> serde_json::Value {
         "--runways",
         runways,
         "--method",
-        "exact",
+        method,
         "--budget-evals",
-        nodes,
+        budget,
         "--json",
     ]));
     assert_eq!(v["objective"], "et-cost");
     assert_eq!(v["violations"].as_array().map(Vec::len), Some(0));
-    v["exact"].clone()
+    v
 }
 
 /// The deterministic optimizer with a search budget too small to find airland4's optimum on
@@ -1106,19 +1112,7 @@ fn the_deterministic_optimizer_proves_airland8_on_one_runway() {
         "{}/../shared/data/airland/airland8.txt",
         env!("CARGO_MANIFEST_DIR")
     );
-    let v = json(&rosa(&[
-        "optimize",
-        "--instance",
-        &airland,
-        "--runways",
-        "1",
-        "--method",
-        "deterministic",
-        "--budget-evals",
-        "50000",
-        "--json",
-    ]));
-    assert_eq!(v["violations"].as_array().map(Vec::len), Some(0));
+    let v = optimize_et_cost(&airland, "1", "deterministic", "50000");
     assert_eq!(v["objectives"]["et_cost"].as_f64(), Some(1950.0));
     let proof = &v["exact"];
     assert_eq!(proof["proven"], true, "{proof}");
