@@ -208,6 +208,28 @@ proptest! {
         assert_clean(&instance, &greedy(&instance, &GreedyConfig::default(), policy(earliest)));
     }
 
+    /// The makespan sequence search on its own (not behind the branch and bound, which closes
+    /// most of these): dependent runways and frozen operations included, its schedule passes
+    /// the checker, keeps every due time and is what the timetabler makes of its sequences.
+    /// (Its score weighs the sum of the runways' ends too, so its best may end later than
+    /// its start; the deterministic optimizer returns the better of the two, checked in
+    /// `search_methods_pass_the_checker`.)
+    #[test]
+    fn the_makespan_sequence_search_passes_the_checker(instance in instance_strategy(), seed in any::<u64>()) {
+        use rosa_core::sequence_search::{Goal, search};
+        let start = fcfs(&instance, TimingPolicy::Earliest);
+        let budget = rosa_core::search::Budget { evaluations: 300, wall: None };
+        let Some((found, evaluations)) = search(&instance, Goal::Makespan, &[&start.schedule], budget, seed) else {
+            return Ok(()); // no start keeps every due time
+        };
+        prop_assert!(evaluations <= 300 + 2 + 2 * instance.runways().len() as u64, "{} evaluations", evaluations);
+        prop_assert!(found.is_feasible());
+        prop_assert_eq!(check(&instance, &found.schedule), Vec::<Violation>::new());
+        let sequences = found.schedule.sequences(instance.runways().len());
+        let retimed = timetable_sequences(&instance, &sequences, TimingPolicy::Earliest).unwrap();
+        prop_assert_eq!(&retimed.schedule, &found.schedule);
+    }
+
     #[test]
     fn every_start_is_as_early_as_the_rules_allow(instance in instance_strategy(), seed in any::<u64>(), earliest in any::<bool>()) {
         let timetable = timetable_sequences(&instance, &random_sequences(&instance, seed), policy(earliest)).unwrap();
@@ -570,9 +592,10 @@ proptest! {
             let outcome = solve(&instance, &request, &config).expect("the solver's result passes the checker");
             assert_clean(&instance, &outcome.timetable);
             let search = outcome.search.as_ref().unwrap();
-            // The sequence search (deterministic makespan, independent runways) may finish
-            // the candidate it started when the budget ran out: two runways and a kick.
-            let past = if method == Method::Deterministic && objective == Objective::Makespan { 2 + instance.runways().len() as u64 } else { 0 };
+            // The sequence search (deterministic makespan) may finish what it started when
+            // the budget ran out: a kick re-times two runways, each with the runways that
+            // constrain it.
+            let past = if method == Method::Deterministic && objective == Objective::Makespan { 2 + 2 * instance.runways().len() as u64 } else { 0 };
             prop_assert!(search.evaluations <= 150 + past, "{} evaluations", search.evaluations);
             if search.fell_back {
                 continue;

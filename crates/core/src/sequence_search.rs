@@ -826,11 +826,12 @@ fn by_target_greedy(timer: &mut RunwayTimer) -> Vec<Vec<usize>> {
     // Per runway group (at its first runway), what its runways cost together.
     let mut costs = vec![0.0; runs.len()];
     for f in order {
-        if timer.spent() {
-            return Vec::new(); // rejected as incomplete: the seeds are the starts
-        }
         let mut best: Option<(f64, usize, f64)> = None;
         for r in instance.runways_for(f) {
+            // Checked per try: on dependent runways one try times the whole group.
+            if timer.spent() {
+                return Vec::new(); // rejected as incomplete: the seeds are the starts
+            }
             runs[r].push(f);
             let leader = timer.linked[r][0];
             if let Some(cost) = group_cost(timer, &runs, r) {
