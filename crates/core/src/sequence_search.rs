@@ -20,9 +20,9 @@
 //!
 //! For the makespan every flight goes as early as its sequence allows (exact for a fixed
 //! sequence, so the bounds coincide). Runways that constrain each other (close parallels)
-//! are timed as one group whenever one of them changes, their sequences merged as the
-//! timetabler merges them (the head that can start first goes next), so the search scores
-//! exactly the schedule it returns. The makespan alone is flat — most moves leave the
+//! are timed as one group whenever one of them changes, their sequences merged one head at
+//! a time by a one-step lookahead ([`RunwayTimer::time_together`]); the search returns the
+//! times it scored. The makespan alone is flat — most moves leave the
 //! latest runway's end where it was — so a schedule's score adds, far below it, the sum of
 //! the runways' ends and then of all start times: moves that free a runway earlier or
 //! compact a queue count, and open the room a later move needs to lower the makespan.
@@ -205,9 +205,11 @@ impl<'a> RunwayTimer<'a> {
     }
 
     /// The earliest times of `runs`, the sequences of the dependent runways `group`
-    /// (ascending), merged as [`crate::timetable::timetable_sequences`] merges them: the head
-    /// that can start first goes next, ties to the lower runway. With each runway's value;
-    /// None past a due time. One evaluation per runway.
+    /// (ascending), merged one head at a time: the one after which the heads' latest start
+    /// (it ahead of the others, each pushed past it where their pair's rule forbids) is
+    /// earliest; ties to the one that can start first ([`crate::timetable::timetable_sequences`]'s
+    /// rule), then to the lower runway. With each runway's value; None past a due time. One
+    /// evaluation per runway.
     fn time_together(
         &mut self,
         group: &[usize],
@@ -220,16 +222,50 @@ impl<'a> RunwayTimer<'a> {
             .map(|run| Vec::with_capacity(run.len()))
             .collect();
         loop {
-            let mut next: Option<(usize, usize, Placement)> = None;
-            for (i, (&runway, run)) in group.iter().zip(runs).enumerate() {
-                if let Some(&flight) = run.get(times[i].len()) {
-                    let at = builder.earliest(flight, runway);
-                    if next.is_none_or(|n| at.time_s < n.2.time_s - TIME_EPS) {
-                        next = Some((i, flight, at));
-                    }
+            let heads: Vec<(usize, usize, Placement)> = group
+                .iter()
+                .zip(runs)
+                .enumerate()
+                .filter_map(|(i, (&runway, run))| {
+                    run.get(times[i].len())
+                        .map(|&flight| (i, flight, builder.earliest(flight, runway)))
+                })
+                .collect();
+            // The head after which the latest of the heads' starts is earliest, then the one
+            // that can start first (the timetabler's rule): close parallels often separate a
+            // pair in one order only (IAD's 2 500 ft rule: departure then arrival as on one
+            // runway, arrival then departure free), so the head that can go first may hold
+            // the other back longer than it would wait itself.
+            let sep = self.instance.separation();
+            let mut next: Option<((usize, usize, Placement), f64)> = None;
+            for &(i, flight, at) in &heads {
+                let me = self.instance.op_ref(flight, at.runway);
+                let latest = heads
+                    .iter()
+                    .filter(|h| h.0 != i)
+                    .map(|&(_, other, its)| {
+                        let them = self.instance.op_ref(other, its.runway);
+                        let ahead = sep.required_gap(&me, &them);
+                        let behind = sep.required_gap(&them, &me);
+                        let lo = at.time_s - behind.unwrap_or(0.0);
+                        let hi = at.time_s + ahead.unwrap_or(0.0);
+                        let inside = (ahead.is_some() || behind.is_some())
+                            && its.time_s > lo + TIME_EPS
+                            && its.time_s < hi - TIME_EPS;
+                        if inside { hi } else { its.time_s }
+                    })
+                    .fold(at.time_s, f64::max);
+                let better = next.is_none_or(|(n, n_latest)| {
+                    latest < n_latest - TIME_EPS
+                        || latest <= n_latest + TIME_EPS && at.time_s < n.2.time_s - TIME_EPS
+                });
+                if better {
+                    next = Some(((i, flight, at), latest));
                 }
             }
-            let Some((i, flight, at)) = next else { break };
+            let Some(((i, flight, at), _)) = next else {
+                break;
+            };
             if at.time_s > self.instance.flights()[flight].due_s + 1e-6 {
                 return None;
             }
