@@ -283,6 +283,25 @@ impl<'a> RunwayTimer<'a> {
         )
     }
 
+    /// [`Self::time_together`] of the group of `runway` at its sequences in `runs` (every
+    /// runway's): each member with its times and value.
+    fn time_group(
+        &mut self,
+        runway: usize,
+        runs: &[Vec<usize>],
+    ) -> Option<Vec<(usize, Vec<f64>, RunwayValue)>> {
+        let group = self.linked[runway].clone();
+        let members: Vec<&[usize]> = group.iter().map(|&g| runs[g].as_slice()).collect();
+        let timed = self.time_together(&group, &members)?;
+        Some(
+            group
+                .into_iter()
+                .zip(timed)
+                .map(|(g, (times, value))| (g, times, value))
+                .collect(),
+        )
+    }
+
     /// The parts of the change that puts the runways of `changed` (distinct) at their new
     /// sequences: each runway timed around its change, or, where runways constrain each
     /// other, every runway of its group timed together (the unchanged ones at their current
@@ -736,12 +755,8 @@ impl State {
         let mut times = vec![Vec::new(); runs.len()];
         for (r, run) in runs.iter().enumerate() {
             if timer.is_linked(r) {
-                let group = timer.linked[r].clone();
-                if group[0] == r {
-                    let members: Vec<&[usize]> =
-                        group.iter().map(|&g| runs[g].as_slice()).collect();
-                    let timed = timer.time_together(&group, &members)?;
-                    for (&g, (t, value)) in group.iter().zip(timed) {
+                if timer.linked[r][0] == r {
+                    for (g, t, value) in timer.time_group(r, &runs)? {
                         costs[g] = value;
                         times[g] = t;
                     }
@@ -900,10 +915,8 @@ fn group_cost(timer: &mut RunwayTimer, runs: &[Vec<usize>], runway: usize) -> Op
     if !timer.is_linked(runway) {
         return timer.cost(runway, &runs[runway]).map(|v| v.cost);
     }
-    let group = timer.linked[runway].clone();
-    let members: Vec<&[usize]> = group.iter().map(|&g| runs[g].as_slice()).collect();
-    let timed = timer.time_together(&group, &members)?;
-    Some(timed.iter().map(|(_, value)| value.cost).sum())
+    let timed = timer.time_group(runway, runs)?;
+    Some(timed.iter().map(|(_, _, value)| value.cost).sum())
 }
 
 /// Where `flight` would go in `run` by its key (before the first flight of a later key).
