@@ -741,3 +741,44 @@ proptest! {
         }
     }
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(40))]
+
+    /// The flow relaxation's makespan bound is never above a schedule the timetabler can build
+    /// on a small instance (every order and runway choice), with ready times off the grid of
+    /// tenths and without frozen operations (which it does not take).
+    #[test]
+    fn the_flow_bound_never_exceeds_a_schedule(instance in instance_strategy(), offsets in proptest::collection::vec(0u32..1000, 22)) {
+        use rosa_core::exact::makespan_flow_bound;
+        use rosa_core::solve::Objective;
+        // Separations per pair of flights are out of its scope.
+        prop_assume!(matches!(instance.separation(), SeparationModel::Wake { .. }));
+        let keep = if instance.runways().len() > 2 { 5 } else { 6 };
+        let flights: Vec<Flight> = instance.flights()[..instance.flights().len().min(keep)]
+            .iter()
+            .zip(&offsets)
+            .map(|(f, &o)| {
+                let shift = o as f64 / 1000.0;
+                Flight { ready_s: f.ready_s + shift, target_s: f.target_s + shift, due_s: f.due_s + shift, ..f.clone() }
+            })
+            .collect();
+        let occupancy = instance.occupancy_s()[..flights.len()].to_vec();
+        let instance = Instance::new(
+            "flow".into(),
+            instance.classes().clone(),
+            instance.runways().to_vec(),
+            flights,
+            Vec::new(),
+            instance.separation().clone(),
+            occupancy,
+            None,
+        )
+        .unwrap();
+        if let Some(best) = best_placed_schedule(&instance, Objective::Makespan) {
+            if let Some(bound) = makespan_flow_bound(&instance, 0.0, best + 100.0, None) {
+                prop_assert!(bound <= best + 1e-6, "bound {bound} above a schedule's {best}");
+            }
+        }
+    }
+}

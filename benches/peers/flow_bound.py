@@ -84,7 +84,12 @@ def feasible(inst, C):
             s.Add(c >= sum(1 for x in k["due"] if x <= t))
             total = c
         s.Add(total >= len(k["release"]))
-    return s.Solve() in (pywraplp.Solver.OPTIMAL, pywraplp.Solver.FEASIBLE)
+    status = s.Solve()
+    if status == pywraplp.Solver.INFEASIBLE:
+        return False
+    if status in (pywraplp.Solver.OPTIMAL, pywraplp.Solver.FEASIBLE):
+        return True
+    raise SystemExit(f"GLOP ended with status {status} at C = {C}: no conclusion")
 
 
 def main():

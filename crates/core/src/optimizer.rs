@@ -9,7 +9,7 @@ use std::time::{Duration, Instant};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use crate::exact::{ExactBudget, ExactReport, exact};
+use crate::exact::{ExactBudget, ExactReport, exact, exact_schedule};
 use crate::heuristics::{fcfs, greedy};
 use crate::model::{Instance, Schedule};
 use crate::problems::runway::{Prepared, RunwayProblem, RunwaySettings, RunwaySolution, Scoring};
@@ -169,7 +169,7 @@ pub fn deterministic(
     let started = Instant::now();
     let policy = objective.timing();
     let mut seeds = seed_timetables(instance, config, policy, warm);
-    let proof = prove_first(instance, objective, config, &seeds, budget);
+    let proof = prove_first(instance, objective, config, &seeds, budget, true);
     if let Some((found, report)) = &proof {
         if report.proven {
             let report = single_point_report(instance, found, budget);
@@ -325,13 +325,15 @@ fn sequence_searched(
 }
 
 /// The branch and bound under `optimizer.exact_nodes`, from the best seed keeping every due
-/// time: its best schedule and what it proved (None when off, or for et-cost).
+/// time: its best schedule and what it proved (None when off, or for et-cost). With
+/// `for_proof` false only the schedule is wanted (the flow bound is skipped).
 fn prove_first(
     instance: &Instance,
     objective: crate::objectives::Objective,
     config: &CoreConfig,
     seeds: &[Timetable],
     budget: SearchBudget,
+    for_proof: bool,
 ) -> Option<(Timetable, ExactReport)> {
     let nodes = config.optimizer.exact_nodes;
     // Position-shift limits are not modelled by the branch and bound.
@@ -363,8 +365,9 @@ fn prove_first(
         nodes: Some(nodes),
         wall_ms: budget.wall_ms.map(|ms| ms / 4),
     };
+    let method = if for_proof { exact } else { exact_schedule };
     let (found, report) =
-        exact(instance, objective, incumbent.map(|t| &t.schedule), budget).ok()?;
+        method(instance, objective, incumbent.map(|t| &t.schedule), budget).ok()?;
     Some((found?, report))
 }
 
@@ -526,6 +529,7 @@ pub fn sbo(
         config,
         &seeds,
         budget,
+        false,
     ) {
         seeds.push(found);
     }

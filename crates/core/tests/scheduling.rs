@@ -474,3 +474,22 @@ fn the_makespan_search_times_close_parallels_together() {
     let (again, _) = search(&instance, Goal::Makespan, &starts, budget, 1).expect("in scope");
     assert_eq!(again.schedule, found.schedule);
 }
+
+/// The flow relaxation closes a congested IAD window the branch and bound leaves open
+/// (scenario 3 seed 2 window 2, 65 flights: 3587.7 s after 2 000 000 nodes): 3614.5 s, the
+/// best schedule known (rosa's and CP-SAT's), is optimal. From a bound only a little lower
+/// it proves the same; from the schedule's own value it adds nothing.
+#[test]
+fn the_flow_bound_proves_a_window_the_tree_leaves_open() {
+    use rosa_core::exact::makespan_flow_bound;
+    let airport = iad();
+    let scenario = airport.scenario(3).unwrap().clone();
+    let config = rosa_core::settings::CoreConfig::default();
+    let instance = rosa_core::traffic::generate(&airport, &scenario, &config, 2, Some(2)).unwrap();
+    assert_eq!(instance.flights().len(), 65);
+    assert_eq!(
+        makespan_flow_bound(&instance, 3587.7, 3614.5, None),
+        Some(3614.5)
+    );
+    assert_eq!(makespan_flow_bound(&instance, 3614.5, 3614.5, None), None);
+}

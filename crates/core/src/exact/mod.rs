@@ -38,12 +38,15 @@
 //! The budget counts nodes (reproducible), optionally capped by wall-clock time for live use.
 //! For the makespan the incumbent comes from the sequence search, and where the tree is not
 //! closed that search runs again from the best schedule found (its evaluations scale with the
-//! node budget): the bound stands, a better schedule narrows the gap.
+//! node budget): the bound stands, a better schedule narrows the gap. Then a time-indexed flow
+//! relaxation ([`flow_bound`]) may raise the bound, up to proving the schedule optimal.
 
 mod cost;
+mod flow_bound;
 mod memo;
 
 pub use cost::et_cost_proof;
+pub use flow_bound::makespan_bound as makespan_flow_bound;
 
 use std::time::{Duration, Instant};
 
@@ -158,6 +161,22 @@ pub fn exact(
     incumbent: Option<&Schedule>,
     budget: ExactBudget,
 ) -> Result<(Option<Timetable>, ExactReport), ExactError> {
+    let started = Instant::now();
+    let (timetable, report) = exact_schedule(instance, objective, incumbent, budget)?;
+    Ok((
+        timetable,
+        flow_bounded(instance, objective, report, budget, started),
+    ))
+}
+
+/// [`exact`] without the flow bound for the makespan: the same schedule, reported against
+/// the tree's bound only (for callers that use the schedule and not its proof, as SbO's seed).
+pub fn exact_schedule(
+    instance: &Instance,
+    objective: Objective,
+    incumbent: Option<&Schedule>,
+    budget: ExactBudget,
+) -> Result<(Option<Timetable>, ExactReport), ExactError> {
     if objective == Objective::EtCost {
         if let Some(why) = cost::out_of_scope(instance) {
             return Err(ExactError::OutOfScope(why));
@@ -176,6 +195,32 @@ pub fn exact(
     Ok(polished(
         instance, objective, timetable, report, budget, started,
     ))
+}
+
+/// Where the makespan is not proven, the bound raised by the time-indexed flow relaxation
+/// ([`flow_bound`]): the tree's bound sees each flight's release but not how the queues of
+/// the last half hour must fit together, which the flow does (scenario 3 seed 2 window 2:
+/// 3587.7 → 3614.5, proven).
+fn flow_bounded(
+    instance: &Instance,
+    objective: Objective,
+    report: ExactReport,
+    budget: ExactBudget,
+    started: Instant,
+) -> ExactReport {
+    let deadline = budget.wall_ms.map(|ms| started + Duration::from_millis(ms));
+    match report
+        .value
+        .filter(|_| objective == Objective::Makespan && !report.proven)
+    {
+        Some(value) => {
+            match flow_bound::makespan_bound(instance, report.lower_bound, value, deadline) {
+                Some(bound) => report.with_lower_bound(bound),
+                None => report,
+            }
+        }
+        None => report,
+    }
 }
 
 /// Evaluations of the makespan sequence search that gives the branch and bound its incumbent
@@ -404,6 +449,23 @@ fn gap_percent(value: f64, lower_bound: f64, proven: bool) -> f64 {
 }
 
 impl ExactReport {
+    /// The same schedule against a lower bound proven another way (the larger counts).
+    fn with_lower_bound(&self, lower_bound: f64) -> ExactReport {
+        let lower_bound = self.lower_bound.max(lower_bound);
+        let proven = self.value.is_some_and(|v| v <= lower_bound + IMPROVEMENT);
+        ExactReport {
+            lower_bound: if proven {
+                self.value.unwrap_or(lower_bound)
+            } else {
+                lower_bound
+            },
+            gap_percent: self.value.map(|v| gap_percent(v, lower_bound, proven)),
+            proven,
+            stopped_by: if proven { None } else { self.stopped_by },
+            ..self.clone()
+        }
+    }
+
     /// What this report's bound proves of another schedule of the same instance with
     /// `value` on its objective (None: it misses a due time).
     pub fn for_value(&self, value: Option<f64>) -> ExactReport {
