@@ -488,8 +488,11 @@ fn the_flow_bound_proves_a_window_the_tree_leaves_open() {
     let instance = rosa_core::traffic::generate(&airport, &scenario, &config, 2, Some(2)).unwrap();
     assert_eq!(instance.flights().len(), 65);
     assert_eq!(
-        makespan_flow_bound(&instance, 3587.7, 3614.5, None),
+        makespan_flow_bound(&instance, 3587.7, 3614.5, 2_000, None),
         Some(3614.5)
     );
-    assert_eq!(makespan_flow_bound(&instance, 3614.5, 3614.5, None), None);
+    assert_eq!(
+        makespan_flow_bound(&instance, 3614.5, 3614.5, 2_000, None),
+        None
+    );
 }

@@ -17,8 +17,8 @@
 //! generation: the restricted master's dual is solved with `microlp`, each new column is a
 //! runway's most profitable path under those duals (dynamic programming backwards over ticks),
 //! and any duals give a Lagrangian upper bound on the flights the paths can hold — below the
-//! flight count, `C` is proven too early. Every limit counts iterations, so the bound is the
-//! same on any machine.
+//! flight count, `C` is proven too early. Its budget counts rounds (from the node budget), so
+//! the bound is the same on any machine.
 
 use std::time::Instant;
 
@@ -35,8 +35,6 @@ const TICKS_PER_S: f64 = 10.0;
 const MAX_KINDS_PER_RUNWAY: usize = 16;
 /// Ticks of one window beyond which it is not tried (a day is split into windows).
 const MAX_TICKS: i64 = 100_000;
-/// Column-generation rounds per tested makespan; a test that does not finish proves nothing.
-const MAX_ROUNDS: usize = 2_000;
 /// Numerical slack of the certificates.
 const EPS: f64 = 1e-6;
 
@@ -60,23 +58,28 @@ struct Grid {
     runways: Vec<(Vec<usize>, Vec<Vec<i64>>)>,
     first_tick: i64,
     flights: usize,
+    /// Column-generation rounds still allowed.
+    rounds_left: u64,
 }
 
 /// The largest makespan bound the relaxation proves between `lower` (already proven) and
 /// `value` (a schedule's makespan), or None where it does not apply (frozen operations,
 /// separations per pair of flights, a gap under a tenth of a second, too many kinds or
 /// ticks) or proves nothing above `lower`. When the bound reaches `value` the
-/// schedule is optimal. Past `deadline` (live use) a test proves nothing.
+/// schedule is optimal. It may use `rounds` of column generation in all (each prices every
+/// runway once); a test cut short, or past `deadline` (live use), proves nothing.
 pub fn makespan_bound(
     instance: &Instance,
     lower: Seconds,
     value: Seconds,
+    rounds: u64,
     deadline: Option<Instant>,
 ) -> Option<f64> {
     if lower >= value - EPS || !lower.is_finite() {
         return None; // nothing left to prove, or nothing to start from
     }
-    let grid = Grid::new(instance)?;
+    let mut grid = Grid::new(instance)?;
+    grid.rounds_left = rounds;
     let top = (value * TICKS_PER_S - EPS).ceil() as i64 - 1;
     if top - grid.first_tick > MAX_TICKS {
         return None;
@@ -191,18 +194,19 @@ impl Grid {
             runways,
             first_tick,
             flights: flights.len(),
+            rounds_left: 0,
         })
     }
 
     /// Whether the relaxation may place every flight by tick `end` (false: proven it cannot;
     /// true also when the column generation did not finish or the LP solver failed).
-    fn holds_everyone_by(&self, end: i64, deadline: Option<Instant>) -> bool {
+    fn holds_everyone_by(&mut self, end: i64, deadline: Option<Instant>) -> bool {
         self.too_early(end, deadline) != Some(true)
     }
 
     /// Some(true) when tick `end` is proven too early for every flight, Some(false) when the
     /// relaxation holds them all, None when the column generation did not finish.
-    fn too_early(&self, end: i64, deadline: Option<Instant>) -> Option<bool> {
+    fn too_early(&mut self, end: i64, deadline: Option<Instant>) -> Option<bool> {
         let n = self.flights as f64;
         // The dual of the restricted master: a price per row (≥ 0) and per runway (≥ 0),
         // minimising the rows' limits times their prices plus the runways' prices, with every
@@ -227,10 +231,11 @@ impl Grid {
             self.kinds.iter().map(|k| vec![0.0; k.rows.len()]).collect();
         let mut runway_price = vec![0.0; self.runways.len()];
         let mut solution: Option<microlp::Solution> = None;
-        for _ in 0..MAX_ROUNDS {
-            if deadline.is_some_and(|d| Instant::now() >= d) {
+        loop {
+            if self.rounds_left == 0 || deadline.is_some_and(|d| Instant::now() >= d) {
                 return None;
             }
+            self.rounds_left -= 1;
             // Lagrangian bound with these prices: what the rows allow plus each runway's best.
             let mut columns = Vec::new();
             let mut lagrangian: f64 = self
@@ -293,7 +298,6 @@ impl Grid {
                 *price = s[runway_prices[r]].max(0.0);
             }
         }
-        None
     }
 
     /// The most profitable path on one runway ending by tick `end`: each operation of kind
@@ -440,10 +444,13 @@ mod tests {
     fn a_queue_of_one_class_is_bounded_by_its_chain_of_gaps() {
         // Ready within the first second (on the grid's tenths): 0, 60, 120 is optimal.
         let instance = departures(&[(1, 0.0), (1, 0.35), (1, 0.7)]);
-        assert_eq!(makespan_bound(&instance, 0.0, 120.0, None), Some(120.0));
+        assert_eq!(
+            makespan_bound(&instance, 0.0, 120.0, 2_000, None),
+            Some(120.0)
+        );
         // A later ready time sets the end where the chain is shorter.
         let late = departures(&[(1, 0.0), (1, 0.0), (1, 300.25)]);
-        assert_eq!(makespan_bound(&late, 0.0, 300.25, None), Some(300.2));
+        assert_eq!(makespan_bound(&late, 0.0, 300.25, 2_000, None), Some(300.2));
     }
 
     #[test]
@@ -451,10 +458,16 @@ mod tests {
         // H then L needs 120 s, L then H 60: the bound is the better order's, not the worse
         // schedule's, and it proves that order optimal.
         let instance = departures(&[(0, 0.0), (1, 0.0)]);
-        assert_eq!(makespan_bound(&instance, 0.0, 120.0, None), Some(60.0));
-        assert_eq!(makespan_bound(&instance, 0.0, 60.0, None), Some(60.0));
+        assert_eq!(
+            makespan_bound(&instance, 0.0, 120.0, 2_000, None),
+            Some(60.0)
+        );
+        assert_eq!(
+            makespan_bound(&instance, 0.0, 60.0, 2_000, None),
+            Some(60.0)
+        );
         // Nothing above what is already proven.
-        assert_eq!(makespan_bound(&instance, 60.0, 120.0, None), None);
+        assert_eq!(makespan_bound(&instance, 60.0, 120.0, 2_000, None), None);
     }
 
     #[test]
@@ -462,6 +475,9 @@ mod tests {
         // Two H ready at 0 and two L ready at 200: H, H at 0 and 60 cannot both push L
         // later than 200 + 60 (H → L is 120 from 60: 180 < 200), so the end is 260.
         let instance = departures(&[(0, 0.0), (0, 0.0), (1, 200.0), (1, 200.0)]);
-        assert_eq!(makespan_bound(&instance, 0.0, 400.0, None), Some(260.0));
+        assert_eq!(
+            makespan_bound(&instance, 0.0, 400.0, 2_000, None),
+            Some(260.0)
+        );
     }
 }

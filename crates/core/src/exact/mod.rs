@@ -199,8 +199,8 @@ pub fn exact_schedule(
 
 /// Where the makespan is not proven, the bound raised by the time-indexed flow relaxation
 /// ([`flow_bound`]): the tree's bound sees each flight's release but not how the queues of
-/// the last half hour must fit together, which the flow does (scenario 3 seed 2 window 2:
-/// 3587.7 → 3614.5, proven).
+/// the whole window must fit together in time, which the flow does (IAD scenario 3 seed 2
+/// window 2: 3587.7 → 3614.5, proven). Past the wall-clock budget it is skipped.
 fn flow_bounded(
     instance: &Instance,
     objective: Objective,
@@ -209,12 +209,14 @@ fn flow_bounded(
     started: Instant,
 ) -> ExactReport {
     let deadline = budget.wall_ms.map(|ms| started + Duration::from_millis(ms));
+    let rounds = budget.nodes.unwrap_or(ExactBudget::DEFAULT_NODES) / NODES_PER_FLOW_ROUND;
     match report
         .value
         .filter(|_| objective == Objective::Makespan && !report.proven)
     {
         Some(value) => {
-            match flow_bound::makespan_bound(instance, report.lower_bound, value, deadline) {
+            match flow_bound::makespan_bound(instance, report.lower_bound, value, rounds, deadline)
+            {
                 Some(bound) => report.with_lower_bound(bound),
                 None => report,
             }
@@ -222,6 +224,10 @@ fn flow_bounded(
         None => report,
     }
 }
+
+/// The node budget buys one column-generation round of the flow bound per this many nodes
+/// (2 000 rounds for the default budget; one round prices every runway once).
+const NODES_PER_FLOW_ROUND: u64 = 1_000;
 
 /// Evaluations of the makespan sequence search that gives the branch and bound its incumbent
 /// (a fraction of a second on an IAD window).
