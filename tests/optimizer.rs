@@ -382,6 +382,14 @@ fn the_exact_method_proves_the_optimum_makespan_of_congested_iad_windows() {
         );
         assert_eq!(exact["lower_bound"].as_f64(), Some(makespan));
     }
+    // A window the tree alone does not close in 2 000 000 nodes: the flow bound proves it
+    // after the first stage of the tree (an eighth of the nodes), not after all of them.
+    let path = scenario_window(&dir, "3", "2", "2");
+    let v = exact_run(&path, &[]);
+    let exact = &v["exact"];
+    assert_eq!(exact["proven"], true, "{exact}");
+    assert_eq!(exact["value"].as_f64(), Some(3614.5), "{exact}");
+    assert!(exact["nodes"].as_u64().unwrap() <= 250_100, "{exact}");
     // A budget too small to finish: the best found, its bound and the gap, never a claim.
     let path = scenario_window(&dir, "2", "1", "1");
     let exact = exact_run(&path, &["--budget-evals", "50"])["exact"].clone();

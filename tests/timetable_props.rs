@@ -776,7 +776,7 @@ proptest! {
         )
         .unwrap();
         if let Some(best) = best_placed_schedule(&instance, Objective::Makespan) {
-            if let Some(bound) = makespan_flow_bound(&instance, 0.0, best + 100.0, 2_000, None) {
+            if let Some(bound) = makespan_flow_bound(&instance, 0.0, best + 100.0, &mut 2_000, None) {
                 prop_assert!(bound <= best + 1e-6, "bound {bound} above a schedule's {best}");
             }
         }

@@ -488,11 +488,22 @@ fn the_flow_bound_proves_a_window_the_tree_leaves_open() {
     let instance = rosa_core::traffic::generate(&airport, &scenario, &config, 2, Some(2)).unwrap();
     assert_eq!(instance.flights().len(), 65);
     assert_eq!(
-        makespan_flow_bound(&instance, 3587.7, 3614.5, 2_000, None),
+        makespan_flow_bound(&instance, 3587.7, 3614.5, &mut 2_000, None),
         Some(3614.5)
     );
     assert_eq!(
-        makespan_flow_bound(&instance, 3614.5, 3614.5, 2_000, None),
+        makespan_flow_bound(&instance, 3614.5, 3614.5, &mut 2_000, None),
         None
     );
+    // Seed 4 window 0 (66 flights): with consecutive gaps the flow holds every flight by
+    // 1148.0 s; the gap two back on 19L (arrivals and departures) proves 1154.1, the best
+    // schedule known (rosa's and CP-SAT's; its bound is 1096.7), optimal.
+    let instance = rosa_core::traffic::generate(&airport, &scenario, &config, 4, Some(0)).unwrap();
+    assert_eq!(instance.flights().len(), 66);
+    let mut rounds = 2_000;
+    assert_eq!(
+        makespan_flow_bound(&instance, 1148.0, 1154.1, &mut rounds, None),
+        Some(1154.1)
+    );
+    assert!(rounds < 2_000, "the rounds it used are taken off");
 }

@@ -3,15 +3,17 @@
 //!
 //! Time runs on a grid of tenths of a second. Flights that the rules cannot tell apart as
 //! leaders or followers (same operation, class, occupancy, usable runways) are one kind. Each
-//! runway is a path through (kind, tick): an operation of kind `i` at tick `t` may be followed
-//! by one of kind `j` from `t + gap(i, j)` on, the same-runway gap floored to the grid. Per
-//! kind, the operations before each tick are at most the flights of that kind ready before it.
+//! runway is a path through (kind, tick) ([`super::flow_paths`]): an operation of kind `i` at
+//! tick `t` may be followed by one of kind `j` from `t + gap(i, j)` on, the same-runway gap
+//! floored to the grid, and where the gaps are not triangular (arrivals and departures on one
+//! runway) by the gap from the operation before `i` too, up to a bucket of ticks. Per kind,
+//! the operations before each tick are at most the flights of that kind ready before it.
 //! Flooring every start of a schedule to the grid keeps each gap at least its floor and each
 //! start at least its ready time's floor, so a schedule of makespan `M` is such a set of paths
 //! ending by `⌊10·M⌋`. If no set of paths (even fractional) ending by tick `C` holds every
 //! flight, every schedule ends after `C`: the bound is `(C + 1) / 10`. Left out: rules between
-//! runways, gaps between operations that are not consecutive, due times and which flight of a
-//! kind is which.
+//! runways, gaps to operations three or more back, due times and which flight of a kind is
+//! which.
 //!
 //! "Can every flight be placed by `C`?" is a linear program over the paths, solved by column
 //! generation: the restricted master's dual is solved with `microlp`, each new column is a
@@ -26,6 +28,7 @@ use microlp::{ComparisonOp, OptimizationDirection, Problem};
 
 use crate::model::{Instance, Seconds};
 
+use super::flow_paths::{Gaps, RunwayPaths, Scratch};
 use super::same_runway_gap;
 
 /// Ticks per second of the grid (generated IAD times have one decimal).
@@ -53,9 +56,11 @@ struct Row {
 /// The instance on the grid.
 struct Grid {
     kinds: Vec<Kind>,
-    /// Per runway, the kinds it takes and the gaps between them in ticks
-    /// (`gaps[a][b]`: kind `kinds[b]` after kind `kinds[a]`).
-    runways: Vec<(Vec<usize>, Vec<Vec<i64>>)>,
+    /// Per runway, its operations as paths with consecutive gaps only, and with the gap two
+    /// back too.
+    consecutive: Vec<RunwayPaths>,
+    two_back: Vec<RunwayPaths>,
+    scratch: Scratch,
     first_tick: i64,
     flights: usize,
     /// Column-generation rounds still allowed.
@@ -67,44 +72,93 @@ struct Grid {
 /// separations per pair of flights, a gap under a tenth of a second, too many kinds or
 /// ticks) or proves nothing above `lower`. When the bound reaches `value` the
 /// schedule is optimal. It may use `rounds` of column generation in all (each prices every
-/// runway once); a test cut short, or past `deadline` (live use), proves nothing.
+/// runway once; what it uses is taken off); a test cut short, or past `deadline` (live
+/// use), proves nothing.
 pub fn makespan_bound(
     instance: &Instance,
     lower: Seconds,
     value: Seconds,
-    rounds: u64,
+    rounds: &mut u64,
     deadline: Option<Instant>,
 ) -> Option<f64> {
     if lower >= value - EPS || !lower.is_finite() {
         return None; // nothing left to prove, or nothing to start from
     }
     let mut grid = Grid::new(instance)?;
-    grid.rounds_left = rounds;
-    let top = (value * TICKS_PER_S - EPS).ceil() as i64 - 1;
-    if top - grid.first_tick > MAX_TICKS {
-        return None;
-    }
-    // The schedule is optimal when the tick before its end is too early.
-    if !grid.holds_everyone_by(top, deadline) {
-        return Some(value);
-    }
-    // The largest tick proven too early (at first assumed, harmlessly: a bound at or below
-    // `lower` is not returned) and the smallest not proven so.
-    let mut early = ((lower * TICKS_PER_S + EPS).floor() as i64 - 1).max(grid.first_tick - 1);
-    let mut late = top;
-    while late - early > 1 {
-        let mid = early + (late - early) / 2;
-        if grid.holds_everyone_by(mid, deadline) {
-            late = mid;
-        } else {
-            early = mid;
-        }
-    }
-    let bound = (early + 1) as f64 / TICKS_PER_S;
-    (bound > lower + EPS).then_some(bound.min(value))
+    grid.rounds_left = *rounds;
+    let bound = grid.bound_between(lower, value, deadline);
+    *rounds = grid.rounds_left;
+    bound
+}
+
+/// Whether [`makespan_bound`] can take `instance` at all.
+pub fn applies(instance: &Instance) -> bool {
+    Grid::new(instance).is_some()
 }
 
 impl Grid {
+    /// [`makespan_bound`] on this grid.
+    fn bound_between(
+        &mut self,
+        lower: Seconds,
+        value: Seconds,
+        deadline: Option<Instant>,
+    ) -> Option<f64> {
+        let top = (value * TICKS_PER_S - EPS).ceil() as i64 - 1;
+        if top - self.first_tick > MAX_TICKS {
+            return None;
+        }
+        // The largest tick proven too early (at first assumed, harmlessly: a bound at or below
+        // `lower` is not returned).
+        let mut early = ((lower * TICKS_PER_S + EPS).floor() as i64 - 1).max(self.first_tick - 1);
+        // First with consecutive gaps (cheaper), by halving; then, where a runway's gaps are
+        // not triangular, with the gap two back too, climbing from there: it proves a few
+        // ticks more, or on IAD scenario 3 seed 4 window 0 the schedule optimal.
+        for (gaps, first_step) in [(Gaps::Consecutive, None), (Gaps::TwoBack, Some(1))] {
+            if gaps == Gaps::TwoBack && !self.two_back.iter().any(RunwayPaths::recalls) {
+                break;
+            }
+            // The schedule is optimal when the tick before its end is too early.
+            if !self.holds_everyone_by(top, gaps, deadline) {
+                return Some(value);
+            }
+            early = self.last_too_early(early, top, gaps, first_step, deadline);
+        }
+        let bound = (early + 1) as f64 / TICKS_PER_S;
+        (bound > lower + EPS).then_some(bound.min(value))
+    }
+
+    /// The largest tick proven too early between `early` (proven) and `late` (not): from
+    /// `early` up in steps doubling from `first_step` (halving from the start without one)
+    /// until one holds, then halving in between.
+    fn last_too_early(
+        &mut self,
+        mut early: i64,
+        mut late: i64,
+        gaps: Gaps,
+        first_step: Option<i64>,
+        deadline: Option<Instant>,
+    ) -> i64 {
+        let mut step = first_step.unwrap_or((late - early) / 2).max(1);
+        while early + step < late {
+            if self.holds_everyone_by(early + step, gaps, deadline) {
+                late = early + step;
+                break;
+            }
+            early += step;
+            step *= 2;
+        }
+        while late - early > 1 {
+            let mid = early + (late - early) / 2;
+            if self.holds_everyone_by(mid, gaps, deadline) {
+                late = mid;
+            } else {
+                early = mid;
+            }
+        }
+        early
+    }
+
     fn new(instance: &Instance) -> Option<Grid> {
         if !instance.frozen().is_empty() {
             return None;
@@ -120,13 +174,10 @@ impl Grid {
         let mut keys: Vec<_> = Vec::new();
         let mut member: Vec<usize> = Vec::new(); // one flight of each kind
         let mut kinds: Vec<Kind> = Vec::new();
+        // What the rules see of a flight (operation, class, occupancy) and where it may go.
+        let seen_as = super::kinds(instance, true);
         for (f, flight) in flights.iter().enumerate() {
-            let k = (
-                flight.operation,
-                flight.wake_class,
-                instance.occupancy_s()[f].to_bits(),
-                instance.runways_for(f).collect::<Vec<_>>(),
-            );
+            let k = (seen_as[f], instance.runways_for(f).collect::<Vec<_>>());
             let id = keys.iter().position(|x| *x == k).unwrap_or_else(|| {
                 keys.push(k);
                 member.push(f);
@@ -158,10 +209,10 @@ impl Grid {
                 limit: m as f64,
             });
         }
-        let runways = (0..instance.runways().len())
+        let consecutive = (0..instance.runways().len())
             .map(|r| {
                 let taken: Vec<usize> = (0..kinds.len())
-                    .filter(|&k| keys[k].3.contains(&r))
+                    .filter(|&k| keys[k].1.contains(&r))
                     .collect();
                 let gaps: Vec<Vec<i64>> = taken
                     .iter()
@@ -175,15 +226,16 @@ impl Grid {
                             .collect()
                     })
                     .collect();
-                (taken, gaps)
+                // Paths run forward in time: two operations in one tick are beyond this model.
+                let fits =
+                    taken.len() <= MAX_KINDS_PER_RUNWAY && gaps.iter().flatten().all(|&g| g >= 1);
+                fits.then(|| {
+                    let two_back = RunwayPaths::new(taken.clone(), &gaps, Gaps::TwoBack);
+                    (RunwayPaths::new(taken, &gaps, Gaps::Consecutive), two_back)
+                })
             })
-            .collect::<Vec<_>>();
-        // Paths run forward in time: two operations in one tick are beyond this model.
-        if runways.iter().any(|(taken, gaps)| {
-            taken.len() > MAX_KINDS_PER_RUNWAY || gaps.iter().flatten().any(|&g| g < 1)
-        }) {
-            return None;
-        }
+            .collect::<Option<Vec<_>>>()?;
+        let (consecutive, two_back) = consecutive.into_iter().unzip();
         let first_tick = kinds
             .iter()
             .filter_map(|k| k.ready.first())
@@ -191,7 +243,9 @@ impl Grid {
             .copied()?;
         Some(Grid {
             kinds,
-            runways,
+            consecutive,
+            two_back,
+            scratch: Scratch::default(),
             first_tick,
             flights: flights.len(),
             rounds_left: 0,
@@ -200,13 +254,17 @@ impl Grid {
 
     /// Whether the relaxation may place every flight by tick `end` (false: proven it cannot;
     /// true also when the column generation did not finish or the LP solver failed).
-    fn holds_everyone_by(&mut self, end: i64, deadline: Option<Instant>) -> bool {
-        self.too_early(end, deadline) != Some(true)
+    fn holds_everyone_by(&mut self, end: i64, gaps: Gaps, deadline: Option<Instant>) -> bool {
+        self.too_early(end, gaps, deadline) != Some(true)
     }
 
     /// Some(true) when tick `end` is proven too early for every flight, Some(false) when the
     /// relaxation holds them all, None when the column generation did not finish.
-    fn too_early(&mut self, end: i64, deadline: Option<Instant>) -> Option<bool> {
+    fn too_early(&mut self, end: i64, gaps: Gaps, deadline: Option<Instant>) -> Option<bool> {
+        let paths = match gaps {
+            Gaps::Consecutive => &self.consecutive,
+            Gaps::TwoBack => &self.two_back,
+        };
         let n = self.flights as f64;
         // The dual of the restricted master: a price per row (≥ 0) and per runway (≥ 0),
         // minimising the rows' limits times their prices plus the runways' prices, with every
@@ -222,14 +280,13 @@ impl Grid {
                     .collect()
             })
             .collect();
-        let runway_prices: Vec<microlp::Variable> = self
-            .runways
+        let runway_prices: Vec<microlp::Variable> = paths
             .iter()
             .map(|_| dual.add_var(1.0, (0.0, f64::INFINITY)))
             .collect();
         let mut prices: Vec<Vec<f64>> =
             self.kinds.iter().map(|k| vec![0.0; k.rows.len()]).collect();
-        let mut runway_price = vec![0.0; self.runways.len()];
+        let mut runway_price = vec![0.0; paths.len()];
         let mut solution: Option<microlp::Solution> = None;
         loop {
             if self.rounds_left == 0 || deadline.is_some_and(|d| Instant::now() >= d) {
@@ -244,12 +301,20 @@ impl Grid {
                 .zip(&prices)
                 .map(|(k, p)| k.rows.iter().zip(p).map(|(r, p)| r.limit * p).sum::<f64>())
                 .sum();
-            for (r, (taken, gaps)) in self.runways.iter().enumerate() {
-                let Some((profit, path)) = self.best_path(taken, gaps, &prices, end) else {
+            let earn = self.earnings(&prices, end);
+            for (r, runway) in paths.iter().enumerate() {
+                let earn: Vec<&[f64]> = runway.taken.iter().map(|&k| earn[k].as_slice()).collect();
+                let len = earn.first().map_or(0, |e| e.len());
+                let Some((profit, path)) = runway.best_path(&earn, len, &mut self.scratch) else {
                     continue;
                 };
                 lagrangian += profit.max(0.0);
                 if profit > runway_price[r] + EPS {
+                    let start = self.first_tick;
+                    let path: Vec<(usize, i64)> = path
+                        .into_iter()
+                        .map(|(a, t)| (runway.taken[a], start + t as i64))
+                        .collect();
                     columns.push((r, path));
                 }
             }
@@ -300,31 +365,20 @@ impl Grid {
         }
     }
 
-    /// The most profitable path on one runway ending by tick `end`: each operation of kind
-    /// `k` at tick `t` earns 1 less the prices of the rows of `k` that count it. Returns the
-    /// profit and the path's (kind, tick) operations, or None when the runway takes no kind.
-    fn best_path(
-        &self,
-        taken: &[usize],
-        gaps: &[Vec<i64>],
-        prices: &[Vec<f64>],
-        end: i64,
-    ) -> Option<(f64, Vec<(usize, i64)>)> {
+    /// Per kind, what an operation of it at each tick from the first to `end` earns: 1 less
+    /// the prices of the rows that count it, −∞ before any flight of the kind is ready.
+    fn earnings(&self, prices: &[Vec<f64>], end: i64) -> Vec<Vec<f64>> {
         let start = self.first_tick;
         let len = (end - start + 1).max(0) as usize;
-        if taken.is_empty() || len == 0 {
-            return None;
-        }
-        // earn[a][t]: what an operation of kind taken[a] at tick start + t earns.
-        let earn: Vec<Vec<f64>> = taken
+        self.kinds
             .iter()
-            .map(|&k| {
-                let kind = &self.kinds[k];
+            .zip(prices)
+            .map(|(kind, prices)| {
                 // charged[j]: the prices of rows j.. (the rows still counting an operation
                 // before their tick; rows are in ascending tick order).
                 let mut charged = vec![0.0; kind.rows.len() + 1];
                 for j in (0..kind.rows.len()).rev() {
-                    charged[j] = charged[j + 1] + prices[k][j];
+                    charged[j] = charged[j + 1] + prices[j];
                 }
                 let mut j = 0;
                 (0..len)
@@ -341,47 +395,7 @@ impl Grid {
                     })
                     .collect()
             })
-            .collect();
-        // best[a][t]: the most a path starting with kind a at tick t earns; tail[a][t]: the
-        // most over ticks from t on, and where.
-        let kinds = taken.len();
-        let mut best = vec![vec![f64::NEG_INFINITY; len]; kinds];
-        let mut tail = vec![vec![(f64::NEG_INFINITY, usize::MAX); len + 1]; kinds];
-        let mut next: Vec<Vec<Option<(usize, usize)>>> = vec![vec![None; len]; kinds];
-        for t in (0..len).rev() {
-            for a in 0..kinds {
-                if earn[a][t] == f64::NEG_INFINITY {
-                    continue;
-                }
-                let mut follow = (0.0, None);
-                for b in 0..kinds {
-                    let t2 = t + gaps[a][b] as usize;
-                    if t2 < len && tail[b][t2].0 > follow.0 {
-                        follow = (tail[b][t2].0, Some((b, tail[b][t2].1)));
-                    }
-                }
-                best[a][t] = earn[a][t] + follow.0;
-                next[a][t] = follow.1;
-            }
-            for a in 0..kinds {
-                tail[a][t] = if best[a][t] > tail[a][t + 1].0 {
-                    (best[a][t], t)
-                } else {
-                    tail[a][t + 1]
-                };
-            }
-        }
-        let (mut a, mut t) = (0..kinds)
-            .map(|a| (a, tail[a][0].1))
-            .filter(|&(_, t)| t != usize::MAX)
-            .max_by(|x, y| best[x.0][x.1].total_cmp(&best[y.0][y.1]))?;
-        let profit = best[a][t];
-        let mut path = vec![(taken[a], start + t as i64)];
-        while let Some((b, t2)) = next[a][t] {
-            (a, t) = (b, t2);
-            path.push((taken[a], start + t as i64));
-        }
-        Some((profit, path))
+            .collect()
     }
 }
 
@@ -397,19 +411,34 @@ mod tests {
     fn departures(flights: &[(u8, f64)]) -> Instance {
         let departure_departure = vec![60.0, 120.0, 60.0, 60.0];
         let zero = vec![0.0; 4];
-        let tables = WakeTables::new(
-            2,
+        let flights: Vec<_> = flights
+            .iter()
+            .map(|&(class, ready)| (Operation::Departure, class, ready))
+            .collect();
+        one_runway(
             [[zero.clone(), zero.clone()], [zero, departure_departure]],
+            false,
+            &flights,
         )
-        .unwrap();
+    }
+
+    /// `flights` (operation, class 0 "H" or 1 "L", ready) on one runway with `tables`
+    /// (arrival and departure leaders, then followers; leader-major), taking arrivals too
+    /// if `mixed`.
+    fn one_runway(
+        tables: [[Vec<f64>; 2]; 2],
+        mixed: bool,
+        flights: &[(Operation, u8, f64)],
+    ) -> Instance {
+        let tables = WakeTables::new(2, tables).unwrap();
         let flights: Vec<Flight> = flights
             .iter()
             .enumerate()
-            .map(|(i, &(class, ready))| Flight {
-                id: format!("D{i}"),
+            .map(|(i, &(operation, class, ready))| Flight {
+                id: format!("F{i}"),
                 callsign: None,
                 icao_type: None,
-                operation: Operation::Departure,
+                operation,
                 wake_class: WakeClass(class),
                 system_arrival_s: ready,
                 ready_s: ready,
@@ -424,7 +453,7 @@ mod tests {
             ClassSet::new(vec!["H".into(), "L".into()]).unwrap(),
             vec![Runway {
                 id: "R".into(),
-                arrivals: false,
+                arrivals: mixed,
                 departures: true,
             }],
             flights,
@@ -441,16 +470,48 @@ mod tests {
     }
 
     #[test]
+    fn a_gap_two_operations_back_counts_where_the_gaps_are_not_triangular() {
+        // IAD's numbers on a mixed runway: L departs 120 s after an H departure, but an L
+        // arrival 65 s after the H and the L departure 40 s after it would be only 105 s. The
+        // optimum is the L arrival at 0, the L departure at 50, the H at 110; with
+        // consecutive gaps alone the relaxation would take H, arrival, L at 0, 65, 105.
+        let arrival_arrival = vec![96.0, 196.0, 60.0, 82.0];
+        let arrival_departure = vec![75.0, 75.0, 40.0, 40.0];
+        let departure_arrival = vec![50.0, 65.0, 50.0, 65.0];
+        let departure_departure = vec![90.0, 120.0, 60.0, 60.0];
+        let (arrival, departure) = (Operation::Arrival, Operation::Departure);
+        let instance = one_runway(
+            [
+                [arrival_arrival, arrival_departure],
+                [departure_arrival, departure_departure],
+            ],
+            true,
+            &[(departure, 0, 0.0), (arrival, 1, 0.0), (departure, 1, 50.0)],
+        );
+        assert_eq!(
+            makespan_bound(&instance, 0.0, 120.0, &mut 2_000, None),
+            Some(110.0)
+        );
+        assert_eq!(
+            makespan_bound(&instance, 0.0, 110.0, &mut 2_000, None),
+            Some(110.0)
+        );
+    }
+
+    #[test]
     fn a_queue_of_one_class_is_bounded_by_its_chain_of_gaps() {
         // Ready within the first second (on the grid's tenths): 0, 60, 120 is optimal.
         let instance = departures(&[(1, 0.0), (1, 0.35), (1, 0.7)]);
         assert_eq!(
-            makespan_bound(&instance, 0.0, 120.0, 2_000, None),
+            makespan_bound(&instance, 0.0, 120.0, &mut 2_000, None),
             Some(120.0)
         );
         // A later ready time sets the end where the chain is shorter.
         let late = departures(&[(1, 0.0), (1, 0.0), (1, 300.25)]);
-        assert_eq!(makespan_bound(&late, 0.0, 300.25, 2_000, None), Some(300.2));
+        assert_eq!(
+            makespan_bound(&late, 0.0, 300.25, &mut 2_000, None),
+            Some(300.2)
+        );
     }
 
     #[test]
@@ -459,15 +520,18 @@ mod tests {
         // schedule's, and it proves that order optimal.
         let instance = departures(&[(0, 0.0), (1, 0.0)]);
         assert_eq!(
-            makespan_bound(&instance, 0.0, 120.0, 2_000, None),
+            makespan_bound(&instance, 0.0, 120.0, &mut 2_000, None),
             Some(60.0)
         );
         assert_eq!(
-            makespan_bound(&instance, 0.0, 60.0, 2_000, None),
+            makespan_bound(&instance, 0.0, 60.0, &mut 2_000, None),
             Some(60.0)
         );
         // Nothing above what is already proven.
-        assert_eq!(makespan_bound(&instance, 60.0, 120.0, 2_000, None), None);
+        assert_eq!(
+            makespan_bound(&instance, 60.0, 120.0, &mut 2_000, None),
+            None
+        );
     }
 
     #[test]
@@ -476,7 +540,7 @@ mod tests {
         // later than 200 + 60 (H → L is 120 from 60: 180 < 200), so the end is 260.
         let instance = departures(&[(0, 0.0), (0, 0.0), (1, 200.0), (1, 200.0)]);
         assert_eq!(
-            makespan_bound(&instance, 0.0, 400.0, 2_000, None),
+            makespan_bound(&instance, 0.0, 400.0, &mut 2_000, None),
             Some(260.0)
         );
     }

@@ -39,10 +39,13 @@
 //! For the makespan the incumbent comes from the sequence search, and where the tree is not
 //! closed that search runs again from the best schedule found (its evaluations scale with the
 //! node budget): the bound stands, a better schedule narrows the gap. Then a time-indexed flow
-//! relaxation ([`flow_bound`]) may raise the bound, up to proving the schedule optimal.
+//! relaxation ([`flow_bound`]) may raise the bound, up to proving the schedule optimal; where it
+//! applies, it runs after a first stage of the tree with a share of the nodes, and the rest of
+//! the tree only where it leaves the window open ([`staged`]).
 
 mod cost;
 mod flow_bound;
+mod flow_paths;
 mod memo;
 
 pub use cost::et_cost_proof;
@@ -161,13 +164,69 @@ pub fn exact(
     incumbent: Option<&Schedule>,
     budget: ExactBudget,
 ) -> Result<(Option<Timetable>, ExactReport), ExactError> {
-    let started = Instant::now();
-    let (timetable, report) = exact_schedule(instance, objective, incumbent, budget)?;
-    Ok((
-        timetable,
-        flow_bounded(instance, objective, report, budget, started),
-    ))
+    if objective != Objective::Makespan || !flow_bound::applies(instance) {
+        return exact_schedule(instance, objective, incumbent, budget);
+    }
+    staged(instance, incumbent, budget)
 }
+
+/// The makespan where the flow bound applies, in two stages: the tree with a share of the
+/// nodes (every IAD window it proves needs fewer), then, if open, the flow bound; only if
+/// that leaves it open too, the tree with the rest of the nodes from the best schedule,
+/// and the flow bound again if the schedule improved. A window only the flow bound closes
+/// is proven in the time of the first stage (scenario 3 seed 2 window 2).
+fn staged(
+    instance: &Instance,
+    incumbent: Option<&Schedule>,
+    budget: ExactBudget,
+) -> Result<(Option<Timetable>, ExactReport), ExactError> {
+    let started = Instant::now();
+    let objective = Objective::Makespan;
+    let nodes = budget.nodes.unwrap_or(ExactBudget::DEFAULT_NODES);
+    let mut rounds = nodes / NODES_PER_FLOW_ROUND;
+    let first_budget = ExactBudget {
+        nodes: Some(nodes / FIRST_STAGE_SHARE),
+        ..budget
+    };
+    let (timetable, report) = exact_schedule(instance, objective, incumbent, first_budget)?;
+    let report = flow_bounded(instance, report, &mut rounds, budget, started);
+    if report.proven {
+        return Ok((timetable, ExactReport { budget, ..report }));
+    }
+    let rest = ExactBudget {
+        nodes: Some(nodes.saturating_sub(report.nodes)),
+        wall_ms: budget
+            .wall_ms
+            .map(|ms| ms.saturating_sub(started.elapsed().as_millis() as u64)),
+    };
+    let best = timetable.as_ref().map(|t| &t.schedule).or(incumbent);
+    let (second, second_report) = exact_schedule(instance, objective, best, rest)?;
+    let improved = second_report
+        .value
+        .is_some_and(|v| report.value.is_none_or(|first| v < first - IMPROVEMENT));
+    let (timetable, mut merged) = if improved {
+        (second, second_report.with_lower_bound(report.lower_bound))
+    } else {
+        (
+            timetable,
+            report.with_lower_bound(second_report.lower_bound),
+        )
+    };
+    merged.nodes = report.nodes + second_report.nodes;
+    merged.stopped_by = if merged.proven {
+        None
+    } else {
+        second_report.stopped_by
+    };
+    if improved {
+        merged = flow_bounded(instance, merged, &mut rounds, budget, started);
+    }
+    Ok((timetable, ExactReport { budget, ..merged }))
+}
+
+/// The share of the node budget the first stage of [`staged`] takes (250 000 of the default
+/// 2 000 000; the IAD windows the tree proves need at most 226 965).
+const FIRST_STAGE_SHARE: u64 = 8;
 
 /// [`exact`] without the flow bound for the makespan: the same schedule, reported against
 /// the tree's bound only (for callers that use the schedule and not its proof, as SbO's seed).
@@ -203,24 +262,17 @@ pub fn exact_schedule(
 /// window 2: 3587.7 → 3614.5, proven). Past the wall-clock budget it is skipped.
 fn flow_bounded(
     instance: &Instance,
-    objective: Objective,
     report: ExactReport,
+    rounds: &mut u64,
     budget: ExactBudget,
     started: Instant,
 ) -> ExactReport {
     let deadline = budget.wall_ms.map(|ms| started + Duration::from_millis(ms));
-    let rounds = budget.nodes.unwrap_or(ExactBudget::DEFAULT_NODES) / NODES_PER_FLOW_ROUND;
-    match report
-        .value
-        .filter(|_| objective == Objective::Makespan && !report.proven)
-    {
-        Some(value) => {
-            match flow_bound::makespan_bound(instance, report.lower_bound, value, rounds, deadline)
-            {
-                Some(bound) => report.with_lower_bound(bound),
-                None => report,
-            }
-        }
+    let bound = report.value.filter(|_| !report.proven).and_then(|value| {
+        flow_bound::makespan_bound(instance, report.lower_bound, value, rounds, deadline)
+    });
+    match bound {
+        Some(bound) => report.with_lower_bound(bound),
         None => report,
     }
 }
