@@ -507,3 +507,80 @@ fn the_flow_bound_proves_a_window_the_tree_leaves_open() {
     );
     assert!(rounds < 2_000, "the rounds it used are taken off");
 }
+
+/// The flow bound from 1 s up is at or below the optimum of every IAD window rosa proves
+/// (scenarios 1–3, seeds 1–5, windows 0–2; the optima `rosa bench exact` proves, the same as
+/// CP-SAT's on the 39 it closes), and says how close it gets. About 7 minutes:
+/// `cargo test -p rosa-core --test scheduling -- --ignored --nocapture`.
+#[test]
+#[ignore]
+fn the_flow_bound_stays_at_or_below_the_proven_iad_optima() {
+    use rosa_core::exact::makespan_flow_bound;
+    let airport = iad();
+    let config = rosa_core::settings::CoreConfig::default();
+    let mut equal = 0;
+    let optima = [
+        (1, 1, 0, 1158.6),
+        (1, 1, 1, 2304.0),
+        (1, 1, 2, 3475.9),
+        (1, 2, 0, 1327.8),
+        (1, 2, 1, 2291.8),
+        (1, 2, 2, 3562.0),
+        (1, 3, 0, 1102.3),
+        (1, 3, 1, 2630.7),
+        (1, 3, 2, 3516.0),
+        (1, 4, 0, 1151.1),
+        (1, 4, 1, 2436.1),
+        (1, 4, 2, 3657.2),
+        (1, 5, 0, 1106.9),
+        (1, 5, 1, 2318.0),
+        (1, 5, 2, 3479.9),
+        (2, 1, 0, 1126.5),
+        (2, 1, 1, 2330.9),
+        (2, 1, 2, 3485.4),
+        (2, 2, 0, 1050.9),
+        (2, 2, 1, 2335.5),
+        (2, 2, 2, 3485.9),
+        (2, 3, 0, 1072.5),
+        (2, 3, 1, 2326.5),
+        (2, 3, 2, 3457.1),
+        (2, 4, 0, 1020.7),
+        (2, 4, 1, 2313.8),
+        (2, 4, 2, 3580.7),
+        (2, 5, 0, 1089.7),
+        (2, 5, 1, 2258.1),
+        (2, 5, 2, 3523.6),
+        (3, 1, 0, 1169.4),
+        (3, 1, 1, 2198.1),
+        (3, 1, 2, 3537.4),
+        (3, 2, 0, 958.9),
+        (3, 2, 1, 2241.2),
+        (3, 2, 2, 3614.5),
+        (3, 3, 0, 1139.6),
+        (3, 3, 2, 3484.8),
+        (3, 4, 1, 2324.7),
+        (3, 4, 2, 3520.7),
+        (3, 5, 0, 1106.7),
+        (3, 5, 2, 3473.7),
+    ];
+    for (scenario, seed, window, optimum) in optima {
+        let scenario_spec = airport.scenario(scenario).unwrap().clone();
+        let instance =
+            rosa_core::traffic::generate(&airport, &scenario_spec, &config, seed, Some(window))
+                .unwrap();
+        let bound = makespan_flow_bound(&instance, 1.0, optimum + 30.0, &mut 2_000, None)
+            .expect("a bound above 1 s");
+        eprintln!(
+            "scenario {scenario} seed {seed} window {window}: optimum {optimum}, flow {bound}"
+        );
+        assert!(
+            bound <= optimum + 1e-6,
+            "{bound} above the optimum {optimum}"
+        );
+        equal += usize::from(bound >= optimum - 1e-6);
+    }
+    eprintln!(
+        "the flow bound is the optimum on {equal} of {}",
+        optima.len()
+    );
+}
