@@ -98,7 +98,11 @@ impl RunwayPaths {
                 .map(|(q, r)| ((span(q, r) + width - 1) / width) as usize)
                 .sum()
         };
-        while buckets(width) > MAX_RECALLS {
+        // However wide, each recalling pair keeps one bucket.
+        let pairs = (0..kinds * kinds)
+            .filter(|&i| recalls(i / kinds, i % kinds))
+            .count();
+        while buckets(width) > MAX_RECALLS.max(pairs) {
             width *= 2;
         }
         let mut kind_of: Vec<usize> = (0..kinds).collect();
@@ -281,5 +285,63 @@ impl RunwayPaths {
             path.push((self.kind_of[x], t));
         }
         Some((profit, path))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// IAD's gaps in ticks for an H departure, an S arrival and an S departure on one runway:
+    /// the S departure is 1 200 after the H but only 650 + 400 through the arrival.
+    fn mixed_gaps() -> Vec<Vec<i64>> {
+        vec![
+            vec![900, 650, 1200],
+            vec![400, 820, 400],
+            vec![600, 650, 600],
+        ]
+    }
+
+    #[test]
+    fn only_gaps_that_are_not_triangular_recall_the_operation_before() {
+        let gaps = mixed_gaps();
+        assert!(RunwayPaths::new(vec![0, 1, 2], &gaps, Gaps::TwoBack).recalls());
+        assert!(!RunwayPaths::new(vec![0, 1, 2], &gaps, Gaps::Consecutive).recalls());
+        // Departures alone (H, S) are triangular: nothing to recall.
+        let departures = vec![vec![900, 1200], vec![600, 600]];
+        assert!(!RunwayPaths::new(vec![0, 2], &departures, Gaps::TwoBack).recalls());
+    }
+
+    #[test]
+    fn the_best_path_keeps_the_gap_two_back() {
+        // The H departure can only be at tick 0, the arrival only at 650, the S departure
+        // from 600 to 1 149: with consecutive gaps all three fit (0, 650, 1 050), with the
+        // gap two back the S departure would have to wait until about 1 200.
+        let gaps = mixed_gaps();
+        let len = 1_150;
+        let only_at = |tick: usize| -> Vec<f64> {
+            (0..len)
+                .map(|t| if t == tick { 1.0 } else { f64::NEG_INFINITY })
+                .collect()
+        };
+        let small: Vec<f64> = (0..len)
+            .map(|t| if t >= 600 { 1.0 } else { f64::NEG_INFINITY })
+            .collect();
+        let (heavy, arrival) = (only_at(0), only_at(650));
+        let earn: Vec<&[f64]> = vec![&heavy, &arrival, &small];
+        let best = |keep| {
+            RunwayPaths::new(vec![0, 1, 2], &gaps, keep)
+                .best_path(&earn, len, &mut Scratch::default())
+                .unwrap()
+        };
+        let (profit, path) = best(Gaps::Consecutive);
+        assert_eq!(profit, 3.0);
+        assert!(
+            matches!(path[..], [(0, 0), (1, 650), (2, t)] if t >= 1050),
+            "{path:?}"
+        );
+        let (profit, path) = best(Gaps::TwoBack);
+        assert_eq!(profit, 2.0, "{path:?}");
+        assert_eq!(path.len(), 2);
     }
 }
