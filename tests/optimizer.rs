@@ -301,12 +301,13 @@ fn deterministic_makespan_reaches_the_proven_optimum_of_a_congested_iad_window()
 }
 
 /// Scenario 3, seed 4, window 0: 66 flights whose optimum neither the branch and bound nor
-/// CP-SAT proves (CP-SAT's best in 120 s on two workers: 1154.1 s). The makespan sequence
-/// search reaches it under an evaluation budget, and the exact method, taking it as its
-/// incumbent, returns it with a lower bound below it; the general search alone stopped at
-/// 1180.0 s.
+/// CP-SAT proves (CP-SAT's best in 120 s on two workers: 1154.1 s, its bound 1096.7). The
+/// makespan sequence search reaches it under an evaluation budget (the general search alone
+/// stopped at 1180.0 s), and the flow bound with the gap two back proves it optimal, in the
+/// rounds that 100 000 nodes buy (the exact method's budget here) as in the deterministic
+/// method's 500 000 (`optimizer.exact_nodes`).
 #[test]
-fn the_makespan_sequence_search_reaches_cp_sats_best_on_an_open_iad_window() {
+fn the_makespan_sequence_search_reaches_the_optimum_of_an_iad_window_cp_sat_leaves_open() {
     let dir = tempfile::tempdir().unwrap();
     let path = scenario_window(&dir, "3", "4", "0");
     for method in ["deterministic", "exact"] {
@@ -314,13 +315,17 @@ fn the_makespan_sequence_search_reaches_cp_sats_best_on_an_open_iad_window() {
         assert_eq!(v["feasible"], true, "{method}: {v}");
         assert_eq!(v["violations"], serde_json::json!([]), "{method}");
         let makespan = v["objectives"]["makespan_s"].as_f64().unwrap();
-        assert!(makespan <= 1154.1 + 0.05, "{method}: makespan {makespan}");
-        let bound = v["exact"]["lower_bound"].as_f64().unwrap();
         assert!(
-            bound <= makespan,
-            "{method}: bound {bound} above {makespan}"
+            (makespan - 1154.1).abs() < 0.05,
+            "{method}: makespan {makespan}"
         );
-        assert_eq!(v["exact"]["proven"], false, "{method}: {}", v["exact"]);
+        assert_eq!(v["exact"]["proven"], true, "{method}: {}", v["exact"]);
+        assert_eq!(
+            v["exact"]["lower_bound"].as_f64(),
+            Some(makespan),
+            "{method}: {}",
+            v["exact"]
+        );
     }
 }
 
@@ -383,7 +388,7 @@ fn the_exact_method_proves_the_optimum_makespan_of_congested_iad_windows() {
         assert_eq!(exact["lower_bound"].as_f64(), Some(makespan));
     }
     // A window the tree alone does not close in 2 000 000 nodes: the flow bound proves it
-    // after the first stage of the tree (an eighth of the nodes), not after all of them.
+    // after the first stage of the tree (250 000 nodes), not after all of them.
     let path = scenario_window(&dir, "3", "2", "2");
     let v = exact_run(&path, &[]);
     let exact = &v["exact"];

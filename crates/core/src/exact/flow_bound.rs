@@ -108,20 +108,26 @@ impl Grid {
         if top - self.first_tick > MAX_TICKS {
             return None;
         }
-        // The largest tick proven too early (at first assumed, harmlessly: a bound at or below
-        // `lower` is not returned).
-        let mut early = ((lower * TICKS_PER_S + EPS).floor() as i64 - 1).max(self.first_tick - 1);
-        // First with consecutive gaps (cheaper), by halving; then, where a runway's gaps are
-        // not triangular, with the gap two back too, climbing from there: it proves a few
-        // ticks more, or on IAD scenario 3 seed 4 window 0 the schedule optimal.
-        for (gaps, first_step) in [(Gaps::Consecutive, None), (Gaps::TwoBack, Some(1))] {
-            if gaps == Gaps::TwoBack && !self.two_back.iter().any(RunwayPaths::recalls) {
-                break;
-            }
-            // The schedule is optimal when the tick before its end is too early.
+        // With consecutive gaps (cheaper) first, then, where a runway's gaps are not
+        // triangular, with the gap two back too.
+        let orders: &[Gaps] = if self.two_back.iter().any(RunwayPaths::recalls) {
+            &[Gaps::Consecutive, Gaps::TwoBack]
+        } else {
+            &[Gaps::Consecutive]
+        };
+        // The schedule is optimal when the tick before its end is too early (IAD scenario 3
+        // seed 4 window 0 only with the gap two back).
+        for &gaps in orders {
             if !self.holds_everyone_by(top, gaps, deadline) {
                 return Some(value);
             }
+        }
+        // The largest tick proven too early (at first assumed, harmlessly: a bound at or below
+        // `lower` is not returned): by halving with consecutive gaps, then climbing from
+        // there with the gap two back, which proves a few ticks more where it proves any.
+        let mut early = ((lower * TICKS_PER_S + EPS).floor() as i64 - 1).max(self.first_tick - 1);
+        for &gaps in orders {
+            let first_step = (gaps == Gaps::TwoBack).then_some(1);
             early = self.last_too_early(early, top, gaps, first_step, deadline);
         }
         let bound = (early + 1) as f64 / TICKS_PER_S;

@@ -40,7 +40,7 @@
 //! closed that search runs again from the best schedule found (its evaluations scale with the
 //! node budget): the bound stands, a better schedule narrows the gap. Then a time-indexed flow
 //! relaxation ([`flow_bound`]) may raise the bound, up to proving the schedule optimal; where it
-//! applies, it runs after a first stage of the tree with a share of the nodes, and the rest of
+//! applies, it runs after a first stage of the tree with up to 250 000 nodes, and the rest of
 //! the tree only where it leaves the window open ([`staged`]).
 
 mod cost;
@@ -170,8 +170,8 @@ pub fn exact(
     staged(instance, incumbent, budget)
 }
 
-/// The makespan where the flow bound applies, in two stages: the tree with a share of the
-/// nodes (every IAD window it proves needs fewer), then, if open, the flow bound; only if
+/// The makespan where the flow bound applies, in two stages: the tree with up to
+/// [`FIRST_STAGE_NODES`] (every IAD window it proves needs fewer), then, if open, the flow bound; only if
 /// that leaves it open too, the tree with the rest of the nodes from the best schedule,
 /// and the flow bound again if the schedule improved. A window only the flow bound closes
 /// is proven in the time of the first stage (scenario 3 seed 2 window 2).
@@ -185,16 +185,17 @@ fn staged(
     let nodes = budget.nodes.unwrap_or(ExactBudget::DEFAULT_NODES);
     let mut rounds = nodes / NODES_PER_FLOW_ROUND;
     let first_budget = ExactBudget {
-        nodes: Some(nodes / FIRST_STAGE_SHARE),
+        nodes: Some(nodes.min(FIRST_STAGE_NODES)),
         ..budget
     };
     let (timetable, report) = exact_schedule(instance, objective, incumbent, first_budget)?;
     let report = flow_bounded(instance, report, &mut rounds, budget, started);
-    if report.proven {
+    let left = nodes.saturating_sub(report.nodes);
+    if report.proven || left == 0 {
         return Ok((timetable, ExactReport { budget, ..report }));
     }
     let rest = ExactBudget {
-        nodes: Some(nodes.saturating_sub(report.nodes)),
+        nodes: Some(left),
         wall_ms: budget
             .wall_ms
             .map(|ms| ms.saturating_sub(started.elapsed().as_millis() as u64)),
@@ -224,9 +225,9 @@ fn staged(
     Ok((timetable, ExactReport { budget, ..merged }))
 }
 
-/// The share of the node budget the first stage of [`staged`] takes (250 000 of the default
-/// 2 000 000; the IAD windows the tree proves need at most 226 965).
-const FIRST_STAGE_SHARE: u64 = 8;
+/// The nodes of the first stage of [`staged`] (of the default 2 000 000; the IAD windows the
+/// tree proves need at most 226 965).
+const FIRST_STAGE_NODES: u64 = 250_000;
 
 /// [`exact`] without the flow bound for the makespan: the same schedule, reported against
 /// the tree's bound only (for callers that use the schedule and not its proof, as SbO's seed).
