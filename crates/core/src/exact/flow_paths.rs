@@ -13,14 +13,18 @@
 
 use std::collections::VecDeque;
 
-/// Width of a recall bucket in ticks (2 s), doubled while a runway would have more buckets
-/// than [`MAX_RECALLS`].
-const BUCKET_TICKS: i64 = 20;
+/// Width of a recall bucket in ticks (4 s), doubled while a runway would have more buckets
+/// than [`MAX_RECALLS`]. On the IAD windows that reach the flow bound, 2 s buckets prove
+/// nothing more at 1.7 times the cost; 8 s buckets leave scenario 3 seed 4 window 0 open.
+const BUCKET_TICKS: i64 = 40;
 /// Recall states a runway may have (each costs a pass over the ticks per path).
 const MAX_RECALLS: usize = 256;
 
 /// No successor: the path ends.
-const END: u64 = u64::MAX;
+const END: u32 = u32::MAX;
+/// A successor is packed into 32 bits: its state above these low bits, its tick in them
+/// (the grid has at most 100 000 ticks, a runway at most 16 kinds and 256 recall states).
+const TICK_BITS: u32 = 17;
 
 pub(super) struct RunwayPaths {
     /// The grid's kinds this runway takes (the local kinds are their positions).
@@ -63,10 +67,10 @@ pub(super) enum Gaps {
 #[derive(Default)]
 pub(super) struct Scratch {
     value: Vec<f64>,
-    next: Vec<u64>,
+    next: Vec<u32>,
     tail: Vec<(f64, u32)>,
     windows: Vec<VecDeque<(f64, u32)>>,
-    suffix: Vec<(f64, u64)>,
+    suffix: Vec<(f64, u32)>,
 }
 
 impl RunwayPaths {
@@ -187,6 +191,7 @@ impl RunwayPaths {
         if kinds == 0 || len == 0 {
             return None;
         }
+        assert!(len < 1 << TICK_BITS && states < 1 << (32 - TICK_BITS));
         let Scratch {
             value,
             next,
@@ -204,7 +209,7 @@ impl RunwayPaths {
         windows.iter_mut().for_each(VecDeque::clear);
         suffix.clear();
         suffix.resize(self.recall.len(), (f64::NEG_INFINITY, END));
-        let pack = |state: usize, tick: usize| ((state as u64) << 32) | tick as u64;
+        let pack = |state: usize, tick: usize| ((state as u32) << TICK_BITS) | tick as u32;
         for t in (0..len).rev() {
             // Recall state c after an operation at t is at a tick in [t + lo, t + hi): the
             // window's best by a monotone queue (front: latest tick, values falling).
@@ -281,7 +286,10 @@ impl RunwayPaths {
         let mut path = vec![(first, t)];
         while next[x * len + t] != END {
             let packed = next[x * len + t];
-            (x, t) = ((packed >> 32) as usize, (packed & u32::MAX as u64) as usize);
+            (x, t) = (
+                (packed >> TICK_BITS) as usize,
+                (packed & ((1 << TICK_BITS) - 1)) as usize,
+            );
             path.push((self.kind_of[x], t));
         }
         Some((profit, path))
