@@ -171,9 +171,9 @@ pub fn exact(
 }
 
 /// The makespan where the flow bound applies, in two stages: the tree with up to
-/// [`FIRST_STAGE_NODES`] (every IAD window it proves needs fewer), then, if open, the flow bound; only if
-/// that leaves it open too, the tree with the rest of the nodes from the best schedule,
-/// and the flow bound again if the schedule improved. A window only the flow bound closes
+/// [`FIRST_STAGE_NODES`] (every IAD window it proves needs fewer), then, if open, the flow
+/// bound; only if that leaves it open too, the tree with the rest of the nodes from the best
+/// schedule, and the flow bound again if the schedule improved. A window only the flow bound closes
 /// is proven in the time of the first stage (scenario 3 seed 2 window 2).
 fn staged(
     instance: &Instance,
