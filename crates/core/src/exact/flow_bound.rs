@@ -310,8 +310,7 @@ impl Grid {
             let earn = self.earnings(&prices, end);
             for (r, runway) in paths.iter().enumerate() {
                 let earn: Vec<&[f64]> = runway.taken.iter().map(|&k| earn[k].as_slice()).collect();
-                let len = earn.first().map_or(0, |e| e.len());
-                let Some((profit, path)) = runway.best_path(&earn, len, &mut self.scratch) else {
+                let Some((profit, path)) = runway.best_path(&earn, &mut self.scratch) else {
                     continue;
                 };
                 lagrangian += profit.max(0.0);

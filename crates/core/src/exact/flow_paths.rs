@@ -132,7 +132,7 @@ impl RunwayPaths {
                 for c in &mut recall[start..] {
                     c.group_end = end;
                 }
-                group[q][r] = Some(start..recall.len());
+                group[q][r] = Some(start..end);
             }
         }
         let move_to = |r: usize, s: usize, after: i64| match &group[r][s] {
@@ -177,15 +177,16 @@ impl RunwayPaths {
         !self.recall.is_empty()
     }
 
-    /// The most profitable path within ticks `0..len`, an operation of local kind `a` at
-    /// tick `t` earning `earn[a][t]` (−∞ where it cannot be): its profit and its operations
-    /// as (local kind, tick); None when no operation can be anywhere.
+    /// The most profitable path within the ticks of `earn` (one slice per local kind, all
+    /// as long), an operation of local kind `a` at tick `t` earning `earn[a][t]` (−∞ where
+    /// it cannot be): its profit and its operations as (local kind, tick); None when no
+    /// operation can be anywhere.
     pub fn best_path(
         &self,
         earn: &[&[f64]],
-        len: usize,
         scratch: &mut Scratch,
     ) -> Option<(f64, Vec<(usize, usize)>)> {
+        let len = earn.first().map_or(0, |e| e.len());
         let kinds = self.taken.len();
         let states = self.kind_of.len();
         if kinds == 0 || len == 0 {
@@ -339,7 +340,7 @@ mod tests {
         let earn: Vec<&[f64]> = vec![&heavy, &arrival, &small];
         let best = |keep| {
             RunwayPaths::new(vec![0, 1, 2], &gaps, keep)
-                .best_path(&earn, len, &mut Scratch::default())
+                .best_path(&earn, &mut Scratch::default())
                 .unwrap()
         };
         let (profit, path) = best(Gaps::Consecutive);
