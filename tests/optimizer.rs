@@ -388,16 +388,16 @@ fn the_exact_method_proves_the_optimum_makespan_of_congested_iad_windows() {
         assert_eq!(exact["lower_bound"].as_f64(), Some(makespan));
     }
     // A window the tree alone does not close in 2 000 000 nodes: the flow bound proves it
-    // after the first stage of the tree (250 000 nodes), not after all of them.
-    let path = scenario_window(&dir, "3", "2", "2");
+    // after the first stage of the tree (150 000 nodes), not after all of them.
+    let path = scenario_window(&dir, "3", "4", "0");
     let v = exact_run(&path, &[]);
     let exact = &v["exact"];
     assert_eq!(exact["proven"], true, "{exact}");
-    assert_eq!(exact["value"].as_f64(), Some(3614.5), "{exact}");
-    assert!(exact["nodes"].as_u64().unwrap() <= 250_100, "{exact}");
+    assert_eq!(exact["value"].as_f64(), Some(1154.1), "{exact}");
+    assert!(exact["nodes"].as_u64().unwrap() <= 150_100, "{exact}");
     // A budget too small to finish: the best found, its bound and the gap, never a claim.
     let path = scenario_window(&dir, "2", "1", "1");
-    let exact = exact_run(&path, &["--budget-evals", "50"])["exact"].clone();
+    let exact = exact_run(&path, &["--budget-evals", "20"])["exact"].clone();
     assert_eq!(exact["proven"], false);
     assert_eq!(exact["stopped_by"], "nodes");
     let (value, bound) = (

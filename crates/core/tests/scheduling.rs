@@ -508,6 +508,40 @@ fn the_flow_bound_proves_a_window_the_tree_leaves_open() {
     assert!(rounds < 2_000, "the rounds it used are taken off");
 }
 
+/// The deadline test on the mirrored window: on windows the tree proves (scenario 1 seed 1
+/// window 0, 32 flights, optimum 1158.6 s; scenario 3 seed 1 window 2, 51 flights with
+/// arrivals and departures sharing 19L, optimum 3537.4 s), no schedule ends a tenth of a
+/// second before the optimum, and one ends by it — a schedule of the window itself that the
+/// checker passes.
+#[test]
+fn the_mirrored_window_ends_by_its_optimum_and_not_before() {
+    use rosa_core::exact::{EndsBy, ExactBudget, ends_by};
+    use rosa_core::objectives::Objective;
+    let airport = iad();
+    let config = rosa_core::settings::CoreConfig::default();
+    let budget = ExactBudget {
+        nodes: Some(2_000_000),
+        wall_ms: None,
+    };
+    for (scenario, seed, window, optimum) in [(1, 1, 0, 1158.6), (3, 1, 2, 3537.4)] {
+        let spec = airport.scenario(scenario).unwrap().clone();
+        let instance =
+            rosa_core::traffic::generate(&airport, &spec, &config, seed, Some(window)).unwrap();
+        let (early, _) = ends_by(&instance, optimum - 0.1, budget).expect("the mirror applies");
+        assert!(
+            matches!(early, EndsBy::No),
+            "s{scenario} seed {seed}: {early:?}"
+        );
+        let (on_time, nodes) = ends_by(&instance, optimum, budget).unwrap();
+        let EndsBy::Yes(found) = on_time else {
+            panic!("s{scenario} seed {seed}: no schedule by the optimum ({nodes} nodes)");
+        };
+        assert_eq!(check(&instance, &found.schedule), Vec::<Violation>::new());
+        let makespan = Objective::Makespan.value(&instance, &found.schedule);
+        assert!(makespan <= optimum + 1e-6, "{makespan}");
+    }
+}
+
 /// The flow bound from 1 s up is at or below the optimum of every IAD window rosa proves
 /// (scenarios 1–3, seeds 1–5, windows 0–2; the optima `rosa bench exact` proves, the same as
 /// CP-SAT's on the 39 it closes), and says how close it gets. About 7 minutes:

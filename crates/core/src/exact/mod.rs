@@ -29,7 +29,11 @@
 //!   schedule's starts sorted ascending, the k-th is at least the k-th release and, with m
 //!   runways, at least the (k−m)-th start plus the gap; that recurrence bounds the last start
 //!   (makespan) and the sum of starts (deviation) of what remains.
-//! - **Due times.** A node where some flight can no longer start by its due time is cut.
+//! - **Due times.** A node where some flight can no longer start by its due time is cut, and
+//!   so is one where the runways, each from its earliest free start on, cannot start all the
+//!   flights due by some time by then ([`capacity`]: it sees that a runway shared by arrivals
+//!   and departures serves one of them at a time). For the makespan every flight is due just
+//!   before the incumbent's makespan.
 //! - **Memo of prefixes** ([`memo`]). Two prefixes of the same flights, ending in the same
 //!   operation with the same runways idle, are compared by their last two starts and, for each
 //!   runway and kind of flight still to place, the earliest start each allows it there (every
@@ -40,13 +44,16 @@
 //! closed that search runs again from the best schedule found (its evaluations scale with the
 //! node budget): the bound stands, a better schedule narrows the gap. Then a time-indexed flow
 //! relaxation ([`flow_bound`]) may raise the bound, up to proving the schedule optimal; where it
-//! applies, it runs after a first stage of the tree with up to 250 000 nodes, and the rest of
-//! the tree only where it leaves the window open ([`staged`]).
+//! applies, it runs after a first stage of the tree with up to 150 000 nodes, and the rest of
+//! the nodes go where it leaves the window open ([`staged`]): to deadline tests on the window
+//! mirrored in time ([`mirror`]), or where the mirror does not apply to the rest of the tree.
 
+mod capacity;
 mod cost;
 mod flow_bound;
 mod flow_paths;
 mod memo;
+mod mirror;
 
 pub use cost::et_cost_proof;
 pub use flow_bound::makespan_bound as makespan_flow_bound;
@@ -58,8 +65,10 @@ use serde::{Deserialize, Serialize};
 use crate::model::{Instance, Operation, Schedule, Seconds, SeparationModel, Slot};
 use crate::objectives::Objective;
 use crate::timetable::{
-    Cause, Placed, Placement, TIME_EPS, Timetable, frozen_by_runway, step_past_fixed,
+    Cause, Placed, Placement, TIME_EPS, Timetable, TimingPolicy, frozen_by_runway, step_past_fixed,
+    timetable_sequences,
 };
+use capacity::Capacity;
 use memo::{Memo, State};
 
 /// How much the branch and bound may explore: nodes (reproducible) and/or wall-clock time.
@@ -147,6 +156,10 @@ struct Search<'a> {
     /// Per flight, what the rules see of it: flights with the same kind are interchangeable
     /// as leaders (class-based separations), else each is its own.
     kind: Vec<u32>,
+    /// What the runways can start by a time at best (the due-time check of each node).
+    capacity: Capacity,
+    /// Stop at the first complete schedule (a yes-or-no question, not an optimum).
+    first_only: bool,
 }
 
 /// How many prefixes the memo remembers (a few hundred bytes each).
@@ -172,9 +185,11 @@ pub fn exact(
 
 /// The makespan where the flow bound applies, in two stages: the tree with up to
 /// [`FIRST_STAGE_NODES`] (every IAD window it proves needs fewer), then, if open, the flow
-/// bound; only if that leaves it open too, the tree with the rest of the nodes from the best
-/// schedule, and the flow bound again if the schedule improved. A window only the flow bound closes
-/// is proven in the time of the first stage (scenario 3 seed 2 window 2).
+/// bound; only if that leaves it open too, the rest of the nodes: where the mirror applies,
+/// the sequence search from the best schedule and the deadline tests ([`deadline_tests`]),
+/// else the tree from the best schedule; and the flow bound again if the schedule improved. A
+/// window only the flow bound closes is proven in the time of the first stage (scenario 3 seed
+/// 4 window 0).
 fn staged(
     instance: &Instance,
     incumbent: Option<&Schedule>,
@@ -200,6 +215,26 @@ fn staged(
             .wall_ms
             .map(|ms| ms.saturating_sub(started.elapsed().as_millis() as u64)),
     };
+    if mirror::applies(instance) {
+        // The forward tree closes none of the IAD windows it leaves open here, however many
+        // nodes it gets; the mirrored deadline tests narrow them (module comment).
+        let (timetable, polished_report) = polished(
+            instance,
+            objective,
+            timetable,
+            report.clone(),
+            rest,
+            started,
+        );
+        let report = if polished_report.value < report.value {
+            flow_bounded(instance, polished_report, &mut rounds, budget, started)
+        } else {
+            polished_report
+        };
+        let deadline = budget.wall_ms.map(|ms| started + Duration::from_millis(ms));
+        let (timetable, report) = deadline_tests(instance, timetable, report, left, deadline);
+        return Ok((timetable, ExactReport { budget, ..report }));
+    }
     let best = timetable.as_ref().map(|t| &t.schedule).or(incumbent);
     let (second, second_report) = exact_schedule(instance, objective, best, rest)?;
     let improved = second_report
@@ -225,9 +260,118 @@ fn staged(
     Ok((timetable, ExactReport { budget, ..merged }))
 }
 
+/// Between the bound and the best schedule's makespan, by halves: whether every flight can
+/// start by the midpoint, asked of the tree on the instance mirrored there ([`mirror`]), each
+/// test with the nodes the others left. No schedule: the bound rises to the midpoint. A
+/// schedule: it is the new best. A test cut short ends them. Within [`CLOSING_S`] of the
+/// best, the test is whether a schedule ends [`CLOSING_MARGIN_S`] before it; none proves it
+/// optimal (every time comparison in rosa allows a microsecond).
+fn deadline_tests(
+    instance: &Instance,
+    mut timetable: Option<Timetable>,
+    mut report: ExactReport,
+    mut nodes: u64,
+    deadline: Option<Instant>,
+) -> (Option<Timetable>, ExactReport) {
+    while let Some(value) = report.value.filter(|_| !report.proven && nodes > 0) {
+        let low = report.lower_bound;
+        let closing = value - low <= CLOSING_S;
+        let horizon = if closing {
+            value - CLOSING_MARGIN_S
+        } else {
+            (low + value) / 2.0
+        };
+        let wall_ms =
+            deadline.map(|d| d.saturating_duration_since(Instant::now()).as_millis() as u64);
+        let Some((answer, used)) = ends_by(
+            instance,
+            horizon,
+            ExactBudget {
+                nodes: Some(nodes),
+                wall_ms,
+            },
+        ) else {
+            break;
+        };
+        nodes = nodes.saturating_sub(used);
+        report.nodes += used;
+        match answer {
+            EndsBy::Yes(found) => {
+                report =
+                    report.for_value(Some(Objective::Makespan.value(instance, &found.schedule)));
+                timetable = Some(found);
+            }
+            EndsBy::No => report = report.with_lower_bound(if closing { value } else { horizon }),
+            EndsBy::Open(why) => {
+                report.stopped_by = Some(why);
+                break;
+            }
+        }
+    }
+    (timetable, report)
+}
+
+/// The answer of [`ends_by`].
+#[derive(Debug)]
+pub enum EndsBy {
+    /// A schedule (of the instance, checked like every other) that does.
+    Yes(Timetable),
+    /// None does: the makespan is later.
+    No,
+    /// The budget ran out ("nodes" or "time") before an answer.
+    Open(&'static str),
+}
+
+/// Whether some schedule of `instance` starts every flight by `horizon`, and the nodes it
+/// took to say: the branch and bound on the instance mirrored about `horizon` ([`mirror`]),
+/// stopping at its first schedule. None where the mirror does not apply (frozen operations,
+/// runways that constrain each other, flights of one class occupying the runway differently)
+/// or some flight is ready after `horizon`.
+pub fn ends_by(
+    instance: &Instance,
+    horizon: Seconds,
+    budget: ExactBudget,
+) -> Option<(EndsBy, u64)> {
+    let mirror = mirror::mirrored(instance, horizon)?;
+    let mut search = Search::new(&mirror, Objective::Makespan, budget);
+    search.first_only = true;
+    search.expand();
+    let answer = match (search.best, search.stopped_by) {
+        (Some((_, steps)), _) => {
+            let mut steps: Vec<Step> = steps
+                .into_iter()
+                .map(|s| Step {
+                    time_s: horizon - s.time_s,
+                    ..s
+                })
+                .collect();
+            steps.sort_by(|a, b| a.time_s.total_cmp(&b.time_s).then(a.flight.cmp(&b.flight)));
+            // The mirror starts each operation as late as it may: the same sequences from
+            // their earliest starts end no later.
+            let mut sequences = vec![Vec::new(); instance.runways().len()];
+            for step in &steps {
+                sequences[step.runway].push(step.flight);
+            }
+            let earliest = timetable_sequences(instance, &sequences, TimingPolicy::Earliest)
+                .ok()
+                .filter(|t| t.late.is_empty());
+            EndsBy::Yes(earliest.unwrap_or_else(|| timetable_of(instance, &steps)))
+        }
+        (None, None) => EndsBy::No,
+        (None, Some(why)) => EndsBy::Open(why),
+    };
+    Some((answer, search.nodes))
+}
+
+/// How close the bound must come to the best makespan before the deadline tests try to prove
+/// it (a tenth of a second: the grid of generated times).
+const CLOSING_S: Seconds = 0.1;
+/// How far before the best makespan the closing test asks for a schedule.
+const CLOSING_MARGIN_S: Seconds = 1e-5;
+
 /// The nodes of the first stage of [`staged`] (of the default 2 000 000; the IAD windows the
-/// tree proves need at most 226 965).
-const FIRST_STAGE_NODES: u64 = 250_000;
+/// tree proves need at most 134 452 with the capacity check, 226 965 without).
+const FIRST_STAGE_NODES: u64 = 150_000;
 
 /// [`exact`] without the flow bound for the makespan: the same schedule, reported against
 /// the tree's bound only (for callers that use the schedule and not its proof, as SbO's seed).
@@ -733,6 +877,8 @@ impl<'a> Search<'a> {
             zobrist: zobrist_keys(n),
             placed_set: 0,
             kind: kinds(instance, class_based),
+            capacity: Capacity::new(instance),
+            first_only: false,
         }
     }
 
@@ -859,6 +1005,9 @@ impl<'a> Search<'a> {
             if self.best.as_ref().is_none_or(|b| value < b.0 - IMPROVEMENT) {
                 self.best = Some((value, self.prefix.clone()));
             }
+            if self.first_only {
+                self.stopped_by = Some("found");
+            }
             return f64::INFINITY;
         }
         self.nodes += 1;
@@ -870,6 +1019,14 @@ impl<'a> Search<'a> {
         let mut children: Vec<(Seconds, usize, usize)> = Vec::new();
         let mut releases: [Vec<(Seconds, Seconds)>; 2] = [Vec::new(), Vec::new()];
         let mut targets = 0.0;
+        // For the capacity check: each runway's earliest start for any flight left, and each
+        // flight's latest start (a better makespan starts every flight before the best's).
+        let mut free = vec![f64::INFINITY; self.in_use.len()];
+        let mut latest: Vec<(Seconds, usize)> = Vec::new();
+        let better_than = match (&self.best, self.objective) {
+            (Some(best), Objective::Makespan) => best.0 - IMPROVEMENT,
+            _ => f64::INFINITY,
+        };
         for flight in (0..n).filter(|&f| !self.scheduled[f]) {
             let candidate = self.waiting_for[flight] == 0;
             let mut soonest = f64::INFINITY;
@@ -877,6 +1034,7 @@ impl<'a> Search<'a> {
                 let after_prefix = self.after_prefix(flight, runway);
                 let time_s = self.clear_of_frozen(flight, runway, after_prefix.max(last));
                 soonest = soonest.min(time_s);
+                free[runway] = free[runway].min(time_s);
                 let twin_idle = self.twin[runway].is_some_and(|q| self.in_use[q] == 0);
                 if candidate
                     && !twin_idle
@@ -893,6 +1051,10 @@ impl<'a> Search<'a> {
             let op = flights[flight].operation.index();
             releases[op].push((soonest, self.min_gap_before[flight]));
             targets += flights[flight].target_s;
+            latest.push((flights[flight].due_s.min(better_than), op));
+        }
+        if !self.capacity.holds(&free, &mut latest) {
+            return f64::INFINITY; // the runways cannot start them all in time
         }
         let bound = self.bound(releases, targets).max(self.floor);
 
@@ -1214,6 +1376,47 @@ fn twins(instance: &Instance, frozen: &[Vec<Placed>], q: usize, r: usize) -> boo
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The deadline tests from a poor schedule and a low bound on an IAD window the tree
+    /// proves (scenario 1 seed 1 window 0, optimum 1158.6 s): halving finds better schedules
+    /// and raises the bound until the closing test proves the optimum.
+    #[test]
+    fn deadline_tests_halve_their_way_to_the_optimum() {
+        let airport = crate::airport::Airport::load(
+            &std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+                .join("../../config/airports/iad.toml"),
+        )
+        .unwrap();
+        let spec = airport.scenario(1).unwrap().clone();
+        let config = crate::settings::CoreConfig::default();
+        let instance = crate::traffic::generate(&airport, &spec, &config, 1, Some(0)).unwrap();
+        let budget = ExactBudget {
+            nodes: Some(1_000_000),
+            wall_ms: None,
+        };
+        let start = || {
+            report_of(
+                Objective::Makespan,
+                0,
+                Some(1400.0),
+                900.0,
+                false,
+                None,
+                budget,
+            )
+        };
+        let (timetable, report) = deadline_tests(&instance, None, start(), 1_000_000, None);
+        assert!(report.proven, "{report:?}");
+        assert_eq!(report.value, Some(1158.6));
+        assert_eq!(report.lower_bound, 1158.6);
+        assert!(report.nodes > 0 && report.nodes < 1_000_000);
+        let schedule = timetable.expect("the schedule the tests found").schedule;
+        assert!(crate::checker::check(&instance, &schedule).is_empty());
+        assert!((Objective::Makespan.value(&instance, &schedule) - 1158.6).abs() < 1e-6);
+        // Without nodes nothing changes.
+        let (_, report) = deadline_tests(&instance, None, start(), 0, None);
+        assert_eq!((report.value, report.lower_bound), (Some(1400.0), 900.0));
+    }
 
     #[test]
     fn the_relaxation_bounds_follow_the_busiest_runway_and_the_shared_load() {
