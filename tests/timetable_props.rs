@@ -742,6 +742,82 @@ proptest! {
     }
 }
 
+/// `instance` as the mirror takes it (class tables only): nothing frozen, runways independent,
+/// the occupancy a function of operation and class.
+fn mirrorable(instance: &Instance) -> Option<Instance> {
+    let SeparationModel::Wake {
+        tables, runways, ..
+    } = instance.separation()
+    else {
+        return None;
+    };
+    let occupancy = instance
+        .flights()
+        .iter()
+        .map(|f| {
+            10.0 * f.wake_class.index() as f64
+                + if f.operation == Operation::Arrival {
+                    25.0
+                } else {
+                    40.0
+                }
+        })
+        .collect();
+    Instance::new(
+        "mirrorable".into(),
+        instance.classes().clone(),
+        instance.runways().to_vec(),
+        instance.flights().to_vec(),
+        Vec::new(),
+        SeparationModel::Wake {
+            tables: tables.clone(),
+            runways: *runways,
+            cross: vec![CrossRule::INDEPENDENT; runways * runways],
+        },
+        occupancy,
+        None,
+    )
+    .ok()
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(64))]
+
+    /// The mirrored deadline test agrees with every order and runway choice of a small
+    /// instance: a schedule ends by the best makespan one of them reaches (and passes the
+    /// checker), none ends a hundredth of a second before it. It answers where the mirror
+    /// applies: the random instances with nothing frozen, runways independent of each other
+    /// and one occupancy per operation and class.
+    #[test]
+    fn the_mirrored_deadline_test_agrees_with_every_placed_schedule(instance in instance_strategy()) {
+        use rosa_core::exact::{EndsBy, ExactBudget, ends_by};
+        use rosa_core::solve::Objective;
+        let Some(instance) = mirrorable(&instance) else {
+            return Ok(());
+        };
+        let keep = if instance.runways().len() > 2 { 5 } else { 6 };
+        let first: Vec<usize> = (0..instance.flights().len().min(keep)).collect();
+        let instance = instance.subset(&first, "small".into()).unwrap();
+        let Some(best) = best_placed_schedule(&instance, Objective::Makespan) else {
+            return Ok(());
+        };
+        let budget = ExactBudget { nodes: Some(2_000_000), wall_ms: None };
+        let Some((answer, _)) = ends_by(&instance, best, budget) else {
+            return Ok(());
+        };
+        match answer {
+            EndsBy::Yes(found) => {
+                assert_clean(&instance, &found);
+                prop_assert!(Objective::Makespan.value(&instance, &found.schedule) <= best + 1e-6);
+            }
+            other => prop_assert!(false, "no schedule by {best}: {other:?}"),
+        }
+        if let Some((answer, _)) = ends_by(&instance, best - 0.01, budget) {
+            prop_assert!(matches!(answer, EndsBy::No), "by {}: {answer:?}", best - 0.01);
+        }
+    }
+}
+
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(40))]
 

@@ -4,14 +4,16 @@
 //! A runway that takes one operation starts `k` of them no sooner than the cheapest chain of
 //! `k − 1` same-runway gaps; a runway of arrivals and departures starts `x` arrivals and `y`
 //! departures no sooner than the cheapest chain that mixes them so (mixing can be cheaper
-//! than either alone, or dearer). The chains may use any class the instance has, as often
-//! as they like, and keep only consecutive gaps, so each span is a lower bound. At a node of
+//! than either alone, or dearer). The chains may use any kind of flight the instance has
+//! (operation, class and occupancy; under per-pair separations one kind per operation with
+//! the smallest gap between their flights), as often as they like, and keep only consecutive
+//! gaps, so each span is a lower bound. At a node of
 //! the tree, every flight left due by `τ` must start by `τ` on some runway from that runway's
 //! earliest free start on: where the runways cannot hold that many arrivals and departures
 //! together, the node can keep no schedule. This sees what the per-operation count cannot,
 //! that one runway shared by arrivals and departures serves only one of them at a time.
 
-use crate::model::{Instance, Operation, Seconds};
+use crate::model::{Instance, Operation, Seconds, SeparationModel};
 
 use super::same_runway_gap;
 
@@ -38,16 +40,21 @@ impl Capacity {
     pub fn new(instance: &Instance) -> Capacity {
         let flights = instance.flights();
         let occupancy = instance.occupancy_s();
-        // One flight per kind the rules can tell apart (operation, class, occupancy).
-        let mut kinds: Vec<usize> = Vec::new();
+        // The kinds of flight the rules tell apart: under class tables by operation, class and
+        // occupancy; under per-pair separations only by operation, each pair of kinds then
+        // taking the smallest gap between their flights (still a lower bound).
+        let class_based = matches!(instance.separation(), SeparationModel::Wake { .. });
+        let mut kinds: Vec<Vec<usize>> = Vec::new();
         for (i, f) in flights.iter().enumerate() {
-            let alike = |&k: &usize| {
-                flights[k].operation == f.operation
-                    && flights[k].wake_class == f.wake_class
-                    && occupancy[k] == occupancy[i]
+            let alike = |k: &&mut Vec<usize>| {
+                let g = k[0];
+                flights[g].operation == f.operation
+                    && (!class_based
+                        || flights[g].wake_class == f.wake_class && occupancy[g] == occupancy[i])
             };
-            if !kinds.iter().any(alike) {
-                kinds.push(i);
+            match kinds.iter_mut().find(alike) {
+                Some(kind) => kind.push(i),
+                None => kinds.push(vec![i]),
             }
         }
         let counts = Operation::ALL.map(|op| flights.iter().filter(|f| f.operation == op).count());
@@ -57,13 +64,20 @@ impl Capacity {
             .enumerate()
             .map(|(r, runway)| {
                 let takes = Operation::ALL.map(|op| runway.takes(op));
-                let here: Vec<usize> = kinds
+                let here: Vec<&Vec<usize>> = kinds
                     .iter()
-                    .copied()
-                    .filter(|&k| takes[flights[k].operation.index()])
+                    .filter(|k| takes[flights[k[0]].operation.index()])
                     .collect();
-                let gap = |a: usize, b: usize| same_runway_gap(instance, here[a], here[b], r);
-                let op_of = |a: usize| flights[here[a]].operation.index();
+                let gaps: Vec<Vec<Seconds>> = here
+                    .iter()
+                    .map(|a| {
+                        here.iter()
+                            .map(|b| smallest_gap(instance, a, b, r))
+                            .collect()
+                    })
+                    .collect();
+                let gap = |a: usize, b: usize| gaps[a][b];
+                let op_of = |a: usize| flights[here[a][0]].operation.index();
                 let spans = cheapest_spans(here.len(), &gap, &op_of, counts);
                 let single = Operation::ALL.map(|op| {
                     let o = op.index();
@@ -159,6 +173,26 @@ impl Capacity {
             }
         }
     }
+}
+
+/// The smallest same-runway gap on `runway` from a flight of `leaders` to another of
+/// `followers` (a kind of one flight towards itself: its own, which no sequence uses twice).
+fn smallest_gap(
+    instance: &Instance,
+    leaders: &[usize],
+    followers: &[usize],
+    runway: usize,
+) -> Seconds {
+    let pairs = leaders
+        .iter()
+        .flat_map(|&a| followers.iter().map(move |&b| (a, b)))
+        .filter(|(a, b)| a != b);
+    pairs
+        .map(|(a, b)| same_runway_gap(instance, a, b, runway))
+        .fold(None, |m: Option<Seconds>, g| {
+            Some(m.map_or(g, |m| m.min(g)))
+        })
+        .unwrap_or_else(|| same_runway_gap(instance, leaders[0], followers[0], runway))
 }
 
 /// How many operations fit in `room` after the first: the largest `k` whose span fits.

@@ -10,7 +10,7 @@
 //! congested window's makespan is decided, and its due times are tight: the tree's capacity
 //! check ([`super::capacity`]) cuts there what the forward search only finds out flights later
 //! (IAD scenario 3 seed 5 window 1: no schedule ends by 2 299.1 s, 4.5 M nodes of the mirror;
-//! the forward tree does not settle it in 100 M).
+//! the forward tree cut off there does not settle it in 20 M).
 //!
 //! The mirror applies where nothing is frozen, the runways do not constrain each other and
 //! the flights of one operation and class occupy the runway alike (the class tables then say
