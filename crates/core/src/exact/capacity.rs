@@ -22,6 +22,8 @@ const EPS: f64 = 1e-6;
 
 pub(super) struct Capacity {
     runways: Vec<Spans>,
+    /// The runways taking both operations.
+    mixed: Vec<usize>,
     /// Per operation, how many flights the instance has (the tables' sizes).
     counts: [usize; 2],
 }
@@ -58,15 +60,17 @@ impl Capacity {
             }
         }
         let counts = Operation::ALL.map(|op| flights.iter().filter(|f| f.operation == op).count());
-        let runways = instance
+        let runways: Vec<Spans> = instance
             .runways()
             .iter()
             .enumerate()
             .map(|(r, runway)| {
                 let takes = Operation::ALL.map(|op| runway.takes(op));
-                let here: Vec<&Vec<usize>> = kinds
+                // Under class tables every flight of a kind has the same gaps: one stands for all.
+                let here: Vec<&[usize]> = kinds
                     .iter()
                     .filter(|k| takes[flights[k[0]].operation.index()])
+                    .map(|k| if class_based { &k[..1] } else { &k[..] })
                     .collect();
                 let gaps: Vec<Vec<Seconds>> = here
                     .iter()
@@ -99,7 +103,14 @@ impl Capacity {
                 }
             })
             .collect();
-        Capacity { runways, counts }
+        let mixed = (0..runways.len())
+            .filter(|&r| !runways[r].mixed.is_empty())
+            .collect();
+        Capacity {
+            runways,
+            mixed,
+            counts,
+        }
     }
 
     /// Whether the runways, each free from `free[r]` on (infinite: nothing left for it), can
@@ -107,16 +118,13 @@ impl Capacity {
     /// is sorted here.
     pub fn holds(&self, free: &[Seconds], left: &mut [(Seconds, usize)]) -> bool {
         left.sort_by(|a, b| a.0.total_cmp(&b.0));
-        let mixed: Vec<usize> = (0..self.runways.len())
-            .filter(|&r| !self.runways[r].mixed.is_empty() && free[r].is_finite())
-            .collect();
         let mut needed = [0usize; 2];
         for (i, &(due, op)) in left.iter().enumerate() {
             needed[op] += 1;
             if left.get(i + 1).is_some_and(|next| next.0 <= due) {
                 continue; // count every flight due by the same time first
             }
-            if !self.holds_by(free, &mixed, due, needed) {
+            if !self.holds_by(free, due, needed) {
                 return false;
             }
         }
@@ -124,13 +132,7 @@ impl Capacity {
     }
 
     /// Whether `needed` arrivals and departures can all start by `due`.
-    fn holds_by(
-        &self,
-        free: &[Seconds],
-        mixed: &[usize],
-        due: Seconds,
-        needed: [usize; 2],
-    ) -> bool {
+    fn holds_by(&self, free: &[Seconds], due: Seconds, needed: [usize; 2]) -> bool {
         let room = |r: usize| due - free[r] + EPS;
         // What the runways that take one operation hold.
         let mut single = [0usize; 2];
@@ -147,9 +149,12 @@ impl Capacity {
             needed[0].saturating_sub(single[0]),
             needed[1].saturating_sub(single[1]),
         ];
-        match mixed {
-            [] => rest.iter().all(|&n| n == 0),
-            &[m] => {
+        // The mixed runways with flights left for them (no allocation: this runs per node).
+        let mixed = || self.mixed.iter().copied().filter(|&m| free[m].is_finite());
+        let mut first_two = mixed();
+        match (first_two.next(), first_two.next()) {
+            (None, _) => rest.iter().all(|&n| n == 0),
+            (Some(m), None) => {
                 let (x, y) = (rest[0], rest[1]);
                 // Nothing left for it: however late it is free, it need hold nothing.
                 (x, y) == (0, 0)
@@ -160,14 +165,12 @@ impl Capacity {
             _ => {
                 // Several mixed runways: each operation alone, and both together.
                 let of = |o: usize| -> usize {
-                    mixed
-                        .iter()
-                        .map(|&m| held(&self.runways[m].single[o], room(m)))
+                    mixed()
+                        .map(|m| held(&self.runways[m].single[o], room(m)))
                         .sum()
                 };
-                let together: usize = mixed
-                    .iter()
-                    .map(|&m| held_together(&self.runways[m].mixed, self.counts, room(m)))
+                let together: usize = mixed()
+                    .map(|m| held_together(&self.runways[m].mixed, self.counts, room(m)))
                     .sum();
                 rest[0] <= of(0) && rest[1] <= of(1) && rest[0] + rest[1] <= together
             }
@@ -351,7 +354,11 @@ mod tests {
             one_op(1, 60.0, counts),
             shared(counts),
         ];
-        Capacity { runways, counts }
+        Capacity {
+            runways,
+            mixed: vec![2],
+            counts,
+        }
     }
 
     #[test]

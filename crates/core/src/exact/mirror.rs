@@ -16,8 +16,7 @@
 //! the flights of one operation and class occupy the runway alike (the class tables then say
 //! everything).
 
-use crate::model::Seconds;
-use crate::model::{Flight, Instance, Operation, SeparationModel, WakeClass, WakeTables};
+use crate::model::{Flight, Instance, Operation, Seconds, SeparationModel, WakeClass, WakeTables};
 
 /// The instance mirrored about `horizon`, or None where the mirror does not apply or some
 /// flight cannot start by `horizon` at all.

@@ -218,18 +218,12 @@ fn staged(
     if mirror::applies(instance) {
         // The forward tree closes none of the IAD windows it leaves open here, however many
         // nodes it gets; the mirrored deadline tests narrow them (module comment).
-        let (timetable, polished_report) = polished(
-            instance,
-            objective,
-            timetable,
-            report.clone(),
-            rest,
-            started,
-        );
-        let report = if polished_report.value < report.value {
-            flow_bounded(instance, polished_report, &mut rounds, budget, started)
+        let before = report.value;
+        let (timetable, report) = polished(instance, objective, timetable, report, rest, started);
+        let report = if report.value < before {
+            flow_bounded(instance, report, &mut rounds, budget, started)
         } else {
-            polished_report
+            report
         };
         let deadline = budget.wall_ms.map(|ms| started + Duration::from_millis(ms));
         let (timetable, report) = deadline_tests(instance, timetable, report, left, deadline);
