@@ -505,7 +505,10 @@ fn the_flow_bound_proves_a_window_the_tree_leaves_open() {
         makespan_flow_bound(&instance, 1148.0, 1154.1, &mut rounds, None),
         Some(1154.1)
     );
-    assert!(rounds < 2_000, "the rounds it used are taken off");
+    // 25 rounds: the test with the gap two back starts from the columns of the one with
+    // consecutive gaps that keep it too (42 from nothing).
+    let used = 2_000 - rounds;
+    assert!((1..=30).contains(&used), "{used} rounds");
 }
 
 /// The deadline test on the mirrored window: on windows the tree proves (scenario 1 seed 1

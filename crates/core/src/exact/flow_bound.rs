@@ -19,7 +19,9 @@
 //! generation: the restricted master's dual is solved with `microlp`, each new column is a
 //! runway's most profitable path under those duals (dynamic programming backwards over ticks),
 //! and any duals give a Lagrangian upper bound on the flights the paths can hold — below the
-//! flight count, `C` is proven too early. Its budget counts rounds (from the node budget), so
+//! flight count, `C` is proven too early. Each test's master starts from the columns of the
+//! test before it that are paths of its own (ending by its tick, keeping its gaps): the gap
+//! two back at the tick consecutive gaps held, the next tick of a bisection. Its budget counts rounds (from the node budget), so
 //! the bound is the same on any machine.
 
 use std::time::Instant;
@@ -65,6 +67,10 @@ struct Grid {
     flights: usize,
     /// Column-generation rounds still allowed.
     rounds_left: u64,
+    /// The columns of the last test's master, (runway, its path of (kind, tick)): the next
+    /// test starts from those its paths allow (the gap two back at the tick where consecutive
+    /// gaps held, the next tick of a bisection), not from nothing.
+    carried: Vec<(usize, Vec<(usize, i64)>)>,
 }
 
 /// The largest makespan bound the relaxation proves between `lower` (already proven) and
@@ -255,6 +261,7 @@ impl Grid {
             first_tick,
             flights: flights.len(),
             rounds_left: 0,
+            carried: Vec::new(),
         })
     }
 
@@ -290,13 +297,57 @@ impl Grid {
             .iter()
             .map(|_| dual.add_var(1.0, (0.0, f64::INFINITY)))
             .collect();
+        let kinds = &self.kinds;
+        // A column's constraint: its runway's price and its rows' prices cover what it holds.
+        let constraint = |r: usize, path: &[(usize, i64)]| {
+            let mut expr: Vec<(microlp::Variable, f64)> = vec![(runway_prices[r], 1.0)];
+            for (k, kind) in kinds.iter().enumerate() {
+                for (i, row) in kind.rows.iter().enumerate() {
+                    let count = path
+                        .iter()
+                        .filter(|&&(pk, t)| pk == k && t < row.before)
+                        .count();
+                    if count > 0 {
+                        expr.push((row_prices[k][i], count as f64));
+                    }
+                }
+            }
+            expr
+        };
+        let mut master: Vec<(usize, Vec<(usize, i64)>)> = std::mem::take(&mut self.carried);
+        master.retain(|(r, path)| {
+            path.last().is_some_and(|&(_, t)| t <= end) && paths[*r].allows(path)
+        });
+        for (r, path) in &master {
+            dual.add_constraint(
+                constraint(*r, path).as_slice(),
+                ComparisonOp::Ge,
+                path.len() as f64,
+            );
+        }
+        let mut solution: Option<microlp::Solution> = None;
+        if !master.is_empty() {
+            solution = Some(dual.solve().ok()?.into_solution().ok()?);
+        }
         let mut prices: Vec<Vec<f64>> =
             self.kinds.iter().map(|k| vec![0.0; k.rows.len()]).collect();
         let mut runway_price = vec![0.0; paths.len()];
-        let mut solution: Option<microlp::Solution> = None;
-        loop {
+        let answer = loop {
+            if let Some(s) = &solution {
+                for (k, p) in prices.iter_mut().enumerate() {
+                    for (i, price) in p.iter_mut().enumerate() {
+                        *price = s[row_prices[k][i]].max(0.0);
+                    }
+                }
+                for (r, price) in runway_price.iter_mut().enumerate() {
+                    *price = s[runway_prices[r]].max(0.0);
+                }
+                if s.objective() >= n - EPS {
+                    break Some(false); // the master already holds every flight
+                }
+            }
             if self.rounds_left == 0 || deadline.is_some_and(|d| Instant::now() >= d) {
-                return None;
+                break None;
             }
             self.rounds_left -= 1;
             // Lagrangian bound with these prices: what the rows allow plus each runway's best.
@@ -324,24 +375,13 @@ impl Grid {
                 }
             }
             if lagrangian < n - EPS {
-                return Some(true);
+                break Some(true);
             }
             if columns.is_empty() {
-                return Some(false); // the master's optimum holds every flight
+                break Some(false); // the master's optimum holds every flight
             }
             for (r, path) in columns {
-                let mut expr: Vec<(microlp::Variable, f64)> = vec![(runway_prices[r], 1.0)];
-                for (k, kind) in self.kinds.iter().enumerate() {
-                    for (i, row) in kind.rows.iter().enumerate() {
-                        let count = path
-                            .iter()
-                            .filter(|&&(pk, t)| pk == k && t < row.before)
-                            .count();
-                        if count > 0 {
-                            expr.push((row_prices[k][i], count as f64));
-                        }
-                    }
-                }
+                let expr = constraint(r, &path);
                 let held = path.len() as f64;
                 solution = Some(match solution.take() {
                     None => {
@@ -354,20 +394,11 @@ impl Grid {
                         .into_solution()
                         .ok()?,
                 });
+                master.push((r, path));
             }
-            let s = solution.as_ref()?;
-            if s.objective() >= n - EPS {
-                return Some(false); // the master already holds every flight
-            }
-            for (k, p) in prices.iter_mut().enumerate() {
-                for (i, price) in p.iter_mut().enumerate() {
-                    *price = s[row_prices[k][i]].max(0.0);
-                }
-            }
-            for (r, price) in runway_price.iter_mut().enumerate() {
-                *price = s[runway_prices[r]].max(0.0);
-            }
-        }
+        };
+        self.carried = master;
+        answer
     }
 
     /// Per kind, what an operation of it at each tick from the first to `end` earns: 1 less

@@ -38,6 +38,9 @@ pub(super) struct RunwayPaths {
     recall: Vec<Recall>,
     /// Per state, where its successors may go.
     moves: Vec<Vec<Move>>,
+    /// The same-runway gaps between local kinds, and which the paths keep.
+    gaps: Vec<Vec<i64>>,
+    keep: Gaps,
 }
 
 struct Recall {
@@ -169,7 +172,28 @@ impl RunwayPaths {
             kind_of,
             recall,
             moves,
+            gaps: gaps.to_vec(),
+            keep,
         }
+    }
+
+    /// Whether `path` ((grid kind, tick) in time order) keeps every gap between consecutive
+    /// operations and, with the gap two back, between operations two apart: a path of these
+    /// paths, whatever its states (a column of one test that another may start from).
+    pub fn allows(&self, path: &[(usize, i64)]) -> bool {
+        let local: Option<Vec<(usize, i64)>> = path
+            .iter()
+            .map(|&(k, t)| self.taken.iter().position(|&x| x == k).map(|a| (a, t)))
+            .collect();
+        let Some(local) = local else {
+            return false;
+        };
+        let keeps = |back: usize| {
+            local
+                .windows(back + 1)
+                .all(|w| w[back].1 - w[0].1 >= self.gaps[w[0].0][w[back].0])
+        };
+        keeps(1) && (self.keep == Gaps::Consecutive || keeps(2))
     }
 
     /// Whether some state recalls the operation before it (the gaps are not triangular).
@@ -319,6 +343,29 @@ mod tests {
         // Departures alone (H, S) are triangular: nothing to recall.
         let departures = vec![vec![900, 1200], vec![600, 600]];
         assert!(!RunwayPaths::new(vec![0, 2], &departures, Gaps::TwoBack).recalls());
+    }
+
+    #[test]
+    fn a_path_is_allowed_where_it_keeps_the_gaps_the_paths_keep() {
+        // Grid kinds 5, 6, 7 are this runway's local kinds 0, 1, 2.
+        let gaps = mixed_gaps();
+        let consecutive = RunwayPaths::new(vec![5, 6, 7], &gaps, Gaps::Consecutive);
+        let two_back = RunwayPaths::new(vec![5, 6, 7], &gaps, Gaps::TwoBack);
+        let through_the_arrival = [(5, 0), (6, 650), (7, 1_050)];
+        assert!(consecutive.allows(&through_the_arrival));
+        assert!(
+            !two_back.allows(&through_the_arrival),
+            "1 050 < 1 200 after the H"
+        );
+        assert!(two_back.allows(&[(5, 0), (6, 650), (7, 1_200)]));
+        assert!(
+            !consecutive.allows(&[(5, 0), (6, 649)]),
+            "the arrival 650 after the H"
+        );
+        assert!(
+            !consecutive.allows(&[(5, 0), (4, 900)]),
+            "a kind the runway does not take"
+        );
     }
 
     #[test]
