@@ -329,14 +329,14 @@ fn the_makespan_sequence_search_reaches_the_optimum_of_an_iad_window_cp_sat_leav
     }
 }
 
-/// Scenario 3, seed 5, window 1, which the branch and bound does not close in its default
+/// Scenario 3, seed 3, window 1, which the exact method does not close in its default
 /// 2 000 000 nodes: the sequence search then runs again from its best schedule and reaches
-/// CP-SAT's best in 120 s (2310.7 s; the first search's incumbent was 2315.7 s). The bound
-/// stands, the gap is reported against the schedule returned.
+/// 2363.2 s (the first search's incumbent was 2365.9 s; CP-SAT's best in 120 s 2378.0). The
+/// bound stands, the gap is reported against the schedule returned.
 #[test]
 fn where_the_exact_method_proves_nothing_a_longer_search_narrows_the_gap() {
     let dir = tempfile::tempdir().unwrap();
-    let path = scenario_window(&dir, "3", "5", "1");
+    let path = scenario_window(&dir, "3", "3", "1");
     let v = optimize_makespan(&path, "exact", "2000000");
     assert_eq!(v["feasible"], true, "{v}");
     assert_eq!(v["violations"], serde_json::json!([]));
@@ -344,7 +344,7 @@ fn where_the_exact_method_proves_nothing_a_longer_search_narrows_the_gap() {
     assert_eq!(exact["proven"], false, "{exact}");
     let makespan = v["objectives"]["makespan_s"].as_f64().unwrap();
     assert_eq!(exact["value"].as_f64(), Some(makespan), "{exact}");
-    assert!(makespan <= 2310.7 + 0.05, "makespan {makespan}");
+    assert!(makespan <= 2363.2 + 0.05, "makespan {makespan}");
     let bound = exact["lower_bound"].as_f64().unwrap();
     let gap = exact["gap_percent"].as_f64().unwrap();
     assert!(bound < makespan, "{exact}");
@@ -395,6 +395,15 @@ fn the_exact_method_proves_the_optimum_makespan_of_congested_iad_windows() {
     assert_eq!(exact["proven"], true, "{exact}");
     assert_eq!(exact["value"].as_f64(), Some(1154.1), "{exact}");
     assert!(exact["nodes"].as_u64().unwrap() <= 150_100, "{exact}");
+    // One neither closes (2296.6 against 2310.7 s): the deadline tests on the mirrored window,
+    // first on its latest-ready flights alone, prove 2310.7 optimal.
+    let path = scenario_window(&dir, "3", "5", "1");
+    let v = exact_run(&path, &[]);
+    let exact = &v["exact"];
+    assert_eq!(exact["proven"], true, "{exact}");
+    assert_eq!(exact["value"].as_f64(), Some(2310.7), "{exact}");
+    assert_eq!(v["objectives"]["makespan_s"].as_f64(), Some(2310.7), "{v}");
+    assert_eq!(v["violations"], serde_json::json!([]));
     // A budget too small to finish: the best found, its bound and the gap, never a claim.
     let path = scenario_window(&dir, "2", "1", "1");
     let exact = exact_run(&path, &["--budget-evals", "20"])["exact"].clone();

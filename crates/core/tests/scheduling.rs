@@ -545,6 +545,30 @@ fn the_mirrored_window_ends_by_its_optimum_and_not_before() {
     }
 }
 
+/// Scenario 3 seed 5 window 1 (64 flights), where the tree and the flow bound stop at
+/// 2296.6 s against 2310.7: its 34 latest-ready flights alone cannot all start by 2310.69999 s,
+/// which the mirror of those few proves in about 140 000 nodes (of all 64 it does not finish
+/// in 10 000 000), so 2310.7 is optimal (`tests/optimizer.rs` has `--method exact` prove it;
+/// CP-SAT finds no schedule by 2308.1 in 84 s).
+#[test]
+fn the_latest_flights_alone_prove_that_no_schedule_ends_sooner() {
+    use rosa_core::exact::{EndsBy, ExactBudget, ends_by};
+    let airport = iad();
+    let config = rosa_core::settings::CoreConfig::default();
+    let spec = airport.scenario(3).unwrap().clone();
+    let instance = rosa_core::traffic::generate(&airport, &spec, &config, 5, Some(1)).unwrap();
+    assert_eq!(instance.flights().len(), 64);
+    let budget = ExactBudget {
+        nodes: Some(300_000),
+        wall_ms: None,
+    };
+    let (answer, nodes) = ends_by(&instance, 2310.7 - 1e-5, budget).unwrap();
+    assert!(
+        matches!(answer, EndsBy::No),
+        "{answer:?} after {nodes} nodes"
+    );
+}
+
 /// The flow bound from 1 s up is at or below the optimum of every IAD window rosa proves
 /// (scenarios 1–3, seeds 1–5, windows 0–2; the optima `rosa bench exact` proves, the same as
 /// CP-SAT's on the 39 it closes), and says how close it gets. About 7 minutes:

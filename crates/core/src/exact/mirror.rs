@@ -9,8 +9,9 @@
 //! back. Searched forward, the mirror places the instance's last operations first, where a
 //! congested window's makespan is decided, and its due times are tight: the tree's capacity
 //! check ([`super::capacity`]) cuts there what the forward search only finds out flights later
-//! (IAD scenario 3 seed 5 window 1: no schedule ends by 2 299.1 s, 4.5 M nodes of the mirror;
-//! the forward tree cut off there does not settle it in 20 M).
+//! (IAD scenario 3 seed 5 window 1: no schedule ends by 2 299.1 s, 3.6 M nodes of the mirror;
+//! the forward tree cut off there does not settle it in 20 M; the mirror of its 34
+//! latest-ready flights alone, which [`super::ends_by`] tries first, in 81 716).
 //!
 //! The mirror applies where nothing is frozen, the runways do not constrain each other and
 //! the flights of one operation and class occupy the runway alike (the class tables then say

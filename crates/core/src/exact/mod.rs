@@ -46,7 +46,8 @@
 //! relaxation ([`flow_bound`]) may raise the bound, up to proving the schedule optimal; where it
 //! applies, it runs after a first stage of the tree with up to 150 000 nodes, and the rest of
 //! the nodes go where it leaves the window open ([`staged`]): to deadline tests on the window
-//! mirrored in time ([`mirror`]), or where the mirror does not apply to the rest of the tree.
+//! mirrored in time ([`mirror`]; first on its latest-ready flights alone, [`ends_by`]), or
+//! where the mirror does not apply to the rest of the tree.
 
 mod capacity;
 mod cost;
@@ -318,20 +319,63 @@ pub enum EndsBy {
 
 /// Whether some schedule of `instance` starts every flight by `horizon`, and the nodes it
 /// took to say: the branch and bound on the instance mirrored about `horizon` ([`mirror`]),
-/// stopping at its first schedule. None where the mirror does not apply (frozen operations,
-/// runways that constrain each other, flights of one class occupying the runway differently)
-/// or some flight is ready after `horizon`.
+/// stopping at its first schedule. First on the latest-ready flights alone, more of them each
+/// time ([`ladder`]): where those cannot all start by `horizon`, neither can every flight, and
+/// the mirror of a few says so with far fewer nodes than the mirror of all, which also tries
+/// the early flights among the last operations (IAD scenario 3 seed 5 window 1: no schedule
+/// of its 34 latest flights by 2 299.1 s in 81 716 nodes, of all 64 in 3.6 M). Each takes at
+/// most half the nodes left; a schedule of a few asks the next size, one cut short goes on to
+/// all the flights. None where the mirror does not apply (frozen operations, runways that
+/// constrain each other, flights of one class occupying the runway differently) or some
+/// flight is ready after `horizon`.
 pub fn ends_by(
     instance: &Instance,
     horizon: Seconds,
     budget: ExactBudget,
 ) -> Option<(EndsBy, u64)> {
     let mirror = mirror::mirrored(instance, horizon)?;
-    let mut search = Search::new(&mirror, Objective::Makespan, budget);
-    search.first_only = true;
-    search.expand();
-    let answer = match (search.best, search.stopped_by) {
-        (Some((_, steps)), _) => {
+    let started = Instant::now();
+    let left = |used: u64| ExactBudget {
+        nodes: budget.nodes.map(|n| n.saturating_sub(used)),
+        wall_ms: budget
+            .wall_ms
+            .map(|ms| ms.saturating_sub(started.elapsed().as_millis() as u64)),
+    };
+    let flights = instance.flights();
+    let mut latest_first: Vec<usize> = (0..flights.len()).collect();
+    latest_first.sort_by(|&a, &b| {
+        flights[b]
+            .ready_s
+            .total_cmp(&flights[a].ready_s)
+            .then(a.cmp(&b))
+    });
+    let mut used = 0;
+    for size in ladder(flights.len()) {
+        let mut few = latest_first[..size].to_vec();
+        few.sort_unstable();
+        let name = format!("{} ({size} latest flights)", instance.name());
+        let Some(mirror) = instance
+            .subset(&few, name)
+            .ok()
+            .and_then(|sub| mirror::mirrored(&sub, horizon))
+        else {
+            break;
+        };
+        let half = ExactBudget {
+            nodes: left(used).nodes.map(|n| n / 2),
+            ..left(used)
+        };
+        let (found, stopped_by, nodes) = first_schedule(&mirror, half);
+        used += nodes;
+        match (found, stopped_by) {
+            (Some(_), _) => continue,
+            (None, None) => return Some((EndsBy::No, used)),
+            (None, Some(_)) => break, // cut short: all the flights have the rest
+        }
+    }
+    let (found, stopped_by, nodes) = first_schedule(&mirror, left(used));
+    let answer = match (found, stopped_by) {
+        (Some(steps), _) => {
             let mut steps: Vec<Step> = steps
                 .into_iter()
                 .map(|s| Step {
@@ -354,12 +398,38 @@ pub fn ends_by(
         (None, None) => EndsBy::No,
         (None, Some(why)) => EndsBy::Open(why),
     };
-    Some((answer, search.nodes))
+    Some((answer, used + nodes))
+}
+
+/// The tree on a mirrored instance, stopping at its first schedule: that schedule's steps (in
+/// the mirror's time), or why it stopped short (None: there is no schedule), and its nodes.
+fn first_schedule(
+    mirror: &Instance,
+    budget: ExactBudget,
+) -> (Option<Vec<Step>>, Option<&'static str>, u64) {
+    let mut search = Search::new(mirror, Objective::Makespan, budget);
+    search.first_only = true;
+    search.expand();
+    let stopped_by = search.stopped_by.filter(|&why| why != "found");
+    (
+        search.best.map(|(_, steps)| steps),
+        stopped_by,
+        search.nodes,
+    )
+}
+
+/// The sizes of the latest-ready subsets [`ends_by`] tries before all `flights`: from a third
+/// of them up by an eighth each time (at least one more), all fewer than `flights`.
+fn ladder(flights: usize) -> impl Iterator<Item = usize> {
+    std::iter::successors(Some((flights / 3).max(2)), |&k| Some(k + (k / 8).max(1)))
+        .take_while(move |&k| k < flights)
 }
 
 /// How close the bound must come to the best makespan before the deadline tests try to prove
-/// it (a tenth of a second: the grid of generated times).
-const CLOSING_S: Seconds = 0.1;
+/// it (a second): near the optimum each test costs about as much, and one that finds no
+/// schedule a hair before the best proves it at once, where halving on would take several
+/// (scenario 3 seed 5 window 1: five tests instead of nine).
+const CLOSING_S: Seconds = 1.0;
 /// How far before the best makespan the closing test asks for a schedule.
 const CLOSING_MARGIN_S: Seconds = 1e-5;
 
