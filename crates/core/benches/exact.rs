@@ -2,6 +2,8 @@
 //! windows that take it longest to prove (the sequence search for the incumbent included, as
 //! `rosa optimize --method exact` runs it), under the default node budget:
 //! - IAD scenario 3 seed 4 window 0 (66 flights): the tree's first stage, then the flow bound;
+//! - scenario 3 seed 5 window 1 (64 flights): the tree, the flow bound, then the deadline
+//!   tests on the mirrored window (its latest flights first) prove it;
 //! - scenario 3 seed 2 window 2 (65 flights): the tree alone, its most nodes on an IAD window;
 //! - scenario 1 seed 1 window 0 (32 flights): a typical window;
 //! - airland8 on one runway (50 flights, et-cost).
@@ -39,18 +41,22 @@ fn benches(c: &mut Criterion) {
     let config = config();
     let mut group = c.benchmark_group("exact");
     group.sample_size(10);
-    let mut cases: Vec<(String, Instance, Objective, f64)> =
-        [(3, 4, 0, 1154.1), (3, 2, 2, 3614.5), (1, 1, 0, 1158.6)]
-            .into_iter()
-            .map(|(scenario, seed, window, optimum)| {
-                (
-                    format!("makespan s{scenario} seed {seed} w{window}"),
-                    iad_window(&config, scenario, seed, window),
-                    Objective::Makespan,
-                    optimum,
-                )
-            })
-            .collect();
+    let mut cases: Vec<(String, Instance, Objective, f64)> = [
+        (3, 4, 0, 1154.1),
+        (3, 5, 1, 2310.7),
+        (3, 2, 2, 3614.5),
+        (1, 1, 0, 1158.6),
+    ]
+    .into_iter()
+    .map(|(scenario, seed, window, optimum)| {
+        (
+            format!("makespan s{scenario} seed {seed} w{window}"),
+            iad_window(&config, scenario, seed, window),
+            Objective::Makespan,
+            optimum,
+        )
+    })
+    .collect();
     let airland = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/data/airland");
     match load_instance(
         &airland.join("airland8.txt"),
