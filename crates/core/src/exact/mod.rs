@@ -161,6 +161,21 @@ struct Search<'a> {
     capacity: Capacity,
     /// Stop at the first complete schedule (a yes-or-no question, not an optimum).
     first_only: bool,
+    /// Buffers reused from node to node (the tree visits millions): per depth the children
+    /// (they live while the subtree below is explored), and what one node computes.
+    children_at: Vec<Vec<(Seconds, usize, usize)>>,
+    buffers: NodeBuffers,
+}
+
+/// What [`Search::expand`] and [`Search::seen_no_worse`] compute at one node.
+#[derive(Default)]
+struct NodeBuffers {
+    releases: [Vec<(Seconds, Seconds)>; 2],
+    free: Vec<Seconds>,
+    latest: Vec<(Seconds, usize)>,
+    shape: Vec<u32>,
+    times: Vec<Seconds>,
+    seen: Vec<(usize, u32)>,
 }
 
 /// How many prefixes the memo remembers (a few hundred bytes each).
@@ -943,6 +958,8 @@ impl<'a> Search<'a> {
             kind: kinds(instance, class_based),
             capacity: Capacity::new(instance),
             first_only: false,
+            children_at: vec![Vec::new(); n + 1],
+            buffers: NodeBuffers::default(),
         }
     }
 
@@ -1078,20 +1095,64 @@ impl<'a> Search<'a> {
         if self.stopped_by.is_none() && self.seen_no_worse() {
             return f64::INFINITY;
         }
+        // The children and the node's buffers are taken out while the node is assessed and
+        // its subtree explored, and put back for the next node at this depth.
+        let depth = self.prefix.len();
+        let mut children = std::mem::take(&mut self.children_at[depth]);
+        let mut buffers = std::mem::take(&mut self.buffers);
+        let assessed = self.assess(&mut children, &mut buffers);
+        self.buffers = buffers;
+        let explored = match assessed {
+            None => f64::INFINITY,
+            Some(bound) if self.out_of_budget() => bound,
+            Some(bound) => {
+                let mut unexplored = f64::INFINITY;
+                for &(time_s, flight, runway) in &children {
+                    if self.out_of_budget() {
+                        unexplored = unexplored.min(bound);
+                        break;
+                    }
+                    self.push(flight, runway, time_s);
+                    unexplored = unexplored.min(self.expand());
+                    self.pop();
+                }
+                unexplored.max(bound)
+            }
+        };
+        self.children_at[depth] = children;
+        explored
+    }
+
+    /// The current prefix's children, sorted in the order they are explored, and its lower
+    /// bound; None where the node is cut (a due time it can no longer keep, runways that
+    /// cannot start what is left in time, a bound no better than the incumbent).
+    fn assess(
+        &self,
+        children: &mut Vec<(Seconds, usize, usize)>,
+        buffers: &mut NodeBuffers,
+    ) -> Option<f64> {
+        let flights = self.instance.flights();
         let last = self.last_time();
         // Each unscheduled flight's earliest start on each runway it may use.
-        let mut children: Vec<(Seconds, usize, usize)> = Vec::new();
-        let mut releases: [Vec<(Seconds, Seconds)>; 2] = [Vec::new(), Vec::new()];
+        children.clear();
+        let NodeBuffers {
+            releases,
+            free,
+            latest,
+            ..
+        } = buffers;
+        releases.iter_mut().for_each(Vec::clear);
         let mut targets = 0.0;
         // For the capacity check: each runway's earliest start for any flight left, and each
         // flight's latest start (a better makespan starts every flight before the best's).
-        let mut free = vec![f64::INFINITY; self.in_use.len()];
-        let mut latest: Vec<(Seconds, usize)> = Vec::new();
+        free.clear();
+        free.resize(self.in_use.len(), f64::INFINITY);
+        latest.clear();
         let better_than = match (&self.best, self.objective) {
             (Some(best), Objective::Makespan) => best.0 - IMPROVEMENT,
             _ => f64::INFINITY,
         };
-        for flight in (0..n).filter(|&f| !self.scheduled[f]) {
+        for flight in (0..flights.len()).filter(|&f| !self.scheduled[f]) {
             let candidate = self.waiting_for[flight] == 0;
             let mut soonest = f64::INFINITY;
             for runway in self.instance.runways_for(flight) {
@@ -1110,46 +1171,30 @@ impl<'a> Search<'a> {
             }
             let soonest = soonest.max(last);
             if soonest > flights[flight].due_s + TIME_EPS {
-                return f64::INFINITY; // it can no longer keep its due time
+                return None; // it can no longer keep its due time
             }
             let op = flights[flight].operation.index();
             releases[op].push((soonest, self.min_gap_before[flight]));
             targets += flights[flight].target_s;
             latest.push((flights[flight].due_s.min(better_than), op));
         }
-        if !self.capacity.holds(&free, &mut latest) {
-            return f64::INFINITY; // the runways cannot start them all in time
+        if !self.capacity.holds(free, latest) {
+            return None; // the runways cannot start them all in time
         }
         let bound = self.bound(releases, targets).max(self.floor);
-
         if self
             .best
             .as_ref()
             .is_some_and(|b| bound >= b.0 - IMPROVEMENT)
         {
-            return f64::INFINITY;
-        }
-        if self.out_of_budget() {
-            return bound;
+            return None;
         }
         children.sort_by(|a, b| {
             a.0.total_cmp(&b.0)
                 .then(self.rank[a.1].cmp(&self.rank[b.1]))
                 .then(a.2.cmp(&b.2))
         });
-        let mut unexplored = f64::INFINITY;
-        for (i, &(time_s, flight, runway)) in children.iter().enumerate() {
-            if self.out_of_budget() {
-                if i < children.len() {
-                    unexplored = unexplored.min(bound);
-                }
-                break;
-            }
-            self.push(flight, runway, time_s);
-            unexplored = unexplored.min(self.expand());
-            self.pop();
-        }
-        unexplored.max(bound)
+        Some(bound)
     }
 
     /// Whether a prefix explored before holds the same flights and leaves every completion at
@@ -1165,7 +1210,12 @@ impl<'a> Search<'a> {
         // allows it there (from the one before the last on: what a child or a move before the
         // last can use). Completions only ever take the later of those and their own
         // releases, so a prefix no later in any of them is no worse.
-        let mut shape: Vec<u32> = vec![last.flight as u32, last.runway as u32];
+        let mut buffers = std::mem::take(&mut self.buffers);
+        let NodeBuffers {
+            shape, times, seen, ..
+        } = &mut buffers;
+        shape.clear();
+        shape.extend([last.flight as u32, last.runway as u32]);
         shape.extend(self.in_use.chunks(32).map(|c| {
             c.iter()
                 .enumerate()
@@ -1177,8 +1227,9 @@ impl<'a> Search<'a> {
             .len()
             .checked_sub(2)
             .map_or(horizon, |i| self.prefix[i].time_s.max(horizon));
-        let mut times: Vec<Seconds> = vec![last.time_s, before_last];
-        let mut seen: Vec<(usize, u32)> = Vec::new();
+        times.clear();
+        times.extend([last.time_s, before_last]);
+        seen.clear();
         for flight in (0..self.scheduled.len()).filter(|&f| !self.scheduled[f]) {
             for runway in self.instance.runways_for(flight) {
                 let kind = (runway, self.kind[flight]);
@@ -1192,12 +1243,14 @@ impl<'a> Search<'a> {
             Objective::Makespan => 0.0,
             _ => self.cost,
         };
-        self.memo.dominated(&State {
+        let dominated = self.memo.dominated(&State {
             set: self.placed_set,
-            shape: &shape,
-            times: &times,
+            shape,
+            times,
             cost,
-        })
+        });
+        self.buffers = buffers;
+        dominated
     }
 
     /// Whether appending `flight` on `runway` at `time_s` (its earliest after the prefix is
@@ -1242,7 +1295,7 @@ impl<'a> Search<'a> {
     /// The runway relaxation (module comment): a lower bound on the objective of any
     /// completion of the prefix, from each remaining flight's earliest start now and the
     /// smallest gap it needs behind another of its operation.
-    fn bound(&self, mut releases: [Vec<(Seconds, Seconds)>; 2], targets: f64) -> f64 {
+    fn bound(&self, releases: &mut [Vec<(Seconds, Seconds)>; 2], targets: f64) -> f64 {
         let mut last_start = self.last_time().max(0.0);
         let mut sum_of_starts = 0.0;
         for op in Operation::ALL {
