@@ -21,8 +21,8 @@
 //! and any duals give a Lagrangian upper bound on the flights the paths can hold — below the
 //! flight count, `C` is proven too early. Each test's master starts from the columns of the
 //! test before it that are paths of its own (ending by its tick, keeping its gaps): the gap
-//! two back at the tick consecutive gaps held, the next tick of a bisection. Its budget counts rounds (from the node budget), so
-//! the bound is the same on any machine.
+//! two back at the tick consecutive gaps held, the next tick of a bisection. Its budget
+//! counts rounds (from the node budget), so the bound is the same on any machine.
 
 use std::time::Instant;
 
