@@ -82,6 +82,16 @@ pub struct ExactBudget {
 impl ExactBudget {
     /// What a proof of an IAD window or an airland instance needs, with room to spare.
     pub const DEFAULT_NODES: u64 = 2_000_000;
+
+    /// What is left of this budget after `used` nodes and the time since `started`.
+    fn left_after(&self, used: u64, started: Instant) -> ExactBudget {
+        ExactBudget {
+            nodes: self.nodes.map(|n| n.saturating_sub(used)),
+            wall_ms: self
+                .wall_ms
+                .map(|ms| ms.saturating_sub(started.elapsed().as_millis() as u64)),
+        }
+    }
 }
 
 /// What the branch and bound did and proved.
@@ -226,11 +236,10 @@ fn staged(
         return Ok((timetable, ExactReport { budget, ..report }));
     }
     let rest = ExactBudget {
-        nodes: Some(left),
-        wall_ms: budget
-            .wall_ms
-            .map(|ms| ms.saturating_sub(started.elapsed().as_millis() as u64)),
-    };
+        nodes: Some(nodes),
+        ..budget
+    }
+    .left_after(report.nodes, started);
     if mirror::applies(instance) {
         // The forward tree closes none of the IAD windows it leaves open here, however many
         // nodes it gets; the mirrored deadline tests narrow them (module comment).
@@ -350,12 +359,7 @@ pub fn ends_by(
 ) -> Option<(EndsBy, u64)> {
     let mirror = mirror::mirrored(instance, horizon)?;
     let started = Instant::now();
-    let left = |used: u64| ExactBudget {
-        nodes: budget.nodes.map(|n| n.saturating_sub(used)),
-        wall_ms: budget
-            .wall_ms
-            .map(|ms| ms.saturating_sub(started.elapsed().as_millis() as u64)),
-    };
+    let left = |used: u64| budget.left_after(used, started);
     let flights = instance.flights();
     let mut latest_first: Vec<usize> = (0..flights.len()).collect();
     latest_first.sort_by(|&a, &b| {
@@ -627,12 +631,7 @@ fn by_groups(
                 })
                 .collect(),
         });
-        let left = ExactBudget {
-            nodes: budget.nodes.map(|n| n.saturating_sub(nodes)),
-            wall_ms: budget
-                .wall_ms
-                .map(|ms| ms.saturating_sub(started.elapsed().as_millis() as u64)),
-        };
+        let left = budget.left_after(nodes, started);
         let (timetable, report) = branch_and_bound(&sub, objective, own_incumbent.as_ref(), left);
         nodes += report.nodes;
         proven &= report.proven;
