@@ -58,6 +58,9 @@ enum Command {
     Certs(cli::certs::CertsArgs),
     /// Set the runway configuration (flow) in use from a time on, on the bus.
     RunwayConfig(cli::runway_config::RunwayConfigArgs),
+    /// Convert a surveillance export to the JSON lines the adapters read.
+    #[command(subcommand)]
+    Convert(cli::convert::ConvertCommand),
 }
 
 fn main() -> ExitCode {
@@ -100,6 +103,7 @@ fn dispatch(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Export(args) => cli::export::run(args),
         Command::Certs(args) => cli::certs::run(args),
         Command::RunwayConfig(args) => cli::runway_config::run(args, config),
+        Command::Convert(command) => cli::convert::run(command),
         Command::Study(args) => cli::study::run(args, config),
         Command::Bench(command) => cli::bench::run(command, config),
     }

@@ -9,6 +9,7 @@ pub mod html;
 pub mod info;
 pub mod read;
 pub mod recover;
+pub mod validate;
 pub mod view;
 
 use rayon::prelude::*;
@@ -177,6 +178,9 @@ pub struct AuditReport {
     /// Whose configuration the audit ran under: "recording" (the `rosa-config` record the
     /// recording holds) or "current" (the one given to rosa).
     pub config_source: String,
+    /// The advice set beside what happened (`--against`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub validation: Option<validate::Validation>,
 }
 
 /// Why a recording cannot be audited as asked.
@@ -420,6 +424,7 @@ pub fn audit(
         kpis,
         windows,
         config_source: "current".into(),
+        validation: None,
     })
 }
 

@@ -311,14 +311,7 @@ impl Tracks {
     }
 
     fn batch(&mut self, batch: &FeedBatch, e: &Entry, keys: &Keys, view: &mut View) {
-        let format = [
-            FeedFormat::Sbs,
-            FeedFormat::Jsonl,
-            FeedFormat::Readsb,
-            FeedFormat::Opensky,
-        ]
-        .into_iter()
-        .find(|f| batch.adapter.strip_prefix("adapter-") == Some(f.name()));
+        let format = FeedFormat::of_adapter(&batch.adapter);
         let Some(format) = format else {
             self.lines_without_position += batch.lines.len() as u64;
             return;

@@ -28,6 +28,14 @@ pub struct AuditArgs {
     /// the one it was made with.
     #[arg(long)]
     pub current_config: bool,
+    /// Set the advice beside what happened: `feed` (the movements the recorded feed shows)
+    /// or a movements file made independently of rosa (JSON: `events` with `time_unix`,
+    /// `type`, `airport`, `runway`, `icao24`).
+    #[arg(long, value_name = "feed|FILE")]
+    pub against: Option<String>,
+    /// With `--against`: one row per movement as CSV in this file.
+    #[arg(long, requires = "against")]
+    pub movements_csv: Option<PathBuf>,
     #[arg(long)]
     pub json: bool,
 }
@@ -91,6 +99,44 @@ pub fn run(args: AuditArgs, current: &RosaConfig) -> anyhow::Result<ExitCode> {
     let config = &config;
     let mut report = rosa::audit::audit(&loaded, config, &airport, options).map_err(input)?;
     report.config_source = config_source.to_string();
+    if let Some(against) = &args.against {
+        let keys = rosa_bus::keys::Keys::new(loaded_airport(&loaded).as_str());
+        let actual = if against == "feed" {
+            rosa::audit::validate::feed_movements(&loaded, &keys)
+        } else {
+            rosa::audit::validate::read_truth(std::path::Path::new(against), airport.icao())
+                .map_err(input)?
+        };
+        let contents = rosa::audit::contents(&loaded);
+        let sightings = rosa::audit::validate::feed_sightings(
+            &loaded,
+            &keys,
+            config.adapter.sbs_utc_offset_minutes,
+        );
+        let initial = config
+            .horizon
+            .runway_configuration
+            .clone()
+            .unwrap_or_else(|| {
+                rosa_core::airport::RunwayConfiguration::scenario_id(config.horizon.scenario)
+            });
+        let v = rosa::audit::validate::validate(
+            &loaded,
+            &contents.inputs,
+            &actual,
+            against,
+            &sightings,
+            &airport,
+            Some(&initial),
+        );
+        if let Some(path) = &args.movements_csv {
+            let file = std::fs::File::create(path)
+                .map_err(|e| anyhow::anyhow!("{}: cannot write the file: {e}", path.display()))?;
+            rosa::audit::validate::write_csv(&v, file)
+                .map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
+        }
+        report.validation = Some(v);
+    }
     if let Some(r) = report.redecided.as_ref().filter(|r| r.config_differs) {
         eprintln!(
             "rosa: warning: {}: decided with config digest {}, the {} configuration's is {}: \
@@ -114,6 +160,10 @@ pub fn run(args: AuditArgs, current: &RosaConfig) -> anyhow::Result<ExitCode> {
     } else {
         ExitCode::SUCCESS
     })
+}
+
+fn loaded_airport(loaded: &rosa::audit::read::Loaded) -> String {
+    rosa::audit::airport_of(loaded).unwrap_or_else(|| "iad".into())
 }
 
 /// The recording's airport as the current configuration loads it.

@@ -172,6 +172,7 @@ pub mod audit;
 pub mod bench;
 pub mod certs;
 pub mod check;
+pub mod convert;
 pub mod export;
 pub mod generate;
 pub mod info;

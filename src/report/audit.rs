@@ -94,5 +94,55 @@ pub fn audit_table(r: &crate::audit::AuditReport) -> String {
             }
         }
     }
+    if let Some(v) = &r.validation {
+        validation_rows(&mut out, v);
+    }
     out
+}
+
+/// The advice beside what happened, per operation.
+fn validation_rows(out: &mut String, v: &crate::audit::validate::Validation) {
+    let f = |x: Option<f64>| x.map_or("—".into(), |v| format!("{v:.0}"));
+    *out += &format!("\nagainst what happened ({}), seconds\n", v.against);
+    *out += &format!(
+        "{:<11} {:>9} {:>9} {:>8} {:>8} {:>9} {:>12} {:>12} {:>12} {:>12} {:>8}\n",
+        "operation",
+        "movements",
+        "announced",
+        "early",
+        "phantoms",
+        "lead p50",
+        "est@ann |p50|",
+        "est@frz |p50|",
+        "est@frz |p95|",
+        "slot median",
+        "slot≤120"
+    );
+    for (name, s) in [("arrivals", &v.arrivals), ("departures", &v.departures)] {
+        *out += &format!(
+            "{:<11} {:>9} {:>9} {:>8} {:>8} {:>9} {:>12} {:>12} {:>12} {:>12} {:>8}\n",
+            name,
+            s.movements,
+            s.announced_before,
+            format!("{}/{}", s.announced_early, s.seen_early),
+            format!("{}/{}", s.phantoms, s.announcements),
+            f(s.lead.abs_p50_s),
+            f(s.estimate_at_announcement.abs_p50_s),
+            f(s.estimate_at_freeze.abs_p50_s),
+            f(s.estimate_at_freeze.abs_p95_s),
+            f(s.last_slot.median_s),
+            s.last_slot
+                .within_120_s
+                .map_or("—".into(), |x| format!("{:.0} %", x * 100.0)),
+        );
+    }
+    for c in &v.flow_changes {
+        *out += &format!(
+            "flow change to {} at {} ({}): {} s after the first movement in the new flow\n",
+            c.configuration,
+            c.at_utc,
+            c.source,
+            f(c.delay_s)
+        );
+    }
 }

@@ -378,3 +378,71 @@ fn the_uncertainty_model_is_validated() {
         &["uncertainty.transit.operations"],
     );
 }
+
+fn lfpg_text() -> String {
+    std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../config/airports/lfpg.toml"),
+    )
+    .unwrap()
+}
+
+#[test]
+fn lfpg_arrival_distances_become_times_at_the_followers_final_approach_speed() {
+    let a = Airport::from_toml(&lfpg_text(), "lfpg.toml").unwrap();
+    assert_eq!(a.classes().names(), ["A", "B", "C", "D", "E", "F"]);
+    let c = |n: &str| a.classes().lookup(n).unwrap();
+    let g = |lop, lc: &str, fop, fc: &str| a.same_runway().gap(lop, c(lc), fop, c(fc));
+    use Operation::{Arrival as A, Departure as D};
+    // RECAT-EU: Super Heavy ahead of Light 8 NM, the Light at 110 kt: 261.8 s.
+    assert_eq!(g(A, "A", A, "F"), 261.8);
+    // Upper Medium behind Upper Medium: the 2.5 NM minimum at 140 kt.
+    assert_eq!(g(A, "D", A, "D"), 64.3);
+    // Upper Heavy ahead of Lower Heavy: 4 NM at 145 kt.
+    assert_eq!(g(A, "B", A, "C"), 99.3);
+    // Departures are RECAT-EU's times as they stand.
+    assert_eq!(g(D, "A", D, "F"), 180.0);
+    assert_eq!(g(D, "C", D, "D"), 80.0);
+    assert_eq!(g(D, "D", D, "D"), 60.0);
+    let west = a.configuration("west").unwrap();
+    assert_eq!(west.arrival_runways, ["26L", "27R"]);
+    assert_eq!(west.departure_runways, ["26R", "27L"]);
+}
+
+#[test]
+fn lfpg_lands_past_its_displaced_thresholds() {
+    use rosa_core::airport::surveillance::{FEET_PER_NM, angle_between, bearing_deg, distance_nm};
+    let a = Airport::from_toml(&lfpg_text(), "lfpg.toml").unwrap();
+    let geo = a.surveillance().unwrap();
+    let end = |id: &str| geo.end(id).unwrap();
+    // 27L's landing threshold lies 1,969 ft inside the runway end, along the runway.
+    let e = end("27L");
+    let inside_ft = distance_nm(e.threshold, e.landing) * FEET_PER_NM;
+    assert!((inside_ft - 1969.0).abs() < 1.0, "{inside_ft}");
+    assert!(angle_between(bearing_deg(e.threshold, e.landing), e.course_deg) < 0.1);
+    // 26L has none: it lands where its runway starts.
+    assert_eq!(end("26L").landing, end("26L").threshold);
+}
+
+#[test]
+fn an_arrival_table_in_seconds_and_in_miles_at_once_is_refused() {
+    let text = lfpg_text().replace(
+        "[separation.same_runway.departure_departure]",
+        "[separation.same_runway.arrival_arrival]\nA = [60, 60, 60, 60, 60, 60]\nB = [60, 60, 60, 60, 60, 60]\nC = [60, 60, 60, 60, 60, 60]\nD = [60, 60, 60, 60, 60, 60]\nE = [60, 60, 60, 60, 60, 60]\nF = [60, 60, 60, 60, 60, 60]\n\n[separation.same_runway.departure_departure]",
+    );
+    let message = Airport::from_toml(&text, "both.toml")
+        .unwrap_err()
+        .to_string();
+    assert!(message.contains("both.toml"), "{message}");
+    assert!(message.contains("arrival_arrival_nm"), "{message}");
+    let text = lfpg_text().replace(
+        "\"27L\" = { position = [49.023701, 2.570290], elevation_ft = 387, true_course_deg = 266.0, displaced_threshold_ft = 1969 }",
+        "\"27L\" = { position = [49.023701, 2.570290], elevation_ft = 387, true_course_deg = 266.0, displaced_threshold_ft = 9000 }",
+    );
+    let message = Airport::from_toml(&text, "far.toml")
+        .unwrap_err()
+        .to_string();
+    assert!(
+        message.contains("surveillance.thresholds.27L.displaced_threshold_ft"),
+        "{message}"
+    );
+}

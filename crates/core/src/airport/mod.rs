@@ -385,7 +385,32 @@ impl Checker<'_> {
         let c = self;
         let s = &raw.separation.same_runway;
         let key = |pair: &str| format!("separation.same_runway.{pair}");
-        let aa = c.class_table(&key("arrival_arrival"), &s.arrival_arrival, classes)?;
+        let aa = match (&s.arrival_arrival, &s.arrival_arrival_nm) {
+            (Some(seconds), None) => c.class_table(&key("arrival_arrival"), seconds, classes)?,
+            (None, Some(nm)) => {
+                // A distance on final takes the follower this long to fly at its
+                // final-approach speed (still air, the leader at the threshold).
+                let speeds = c.per_class(
+                    "speeds.final_approach_kts.arrival",
+                    &raw.speeds.final_approach_kts.arrival,
+                    classes,
+                    Checker::positive,
+                )?;
+                let distances = c.class_table(&key("arrival_arrival_nm"), nm, classes)?;
+                distances
+                    .iter()
+                    .enumerate()
+                    .map(|(i, d)| (d / speeds[i % classes.len()] * 36_000.0).round() / 10.0)
+                    .collect()
+            }
+            _ => {
+                return c.fail(
+                    key("arrival_arrival"),
+                    "one table of arrival-after-arrival minima: in seconds \
+                     (arrival_arrival) or in NM on final (arrival_arrival_nm)",
+                );
+            }
+        };
         let ad = c.class_table(&key("arrival_departure"), &s.arrival_departure, classes)?;
         let da = c.class_table(&key("departure_arrival"), &s.departure_arrival, classes)?;
         let dd = c.class_table(&key("departure_departure"), &s.departure_departure, classes)?;

@@ -61,7 +61,12 @@ pub struct RawSeparation {
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RawSameRunway {
-    pub arrival_arrival: ClassRows,
+    /// Arrival after arrival in seconds, or (`arrival_arrival_nm`) as distances on final,
+    /// converted at the follower's final-approach speed: exactly one of the two.
+    #[serde(default)]
+    pub arrival_arrival: Option<ClassRows>,
+    #[serde(default)]
+    pub arrival_arrival_nm: Option<ClassRows>,
     pub arrival_departure: ClassRows,
     pub departure_arrival: ClassRows,
     pub departure_departure: ClassRows,
@@ -240,4 +245,8 @@ pub struct RawThreshold {
     pub elevation_ft: f64,
     /// The published true course of the end (checked against the thresholds).
     pub true_course_deg: Option<f64>,
+    /// How far the landing threshold lies inside the runway end `position` marks (the
+    /// runway's length is measured between the ends; take-offs start at the end).
+    #[serde(default)]
+    pub displaced_threshold_ft: f64,
 }

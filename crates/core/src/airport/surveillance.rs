@@ -20,7 +20,10 @@ pub struct LatLon {
 #[derive(Debug, Clone, PartialEq)]
 pub struct RunwayEndGeo {
     pub id: String,
+    /// The runway end: where take-offs start, and what the runway's length is measured from.
     pub threshold: LatLon,
+    /// Where landings cross the runway: the threshold moved in by its displacement.
+    pub landing: LatLon,
     pub elevation_ft: f64,
     pub course_deg: f64,
     /// Distance to the other end's threshold.
@@ -205,9 +208,24 @@ pub(super) fn validate(
                     );
                 }
             }
+            let displaced_ft = published.displaced_threshold_ft;
+            let length_ft = distance_nm(here, there) * FEET_PER_NM;
+            if !(displaced_ft.is_finite() && (0.0..length_ft / 2.0).contains(&displaced_ft)) {
+                return c.fail(
+                    format!("{k}.displaced_threshold_ft"),
+                    format!(
+                        "feet in [0, half the runway's {length_ft:.0} ft), found {displaced_ft}"
+                    ),
+                );
+            }
             ends.push(RunwayEndGeo {
                 id: end.id.clone(),
                 threshold: here,
+                landing: if displaced_ft > 0.0 {
+                    destination(here, course_deg, displaced_ft / FEET_PER_NM)
+                } else {
+                    here
+                },
                 elevation_ft: published.elevation_ft,
                 course_deg,
                 length_nm: distance_nm(here, there),

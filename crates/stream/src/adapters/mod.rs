@@ -13,12 +13,15 @@
 
 pub mod aircraft_db;
 pub mod bench;
+pub mod hygiene;
 pub mod jsonl;
+pub mod movement;
 pub mod sbs;
 pub mod snapshot;
 pub mod synthetic;
 pub mod time_gate;
 pub mod tracker;
+pub mod traffic;
 
 use serde::{Deserialize, Serialize};
 
@@ -105,6 +108,20 @@ pub enum Parsed {
 }
 
 impl FeedFormat {
+    pub const ALL: [FeedFormat; 4] = [
+        FeedFormat::Sbs,
+        FeedFormat::Jsonl,
+        FeedFormat::Readsb,
+        FeedFormat::Opensky,
+    ];
+
+    /// The format an adapter node reads, from its node name (`adapter-<format>`, as
+    /// recorded in its raw feed batches).
+    pub fn of_adapter(node: &str) -> Option<FeedFormat> {
+        let name = node.strip_prefix("adapter-")?;
+        FeedFormat::ALL.into_iter().find(|f| f.name() == name)
+    }
+
     pub fn name(self) -> &'static str {
         match self {
             FeedFormat::Sbs => "sbs",

@@ -20,8 +20,8 @@
 //!   `runway-config` messages from the time they name, and, with flow detection on, by the
 //!   movements themselves: when `flow_change_operations` of them in a row use ends the
 //!   configuration in use does not give their operation and another configuration does
-//!   (movements both fit neither count nor break the run), that configuration is published
-//!   (in effect at once) and used.
+//!   (movements both fit, or that no configuration takes, neither count nor break the run),
+//!   that configuration is published (in effect at once) and used.
 //! - **Update** when an estimate moves by more than `update_threshold_s`; **cancellation**
 //!   when a track is lost for `lost_timeout_s`, or an arrival lands elsewhere or leaves the
 //!   terminal area. Updates are not sent once the horizon may have frozen the flight (its
@@ -35,6 +35,8 @@ use std::collections::{HashMap, HashSet};
 use serde::Serialize;
 
 use super::aircraft_db::AircraftDb;
+use super::hygiene::{Hygiene, HygieneStats};
+use super::movement::{AltitudeDatum, FinalFix, climbing_out, on_final, runway_at};
 use super::{AdapterConfig, DepartureTrigger, Observation};
 use crate::adapters::{AdapterSettings, SetupError};
 use crate::horizon::HorizonConfig;
@@ -100,6 +102,15 @@ pub struct TrackerStats {
     pub configurations_detected: u64,
     /// The configuration in use at the end.
     pub configuration: String,
+    /// Implausible reports filtered before tracking.
+    pub hygiene: HygieneStats,
+    /// Reported − true altitude learnt from aircraft on the ground (feet; QNH above
+    /// standard reads low).
+    pub altitude_offset_ft: f64,
+    /// Landings told from a track that ended on short final (no report on the runway).
+    pub landings_from_final: u64,
+    /// Take-offs told from a track first seen climbing out (no report of the roll).
+    pub takeoffs_from_climb_out: u64,
 }
 
 /// One announced flight.
@@ -148,10 +159,21 @@ struct Track {
     air_fix: Option<LatLon>,
     no_runway_counted: bool,
     landed_ms: Option<i64>,
+    /// The last position on a runway end's final approach (cleared off it).
+    final_fix: Option<FinalFix>,
     flight: Option<Announced>,
     /// The flight has used the runway; nothing more to say about it.
     done: bool,
 }
+
+/// A track not heard for this long has gone silent: ended on final (landed), or new when
+/// heard again.
+const SILENCE_MS: i64 = 30_000;
+/// How long the plausibility filter remembers an aircraft after its last report (OpenSky
+/// repeats a lost aircraft's last state for up to about five minutes).
+const HYGIENE_MEMORY_MS: i64 = 15 * 60_000;
+/// An on-ground report this close to a neighbour's reference point is at that field.
+const NEIGHBOUR_FIELD_NM: f64 = 2.0;
 
 /// An announced arrival is cancelled as a neighbour's only when it is this much higher than
 /// any approach here allows: an announcement is not withdrawn on a borderline profile.
@@ -173,6 +195,8 @@ pub struct Tracker {
     taxi_kts: f64,
     departure_margin_ms: i64,
     arrival_max_speedup: f64,
+    /// The final approach from the gate, flown at the set speed: no time to gain there.
+    final_approach_ms: i64,
     arrival_ends: Vec<RunwayEndGeo>,
     departure_ends: Vec<RunwayEndGeo>,
     configurations: Vec<RunwayConfiguration>,
@@ -183,6 +207,8 @@ pub struct Tracker {
     /// all of them fit, and how many.
     evidence: (Vec<usize>, u32),
     db: AircraftDb,
+    hygiene: Hygiene,
+    datum: AltitudeDatum,
     tracks: HashMap<u32, Track>,
     ids: HashSet<String>,
     now_ms: i64,
@@ -230,7 +256,7 @@ impl Tracker {
             Segment::MeterFixToIaf,
             Segment::EntryToMeterFix,
         ];
-        let profiles = airport
+        let profiles: Vec<Profile> = airport
             .classes()
             .iter()
             .map(|class| {
@@ -240,6 +266,12 @@ impl Tracker {
                     .collect()
             })
             .collect();
+        let elevation_ft = geo.elevation_ft;
+        let final_approach_ms = (flying_time_s(
+            &profiles[airport.default_class().index()],
+            geo.final_gate_nm,
+        ) * 1000.0)
+            .round() as i64;
         let mut tracker = Tracker {
             arrival_ends: Vec::new(),
             departure_ends: Vec::new(),
@@ -259,7 +291,10 @@ impl Tracker {
             taxi_kts: airport.taxi_speed_kts(),
             departure_margin_ms: (config.traffic.departure_ready_margin_s * 1000.0).round() as i64,
             arrival_max_speedup: config.traffic.arrival_max_speedup,
+            final_approach_ms,
             db,
+            hygiene: Hygiene::new(elevation_ft),
+            datum: AltitudeDatum::default(),
             tracks: HashMap::new(),
             ids: HashSet::new(),
             now_ms: i64::MIN,
@@ -347,6 +382,12 @@ impl Tracker {
         let fitting: Vec<usize> = (0..self.configurations.len())
             .filter(|&i| i != self.active && fits(&self.configurations[i]))
             .collect();
+        if fitting.is_empty() {
+            // No configuration takes it (a one-off, such as a landing on a departure
+            // runway): it says nothing about the flow.
+            self.evidence = (run, count);
+            return;
+        }
         run.retain(|i| fitting.contains(i));
         if run.is_empty() {
             (run, count) = (fitting, 0);
@@ -382,8 +423,12 @@ impl Tracker {
         self.use_configuration(to);
     }
 
-    pub fn stats(&self) -> &TrackerStats {
-        &self.stats
+    pub fn stats(&self) -> TrackerStats {
+        TrackerStats {
+            hygiene: self.hygiene.stats().clone(),
+            altitude_offset_ft: self.datum.offset_ft(),
+            ..self.stats.clone()
+        }
     }
 
     /// The feed's clock: the latest observation time.
@@ -403,17 +448,27 @@ impl Tracker {
             self.stats.stale_observations += 1;
             return;
         }
+        let Some(o) = self.hygiene.check(o) else {
+            return;
+        };
+        let o = &o;
         self.now_ms = self.now_ms.max(o.time_ms);
         self.apply_due_configurations();
         let now = self.now_ms;
         let (reference, ring) = (self.geo.reference, self.geo.terminal_ring_nm);
+        // Seen for the first time, or again after a gap: a track that starts in the air.
+        let fresh = self
+            .tracks
+            .get(&o.icao24)
+            .is_none_or(|t| o.time_ms - t.last_seen_ms > SILENCE_MS);
+        self.learn_datum(o);
         let track = self.tracks.entry(o.icao24).or_default();
         merge(track, o, reference, ring);
         if track.icao_type.is_none() {
             track.icao_type = self.db.type_of(o.icao24).map(str::to_owned);
         }
         self.stats.tracks_peak = self.stats.tracks_peak.max(self.tracks.len());
-        self.assess(o.icao24, o.time_ms, events);
+        self.assess(o.icao24, o.time_ms, fresh, events);
         if now >= self.last_sweep_ms.saturating_add(1000) {
             self.sweep(now, events);
         }
@@ -432,7 +487,19 @@ impl Tracker {
     /// Cancels flights whose tracks were lost by bus time `now` and forgets old tracks.
     pub fn sweep(&mut self, now: i64, events: &mut Vec<TrackEvent>) {
         self.last_sweep_ms = now;
+        let mut on_final: Vec<u32> = self
+            .tracks
+            .iter()
+            .filter(|(_, t)| !t.done && now - t.last_seen_ms > SILENCE_MS)
+            .filter(|(_, t)| t.final_fix.as_ref().is_some_and(FinalFix::landed_if_lost))
+            .map(|(k, _)| *k)
+            .collect();
+        on_final.sort_unstable();
+        for icao24 in on_final {
+            self.landed_on_final(icao24, now, events);
+        }
         let lost_ms = self.lost_ms();
+        self.hygiene.forget_before(now - HYGIENE_MEMORY_MS);
         let mut lost: Vec<u32> = self
             .tracks
             .iter()
@@ -466,21 +533,25 @@ impl Tracker {
 
     /// The earliest the horizon can freeze a flight: its slot is never before its ready time,
     /// and it freezes `freeze_s` before its slot.
-    fn freeze_ms(&self, operation: Operation, entry: i64, target_ms: i64) -> i64 {
-        self.ready_ms(operation, entry, target_ms) - self.horizon.freeze_s.ms(operation)
+    fn freeze_ms(&self, operation: Operation, entry: i64, now: i64, target_ms: i64) -> i64 {
+        self.ready_ms(operation, entry, now, target_ms) - self.horizon.freeze_s.ms(operation)
     }
 
-    /// The earliest runway time, derived as for generated traffic: an arrival flying the
-    /// rest of its approach faster, a departure its margin before target; never before
+    /// The earliest runway time that can still happen, seen at `now`: an arrival flying what
+    /// is left of its approach up to `arrival_max_speedup` faster — but not the final
+    /// approach, flown at its set speed — a departure its margin before target; never before
     /// the system arrival.
-    fn ready_ms(&self, operation: Operation, entry: i64, target: i64) -> i64 {
+    fn ready_ms(&self, operation: Operation, entry: i64, now: i64, target: i64) -> i64 {
+        let earliest = entry.max(now);
         match operation {
             Operation::Arrival => {
-                entry + ((target - entry) as f64 / (1.0 + self.arrival_max_speedup)) as i64
+                let flexible = (target - now - self.final_approach_ms).max(0) as f64;
+                let s = self.arrival_max_speedup;
+                target - (flexible * s / (1.0 + s)).round() as i64
             }
             Operation::Departure => target - self.departure_margin_ms,
         }
-        .clamp(entry, target.max(entry))
+        .clamp(earliest.min(target), target)
     }
 
     /// Announces a new flight of the track.
@@ -513,12 +584,12 @@ impl Tracker {
             wake_class: self.class_names[class.index()].clone(),
             wake_class_assumed: assumed,
             system_arrival_ms: entry,
-            ready_ms: self.ready_ms(operation, entry, target),
+            ready_ms: self.ready_ms(operation, entry, now, target),
             target_ms: target,
             due_ms: None,
             source: self.source.clone(),
         }));
-        let freeze_ms = self.freeze_ms(operation, entry, target);
+        let freeze_ms = self.freeze_ms(operation, entry, now, target);
         self.tracks.get_mut(&icao24).expect("tracked").flight = Some(Announced {
             flight_id,
             operation,
@@ -530,10 +601,145 @@ impl Tracker {
         });
     }
 
-    fn assess(&mut self, icao24: u32, t: i64, events: &mut Vec<TrackEvent>) {
+    /// An on-ground report at this airport or a neighbour: evidence of today's altitude datum.
+    fn learn_datum(&mut self, o: &Observation) {
+        let (Some(true), Some(altitude), Some(lat), Some(lon)) =
+            (o.on_ground, o.altitude_ft, o.lat, o.lon)
+        else {
+            return;
+        };
+        let p = LatLon { lat, lon };
+        let field = if distance_nm(p, self.geo.reference) <= self.geo.airport_radius_nm {
+            Some(self.geo.elevation_ft)
+        } else {
+            self.geo
+                .neighbours
+                .iter()
+                .find(|n| distance_nm(p, n.reference) <= NEIGHBOUR_FIELD_NM)
+                .map(|n| n.elevation_ft)
+        };
+        if let Some(elevation) = field {
+            self.datum.ground_report(altitude, elevation);
+        }
+    }
+
+    /// Keeps the track's position on a final approach; tells a take-off from a track that
+    /// starts climbing out of a runway. True when that take-off ended the flight.
+    fn runway_use_from_the_air(
+        &mut self,
+        icao24: u32,
+        t: i64,
+        fresh: bool,
+        events: &mut Vec<TrackEvent>,
+    ) -> bool {
+        let track = &self.tracks[&icao24];
+        let (Some((p, _)), Some((altitude, _)), Some(course)) =
+            (track.position, track.altitude, Self::course(track))
+        else {
+            return false;
+        };
+        let height = self.datum.height_ft(altitude, self.geo.elevation_ft);
+        let speed = track.ground_speed_kt.unwrap_or(140.0);
+        let departing = track
+            .flight
+            .as_ref()
+            .is_none_or(|f| f.operation == Operation::Departure);
+        if fresh && departing && !track.done {
+            let climb = Self::climb_fpm(track);
+            if let Some((end, lift_off)) = climbing_out(
+                &self.geo.ends,
+                self.geo.runway_match_nm,
+                p,
+                course,
+                height,
+                climb,
+                t,
+            ) {
+                let flight_id = track.flight.as_ref().map(|f| f.flight_id.clone());
+                match flight_id {
+                    Some(_) => self.stats.took_off += 1,
+                    None => self.stats.unannounced_takeoffs += 1,
+                }
+                self.stats.takeoffs_from_climb_out += 1;
+                self.movement_at(
+                    icao24,
+                    t,
+                    lift_off,
+                    Operation::Departure,
+                    Some(end),
+                    flight_id,
+                    events,
+                );
+                let track = self.tracks.get_mut(&icao24).expect("tracked");
+                track.done = true;
+                track.landed_ms = None;
+                return true;
+            }
+        }
+        let fix = on_final(
+            &self.geo.ends,
+            self.geo.runway_match_nm,
+            p,
+            course,
+            height,
+            speed,
+            t,
+        );
+        self.tracks.get_mut(&icao24).expect("tracked").final_fix = fix;
+        false
+    }
+
+    /// Climb rate in ft/min (negative: descending): the feed's, else from the altitudes.
+    fn climb_fpm(t: &Track) -> f64 {
+        if let Some((rate, _)) = t.vertical_rate {
+            return rate;
+        }
+        match t.altitude {
+            Some((now_ft, now)) => t.altitudes.aged(now, 10_000).map_or(0.0, |(before, at)| {
+                (now_ft - before) / ((now - at) as f64 / 60_000.0)
+            }),
+            None => 0.0,
+        }
+    }
+
+    /// A track gone silent on short final landed there.
+    fn landed_on_final(&mut self, icao24: u32, now: i64, events: &mut Vec<TrackEvent>) {
+        let track = self.tracks.get_mut(&icao24).expect("tracked");
+        let Some(fix) = track.final_fix.take() else {
+            return;
+        };
+        let flight_id = track
+            .flight
+            .as_ref()
+            .filter(|f| f.operation == Operation::Arrival)
+            .map(|f| f.flight_id.clone());
+        match flight_id {
+            Some(_) => self.stats.landed += 1,
+            None => self.stats.unannounced_landings += 1,
+        }
+        self.stats.landings_from_final += 1;
+        let touchdown = fix.touchdown_ms();
+        self.movement_at(
+            icao24,
+            now,
+            touchdown,
+            Operation::Arrival,
+            Some(fix.end),
+            flight_id,
+            events,
+        );
+        let track = self.tracks.get_mut(&icao24).expect("tracked");
+        track.done = true;
+        track.landed_ms = Some(touchdown);
+    }
+
+    fn assess(&mut self, icao24: u32, t: i64, fresh: bool, events: &mut Vec<TrackEvent>) {
         let turnaround_ms = (self.config.turnaround_s * 1000.0) as i64;
         let ring = self.geo.terminal_ring_nm;
         let airborne = self.airborne(&self.tracks[&icao24]);
+        if airborne == Some(true) && self.runway_use_from_the_air(icao24, t, fresh, events) {
+            return;
+        }
         let radius = self.geo.airport_radius_nm;
         let track = self.tracks.get_mut(&icao24).expect("tracked");
         let before = track.was_airborne;
@@ -597,7 +803,7 @@ impl Tracker {
             Some(g) => Some(!g),
             None => t
                 .altitude
-                .map(|(alt, _)| alt > self.geo.elevation_ft + 300.0),
+                .map(|(alt, _)| self.datum.height_ft(alt, self.geo.elevation_ft) > 300.0),
         }
     }
 
@@ -879,7 +1085,7 @@ impl Tracker {
             let f = self.tracks[&icao24].flight.as_ref().expect("announced");
             (f.operation, f.system_arrival_ms)
         };
-        let target_freeze = self.freeze_ms(operation, entry, estimate);
+        let target_freeze = self.freeze_ms(operation, entry, now, estimate);
         let f = self
             .tracks
             .get_mut(&icao24)
@@ -892,8 +1098,8 @@ impl Tracker {
         events.push(TrackEvent::Update(FlightUpdate {
             header: Header::at(now),
             flight_id,
-            // Ready moves with the estimate, as it was derived at the announcement.
-            ready_ms: Some(self.ready_ms(operation, entry, estimate)),
+            // Ready moves with the estimate and with what is left to fly.
+            ready_ms: Some(self.ready_ms(operation, entry, now, estimate)),
             target_ms: Some(estimate),
             due_ms: None,
             source: self.source.clone(),
@@ -1024,7 +1230,7 @@ impl Tracker {
         }
     }
 
-    /// Publishes a landing or take-off with the runway end it used.
+    /// Publishes a landing or take-off seen on the runway, with the runway end it used.
     fn movement(
         &mut self,
         icao24: u32,
@@ -1048,13 +1254,29 @@ impl Tracker {
         if runway.is_none() {
             self.stats.movements_off_runway += 1;
         }
+        self.movement_at(icao24, now, now, operation, runway, flight_id, events);
+    }
+
+    /// Publishes a landing or take-off that happened at `time_ms` on `runway`, told at `now`.
+    #[allow(clippy::too_many_arguments)]
+    fn movement_at(
+        &mut self,
+        icao24: u32,
+        now: i64,
+        time_ms: i64,
+        operation: Operation,
+        runway: Option<String>,
+        flight_id: Option<String>,
+        events: &mut Vec<TrackEvent>,
+    ) {
+        let track = &self.tracks[&icao24];
         events.push(TrackEvent::Movement(RunwayMovement {
             header: Header::at(now),
             icao24: super::icao_hex(icao24),
             callsign: track.callsign.clone(),
             operation: OperationKind::from(operation),
             runway: runway.clone(),
-            time_ms: now,
+            time_ms,
             flight_id,
             source: self.source.clone(),
         }));
@@ -1082,34 +1304,16 @@ impl Tracker {
     }
 }
 
-/// The runway end a position is on, moving on `course`: within the match distance of its
-/// centre line, between its thresholds (a little beyond, for the overrun), heading along it.
-pub fn runway_at(geo: &Surveillance, p: LatLon, course: Option<f64>) -> Option<&RunwayEndGeo> {
-    let course = course?;
-    geo.ends
-        .iter()
-        .filter(|e| angle_between(course, e.course_deg) <= 30.0)
-        .filter_map(|e| {
-            let d = distance_nm(e.threshold, p);
-            let off = (bearing_deg(e.threshold, p) - e.course_deg).to_radians();
-            let (along, across) = (d * off.cos(), (d * off.sin()).abs());
-            (across <= geo.runway_match_nm && (-0.3..=e.length_nm + 0.3).contains(&along))
-                .then_some((e, across))
-        })
-        .min_by(|a, b| a.1.total_cmp(&b.1))
-        .map(|(e, _)| e)
-}
-
 /// Path length from `p` to the threshold: via the final gate, unless already on final.
 pub fn approach_path_nm(p: LatLon, end: &RunwayEndGeo, gate_nm: f64) -> f64 {
     let inbound_course = (end.course_deg + 180.0).rem_euclid(360.0);
-    let to_threshold = distance_nm(p, end.threshold);
+    let to_threshold = distance_nm(p, end.landing);
     let on_final = to_threshold <= gate_nm + 0.5
-        && angle_between(bearing_deg(end.threshold, p), inbound_course) <= 30.0;
+        && angle_between(bearing_deg(end.landing, p), inbound_course) <= 30.0;
     if on_final {
         return to_threshold;
     }
-    let gate = destination(end.threshold, inbound_course, gate_nm);
+    let gate = destination(end.landing, inbound_course, gate_nm);
     distance_nm(p, gate) + gate_nm
 }
 
