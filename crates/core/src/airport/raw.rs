@@ -211,6 +211,12 @@ pub struct RawSurveillance {
     pub max_arrival_altitude_ft: f64,
     pub inbound_tolerance_deg: f64,
     pub final_gate_nm: f64,
+    /// The downwind leg of an arrival from the far side: this far beside the centre line,
+    /// turning base this far out (0: straight to the final gate).
+    #[serde(default)]
+    pub downwind_offset_nm: f64,
+    #[serde(default)]
+    pub base_turn_nm: f64,
     pub holding_radius_nm: f64,
     pub taxi_route_factor: f64,
     /// Surveyed threshold per runway end.
@@ -219,6 +225,10 @@ pub struct RawSurveillance {
     #[serde(default)]
     pub runway_length_ft: BTreeMap<String, f64>,
     pub max_descent_ft_per_nm: f64,
+    /// Below this many feet per NM of the way in beyond the final gate a track is too low for
+    /// any approach here (0: no floor).
+    #[serde(default)]
+    pub min_approach_ft_per_nm: f64,
     pub min_descent_share: f64,
     pub runway_match_nm: f64,
     /// Airports nearby whose arrivals pass through the terminal area.

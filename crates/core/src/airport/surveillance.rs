@@ -57,6 +57,10 @@ pub struct Surveillance {
     pub inbound_tolerance_deg: f64,
     /// The final-approach gate on the extended centre line, this far from the threshold.
     pub final_gate_nm: f64,
+    /// An arrival from the far side flies a downwind leg this far beside the centre line …
+    pub downwind_offset_nm: f64,
+    /// … and turns base this far out (at least the final gate).
+    pub base_turn_nm: f64,
     /// A departure's holding area: this close to its runway end's threshold.
     pub holding_radius_nm: f64,
     /// Taxi distance ÷ straight-line distance, for estimates made at the start of taxi.
@@ -65,6 +69,10 @@ pub struct Surveillance {
     /// An arrival higher above the threshold than this many feet per NM of approach still
     /// to fly cannot land here (3° is 318 ft/NM).
     pub max_descent_ft_per_nm: f64,
+    /// An arrival lower above the threshold than this many feet per NM of the way in still to
+    /// fly beyond the final gate is too low for any approach here: traffic for a field nearby
+    /// (0: off).
+    pub min_approach_ft_per_nm: f64,
     /// An arrival must descend at least this share of the rate that would bring it down by
     /// the threshold at its present speed; one that descends slower is not landing here yet.
     pub min_descent_share: f64,
@@ -319,6 +327,8 @@ pub(super) fn validate(
     }
     Ok(Surveillance {
         max_descent_ft_per_nm: positive("max_descent_ft_per_nm", raw.max_descent_ft_per_nm)?,
+        min_approach_ft_per_nm: c
+            .non_negative(&key("min_approach_ft_per_nm"), raw.min_approach_ft_per_nm)?,
         min_descent_share: share,
         runway_match_nm: positive("runway_match_nm", raw.runway_match_nm)?,
         neighbours,
@@ -329,6 +339,8 @@ pub(super) fn validate(
         max_arrival_altitude_ft: positive("max_arrival_altitude_ft", raw.max_arrival_altitude_ft)?,
         inbound_tolerance_deg: tolerance,
         final_gate_nm: positive("final_gate_nm", raw.final_gate_nm)?,
+        downwind_offset_nm: c.non_negative(&key("downwind_offset_nm"), raw.downwind_offset_nm)?,
+        base_turn_nm: c.non_negative(&key("base_turn_nm"), raw.base_turn_nm)?,
         holding_radius_nm: positive("holding_radius_nm", raw.holding_radius_nm)?,
         taxi_route_factor: factor,
         ends,

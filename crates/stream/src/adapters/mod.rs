@@ -16,6 +16,7 @@ pub mod bench;
 pub mod hygiene;
 pub mod jsonl;
 pub mod movement;
+pub mod predict;
 pub mod sbs;
 pub mod snapshot;
 pub mod synthetic;

@@ -37,6 +37,7 @@ use serde::Serialize;
 use super::aircraft_db::AircraftDb;
 use super::hygiene::{Hygiene, HygieneStats};
 use super::movement::{AltitudeDatum, FinalFix, climbing_out, on_final, runway_at};
+use super::predict::{ApproachGeometry, SpeedLimits, approach_path_nm, time_to_threshold_s};
 use super::{AdapterConfig, DepartureTrigger, Observation};
 use crate::adapters::{AdapterSettings, SetupError};
 use crate::horizon::HorizonConfig;
@@ -172,15 +173,17 @@ const SILENCE_MS: i64 = 30_000;
 /// How long the plausibility filter remembers an aircraft after its last report (OpenSky
 /// repeats a lost aircraft's last state for up to about five minutes).
 const HYGIENE_MEMORY_MS: i64 = 15 * 60_000;
-/// An on-ground report this close to a neighbour's reference point is at that field.
+/// An on-ground report this close to a neighbour's reference point is at that field; a track
+/// this close and this low over it is landing there or leaving it.
 const NEIGHBOUR_FIELD_NM: f64 = 2.0;
+const NEIGHBOUR_LOW_FT: f64 = 2000.0;
+/// A track pointing at a neighbour this many degrees more directly than at this airport is
+/// the neighbour's, however far from both.
+const NEIGHBOUR_CLEARLY_DEG: f64 = 30.0;
 
 /// An announced arrival is cancelled as a neighbour's only when it is this much higher than
 /// any approach here allows: an announcement is not withdrawn on a borderline profile.
 const CANCEL_EXCESS_FT: f64 = 2000.0;
-
-/// Nominal approach speeds per class, from the threshold outwards: (segment length, speed).
-type Profile = Vec<(f64, f64)>;
 
 pub struct Tracker {
     geo: Surveillance,
@@ -190,7 +193,10 @@ pub struct Tracker {
     class_names: Vec<String>,
     default_class: WakeClass,
     type_classes: std::collections::BTreeMap<String, WakeClass>,
-    profiles: Vec<Profile>,
+    /// Per class, the speed limits of the approach.
+    speed_limits: Vec<SpeedLimits>,
+    /// The way in to a runway end.
+    approach: ApproachGeometry,
     holding_to_roll_ms: i64,
     taxi_kts: f64,
     departure_margin_ms: i64,
@@ -249,29 +255,23 @@ impl Tracker {
                 }
             }
         }
-        let outward = [
-            Segment::SafToThreshold,
-            Segment::FafToSaf,
-            Segment::IafToFaf,
-            Segment::MeterFixToIaf,
-            Segment::EntryToMeterFix,
-        ];
-        let profiles: Vec<Profile> = airport
+        let speed_limits: Vec<SpeedLimits> = airport
             .classes()
             .iter()
-            .map(|class| {
-                outward
-                    .iter()
-                    .map(|s| (airport.segment_nm(*s), airport.transit_kts(*s, class)))
-                    .collect()
-            })
+            .map(|class| approach_limits(airport, class))
             .collect();
         let elevation_ft = geo.elevation_ft;
-        let final_approach_ms = (flying_time_s(
-            &profiles[airport.default_class().index()],
-            geo.final_gate_nm,
-        ) * 1000.0)
-            .round() as i64;
+        let approach = ApproachGeometry {
+            gate_nm: geo.final_gate_nm,
+            downwind_offset_nm: geo.downwind_offset_nm,
+            base_turn_nm: geo.base_turn_nm,
+        };
+        // The default class's time down the final from the gate, at its nominal speeds.
+        let nominal = &speed_limits[airport.default_class().index()];
+        let final_approach_ms =
+            (time_to_threshold_s(geo.final_gate_nm, nominal.at(geo.final_gate_nm), nominal)
+                * 1000.0)
+                .round() as i64;
         let mut tracker = Tracker {
             arrival_ends: Vec::new(),
             departure_ends: Vec::new(),
@@ -286,7 +286,8 @@ impl Tracker {
             class_names: airport.classes().names().to_vec(),
             default_class: airport.default_class(),
             type_classes: airport.type_classes().clone(),
-            profiles,
+            speed_limits,
+            approach,
             holding_to_roll_ms: (airport.holding_to_roll_s() * 1000.0).round() as i64,
             taxi_kts: airport.taxi_speed_kts(),
             departure_margin_ms: (config.traffic.departure_ready_margin_s * 1000.0).round() as i64,
@@ -853,7 +854,9 @@ impl Tracker {
         if let Some(n) = neighbour
             .clone()
             .filter(|_| descending && !(low && inbound))
+            .or_else(|| self.neighbour_preferred(track, position))
         {
+            tracing::debug!(icao24 = %super::icao_hex(icao24), "not announced: bound for {n}");
             self.count_neighbour(icao24, n);
             return;
         }
@@ -871,7 +874,8 @@ impl Tracker {
             }
             return;
         }
-        if self.descent_issue(track, position).is_some() {
+        if let Some((_, why)) = self.descent_issue(track, position) {
+            tracing::debug!(icao24 = %super::icao_hex(icao24), "not announced yet: {why}");
             match neighbour {
                 Some(n) => self.count_neighbour(icao24, n),
                 None => {
@@ -887,7 +891,7 @@ impl Tracker {
         let track = &self.tracks[&icao24];
         let (class, _) = self.class_of(track.icao_type.as_deref());
         let entry = track.inside_ring_since.unwrap_or(now);
-        let Some(landing_in) = self.landing_in_ms(position, class) else {
+        let Some(landing_in) = self.landing_in_ms(position, class, track.ground_speed_kt) else {
             self.no_active_runway(icao24);
             return;
         };
@@ -959,7 +963,8 @@ impl Tracker {
             return;
         }
         let class = flight.class;
-        if let Some(landing_in) = self.landing_in_ms(position, class) {
+        let speed = self.tracks[&icao24].ground_speed_kt;
+        if let Some(landing_in) = self.landing_in_ms(position, class, speed) {
             self.maybe_update(icao24, now, now + landing_in, events);
         }
     }
@@ -1177,6 +1182,47 @@ impl Tracker {
             .map(|n| n.icao.clone())
     }
 
+    /// The neighbour a track that could land here is bound for all the same: one it points
+    /// at clearly more directly than at this airport (or more directly, being nearer to it),
+    /// inside that neighbour's ring and low enough to land there; or one whose field it is
+    /// low over.
+    fn neighbour_preferred(&self, t: &Track, p: LatLon) -> Option<String> {
+        let course = Self::course(t)?;
+        let (altitude, _) = t.altitude?;
+        // Towards this airport: at it, or at the gate of one of its active finals (the way
+        // a downwind or base leg points).
+        let here = self
+            .arrival_ends
+            .iter()
+            .map(|e| {
+                let inbound = (e.course_deg + 180.0).rem_euclid(360.0);
+                destination(e.landing, inbound, self.geo.final_gate_nm)
+            })
+            .chain([self.geo.reference])
+            // Over a gate the bearing to it says nothing.
+            .filter(|target| distance_nm(p, *target) >= NEIGHBOUR_FIELD_NM)
+            .map(|target| angle_between(course, bearing_deg(p, target)))
+            .fold(f64::INFINITY, f64::min);
+        self.geo
+            .neighbours
+            .iter()
+            .find(|n| {
+                let d = distance_nm(p, n.reference);
+                let height = self.datum.height_ft(altitude, n.elevation_ft);
+                let pointing = angle_between(course, bearing_deg(p, n.reference));
+                let over_field = d <= NEIGHBOUR_FIELD_NM && height <= NEIGHBOUR_LOW_FT;
+                // Pointing at it clearly better, or better and nearer to it than to here.
+                let nearer = d < distance_nm(p, self.geo.reference);
+                let clearly = pointing + NEIGHBOUR_CLEARLY_DEG <= here;
+                let bound = d <= n.ring_nm
+                    && (clearly || (nearer && pointing < here))
+                    && pointing <= self.geo.inbound_tolerance_deg
+                    && height <= self.geo.max_descent_ft_per_nm * d;
+                over_field || bound
+            })
+            .map(|n| n.icao.clone())
+    }
+
     /// Why a track cannot be landing on an active arrival runway yet: (feet too high, reason)
     /// — higher above the threshold than the approach still to fly allows, or (0 ft too high)
     /// descending too slowly to be down by the threshold at its present speed. None: it can be.
@@ -1185,10 +1231,21 @@ impl Tracker {
         let (path_nm, end) = self
             .arrival_ends
             .iter()
-            .map(|e| (approach_path_nm(p, e, self.geo.final_gate_nm), e))
+            .map(|e| (approach_path_nm(p, e, &self.approach), e))
             .min_by(|a, b| a.0.total_cmp(&b.0))?;
-        let above = altitude - end.elevation_ft;
+        let above = self.datum.height_ft(altitude, end.elevation_ft);
         let excess_ft = above - self.geo.max_descent_ft_per_nm * path_nm;
+        let floor_ft = self.geo.min_approach_ft_per_nm * (path_nm - self.geo.final_gate_nm);
+        if above < floor_ft {
+            return Some((
+                0.0,
+                format!(
+                    "{above:.0} ft above {}'s threshold with {path_nm:.1} NM to go: below any \
+                     approach here",
+                    end.id
+                ),
+            ));
+        }
         if excess_ft > 0.0 {
             return Some((
                 excess_ft,
@@ -1290,48 +1347,43 @@ impl Tracker {
         (nm / self.taxi_kts * 3_600_000.0).round() as i64
     }
 
-    /// Nominal time to landing from `p`, over the best active arrival end; None when the
-    /// runway configuration has no arrival runway.
-    fn landing_in_ms(&self, p: LatLon, class: WakeClass) -> Option<i64> {
-        let profile = &self.profiles[class.index()];
+    /// Time to landing from `p` at `ground_speed_kt`, over the best active arrival end; None
+    /// when the runway configuration has no arrival runway.
+    fn landing_in_ms(
+        &self,
+        p: LatLon,
+        class: WakeClass,
+        ground_speed_kt: Option<f64>,
+    ) -> Option<i64> {
+        let limits = &self.speed_limits[class.index()];
         let path = self
             .arrival_ends
             .iter()
-            .map(|end| approach_path_nm(p, end, self.geo.final_gate_nm))
+            .map(|end| approach_path_nm(p, end, &self.approach))
             .fold(f64::INFINITY, f64::min);
-        let ms = flying_time_s(profile, path) * 1000.0;
-        ms.is_finite().then(|| ms.round() as i64)
-    }
-}
-
-/// Path length from `p` to the threshold: via the final gate, unless already on final.
-pub fn approach_path_nm(p: LatLon, end: &RunwayEndGeo, gate_nm: f64) -> f64 {
-    let inbound_course = (end.course_deg + 180.0).rem_euclid(360.0);
-    let to_threshold = distance_nm(p, end.landing);
-    let on_final = to_threshold <= gate_nm + 0.5
-        && angle_between(bearing_deg(end.landing, p), inbound_course) <= 30.0;
-    if on_final {
-        return to_threshold;
-    }
-    let gate = destination(end.landing, inbound_course, gate_nm);
-    distance_nm(p, gate) + gate_nm
-}
-
-/// Time to fly the last `path_nm` of the approach at the profile's speeds (beyond the
-/// profile, at its outermost speed).
-pub fn flying_time_s(profile: &[(f64, f64)], path_nm: f64) -> f64 {
-    let mut left = path_nm.max(0.0);
-    let mut seconds = 0.0;
-    for (i, (length, kts)) in profile.iter().enumerate() {
-        let last = i + 1 == profile.len();
-        let part = if last { left } else { left.min(*length) };
-        seconds += part / kts * 3600.0;
-        left -= part;
-        if left <= 0.0 {
-            break;
+        if !path.is_finite() {
+            return None;
         }
+        let now_kt = ground_speed_kt.unwrap_or(limits.at(path));
+        let s = time_to_threshold_s(path, now_kt, limits);
+        Some((s * 1000.0).round() as i64)
     }
-    seconds
+}
+
+/// The approach's speed limits for `class`: its final-approach speed over the threshold and
+/// each approach segment's transit speed at the segment's middle.
+fn approach_limits(airport: &Airport, class: WakeClass) -> SpeedLimits {
+    let mut points = vec![(
+        0.0,
+        airport.final_approach_kts()[Operation::Arrival.index()][class.index()],
+    )];
+    let mut out = 0.0;
+    for segment in Segment::APPROACH.iter().rev() {
+        let length = airport.segment_nm(*segment);
+        points.push((out + length / 2.0, airport.transit_kts(*segment, class)));
+        out += length;
+    }
+    SpeedLimits::new(points)
 }
 
 /// Recent samples of a value, thinned to one every 2 s, at most a minute or so back.

@@ -1,0 +1,156 @@
+//! The tracker on synthetic approaches to Paris-Charles de Gaulle's 26L, made here report by
+//! report: a track lost on short final landed, one that climbs away from final did not, and
+//! its estimated landing time follows the way in.
+
+use rosa_core::airport::Airport;
+use rosa_core::airport::surveillance::{LatLon, destination};
+use rosa_stream::adapters::Observation;
+use rosa_stream::adapters::tracker::{TrackEvent, Tracker};
+use rosa_stream::config::RosaConfig;
+
+const START_MS: i64 = 1_633_608_000_000;
+
+fn lfpg() -> (RosaConfig, Airport) {
+    let dir = format!("{}/../../config", env!("CARGO_MANIFEST_DIR"));
+    let airport =
+        Airport::load(std::path::Path::new(&format!("{dir}/airports/lfpg.toml"))).unwrap();
+    let mut config = RosaConfig::default();
+    config.horizon.scenario = 1;
+    config.horizon.runway_configuration = Some("west".into());
+    (config, airport)
+}
+
+/// Reports once a second along 26L's extended centre line: from `from_nm` out, at 150 kt,
+/// on a 3° path above the threshold, until `to_nm` (negative: past the threshold); then,
+/// with `climb_fpm`, climbing away from where it got to.
+fn final_approach(
+    airport: &Airport,
+    from_nm: f64,
+    to_nm: f64,
+    climb_fpm: Option<f64>,
+) -> Vec<Observation> {
+    let end = airport.surveillance().unwrap().end("26L").unwrap().clone();
+    let inbound = (end.course_deg + 180.0).rem_euclid(360.0);
+    let at = |nm: f64| -> LatLon { destination(end.landing, inbound, nm) };
+    let speed_nm_s = 150.0 / 3600.0;
+    let mut out = Vec::new();
+    let mut nm = from_nm;
+    let mut t = START_MS;
+    let mut altitude = end.elevation_ft + 318.0 * from_nm;
+    while nm > to_nm {
+        let p = at(nm);
+        out.push(Observation {
+            time_ms: t,
+            icao24: 0x3c6601,
+            callsign: Some("TEST1".into()),
+            lat: Some(p.lat),
+            lon: Some(p.lon),
+            altitude_ft: Some(altitude),
+            ground_speed_kt: Some(150.0),
+            track_deg: Some(end.course_deg),
+            vertical_rate_fpm: Some(-795.0),
+            on_ground: Some(false),
+            ..Observation::default()
+        });
+        nm -= speed_nm_s;
+        altitude -= 318.0 * speed_nm_s;
+        t += 1000;
+    }
+    if let Some(rate) = climb_fpm {
+        for _ in 0..120 {
+            let p = at(nm);
+            altitude += rate / 60.0;
+            out.push(Observation {
+                time_ms: t,
+                icao24: 0x3c6601,
+                lat: Some(p.lat),
+                lon: Some(p.lon),
+                altitude_ft: Some(altitude),
+                ground_speed_kt: Some(150.0),
+                track_deg: Some(end.course_deg),
+                vertical_rate_fpm: Some(rate),
+                on_ground: Some(false),
+                ..Observation::default()
+            });
+            nm -= speed_nm_s;
+            t += 1000;
+        }
+    }
+    out
+}
+
+fn track(observations: &[Observation]) -> (Vec<TrackEvent>, Tracker) {
+    let (config, airport) = lfpg();
+    let mut tracker = Tracker::new(
+        config.adapter_settings(),
+        &airport,
+        Default::default(),
+        "test",
+    )
+    .unwrap();
+    let mut events = Vec::new();
+    for o in observations {
+        tracker.observe(o, &mut events);
+    }
+    let last = observations.last().unwrap().time_ms;
+    tracker.advance_clock(last + 60_000, &mut events);
+    (events, tracker)
+}
+
+fn landings(events: &[TrackEvent]) -> Vec<(Option<String>, i64)> {
+    events
+        .iter()
+        .filter_map(|e| match e {
+            TrackEvent::Movement(m) => Some((m.runway.clone(), m.time_ms)),
+            _ => None,
+        })
+        .collect()
+}
+
+#[test]
+fn a_track_lost_on_short_final_landed_where_it_was_heading_at_its_speed() {
+    let reports = final_approach(&lfpg().1, 8.0, 1.5, None);
+    let (events, tracker) = track(&reports);
+    let last = reports.last().unwrap().time_ms;
+    // The last report's distance out, and from there to the aiming point 450 m in.
+    let last_nm = 8.0 - (reports.len() - 1) as f64 * 150.0 / 3600.0;
+    let touchdown_s = (last_nm + 450.0 / 1852.0) / 150.0 * 3600.0;
+    let found = landings(&events);
+    assert_eq!(found.len(), 1, "{found:?}");
+    assert_eq!(found[0].0.as_deref(), Some("26L"));
+    let error_s = (found[0].1 - last) as f64 / 1000.0 - touchdown_s;
+    assert!(error_s.abs() < 0.5, "{error_s}");
+    assert_eq!(tracker.stats().landings_from_final, 1);
+}
+
+#[test]
+fn a_go_around_from_final_is_no_landing() {
+    let reports = final_approach(&lfpg().1, 8.0, 1.0, Some(1500.0));
+    let (events, tracker) = track(&reports);
+    assert_eq!(landings(&events), []);
+    assert_eq!(tracker.stats().landings_from_final, 0);
+}
+
+#[test]
+fn the_estimate_of_an_arrival_on_final_is_its_distance_at_its_speed_slowing_to_the_threshold() {
+    // Announced on final: its target is now + the time down the rest of the final, between
+    // the time at its own 150 kt and at the final-approach speed of the default class.
+    let reports = final_approach(&lfpg().1, 8.0, 1.5, None);
+    let (events, _) = track(&reports);
+    let announced: Vec<_> = events
+        .iter()
+        .filter_map(|e| match e {
+            TrackEvent::Announce(a) => Some(a.clone()),
+            _ => None,
+        })
+        .collect();
+    assert_eq!(announced.len(), 1, "{announced:?}");
+    let a = &announced[0];
+    let at = a.header.bus_time_ms;
+    let nm_left = 8.0 - (at - START_MS) as f64 / 1000.0 * 150.0 / 3600.0;
+    let ahead_s = (a.target_ms - at) as f64 / 1000.0;
+    assert!(
+        ahead_s > nm_left / 150.0 * 3600.0 && ahead_s < nm_left / 140.0 * 3600.0,
+        "{nm_left:.2} NM left, {ahead_s:.1} s ahead"
+    );
+}
