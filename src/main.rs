@@ -58,6 +58,8 @@ enum Command {
     Certs(cli::certs::CertsArgs),
     /// Set the runway configuration (flow) in use from a time on, on the bus.
     RunwayConfig(cli::runway_config::RunwayConfigArgs),
+    /// Fit an airport's approach speeds and taxi factor from a recorded feed of its traffic.
+    Calibrate(cli::calibrate::CalibrateArgs),
     /// Convert a surveillance export to the JSON lines the adapters read.
     #[command(subcommand)]
     Convert(cli::convert::ConvertCommand),
@@ -104,6 +106,7 @@ fn dispatch(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Certs(args) => cli::certs::run(args),
         Command::RunwayConfig(args) => cli::runway_config::run(args, config),
         Command::Convert(command) => cli::convert::run(command),
+        Command::Calibrate(args) => cli::calibrate::run(args, &config),
         Command::Study(args) => cli::study::run(args, config),
         Command::Bench(command) => cli::bench::run(command, config),
     }

@@ -112,7 +112,7 @@ fn lfpg_movements_are_told_from_the_approach_and_the_climb_out_on_the_runway_use
 }
 
 #[test]
-fn the_audit_sets_each_announcement_beside_what_happened() {
+fn the_audit_sets_each_announcement_beside_what_happened_and_checks_every_runway_period() {
     let dir = tempfile::tempdir().unwrap();
     let (record, messages) = tracked(dir.path(), "flight-arrival");
     let truth = serde_json::json!({
@@ -128,13 +128,17 @@ fn the_audit_sets_each_announcement_beside_what_happened() {
         "audit",
         record.to_str().unwrap(),
         "--no-kpis",
+        "--verify",
         "--against",
         truth_file.to_str().unwrap(),
         "--movements-csv",
         csv.to_str().unwrap(),
         "--json",
     ]);
-    let v = &json(&audit)["validation"];
+    let report = json(&audit);
+    // The runway configuration changed (27L for 27R): each period is checked on its runways.
+    assert_eq!(report["separation_violations"], 0, "{}", report["findings"]);
+    let v = &report["validation"];
     // By hand from the recording: each landing's first announcement, its lead and the error
     // of its estimate; the announcements of aircraft that did not land or take off here.
     let announced: BTreeMap<String, &Value> = messages

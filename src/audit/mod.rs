@@ -200,11 +200,28 @@ pub enum AuditError {
 /// the first window's start, announced times without any lead), and each flight's final
 /// recommended slot on it. Only decided windows count: in a recording cut short (recovered
 /// after a crash) the last windows may have lost their decisions, and a flight's later
-/// announcement must not be judged against a slot planned before it.
+/// announcement must not be judged against a slot planned before it. A day whose runway
+/// configuration changed is not one instance (see [`joined_periods`]): None.
 pub fn joined_day(
     contents: &Contents,
     airport: &Airport,
 ) -> Result<Option<(Instance, Schedule)>, AuditError> {
+    let mut periods = joined_periods(contents, airport)?;
+    Ok(if periods.len() == 1 {
+        periods.pop()
+    } else {
+        None
+    })
+}
+
+/// The joined day cut where the runways in use changed: per run of decided windows with the
+/// same runways, the instance of the flights whose last slot was recommended in it, and those
+/// slots. Flights of different runway configurations are not checked against each other
+/// (one separation model cannot have both ends of a runway in use).
+pub fn joined_periods(
+    contents: &Contents,
+    airport: &Airport,
+) -> Result<Vec<(Instance, Schedule)>, AuditError> {
     let decided: HashMap<i64, &RecommendedSchedule> = contents
         .decisions
         .iter()
@@ -215,33 +232,92 @@ pub fn joined_day(
         .iter()
         .filter(|w| decided.contains_key(&w.index))
         .collect();
-    let Some(first) = windows.first().copied() else {
-        return Ok(None);
-    };
-    let decisions = windows.iter().map(|w| decided[&w.index]);
-    let mut flights: Vec<rosa_bus::messages::WindowFlight> = Vec::new();
-    let mut seen = HashMap::new();
+    fn runway_set(w: &PlanningWindow) -> Vec<&str> {
+        let mut ids: Vec<&str> = w.runways.iter().map(|r| r.id.as_str()).collect();
+        ids.sort_unstable();
+        ids
+    }
+    let mut periods: Vec<Vec<&PlanningWindow>> = Vec::new();
     for w in &windows {
-        for f in &w.flights {
-            match seen.get(&f.flight_id) {
-                Some(&i) => flights[i] = f.clone(),
-                None => {
-                    seen.insert(f.flight_id.clone(), flights.len());
-                    flights.push(f.clone());
-                }
+        match periods.last_mut() {
+            Some(p) if runway_set(p[0]) == runway_set(w) => p.push(w),
+            _ => periods.push(vec![w]),
+        }
+    }
+    // Each flight's last slot, in the period it was recommended in — or, for a flight held
+    // on a runway of the configuration before (frozen across the change), the last period
+    // before that has its runway.
+    let mut last: HashMap<&str, (&rosa_bus::messages::SlotSpec, usize)> = HashMap::new();
+    for (i, p) in periods.iter().enumerate() {
+        for w in p {
+            for s in &decided[&w.index].slots {
+                let has = |k: &usize| periods[*k][0].runways.iter().any(|r| r.id == s.runway);
+                let period = (0..=i).rev().find(has).unwrap_or(i);
+                last.insert(s.flight_id.as_str(), (s, period));
             }
         }
     }
-    let day = PlanningWindow {
-        flights,
-        frozen: Vec::new(),
-        index: first.index,
-        start_ms: first.start_ms,
-        ..first.clone()
-    };
-    let instance = announced_instance(&day, airport).map_err(AuditError::Instance)?;
-    let schedule = final_schedule(&instance, decisions, first.start_ms)?;
-    Ok(Some((instance, schedule)))
+    // A flight the horizon let go (its cancellation accepted) holds no slot: its last
+    // advice was withdrawn.
+    let refused: std::collections::HashSet<&str> = contents
+        .rejects
+        .iter()
+        .filter(|r| r.topic.ends_with("/flight-cancel"))
+        .filter_map(|r| r.flight_id.as_deref())
+        .collect();
+    for input in &contents.inputs {
+        if let baseline::Input::Cancel(c) = input
+            && !refused.contains(c.flight_id.as_str())
+        {
+            last.remove(c.flight_id.as_str());
+        }
+    }
+    let final_period: HashMap<&str, usize> = last.iter().map(|(f, (_, p))| (*f, *p)).collect();
+    let mut out = Vec::new();
+    for (i, period) in periods.iter().enumerate() {
+        let first = period[0];
+        let mut flights: Vec<rosa_bus::messages::WindowFlight> = Vec::new();
+        let mut seen = HashMap::new();
+        for w in &windows {
+            for f in w
+                .flights
+                .iter()
+                .filter(|f| final_period.get(f.flight_id.as_str()) == Some(&i))
+            {
+                match seen.get(&f.flight_id) {
+                    Some(&k) => flights[k] = f.clone(),
+                    None => {
+                        seen.insert(f.flight_id.clone(), flights.len());
+                        flights.push(f.clone());
+                    }
+                }
+            }
+        }
+        // Every operation a runway took in the period.
+        let mut runways: Vec<rosa_bus::messages::RunwaySpec> = Vec::new();
+        for r in period.iter().flat_map(|w| &w.runways) {
+            match runways.iter_mut().find(|k| k.id == r.id) {
+                Some(known) => {
+                    known.arrivals |= r.arrivals;
+                    known.departures |= r.departures;
+                }
+                None => runways.push(r.clone()),
+            }
+        }
+        let day = PlanningWindow {
+            flights,
+            runways,
+            frozen: Vec::new(),
+            index: first.index,
+            start_ms: first.start_ms,
+            ..first.clone()
+        };
+        let instance = announced_instance(&day, airport).map_err(AuditError::Instance)?;
+        let slots = last.values().filter(|(_, p)| *p == i).map(|(s, _)| *s);
+        let schedule = schedule_of(&instance, slots, first.start_ms)?;
+        out.push((instance, schedule));
+    }
+    Ok(out)
 }
 
 /// Each flight's last recommended slot (the one it froze at, or the last advice given) as a
@@ -257,8 +333,17 @@ pub fn final_schedule<'a>(
             last.insert(s.flight_id.as_str(), s);
         }
     }
-    let mut timed = Vec::with_capacity(last.len());
-    for s in last.into_values() {
+    schedule_of(instance, last.into_values(), origin_ms)
+}
+
+/// These slots as a schedule of `instance`; times in seconds from `origin_ms`.
+fn schedule_of<'a>(
+    instance: &Instance,
+    slots: impl Iterator<Item = &'a rosa_bus::messages::SlotSpec>,
+    origin_ms: i64,
+) -> Result<Schedule, AuditError> {
+    let mut timed = Vec::new();
+    for s in slots {
         let (Some(flight), Some(runway)) = (
             instance.flight_index(&s.flight_id),
             instance.runway_index(&s.runway),
@@ -473,7 +558,7 @@ fn verify(c: &Contents, airport: &Airport) -> Result<Vec<Finding>, AuditError> {
             }),
         }
     }
-    if let Some((instance, schedule)) = joined_day(c, airport)? {
+    for (instance, schedule) in joined_periods(c, airport)? {
         let late: Vec<&String> = c.decisions.iter().flat_map(|d| &d.late_flights).collect();
         for v in check(&instance, &schedule) {
             let explained = match &v {

@@ -229,8 +229,8 @@ fn quantile(sorted: &[f64], q: f64) -> f64 {
 pub struct OperationSummary {
     pub movements: usize,
     pub announced_before: usize,
-    /// Of the movements the feed showed at least `early_window_s` before they happened,
-    /// how many rosa announced at least `min_lead_s` ahead (arrivals).
+    /// Of the movements the feed showed at least `EARLY_WINDOW_S` before they happened, how
+    /// many rosa announced at least `MIN_EARLY_LEAD_S` ahead (asked of arrivals).
     pub seen_early: usize,
     pub announced_early: usize,
     pub announcements: usize,

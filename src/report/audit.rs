@@ -119,12 +119,18 @@ fn validation_rows(out: &mut String, v: &crate::audit::validate::Validation) {
         "slot≤120"
     );
     for (name, s) in [("arrivals", &v.arrivals), ("departures", &v.departures)] {
+        // Announcing early is asked of arrivals (a departure is announced when it taxis).
+        let early = if name == "arrivals" {
+            format!("{}/{}", s.announced_early, s.seen_early)
+        } else {
+            "—".into()
+        };
         *out += &format!(
             "{:<11} {:>9} {:>9} {:>8} {:>8} {:>9} {:>12} {:>12} {:>12} {:>12} {:>8}\n",
             name,
             s.movements,
             s.announced_before,
-            format!("{}/{}", s.announced_early, s.seen_early),
+            early,
             format!("{}/{}", s.phantoms, s.announcements),
             f(s.lead.abs_p50_s),
             f(s.estimate_at_announcement.abs_p50_s),

@@ -446,3 +446,28 @@ fn an_arrival_table_in_seconds_and_in_miles_at_once_is_refused() {
         "{message}"
     );
 }
+
+#[test]
+fn lfpo_loads_with_its_converging_pair_and_displaced_thresholds() {
+    use rosa_core::airport::surveillance::{FEET_PER_NM, distance_nm};
+    let a = Airport::load(
+        &Path::new(env!("CARGO_MANIFEST_DIR")).join("../../config/airports/lfpo.toml"),
+    )
+    .unwrap();
+    let geo = a.surveillance().unwrap();
+    let inside = |id: &str| {
+        let e = geo.end(id).unwrap();
+        distance_nm(e.threshold, e.landing) * FEET_PER_NM
+    };
+    assert!((inside("25") - 1427.0).abs() < 1.0);
+    assert!((inside("06") - 984.0).abs() < 1.0);
+    assert_eq!(inside("24"), 0.0);
+    let west = a.configuration("west").unwrap();
+    assert_eq!(
+        (
+            west.arrival_runways.as_slice(),
+            west.departure_runways.as_slice()
+        ),
+        (&["25".to_string()][..], &["24".to_string()][..])
+    );
+}

@@ -13,6 +13,7 @@
 
 pub mod aircraft_db;
 pub mod bench;
+pub mod calibrate;
 pub mod hygiene;
 pub mod jsonl;
 pub mod movement;

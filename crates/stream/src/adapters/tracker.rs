@@ -144,6 +144,9 @@ struct Track {
     altitudes: History<f64>,
     ground_speed_kt: Option<f64>,
     track_deg: Option<f64>,
+    /// When the feed last gave the speed and the course (not derived from positions).
+    speed_ms: i64,
+    track_ms: i64,
     vertical_rate: Option<(f64, i64)>,
     on_ground: Option<bool>,
     /// When the track was first seen airborne inside the ring (its system arrival).
@@ -170,6 +173,10 @@ struct Track {
 /// A track not heard for this long has gone silent: ended on final (landed), or new when
 /// heard again.
 const SILENCE_MS: i64 = 30_000;
+/// A speed or course the feed has not sent for this long is derived from the positions of
+/// the last `DERIVED_OVER_MS` or more.
+const FEED_VALUE_STALE_MS: i64 = 10_000;
+const DERIVED_OVER_MS: i64 = 8_000;
 /// How long the plausibility filter remembers an aircraft after its last report (OpenSky
 /// repeats a lost aircraft's last state for up to about five minutes).
 const HYGIENE_MEMORY_MS: i64 = 15 * 60_000;
@@ -1444,9 +1451,11 @@ fn merge(t: &mut Track, o: &Observation, reference: LatLon, ring_nm: f64) {
     }
     if o.ground_speed_kt.is_some() {
         t.ground_speed_kt = o.ground_speed_kt;
+        t.speed_ms = now;
     }
     if o.track_deg.is_some() {
         t.track_deg = o.track_deg;
+        t.track_ms = now;
     }
     if let Some(v) = o.vertical_rate_fpm {
         t.vertical_rate = Some((v, now));
@@ -1466,6 +1475,17 @@ fn merge(t: &mut Track, o: &Observation, reference: LatLon, ring_nm: f64) {
         t.position = Some((p, now));
         t.positions.push(p, now);
         t.distance_nm = Some(d);
+        // Feeds that stop sending velocity (OpenSky on the ground): from the positions.
+        if let Some((a, at)) = t.positions.aged(now, DERIVED_OVER_MS) {
+            let hours = (now - at) as f64 / 3_600_000.0;
+            let moved = distance_nm(a, p);
+            if now - t.speed_ms > FEED_VALUE_STALE_MS {
+                t.ground_speed_kt = Some(moved / hours);
+            }
+            if now - t.track_ms > FEED_VALUE_STALE_MS && moved > 0.02 {
+                t.track_deg = Some(bearing_deg(a, p));
+            }
+        }
         if d > ring_nm {
             t.inside_ring_since = None;
         } else if t.inside_ring_since.is_none() && t.on_ground != Some(true) {
