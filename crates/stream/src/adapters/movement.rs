@@ -32,12 +32,19 @@ pub const CLIMB_OUT_MAX_NM: f64 = 5.0;
 pub const CLIMB_OUT_MAX_HEIGHT_FT: f64 = 2000.0;
 pub const CLIMB_OUT_MIN_FPM: f64 = 300.0;
 
-/// A track's position relative to a runway end: along its course from the threshold `p`
-/// is measured from (positive: past it, down the runway) and across it (unsigned).
-fn along_across(from: LatLon, course_deg: f64, p: LatLon) -> (f64, f64) {
+/// `p` in flat coordinates from a runway end's point `from` (NM): along the end's course
+/// (positive: past it, down the runway; negative: on the approach side) and across it
+/// (positive: to the right).
+pub fn runway_frame(from: LatLon, course_deg: f64, p: LatLon) -> (f64, f64) {
     let d = distance_nm(from, p);
     let off = (bearing_deg(from, p) - course_deg).to_radians();
-    (d * off.cos(), (d * off.sin()).abs())
+    (d * off.cos(), d * off.sin())
+}
+
+/// Along and (unsigned) across, as [`runway_frame`].
+fn along_across(from: LatLon, course_deg: f64, p: LatLon) -> (f64, f64) {
+    let (along, across) = runway_frame(from, course_deg, p);
+    (along, across.abs())
 }
 
 /// The runway end a position is on, moving on `course`: within the match distance of its

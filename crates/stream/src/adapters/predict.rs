@@ -27,14 +27,6 @@ pub struct ApproachGeometry {
     pub base_turn_nm: f64,
 }
 
-/// `p` in flat coordinates from the landing threshold: along the landing direction
-/// (negative: on the approach side) and across it (positive: to the right).
-fn runway_frame(end: &RunwayEndGeo, p: LatLon) -> (f64, f64) {
-    let d = distance_nm(end.landing, p);
-    let off = (bearing_deg(end.landing, p) - end.course_deg).to_radians();
-    (d * off.cos(), d * off.sin())
-}
-
 /// Path length from `p` to the landing threshold along the expected way in.
 pub fn approach_path_nm(p: LatLon, end: &RunwayEndGeo, g: &ApproachGeometry) -> f64 {
     let inbound_course = (end.course_deg + 180.0).rem_euclid(360.0);
@@ -44,7 +36,7 @@ pub fn approach_path_nm(p: LatLon, end: &RunwayEndGeo, g: &ApproachGeometry) -> 
     if on_final {
         return to_threshold;
     }
-    let (x, y) = runway_frame(end, p);
+    let (x, y) = super::movement::runway_frame(end.landing, end.course_deg, p);
     let (w, b) = (g.downwind_offset_nm, g.base_turn_nm.max(g.gate_nm));
     if w <= 0.0 || x <= -g.gate_nm {
         let gate = destination(end.landing, inbound_course, g.gate_nm);
