@@ -37,7 +37,7 @@ enum Command {
     #[command(subcommand)]
     Generate(cli::generate::GenerateCommand),
     /// The streaming system in one process: replay a day through every node, record it.
-    Run(cli::run::RunArgs),
+    Run(Box<cli::run::RunArgs>),
     /// One node of the streaming system on its own (join others through `[bus]` endpoints).
     #[command(subcommand)]
     Node(cli::node::NodeCommand),
@@ -97,7 +97,7 @@ fn dispatch(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Resolve(args) => cli::resolve::run(args, &config),
         Command::Simulate(args) => cli::simulate::run(args, &config),
         Command::Generate(command) => cli::generate::run(command, config),
-        Command::Run(args) => cli::run::run(args, config),
+        Command::Run(args) => cli::run::run(*args, config),
         Command::Node(command) => cli::node::run(command, config),
         Command::Info(args) => cli::info::run(args),
         Command::Audit(args) => cli::audit::run(args, &config),

@@ -1,6 +1,6 @@
 //! Real traffic through the binary: the checked-in excerpt of the Paris ADS-B sample
 //! (tests/data/README.md) converted, tracked on LFPG's airport file, and the recording set
-//! beside what really happened.
+//! beside what really happened; flight plans decide whose arrival a track is.
 
 mod common;
 
@@ -26,6 +26,16 @@ const LFPG_TRUTH: [(&str, &str, &str, &str, f64); 7] = [
 /// Converts the excerpt and runs it through every node at LFPG; returns the recording's
 /// messages on the topics asked for, in order.
 fn tracked(dir: &std::path::Path, topics: &str) -> (std::path::PathBuf, Vec<Value>) {
+    let (record, messages, _) = tracked_with(dir, topics, &[]);
+    (record, messages)
+}
+
+/// As [`tracked`], with more options for `rosa run`; also returns the run's report.
+fn tracked_with(
+    dir: &std::path::Path,
+    topics: &str,
+    options: &[&str],
+) -> (std::path::PathBuf, Vec<Value>, Value) {
     let feed = dir.join("paris.jsonl");
     let converted = rosa(&[
         "convert",
@@ -40,7 +50,7 @@ fn tracked(dir: &std::path::Path, topics: &str) -> (std::path::PathBuf, Vec<Valu
     assert_eq!(report["written"], 11021);
     assert_eq!(report["aircraft"], 11);
     let record = dir.join("paris.mcap");
-    let run = rosa(&[
+    let mut args = vec![
         "--config",
         "config/lfpg.toml",
         "run",
@@ -51,8 +61,11 @@ fn tracked(dir: &std::path::Path, topics: &str) -> (std::path::PathBuf, Vec<Valu
         "--budget-evals",
         "200",
         "--json",
-    ]);
+    ];
+    args.extend_from_slice(options);
+    let run = rosa(&args);
     assert!(run.status.success(), "{}", stderr(&run));
+    let report = json(&run);
     let export = rosa(&[
         "export",
         record.to_str().unwrap(),
@@ -66,7 +79,20 @@ fn tracked(dir: &std::path::Path, topics: &str) -> (std::path::PathBuf, Vec<Valu
         .lines()
         .map(|l| serde_json::from_str::<Value>(l).unwrap())
         .collect();
-    (record, messages)
+    (record, messages, report)
+}
+
+/// The icao24 of each announced arrival, with its announcement's bus time.
+fn arrivals_announced(messages: &[Value]) -> BTreeMap<String, i64> {
+    messages
+        .iter()
+        .map(|m| &m["message"])
+        .filter(|a| a["operation"] == "arrival")
+        .map(|a| {
+            let icao24 = a["flight_id"].as_str().unwrap()[..6].to_ascii_lowercase();
+            (icao24, a["header"]["bus_time_ms"].as_i64().unwrap())
+        })
+        .collect()
 }
 
 fn suffix(m: &Value) -> &str {
@@ -222,4 +248,63 @@ fn a_traffic_export_with_bad_records_names_them_and_keeps_the_rest() {
     let not_json = rosa(&["convert", "traffic", "Cargo.toml"]);
     assert_eq!(not_json.status.code(), Some(2), "{}", stderr(&not_json));
     assert!(stderr(&not_json).contains("Cargo.toml: not a JSON array"));
+}
+
+#[test]
+fn a_flight_plan_decides_whether_a_track_is_an_arrival_here() {
+    let dir = tempfile::tempdir().unwrap();
+    let (_, without, _) = tracked_with(dir.path(), "flight-arrival", &[]);
+    let without = arrivals_announced(&without);
+    // Both landed at LFPG; by its geometry each is announced.
+    assert!(without.contains_key("398567") && without.contains_key("39856c"));
+    let plans = dir.path().join("plans.csv");
+    std::fs::write(
+        &plans,
+        "callsign,origin,destination\nAFR15XV,LFML,LFPO\nAFR16NN ,,lfpg\n",
+    )
+    .unwrap();
+    let (_, with, report) = tracked_with(
+        dir.path(),
+        "flight-arrival",
+        &["--flight-plans", plans.to_str().unwrap()],
+    );
+    let with = arrivals_announced(&with);
+    // Planned for Orly: not announced here, whatever its way in looks like.
+    assert!(!with.contains_key("398567"), "{with:?}");
+    // Planned here: announced no later than its geometry alone allowed.
+    assert!(with["39856c"] <= without["39856c"]);
+    let tracker = &report["adapter"]["tracker"];
+    assert_eq!(tracker["flight_plans"], 2);
+    assert_eq!(tracker["planned_elsewhere_ignored"], 1);
+    assert_eq!(tracker["planned_arrivals_announced"], 1);
+    // The others are judged as before.
+    let others = |a: &BTreeMap<String, i64>| -> Vec<String> {
+        a.keys()
+            .filter(|k| !["398567", "39856c"].contains(&k.as_str()))
+            .cloned()
+            .collect()
+    };
+    assert_eq!(others(&with), others(&without));
+}
+
+#[test]
+fn a_flight_plan_file_with_a_bad_airport_is_refused_with_its_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let plans = dir.path().join("plans.csv");
+    std::fs::write(&plans, "callsign,destination\nAFR15XV,LFPG\nAFR16NN,CDG\n").unwrap();
+    let feed = dir.path().join("feed.jsonl");
+    std::fs::write(&feed, "").unwrap();
+    let run = rosa(&[
+        "--config",
+        "config/lfpg.toml",
+        "run",
+        "--jsonl",
+        feed.to_str().unwrap(),
+        "--flight-plans",
+        plans.to_str().unwrap(),
+    ]);
+    assert!(!run.status.success());
+    let err = stderr(&run);
+    assert!(err.contains("plans.csv, line 3"), "{err}");
+    assert!(err.contains("AFR16NN") && err.contains("\"CDG\""), "{err}");
 }

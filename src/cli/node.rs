@@ -288,13 +288,7 @@ pub fn run_adapter(
     };
     let options = adapter_options(format, &spec, args.rate, &args.tuning)?;
     // Refuse a config the tracker cannot use before touching the bus.
-    let tracker = rosa_nodes::adapter::tracker_for(
-        &config,
-        airport,
-        options.aircraft_db.as_deref(),
-        &options.node_name(),
-    )
-    .map_err(input)?;
+    let tracker = rosa_nodes::adapter::tracker_for(&config, airport, &options).map_err(input)?;
     let stats = rt.block_on(async {
         let session = rosa_nodes::session::open(&config.bus, "adapter").await?;
         let wait = std::time::Duration::from_secs_f64(args.wait_for_subscribers.max(0.0));

@@ -67,6 +67,11 @@ pub struct FeedTuning {
     /// CSV mapping ICAO 24-bit addresses to aircraft types (default: `adapter.aircraft_db`).
     #[arg(long)]
     pub aircraft_db: Option<PathBuf>,
+    /// CSV of flight plans: callsign, destination, and optionally origin and icao_type
+    /// (default: `adapter.flight_plans`). A plan's destination decides whether a track is an
+    /// arrival here.
+    #[arg(long)]
+    pub flight_plans: Option<PathBuf>,
     /// The SBS receiver's clock offset from UTC, minutes (default:
     /// `adapter.sbs_utc_offset_minutes`; dump1090 writes local time).
     #[arg(long, allow_hyphen_values = true)]
@@ -186,12 +191,22 @@ pub fn adapter_options(
     {
         return Err(bad(format!("{}: no such aircraft database", db.display())));
     }
+    let flight_plans = tuning.flight_plans.clone();
+    if let Some(plans) = &flight_plans
+        && !plans.is_file()
+    {
+        return Err(bad(format!(
+            "{}: no such flight plan file",
+            plans.display()
+        )));
+    }
     Ok(rosa_nodes::adapter::AdapterOptions {
         format,
         source,
         pacing,
         give_up_after,
         aircraft_db,
+        flight_plans,
     })
 }
 

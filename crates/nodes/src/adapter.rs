@@ -21,6 +21,7 @@ use rosa_bus::keys::{Keys, Topic};
 use rosa_bus::messages::{FeedBatch, Header, RunwayConfigChange};
 use rosa_core::airport::Airport;
 use rosa_stream::adapters::aircraft_db::AircraftDb;
+use rosa_stream::adapters::flight_plans::FlightPlans;
 use rosa_stream::adapters::snapshot::{RepeatFilter, Snapshot};
 use rosa_stream::adapters::time_gate::{TimeGate, Verdicts};
 use rosa_stream::adapters::tracker::{TrackEvent, Tracker, TrackerStats};
@@ -38,6 +39,8 @@ pub struct AdapterOptions {
     /// TCP: give up after this many failed reconnection attempts in a row (None: never).
     pub give_up_after: Option<u32>,
     pub aircraft_db: Option<std::path::PathBuf>,
+    /// Flight plans (callsign → origin, destination, type); None: `adapter.flight_plans`.
+    pub flight_plans: Option<std::path::PathBuf>,
 }
 
 impl AdapterOptions {
@@ -82,26 +85,31 @@ pub enum AdapterError {
     Bus(#[from] BusError),
 }
 
-/// The tracker for `config`'s airport and scenario, with the aircraft database named by
-/// `options` or the config.
+/// The tracker for `config`'s airport and scenario, with the aircraft database and the
+/// flight plans named by `options` or the config.
 pub fn tracker_for(
     config: &RosaConfig,
     airport: &Airport,
-    aircraft_db: Option<&std::path::Path>,
-    source: &str,
+    options: &AdapterOptions,
 ) -> Result<Tracker, AdapterError> {
-    let configured = (!config.adapter.aircraft_db.is_empty())
-        .then(|| std::path::PathBuf::from(&config.adapter.aircraft_db));
-    let db = match aircraft_db.map(std::path::Path::to_path_buf).or(configured) {
-        Some(path) => AircraftDb::load(&path).map_err(|e| AdapterError::Setup(e.to_string()))?,
+    // The option's file, else the config's (empty there: none).
+    let file = |option: &Option<std::path::PathBuf>, configured: &str| {
+        option
+            .clone()
+            .or_else(|| (!configured.is_empty()).then(|| configured.into()))
+    };
+    let setup =
+        |e: rosa_stream::adapters::csv_table::TableError| AdapterError::Setup(e.to_string());
+    let db = match file(&options.aircraft_db, &config.adapter.aircraft_db) {
+        Some(path) => AircraftDb::load(&path).map_err(setup)?,
         None => AircraftDb::default(),
     };
-    Ok(Tracker::new(
-        config.adapter_settings(),
-        airport,
-        db,
-        source,
-    )?)
+    let plans = match file(&options.flight_plans, &config.adapter.flight_plans) {
+        Some(path) => FlightPlans::load(&path).map_err(setup)?,
+        None => FlightPlans::default(),
+    };
+    let tracker = Tracker::new(config.adapter_settings(), airport, db, &options.node_name())?;
+    Ok(tracker.with_flight_plans(plans))
 }
 
 struct Batcher {

@@ -333,12 +333,7 @@ pub async fn run(
     let (stop_tx, stop_rx) = tokio::sync::watch::channel(false);
     // A feed's tracker (its aircraft database read) before any node starts.
     let tracker = match &options.feed {
-        Some(f) => Some(crate::adapter::tracker_for(
-            config,
-            &airport,
-            f.aircraft_db.as_deref(),
-            &f.node_name(),
-        )?),
+        Some(f) => Some(crate::adapter::tracker_for(config, &airport, f)?),
         None => None,
     };
     let ctx = Arc::new(DecisionContext::new(config.clone(), airport));

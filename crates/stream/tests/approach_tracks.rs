@@ -1,10 +1,12 @@
 //! The tracker on synthetic approaches to Paris-Charles de Gaulle's 26L, made here report by
 //! report: a track lost on short final landed, one that climbs away from final did not, and
-//! its estimated landing time follows the way in.
+//! its estimated landing time follows the way in; a flight plan's destination decides whether
+//! a track is an arrival, whatever its geometry says.
 
 use rosa_core::airport::Airport;
 use rosa_core::airport::surveillance::{LatLon, destination};
 use rosa_stream::adapters::Observation;
+use rosa_stream::adapters::flight_plans::{FlightPlan, FlightPlans};
 use rosa_stream::adapters::tracker::{TrackEvent, Tracker};
 use rosa_stream::config::RosaConfig;
 
@@ -80,6 +82,10 @@ fn final_approach(
 }
 
 fn track(observations: &[Observation]) -> (Vec<TrackEvent>, Tracker) {
+    track_with(observations, FlightPlans::default())
+}
+
+fn track_with(observations: &[Observation], plans: FlightPlans) -> (Vec<TrackEvent>, Tracker) {
     let (config, airport) = lfpg();
     let mut tracker = Tracker::new(
         config.adapter_settings(),
@@ -87,7 +93,8 @@ fn track(observations: &[Observation]) -> (Vec<TrackEvent>, Tracker) {
         Default::default(),
         "test",
     )
-    .unwrap();
+    .unwrap()
+    .with_flight_plans(plans);
     let mut events = Vec::new();
     for o in observations {
         tracker.observe(o, &mut events);
@@ -137,13 +144,7 @@ fn the_estimate_of_an_arrival_on_final_is_its_distance_at_its_speed_slowing_to_t
     // the time at its own 150 kt and at the final-approach speed of the default class.
     let reports = final_approach(&lfpg().1, 8.0, 1.5, None);
     let (events, _) = track(&reports);
-    let announced: Vec<_> = events
-        .iter()
-        .filter_map(|e| match e {
-            TrackEvent::Announce(a) => Some(a.clone()),
-            _ => None,
-        })
-        .collect();
+    let announced = announcements(&events);
     assert_eq!(announced.len(), 1, "{announced:?}");
     let a = &announced[0];
     let at = a.header.bus_time_ms;
@@ -153,4 +154,84 @@ fn the_estimate_of_an_arrival_on_final_is_its_distance_at_its_speed_slowing_to_t
         ahead_s > nm_left / 150.0 * 3600.0 && ahead_s < nm_left / 140.0 * 3600.0,
         "{nm_left:.2} NM left, {ahead_s:.1} s ahead"
     );
+}
+
+/// A flight plan for TEST1 to `destination`.
+fn plan_to(destination: &str) -> FlightPlans {
+    let plan = FlightPlan {
+        destination: Some(destination.into()),
+        origin: Some("LFML".into()),
+        icao_type: Some("A320".into()),
+    };
+    [("TEST1".to_owned(), plan)].into_iter().collect()
+}
+
+fn announcements(events: &[TrackEvent]) -> Vec<rosa_bus::messages::FlightAnnouncement> {
+    events
+        .iter()
+        .filter_map(|e| match e {
+            TrackEvent::Announce(a) => Some(a.clone()),
+            _ => None,
+        })
+        .collect()
+}
+
+#[test]
+fn a_flight_planned_here_is_announced_while_its_geometry_still_says_nothing() {
+    // Level at 7,000 ft 25 NM out on 26L's centre line: too high and not descending for the
+    // geometry, which waits; its plan names LFPG, so it is announced on its first report.
+    let mut reports = final_approach(&lfpg().1, 25.0, 20.0, None);
+    for o in &mut reports {
+        o.altitude_ft = Some(7000.0);
+        o.vertical_rate_fpm = Some(0.0);
+    }
+    let (events, _) = track(&reports);
+    assert_eq!(announcements(&events), []);
+
+    let (events, tracker) = track_with(&reports, plan_to("LFPG"));
+    let announced = announcements(&events);
+    assert_eq!(announced.len(), 1, "{announced:?}");
+    assert_eq!(announced[0].header.bus_time_ms, START_MS);
+    // The plan's type gives the wake class (A320: RECAT-EU upper medium, D).
+    assert_eq!(announced[0].icao_type.as_deref(), Some("A320"));
+    assert!(!announced[0].wake_class_assumed);
+    let stats = tracker.stats();
+    assert_eq!(
+        (stats.flight_plans, stats.planned_arrivals_announced),
+        (1, 1)
+    );
+}
+
+#[test]
+fn a_flight_planned_elsewhere_is_never_announced_even_on_final() {
+    let reports = final_approach(&lfpg().1, 8.0, 1.5, None);
+    let (events, tracker) = track_with(&reports, plan_to("LFPB"));
+    assert_eq!(announcements(&events), []);
+    assert_eq!(tracker.stats().planned_elsewhere_ignored, 1);
+    // It landed on 26L all the same (a diversion): the movement is seen, and counted as
+    // one never announced.
+    assert_eq!(landings(&events).len(), 1);
+    assert_eq!(tracker.stats().unannounced_landings, 1);
+}
+
+#[test]
+fn an_arrival_whose_callsign_comes_late_with_a_plan_elsewhere_is_cancelled() {
+    let mut reports = final_approach(&lfpg().1, 8.0, 1.5, None);
+    for o in &mut reports[..60] {
+        o.callsign = None;
+    }
+    let (events, _) = track_with(&reports, plan_to("LFPB"));
+    let announced = announcements(&events);
+    assert_eq!(announced.len(), 1);
+    let cancelled: Vec<_> = events
+        .iter()
+        .filter_map(|e| match e {
+            TrackEvent::Cancel(c) => Some(c.clone()),
+            _ => None,
+        })
+        .collect();
+    assert_eq!(cancelled.len(), 1, "{cancelled:?}");
+    assert_eq!(cancelled[0].flight_id, announced[0].flight_id);
+    assert_eq!(cancelled[0].reason, "flight plan: destination LFPB");
+    assert_eq!(cancelled[0].header.bus_time_ms, reports[60].time_ms);
 }

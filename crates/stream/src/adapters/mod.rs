@@ -3,7 +3,8 @@
 //! updates and cancellations the replay publishes.
 //!
 //! - [`sbs`] and [`jsonl`] parse one line into an [`Observation`] (or say which field is
-//!   wrong); [`aircraft_db`] maps ICAO 24-bit addresses to aircraft types;
+//!   wrong); [`aircraft_db`] maps ICAO 24-bit addresses to aircraft types, and
+//!   [`flight_plans`] callsigns to where they fly (both [`csv_table`]s);
 //! - [`tracker`] merges observations per aircraft and decides when a flight is announced,
 //!   updated or cancelled (pure: no bus, no clock but the feed's);
 //! - `rosa_nodes::source` reads lines from a file or a TCP server (reconnecting);
@@ -14,6 +15,8 @@
 pub mod aircraft_db;
 pub mod bench;
 pub mod calibrate;
+pub mod csv_table;
+pub mod flight_plans;
 pub mod hygiene;
 pub mod jsonl;
 pub mod movement;
@@ -180,6 +183,10 @@ pub struct AdapterConfig {
     /// CSV mapping ICAO 24-bit addresses to ICAO types (columns `icao24` and `typecode`,
     /// as in OpenSky's aircraft database); empty = none. Relative to the working directory.
     pub aircraft_db: String,
+    /// CSV of flight plans (columns `callsign`, `destination`, optionally `origin` and
+    /// `icao_type`): a plan's destination decides whether a track is an arrival here, its
+    /// type fills what the aircraft database lacks; empty = none (geometry alone).
+    pub flight_plans: String,
     /// An update is published when an estimate moves by more than this.
     pub update_threshold_s: f64,
     /// A track not heard from for this long is lost (an announced flight is cancelled).
@@ -283,6 +290,7 @@ impl Default for AdapterConfig {
         AdapterConfig {
             sbs_utc_offset_minutes: 0,
             aircraft_db: String::new(),
+            flight_plans: String::new(),
             update_threshold_s: 30.0,
             lost_timeout_s: 120.0,
             departure_trigger: DepartureTrigger::TaxiStart,

@@ -1,10 +1,10 @@
-//! Whose arrival a track is: announced here when it can be landing on an active arrival
-//! runway (inbound, descending, low enough for the way in and not too low for it), not when a
-//! neighbour fits it better; followed until it lands, goes elsewhere or leaves; and when it
+//! Whose arrival a track is: announced here when its flight plan says so, or, without one,
+//! when it can be landing on an active arrival runway (inbound, descending, low enough for
+//! the way in and not too low for it) and no neighbour fits it better; followed until it lands, goes elsewhere or leaves; and when it
 //! will land (`landing_in_ms`, along the way in at its speed under the approach's limits).
 
 use super::track::Track;
-use super::{NEIGHBOUR_FIELD_NM, TrackEvent, Tracker};
+use super::{Intent, NEIGHBOUR_FIELD_NM, TrackEvent, Tracker};
 use crate::adapters::predict::{SpeedLimits, approach_path_nm, time_to_threshold_s};
 use rosa_core::airport::surveillance::{
     LatLon, angle_between, bearing_deg, destination, distance_nm,
@@ -34,6 +34,22 @@ impl Tracker {
         let track = &self.tracks[&icao24];
         if distance > geo.terminal_ring_nm || distance < geo.airport_radius_nm {
             return;
+        }
+        match self.intent(track) {
+            Intent::Here => {
+                self.stats.planned_arrivals_announced += 1;
+                return self.announce_arrival(icao24, now, position, events);
+            }
+            Intent::Elsewhere(destination) => {
+                let track = self.tracks.get_mut(&icao24).expect("tracked");
+                if !track.plan_counted {
+                    track.plan_counted = true;
+                    self.stats.planned_elsewhere_ignored += 1;
+                    tracing::debug!(icao24 = %crate::adapters::icao_hex(icao24), "not announced: flight plan to {destination}");
+                }
+                return;
+            }
+            Intent::Unknown => {}
         }
         let low = track
             .altitude
@@ -80,6 +96,17 @@ impl Tracker {
             }
             return;
         }
+        self.announce_arrival(icao24, now, position, events);
+    }
+
+    /// Announces the track as an arrival, landing along the way in from `position`.
+    fn announce_arrival(
+        &mut self,
+        icao24: u32,
+        now: i64,
+        position: LatLon,
+        events: &mut Vec<TrackEvent>,
+    ) {
         let track = &self.tracks[&icao24];
         let (class, _) = self.class_of(track.icao_type.as_deref());
         let entry = track.inside_ring_since.unwrap_or(now);
@@ -110,15 +137,18 @@ impl Tracker {
     ) {
         let geo_radius = self.geo.airport_radius_nm;
         let outer = self.geo.terminal_ring_nm + self.config.exit_margin_nm;
-        // Far higher than any approach allows and heading for a neighbour: not coming here.
-        let bound_elsewhere = match airborne {
-            Some(true) => {
-                let track = &self.tracks[&icao24];
-                self.neighbour_bound(track, position)
-                    .zip(self.descent_issue(track, position))
-                    .filter(|(_, (excess_ft, _))| *excess_ft > CANCEL_EXCESS_FT)
-                    .map(|(n, (_, why))| format!("bound for {n}: {why}"))
+        // Planned for another airport (its callsign heard late), or, without a plan, far
+        // higher than any approach allows and heading for a neighbour: not coming here.
+        let track = &self.tracks[&icao24];
+        let bound_elsewhere = match (self.intent(track), airborne) {
+            (Intent::Elsewhere(destination), _) => {
+                Some(format!("flight plan: destination {destination}"))
             }
+            (Intent::Unknown, Some(true)) => self
+                .neighbour_bound(track, position)
+                .zip(self.descent_issue(track, position))
+                .filter(|(_, (excess_ft, _))| *excess_ft > CANCEL_EXCESS_FT)
+                .map(|(n, (_, why))| format!("bound for {n}: {why}")),
             _ => None,
         };
         if airborne == Some(false) && distance <= geo_radius {

@@ -9,6 +9,10 @@
 //! - **Departure**: a ground track within the airport reaches the holding area of an
 //!   active departure runway end (or, with `departure_trigger = "taxi-start"`, starts to
 //!   taxi). A track that landed less than `turnaround_s` ago is not a departure.
+//! - **Flight intent**: with flight plans loaded ([`FlightPlans`]), a track whose callsign's
+//!   plan names this airport as destination is an arrival as soon as it is airborne inside
+//!   the ring (its runway and time still come from its geometry), and one whose plan names
+//!   another destination is never one; a track without a plan is judged as below.
 //! - **Not ours**: a track that would be an arrival but is higher than the approach it still
 //!   has to fly allows, or descends too slowly to be down by the threshold, is not announced
 //!   (yet); heading for a configured neighbouring airport, it is counted as that airport's.
@@ -44,6 +48,7 @@ use arrival::approach_limits;
 use track::{Track, merge};
 
 use crate::adapters::aircraft_db::AircraftDb;
+use crate::adapters::flight_plans::FlightPlans;
 use crate::adapters::hygiene::{Hygiene, HygieneStats};
 use crate::adapters::movement::{AltitudeDatum, FinalFix};
 use crate::adapters::predict::{ApproachGeometry, SpeedLimits, time_to_threshold_s};
@@ -118,6 +123,24 @@ pub struct TrackerStats {
     pub landings_from_final: u64,
     /// Take-offs told from a track first seen climbing out (no report of the roll).
     pub takeoffs_from_climb_out: u64,
+    /// Flight plans loaded.
+    pub flight_plans: usize,
+    /// Arrivals announced on their flight plan's destination.
+    pub planned_arrivals_announced: u64,
+    /// Tracks that could have been arrivals here but whose flight plan names another
+    /// destination (once per track).
+    pub planned_elsewhere_ignored: u64,
+}
+
+/// What a track's flight plan says of this airport.
+#[derive(Debug, Clone, PartialEq)]
+enum Intent {
+    /// Its destination is this airport.
+    Here,
+    /// Its destination is another airport (named).
+    Elsewhere(String),
+    /// No plan, no destination in it, or no callsign heard yet.
+    Unknown,
 }
 
 /// One announced flight.
@@ -173,6 +196,9 @@ pub struct Tracker {
     /// all of them fit, and how many.
     evidence: (Vec<usize>, u32),
     db: AircraftDb,
+    plans: FlightPlans,
+    /// This airport's ICAO code, as flight plans name it.
+    icao: String,
     hygiene: Hygiene,
     datum: AltitudeDatum,
     tracks: HashMap<u32, Track>,
@@ -254,6 +280,8 @@ impl Tracker {
             arrival_max_speedup: config.traffic.arrival_max_speedup,
             final_approach_ms,
             db,
+            plans: FlightPlans::default(),
+            icao: airport.icao().to_ascii_uppercase(),
             hygiene: Hygiene::new(elevation_ft),
             datum: AltitudeDatum::default(),
             tracks: HashMap::new(),
@@ -264,6 +292,13 @@ impl Tracker {
         };
         tracker.use_configuration(active);
         Ok(tracker)
+    }
+
+    /// Takes flight intent from `plans` (see the module's notes).
+    pub fn with_flight_plans(mut self, plans: FlightPlans) -> Tracker {
+        self.stats.flight_plans = plans.len();
+        self.plans = plans;
+        self
     }
 
     pub fn stats(&self) -> TrackerStats {
@@ -308,7 +343,10 @@ impl Tracker {
         let track = self.tracks.entry(o.icao24).or_default();
         merge(track, o, reference, ring);
         if track.icao_type.is_none() {
-            track.icao_type = self.db.type_of(o.icao24).map(str::to_owned);
+            track.icao_type = self.db.type_of(o.icao24).map(str::to_owned).or_else(|| {
+                let plan = self.plans.of(track.callsign.as_deref()?)?;
+                plan.icao_type.clone()
+            });
         }
         self.stats.tracks_peak = self.stats.tracks_peak.max(self.tracks.len());
         self.assess(o.icao24, o.time_ms, fresh, events);
@@ -360,6 +398,19 @@ impl Tracker {
                 );
                 self.cancel(&f, now, reason, events);
             }
+        }
+    }
+
+    fn intent(&self, t: &Track) -> Intent {
+        let destination = t
+            .callsign
+            .as_deref()
+            .and_then(|c| self.plans.of(c))
+            .and_then(|p| p.destination.as_deref());
+        match destination {
+            Some(d) if d == self.icao => Intent::Here,
+            Some(d) => Intent::Elsewhere(d.to_owned()),
+            None => Intent::Unknown,
         }
     }
 

@@ -34,6 +34,7 @@ pub(super) struct Track {
     pub(super) elsewhere_counted: bool,
     pub(super) deferred_counted: bool,
     pub(super) neighbour_counted: bool,
+    pub(super) plan_counted: bool,
     /// Airborne at the last assessment (None: not known yet).
     pub(super) was_airborne: Option<bool>,
     /// The last position on the ground (where a take-off roll ends).
