@@ -116,8 +116,12 @@ fn table(r: &CalibrationReport) -> String {
     );
     if let Some(t) = &r.taxi {
         out += &format!(
-            "\ntaxi: {} departures, median {:.0} s from taxi start to lift-off; taxi route factor {:.2} (configured {:.2})\n",
-            t.samples, t.median_taxi_s, t.taxi_route_factor, t.configured_factor
+            "\ntaxi: {} departures, median {:.0} s from taxi start to lift-off; taxi route factor {:.2} at the median (configured {:.2}), {:.2} unimpeded (20th percentile)\n",
+            t.samples,
+            t.median_taxi_s,
+            t.taxi_route_factor,
+            t.configured_factor,
+            t.unimpeded_factor
         );
     }
     out

@@ -63,6 +63,8 @@ fn calibration_on_a_synthetic_feed_recovers_its_approach_speeds() {
     let taxi = r.taxi.as_ref().unwrap();
     assert_eq!(taxi.samples, 1);
     assert!((1.0..1.6).contains(&taxi.taxi_route_factor), "{taxi:?}");
+    // One departure: it is its own median and its own 20th percentile.
+    assert_eq!(taxi.unimpeded_factor, taxi.taxi_route_factor);
     // The fitted values come out as airport-file lines.
     let toml = r.toml(airport.classes().len());
     assert!(

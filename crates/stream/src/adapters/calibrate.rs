@@ -57,8 +57,14 @@ pub struct TaxiFit {
     /// Median time from the start of taxi to lift-off.
     pub median_taxi_s: f64,
     /// The factor on the straight-line distance that makes the tracker's estimate (at the
-    /// airport's taxi speed, plus the holding-to-roll leg) match the median departure.
+    /// airport's taxi speed, plus the holding-to-roll leg) match the median departure, the
+    /// queue at the runway included (estimates then centre on the real take-offs; with the
+    /// unimpeded factor they came out two minutes early at Orly, and so did the plan).
     pub taxi_route_factor: f64,
+    /// The unimpeded taxi's factor: the 20th percentile of the departures', as Eurocontrol's
+    /// performance review takes unimpeded taxi-out times (the median less this is the
+    /// airport's typical queue).
+    pub unimpeded_factor: f64,
     pub configured_factor: f64,
 }
 
@@ -300,6 +306,8 @@ impl Calibrator {
                 samples: self.taxis.len(),
                 median_taxi_s: median(&mut times).unwrap_or(0.0),
                 taxi_route_factor: median(&mut factors).unwrap_or(geo.taxi_route_factor),
+                unimpeded_factor: percentile(&mut factors, UNIMPEDED_PERCENTILE)
+                    .unwrap_or(geo.taxi_route_factor),
                 configured_factor: geo.taxi_route_factor,
             }
         });
@@ -315,6 +323,19 @@ impl Calibrator {
             taxi,
         }
     }
+}
+
+/// The share of departures at or below the unimpeded taxi time.
+const UNIMPEDED_PERCENTILE: f64 = 0.2;
+
+/// The `p` quantile (nearest rank) of `v`, to a tenth.
+fn percentile(v: &mut [f64], p: f64) -> Option<f64> {
+    if v.is_empty() {
+        return None;
+    }
+    v.sort_by(f64::total_cmp);
+    let rank = ((p * v.len() as f64).ceil() as usize).clamp(1, v.len());
+    Some((v[rank - 1] * 10.0).round() / 10.0)
 }
 
 fn median(v: &mut [f64]) -> Option<f64> {

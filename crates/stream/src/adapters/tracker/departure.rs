@@ -49,7 +49,7 @@ impl Tracker {
         if !trigger {
             return;
         }
-        let target = holding_ms + self.holding_to_roll_ms + self.departure_margin_ms;
+        let target = holding_ms + self.holding_to_roll_ms;
         self.announce(
             icao24,
             now,
@@ -100,7 +100,7 @@ impl Tracker {
         } else {
             now + self.taxi_ms(end_nm)
         };
-        let estimate = holding_ms + self.holding_to_roll_ms + self.departure_margin_ms;
+        let estimate = holding_ms + self.holding_to_roll_ms;
         self.maybe_update(icao24, now, estimate, events);
     }
 

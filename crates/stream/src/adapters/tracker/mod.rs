@@ -182,7 +182,6 @@ pub struct Tracker {
     approach: ApproachGeometry,
     holding_to_roll_ms: i64,
     taxi_kts: f64,
-    departure_margin_ms: i64,
     arrival_max_speedup: f64,
     /// The final approach from the gate, flown at the set speed: no time to gain there.
     final_approach_ms: i64,
@@ -276,7 +275,6 @@ impl Tracker {
             approach,
             holding_to_roll_ms: (airport.holding_to_roll_s() * 1000.0).round() as i64,
             taxi_kts: airport.taxi_speed_kts(),
-            departure_margin_ms: (config.traffic.departure_ready_margin_s * 1000.0).round() as i64,
             arrival_max_speedup: config.traffic.arrival_max_speedup,
             final_approach_ms,
             db,
@@ -433,8 +431,8 @@ impl Tracker {
 
     /// The earliest runway time that can still happen, seen at `now`: an arrival flying what
     /// is left of its approach up to `arrival_max_speedup` faster — but not the final
-    /// approach, flown at its set speed — a departure its margin before target; never before
-    /// the system arrival.
+    /// approach, flown at its set speed — a departure at its estimate (the unimpeded taxi
+    /// and roll: it cannot take off before it gets there); never before the system arrival.
     fn ready_ms(&self, operation: Operation, entry: i64, now: i64, target: i64) -> i64 {
         let earliest = entry.max(now);
         match operation {
@@ -443,7 +441,7 @@ impl Tracker {
                 let s = self.arrival_max_speedup;
                 target - (flexible * s / (1.0 + s)).round() as i64
             }
-            Operation::Departure => target - self.departure_margin_ms,
+            Operation::Departure => target,
         }
         .clamp(earliest.min(target), target)
     }
