@@ -203,7 +203,24 @@ fn the_audit_sets_each_announcement_beside_what_happened_and_checks_every_runway
             "{callsign}"
         );
         assert_eq!(row["flight_id"], a["flight_id"]);
+        // Both delays are from the same estimate: they differ by where the slot was.
+        let (planned, flown) = (&row["planned_delay_s"], &row["flown_delay_s"]);
+        if let (Some(p), Some(f)) = (planned.as_f64(), flown.as_f64()) {
+            let slot_error = row["last_slot_error_s"].as_f64().unwrap();
+            assert!((f - p + slot_error).abs() < 1e-6, "{callsign}");
+        }
     }
+    let rows = v["movements"].as_array().unwrap();
+    let planned: Vec<f64> = rows
+        .iter()
+        .filter(|m| m["operation"] == "arrival")
+        .filter_map(|m| m["planned_delay_s"].as_f64())
+        .collect();
+    assert!(!planned.is_empty());
+    let mean = planned.iter().sum::<f64>() / planned.len() as f64;
+    let summary = &v["arrivals"]["delay_planned"];
+    assert_eq!(summary["n"], planned.len());
+    assert!((summary["mean_s"].as_f64().unwrap() - mean).abs() <= 0.05 + 1e-9);
     let real: Vec<&str> = LFPG_TRUTH.iter().map(|t| t.1).collect();
     let mut phantoms: Vec<&str> = v["phantoms"]
         .as_array()

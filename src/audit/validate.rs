@@ -167,6 +167,10 @@ pub struct MovementCheck {
     pub last_slot_runway: Option<String>,
     /// The last advice had it on the runway it used.
     pub runway_agrees: Option<bool>,
+    /// Delay from the estimate in effect at the freeze: of rosa's last slot, and of the
+    /// movement as flown (both against the same estimate, so they compare).
+    pub planned_delay_s: Option<f64>,
+    pub flown_delay_s: Option<f64>,
 }
 
 /// An announcement no real movement matches.
@@ -216,6 +220,32 @@ impl ErrorStats {
     }
 }
 
+/// Delays of one operation's movements, seconds (negative: before the estimate).
+#[derive(Debug, Clone, Serialize, PartialEq, Default)]
+pub struct DelayStats {
+    pub n: usize,
+    pub mean_s: Option<f64>,
+    pub p95_s: Option<f64>,
+    pub max_s: Option<f64>,
+}
+
+impl DelayStats {
+    fn of(values: impl Iterator<Item = f64>) -> DelayStats {
+        let mut v: Vec<f64> = values.collect();
+        if v.is_empty() {
+            return DelayStats::default();
+        }
+        v.sort_by(f64::total_cmp);
+        let mean = v.iter().sum::<f64>() / v.len() as f64;
+        DelayStats {
+            n: v.len(),
+            mean_s: Some((mean * 10.0).round() / 10.0),
+            p95_s: Some(quantile(&v, 0.95)),
+            max_s: v.last().copied(),
+        }
+    }
+}
+
 /// Linear interpolation between order statistics.
 fn quantile(sorted: &[f64], q: f64) -> f64 {
     let pos = q * (sorted.len() - 1) as f64;
@@ -243,6 +273,10 @@ pub struct OperationSummary {
     /// Of consecutive movements on one runway, the share rosa's last advice put on that
     /// runway in the same order.
     pub sequence_agreement: Option<f64>,
+    /// Over the movements with an estimate at the freeze and a last slot: the delay rosa's
+    /// plan gave them and the delay they flew, from the same estimates.
+    pub delay_planned: DelayStats,
+    pub delay_flown: DelayStats,
 }
 
 /// A detected change of flow beside the movements.
@@ -435,6 +469,8 @@ pub fn validate(
             last_slot_error_s: None,
             last_slot_runway: None,
             runway_agrees: None,
+            planned_delay_s: None,
+            flown_delay_s: None,
         };
         if let Some(s) = id.as_ref().and_then(|id| said.get_mut(id)) {
             s.matched = true;
@@ -442,19 +478,24 @@ pub fn validate(
             check.lead_s = Some(secs(a.time_ms - announced));
             check.estimate_error_at_announcement_s =
                 Some(secs(s.announcement.target_ms - a.time_ms));
-            check.estimate_error_at_freeze_s = s.frozen_at.and_then(|at| {
+            let target_at_freeze = s.frozen_at.and_then(|at| {
                 s.targets
                     .iter()
                     .rev()
                     .find(|(t, _)| *t <= at)
-                    .map(|(_, target)| secs(target - a.time_ms))
+                    .map(|(_, target)| *target)
             });
+            check.estimate_error_at_freeze_s = target_at_freeze.map(|t| secs(t - a.time_ms));
             if let Some((_, runway, time)) =
                 s.slots.iter().rev().find(|(at, _, _)| *at <= a.time_ms)
             {
                 check.last_slot_error_s = Some(secs(time - a.time_ms));
                 check.last_slot_runway = Some(runway.clone());
                 check.runway_agrees = a.runway.as_ref().map(|r| r == runway);
+                if let Some(target) = target_at_freeze {
+                    check.planned_delay_s = Some(secs(time - target));
+                    check.flown_delay_s = Some(secs(a.time_ms - target));
+                }
             }
         }
         movements.push(check);
@@ -520,6 +561,8 @@ pub fn validate(
                 runway_checks.iter().filter(|x| **x).count() as f64 / runway_checks.len() as f64
             }),
             sequence_agreement: sequence_agreement(&of_op),
+            delay_planned: DelayStats::of(of_op.iter().filter_map(|m| m.planned_delay_s)),
+            delay_flown: DelayStats::of(of_op.iter().filter_map(|m| m.flown_delay_s)),
         }
     };
     let flow_changes = flow_changes(loaded, &keys, actual, airport, initial_configuration);
@@ -615,6 +658,8 @@ pub fn write_csv(v: &Validation, out: impl std::io::Write) -> std::io::Result<()
         "last_slot_error_s",
         "last_slot_runway",
         "runway_agrees",
+        "planned_delay_s",
+        "flown_delay_s",
     ])?;
     let num = |x: Option<f64>| x.map(|v| format!("{v:.1}")).unwrap_or_default();
     for m in &v.movements {
@@ -634,6 +679,8 @@ pub fn write_csv(v: &Validation, out: impl std::io::Write) -> std::io::Result<()
             num(m.last_slot_error_s),
             m.last_slot_runway.clone().unwrap_or_default(),
             m.runway_agrees.map(|b| b.to_string()).unwrap_or_default(),
+            num(m.planned_delay_s),
+            num(m.flown_delay_s),
         ])?;
     }
     w.flush()

@@ -142,6 +142,18 @@ fn validation_rows(out: &mut String, v: &crate::audit::validate::Validation) {
                 .map_or("—".into(), |x| format!("{:.0} %", x * 100.0)),
         );
     }
+    for (name, s) in [("arrivals", &v.arrivals), ("departures", &v.departures)] {
+        if s.delay_planned.n > 0 {
+            *out += &format!(
+                "{name}: delay from the estimate at freeze, rosa's plan mean {} s (p95 {}), as flown mean {} s (p95 {}), {} movements\n",
+                f(s.delay_planned.mean_s),
+                f(s.delay_planned.p95_s),
+                f(s.delay_flown.mean_s),
+                f(s.delay_flown.p95_s),
+                s.delay_planned.n
+            );
+        }
+    }
     for c in &v.flow_changes {
         *out += &format!(
             "flow change to {} at {} ({}): {} s after the first movement in the new flow\n",

@@ -235,3 +235,30 @@ fn an_arrival_whose_callsign_comes_late_with_a_plan_elsewhere_is_cancelled() {
     assert_eq!(cancelled[0].reason, "flight plan: destination LFPB");
     assert_eq!(cancelled[0].header.bus_time_ms, reports[60].time_ms);
 }
+
+#[test]
+fn an_arrival_can_be_ready_early_only_by_speeding_up_to_the_approach_limits() {
+    // 14 NM out at 250 kt, faster than the approach's limits there (165–195 kt): no time
+    // to gain, though it is still short of the final gate.
+    let mut reports = final_approach(&lfpg().1, 14.0, 11.0, None);
+    for o in &mut reports {
+        o.ground_speed_kt = Some(250.0);
+    }
+    let (events, _) = track_with(&reports, plan_to("LFPG"));
+    let fast = &announcements(&events)[0];
+    assert!(fast.target_ms - fast.header.bus_time_ms > 200_000);
+    assert_eq!(fast.ready_ms, fast.target_ms);
+    // 25 NM out at 150 kt, well below the limits there: it can gain, at most the
+    // speed-up share (`traffic.arrival_max_speedup`, 10 %) of what is left before the final.
+    let mut reports = final_approach(&lfpg().1, 25.0, 20.0, None);
+    for o in &mut reports {
+        o.altitude_ft = Some(7000.0);
+        o.vertical_rate_fpm = Some(0.0);
+    }
+    let (events, _) = track_with(&reports, plan_to("LFPG"));
+    let far = &announcements(&events)[0];
+    let gain_s = (far.target_ms - far.ready_ms) as f64 / 1000.0;
+    let ahead_s = (far.target_ms - far.header.bus_time_ms) as f64 / 1000.0;
+    assert!(gain_s > 30.0, "{gain_s} s of {ahead_s} s");
+    assert!(gain_s <= ahead_s * 0.1 / 1.1, "{gain_s} s of {ahead_s} s");
+}

@@ -4,7 +4,7 @@
 //! will land (`landing_in_ms`, along the way in at its speed under the approach's limits).
 
 use super::track::Track;
-use super::{Intent, NEIGHBOUR_FIELD_NM, TrackEvent, Tracker};
+use super::{Estimate, Intent, NEIGHBOUR_FIELD_NM, TrackEvent, Tracker};
 use crate::adapters::predict::{SpeedLimits, approach_path_nm, time_to_threshold_s};
 use rosa_core::airport::surveillance::{
     LatLon, angle_between, bearing_deg, destination, distance_nm,
@@ -110,17 +110,16 @@ impl Tracker {
         let track = &self.tracks[&icao24];
         let (class, _) = self.class_of(track.icao_type.as_deref());
         let entry = track.inside_ring_since.unwrap_or(now);
-        let Some(landing_in) = self.landing_in_ms(position, class, track.ground_speed_kt) else {
+        let Some(landing) = self.landing(now, position, class, track.ground_speed_kt) else {
             self.no_active_runway(icao24);
             return;
         };
-        let target = now + landing_in;
         self.announce(
             icao24,
             now,
             Operation::Arrival,
             entry,
-            target,
+            landing,
             false,
             events,
         );
@@ -186,8 +185,8 @@ impl Tracker {
         }
         let class = flight.class;
         let speed = self.tracks[&icao24].ground_speed_kt;
-        if let Some(landing_in) = self.landing_in_ms(position, class, speed) {
-            self.maybe_update(icao24, now, now + landing_in, events);
+        if let Some(landing) = self.landing(now, position, class, speed) {
+            self.maybe_update(icao24, now, landing, events);
         }
     }
 
@@ -314,14 +313,16 @@ impl Tracker {
         }
     }
 
-    /// Time to landing from `p` at `ground_speed_kt`, over the best active arrival end; None
-    /// when the runway configuration has no arrival runway.
-    pub(super) fn landing_in_ms(
+    /// The landing seen at `now` from `p` at `ground_speed_kt`, over the best active arrival
+    /// end: at that speed (slowing where the approach's limits are lower), and at the limits
+    /// all the way (the earliest); None when the runway configuration has no arrival runway.
+    pub(super) fn landing(
         &self,
+        now: i64,
         p: LatLon,
         class: WakeClass,
         ground_speed_kt: Option<f64>,
-    ) -> Option<i64> {
+    ) -> Option<Estimate> {
         let limits = &self.speed_limits[class.index()];
         let path = self
             .arrival_ends
@@ -332,8 +333,14 @@ impl Tracker {
             return None;
         }
         let now_kt = ground_speed_kt.unwrap_or(limits.at(path));
-        let s = time_to_threshold_s(path, now_kt, limits);
-        Some((s * 1000.0).round() as i64)
+        let in_ms = |kt: f64| (time_to_threshold_s(path, kt, limits) * 1000.0).round() as i64;
+        let target_ms = now + in_ms(now_kt);
+        // At the limits: an aircraft slower than them can still speed up to them.
+        let earliest_ms = (now + in_ms(limits.at(path).max(now_kt))).min(target_ms);
+        Some(Estimate {
+            target_ms,
+            earliest_ms,
+        })
     }
 }
 

@@ -2,7 +2,7 @@
 //! is announced, its take-off estimated from the taxi still to go, and followed until it
 //! takes off.
 
-use super::{TrackEvent, Tracker};
+use super::{Estimate, TrackEvent, Tracker};
 use crate::adapters::DepartureTrigger;
 use rosa_core::airport::surveillance::{LatLon, RunwayEndGeo, distance_nm};
 use rosa_core::model::Operation;
@@ -55,7 +55,7 @@ impl Tracker {
             now,
             Operation::Departure,
             holding_ms,
-            target,
+            Estimate::at(target),
             at_holding,
             events,
         );
@@ -101,7 +101,7 @@ impl Tracker {
             now + self.taxi_ms(end_nm)
         };
         let estimate = holding_ms + self.holding_to_roll_ms;
-        self.maybe_update(icao24, now, estimate, events);
+        self.maybe_update(icao24, now, Estimate::at(estimate), events);
     }
 
     /// The nearest active departure end and its distance; None when the runway

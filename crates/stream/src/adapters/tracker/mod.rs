@@ -143,6 +143,24 @@ enum Intent {
     Unknown,
 }
 
+/// When a flight is expected on the runway, and the earliest it physically can be there.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(super) struct Estimate {
+    pub(super) target_ms: i64,
+    /// Arrivals: the rest of the way flown at the approach's speed limits; departures: the
+    /// target (the unimpeded taxi and roll).
+    pub(super) earliest_ms: i64,
+}
+
+impl Estimate {
+    pub(super) fn at(target_ms: i64) -> Estimate {
+        Estimate {
+            target_ms,
+            earliest_ms: target_ms,
+        }
+    }
+}
+
 /// One announced flight.
 #[derive(Debug, Clone)]
 struct Announced {
@@ -425,21 +443,24 @@ impl Tracker {
 
     /// The earliest the horizon can freeze a flight: its slot is never before its ready time,
     /// and it freezes `freeze_s` before its slot.
-    fn freeze_ms(&self, operation: Operation, entry: i64, now: i64, target_ms: i64) -> i64 {
-        self.ready_ms(operation, entry, now, target_ms) - self.horizon.freeze_s.ms(operation)
+    fn freeze_ms(&self, operation: Operation, entry: i64, now: i64, estimate: Estimate) -> i64 {
+        self.ready_ms(operation, entry, now, estimate) - self.horizon.freeze_s.ms(operation)
     }
 
     /// The earliest runway time that can still happen, seen at `now`: an arrival flying what
     /// is left of its approach up to `arrival_max_speedup` faster — but not the final
-    /// approach, flown at its set speed — a departure at its estimate (the unimpeded taxi
-    /// and roll: it cannot take off before it gets there); never before the system arrival.
-    fn ready_ms(&self, operation: Operation, entry: i64, now: i64, target: i64) -> i64 {
+    /// approach, flown at its set speed, and nowhere faster than the approach's speed limits
+    /// — a departure at its estimate (the unimpeded taxi and roll: it cannot take off before
+    /// it gets there); never before the system arrival.
+    fn ready_ms(&self, operation: Operation, entry: i64, now: i64, estimate: Estimate) -> i64 {
+        let target = estimate.target_ms;
         let earliest = entry.max(now);
         match operation {
             Operation::Arrival => {
                 let flexible = (target - now - self.final_approach_ms).max(0) as f64;
                 let s = self.arrival_max_speedup;
-                target - (flexible * s / (1.0 + s)).round() as i64
+                let sped_up = target - (flexible * s / (1.0 + s)).round() as i64;
+                sped_up.max(estimate.earliest_ms)
             }
             Operation::Departure => target,
         }
@@ -454,10 +475,11 @@ impl Tracker {
         now: i64,
         operation: Operation,
         entry: i64,
-        target: i64,
+        estimate: Estimate,
         at_holding: bool,
         events: &mut Vec<TrackEvent>,
     ) {
+        let target = estimate.target_ms;
         let track = &self.tracks[&icao24];
         let (class, assumed) = self.class_of(track.icao_type.as_deref());
         let (callsign, icao_type) = (track.callsign.clone(), track.icao_type.clone());
@@ -476,12 +498,12 @@ impl Tracker {
             wake_class: self.class_names[class.index()].clone(),
             wake_class_assumed: assumed,
             system_arrival_ms: entry,
-            ready_ms: self.ready_ms(operation, entry, now, target),
+            ready_ms: self.ready_ms(operation, entry, now, estimate),
             target_ms: target,
             due_ms: None,
             source: self.source.clone(),
         }));
-        let freeze_ms = self.freeze_ms(operation, entry, now, target);
+        let freeze_ms = self.freeze_ms(operation, entry, now, estimate);
         self.tracks.get_mut(&icao24).expect("tracked").flight = Some(Announced {
             flight_id,
             operation,
@@ -590,11 +612,18 @@ impl Tracker {
     }
 
     /// Publishes a new estimate if it moved enough and the flight is not frozen yet.
-    fn maybe_update(&mut self, icao24: u32, now: i64, estimate: i64, events: &mut Vec<TrackEvent>) {
+    fn maybe_update(
+        &mut self,
+        icao24: u32,
+        now: i64,
+        estimate: Estimate,
+        events: &mut Vec<TrackEvent>,
+    ) {
+        let target = estimate.target_ms;
         let threshold_ms = (self.config.update_threshold_s * 1000.0) as i64;
         let freeze = {
             let f = self.tracks[&icao24].flight.as_ref().expect("announced");
-            if (estimate - f.target_ms).abs() <= threshold_ms {
+            if (target - f.target_ms).abs() <= threshold_ms {
                 return;
             }
             f.freeze_ms
@@ -606,7 +635,7 @@ impl Tracker {
                 .get_mut(&icao24)
                 .and_then(|t| t.flight.as_mut())
                 .expect("announced");
-            f.target_ms = estimate;
+            f.target_ms = target;
             self.stats.suppressed_after_freeze += 1;
             return;
         }
@@ -620,7 +649,7 @@ impl Tracker {
             .get_mut(&icao24)
             .and_then(|t| t.flight.as_mut())
             .expect("announced");
-        f.target_ms = estimate;
+        f.target_ms = target;
         f.freeze_ms = target_freeze;
         let (flight_id, operation, entry) = (f.flight_id.clone(), f.operation, f.system_arrival_ms);
         self.stats.updates += 1;
@@ -629,7 +658,7 @@ impl Tracker {
             flight_id,
             // Ready moves with the estimate and with what is left to fly.
             ready_ms: Some(self.ready_ms(operation, entry, now, estimate)),
-            target_ms: Some(estimate),
+            target_ms: Some(target),
             due_ms: None,
             source: self.source.clone(),
         }));
