@@ -299,7 +299,11 @@ fn duplicates_are_idempotent_and_updates_apply_until_freezing() {
 
 #[test]
 fn a_far_move_of_advised_flights_must_save_enough_delay_or_the_advice_is_held() {
-    let (mut h, ctx) = setup();
+    // The hold rule of configurations recorded before the stability states.
+    let mut config = RosaConfig::default();
+    config.horizon.method = "greedy".into();
+    config.horizon.stability.states = None;
+    let (mut h, ctx) = setup_with(config);
     let mut strict = ctx.config.clone();
     strict.horizon.stability.min_gain_s = 300.0;
     let strict = DecisionContext::new(strict, ctx.airport.clone());
@@ -327,6 +331,47 @@ fn a_far_move_of_advised_flights_must_save_enough_delay_or_the_advice_is_held() 
     assert!(!r.kept_previous);
     assert_eq!(slot(&r, "S1").time_ms, slot(&fresh, "S1").time_ms);
     assert_eq!(r.revisions, 1);
+}
+
+/// Two arrivals a minute apart planned fresh by SbO (on two runways), then the same window
+/// with S1's previous advice on S2's runway instead, where it waits for S2's separation;
+/// decided under the stability states with S1 stable from `stable_s` out.
+fn replanned_with_advice_behind_s2(
+    stable_s: f64,
+    stable_change_s: f64,
+) -> (RecommendedSchedule, SlotSpec, RecommendedSchedule) {
+    let mut config = RosaConfig::default();
+    config.horizon.method = "sbo".into();
+    let states = config.horizon.stability.states.as_mut().unwrap();
+    states.stable_s.arrival = stable_s;
+    states.super_stable_s.arrival = states.super_stable_s.arrival.min(stable_s);
+    states.stable_change_s = stable_change_s;
+    let (mut h, ctx) = setup_with(config);
+    h.epochs_until(T0);
+    h.on_announcement(&arrival("S1", T0, T0 + 16 * MIN))
+        .unwrap();
+    h.on_announcement(&arrival("S2", T0, T0 + 16 * MIN))
+        .unwrap();
+    let mut w = h.epochs_until(T0 + MIN).unwrap();
+    let fresh = decide(&w, &ctx).unwrap();
+    let (s1, s2) = (slot(&fresh, "S1"), slot(&fresh, "S2"));
+    assert_ne!(s1.runway, s2.runway, "fresh, each on its own runway");
+    let mut advised = s1.clone();
+    advised.runway = s2.runway.clone();
+    advised.time_ms = s2.time_ms + 2 * MIN;
+    w.previous = vec![advised.clone(), s2.clone()];
+    (fresh, advised, decide(&w, &ctx).unwrap())
+}
+
+#[test]
+fn an_advised_flight_changes_runway_only_when_the_delay_saved_pays_for_it() {
+    // Unstable (stable only from 10 minutes out): a change costs 30 s, and S1 on its own
+    // runway saves more: it goes back there.
+    let (fresh, _, r) = replanned_with_advice_behind_s2(700.0, 1800.0);
+    assert_eq!(slot(&r, "S1").runway, slot(&fresh, "S1").runway);
+    // Stable, at 1,800 s a change: it stays on the runway it was advised.
+    let (_, advised, r) = replanned_with_advice_behind_s2(1080.0, 1800.0);
+    assert_eq!(slot(&r, "S1").runway, advised.runway);
 }
 
 #[test]
@@ -475,6 +520,23 @@ fn settings_that_cannot_work_exit_naming_the_key() {
         (
             "[horizon]\nmax_delay_over_fcfs_s = { arrival = 60.0, departure = -1.0 }\n",
             "horizon.max_delay_over_fcfs_s.departure",
+        ),
+        // Frozen ≤ super-stable ≤ stable ≤ the planning horizon.
+        (
+            "[horizon.stability.states]\nsuper_stable_s = { arrival = 500.0, departure = 420.0 }\n",
+            "horizon.stability.states.super_stable_s.arrival",
+        ),
+        (
+            "[horizon.stability.states]\nstable_s = { arrival = 1080.0, departure = 400.0 }\n",
+            "horizon.stability.states.stable_s.departure",
+        ),
+        (
+            "[horizon.stability.states]\nstable_s = { arrival = 1300.0, departure = 900.0 }\n",
+            "horizon.stability.states.stable_s.arrival",
+        ),
+        (
+            "[horizon.stability.states]\nstable_change_s = -1.0\n",
+            "horizon.stability.states.stable_change_s",
         ),
         // The planning policy belongs to the horizon, not to the study's optimizer.
         (

@@ -42,8 +42,9 @@ pub fn replan(
 ) -> Result<Vec<RecommendedSchedule>, super::AuditError> {
     let mut config = config.clone();
     config.horizon.method = method.to_owned();
-    // The tower re-sequences as it learns; rosa's stability rule is part of rosa's advice.
+    // The tower re-sequences as it learns; rosa's stability is part of rosa's advice.
     config.horizon.stability.max_move_s = f64::INFINITY;
+    config.horizon.stability.states = None;
     let budget = config.horizon.budget();
     let (template, classes) = rosa_stream::template::window_template(
         &config,

@@ -23,6 +23,7 @@ pub mod sequence_search;
 pub mod settings;
 pub mod sim;
 pub mod solve;
+pub mod stability;
 pub mod study;
 pub mod timetable;
 pub mod traffic;

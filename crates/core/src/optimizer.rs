@@ -171,15 +171,18 @@ pub fn deterministic(
     let mut seeds = seed_timetables(instance, config, policy, warm);
     let proof = prove_first(instance, objective, config, &seeds, budget, true);
     if let Some((found, report)) = &proof {
-        if report.proven {
+        // The proof knows nothing of the previous advice: with anchors it only seeds the
+        // search, which pays for changes.
+        if report.proven && instance.anchors().is_none() {
             let report = single_point_report(instance, found, budget);
             return (found.clone(), report, proof.map(|p| p.1));
         }
         seeds.push(found.clone());
     }
-    // The sequence search knows no position-shift limit or delay cap.
+    // The sequence search knows no position-shift limit, delay cap or previous advice.
     let unconstrained = config.optimizer.max_position_shift.is_none()
-        && config.optimizer.max_delay_over_fcfs_s.is_none();
+        && config.optimizer.max_delay_over_fcfs_s.is_none()
+        && instance.anchors().is_none();
     // The sequence search where it applies (it says so by returning a schedule), the general
     // search otherwise.
     let goal = match objective {
@@ -448,7 +451,8 @@ fn best_planned(scored: &[(Timetable, Rescored)], planned: &[f64]) -> Option<usi
 /// A schedule re-simulated on fresh streams: means over the replications.
 #[derive(Debug, Clone, Copy)]
 struct Rescored {
-    /// SbO's f1 (`optimizer.throughput`) and f2: what the Pareto set is built on.
+    /// SbO's f1 (`optimizer.throughput`, plus what the plan's changes of the previous
+    /// advice cost) and f2: what the Pareto set is built on.
     objectives: [f64; 2],
     makespan_s: f64,
     mean_delay_s: f64,
@@ -568,10 +572,10 @@ pub fn sbo(
     let rescored = |p: Prepared| {
         // Rejected candidates have no model.
         let model = p.model.as_ref()?;
-        Some((
-            p.timetable,
-            rescore(&problem, model, rescore_seed, antithetic, reps),
-        ))
+        let mut r = rescore(&problem, model, rescore_seed, antithetic, reps);
+        // The front and the recommendation weigh the plan's changes of the advice too.
+        r.objectives[0] += p.change_cost;
+        Some((p.timetable, r))
     };
     // The archive's schedules and the seeds as their methods timed them.
     let mut scored: Vec<(Timetable, Rescored)> = outcome

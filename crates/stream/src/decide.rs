@@ -19,6 +19,7 @@ use rosa_core::objectives::Objectives;
 use rosa_core::optimizer::SearchBudget;
 use rosa_core::sim::model::SimLaws;
 use rosa_core::solve::{Method, Objective, Outcome, Request, solve};
+use rosa_core::stability::{Anchor, Anchors};
 use rosa_core::timetable::{Timetable, TimingPolicy};
 
 /// What every decision needs besides the window.
@@ -270,6 +271,20 @@ fn warm_start(w: &PlanningWindow, instance: &Instance, greedy: &Schedule) -> Opt
     Some(Schedule::from_timed(instance.runways().len(), &keyed))
 }
 
+/// Each advised flight's previous slot, in the state its time ahead of this epoch gives it.
+fn anchors(w: &PlanningWindow, states: &crate::horizon::StatesConfig) -> Anchors {
+    let anchors = w.previous.iter().map(|p| {
+        let state = states.state(p.operation, p.time_ms - w.start_ms);
+        let anchor = Anchor {
+            runway: p.runway.clone(),
+            time_s: to_s(p.time_ms, w.start_ms),
+            state,
+        };
+        (p.flight_id.clone(), anchor)
+    });
+    Anchors::new(anchors, states.costs())
+}
+
 /// The largest move (seconds) of a previously advised flight between its previous slot and
 /// `schedule`, counting a runway change as unbounded; and how many advised flights moved.
 fn moves(w: &PlanningWindow, instance: &Instance, schedule: &Schedule) -> (f64, u32) {
@@ -413,9 +428,19 @@ pub fn decide(
     ctx: &DecisionContext,
 ) -> Result<RecommendedSchedule, DecideError> {
     let started = Instant::now();
-    let instance = window_instance(w, &ctx.airport)?;
+    let states = ctx.config.horizon.stability.states;
+    let instance =
+        window_instance(w, &ctx.airport)?.with_anchors(states.map(|s| Arc::new(anchors(w, &s))));
     let planned = plan(w, ctx, &instance)?;
-    let (timetable, objectives, kept_previous) = stable_plan(w, ctx, &instance, &planned);
+    let (timetable, objectives, kept_previous) = match states {
+        // The states are in the search; nothing to hold afterwards.
+        Some(_) => (
+            planned.outcome.timetable.clone(),
+            planned.outcome.objectives,
+            false,
+        ),
+        None => stable_plan(w, ctx, &instance, &planned),
+    };
     // The gate at the point of publication (solve checked it too; this is what goes out).
     let remaining = rosa_core::solve::unexplained(
         &instance,
@@ -429,6 +454,17 @@ pub fn decide(
         });
     }
     let (_, revisions) = moves(w, &instance, &timetable.schedule);
+    if let (Some(a), Some(s)) = (instance.anchors(), states) {
+        let resolved = a.resolve(&instance);
+        let cost = |sch: &Schedule| rosa_core::stability::change_cost(&resolved, sch, s.big_move_s);
+        tracing::debug!(
+            window = w.index,
+            published_cost_s = cost(&timetable.schedule),
+            warm_cost_s = warm_start(w, &instance, &timetable.schedule).map(|x| cost(&x)),
+            method = planned.method.name(),
+            "stability: what the published plan's big changes cost"
+        );
+    }
     let slots = slot_specs(&instance, &timetable, w.start_ms);
     // After the announced due time (a due time inside the lead was moved to it).
     let late_flights = w

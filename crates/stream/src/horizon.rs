@@ -36,17 +36,22 @@ use rosa_core::model::ClassSet;
 
 pub use rosa_core::settings::PerOperation;
 
-/// When a re-plan may move flights that were advised before.
+/// When a re-plan may move flights that were advised before: by their stability states
+/// ([`StatesConfig`]). Configurations recorded before the states existed have none and ran
+/// the hold rule of `max_move_s` and `min_gain_s`, which their re-decision still applies.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct StabilityConfig {
-    /// A new plan that moves an advised flight by more than this (seconds; a runway change
-    /// counts as more) …
+    /// The hold rule: a new plan that moves an advised flight by more than this (seconds; a
+    /// runway change counts as more) …
     pub max_move_s: f64,
     /// … is published only if it saves at least this much total planned delay (seconds,
     /// summed over the window's flights) against holding the advice: every advised flight at
     /// its previous slot, the new ones placed around them by the window's method.
     pub min_gain_s: f64,
+    /// The stability states (absent only in configurations recorded before them).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub states: Option<StatesConfig>,
 }
 
 impl Default for StabilityConfig {
@@ -54,6 +59,69 @@ impl Default for StabilityConfig {
         StabilityConfig {
             max_move_s: 120.0,
             min_gain_s: 0.0,
+            states: Some(StatesConfig::default()),
+        }
+    }
+}
+
+/// The stability states of advised flights, by how far their advised slot lies ahead of the
+/// epoch (per operation): unstable beyond `stable_s`, stable within it, super-stable within
+/// `super_stable_s`, frozen within `horizon.freeze_s`. Each state prices a big change — a
+/// runway change or a move of more than `big_move_s` — in seconds of planned delay the
+/// search must save to make it: little for an unstable flight, a real gain for a stable
+/// one (hysteresis), a gain no ordinary re-plan finds for a super-stable one. Frozen flights
+/// never change.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct StatesConfig {
+    pub stable_s: PerOperation,
+    pub super_stable_s: PerOperation,
+    /// Moves up to this (seconds) are time shifts, free in every state but frozen.
+    pub big_move_s: f64,
+    pub unstable_change_s: f64,
+    pub stable_change_s: f64,
+    pub super_stable_change_s: f64,
+}
+
+impl Default for StatesConfig {
+    fn default() -> Self {
+        StatesConfig {
+            stable_s: PerOperation {
+                arrival: 1080.0,
+                departure: 900.0,
+            },
+            super_stable_s: PerOperation {
+                arrival: 780.0,
+                departure: 420.0,
+            },
+            big_move_s: 60.0,
+            unstable_change_s: 30.0,
+            stable_change_s: 120.0,
+            super_stable_change_s: 1800.0,
+        }
+    }
+}
+
+impl StatesConfig {
+    /// The state of a flight whose slot lies `ahead_ms` after the epoch (not frozen: the
+    /// horizon freezes those).
+    pub fn state(&self, op: OperationKind, ahead_ms: i64) -> rosa_core::stability::AdviceState {
+        use rosa_core::stability::AdviceState;
+        if ahead_ms <= self.super_stable_s.ms(op) {
+            AdviceState::SuperStable
+        } else if ahead_ms <= self.stable_s.ms(op) {
+            AdviceState::Stable
+        } else {
+            AdviceState::Unstable
+        }
+    }
+
+    pub fn costs(&self) -> rosa_core::stability::ChangeCosts {
+        rosa_core::stability::ChangeCosts {
+            max_move_s: self.big_move_s,
+            unstable_s: self.unstable_change_s,
+            stable_s: self.stable_change_s,
+            super_stable_s: self.super_stable_change_s,
         }
     }
 }
@@ -202,6 +270,39 @@ impl HorizonConfig {
                     &format!("a planning horizon ≥ freeze_s.{name} ({freeze})"),
                     self.window_s,
                 );
+            }
+            // Frozen ≤ super-stable ≤ stable ≤ the planning horizon.
+            if let Some(states) = &self.stability.states {
+                let (ss, st) = (states.super_stable_s.of(op), states.stable_s.of(op));
+                if !(ss.is_finite() && ss >= freeze) {
+                    return bad(
+                        &format!("stability.states.super_stable_s.{name}"),
+                        &format!("seconds ≥ freeze_s.{name} ({freeze})"),
+                        ss,
+                    );
+                }
+                if !(st.is_finite() && st >= ss && st <= self.window_s) {
+                    return bad(
+                        &format!("stability.states.stable_s.{name}"),
+                        &format!(
+                            "seconds from super_stable_s.{name} ({ss}) to window_s ({})",
+                            self.window_s
+                        ),
+                        st,
+                    );
+                }
+            }
+        }
+        if let Some(states) = &self.stability.states {
+            for (key, value) in [
+                ("big_move_s", states.big_move_s),
+                ("unstable_change_s", states.unstable_change_s),
+                ("stable_change_s", states.stable_change_s),
+                ("super_stable_change_s", states.super_stable_change_s),
+            ] {
+                if !(value.is_finite() && value >= 0.0) {
+                    return bad(&format!("stability.states.{key}"), "seconds ≥ 0", value);
+                }
             }
         }
         let s = &self.stability;

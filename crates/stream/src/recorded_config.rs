@@ -107,8 +107,14 @@ fn parse(
     airport_toml: &str,
     airport_file: &str,
 ) -> Result<(RosaConfig, Airport), RecordedConfigError> {
-    let config: RosaConfig =
+    let value: serde_json::Value =
         serde_json::from_str(config_json).map_err(RecordedConfigError::ConfigJson)?;
+    let mut config: RosaConfig =
+        serde_json::from_value(value.clone()).map_err(RecordedConfigError::ConfigJson)?;
+    // Recorded before the stability states existed: it ran the hold rule, and re-decides so.
+    if value.pointer("/horizon/stability/states").is_none() {
+        config.horizon.stability.states = None;
+    }
     config
         .validate("<recorded config>")
         .map_err(RecordedConfigError::InvalidConfig)?;

@@ -77,6 +77,8 @@ pub struct Instance {
     /// How long after its start an operation can still constrain another (largest
     /// separation or occupancy): lets the timetabler stop scanning back.
     reach_s: Seconds,
+    /// The previous advice of flights re-planned, and what changing it costs the searches.
+    anchors: Option<std::sync::Arc<crate::stability::Anchors>>,
 }
 
 fn err(flight: Option<&str>, field: &str, reason: impl Into<String>) -> InstanceError {
@@ -132,6 +134,19 @@ impl Instance {
     pub fn with_airport(mut self, airport: Option<String>) -> Instance {
         self.airport = airport;
         self
+    }
+
+    /// The instance whose searches pay for changing the previous advice `anchors`.
+    pub fn with_anchors(
+        mut self,
+        anchors: Option<std::sync::Arc<crate::stability::Anchors>>,
+    ) -> Instance {
+        self.anchors = anchors;
+        self
+    }
+
+    pub fn anchors(&self) -> Option<&crate::stability::Anchors> {
+        self.anchors.as_deref()
     }
 
     /// Validates and builds an instance.
@@ -203,6 +218,7 @@ impl Instance {
             airport: None,
             dependent,
             reach_s,
+            anchors: None,
         })
     }
 
@@ -292,7 +308,7 @@ impl Instance {
     }
 
     /// The instance restricted to some of its flights (in the order given), with the same
-    /// runways, frozen operations and rules.
+    /// runways, frozen operations, rules and anchors.
     pub fn subset(&self, flights: &[usize], name: String) -> Result<Instance, InstanceError> {
         let separation = match &self.separation {
             SeparationModel::PerPair { flights: n, gaps } => SeparationModel::PerPair {
@@ -315,6 +331,7 @@ impl Instance {
             self.origin_utc_ms,
         )?;
         sub.airport = self.airport.clone();
+        sub.anchors = self.anchors.clone();
         Ok(sub)
     }
 
@@ -323,7 +340,7 @@ impl Instance {
         self.rebuilt(self.flights.clone(), frozen)
     }
 
-    /// The same runways, rules and airport with other flights (same count and order) and
+    /// The same runways, rules, airport and anchors with other flights (same count and order) and
     /// frozen operations, validated like any instance.
     fn rebuilt(
         &self,
@@ -341,6 +358,7 @@ impl Instance {
             self.origin_utc_ms,
         )?;
         out.airport = self.airport.clone();
+        out.anchors = self.anchors.clone();
         Ok(out)
     }
 

@@ -11,6 +11,11 @@
 //! - **deterministic** (the baseline): one objective on the timetable itself, total
 //!   |t − δ| or the OR-Library earliness/tardiness cost.
 //!
+//! Where the instance has anchors (the previous advice, [`crate::stability`]), f1 also pays
+//! for each big change of it, in seconds of planned delay spread over the window's flights
+//! the way the mean delay weighs them: the search trades stability against delay in one
+//! currency. The reported mean delays and makespans are the plans' own, without it.
+//!
 //! A candidate whose timetable misses a due time or breaks the position-shift limit is
 //! *rejected*: it gets its deterministic objectives plus a penalty per offending flight
 //! without being simulated. A replication that breaks the holding limits or a due time adds
@@ -147,6 +152,10 @@ pub struct RunwayProblem<'a> {
     /// Per flight: the latest start the delay cap allows (its FCFS start plus the cap);
     /// empty when there is no cap.
     latest_over_fcfs: Vec<f64>,
+    /// Per flight: its previous advice, where it has one (see the module).
+    anchors: Vec<Option<crate::stability::Resolved>>,
+    /// A move beyond this is a big change of an anchor.
+    max_move_s: f64,
 }
 
 /// Preparations timed before deciding, and the mean a preparation must take for a batch to
@@ -178,6 +187,8 @@ pub struct Prepared {
     pub rejection: Rejection,
     /// The simulation model (simulated scoring, candidates not rejected).
     pub model: Option<SimModel>,
+    /// What its big changes of the previous advice cost, in f1's units.
+    pub change_cost: f64,
 }
 
 thread_local! {
@@ -207,8 +218,14 @@ impl<'a> RunwayProblem<'a> {
             .map(|f| instance.runways_for(f).map(|r| r as u8).collect())
             .collect();
         let groups = instance.runway_groups();
+        let (anchors, max_move_s) = match instance.anchors() {
+            Some(a) => (a.resolve(instance), a.costs().max_move_s),
+            None => (Vec::new(), f64::INFINITY),
+        };
         RunwayProblem {
             latest_over_fcfs: Vec::new(),
+            anchors,
+            max_move_s,
             instance,
             scoring,
             policy,
@@ -295,16 +312,23 @@ impl<'a> RunwayProblem<'a> {
         matches!(self.scoring, Scoring::Simulated { .. })
     }
 
-    /// The objectives of a timetable that was not simulated, penalised per offending flight.
-    fn fixed_objectives(&self, objectives: &Objectives, rejection: Rejection) -> Vec<f64> {
+    /// The objectives of a timetable that was not simulated, penalised per offending flight,
+    /// f1 with the cost of its changes of the previous advice.
+    fn fixed_objectives(&self, p: &Prepared) -> Vec<f64> {
+        let (objectives, rejection, change) = (&p.objectives, p.rejection, p.change_cost);
         let p = self.settings.penalty_s * rejection.count() as f64;
         let p2 = self.settings.penalty_s * p;
         match self.scoring {
             Scoring::Simulated { .. } => {
-                vec![objectives.makespan_s + p, objectives.unfairness + p2]
+                vec![
+                    objectives.makespan_s + p + change,
+                    objectives.unfairness + p2,
+                ]
             }
-            Scoring::Deviation => vec![objectives.total_deviation_s + p],
-            Scoring::Makespan => vec![objectives.makespan_s + p + Self::earliness_tie(objectives)],
+            Scoring::Deviation => vec![objectives.total_deviation_s + p + change],
+            Scoring::Makespan => {
+                vec![objectives.makespan_s + p + change + Self::earliness_tie(objectives)]
+            }
             Scoring::EtCost => {
                 vec![objectives.et_cost.unwrap_or(objectives.total_deviation_s) + p2]
             }
@@ -315,6 +339,23 @@ impl<'a> RunwayProblem<'a> {
     /// of the instance), squeezed into (0, 0.001) s.
     fn earliness_tie(objectives: &Objectives) -> f64 {
         1e-3 * (0.5 + (objectives.mean_delay_s / 600.0).atan() / std::f64::consts::PI)
+    }
+
+    /// What `schedule`'s big changes of the previous advice cost, in f1's units: seconds of
+    /// planned delay, spread over the flights as the mean delay weighs them (the deviation
+    /// objective is a total: there, whole seconds).
+    pub fn change_cost(&self, schedule: &Schedule) -> f64 {
+        if self.anchors.is_empty() {
+            return 0.0;
+        }
+        let total = crate::stability::change_cost(&self.anchors, schedule, self.max_move_s);
+        match self.scoring {
+            Scoring::Deviation | Scoring::EtCost => total,
+            _ => {
+                let (a, d) = self.operations;
+                total / (a * self.settings.arrival_delay_weight + d).max(1.0)
+            }
+        }
     }
 
     /// One replication's [makespan, unfairness], penalised when infeasible.
@@ -373,7 +414,9 @@ impl<'a> RunwayProblem<'a> {
 
     /// Rejects every candidate that starts a flight later than in `fcfs` (the instance's
     /// first-come-first-served schedule) plus `cap_s` of its operation: a re-sequence may
-    /// not buy the window's mean delay with one flight's long wait. FCFS itself passes.
+    /// not buy the window's mean delay with one flight's long wait. FCFS itself passes, and
+    /// so does a flight kept at its previous advice (up to a time shift): staying where it was
+    /// advised is not a wait this plan imposes, and the cap must not force a change.
     pub fn with_delay_cap_over_fcfs(
         mut self,
         fcfs: &Schedule,
@@ -383,6 +426,11 @@ impl<'a> RunwayProblem<'a> {
         for s in &fcfs.slots {
             let operation = self.instance.flights()[s.flight].operation;
             self.latest_over_fcfs[s.flight] = s.time_s + cap_s(operation);
+        }
+        for (latest, anchor) in self.latest_over_fcfs.iter_mut().zip(&self.anchors) {
+            if let Some(a) = anchor {
+                *latest = latest.max(a.time_s + self.max_move_s);
+            }
         }
         self
     }
@@ -427,17 +475,19 @@ impl<'a> RunwayProblem<'a> {
             ),
             _ => None,
         };
+        let change_cost = self.change_cost(&timetable.schedule);
         Prepared {
             timetable,
             objectives,
             rejection,
             model,
+            change_cost,
         }
     }
 
     /// The deterministic objective values of a prepared candidate (with penalties).
     pub fn deterministic_score(&self, p: &Prepared) -> Vec<f64> {
-        self.fixed_objectives(&p.objectives, p.rejection)
+        self.fixed_objectives(p)
     }
 
     /// Replications one sample stands for.
@@ -683,9 +733,12 @@ impl Problem for RunwayProblem<'_> {
 
     fn sample(&self, p: &Prepared, sample: Sample) -> Vec<f64> {
         match &p.model {
-            None => self.fixed_objectives(&p.objectives, p.rejection),
+            None => self.fixed_objectives(p),
             Some(model) => {
-                SCRATCH.with(|s| self.simulate_sample(model, sample.index, &mut s.borrow_mut()))
+                let mut v = SCRATCH
+                    .with(|s| self.simulate_sample(model, sample.index, &mut s.borrow_mut()));
+                v[0] += p.change_cost;
+                v
             }
         }
     }
@@ -693,14 +746,13 @@ impl Problem for RunwayProblem<'_> {
     /// Simulated samples run in parallel; each is a pure function of its index.
     fn samples(&self, p: &Prepared, samples: &[Sample]) -> Vec<Vec<f64>> {
         match &p.model {
-            None => samples
-                .iter()
-                .map(|_| self.fixed_objectives(&p.objectives, p.rejection))
-                .collect(),
+            None => samples.iter().map(|_| self.fixed_objectives(p)).collect(),
             Some(model) => samples
                 .par_iter()
                 .map_init(Scratch::default, |scratch, s| {
-                    self.simulate_sample(model, s.index, scratch)
+                    let mut v = self.simulate_sample(model, s.index, scratch);
+                    v[0] += p.change_cost;
+                    v
                 })
                 .collect(),
         }
