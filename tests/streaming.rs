@@ -134,6 +134,10 @@ fn every_flight_is_advised_ahead_of_time_and_frozen_slots_never_move() {
     let mut last: HashMap<&str, (&str, i64)> = HashMap::new();
     let mut frozen: HashMap<&str, (&str, i64)> = HashMap::new();
     let mut judged = 0;
+    // Big changes (another runway, or over a minute), by the state of the slot they left:
+    // unstable, stable, super-stable as the shipped horizons set them.
+    let states = rosa_stream::horizon::StatesConfig::default();
+    let mut big = [0u64; 3];
     for d in &decisions {
         let w = &windows[&d.window_index];
         assert_eq!(d.header.bus_time_ms, w.header.bus_time_ms);
@@ -156,6 +160,22 @@ fn every_flight_is_advised_ahead_of_time_and_frozen_slots_never_move() {
                 d.window_index
             );
             let key = (s.runway.as_str(), s.time_ms);
+            if let Some(&(runway, time)) = last.get(id)
+                && (runway != key.0 || (time - key.1).abs() > 60_000)
+            {
+                let ahead = time - now;
+                let (stable, super_stable) = (
+                    states.stable_s.ms(s.operation),
+                    states.super_stable_s.ms(s.operation),
+                );
+                big[if ahead > stable {
+                    0
+                } else if ahead > super_stable {
+                    1
+                } else {
+                    2
+                }] += 1;
+            }
             if last.get(id) != Some(&key) {
                 judged += 1;
                 assert!(
@@ -191,6 +211,13 @@ fn every_flight_is_advised_ahead_of_time_and_frozen_slots_never_move() {
     assert_eq!(advice["frozen_changes"], 0);
     assert_eq!(advice["judged_slots"], judged);
     assert_eq!(advice["never_advised"], 0);
+    let by = &advice["big_changes_by_state"];
+    assert_eq!(
+        [&by["unstable"], &by["stable"], &by["super_stable"]],
+        big.map(serde_json::Value::from).each_ref(),
+        "{advice}"
+    );
+    assert_eq!(advice["revisions_over_60_s"], big.iter().sum::<u64>());
     assert_eq!(summary["flights"], announced.len());
     assert_eq!(summary["schedules_published"], decisions.len());
     assert_eq!(summary["windows"], rec.count("horizon/window"));

@@ -487,7 +487,12 @@ pub fn audit(
         .iter()
         .map(|a| (a.flight_id.clone(), a.header.bus_time_ms))
         .collect();
-    let advice = rosa_stream::advice::judge(&announced, &c.windows, &c.decisions);
+    let advice = rosa_stream::advice::judge(
+        &announced,
+        &c.windows,
+        &c.decisions,
+        config.horizon.stability.states,
+    );
     Ok(AuditReport {
         advice,
         file: loaded.path.clone(),

@@ -3,6 +3,7 @@
 /// The advice rows of the run and audit tables.
 pub fn advice_rows(out: &mut String, a: &rosa_stream::advice::AdviceReport) {
     let v = |x: Option<f64>| x.map_or("—".to_string(), |x| format!("{x:.0}"));
+    let v2 = |x: Option<f64>| x.map_or("—".to_string(), |x| format!("{x:.2}"));
     let mut row = |k: &str, value: String| *out += &format!("{k:<34} {value}\n");
     row(
         "slots planned before their advice",
@@ -30,9 +31,20 @@ pub fn advice_rows(out: &mut String, a: &rosa_stream::advice::AdviceReport) {
         ),
     );
     row(
-        "revisions (over 1 min)",
-        format!("{} ({})", a.revisions, a.revisions_over_60_s),
+        "revisions (big: runway or over 1 min)",
+        format!(
+            "{} ({}, {} per flight)",
+            a.revisions,
+            a.revisions_over_60_s,
+            v2(a.big_changes_per_flight)
+        ),
     );
+    if let Some(by) = &a.big_changes_by_state {
+        row(
+            "big changes unstable/stable/super",
+            format!("{} / {} / {}", by.unstable, by.stable, by.super_stable),
+        );
+    }
     row("frozen slots changed", a.frozen_changes.to_string());
     row(
         "flights never advised",

@@ -5,52 +5,8 @@
 //! real gain (hysteresis), a super-stable one only when nothing else serves. Frozen flights
 //! are not anchors: the horizon holds them as fixed operations.
 
-use std::collections::HashMap;
-
+pub use crate::model::{AdviceState, Anchor, Anchors, ChangeCosts};
 use crate::model::{Instance, Schedule, Seconds};
-
-/// What a re-plan may do with a flight advised before (the soft states; see the module).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum AdviceState {
-    Unstable,
-    Stable,
-    SuperStable,
-}
-
-/// A flight's previous advice.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Anchor {
-    pub runway: String,
-    pub time_s: Seconds,
-    pub state: AdviceState,
-}
-
-/// Seconds of planned delay a big change costs, per state.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ChangeCosts {
-    /// A move of more than this (seconds) is a big change; smaller ones are free.
-    pub max_move_s: Seconds,
-    pub unstable_s: Seconds,
-    pub stable_s: Seconds,
-    pub super_stable_s: Seconds,
-}
-
-impl ChangeCosts {
-    pub fn of(&self, state: AdviceState) -> Seconds {
-        match state {
-            AdviceState::Unstable => self.unstable_s,
-            AdviceState::Stable => self.stable_s,
-            AdviceState::SuperStable => self.super_stable_s,
-        }
-    }
-}
-
-/// The anchors of a window's flights, by flight id.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Anchors {
-    by_flight: HashMap<String, Anchor>,
-    costs: ChangeCosts,
-}
 
 /// An anchor against an instance's indices: its runway (None: one the instance lacks, so
 /// any slot is a change), time and the cost of a big change.
@@ -61,45 +17,20 @@ pub struct Resolved {
     pub cost_s: Seconds,
 }
 
-impl Anchors {
-    pub fn new(anchors: impl IntoIterator<Item = (String, Anchor)>, costs: ChangeCosts) -> Anchors {
-        Anchors {
-            by_flight: anchors.into_iter().collect(),
-            costs,
-        }
-    }
-
-    pub fn get(&self, flight_id: &str) -> Option<&Anchor> {
-        self.by_flight.get(flight_id)
-    }
-
-    pub fn costs(&self) -> &ChangeCosts {
-        &self.costs
-    }
-
-    pub fn len(&self) -> usize {
-        self.by_flight.len()
-    }
-
-    pub fn is_empty(&self) -> bool {
-        self.by_flight.is_empty()
-    }
-
-    /// Per flight of `instance`, its anchor resolved to the instance's indices.
-    pub fn resolve(&self, instance: &Instance) -> Vec<Option<Resolved>> {
-        instance
-            .flights()
-            .iter()
-            .map(|f| {
-                let a = self.by_flight.get(&f.id)?;
-                Some(Resolved {
-                    runway: instance.runway_index(&a.runway),
-                    time_s: a.time_s,
-                    cost_s: self.costs.of(a.state),
-                })
+/// Per flight of `instance`, its anchor in `anchors` resolved to the instance's indices.
+pub fn resolve(anchors: &Anchors, instance: &Instance) -> Vec<Option<Resolved>> {
+    instance
+        .flights()
+        .iter()
+        .map(|f| {
+            let a = anchors.get(&f.id)?;
+            Some(Resolved {
+                runway: instance.runway_index(&a.runway),
+                time_s: a.time_s,
+                cost_s: anchors.costs().of(a.state),
             })
-            .collect()
-    }
+        })
+        .collect()
 }
 
 /// Whether a slot on `runway` at `time_s` is a big change of `anchor`.

@@ -197,7 +197,11 @@ impl DecisionTotals {
 }
 
 impl Monitor {
-    async fn subscribe(session: &Session, keys: &Keys) -> Result<Monitor, RunError> {
+    async fn subscribe(
+        session: &Session,
+        keys: &Keys,
+        states: Option<rosa_stream::horizon::StatesConfig>,
+    ) -> Result<Monitor, RunError> {
         let topics = [
             Topic::FlightArrival,
             Topic::Window,
@@ -209,7 +213,7 @@ impl Monitor {
             issued_at: HashMap::new(),
             latencies: Vec::new(),
             announcements: 0,
-            advice: Default::default(),
+            advice: rosa_stream::advice::AdviceJudge::with_states(states),
             decisions: DecisionTotals::default(),
             rejected: 0,
             last_seen: false,
@@ -314,7 +318,7 @@ pub async fn run(
     let keys = Keys::new(airport_name);
     let (template, classes) = window_template(config, &airport, airport_name, options.budget)?;
     let method = template.method.clone();
-    let mut monitor = Monitor::subscribe(&session, &keys).await?;
+    let mut monitor = Monitor::subscribe(&session, &keys, config.horizon.stability.states).await?;
     let recorder = match &options.record {
         Some(path) => Some(
             start_recorder(

@@ -9,6 +9,7 @@ use std::collections::{HashMap, HashSet};
 
 use serde::Serialize;
 
+use crate::horizon::StatesConfig;
 use rosa_bus::messages::{LateFlight, PlanningWindow, RecommendedSchedule};
 
 /// p5 / p50 / p95 of a sample (None when empty).
@@ -44,8 +45,15 @@ pub struct AdviceReport {
     pub first_advice_wait_s: Tail,
     /// Slot changes (runway or time) of flights advised before and not frozen.
     pub revisions: u64,
-    /// Flights whose slot changed by more than a minute between two recommendations.
+    /// Big changes: a slot moved to another runway or by more than a minute between two
+    /// recommendations.
     pub revisions_over_60_s: u64,
+    /// Big changes per advised flight.
+    pub big_changes_per_flight: Option<f64>,
+    /// The big changes by the state the flight was in (`[horizon.stability.states]`, by how
+    /// far its previous slot lay ahead of the recommendation); absent without states.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub big_changes_by_state: Option<BigChanges>,
     /// Frozen slots that moved, or frozen flights advised a different slot: must be 0.
     pub frozen_changes: u64,
     /// Flights that could not be served in time, with the first reason given.
@@ -53,6 +61,14 @@ pub struct AdviceReport {
     /// Leads of every judged slot, seconds (the audit report's histogram).
     #[serde(skip)]
     pub leads: Vec<f64>,
+}
+
+/// Big changes per stability state.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
+pub struct BigChanges {
+    pub unstable: u64,
+    pub stable: u64,
+    pub super_stable: u64,
 }
 
 /// The sample's q-quantile by rank (the element at ⌊n·q⌋ of the sorted values).
@@ -65,13 +81,14 @@ fn quantile(sorted: &[f64], q: f64) -> Option<f64> {
 }
 
 /// `announced`: each flight's id and the bus time of its first announcement. Windows and
-/// recommendations are taken in window order.
+/// recommendations are taken in window order; `states` counts the big changes by state.
 pub fn judge(
     announced: &[(String, i64)],
     windows: &[PlanningWindow],
     decisions: &[RecommendedSchedule],
+    states: Option<StatesConfig>,
 ) -> AdviceReport {
-    let mut judge = AdviceJudge::default();
+    let mut judge = AdviceJudge::with_states(states);
     for (id, t) in announced {
         judge.announced(id, *t);
     }
@@ -105,10 +122,23 @@ pub struct AdviceJudge {
     frozen: HashMap<String, (String, i64)>,
     waits: Vec<f64>,
     late_seen: HashSet<String>,
+    states: Option<StatesConfig>,
     report: AdviceReport,
 }
 
 impl AdviceJudge {
+    /// A judge that counts big changes by the stability state `states` gives them.
+    pub fn with_states(states: Option<StatesConfig>) -> AdviceJudge {
+        AdviceJudge {
+            states,
+            report: AdviceReport {
+                big_changes_by_state: states.map(|_| BigChanges::default()),
+                ..AdviceReport::default()
+            },
+            ..AdviceJudge::default()
+        }
+    }
+
     pub fn announced(&mut self, flight_id: &str, bus_time_ms: i64) {
         self.first_announced
             .entry(flight_id.to_owned())
@@ -164,6 +194,16 @@ impl AdviceJudge {
                     report.revisions += 1;
                     if previous.0 != key.0 || (previous.1 - key.1).abs() > 60_000 {
                         report.revisions_over_60_s += 1;
+                        if let (Some(states), Some(by)) =
+                            (&self.states, report.big_changes_by_state.as_mut())
+                        {
+                            use rosa_core::stability::AdviceState;
+                            match states.state(s.operation, previous.1 - now) {
+                                AdviceState::Unstable => by.unstable += 1,
+                                AdviceState::Stable => by.stable += 1,
+                                AdviceState::SuperStable => by.super_stable += 1,
+                            }
+                        }
                     }
                     true
                 }
@@ -194,6 +234,10 @@ impl AdviceJudge {
         let mut report = self.report.clone();
         report.flights_announced = self.first_announced.len() as u64;
         report.flights_advised = self.last.len() as u64;
+        report.big_changes_per_flight = (report.flights_advised > 0).then(|| {
+            (report.revisions_over_60_s as f64 / report.flights_advised as f64 * 1000.0).round()
+                / 1000.0
+        });
         report.never_advised = self
             .first_announced
             .keys()

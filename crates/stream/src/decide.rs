@@ -455,7 +455,7 @@ pub fn decide(
     }
     let (_, revisions) = moves(w, &instance, &timetable.schedule);
     if let (Some(a), Some(s)) = (instance.anchors(), states) {
-        let resolved = a.resolve(&instance);
+        let resolved = rosa_core::stability::resolve(a, &instance);
         let cost = |sch: &Schedule| rosa_core::stability::change_cost(&resolved, sch, s.big_move_s);
         tracing::debug!(
             window = w.index,

@@ -78,7 +78,7 @@ pub struct Instance {
     /// separation or occupancy): lets the timetabler stop scanning back.
     reach_s: Seconds,
     /// The previous advice of flights re-planned, and what changing it costs the searches.
-    anchors: Option<std::sync::Arc<crate::stability::Anchors>>,
+    anchors: Option<std::sync::Arc<super::Anchors>>,
 }
 
 fn err(flight: Option<&str>, field: &str, reason: impl Into<String>) -> InstanceError {
@@ -137,15 +137,12 @@ impl Instance {
     }
 
     /// The instance whose searches pay for changing the previous advice `anchors`.
-    pub fn with_anchors(
-        mut self,
-        anchors: Option<std::sync::Arc<crate::stability::Anchors>>,
-    ) -> Instance {
+    pub fn with_anchors(mut self, anchors: Option<std::sync::Arc<super::Anchors>>) -> Instance {
         self.anchors = anchors;
         self
     }
 
-    pub fn anchors(&self) -> Option<&crate::stability::Anchors> {
+    pub fn anchors(&self) -> Option<&super::Anchors> {
         self.anchors.as_deref()
     }
 

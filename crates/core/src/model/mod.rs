@@ -5,11 +5,13 @@
 //! instance, its time zero). Wake classes are indices into a [`ClassSet`] that comes from
 //! configuration, so adding Super or a RECAT scheme is a config change.
 
+mod anchors;
 mod flight;
 mod instance;
 mod schedule;
 mod separation;
 
+pub use anchors::{AdviceState, Anchor, Anchors, ChangeCosts};
 pub use flight::{
     ClassSet, CostWeights, Flight, ModelError, Operation, WakeClass, parse_operations,
 };

@@ -219,7 +219,7 @@ impl<'a> RunwayProblem<'a> {
             .collect();
         let groups = instance.runway_groups();
         let (anchors, max_move_s) = match instance.anchors() {
-            Some(a) => (a.resolve(instance), a.costs().max_move_s),
+            Some(a) => (crate::stability::resolve(a, instance), a.costs().max_move_s),
             None => (Vec::new(), f64::INFINITY),
         };
         RunwayProblem {
