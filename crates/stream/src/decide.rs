@@ -454,13 +454,14 @@ pub fn decide(
         });
     }
     let (_, revisions) = moves(w, &instance, &timetable.schedule);
-    if let (Some(a), Some(s)) = (instance.anchors(), states) {
+    if let (Some(a), Some(s)) = (instance.anchors(), states)
+        && tracing::enabled!(tracing::Level::DEBUG)
+    {
         let resolved = rosa_core::stability::resolve(a, &instance);
-        let cost = |sch: &Schedule| rosa_core::stability::change_cost(&resolved, sch, s.big_move_s);
         tracing::debug!(
             window = w.index,
-            published_cost_s = cost(&timetable.schedule),
-            warm_cost_s = warm_start(w, &instance, &timetable.schedule).map(|x| cost(&x)),
+            published_cost_s =
+                rosa_core::stability::change_cost(&resolved, &timetable.schedule, s.big_move_s),
             method = planned.method.name(),
             "stability: what the published plan's big changes cost"
         );
