@@ -58,6 +58,9 @@ enum Command {
     Certs(cli::certs::CertsArgs),
     /// Set the runway configuration (flow) in use from a time on, on the bus.
     RunwayConfig(cli::runway_config::RunwayConfigArgs),
+    /// Tell rosa of a disruption on the bus: a runway closure, a go-around, a departure not
+    /// ready, a priority flight.
+    Disrupt(cli::disrupt::DisruptArgs),
     /// Fit an airport's approach speeds and taxi factor from a recorded feed of its traffic.
     Calibrate(cli::calibrate::CalibrateArgs),
     /// Convert a surveillance export to the JSON lines the adapters read.
@@ -105,6 +108,7 @@ fn dispatch(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Export(args) => cli::export::run(args),
         Command::Certs(args) => cli::certs::run(args),
         Command::RunwayConfig(args) => cli::runway_config::run(args, config),
+        Command::Disrupt(args) => cli::disrupt::run(args, config),
         Command::Convert(command) => cli::convert::run(command),
         Command::Calibrate(args) => cli::calibrate::run(args, &config),
         Command::Study(args) => cli::study::run(args, config),

@@ -141,6 +141,11 @@ proptest! {
                     prop_assert!(false, "{c:?}");
                     unreachable!()
                 }
+                // The generated flights land off stabilised approaches: none goes around.
+                TrackEvent::Disruption(d) => {
+                    prop_assert!(false, "{d:?}");
+                    unreachable!()
+                }
                 TrackEvent::Movement(m) => {
                     prop_assert!(m.runway.is_some(), "{m:?} on no runway");
                     movements += 1;

@@ -3,6 +3,7 @@
 
 mod common;
 use common::*;
+use rosa_bus::messages::SCHEMA_VERSION;
 
 use std::borrow::Cow;
 use std::path::Path;
@@ -570,7 +571,7 @@ fn a_recording_of_an_unreadable_schema_version_is_refused_by_name_not_replayed_e
         let e = refused(&args);
         assert!(
             e.contains("schema version 1")
-                && e.contains("reads versions 2 to 3")
+                && e.contains(&format!("reads versions 2 to {SCHEMA_VERSION}"))
                 && e.contains("rosa/iad/flight-arrival"),
             "{args:?}: {e}"
         );
@@ -580,7 +581,9 @@ fn a_recording_of_an_unreadable_schema_version_is_refused_by_name_not_replayed_e
     let o = rosa(&["info", old]);
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(
-        stdout(&o).contains("schema versions 1 (this build reads 2 to 3"),
+        stdout(&o).contains(&format!(
+            "schema versions 1 (this build reads 2 to {SCHEMA_VERSION}"
+        )),
         "{}",
         stdout(&o)
     );
@@ -591,9 +594,13 @@ fn a_recording_of_an_unreadable_schema_version_is_refused_by_name_not_replayed_e
     assert!(text.contains("\"undecodable\"") && text.contains("raw_hex"));
     // The same file with this build's version replays.
     let current = dir.path().join("current.mcap");
-    recorded_as_version(&current, rosa_bus::messages::SCHEMA_VERSION as u8);
+    recorded_as_version(&current, SCHEMA_VERSION as u8);
     let o = rosa(&["info", current.to_str().unwrap()]);
-    assert!(stdout(&o).contains("schema versions 3\n"), "{}", stdout(&o));
+    assert!(
+        stdout(&o).contains(&format!("schema versions {SCHEMA_VERSION}\n")),
+        "{}",
+        stdout(&o)
+    );
     let o = rosa(&[
         "run",
         "--replay",
@@ -616,7 +623,9 @@ fn a_recording_of_schema_version_2_is_read_audited_and_re_decided_by_this_build(
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(
         stdout(&o).contains("decisions 80")
-            && stdout(&o).contains("schema versions 2 (read as version 3"),
+            && stdout(&o).contains(&format!(
+                "schema versions 2 (read as version {SCHEMA_VERSION}"
+            )),
         "{}",
         stdout(&o)
     );
@@ -677,7 +686,8 @@ fn a_recording_of_schema_version_2_is_read_audited_and_re_decided_by_this_build(
     assert!(o.status.success(), "{}", stderr(&o));
     let o = rosa(&["info", out.to_str().unwrap()]);
     assert!(
-        stdout(&o).contains("schema versions 3\n") && !stdout(&o).contains("decisions 0"),
+        stdout(&o).contains(&format!("schema versions {SCHEMA_VERSION}\n"))
+            && !stdout(&o).contains("decisions 0"),
         "{}",
         stdout(&o)
     );

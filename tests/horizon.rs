@@ -103,7 +103,12 @@ fn flights_in_the_horizon_are_planned_at_the_next_epoch_and_later_ones_wait() {
         .expect("A2 enters the horizon");
     assert_eq!(w1.header.bus_time_ms, T0 + 5 * MIN);
     assert_eq!(ids(&w1), ["A1", "A2"]);
-    assert_eq!(w1.previous, vec![slot(&r0, "A1").clone()]);
+    // The previous slot, in the state its time ahead of the new epoch gives it.
+    let mut advised = slot(&r0, "A1").clone();
+    advised.state = h
+        .config()
+        .slot_state(advised.operation, advised.time_ms - w1.start_ms);
+    assert_eq!(w1.previous, vec![advised]);
     // T0 itself (nothing announced yet) and T0 + 2..4 min (nothing changed).
     assert_eq!(h.stats().epochs_skipped, 4);
 }

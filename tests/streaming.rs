@@ -1082,3 +1082,74 @@ fn a_supervisor_sets_the_runway_configuration_on_the_bus_and_it_is_recorded() {
     let said = refused(&["runway-config", "north", "--at", "half past five"]);
     assert!(said.contains("--at half past five"), "{said}");
 }
+
+#[test]
+fn a_supervisor_reports_a_disruption_on_the_bus_and_it_is_recorded() {
+    let dir = tempfile::tempdir().unwrap();
+    let rec = dir.path().join("closed.mcap");
+    let endpoint = format!("tcp/127.0.0.1:{}", free_port());
+    let recorder = recorder_node(&endpoint, &rec, &[]);
+    let sent = json(&rosa(&[
+        "disrupt",
+        "--connect",
+        &endpoint,
+        "close",
+        "19C",
+        "--from",
+        "2026-12-14T17:30:00Z",
+        "--until",
+        "2026-12-14T17:50:00Z",
+        "--reason",
+        "snow clearing",
+    ]));
+    assert_eq!(sent["event"]["runway-closure"]["runway"], "19C");
+    recorder.interrupt();
+    let out = recorder.wait_with_output();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let recorded: Vec<rosa_bus::messages::Disruption> = RecordingReader::open(&rec)
+        .unwrap()
+        .map(|m| m.unwrap())
+        .filter(|m| m.key == "rosa/iad/disruptions")
+        .map(|m| decode(&m.data).unwrap())
+        .collect();
+    assert_eq!(recorded.len(), 1);
+    assert_eq!(
+        recorded[0].event,
+        rosa_bus::messages::DisruptionEvent::RunwayClosure {
+            runway: "19C".into(),
+            from_ms: 1_797_269_400_000,
+            until_ms: 1_797_270_600_000,
+        }
+    );
+    assert_eq!(
+        (recorded[0].reason.as_str(), recorded[0].source.as_str()),
+        ("snow clearing", "supervisor")
+    );
+    // What can be known wrong here is refused before the bus (exit 2, saying why).
+    let said = refused(&[
+        "disrupt",
+        "close",
+        "19X",
+        "--from",
+        "2026-12-14T17:30:00Z",
+        "--until",
+        "2026-12-14T17:50:00Z",
+    ]);
+    assert!(said.contains("no such runway end"), "{said}");
+    let said = refused(&[
+        "disrupt",
+        "close",
+        "19C",
+        "--from",
+        "2026-12-14T17:30:00Z",
+        "--until",
+        "2026-12-14T17:00:00Z",
+    ]);
+    assert!(said.contains("before --from"), "{said}");
+    let said = refused(&["disrupt", "priority", "A0001", "--level", "vip"]);
+    assert!(said.contains("vip"), "{said}");
+}

@@ -224,7 +224,7 @@ fn advice_html(a: &rosa_stream::advice::AdviceReport) -> String {
     let mut html = String::new();
     let v = |x: Option<f64>| x.map_or("—".to_string(), |x| format!("{x:.0}"));
     html += &format!(
-        "<h2>Advice in time</h2><p id=\"advice\">{} of {} judged slots planned before their recommendation ({} below the minimum lead) · lead p5 / p50 / p95 {} / {} / {} s · wait for first advice p50 / p95 / max {} / {} / {} s · {} revisions ({} over 1 min) · {} frozen slots changed · {} of {} announced flights never advised · {} late</p>\n",
+        "<h2>Advice in time</h2><p id=\"advice\">{} of {} judged slots planned before their recommendation ({} below the minimum lead) · lead p5 / p50 / p95 {} / {} / {} s · wait for first advice p50 / p95 / max {} / {} / {} s · {} revisions ({} over 1 min) · {} frozen slots changed without being unfrozen ({} unfrozen by disruptions) · {} of {} announced flights never advised · {} late</p>\n",
         a.planned_before_decision,
         a.judged_slots,
         a.below_min_lead,
@@ -237,6 +237,7 @@ fn advice_html(a: &rosa_stream::advice::AdviceReport) -> String {
         a.revisions,
         a.revisions_over_60_s,
         a.frozen_changes,
+        a.unfrozen,
         a.never_advised,
         a.flights_announced,
         a.late.len()

@@ -620,7 +620,7 @@ fn redecide(
         .map(|(w, recorded)| {
             let same = decide(w, &ctx).is_ok_and(|again| {
                 let version = recorded.header.schema;
-                again.slots == recorded.slots
+                rosa_bus::legacy::same_slots(version, &recorded.slots, &again.slots)
                     && rosa_bus::legacy::same_pareto(version, &recorded.pareto, &again.pareto)
                     && again.objectives == recorded.objectives
             });

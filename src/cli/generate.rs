@@ -48,6 +48,13 @@ pub struct DayArgs {
     /// Airport name or .toml path (default: `traffic.airport`).
     #[arg(long)]
     pub airport: Option<String>,
+    /// Every hourly rate of `[day]` times this (1.2: 20 % more traffic).
+    #[arg(long, default_value_t = 1.0)]
+    pub traffic_level: f64,
+    /// A TOML file of runway closures, go-arounds, missed departure slots, priority flights
+    /// and flow reversals to write into the day (replay/README.md shows the format).
+    #[arg(long)]
+    pub disruptions: Option<PathBuf>,
     #[arg(long)]
     pub out: PathBuf,
 }
@@ -126,18 +133,41 @@ fn day(args: DayArgs, config: RosaConfig) -> anyhow::Result<ExitCode> {
         date,
         seed,
         airport,
+        traffic_level,
+        disruptions,
         out,
     } = args;
     let name = airport.unwrap_or_else(|| config.traffic.airport.clone());
     let airport = config.airport(&name, None).map_err(input)?;
-    let summary =
-        rosa_stream::day::generate(&config.day, &config, &airport, &name, &date, seed, &out)
-            .map_err(|e| match e {
-                rosa_stream::day::DayError::Input(m) => bad(m),
-                other => anyhow::Error::from(other),
-            })?;
+    let plan = disruptions
+        .map(|path| rosa_stream::disruptions::DisruptionPlan::load(&path))
+        .transpose()
+        .map_err(bad)?;
+    let options = rosa_stream::day::DayOptions {
+        traffic_level,
+        disruptions: plan.as_ref(),
+    };
+    let summary = rosa_stream::day::generate(
+        &config.day,
+        &config,
+        &airport,
+        &name,
+        &date,
+        seed,
+        options,
+        &out,
+    )
+    .map_err(|e| match e {
+        rosa_stream::day::DayError::Input(m) => bad(m),
+        other => anyhow::Error::from(other),
+    })?;
+    let extra = if summary.disruptions > 0 {
+        format!(" and {} disruptions", summary.disruptions)
+    } else {
+        String::new()
+    };
     eprintln!(
-        "wrote {} arrivals and {} departures ({} to {}) to {}",
+        "wrote {} arrivals and {} departures{extra} ({} to {}) to {}",
         summary.arrivals,
         summary.departures,
         rosa_core::utc::format_utc(summary.first_ms),

@@ -174,6 +174,7 @@ pub mod calibrate;
 pub mod certs;
 pub mod check;
 pub mod convert;
+pub mod disrupt;
 pub mod export;
 pub mod generate;
 pub mod info;
@@ -186,6 +187,30 @@ pub mod run;
 pub mod runway_config;
 pub mod simulate;
 pub mod study;
+
+/// Publishes one message on `key` as the tower supervisor, once a subscriber (the horizon
+/// manager, a recorder) is there; an error when none comes within `wait_s` seconds.
+pub fn publish_as_supervisor(
+    config: &RosaConfig,
+    key: &str,
+    bytes: Vec<u8>,
+    wait_s: f64,
+) -> anyhow::Result<()> {
+    let wait = std::time::Duration::from_secs_f64(wait_s.max(0.0));
+    runtime()?.block_on(async {
+        let session = rosa_nodes::session::open(&config.bus, "supervisor").await?;
+        let deadline = std::time::Instant::now() + wait;
+        if !rosa_nodes::replay::wait_for_match(&session, key, true, deadline).await? {
+            anyhow::bail!(
+                "nobody subscribes to {key} (no horizon manager or recorder reached within {:.0} s); nothing was sent",
+                wait.as_secs_f64()
+            );
+        }
+        rosa_nodes::session::publish(&session, key, bytes).await?;
+        session.close().await.map_err(|e| anyhow::anyhow!("{e}"))?;
+        anyhow::Ok(())
+    })
+}
 
 #[cfg(test)]
 mod tests {

@@ -30,7 +30,7 @@ pub struct ReplayArgs {
     #[arg(
         long,
         value_delimiter = ',',
-        default_value = "flight-arrival,flight-update,flight-cancel,runway-config"
+        default_value = "flight-arrival,flight-update,flight-cancel,runway-config,disruptions"
     )]
     pub topics: Vec<String>,
     /// Play the file this many times, each pass shifted in time (ids suffixed #n).

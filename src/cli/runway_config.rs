@@ -11,7 +11,7 @@ use rosa_bus::keys::Keys;
 use rosa_bus::messages::{Header, RunwayConfigChange};
 use rosa_stream::config::RosaConfig;
 
-use super::{BusArgs, bad, input, runtime};
+use super::{BusArgs, bad, input};
 
 #[derive(Args)]
 pub struct RunwayConfigArgs {
@@ -57,20 +57,12 @@ pub fn run(args: RunwayConfigArgs, mut config: RosaConfig) -> anyhow::Result<Exi
     };
     let keys = Keys::new(&name);
     let key = keys.key(Topic::RunwayConfig);
-    let wait = std::time::Duration::from_secs_f64(args.wait_for_subscribers.max(0.0));
-    runtime()?.block_on(async {
-        let session = rosa_nodes::session::open(&config.bus, "supervisor").await?;
-        let deadline = std::time::Instant::now() + wait;
-        if !rosa_nodes::replay::wait_for_match(&session, &key, true, deadline).await? {
-            anyhow::bail!(
-                "nobody subscribes to {key} (no horizon manager or recorder reached within {:.0} s); nothing was sent",
-                wait.as_secs_f64()
-            );
-        }
-        rosa_nodes::session::publish(&session, &key, rosa_bus::encode(&change)).await?;
-        session.close().await.map_err(|e| anyhow::anyhow!("{e}"))?;
-        anyhow::Ok(())
-    })?;
+    super::publish_as_supervisor(
+        &config,
+        &key,
+        rosa_bus::encode(&change),
+        args.wait_for_subscribers,
+    )?;
     println!("{}", serde_json::to_string(&change)?);
     Ok(ExitCode::SUCCESS)
 }

@@ -45,7 +45,10 @@ pub fn advice_rows(out: &mut String, a: &rosa_stream::advice::AdviceReport) {
             format!("{} / {} / {}", by.unstable, by.stable, by.super_stable),
         );
     }
-    row("frozen slots changed", a.frozen_changes.to_string());
+    row(
+        "frozen slots changed (unfrozen first)",
+        format!("{} ({})", a.frozen_changes, a.unfrozen),
+    );
     row(
         "flights never advised",
         format!("{} of {}", a.never_advised, a.flights_announced),

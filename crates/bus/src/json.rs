@@ -27,6 +27,7 @@ macro_rules! for_type_of {
             Topic::Feed => $f::<FeedBatch>($($args),*),
             Topic::Movement => $f::<RunwayMovement>($($args),*),
             Topic::RunwayConfig => $f::<RunwayConfigChange>($($args),*),
+            Topic::Disruption => $f::<Disruption>($($args),*),
         }
     };
 }

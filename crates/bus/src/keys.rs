@@ -15,10 +15,11 @@ pub enum Topic {
     Feed,
     Movement,
     RunwayConfig,
+    Disruption,
 }
 
 impl Topic {
-    pub const ALL: [Topic; 11] = [
+    pub const ALL: [Topic; 12] = [
         Topic::FlightArrival,
         Topic::FlightUpdate,
         Topic::FlightCancel,
@@ -30,14 +31,16 @@ impl Topic {
         Topic::Feed,
         Topic::Movement,
         Topic::RunwayConfig,
+        Topic::Disruption,
     ];
 
     /// The inputs a replay republishes by default.
-    pub const INPUTS: [Topic; 4] = [
+    pub const INPUTS: [Topic; 5] = [
         Topic::FlightArrival,
         Topic::FlightUpdate,
         Topic::FlightCancel,
         Topic::RunwayConfig,
+        Topic::Disruption,
     ];
 
     /// The key after `rosa/<airport>/`.
@@ -54,6 +57,7 @@ impl Topic {
             Topic::Feed => "feed/raw",
             Topic::Movement => "feed/movements",
             Topic::RunwayConfig => "runway-config",
+            Topic::Disruption => "disruptions",
         }
     }
 
@@ -71,6 +75,7 @@ impl Topic {
             Topic::Feed => "rosa::bus::messages::FeedBatch",
             Topic::Movement => "rosa::bus::messages::RunwayMovement",
             Topic::RunwayConfig => "rosa::bus::messages::RunwayConfigChange",
+            Topic::Disruption => "rosa::bus::messages::Disruption",
         }
     }
 }

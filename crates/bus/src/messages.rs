@@ -7,7 +7,7 @@ use serde::{Deserialize, Serialize};
 
 /// The version written of every message type below. Bump it when any of them changes shape,
 /// and freeze the old layout in [`crate::legacy`] so that older recordings stay readable.
-pub const SCHEMA_VERSION: u16 = 3;
+pub const SCHEMA_VERSION: u16 = 4;
 
 /// The oldest bus schema version this build reads.
 pub const OLDEST_READABLE_SCHEMA: u16 = 2;
@@ -52,6 +52,23 @@ pub fn wall_clock_ms() -> i64 {
 pub enum OperationKind {
     Arrival,
     Departure,
+}
+
+impl OperationKind {
+    pub fn name(self) -> &'static str {
+        match self {
+            OperationKind::Arrival => "arrival",
+            OperationKind::Departure => "departure",
+        }
+    }
+
+    /// "an arrival", "a departure".
+    pub fn with_article(self) -> &'static str {
+        match self {
+            OperationKind::Arrival => "an arrival",
+            OperationKind::Departure => "a departure",
+        }
+    }
 }
 
 impl From<rosa_core::model::Operation> for OperationKind {
@@ -139,6 +156,8 @@ pub struct WindowFlight {
     /// cannot be served at its target (it is planned at the earliest feasible time after
     /// the lead).
     pub late: bool,
+    /// A priority flight (declared by a [`Disruption`]): planned first, at its earliest.
+    pub priority: Option<PriorityLevel>,
 }
 
 /// A frozen operation (its runway and time never change) that can still constrain the
@@ -201,6 +220,12 @@ pub struct PlanningWindow {
     pub frozen: Vec<FrozenSlot>,
     /// The previous recommendation's slots of these flights (warm start, stability).
     pub previous: Vec<SlotSpec>,
+    /// Runway closures in force during the horizon: no operation starts on the runway
+    /// while it is closed, nor holds it into the closure.
+    pub closures: Vec<ClosureSpec>,
+    /// Flights frozen before that this window plans again, and why (a closure over their
+    /// slot, a go-around, a missed departure slot, their runway out of use).
+    pub unfrozen: Vec<UnfrozenFlight>,
     pub min_lead: LeadSpec,
     /// Why the epoch was held: "cadence", a flight the plan could not serve in time, or
     /// "input ended".
@@ -223,6 +248,116 @@ pub struct SlotSpec {
     /// 1-based position in the runway's sequence within the window's flights.
     pub position: u32,
     pub time_ms: i64,
+    /// What a later re-plan may do with this slot (its stability state at the epoch).
+    pub state: SlotState,
+}
+
+/// A slot's stability state at the epoch of the plan that holds it, by how far ahead it
+/// lies: a re-plan moves an unstable slot for a small gain, a stable one only for a real
+/// gain, a super-stable one only when it can no longer be served as advised, a frozen one
+/// never (only a disruption unfreezes it, with an explicit reason).
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize, JsonSchema,
+)]
+#[serde(rename_all = "kebab-case")]
+pub enum SlotState {
+    Unstable,
+    Stable,
+    SuperStable,
+    Frozen,
+}
+
+impl SlotState {
+    pub fn name(self) -> &'static str {
+        match self {
+            SlotState::Unstable => "unstable",
+            SlotState::Stable => "stable",
+            SlotState::SuperStable => "super-stable",
+            SlotState::Frozen => "frozen",
+        }
+    }
+}
+
+/// A runway closed from `from_ms` until `until_ms` (a window's copy of a closure).
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
+pub struct ClosureSpec {
+    /// The disruption's id (a later message with the same id replaces the closure).
+    pub id: String,
+    /// The runway end closed; every end of the same physical runway closes with it.
+    pub runway: String,
+    pub from_ms: i64,
+    pub until_ms: i64,
+    pub reason: String,
+}
+
+/// A frozen flight released for re-planning, with its slot as frozen and why.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
+pub struct UnfrozenFlight {
+    pub flight_id: String,
+    pub runway: String,
+    pub time_ms: i64,
+    pub reason: String,
+}
+
+/// Why a flight goes first.
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize, JsonSchema,
+)]
+#[serde(rename_all = "kebab-case")]
+pub enum PriorityLevel {
+    Emergency,
+    Medical,
+    /// State, humanitarian or search-and-rescue flights.
+    Special,
+}
+
+/// What happened (see [`Disruption`]).
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
+#[serde(rename_all = "kebab-case")]
+pub enum DisruptionEvent {
+    /// The runway end (and every end of its physical runway) is closed from `from_ms` until
+    /// `until_ms`. Reopening early, or cancelling, is a new message with the same id.
+    RunwayClosure {
+        runway: String,
+        from_ms: i64,
+        until_ms: i64,
+    },
+    /// The arrival missed its approach at `at_ms`: it re-enters the sequence once it has
+    /// flown the circuit (`horizon.disruptions.go_around_s`).
+    GoAround { flight_id: String, at_ms: i64 },
+    /// The departure will not be ready for its slot: it can take off at `ready_ms` at the
+    /// earliest.
+    NotReady { flight_id: String, ready_ms: i64 },
+    /// The flight goes first: planned at its earliest, ahead of every other.
+    Priority {
+        flight_id: String,
+        level: PriorityLevel,
+    },
+}
+
+/// An event that changes what the runways can do or what a flight needs, from a person
+/// (the tower, the controller's display) or detected by a surveillance adapter. Replayed
+/// with the flights, carried by the windows it changes.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
+pub struct Disruption {
+    pub header: Header,
+    /// Unique per event; a closure's later message with the same id replaces it.
+    pub id: String,
+    pub event: DisruptionEvent,
+    pub reason: String,
+    pub source: String,
+}
+
+impl Disruption {
+    /// The flight the event is about, if it is about one.
+    pub fn flight_id(&self) -> Option<&str> {
+        match &self.event {
+            DisruptionEvent::RunwayClosure { .. } => None,
+            DisruptionEvent::GoAround { flight_id, .. }
+            | DisruptionEvent::NotReady { flight_id, .. }
+            | DisruptionEvent::Priority { flight_id, .. } => Some(flight_id),
+        }
+    }
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, JsonSchema)]

@@ -38,12 +38,25 @@ fn traced(version: u16) -> Registry {
         rosa_core::problems::runway::Throughput,
     );
     rosa_bus::with_unchanged_message_types!(current);
-    if version >= 3 {
-        current!(RecommendedSchedule, ParetoSet);
-    } else {
-        assert_eq!(RecommendedSchedule::LAYOUT_SINCE, 3);
-        assert_eq!(ParetoSet::LAYOUT_SINCE, 3);
-        trace!(legacy::RecommendedScheduleV2, legacy::ParetoSetV2);
+    assert_eq!(RecommendedSchedule::LAYOUT_SINCE, 4);
+    assert_eq!(PlanningWindow::LAYOUT_SINCE, 4);
+    assert_eq!(ParetoSet::LAYOUT_SINCE, 3);
+    match version {
+        4.. => {
+            trace!(SlotState, PriorityLevel, DisruptionEvent);
+            current!(RecommendedSchedule, ParetoSet, PlanningWindow, Disruption);
+        }
+        3 => {
+            current!(ParetoSet);
+            trace!(legacy::RecommendedScheduleV3, legacy::PlanningWindowV3);
+        }
+        _ => {
+            trace!(
+                legacy::RecommendedScheduleV2,
+                legacy::ParetoSetV2,
+                legacy::PlanningWindowV3
+            );
+        }
     }
     tracer.registry().expect("every type traced completely")
 }

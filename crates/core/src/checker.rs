@@ -71,6 +71,14 @@ pub enum Violation {
         required_s: Seconds,
         actual_s: Seconds,
     },
+    /// The flight uses its runway while it is closed.
+    Closed {
+        flight: String,
+        runway: String,
+        time_s: Seconds,
+        from_s: Seconds,
+        until_s: Seconds,
+    },
 }
 
 impl Violation {
@@ -110,6 +118,17 @@ impl fmt::Display for Violation {
             Violation::NonFiniteTime { flight } => {
                 write!(f, "flight {flight}: start time is not a finite number")
             }
+            Violation::Closed {
+                flight,
+                runway,
+                time_s,
+                from_s,
+                until_s,
+            } => write!(
+                f,
+                "flight {flight} uses runway {runway} at {time_s:.1} s, while it is closed \
+                 from {from_s:.1} s until {until_s:.1} s"
+            ),
             Violation::BeforeReady {
                 flight,
                 time_s,
@@ -243,6 +262,18 @@ pub fn check(instance: &Instance, schedule: &Schedule) -> Vec<Violation> {
                 due_s: flight.due_s,
             });
         }
+        let occupancy_s = instance.occupancy_s()[slot.flight];
+        for c in instance.closures_on(slot.runway) {
+            if c.blocks(slot.time_s, occupancy_s) {
+                violations.push(Violation::Closed {
+                    flight: name.clone(),
+                    runway: runway.id.clone(),
+                    time_s: slot.time_s,
+                    from_s: c.from_s,
+                    until_s: c.until_s,
+                });
+            }
+        }
         ops.push(Op {
             name,
             view: OpRef {
@@ -252,7 +283,7 @@ pub fn check(instance: &Instance, schedule: &Schedule) -> Vec<Violation> {
                 runway: slot.runway,
             },
             time_s: slot.time_s,
-            occupancy_s: instance.occupancy_s()[slot.flight],
+            occupancy_s,
             rank: (1, slot.position),
         });
     }

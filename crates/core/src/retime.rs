@@ -25,7 +25,7 @@ use crate::timetable::Timetable;
 
 /// Whether [`retime_et_cost`] applies to `instance`.
 pub fn applies(instance: &Instance) -> bool {
-    instance.frozen().is_empty()
+    instance.nothing_fixed()
         && instance.has_cost_weights()
         && (0..instance.runways().len()).all(|r| instance.dependent_runways(r).is_empty())
 }
@@ -467,7 +467,12 @@ mod tests {
                 .map(|i| (0..n).map(|j| if i < j { gap(&instance, 0, sequence[i], sequence[j]) } else { 0.0 }).collect())
                 .collect();
             let consecutive: Vec<f64> = (1..n).map(|j| gaps[j - 1][j]).collect();
-            let chain = chain_times(&instance, &sequence, &consecutive).unwrap();
+            // A sequence whose windows cannot hold its gaps: the relaxation says so, and
+            // then the program must too.
+            let Some(chain) = chain_times(&instance, &sequence, &consecutive) else {
+                proptest::prop_assert!(solve_lp(&instance, &sequence, &gaps, None).is_none());
+                return Ok(());
+            };
             let lp = solve_lp(&instance, &sequence, &gaps, Some(&chain)).unwrap();
             proptest::prop_assert!(keeps_every_gap(&lp, &gaps));
             let (a, b) = (cost(&instance, &sequence, &chain), cost(&instance, &sequence, &lp));

@@ -416,7 +416,7 @@ impl<'a> RunwayTimer<'a> {
                     break; // anything earlier is further ahead than any gap
                 }
             }
-            if !self.frozen[runway].is_empty() {
+            if !self.frozen[runway].is_empty() || !self.instance.closures_on(runway).is_empty() {
                 // Later only: every gap to the flights ahead still holds.
                 let start = Placement {
                     runway,

@@ -182,17 +182,7 @@ pub enum StudyError {
 fn frozen_ops(day: &Instance, committed: &[(usize, usize, f64)]) -> Vec<FrozenOp> {
     committed
         .iter()
-        .map(|&(f, runway, time_s)| {
-            let flight = &day.flights()[f];
-            FrozenOp {
-                id: flight.id.clone(),
-                operation: flight.operation,
-                wake_class: flight.wake_class,
-                runway,
-                time_s,
-                occupancy_s: day.occupancy_s()[f],
-            }
-        })
+        .map(|&(f, runway, time_s)| day.frozen_op(f, runway, time_s))
         .collect()
 }
 

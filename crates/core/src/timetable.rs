@@ -44,8 +44,18 @@ pub enum OpId {
 pub enum Cause {
     Ready,
     Target,
-    Separation { leader: OpId, required_s: Seconds },
-    Occupancy { leader: OpId, required_s: Seconds },
+    Separation {
+        leader: OpId,
+        required_s: Seconds,
+    },
+    Occupancy {
+        leader: OpId,
+        required_s: Seconds,
+    },
+    /// The runway is closed until this time.
+    Closure {
+        until_s: Seconds,
+    },
 }
 
 /// Where a flight can start on a runway, and why not earlier.
@@ -92,6 +102,9 @@ impl Lateness {
                 self.due_s - t
             ),
             (Cause::Target, _) => format!("{head}; its target time is after its due time"),
+            (Cause::Closure { until_s }, _) => {
+                format!("{head}; the runway is closed until {until_s:.1} s")
+            }
             _ => format!("{head}; its ready time is after its due time"),
         }
     }
@@ -155,7 +168,8 @@ pub(crate) fn frozen_by_runway(instance: &Instance) -> Vec<Vec<Placed>> {
 /// and is fixed in time rather than in sequence: `lists` are such operations in time order,
 /// each flagged when it is on the flight's own runway. Each forbids the open interval
 /// `(t_k − gap(new→k), t_k + gap(k→new))`; on the same runway the interval also keeps the
-/// runway clear (occupancy) both ways. Repeats until no interval holds the time.
+/// runway clear (occupancy) both ways. A closure of the runway forbids starting in it or
+/// occupying the runway into it. Repeats until no interval holds the time.
 pub(crate) fn step_past_fixed<'p>(
     instance: &Instance,
     flight: usize,
@@ -212,6 +226,17 @@ pub(crate) fn step_past_fixed<'p>(
                     };
                     moved = true;
                 }
+            }
+        }
+        for c in instance.closures_on(best.runway) {
+            if c.blocks(best.time_s, own_occupancy) {
+                best = Placement {
+                    runway: best.runway,
+                    time_s: c.until_s,
+                    cause: Cause::Closure { until_s: c.until_s },
+                    leader_time_s: None,
+                };
+                moved = true;
             }
         }
         if !moved {

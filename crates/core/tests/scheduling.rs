@@ -238,6 +238,72 @@ fn frozen_operations_constrain_the_next_window() {
 }
 
 #[test]
+fn a_closed_runway_takes_no_operation_until_it_reopens() {
+    let inst = iad_instance(
+        &["19L", "19C"],
+        &[("L1", A, "L", 100.0, 100.0), ("L2", A, "L", 0.0, 0.0)],
+        Vec::new(),
+    );
+    let rot = inst.occupancy_s()[1];
+    // 19L closed from half L2's runway occupancy until 300 s: L2, which would hold the
+    // runway into the closure, and L1 behind it wait for the reopening.
+    let closed = inst
+        .clone()
+        .with_closures(vec![Closure {
+            runway: 0,
+            from_s: rot / 2.0,
+            until_s: 300.0,
+        }])
+        .unwrap();
+    let tt = timetable_sequences(&closed, &[vec![1, 0], vec![]], TimingPolicy::Earliest).unwrap();
+    assert_eq!(
+        tt.schedule.slot_of(1).unwrap().time_s,
+        300.0,
+        "L2 after the reopening"
+    );
+    assert!(tt.schedule.slot_of(0).unwrap().time_s > 300.0);
+    assert!(check(&closed, &tt.schedule).is_empty());
+    // The same times with the closure moved over L2's slot break it, by name.
+    let over_l2 = inst
+        .clone()
+        .with_closures(vec![Closure {
+            runway: 0,
+            from_s: 290.0,
+            until_s: 310.0,
+        }])
+        .unwrap();
+    let v = check(&over_l2, &tt.schedule);
+    assert!(
+        matches!(&v[..], [Violation::Closed { flight, .. }] if flight == "L2"),
+        "{v:?}"
+    );
+    // The greedy rule sends L1 to the open runway instead of waiting.
+    let greedy = rosa_core::heuristics::greedy(
+        &closed,
+        &rosa_core::settings::GreedyConfig::default(),
+        TimingPolicy::Earliest,
+    );
+    assert!(check(&closed, &greedy.schedule).is_empty());
+    let l1 = greedy.schedule.slot_of(0).unwrap();
+    assert!(l1.runway == 1 || l1.time_s >= 300.0, "{l1:?}");
+    // A closure that ends before it starts, or on no runway, is refused.
+    for bad in [
+        Closure {
+            runway: 0,
+            from_s: 10.0,
+            until_s: 5.0,
+        },
+        Closure {
+            runway: 7,
+            from_s: 0.0,
+            until_s: 5.0,
+        },
+    ] {
+        assert!(inst.clone().with_closures(vec![bad]).is_err());
+    }
+}
+
+#[test]
 fn infeasibility_names_the_flight_the_pair_and_the_gaps() {
     let inst = iad_instance_edited(
         &["19L"],

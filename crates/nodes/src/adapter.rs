@@ -151,6 +151,7 @@ async fn publish_events(
             TrackEvent::Cancel(c) => (Topic::FlightCancel, encode(c)),
             TrackEvent::Movement(m) => (Topic::Movement, encode(m)),
             TrackEvent::Configuration(c) => (Topic::RunwayConfig, encode(c)),
+            TrackEvent::Disruption(d) => (Topic::Disruption, encode(d)),
         };
         publish(session, &keys.key(topic), bytes).await?;
     }

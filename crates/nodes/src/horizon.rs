@@ -15,7 +15,7 @@ use crate::session::{BusError, publish};
 use crate::{Inbox, Incoming, reject, rejection};
 use rosa_bus::keys::{Keys, Topic};
 use rosa_bus::messages::{
-    ClockTick, FlightAnnouncement, FlightCancellation, FlightUpdate, PlanningWindow,
+    ClockTick, Disruption, FlightAnnouncement, FlightCancellation, FlightUpdate, PlanningWindow,
     RecommendedSchedule, RunwayConfigChange,
 };
 use rosa_bus::{decode, encode};
@@ -35,6 +35,7 @@ pub async fn run(
         Topic::FlightUpdate,
         Topic::FlightCancel,
         Topic::RunwayConfig,
+        Topic::Disruption,
         Topic::Clock,
     ];
     let mut inbox = Inbox::subscribe(&session, &inputs.map(|t| keys.key(t))).await?;
@@ -179,6 +180,10 @@ fn apply(
         Topic::RunwayConfig => {
             let m: RunwayConfigChange = decoded(horizon, payload)?;
             horizon.on_runway_config(&m).map(|_| None)
+        }
+        Topic::Disruption => {
+            let d: Disruption = decoded(horizon, payload)?;
+            horizon.on_disruption(&d).map(|_| None)
         }
         Topic::Clock => {
             let c: ClockTick = decoded(horizon, payload)?;

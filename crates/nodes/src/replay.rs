@@ -17,7 +17,8 @@ use crate::session::{BusError, publish};
 use crate::{reject, rejection};
 use rosa_bus::keys::{Keys, Topic};
 use rosa_bus::messages::{
-    FlightAnnouncement, FlightCancellation, FlightUpdate, RunwayConfigChange,
+    Disruption, DisruptionEvent, FlightAnnouncement, FlightCancellation, FlightUpdate,
+    RunwayConfigChange,
 };
 use rosa_bus::recording::{RecordingError, RecordingReader};
 use rosa_bus::{decode, encode};
@@ -98,6 +99,32 @@ fn shifted(topic: Topic, data: &[u8], shift_ms: i64, pass: u32) -> Option<Vec<u8
             m.effective_ms += shift_ms;
             Some(encode(&m))
         }
+        Topic::Disruption => {
+            let mut d: Disruption = decode(data).ok()?;
+            d.header.bus_time_ms += shift_ms;
+            d.id = id(&d.id);
+            match &mut d.event {
+                DisruptionEvent::RunwayClosure {
+                    from_ms, until_ms, ..
+                } => {
+                    *from_ms += shift_ms;
+                    *until_ms += shift_ms;
+                }
+                DisruptionEvent::GoAround { flight_id, at_ms } => {
+                    *flight_id = id(flight_id);
+                    *at_ms += shift_ms;
+                }
+                DisruptionEvent::NotReady {
+                    flight_id,
+                    ready_ms,
+                } => {
+                    *flight_id = id(flight_id);
+                    *ready_ms += shift_ms;
+                }
+                DisruptionEvent::Priority { flight_id, .. } => *flight_id = id(flight_id),
+            }
+            Some(encode(&d))
+        }
         _ => None,
     }
 }
@@ -157,13 +184,7 @@ pub async fn wait_for_subscribers(
     // Each node declares its subscriptions before its token, and declarations arrive in
     // order, so the horizon's subscriptions are known here by now; the matching status
     // confirms it for every topic the replay publishes to.
-    for topic in [
-        Topic::FlightArrival,
-        Topic::FlightUpdate,
-        Topic::FlightCancel,
-        Topic::RunwayConfig,
-        Topic::Clock,
-    ] {
+    for topic in Topic::INPUTS.into_iter().chain([Topic::Clock]) {
         if !wait_for_match(session, &keys.key(topic), false, deadline).await? {
             return Ok(false);
         }

@@ -54,8 +54,12 @@ pub struct AdviceReport {
     /// far its previous slot lay ahead of the recommendation); absent without states.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub big_changes_by_state: Option<BigChanges>,
-    /// Frozen slots that moved, or frozen flights advised a different slot: must be 0.
+    /// Frozen slots that moved, or frozen flights advised a different slot, without a
+    /// window releasing them first: must be 0 (the one change no state allows).
     pub frozen_changes: u64,
+    /// Frozen flights a window released for re-planning (a disruption made their slot
+    /// unusable), each with its reason in that window.
+    pub unfrozen: u64,
     /// Flights that could not be served in time, with the first reason given.
     pub late: Vec<LateFlight>,
     /// Leads of every judged slot, seconds (the audit report's histogram).
@@ -107,6 +111,7 @@ pub fn judge(
 /// What a window tells about its decisions: the frozen slots it carries, the minimum lead.
 struct WindowFacts {
     frozen: Vec<(String, (String, i64))>,
+    unfrozen: Vec<String>,
     min_lead: rosa_bus::messages::LeadSpec,
 }
 
@@ -155,6 +160,7 @@ impl AdviceJudge {
             w.index,
             WindowFacts {
                 frozen,
+                unfrozen: w.unfrozen.iter().map(|u| u.flight_id.clone()).collect(),
                 min_lead: w.min_lead,
             },
         );
@@ -167,6 +173,11 @@ impl AdviceJudge {
         report.recommendations += 1;
         let window = self.windows.get(&d.window_index);
         if let Some(w) = window {
+            for id in &w.unfrozen {
+                if self.frozen.remove(id).is_some() {
+                    report.unfrozen += 1;
+                }
+            }
             for (id, key) in &w.frozen {
                 if self.last.get(id).is_some_and(|l| l != key)
                     || self.frozen.get(id).is_some_and(|f| f != key)

@@ -24,6 +24,8 @@ use rosa_core::model::{Operation, WakeClass};
 use rosa_core::settings::CoreConfig;
 use rosa_core::traffic::{entry_and_ready, stream_seed};
 
+use crate::disruptions::DisruptionMessage;
+
 /// `[day]` in rosa.toml.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -197,6 +199,10 @@ pub struct DaySummary {
     pub departures: usize,
     /// Updates of departure estimates at pushback.
     pub updates: usize,
+    /// Disruptions written (closures, go-arounds, missed slots, priorities, reversals).
+    pub disruptions: usize,
+    /// The hourly rates' factor.
+    pub traffic_level: f64,
     pub first_ms: i64,
     pub last_ms: i64,
 }
@@ -206,6 +212,7 @@ pub struct DaySummary {
 pub enum DayEvent {
     Announcement(FlightAnnouncement),
     Update(FlightUpdate),
+    Disruption(crate::disruptions::DisruptionMessage),
 }
 
 impl DayEvent {
@@ -213,6 +220,7 @@ impl DayEvent {
         match self {
             DayEvent::Announcement(a) => a.header.bus_time_ms,
             DayEvent::Update(u) => u.header.bus_time_ms,
+            DayEvent::Disruption(d) => d.bus_time_ms(),
         }
     }
 
@@ -220,6 +228,7 @@ impl DayEvent {
         match self {
             DayEvent::Announcement(a) => &a.flight_id,
             DayEvent::Update(u) => &u.flight_id,
+            DayEvent::Disruption(_) => "",
         }
     }
 }
@@ -364,7 +373,25 @@ pub enum DayError {
     Recording(#[from] RecordingError),
 }
 
+/// What a generated day holds besides the configured traffic.
+#[derive(Debug, Clone, Copy)]
+pub struct DayOptions<'a> {
+    /// Every hourly rate times this (1.0: the configured traffic).
+    pub traffic_level: f64,
+    pub disruptions: Option<&'a crate::disruptions::DisruptionPlan>,
+}
+
+impl Default for DayOptions<'_> {
+    fn default() -> Self {
+        DayOptions {
+            traffic_level: 1.0,
+            disruptions: None,
+        }
+    }
+}
+
 /// Writes the day to `out` as MCAP.
+#[allow(clippy::too_many_arguments)]
 pub fn generate(
     settings: &DayConfig,
     core: &CoreConfig,
@@ -372,16 +399,55 @@ pub fn generate(
     airport_name: &str,
     date_text: &str,
     seed: u64,
+    options: DayOptions,
     out: &Path,
 ) -> Result<DaySummary, DayError> {
     let date = parse_date(date_text)?;
-    let list = events(settings, core, airport, date, seed)?;
+    let level = options.traffic_level;
+    if !(level.is_finite() && level > 0.0) {
+        return Err(DayError::Input(format!(
+            "traffic level {level}: a factor of the hourly rates > 0"
+        )));
+    }
+    let mut scaled = settings.clone();
+    for rate in scaled
+        .arrivals_per_hour
+        .iter_mut()
+        .chain(scaled.departures_per_hour.iter_mut())
+    {
+        *rate *= level;
+    }
+    let settings = &scaled;
+    let mut list = events(settings, core, airport, date, seed)?;
+    let flights_only = list.len();
+    if let Some(plan) = options.disruptions {
+        let announced: Vec<&FlightAnnouncement> = list
+            .iter()
+            .filter_map(|e| match e {
+                DayEvent::Announcement(a) => Some(a),
+                _ => None,
+            })
+            .collect();
+        let midnight = local_midnight_ms(settings, date)?;
+        let source = format!("rosa generate day --seed {seed} --disruptions");
+        let messages = plan
+            .messages(airport, midnight, &announced, &source)
+            .map_err(DayError::Input)?;
+        list.extend(messages.into_iter().map(DayEvent::Disruption));
+        // After the flights at the same time (a flight is known before its disruption).
+        list.sort_by_key(|e| (e.bus_time_ms(), matches!(e, DayEvent::Disruption(_))));
+    }
     let keys = Keys::new(airport_name);
     let mut meta = BTreeMap::new();
     meta.insert("airport".to_string(), airport_name.to_string());
     meta.insert("date".to_string(), date_text.to_string());
     meta.insert("seed".to_string(), seed.to_string());
     meta.insert("synthetic".to_string(), "true".to_string());
+    meta.insert("traffic_level".to_string(), level.to_string());
+    meta.insert(
+        "disruptions".to_string(),
+        (list.len() - flights_only).to_string(),
+    );
     meta.insert(
         "generator".to_string(),
         format!("rosa {} generate day", env!("CARGO_PKG_VERSION")),
@@ -392,6 +458,12 @@ pub fn generate(
         let (topic, bytes) = match event {
             DayEvent::Announcement(a) => (Topic::FlightArrival, rosa_bus::encode(a)),
             DayEvent::Update(u) => (Topic::FlightUpdate, rosa_bus::encode(u)),
+            DayEvent::Disruption(DisruptionMessage::Event(d)) => {
+                (Topic::Disruption, rosa_bus::encode(d))
+            }
+            DayEvent::Disruption(DisruptionMessage::Reversal(c)) => {
+                (Topic::RunwayConfig, rosa_bus::encode(c))
+            }
         };
         writer.write(&keys.key(topic), Some(topic), &bytes, t, t)?;
         // Small chunks, as the recorder writes them: a damaged file loses little.
@@ -414,6 +486,8 @@ pub fn generate(
             .iter()
             .filter(|e| matches!(e, DayEvent::Update(_)))
             .count(),
+        disruptions: list.len() - flights_only,
+        traffic_level: level,
         first_ms: list.first().map_or(0, DayEvent::bus_time_ms),
         last_ms: list.last().map_or(0, DayEvent::bus_time_ms),
     })

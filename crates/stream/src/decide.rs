@@ -14,13 +14,13 @@ use rosa_bus::messages::{
 };
 use rosa_core::airport::Airport;
 use rosa_core::checker::check;
-use rosa_core::model::{Flight, FrozenOp, Instance, Runway, Schedule};
+use rosa_core::model::{Closure, Flight, FrozenOp, Instance, Runway, Schedule};
 use rosa_core::objectives::Objectives;
 use rosa_core::optimizer::SearchBudget;
 use rosa_core::sim::model::SimLaws;
 use rosa_core::solve::{Method, Objective, Outcome, Request, solve};
 use rosa_core::stability::{Anchor, Anchors};
-use rosa_core::timetable::{Timetable, TimingPolicy};
+use rosa_core::timetable::{Timetable, TimetableBuilder, TimingPolicy};
 
 /// What every decision needs besides the window.
 pub struct DecisionContext {
@@ -241,8 +241,120 @@ fn instance_of(
         Some(origin),
     )
     .map_err(|e| bad(e.to_string()))?;
-    instance = instance.with_airport(Some(w.airport.clone()));
+    let closures = w
+        .closures
+        .iter()
+        .filter_map(|c| {
+            Some(Closure {
+                runway: instance.runway_index(&c.runway)?,
+                from_s: to_s(c.from_ms, origin),
+                until_s: to_s(c.until_ms, origin),
+            })
+        })
+        .collect();
+    instance = instance
+        .with_closures(closures)
+        .map_err(|e| bad(e.to_string()))?
+        .with_airport(Some(w.airport.clone()));
     Ok(instance)
+}
+
+/// Priority flights placed first, each at its earliest start around the frozen operations,
+/// the closures and the priority flights before it (in order of ready time).
+struct PriorityPlan {
+    /// (flight, runway, start) in the window's instance.
+    slots: Vec<(usize, usize, f64)>,
+    /// Those that cannot start by their due time even so.
+    late: Vec<rosa_core::timetable::Lateness>,
+}
+
+fn priority_slots(w: &PlanningWindow, instance: &Instance) -> PriorityPlan {
+    let mut first: Vec<usize> = w
+        .flights
+        .iter()
+        .filter(|f| f.priority.is_some())
+        .filter_map(|f| instance.flight_index(&f.flight_id))
+        .collect();
+    first.sort_by(|&a, &b| {
+        let (fa, fb) = (&instance.flights()[a], &instance.flights()[b]);
+        fa.ready_s.total_cmp(&fb.ready_s).then(a.cmp(&b))
+    });
+    let mut builder = TimetableBuilder::new(instance, TimingPolicy::Earliest);
+    let mut plan = PriorityPlan {
+        slots: Vec::new(),
+        late: Vec::new(),
+    };
+    for f in first {
+        let p = builder.best_runway(f);
+        builder.commit(f, p);
+        let due_s = instance.flights()[f].due_s;
+        if p.time_s > due_s + rosa_core::timetable::TIME_EPS {
+            plan.late.push(rosa_core::timetable::Lateness {
+                flight: f,
+                placement: p,
+                due_s,
+            });
+        }
+        plan.slots.push((f, p.runway, p.time_s));
+    }
+    plan
+}
+
+/// The instance the search plans: the window's without its priority flights, which stand
+/// in it as operations fixed at their slots.
+fn around_priority(
+    w: &PlanningWindow,
+    instance: &Instance,
+    priority: &PriorityPlan,
+) -> Result<Instance, DecideError> {
+    let bad = |e: rosa_core::model::InstanceError| DecideError::BadWindow {
+        window: w.index,
+        reason: e.to_string(),
+    };
+    let rest: Vec<usize> = (0..instance.flights().len())
+        .filter(|f| !priority.slots.iter().any(|p| p.0 == *f))
+        .collect();
+    let mut frozen = instance.frozen().to_vec();
+    frozen.extend(
+        priority
+            .slots
+            .iter()
+            .map(|&(f, runway, time_s)| instance.frozen_op(f, runway, time_s)),
+    );
+    instance
+        .subset(&rest, instance.name().to_owned())
+        .and_then(|sub| sub.with_frozen(frozen))
+        .map_err(bad)
+}
+
+/// A timetable of the instance without the priority flights as one of the whole window.
+fn with_priority(
+    whole: &Instance,
+    part: &Instance,
+    priority: &PriorityPlan,
+    timetable: &Timetable,
+) -> Timetable {
+    let index = |f: usize| {
+        whole
+            .flight_index(&part.flights()[f].id)
+            .expect("a flight of the window")
+    };
+    let mut timed: Vec<(usize, usize, f64)> = priority.slots.clone();
+    for slot in &timetable.schedule.slots {
+        timed.push((index(slot.flight), slot.runway, slot.time_s));
+    }
+    Timetable {
+        schedule: Schedule::from_timed(whole.runways().len(), &timed),
+        late: timetable
+            .late
+            .iter()
+            .map(|l| rosa_core::timetable::Lateness {
+                flight: index(l.flight),
+                ..l.clone()
+            })
+            .chain(priority.late.iter().cloned())
+            .collect(),
+    }
 }
 
 /// The previous recommendation as a schedule of this window's instance: advised flights
@@ -429,10 +541,16 @@ pub fn decide(
 ) -> Result<RecommendedSchedule, DecideError> {
     let started = Instant::now();
     let states = ctx.config.horizon.stability.states;
-    let instance =
+    let whole =
         window_instance(w, &ctx.airport)?.with_anchors(states.map(|s| Arc::new(anchors(w, &s))));
+    let priority = priority_slots(w, &whole);
+    let instance = if priority.slots.is_empty() {
+        whole.clone()
+    } else {
+        around_priority(w, &whole, &priority)?
+    };
     let planned = plan(w, ctx, &instance)?;
-    let (timetable, objectives, kept_previous) = match states {
+    let (part, mut objectives, kept_previous) = match states {
         // The states are in the search; nothing to hold afterwards.
         Some(_) => (
             planned.outcome.timetable.clone(),
@@ -441,19 +559,26 @@ pub fn decide(
         ),
         None => stable_plan(w, ctx, &instance, &planned),
     };
+    let mut fcfs_objectives = planned.fcfs.objectives;
+    let timetable = if priority.slots.is_empty() {
+        part.clone()
+    } else {
+        let whole_plan = with_priority(&whole, &instance, &priority, &part);
+        objectives = rosa_core::objectives::evaluate(&whole, &whole_plan.schedule);
+        let fcfs = with_priority(&whole, &instance, &priority, &planned.fcfs.timetable);
+        fcfs_objectives = rosa_core::objectives::evaluate(&whole, &fcfs.schedule);
+        whole_plan
+    };
     // The gate at the point of publication (solve checked it too; this is what goes out).
-    let remaining = rosa_core::solve::unexplained(
-        &instance,
-        &timetable,
-        &check(&instance, &timetable.schedule),
-    );
+    let remaining =
+        rosa_core::solve::unexplained(&whole, &timetable, &check(&whole, &timetable.schedule));
     if !remaining.is_empty() {
         return Err(DecideError::Unsafe {
             window: w.index,
             reason: remaining[0].to_string(),
         });
     }
-    let (_, revisions) = moves(w, &instance, &timetable.schedule);
+    let (_, revisions) = moves(w, &whole, &timetable.schedule);
     if let (Some(a), Some(s)) = (instance.anchors(), states)
         && tracing::enabled!(tracing::Level::DEBUG)
     {
@@ -466,7 +591,7 @@ pub fn decide(
             "stability: what the published plan's big changes cost"
         );
     }
-    let slots = slot_specs(&instance, &timetable, w.start_ms);
+    let slots = slot_specs(&whole, &timetable, w.start_ms, &ctx.config.horizon);
     // After the announced due time (a due time inside the lead was moved to it).
     let late_flights = w
         .flights
@@ -480,7 +605,7 @@ pub fn decide(
         .collect();
     let Planned {
         outcome,
-        fcfs,
+        fcfs: _,
         method,
         fell_back,
         request,
@@ -499,7 +624,7 @@ pub fn decide(
         },
         slots,
         objectives: objectives_spec(&objectives),
-        fcfs_objectives: objectives_spec(&fcfs.objectives),
+        fcfs_objectives: objectives_spec(&fcfs_objectives),
         pareto: search.map(pareto_specs).unwrap_or_default(),
         stats: SolverStats {
             evaluations: search.map_or(0, |s| s.evaluations),
@@ -524,7 +649,7 @@ pub fn decide(
             .filter(|f| f.late)
             .map(|f| f.flight_id.clone())
             .collect(),
-        late: late_reasons(w, &instance, &timetable),
+        late: late_reasons(w, &instance, &part),
         revisions,
         kept_previous,
         last: w.last,
@@ -655,18 +780,29 @@ fn stable_plan(
     }
 }
 
-/// The published slots, in time order (runway order at equal times).
-fn slot_specs(instance: &Instance, timetable: &Timetable, origin_ms: i64) -> Vec<SlotSpec> {
+/// The published slots, in time order (runway order at equal times), each in the state
+/// its time ahead of the epoch gives it.
+fn slot_specs(
+    instance: &Instance,
+    timetable: &Timetable,
+    origin_ms: i64,
+    horizon: &crate::horizon::HorizonConfig,
+) -> Vec<SlotSpec> {
     let mut slots: Vec<SlotSpec> = timetable
         .schedule
         .slots
         .iter()
-        .map(|s| SlotSpec {
-            flight_id: instance.flights()[s.flight].id.clone(),
-            operation: instance.flights()[s.flight].operation.into(),
-            runway: instance.runways()[s.runway].id.clone(),
-            position: s.position as u32 + 1,
-            time_ms: to_ms(s.time_s, origin_ms),
+        .map(|s| {
+            let operation = instance.flights()[s.flight].operation.into();
+            let time_ms = to_ms(s.time_s, origin_ms);
+            SlotSpec {
+                flight_id: instance.flights()[s.flight].id.clone(),
+                operation,
+                runway: instance.runways()[s.runway].id.clone(),
+                position: s.position as u32 + 1,
+                time_ms,
+                state: horizon.slot_state(operation, time_ms - origin_ms),
+            }
         })
         .collect();
     slots.sort_by(|a, b| a.time_ms.cmp(&b.time_ms).then(a.runway.cmp(&b.runway)));

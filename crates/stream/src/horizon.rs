@@ -28,9 +28,9 @@ use std::collections::HashMap;
 use serde::{Deserialize, Serialize};
 
 use rosa_bus::messages::{
-    BudgetSpec, FlightAnnouncement, FlightCancellation, FlightUpdate, FrozenSlot, Header, LeadSpec,
-    OperationKind, PlanningWindow, RecommendedSchedule, RunwayConfigChange, RunwaySpec, SlotSpec,
-    WindowFlight,
+    BudgetSpec, ClosureSpec, Disruption, DisruptionEvent, FlightAnnouncement, FlightCancellation,
+    FlightUpdate, FrozenSlot, Header, LeadSpec, OperationKind, PlanningWindow, RecommendedSchedule,
+    RunwayConfigChange, RunwaySpec, SlotSpec, SlotState, UnfrozenFlight, WindowFlight,
 };
 use rosa_core::model::ClassSet;
 
@@ -170,6 +170,9 @@ pub struct HorizonConfig {
     /// A flight message dated more than this ahead of bus time is refused (clock ticks set
     /// bus time and may jump; announcements, updates and cancellations follow it).
     pub max_time_ahead_s: f64,
+    /// An arrival that goes around is ready to land again this long after its missed
+    /// approach (a radar circuit back to final: about ten minutes).
+    pub go_around_s: f64,
 }
 
 impl Default for HorizonConfig {
@@ -199,6 +202,7 @@ impl Default for HorizonConfig {
             budget_ms: None,
             decision_timeout_s: 60.0,
             max_time_ahead_s: 21_600.0,
+            go_around_s: 600.0,
         }
     }
 }
@@ -223,6 +227,20 @@ impl HorizonConfig {
     /// The first cadence epoch strictly after `t`.
     pub fn cadence_after(&self, t_ms: i64) -> i64 {
         self.cadence_at_or_after(t_ms + 1)
+    }
+
+    /// The state of a slot `ahead_ms` after the epoch: frozen within the freeze horizon (the
+    /// next epoch freezes it), else by the stability states (unstable where there are none).
+    pub fn slot_state(&self, op: OperationKind, ahead_ms: i64) -> SlotState {
+        use rosa_core::stability::AdviceState;
+        if ahead_ms <= self.freeze_s.ms(op) {
+            return SlotState::Frozen;
+        }
+        match self.stability.states.map(|s| s.state(op, ahead_ms)) {
+            None | Some(AdviceState::Unstable) => SlotState::Unstable,
+            Some(AdviceState::Stable) => SlotState::Stable,
+            Some(AdviceState::SuperStable) => SlotState::SuperStable,
+        }
     }
 
     pub fn min_lead(&self) -> LeadSpec {
@@ -337,6 +355,13 @@ impl HorizonConfig {
                 self.max_time_ahead_s,
             );
         }
+        if !finite_positive(self.go_around_s) {
+            return bad(
+                "go_around_s",
+                "a positive number of seconds",
+                self.go_around_s,
+            );
+        }
         if !(self.decision_timeout_s.is_finite() && self.decision_timeout_s >= 0.0) {
             return bad(
                 "decision_timeout_s",
@@ -400,6 +425,8 @@ struct FlightState {
     frozen: bool,
     /// Counted in `late` already.
     late_counted: bool,
+    /// Declared a priority flight.
+    priority: Option<rosa_bus::messages::PriorityLevel>,
 }
 
 /// Counts for progress displays and the run summary.
@@ -426,6 +453,11 @@ pub struct HorizonStats {
     /// Slots not frozen because a configuration change before them takes their runway away
     /// from their operation (planned again once it is in).
     pub held_for_configuration: u64,
+    /// Disruptions taken (closures, go-arounds, missed departure slots, priorities).
+    pub disruptions: u64,
+    /// Frozen flights released for re-planning because a disruption left their slot
+    /// unusable.
+    pub unfrozen: u64,
 }
 
 /// A frozen operation.
@@ -498,6 +530,10 @@ pub struct Horizon {
     active: usize,
     /// Changes still to come: (effective time, configuration), in time order.
     pending: Vec<(i64, usize)>,
+    /// Runway closures taken, in arrival order (a later one with the same id replaces it).
+    closures: Vec<ClosureSpec>,
+    /// Flights unfrozen since the last window (the next one says so).
+    unfrozen: Vec<UnfrozenFlight>,
     finished: bool,
     stats: HorizonStats,
 }
@@ -507,6 +543,8 @@ impl Horizon {
         Horizon {
             active: template.configuration,
             pending: Vec::new(),
+            closures: Vec::new(),
+            unfrozen: Vec::new(),
             ends: Vec::new(),
             config,
             template,
@@ -691,6 +729,32 @@ impl Horizon {
         self.pending.push((m.effective_ms, index));
         self.note_time(m.header.bus_time_ms);
         self.changed = true;
+        // Frozen slots from the change on, on a runway it takes from their operation, cannot
+        // be flown (a change known in time holds such slots before they freeze).
+        let gone: Vec<(String, String)> = self
+            .committed
+            .iter()
+            .filter(|c| c.slot.time_ms >= m.effective_ms)
+            .filter(|c| {
+                let then = &self.template.configurations[self.configuration_at(c.slot.time_ms)];
+                !then.runways.iter().any(|r| {
+                    r.id == c.slot.runway
+                        && match c.slot.operation {
+                            OperationKind::Arrival => r.arrivals,
+                            OperationKind::Departure => r.departures,
+                        }
+                })
+            })
+            .map(|c| (c.slot.flight_id.clone(), c.slot.runway.clone()))
+            .collect();
+        for (id, runway) in gone {
+            let why = format!(
+                "runway {runway} out of use for its operation from {} (configuration {})",
+                rosa_core::utc::format_utc(m.effective_ms),
+                m.configuration
+            );
+            self.unfreeze(&id, &why);
+        }
         if m.effective_ms <= self.now_ms {
             self.urgent.get_or_insert_with(|| {
                 format!("runway configuration {} in effect", m.configuration)
@@ -749,6 +813,7 @@ impl Horizon {
         for (_, id) in &ids {
             let state = self.flights.get_mut(id).expect("listed");
             let mut f = state.flight.clone();
+            f.priority = state.priority;
             // Late: its first advice cannot come the minimum lead before its target.
             f.late = state.plan.is_none() && f.target_ms < epoch_ms + lead.of(f.operation);
             if f.late && !state.late_counted {
@@ -762,6 +827,7 @@ impl Horizon {
                     runway: p.runway.clone(),
                     position: p.position,
                     time_ms: p.time_ms,
+                    state: self.config.slot_state(f.operation, p.time_ms - epoch_ms),
                 });
             }
             flights.push(f);
@@ -795,6 +861,7 @@ impl Horizon {
                 });
             }
         }
+        let closures = self.closures_in(&runways, epoch_ms, horizon_end);
         let index = self.latest.map_or(0, |k| k + 1);
         let t = &self.template;
         let window = PlanningWindow {
@@ -809,6 +876,8 @@ impl Horizon {
             flights,
             frozen,
             previous,
+            closures,
+            unfrozen: std::mem::take(&mut self.unfrozen),
             min_lead: lead,
             trigger: match &trigger {
                 Trigger::Cadence => "cadence".into(),
@@ -983,6 +1052,7 @@ impl Horizon {
             target_ms: a.target_ms,
             due_ms: due,
             late: false,
+            priority: None,
         })
     }
 
@@ -1034,7 +1104,8 @@ impl Horizon {
                 order,
                 plan,
                 frozen: false,
-                late_counted: previous.is_some_and(|s| s.late_counted),
+                late_counted: previous.as_ref().is_some_and(|s| s.late_counted),
+                priority: previous.and_then(|s| s.priority),
             },
         );
         self.changed = true;
@@ -1183,6 +1254,229 @@ impl Horizon {
         if self.awaiting == Some(r.window_index) {
             self.awaiting = None;
         }
+    }
+
+    /// Takes a disruption; it is answered at once by an epoch of its own. Refused (and
+    /// counted) when it names an unknown runway or flight, a flight of the other operation,
+    /// or times that cannot be: the day goes on without it.
+    pub fn on_disruption(&mut self, d: &Disruption) -> Result<(), Refusal> {
+        let result = self.accept_disruption(d);
+        match &result {
+            Ok(()) => {
+                self.stats.disruptions += 1;
+                self.changed = true;
+                self.urgent
+                    .get_or_insert_with(|| format!("disruption {}: {}", d.id, d.reason));
+            }
+            Err(_) => self.stats.rejected += 1,
+        }
+        result
+    }
+
+    fn accept_disruption(&mut self, d: &Disruption) -> Result<(), Refusal> {
+        let none = |reason: String| Refusal {
+            flight_id: None,
+            reason,
+        };
+        self.check_time(d.header.bus_time_ms, false)?;
+        if d.id.trim().is_empty() {
+            return Err(none("disruption id is empty".into()));
+        }
+        let utc = rosa_core::utc::format_utc;
+        match &d.event {
+            DisruptionEvent::RunwayClosure {
+                runway,
+                from_ms,
+                until_ms,
+            } => {
+                let Some(&physical) = self.template.physical.get(runway) else {
+                    let mut known: Vec<&str> =
+                        self.template.physical.keys().map(String::as_str).collect();
+                    known.sort();
+                    return Err(none(format!(
+                        "closure {}: unknown runway {runway} (known: {})",
+                        d.id,
+                        known.join(", ")
+                    )));
+                };
+                for t in [*from_ms, *until_ms] {
+                    self.check_time(t, false)?;
+                }
+                if until_ms < from_ms {
+                    return Err(none(format!(
+                        "closure {}: runway {runway} reopens at {}, before it closes at {}",
+                        d.id,
+                        utc(*until_ms),
+                        utc(*from_ms)
+                    )));
+                }
+                self.note_time(d.header.bus_time_ms);
+                if *until_ms < self.now_ms {
+                    return Err(none(format!(
+                        "closure {}: runway {runway} closed until {}, which is past (bus time {})",
+                        d.id,
+                        utc(*until_ms),
+                        utc(self.now_ms)
+                    )));
+                }
+                let closure = ClosureSpec {
+                    id: d.id.clone(),
+                    runway: runway.clone(),
+                    from_ms: *from_ms,
+                    until_ms: *until_ms,
+                    reason: d.reason.clone(),
+                };
+                self.closures.retain(|c| c.id != d.id);
+                if until_ms > from_ms {
+                    self.closures.push(closure);
+                }
+                // Frozen slots that start while the runway is closed cannot be flown.
+                let why = format!(
+                    "runway {runway} closed from {} until {} ({})",
+                    utc(*from_ms),
+                    utc(*until_ms),
+                    d.reason
+                );
+                let hit: Vec<String> = self
+                    .committed
+                    .iter()
+                    .filter(|c| {
+                        self.template.physical.get(&c.slot.runway) == Some(&physical)
+                            && (*from_ms..*until_ms).contains(&c.slot.time_ms)
+                            && self.flights.contains_key(&c.slot.flight_id)
+                    })
+                    .map(|c| c.slot.flight_id.clone())
+                    .collect();
+                for id in hit {
+                    self.unfreeze(&id, &why);
+                }
+                Ok(())
+            }
+            DisruptionEvent::GoAround { flight_id, at_ms } => {
+                self.check_time(*at_ms, false)?;
+                let state = self.planned_flight(flight_id, OperationKind::Arrival, "go-around")?;
+                let mut a = state.announcement.clone();
+                a.header = d.header;
+                a.ready_ms = at_ms + (self.config.go_around_s * 1000.0).round() as i64;
+                a.system_arrival_ms = a.system_arrival_ms.min(a.ready_ms);
+                a.target_ms = a.ready_ms;
+                a.due_ms = None;
+                let why = format!("go-around at {}", utc(*at_ms));
+                self.note_time(d.header.bus_time_ms);
+                self.unfreeze(flight_id, &why);
+                let flight = self.validate(&a)?;
+                self.store(flight, a);
+                Ok(())
+            }
+            DisruptionEvent::NotReady {
+                flight_id,
+                ready_ms,
+            } => {
+                self.check_time(*ready_ms, false)?;
+                let state =
+                    self.planned_flight(flight_id, OperationKind::Departure, "not-ready")?;
+                let mut a = state.announcement.clone();
+                a.header = d.header;
+                a.ready_ms = (*ready_ms).max(a.ready_ms);
+                a.target_ms = a.target_ms.max(a.ready_ms);
+                a.due_ms = a.due_ms.map(|due| due.max(a.target_ms));
+                self.note_time(d.header.bus_time_ms);
+                // A frozen slot still after the new ready time still serves the flight.
+                if let Some((_, slot_ms)) = self.frozen_slot(flight_id) {
+                    if slot_ms >= a.ready_ms {
+                        return Ok(());
+                    }
+                    let why = format!("not ready before {}", utc(a.ready_ms));
+                    self.unfreeze(flight_id, &why);
+                }
+                let flight = self.validate(&a)?;
+                self.store(flight, a);
+                Ok(())
+            }
+            DisruptionEvent::Priority { flight_id, level } => {
+                let Some(state) = self.flights.get_mut(flight_id) else {
+                    return Err(refuse(flight_id, "priority for a flight never announced"));
+                };
+                state.priority = Some(*level);
+                self.note_time(d.header.bus_time_ms);
+                Ok(())
+            }
+        }
+    }
+
+    /// A flight the plan holds, of operation `op` (what a go-around or a missed departure
+    /// slot is about).
+    fn planned_flight(
+        &self,
+        flight_id: &str,
+        op: OperationKind,
+        what: &str,
+    ) -> Result<&FlightState, Refusal> {
+        let Some(state) = self.flights.get(flight_id) else {
+            return Err(refuse(
+                flight_id,
+                format!("{what} for a flight never announced"),
+            ));
+        };
+        if state.flight.operation != op {
+            return Err(refuse(
+                flight_id,
+                format!(
+                    "{what} for a flight that is not {} (it is {})",
+                    op.with_article(),
+                    state.flight.operation.with_article()
+                ),
+            ));
+        }
+        if state.plan.is_none() {
+            return Err(refuse(
+                flight_id,
+                format!("{what} for a flight the plan does not hold yet"),
+            ));
+        }
+        Ok(state)
+    }
+
+    /// Releases a frozen flight for re-planning, saying why (the next window lists it).
+    fn unfreeze(&mut self, flight_id: &str, why: &str) {
+        let Some(state) = self.flights.get_mut(flight_id) else {
+            return;
+        };
+        if !state.frozen {
+            return;
+        }
+        let p = state.plan.take().expect("a frozen flight has a slot");
+        state.frozen = false;
+        self.committed.retain(|c| c.slot.flight_id != flight_id);
+        self.stats.unfrozen += 1;
+        self.unfrozen.push(UnfrozenFlight {
+            flight_id: flight_id.to_owned(),
+            runway: p.runway,
+            time_ms: p.time_ms,
+            reason: why.to_owned(),
+        });
+    }
+
+    /// The closures a window from `start_ms` to `end_ms` must respect, on each of its runway
+    /// ends whose physical runway is closed.
+    fn closures_in(&self, runways: &[RunwaySpec], start_ms: i64, end_ms: i64) -> Vec<ClosureSpec> {
+        let physical = |end: &str| self.template.physical.get(end);
+        let mut out = Vec::new();
+        for c in &self.closures {
+            if c.until_ms <= start_ms || c.from_ms >= end_ms + self.template.reach_ms {
+                continue;
+            }
+            for r in runways
+                .iter()
+                .filter(|r| physical(&r.id) == physical(&c.runway))
+            {
+                out.push(ClosureSpec {
+                    runway: r.id.clone(),
+                    ..c.clone()
+                });
+            }
+        }
+        out
     }
 
     /// The frozen slot of a flight, if it froze.

@@ -9,6 +9,7 @@ pub mod advice;
 pub mod config;
 pub mod day;
 pub mod decide;
+pub mod disruptions;
 pub mod horizon;
 pub mod recorded_config;
 pub mod template;

@@ -131,11 +131,46 @@ fn a_track_lost_on_short_final_landed_where_it_was_heading_at_its_speed() {
 }
 
 #[test]
-fn a_go_around_from_final_is_no_landing() {
+fn a_go_around_from_final_is_no_landing_and_is_published_once() {
     let reports = final_approach(&lfpg().1, 8.0, 1.0, Some(1500.0));
     let (events, tracker) = track(&reports);
     assert_eq!(landings(&events), []);
     assert_eq!(tracker.stats().landings_from_final, 0);
+    let announced = announcements(&events);
+    assert_eq!(announced.len(), 1);
+    let go_arounds: Vec<_> = events
+        .iter()
+        .filter_map(|e| match e {
+            TrackEvent::Disruption(d) => Some(d.clone()),
+            _ => None,
+        })
+        .collect();
+    assert_eq!(go_arounds.len(), 1, "{go_arounds:?}");
+    let rosa_bus::messages::DisruptionEvent::GoAround { flight_id, at_ms } = &go_arounds[0].event
+    else {
+        panic!("{:?}", go_arounds[0]);
+    };
+    assert_eq!(*flight_id, announced[0].flight_id);
+    // Seen within seconds of turning away (1 NM out, where the climb begins).
+    let turned_ms = START_MS + ((8.0 - 1.0) / 150.0 * 3_600_000.0) as i64;
+    assert!(
+        (turned_ms..turned_ms + 15_000).contains(at_ms),
+        "{at_ms} vs {turned_ms}"
+    );
+    assert!(
+        go_arounds[0]
+            .reason
+            .contains("climbing away from final 26L")
+    );
+    assert_eq!(tracker.stats().go_arounds, 1);
+    // A track that lands does not go around.
+    let (events, tracker) = track(&final_approach(&lfpg().1, 8.0, 1.5, None));
+    assert!(
+        !events
+            .iter()
+            .any(|e| matches!(e, TrackEvent::Disruption(_)))
+    );
+    assert_eq!(tracker.stats().go_arounds, 0);
 }
 
 #[test]

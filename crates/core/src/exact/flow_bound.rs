@@ -172,7 +172,7 @@ impl Grid {
     }
 
     fn new(instance: &Instance) -> Option<Grid> {
-        if !instance.frozen().is_empty() {
+        if !instance.nothing_fixed() {
             return None;
         }
         // Kinds stand for their flights only where separations follow classes.

@@ -30,7 +30,7 @@ pub(super) fn mirrored(instance: &Instance, horizon: Seconds) -> Option<Instance
     else {
         return None;
     };
-    if !instance.frozen().is_empty() || !cross.iter().all(|c| c.is_independent()) {
+    if !instance.nothing_fixed() || !cross.iter().all(|c| c.is_independent()) {
         return None;
     }
     let classes = tables.classes();

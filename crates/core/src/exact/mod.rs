@@ -1043,7 +1043,7 @@ impl<'a> Search<'a> {
     /// The earliest start of `flight` on `runway` from `time_s` on that keeps clear of the
     /// frozen operations.
     fn clear_of_frozen(&self, flight: usize, runway: usize, time_s: Seconds) -> Seconds {
-        if self.frozen.iter().all(Vec::is_empty) {
+        if self.frozen.iter().all(Vec::is_empty) && !self.instance.has_closures() {
             return time_s;
         }
         let start = Placement {

@@ -36,6 +36,24 @@ pub struct FrozenOp {
     pub occupancy_s: Seconds,
 }
 
+/// A period in which a runway takes no operation: none starts in it, and none that starts
+/// before it may still occupy the runway when it begins.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Closure {
+    pub runway: usize,
+    pub from_s: Seconds,
+    pub until_s: Seconds,
+}
+
+impl Closure {
+    /// Whether an operation starting at `start_s` and holding the runway for `occupancy_s`
+    /// would use it while closed.
+    pub fn blocks(&self, start_s: Seconds, occupancy_s: Seconds) -> bool {
+        start_s < self.until_s - crate::timetable::TIME_EPS
+            && start_s + occupancy_s > self.from_s + crate::timetable::TIME_EPS
+    }
+}
+
 /// What is wrong with an instance: the flight (if one), the field and the reason.
 #[derive(Debug, Clone, PartialEq)]
 pub struct InstanceError {
@@ -79,6 +97,8 @@ pub struct Instance {
     reach_s: Seconds,
     /// The previous advice of flights re-planned, and what changing it costs the searches.
     anchors: Option<std::sync::Arc<super::Anchors>>,
+    /// Runway closures, per runway in time order.
+    closures: Vec<Vec<Closure>>,
 }
 
 fn err(flight: Option<&str>, field: &str, reason: impl Into<String>) -> InstanceError {
@@ -216,7 +236,58 @@ impl Instance {
             dependent,
             reach_s,
             anchors: None,
+            closures: Vec::new(),
         })
+    }
+
+    /// The same instance with its runways closed in these periods (validated: a runway of
+    /// the instance, finite times, an end after the start).
+    pub fn with_closures(mut self, closures: Vec<Closure>) -> Result<Instance, InstanceError> {
+        let mut by_runway = vec![Vec::new(); self.runways.len()];
+        for c in closures {
+            if c.runway >= self.runways.len() {
+                return Err(err(
+                    None,
+                    "closures.runway",
+                    format!("no runway {}", c.runway),
+                ));
+            }
+            if !(c.from_s.is_finite() && c.until_s.is_finite() && c.from_s < c.until_s) {
+                return Err(err(
+                    None,
+                    "closures",
+                    format!(
+                        "runway {} closed from {} s until {} s: the end must be after the start",
+                        self.runways[c.runway].id, c.from_s, c.until_s
+                    ),
+                ));
+            }
+            by_runway[c.runway].push(c);
+        }
+        for list in &mut by_runway {
+            list.sort_by(|a, b| a.from_s.total_cmp(&b.from_s));
+        }
+        self.closures = if by_runway.iter().all(Vec::is_empty) {
+            Vec::new()
+        } else {
+            by_runway
+        };
+        Ok(self)
+    }
+
+    /// The closures of `runway`, in time order.
+    pub fn closures_on(&self, runway: usize) -> &[Closure] {
+        self.closures.get(runway).map_or(&[], Vec::as_slice)
+    }
+
+    /// Whether any runway closes.
+    pub fn has_closures(&self) -> bool {
+        !self.closures.is_empty()
+    }
+
+    /// No frozen operation and no closure: every start is bound by the flights alone.
+    pub fn nothing_fixed(&self) -> bool {
+        self.frozen.is_empty() && !self.has_closures()
     }
 
     /// The other runways whose operations can constrain those on `runway`.
@@ -248,6 +319,20 @@ impl Instance {
             operation: op.operation,
             class: op.wake_class,
             runway: op.runway,
+        }
+    }
+
+    /// Flight `index` committed at `time_s` on `runway`: a fixed operation for the instances
+    /// that follow.
+    pub fn frozen_op(&self, index: usize, runway: usize, time_s: Seconds) -> FrozenOp {
+        let flight = &self.flights[index];
+        FrozenOp {
+            id: flight.id.clone(),
+            operation: flight.operation,
+            wake_class: flight.wake_class,
+            runway,
+            time_s,
+            occupancy_s: self.occupancy_s[index],
         }
     }
 
@@ -329,6 +414,7 @@ impl Instance {
         )?;
         sub.airport = self.airport.clone();
         sub.anchors = self.anchors.clone();
+        sub.closures = self.closures.clone();
         Ok(sub)
     }
 
@@ -356,6 +442,7 @@ impl Instance {
         )?;
         out.airport = self.airport.clone();
         out.anchors = self.anchors.clone();
+        out.closures = self.closures.clone();
         Ok(out)
     }
 

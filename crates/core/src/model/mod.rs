@@ -16,7 +16,7 @@ pub use flight::{
     ClassSet, CostWeights, Flight, ModelError, Operation, WakeClass, parse_operations,
 };
 pub use instance::{
-    FrozenOp, Instance, InstanceError, MAX_FLIGHTS, MAX_RUNWAYS, Runway, frozen_tail,
+    Closure, FrozenOp, Instance, InstanceError, MAX_FLIGHTS, MAX_RUNWAYS, Runway, frozen_tail,
 };
 pub use schedule::{Schedule, Slot, Window};
 pub use separation::{CrossRule, OpRef, PairRule, SeparationModel, WakeTables};

@@ -341,11 +341,22 @@ impl<'a> Simulator<'a> {
                 }
             }
         }
+        let rot = s.trace.rot_s[j];
+        // A closure: wait until the runway reopens (step past every one in the way).
+        let mut stepped = true;
+        while stepped {
+            stepped = false;
+            for c in self.instance.closures_on(r) {
+                if c.blocks(earliest, rot) {
+                    earliest = c.until_s;
+                    stepped = true;
+                }
+            }
+        }
         if earliest > now + TIME_EPS {
             Self::push(s, earliest, Kind::Try, 0, j);
             return;
         }
-        let rot = s.trace.rot_s[j];
         s.trace.start_s[j] = now;
         s.clear_s[r] = now + rot;
         s.started[r].push((now, j));

@@ -70,6 +70,8 @@ pub enum TrackEvent {
     Cancel(FlightCancellation),
     Movement(RunwayMovement),
     Configuration(RunwayConfigChange),
+    /// A go-around seen: an announced arrival climbing away from its final approach.
+    Disruption(rosa_bus::messages::Disruption),
 }
 
 #[derive(Debug, Clone, Default, Serialize)]
@@ -83,6 +85,9 @@ pub struct TrackerStats {
     pub cancellations: u64,
     pub landed: u64,
     pub took_off: u64,
+    /// Announced arrivals seen climbing away from their final approach (published as
+    /// go-arounds).
+    pub go_arounds: u64,
     /// Updates not sent because the flight was already inside its freeze horizon.
     pub suppressed_after_freeze: u64,
     /// Cancellations of flights already inside their freeze horizon (the horizon refuses

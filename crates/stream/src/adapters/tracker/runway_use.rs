@@ -3,8 +3,13 @@
 
 use super::{TrackEvent, Tracker};
 use crate::adapters::movement::{climbing_out, on_final, runway_at};
-use rosa_bus::messages::{Header, OperationKind, RunwayMovement};
+use rosa_bus::messages::{Disruption, DisruptionEvent, Header, OperationKind, RunwayMovement};
 use rosa_core::model::Operation;
+
+/// An announced arrival on its final approach that climbs at least this fast, still this
+/// low, goes around (a stabilised approach descends at some 700–800 ft/min).
+const GO_AROUND_CLIMB_FPM: f64 = 500.0;
+const GO_AROUND_MAX_HEIGHT_FT: f64 = 3000.0;
 
 impl Tracker {
     /// Keeps the track's position on a final approach; tells a take-off from a track that
@@ -60,6 +65,10 @@ impl Tracker {
                 return true;
             }
         }
+        if !track.done && self.went_around(icao24, t, height, events) {
+            return false;
+        }
+        let track = &self.tracks[&icao24];
         let fix = on_final(
             &self.geo.ends,
             self.geo.runway_match_nm,
@@ -68,9 +77,51 @@ impl Tracker {
             height,
             speed,
             t,
-        );
+        )
+        // Still climbing away after a go-around: not on final again yet.
+        .filter(|_| track.went_around_ms.is_none() || track.descending());
         self.tracks.get_mut(&icao24).expect("tracked").final_fix = fix;
         false
+    }
+
+    /// An announced arrival last seen on final, now climbing away low: publishes its
+    /// go-around (once per approach) and clears the final fix. True when it did.
+    fn went_around(
+        &mut self,
+        icao24: u32,
+        t: i64,
+        height_ft: f64,
+        events: &mut Vec<TrackEvent>,
+    ) -> bool {
+        let track = &self.tracks[&icao24];
+        let (Some(fix), Some(flight)) = (&track.final_fix, &track.flight) else {
+            return false;
+        };
+        if flight.operation != Operation::Arrival
+            || track.climb_fpm() < GO_AROUND_CLIMB_FPM
+            || height_ft > GO_AROUND_MAX_HEIGHT_FT
+        {
+            return false;
+        }
+        let (end, flight_id) = (fix.end.clone(), flight.flight_id.clone());
+        self.stats.go_arounds += 1;
+        events.push(TrackEvent::Disruption(Disruption {
+            header: Header::at(t),
+            id: format!("go-around-{flight_id}-{t}"),
+            event: DisruptionEvent::GoAround {
+                flight_id: flight_id.clone(),
+                at_ms: t,
+            },
+            reason: format!(
+                "seen climbing away from final {end} at {height_ft:.0} ft ({:.0} ft/min)",
+                track.climb_fpm()
+            ),
+            source: self.source.clone(),
+        }));
+        let track = self.tracks.get_mut(&icao24).expect("tracked");
+        track.final_fix = None;
+        track.went_around_ms = Some(t);
+        true
     }
 
     /// A track gone silent on short final landed there.

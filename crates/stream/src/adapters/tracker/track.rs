@@ -48,6 +48,8 @@ pub(super) struct Track {
     pub(super) flight: Option<Announced>,
     /// The flight has used the runway; nothing more to say about it.
     pub(super) done: bool,
+    /// When it was last seen going around (its next approach is a new one).
+    pub(super) went_around_ms: Option<i64>,
 }
 
 /// A speed or course the feed has not sent for this long is derived from the positions of
