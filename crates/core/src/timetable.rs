@@ -20,8 +20,7 @@ use std::fmt;
 
 use crate::model::{Instance, OpRef, Schedule, Seconds, Slot};
 
-/// Slack for floating-point comparisons of times (seconds).
-pub const TIME_EPS: Seconds = 1e-6;
+pub use crate::model::TIME_EPS;
 
 /// When a flight may start at the earliest.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -49,8 +49,8 @@ impl Closure {
     /// Whether an operation starting at `start_s` and holding the runway for `occupancy_s`
     /// would use it while closed.
     pub fn blocks(&self, start_s: Seconds, occupancy_s: Seconds) -> bool {
-        start_s < self.until_s - crate::timetable::TIME_EPS
-            && start_s + occupancy_s > self.from_s + crate::timetable::TIME_EPS
+        start_s < self.until_s - super::TIME_EPS
+            && start_s + occupancy_s > self.from_s + super::TIME_EPS
     }
 }
 

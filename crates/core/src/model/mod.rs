@@ -23,3 +23,6 @@ pub use separation::{CrossRule, OpRef, PairRule, SeparationModel, WakeTables};
 
 /// Seconds from an instance's origin.
 pub type Seconds = f64;
+
+/// Slack for floating-point comparisons of times (seconds).
+pub const TIME_EPS: Seconds = 1e-6;
