@@ -112,6 +112,6 @@ fn dispatch(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Convert(command) => cli::convert::run(command),
         Command::Calibrate(args) => cli::calibrate::run(args, &config),
         Command::Study(args) => cli::study::run(args, config),
-        Command::Bench(command) => cli::bench::run(command, config),
+        Command::Bench(command) => cli::bench::run(command, config, cli.config.as_deref()),
     }
 }

@@ -286,3 +286,118 @@ fn a_disrupted_morning_is_answered_at_once_and_audits_clean() {
     assert_eq!(advice["planned_before_decision"], 0);
     assert_eq!(advice["below_min_lead"], 0);
 }
+
+fn generated(args: &[&str]) -> (u64, u64, String) {
+    let o = rosa(&[&["generate", "day"], args].concat());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let said = stderr(&o);
+    let words: Vec<&str> = said.split_whitespace().collect();
+    let count = |after: &str| -> u64 {
+        let i = words.iter().position(|w| *w == after).unwrap();
+        words[i - 1].parse().unwrap()
+    };
+    (count("arrivals"), count("departures"), said)
+}
+
+#[test]
+fn the_shipped_disrupted_day_is_what_its_file_generates_and_the_traffic_level_scales_a_day() {
+    let dir = tempfile::tempdir().unwrap();
+    let again = dir.path().join("again.mcap");
+    generated(&[
+        "--date",
+        "2026-12-14",
+        "--seed",
+        "1",
+        "--disruptions",
+        "replay/iad-disruptions.toml",
+        "--out",
+        again.to_str().unwrap(),
+    ]);
+    let export = |path: &str| stdout(&rosa(&["export", path, "--format", "jsonl"]));
+    assert_eq!(
+        export(again.to_str().unwrap()),
+        export("replay/iad-day-disrupted.mcap"),
+        "replay/iad-day-disrupted.mcap is stale: regenerate it (replay/README.md)"
+    );
+    // 20 % more traffic: about 20 % more flights (Poisson draws of the scaled rates).
+    let out = dir.path().join("day.mcap");
+    let out = out.to_str().unwrap();
+    let (a1, d1, _) = generated(&["--date", "2027-03-02", "--seed", "2", "--out", out]);
+    let (a2, d2, _) = generated(&[
+        "--date",
+        "2027-03-02",
+        "--seed",
+        "2",
+        "--traffic-level",
+        "1.2",
+        "--out",
+        out,
+    ]);
+    let ratio = (a2 + d2) as f64 / (a1 + d1) as f64;
+    assert!((1.15..1.25).contains(&ratio), "{a1}+{d1} → {a2}+{d2}");
+    let said = refused(&[
+        "generate",
+        "day",
+        "--date",
+        "2027-03-02",
+        "--traffic-level",
+        "0",
+        "--out",
+        out,
+    ]);
+    assert!(said.contains("traffic level 0"), "{said}");
+}
+
+#[test]
+fn a_bad_disruptions_file_is_refused_naming_the_entry() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("day.mcap");
+    let cases = [
+        (
+            "[[closure]]\nrunway = \"19C\"\nfrom = \"15:20\"\nuntil = \"15:10\"\n",
+            "[[closure]] 1: until 15:10 is not after from 15:20",
+        ),
+        (
+            "[[closure]]\nrunway = \"19X\"\nfrom = \"15:20\"\nuntil = \"15:30\"\n",
+            "no runway end 19X",
+        ),
+        (
+            "[[go_around]]\nnear = \"16:00\"\noperation = \"departure\"\n",
+            "[[go_around]] 1: a go_around is for an arrival",
+        ),
+        (
+            "[[not_ready]]\nnear = \"16:00\"\n",
+            "[[not_ready]] 1: late (minutes) is required",
+        ),
+        (
+            "[[priority]]\nflight = \"A9999\"\nlevel = \"medical\"\n",
+            "the day has no flight A9999",
+        ),
+        (
+            "[[reversal]]\nconfiguration = \"east\"\nat = \"20:00\"\n",
+            "no runway configuration east",
+        ),
+        (
+            "[[closure]]\nrunway = \"19C\"\nfrom = \"15:20\"\nuntill = \"15:30\"\n",
+            "untill",
+        ),
+    ];
+    for (text, why) in cases {
+        let spec = dir.path().join("bad.toml");
+        std::fs::write(&spec, text).unwrap();
+        let said = refused(&[
+            "generate",
+            "day",
+            "--date",
+            "2026-12-14",
+            "--disruptions",
+            spec.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert!(said.contains(why), "{why}: {said}");
+    }
+    assert!(!out.exists(), "nothing written");
+    let said = refused(&["bench", "days", "--levels", "0"]);
+    assert!(said.contains("--levels: factors > 0"), "{said}");
+}

@@ -708,6 +708,37 @@ fn no_flight_is_planned_later_than_the_windows_fcfs_plan_plus_the_cap() {
     );
 }
 
+#[test]
+fn an_overloaded_window_keeps_the_delay_cap_over_fcfs_whatever_is_late() {
+    // The same bunch with due times a minute after their targets: some arrival is late in
+    // every plan, so no candidate keeps every rule. The plan published is still the search's,
+    // no flight later than FCFS plus the cap (the greedy rule, which knows no cap, would
+    // keep passing over a flight at every re-plan).
+    let mut config = RosaConfig::default();
+    config.horizon.method = "sbo".into();
+    let (mut h, ctx) = setup_with(config);
+    let airport = ctx.airport.clone();
+    h.epochs_until(T0);
+    for k in 0..16 {
+        let mut a = arrival(&format!("B{k}"), T0, T0 + 12 * MIN + k * 20_000);
+        a.wake_class = if k % 2 == 0 { "H" } else { "S" }.into();
+        a.due_ms = Some(a.target_ms + MIN);
+        h.on_announcement(&a).unwrap();
+    }
+    let w = h.epochs_until(T0 + MIN).unwrap();
+    let instance = window_instance(&w, &airport).unwrap();
+    let fcfs = rosa_core::heuristics::fcfs(&instance, rosa_core::timetable::TimingPolicy::Earliest);
+    let r = decide(&w, &ctx).unwrap();
+    assert!(!r.late_flights.is_empty(), "the window is overloaded");
+    assert!(!r.stats.fell_back);
+    assert_eq!(r.method, "sbo");
+    for s in &r.slots {
+        let f = instance.flight_index(&s.flight_id).unwrap();
+        let own = w.start_ms + (fcfs.schedule.slot_of(f).unwrap().time_s * 1e3) as i64;
+        assert!(s.time_ms - own <= 60_000, "{s:?}: FCFS at {own}");
+    }
+}
+
 fn runway_config(now: i64, configuration: &str, effective_ms: i64) -> RunwayConfigChange {
     RunwayConfigChange {
         header: Header::at(now),

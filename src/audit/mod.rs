@@ -149,11 +149,25 @@ pub struct DayKpis {
     /// Every `rosa simulate` metric (mean over replications), at the top level in JSON.
     #[serde(flatten)]
     pub metrics: BTreeMap<String, f64>,
+    /// Half-width of each metric's 95 % confidence interval over the replications.
+    pub ci95: BTreeMap<String, f64>,
     /// Planned operations per UTC hour: (hour start, arrivals, departures).
     pub throughput_per_hour: Vec<(String, usize, usize)>,
+    /// Per UTC hour of target time: the flights' mean simulated landing and take-off delays.
+    pub delay_per_hour: Vec<HourDelays>,
     /// Mean simulated delay per half hour of target time: (hours from the first window's
     /// start, seconds).
     pub delay_by_half_hour: Vec<(f64, f64)>,
+}
+
+/// One hour's mean simulated delays (over its flights and the replications), by target time.
+#[derive(Debug, Clone, Serialize)]
+pub struct HourDelays {
+    pub hour: String,
+    pub arrivals: usize,
+    pub avg_landing_delay_s: Option<f64>,
+    pub departures: usize,
+    pub avg_takeoff_delay_s: Option<f64>,
 }
 
 #[derive(Debug, Clone, Serialize)]
@@ -307,6 +321,7 @@ pub fn joined_periods(
         let day = PlanningWindow {
             flights,
             runways,
+            closures: period_closures(period),
             frozen: Vec::new(),
             index: first.index,
             start_ms: first.start_ms,
@@ -318,6 +333,34 @@ pub fn joined_periods(
         out.push((instance, schedule));
     }
     Ok(out)
+}
+
+/// The runway closures of a run of windows, each as its latest window gave it; one that a
+/// later window no longer lists although it had not ended was reopened or cancelled then.
+fn period_closures(period: &[&PlanningWindow]) -> Vec<rosa_bus::messages::ClosureSpec> {
+    let mut out: Vec<rosa_bus::messages::ClosureSpec> = Vec::new();
+    for w in period {
+        for known in &mut out {
+            let listed = w
+                .closures
+                .iter()
+                .any(|c| c.id == known.id && c.runway == known.runway);
+            if !listed && known.until_ms > w.start_ms {
+                known.until_ms = w.start_ms.max(known.from_ms);
+            }
+        }
+        for c in &w.closures {
+            match out
+                .iter_mut()
+                .find(|k| k.id == c.id && k.runway == c.runway)
+            {
+                Some(k) => *k = c.clone(),
+                None => out.push(c.clone()),
+            }
+        }
+    }
+    out.retain(|c| c.until_ms > c.from_ms);
+    out
 }
 
 /// Each flight's last recommended slot (the one it froze at, or the last advice given) as a
@@ -416,6 +459,11 @@ fn kpis(
         .iter()
         .map(|(n, s)| (n.to_string(), s.mean))
         .collect();
+    let ci95 = e
+        .summaries
+        .iter()
+        .map(|(n, s)| (n.to_string(), s.ci95))
+        .collect();
     let mut hours: BTreeMap<i64, (usize, usize)> = BTreeMap::new();
     for s in &schedule.slots {
         let t = origin_ms + (s.time_s * 1000.0) as i64;
@@ -425,12 +473,35 @@ fn kpis(
             rosa_core::model::Operation::Departure => h.1 += 1,
         }
     }
+    // Sums of the flights' mean delays per hour of target: (landings, n, take-offs, n).
+    let mut by_hour: BTreeMap<i64, (f64, usize, f64, usize)> = BTreeMap::new();
+    for (f, &delay) in instance.flights().iter().zip(&e.mean_delay_s) {
+        let t = origin_ms + (f.target_s * 1000.0) as i64;
+        let h = by_hour.entry(t.div_euclid(3_600_000)).or_default();
+        match f.operation {
+            rosa_core::model::Operation::Arrival => (h.0 += delay, h.1 += 1),
+            rosa_core::model::Operation::Departure => (h.2 += delay, h.3 += 1),
+        };
+    }
+    let mean = |sum: f64, n: usize| (n > 0).then(|| sum / n as f64);
+    let delay_per_hour = by_hour
+        .into_iter()
+        .map(|(h, (l, nl, d, nd))| HourDelays {
+            hour: rosa_core::utc::format_utc(h * 3_600_000),
+            arrivals: nl,
+            avg_landing_delay_s: mean(l, nl),
+            departures: nd,
+            avg_takeoff_delay_s: mean(d, nd),
+        })
+        .collect();
     let targets: Vec<f64> = instance.flights().iter().map(|f| f.target_s).collect();
     let delay_by_half_hour =
         crate::plots::binned_delays(&targets, &e.mean_delay_s, &|_| true, 1800.0, 3600.0);
     DayKpis {
         delay_by_half_hour,
+        delay_per_hour,
         metrics,
+        ci95,
         throughput_per_hour: hours
             .into_iter()
             .map(|(h, (a, d))| (rosa_core::utc::format_utc(h * 3_600_000), a, d))

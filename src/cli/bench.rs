@@ -33,6 +33,9 @@ pub enum BenchCommand {
     /// `--method exact` on generated IAD windows (makespan) and airland1–8 (et-cost): what
     /// it proves, the bound and gap where it does not, and the time, under one node budget.
     Exact(ExactArgs),
+    /// rosa streamed against FCFS streamed on generated days: seeds × traffic levels, days in
+    /// parallel; the four delay KPIs with confidence intervals, the busiest hour, stability.
+    Days(super::bench_days::DaysArgs),
 }
 
 #[derive(Args)]
@@ -198,8 +201,13 @@ pub struct SharedStudyArgs {
     pub bus: BusArgs,
 }
 
-pub fn run(command: BenchCommand, config: RosaConfig) -> anyhow::Result<ExitCode> {
+pub fn run(
+    command: BenchCommand,
+    config: RosaConfig,
+    config_path: Option<&std::path::Path>,
+) -> anyhow::Result<ExitCode> {
     match command {
+        BenchCommand::Days(args) => super::bench_days::days(args, config, config_path),
         BenchCommand::Score(args) => score(args, config),
         BenchCommand::Moo(args) => moo(args, config),
         BenchCommand::Study(args) => study(args, config),

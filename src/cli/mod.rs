@@ -170,6 +170,7 @@ pub fn runtime() -> anyhow::Result<tokio::runtime::Runtime> {
 
 pub mod audit;
 pub mod bench;
+pub mod bench_days;
 pub mod calibrate;
 pub mod certs;
 pub mod check;

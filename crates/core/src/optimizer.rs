@@ -263,17 +263,23 @@ pub fn deterministic(
     );
     // The archive's best, or a seed as its method timed it if that is better (timetabling
     // a seed's sequences may interleave dependent runways differently).
-    let best = outcome
+    let candidates: Vec<Prepared> = outcome
         .archive
         .iter()
         .map(|m| problem.prepare(&m.solution))
         .chain(seeds.iter().map(|t| problem.assess(t.clone())))
+        .collect();
+    let best = candidates
+        .iter()
         .filter(|p| p.rejection.count() == 0)
-        .map(|p| (problem.deterministic_score(&p)[0], p))
+        .map(|p| (problem.deterministic_score(p)[0], p))
         .min_by(|a, b| a.0.total_cmp(&b.0));
     let (timetable, fell_back) = match best {
-        Some((_, p)) => (p.timetable, false),
-        None => (seeds[0].clone(), true),
+        Some((_, p)) => (p.timetable.clone(), false),
+        None => match least_rejected(&problem, candidates) {
+            Some(t) => (t, false),
+            None => (seeds[0].clone(), true),
+        },
     };
     let report = SearchReport {
         evaluations: outcome.evaluations,
@@ -284,6 +290,26 @@ pub fn deterministic(
     };
     let proof = proven_of(instance, objective, proof, &timetable);
     (timetable, report, proof)
+}
+
+/// Where no candidate keeps every rule (an overloaded window: some flight is late whatever
+/// the plan), the least bad: none later than the delay cap over FCFS allows if any (FCFS
+/// itself is one), then the fewest flights late or shifted too far, then the best penalised
+/// score. Without this the greedy rule, which knows no cap, would plan such windows, and a
+/// flight it keeps passing over at every re-plan would wait without end.
+fn least_rejected(
+    problem: &RunwayProblem,
+    candidates: impl IntoIterator<Item = Prepared>,
+) -> Option<Timetable> {
+    candidates
+        .into_iter()
+        .map(|p| {
+            let r = p.rejection;
+            let key = (r.over_fcfs, r.late + r.over_shift);
+            (key, problem.deterministic_score(&p)[0], p)
+        })
+        .min_by(|a, b| a.0.cmp(&b.0).then(a.1.total_cmp(&b.1)))
+        .map(|(_, _, p)| p.timetable)
 }
 
 /// What the branch and bound run first proves of the schedule returned: its bound holds
@@ -614,7 +640,17 @@ pub fn sbo(
     let rescored_reps = scored.len() as u64 * reps;
     let (timetable, fell_back) = match choice {
         Some(c) => (scored[front[c]].0.clone(), false),
-        None => (seeds[0].clone(), true),
+        None => {
+            let candidates = outcome
+                .archive
+                .iter()
+                .map(|m| problem.prepare(&m.solution))
+                .chain(seeds.iter().map(|t| problem.assess(t.clone())));
+            match least_rejected(&problem, candidates) {
+                Some(t) => (t, false),
+                None => (seeds[0].clone(), true),
+            }
+        }
     };
     // Each candidate's makespan as planned (no uncertainty), evaluated once.
     let planned: Vec<f64> = scored

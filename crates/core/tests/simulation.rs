@@ -458,3 +458,30 @@ fn floors_depend_only_on_the_draws_and_no_plan_measures_below_them() {
         );
     }
 }
+
+#[test]
+fn the_infeasible_share_counts_the_flights_that_break_their_window() {
+    let (instance, airport, schedule) = window(50, 3);
+    let run = |instance: &Instance| {
+        let model = SimModel::new(instance, &schedule, &airport)
+            .unwrap()
+            .deterministic();
+        let sim = Simulator::new(instance, &model);
+        sim.run(&Stream::new(1, 0, true), &mut Scratch::default())
+    };
+    let on_time = run(&instance);
+    assert_eq!(on_time.infeasible_flight_fraction, 0.0);
+    // The due times of five flights planned after their ready time tightened to one second
+    // before their start: those five, and only those, break their window.
+    let mut due: Vec<f64> = instance.flights().iter().map(|f| f.due_s).collect();
+    let waiting = schedule
+        .slots
+        .iter()
+        .filter(|s| s.time_s > instance.flights()[s.flight].ready_s + 2.0);
+    for s in waiting.take(5) {
+        due[s.flight] = s.time_s - 1.0;
+    }
+    let tight = instance.with_earlier_due(&due).unwrap();
+    let late = run(&tight);
+    assert_eq!(late.infeasible_flight_fraction, 5.0 / 50.0);
+}

@@ -4,6 +4,8 @@
 //! same schedule, Pareto set, objectives and statistics, bit for bit: a change of the seeded
 //! streams (a `rand` or `rand_chacha` upgrade, a new sampling algorithm) or of the search
 //! fails here, before it silently changes what `rosa audit --redecide` finds a year later.
+//! A deliberate change of the decision re-pins it: `ROSA_WRITE_GOLDEN=1 cargo test -p
+//! rosa-stream --test golden_decision` (say why in the change).
 
 use std::path::Path;
 
@@ -41,6 +43,11 @@ fn a_recorded_decision_is_decided_again_bit_for_bit() {
     let config = RosaConfig::load(&shipped).unwrap();
     let airport = config.airport("iad", None).unwrap();
     let again = decide(&window, &DecisionContext::new(config, airport)).unwrap();
+    if std::env::var_os("ROSA_WRITE_GOLDEN").is_some() {
+        let text = serde_json::to_string_pretty(&again).unwrap() + "\n";
+        std::fs::write(data.join("golden-decision.json"), text).unwrap();
+        return;
+    }
     assert_eq!(
         pinned(&again),
         pinned(&recorded),

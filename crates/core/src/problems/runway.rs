@@ -416,7 +416,10 @@ impl<'a> RunwayProblem<'a> {
     /// first-come-first-served schedule) plus `cap_s` of its operation: a re-sequence may
     /// not buy the window's mean delay with one flight's long wait. FCFS itself passes, and
     /// so does a flight kept at its previous advice (up to a time shift): staying where it was
-    /// advised is not a wait this plan imposes, and the cap must not force a change.
+    /// advised is not a wait this plan imposes, and the cap must not force a change. That
+    /// leeway never reaches past FCFS plus the cap plus one time shift: otherwise a flight
+    /// could drift a time shift later at every re-plan, each move within the leeway of the
+    /// last advice.
     pub fn with_delay_cap_over_fcfs(
         mut self,
         fcfs: &Schedule,
@@ -429,7 +432,8 @@ impl<'a> RunwayProblem<'a> {
         }
         for (latest, anchor) in self.latest_over_fcfs.iter_mut().zip(&self.anchors) {
             if let Some(a) = anchor {
-                *latest = latest.max(a.time_s + self.max_move_s);
+                let kept = (a.time_s + self.max_move_s).min(*latest + self.max_move_s);
+                *latest = latest.max(kept);
             }
         }
         self

@@ -418,6 +418,7 @@ impl<'a> Simulator<'a> {
         let (mut dep_wait_sum, mut max_dep_wait) = (0.0, 0.0f64);
         s.sweep.clear();
         let mut measured = 0usize;
+        let mut infeasible_flights = 0usize;
         for (rank, &j) in s.order.iter().enumerate() {
             let f = &m.flights[j];
             if !f.measured {
@@ -434,6 +435,11 @@ impl<'a> Simulator<'a> {
                 out.late_count += 1;
             }
             let wait = start - t.at_runway_s[j];
+            let held_too_long =
+                f.operation == Operation::Arrival && wait > m.laws.max_hold_s + TIME_EPS;
+            if start > f.due_s + TIME_EPS || held_too_long {
+                infeasible_flights += 1;
+            }
             match f.operation {
                 Operation::Arrival => {
                     landings.add(delay);
@@ -474,6 +480,7 @@ impl<'a> Simulator<'a> {
         out.max_hold_s = max_hold;
         out.avg_departure_wait_s = mean(dep_wait_sum, takeoffs.count);
         out.max_departure_wait_s = max_dep_wait;
+        out.infeasible_flight_fraction = infeasible_flights as f64 / measured.max(1) as f64;
         out.infeasible = out.max_holding_at_once > m.laws.max_simultaneous_holding
             || max_hold > m.laws.max_hold_s + TIME_EPS
             || out.late_count > 0;

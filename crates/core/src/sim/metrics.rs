@@ -32,6 +32,9 @@ pub struct RepMetrics {
     pub late_count: u32,
     /// Holding limits broken or (where due times are hard) a start after its due time.
     pub infeasible: bool,
+    /// Share of the measured flights whose realised start breaks its window (after its due
+    /// time) or its holding limit: tells apart plans that are both infeasible somewhere.
+    pub infeasible_flight_fraction: f64,
     /// Floors: the same measures of the unimpeded starts (`Trace::unimpeded_s`), which depend
     /// only on the draws. No plan's replication on the same streams measures lower.
     pub floor_makespan_s: Seconds,
@@ -45,7 +48,7 @@ pub struct RepMetrics {
 /// Reads one metric from a replication.
 pub type Reader = fn(&RepMetrics) -> f64;
 
-pub const METRICS: [(&str, Reader); 20] = [
+pub const METRICS: [(&str, Reader); 21] = [
     ("makespan_s", |m| m.makespan_s),
     ("unfairness", |m| m.unfairness),
     ("avg_landing_delay_s", |m| m.avg_landing_delay_s),
@@ -69,6 +72,9 @@ pub const METRICS: [(&str, Reader); 20] = [
     ("floor_max_landing_delay_s", |m| m.floor_max_landing_delay_s),
     ("floor_avg_takeoff_delay_s", |m| m.floor_avg_takeoff_delay_s),
     ("floor_max_takeoff_delay_s", |m| m.floor_max_takeoff_delay_s),
+    ("infeasible_flight_fraction", |m| {
+        m.infeasible_flight_fraction
+    }),
 ];
 
 /// Summary of one metric over replications.
