@@ -285,6 +285,34 @@ fn a_disrupted_morning_is_answered_at_once_and_audits_clean() {
     assert!(advice["unfrozen"].as_u64().unwrap() > 0);
     assert_eq!(advice["planned_before_decision"], 0);
     assert_eq!(advice["below_min_lead"], 0);
+    // The windows that answered carry the trigger and the unfrozen flights, and the report
+    // lists them for a person.
+    let answered: Vec<&Value> = audit["windows"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|w| !w["unfrozen"].as_array().unwrap().is_empty())
+        .collect();
+    assert!(!answered.is_empty());
+    let report = dir.path().join("report");
+    let o = rosa(&[
+        "audit",
+        run,
+        "--no-kpis",
+        "--report",
+        report.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let html = std::fs::read_to_string(report.join("index.html")).unwrap();
+    assert!(html.contains("id=\"disruptions\""));
+    assert!(
+        html.contains("disruption closure-1: debris"),
+        "the closure's window"
+    );
+    assert!(
+        html.contains("unfrozen from 19L at"),
+        "a flight the closure released"
+    );
 }
 
 fn generated(args: &[&str]) -> (u64, u64, String) {

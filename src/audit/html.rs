@@ -26,6 +26,7 @@ pub fn write_report(
     let plots = write_plots(report, contents, day, dir)?;
     let mut html = summary_html(report);
     html += &advice_html(&report.advice);
+    html += &disruptions_html(report);
     html += &checks_html(report);
     html += "<h2>Plots</h2>\n";
     for (title, path) in &plots {
@@ -250,6 +251,42 @@ fn advice_html(a: &rosa_stream::advice::AdviceReport) -> String {
         html += "</ul>\n";
     }
     html
+}
+
+/// The windows that answered a disruption, and every frozen flight planned again with why.
+fn disruptions_html(report: &AuditReport) -> String {
+    let answered: Vec<&crate::audit::WindowAudit> = report
+        .windows
+        .iter()
+        .filter(|w| w.trigger.starts_with("disruption") || !w.unfrozen.is_empty())
+        .collect();
+    if answered.is_empty() {
+        return String::new();
+    }
+    let mut html = String::from("<h2>Disruptions</h2><ul id=\"disruptions\">");
+    for w in answered {
+        html += &format!(
+            "<li>window {} at {}: {}",
+            w.index,
+            esc(&w.start_utc),
+            esc(&w.trigger)
+        );
+        if !w.unfrozen.is_empty() {
+            html += "<ul>";
+            for u in &w.unfrozen {
+                html += &format!(
+                    "<li>{} unfrozen from {} at {}: {}</li>",
+                    esc(&u.flight_id),
+                    esc(&u.runway),
+                    esc(&rosa_core::utc::format_utc(u.time_ms)),
+                    esc(&u.reason)
+                );
+            }
+            html += "</ul>";
+        }
+        html += "</li>";
+    }
+    html + "</ul>\n"
 }
 
 /// The separation check, the re-decisions and the day's simulated KPIs, where audited.

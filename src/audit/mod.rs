@@ -119,6 +119,12 @@ pub struct WindowAudit {
     pub due_missed: usize,
     pub reproducible: bool,
     pub previous_decision_missing: bool,
+    /// Why the epoch was held (`cadence`, a disruption, a flight that could not wait, …).
+    pub trigger: String,
+    /// Runway closures the window planned around.
+    pub closures: usize,
+    /// Frozen flights the window planned again, with their frozen slot and why.
+    pub unfrozen: Vec<rosa_bus::messages::UnfrozenFlight>,
 }
 
 /// A checker finding on a recorded decision.
@@ -608,6 +614,9 @@ fn window_audits(c: &Contents, decided: &HashMap<i64, &RecommendedSchedule>) -> 
                 deadline_met: d.map(|d| d.stats.deadline_met),
                 fell_back: d.is_some_and(|d| d.stats.fell_back),
                 due_missed: d.map_or(0, |d| d.late_flights.len()),
+                trigger: w.trigger.clone(),
+                closures: w.closures.len(),
+                unfrozen: w.unfrozen.clone(),
                 reproducible: w.budget.evaluations.is_some() && w.budget.wall_ms.is_none(),
                 previous_decision_missing: w.previous_decision_missing,
             }
