@@ -1265,8 +1265,9 @@ impl Horizon {
             Ok(()) => {
                 self.stats.disruptions += 1;
                 self.changed = true;
-                self.urgent
-                    .get_or_insert_with(|| format!("disruption {}: {}", d.id, d.reason));
+                // The epoch answers the disruption (a flight it put back in the sequence
+                // would otherwise name itself as the one that cannot wait).
+                self.urgent = Some(format!("disruption {}: {}", d.id, d.reason));
             }
             Err(_) => self.stats.rejected += 1,
         }

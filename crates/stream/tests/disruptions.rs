@@ -230,6 +230,7 @@ fn a_go_around_puts_the_arrival_back_in_the_sequence_after_its_circuit() {
     };
     h.on_disruption(&disruption("ga-1", now, go)).unwrap();
     let w = h.poll().expect("an epoch for the go-around");
+    assert!(w.trigger.starts_with("disruption ga-1"), "{}", w.trigger);
     let u = w.unfrozen.iter().find(|u| u.flight_id == "A0").unwrap();
     assert!(u.reason.starts_with("go-around at"), "{}", u.reason);
     assert_eq!(u.time_ms, slot_ms);
