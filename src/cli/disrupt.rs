@@ -34,27 +34,34 @@ pub struct DisruptArgs {
 pub enum DisruptEvent {
     /// A runway end (and its physical runway) closed from a time until another.
     Close {
+        /// A runway end of the airport (19C, 01R, …).
         runway: String,
-        /// RFC 3339 UTC on the bus clock.
+        /// When it closes, RFC 3339 UTC on the bus clock (2026-12-14T17:30:00Z).
         #[arg(long)]
         from: String,
+        /// When it reopens (the same id with a new --until reopens it early).
         #[arg(long)]
         until: String,
     },
     /// An arrival missed its approach at a time.
     GoAround {
+        /// The announced arrival's flight id.
         flight: String,
+        /// When it missed its approach, RFC 3339 UTC.
         #[arg(long)]
         at: String,
     },
     /// A departure cannot go before a time.
     NotReady {
+        /// The announced departure's flight id.
         flight: String,
+        /// The earliest it can take off now, RFC 3339 UTC.
         #[arg(long)]
         ready: String,
     },
     /// A flight goes first.
     Priority {
+        /// The announced flight's id.
         flight: String,
         #[arg(long, value_parser = ["emergency", "medical", "special"])]
         level: String,
