@@ -51,6 +51,10 @@ pub struct PlanKpis {
     pub ci95_s: [f64; 4],
     /// Movements planned in the busiest UTC hour.
     pub busiest_hour: usize,
+    /// Mean |realised position − FCFS position| (the seed's fourth metric).
+    pub avg_sequence_change: f64,
+    /// Share of flights whose realised start breaks its due time or holding limit.
+    pub infeasible_flight_fraction: f64,
 }
 
 const KPIS: [&str; 4] = [
@@ -272,6 +276,8 @@ fn one_day(
                 get(&k["ci95"], KPIS[3])?,
             ],
             busiest_hour,
+            avg_sequence_change: get(k, "avg_sequence_change")?,
+            infeasible_flight_fraction: get(k, "infeasible_flight_fraction")?,
         })
     };
     let (r, f) = (plan("rosa")?, plan("fcfs")?);
@@ -302,14 +308,14 @@ fn one_day(
 
 fn table(report: &DaysReport) -> String {
     let mut out = String::from(
-        "seed  level  flights | avg landing        | max landing        | avg take-off       | max take-off       | busiest hour | big/flight | ahead\n",
+        "seed  level  flights | avg landing        | max landing        | avg take-off       | max take-off       | busiest hour | seq. change | big/flight | ahead\n",
     );
-    out += "                      | rosa (±95%) / FCFS per KPI, seconds                                         | rosa / FCFS  |            |\n";
+    out += "                      | rosa (±95%) / FCFS per KPI, seconds                                         | rosa / FCFS  | rosa / FCFS |            |\n";
     for d in &report.days {
         let cell =
             |i: usize, r: f64, f: f64| format!("{r:6.1} ±{:4.1} / {f:6.1}", d.rosa.ci95_s[i]);
         out += &format!(
-            "{:>4}  {:>5.2}  {:>7} | {} | {} | {} | {} | {:>5} / {:<5} | {:>10} | {}\n",
+            "{:>4}  {:>5.2}  {:>7} | {} | {} | {} | {} | {:>5} / {:<5} | {:>4.2} / {:<4.2} | {:>10} | {}\n",
             d.seed,
             d.traffic_level,
             d.flights,
@@ -319,6 +325,8 @@ fn table(report: &DaysReport) -> String {
             cell(3, d.rosa.max_takeoff_delay_s, d.fcfs.max_takeoff_delay_s),
             d.rosa.busiest_hour,
             d.fcfs.busiest_hour,
+            d.rosa.avg_sequence_change,
+            d.fcfs.avg_sequence_change,
             d.big_changes_per_flight
                 .map_or("—".into(), |b| format!("{b:.2}")),
             if d.ahead { "yes" } else { "NO" }
