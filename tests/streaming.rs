@@ -619,14 +619,22 @@ struct StudyWorker {
 fn study_worker(bus: &[&str]) -> StudyWorker {
     let mut child = spawn(&[&["node", "study-worker"][..], bus].concat());
     let mut stderr = std::io::BufReader::new(child.stderr.take().unwrap());
-    let mut line = String::new();
-    std::io::BufRead::read_line(&mut stderr, &mut line).unwrap();
-    let id = line
-        .trim()
-        .strip_prefix("study worker ")
-        .and_then(|l| l.strip_suffix(" ready"))
-        .unwrap_or_else(|| panic!("not a ready line: {line:?}"))
-        .to_owned();
+    // zenoh may log a warning first (e.g. its scouting delay on a loaded machine); the
+    // ready line comes among the first few.
+    let mut seen = Vec::new();
+    let id = loop {
+        let mut line = String::new();
+        let read = std::io::BufRead::read_line(&mut stderr, &mut line).unwrap();
+        let ready = line
+            .trim()
+            .strip_prefix("study worker ")
+            .and_then(|l| l.strip_suffix(" ready"));
+        if let Some(id) = ready {
+            break id.to_owned();
+        }
+        seen.push(line);
+        assert!(read > 0 && seen.len() < 20, "no ready line: {seen:?}");
+    };
     // Keep draining its log so it never blocks on a full pipe.
     let (tx, log) = std::sync::mpsc::channel();
     std::thread::spawn(move || {
