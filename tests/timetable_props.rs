@@ -600,7 +600,11 @@ proptest! {
             if search.fell_back {
                 continue;
             }
-            prop_assert!(outcome.timetable.is_feasible(), "a late schedule was returned");
+            // A late schedule only where FCFS is late too (an overloaded instance: the least
+            // late plan that keeps the limits below is returned).
+            if !outcome.timetable.is_feasible() {
+                prop_assert!(!fcfs(&instance, objective.timing()).is_feasible(), "a late schedule was returned where FCFS is on time");
+            }
             if let Some(limit) = mps {
                 let shifts = rosa_core::objectives::position_shifts(&instance, &outcome.timetable.schedule);
                 prop_assert!(shifts.iter().all(|s| s.unsigned_abs() as usize <= limit), "shift beyond {limit}: {shifts:?}");
@@ -614,7 +618,10 @@ proptest! {
                     prop_assert!(s.time_s <= own + cap + 1e-6, "{} at {} s, FCFS {} s + cap {}", instance.flights()[s.flight].id, s.time_s, own, cap);
                 }
             }
-            prop_assert_eq!(search.pareto.iter().filter(|p| p.recommended).count(), 1);
+            // One member recommended; none at all where no candidate kept every rule (the
+            // least late plan was returned, off any front).
+            let recommended = search.pareto.iter().filter(|p| p.recommended).count();
+            prop_assert!(recommended == 1 || search.pareto.is_empty() && !outcome.timetable.is_feasible(), "{} recommended", recommended);
             prop_assert_eq!(search.members.len(), search.pareto.len());
             if method == Method::Deterministic && mps.is_none() && cap.is_none() {
                 let policy = objective.timing();

@@ -293,9 +293,9 @@ pub fn deterministic(
 }
 
 /// Where no candidate keeps every rule (an overloaded window: some flight is late whatever
-/// the plan), the least bad: none later than the delay cap over FCFS allows if any (FCFS
-/// itself is one), then the fewest flights late or shifted too far, then the best penalised
-/// score. Without this the greedy rule, which knows no cap, would plan such windows, and a
+/// the plan), the least late of those that keep the delay cap over FCFS and the
+/// position-shift limit (FCFS usually is one), then the best penalised score; None when
+/// none keeps them. Without this the greedy rule, which knows no cap, would plan such windows, and a
 /// flight it keeps passing over at every re-plan would wait without end.
 fn least_rejected(
     problem: &RunwayProblem,
@@ -305,10 +305,10 @@ fn least_rejected(
         .into_iter()
         .map(|p| {
             let r = p.rejection;
-            let key = (r.over_fcfs, r.late + r.over_shift);
-            (key, problem.deterministic_score(&p)[0], p)
+            (r, problem.deterministic_score(&p)[0], p)
         })
-        .min_by(|a, b| a.0.cmp(&b.0).then(a.1.total_cmp(&b.1)))
+        .filter(|(r, _, _)| r.over_fcfs + r.over_shift == 0)
+        .min_by(|a, b| a.0.late.cmp(&b.0.late).then(a.1.total_cmp(&b.1)))
         .map(|(_, _, p)| p.timetable)
 }
 
