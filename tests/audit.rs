@@ -227,6 +227,17 @@ fn the_html_report_renders_with_every_plot() {
         "no slot planned before its advice"
     );
     assert!(html.contains("id=\"violations\">0 violation(s)"));
+    // The day's KPIs with rosa's intervals, and hour by hour beside FCFS with the busiest
+    // hours marked: one row per hour of target time the run touches.
+    assert!(html.contains("<td style=\"text-align:left\">infeasible_flight_fraction</td>"));
+    let table = &html[html.find("id=\"kpis-per-hour\"").expect("a per-hour table")..];
+    let table = &table[..table.find("</table>").unwrap()];
+    let rows = table.matches("<tr").count() - 1;
+    assert!((1..=3).contains(&rows), "{rows} hours");
+    assert!(
+        table.contains("font-weight:bold"),
+        "the busiest hour is marked"
+    );
     let Some(browser) = chromium() else {
         eprintln!("skipping the rendering: no chromium");
         return;

@@ -508,6 +508,10 @@ fn settings_that_cannot_work_exit_naming_the_key() {
             "[horizon]\nmax_time_ahead_s = 0.0\n",
             "horizon.max_time_ahead_s",
         ),
+        (
+            "[horizon]\nrecommend_weights = [0.9, -0.1]\n",
+            "horizon.recommend_weights",
+        ),
         // Every section validates itself at load, not when it is first used.
         (
             "[day]\ntime_zone = \"Mars/Olympus_Mons\"\n",

@@ -1,9 +1,10 @@
 //! `rosa audit --report DIR`: one self-contained HTML page (the SVG plots inline) with the
 //! audit's tables — windows, checker findings, re-decisions, KPIs — for an auditor's file.
 
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-use crate::audit::{AuditReport, Contents};
+use crate::audit::{AuditReport, Contents, DayKpis};
 use crate::plots::{
     Bar, FrontPanel, front_panels, gantt_chart, histogram_chart, line_chart, throughput_chart,
 };
@@ -314,22 +315,74 @@ fn checks_html(report: &AuditReport) -> String {
         );
     }
     if let Some(k) = &report.kpis {
-        html += "<h2>Day KPIs by simulation</h2><table><tr><th>metric</th><th>rosa</th><th>FCFS</th></tr>";
-        for n in rosa_core::study::TABLE_METRICS {
-            let v = |who: &str| {
+        html += "<h2>Day KPIs by simulation</h2><table id=\"kpis\"><tr><th>metric</th><th>rosa</th><th>± 95 %</th><th>FCFS</th></tr>";
+        let metrics = rosa_core::study::TABLE_METRICS
+            .iter()
+            .copied()
+            .chain(["infeasible_flight_fraction"]);
+        for n in metrics {
+            let v = |who: &str, of: fn(&DayKpis) -> &BTreeMap<String, f64>| {
                 k.get(who)
-                    .and_then(|m| m.metrics.get(n))
-                    .map_or("—".into(), |x| format!("{x:.1}"))
+                    .and_then(|m| of(m).get(n))
+                    .map_or("—".into(), |x| format!("{x:.2}"))
             };
             html += &format!(
-                "<tr><td style=\"text-align:left\">{n}</td><td>{}</td><td>{}</td></tr>",
-                v("rosa"),
-                v("fcfs")
+                "<tr><td style=\"text-align:left\">{n}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
+                v("rosa", |m| &m.metrics),
+                v("rosa", |m| &m.ci95),
+                v("fcfs", |m| &m.metrics)
             );
         }
         html += "</table>\n";
+        html += &hours_html(k);
     }
     html
+}
+
+/// The day's KPIs hour by hour, rosa beside FCFS: mean simulated delays of the flights whose
+/// target falls in the hour, and the operations planned in it; the busiest hours in bold.
+fn hours_html(k: &BTreeMap<String, DayKpis>) -> String {
+    let (Some(rosa), Some(fcfs)) = (k.get("rosa"), k.get("fcfs")) else {
+        return String::new();
+    };
+    let planned = |kp: &DayKpis, hour: &str| {
+        kp.throughput_per_hour
+            .iter()
+            .find(|(h, _, _)| h == hour)
+            .map_or(0, |(_, a, d)| a + d)
+    };
+    let busiest = |kp: &DayKpis| {
+        kp.throughput_per_hour
+            .iter()
+            .map(|(_, a, d)| a + d)
+            .max()
+            .unwrap_or(0)
+    };
+    let (top_rosa, top_fcfs) = (busiest(rosa), busiest(fcfs));
+    let s = |x: Option<f64>| x.map_or("—".into(), |x| format!("{x:.1}"));
+    let mut html = format!(
+        "<h3>Per hour</h3><p>Busiest hour: {top_rosa} operations planned by rosa, {top_fcfs} by FCFS.</p><table id=\"kpis-per-hour\"><tr><th>hour (UTC)</th><th>arrivals</th><th>avg landing delay rosa</th><th>FCFS</th><th>departures</th><th>avg take-off delay rosa</th><th>FCFS</th><th>operations planned rosa</th><th>FCFS</th></tr>"
+    );
+    for h in &rosa.delay_per_hour {
+        let f = fcfs.delay_per_hour.iter().find(|x| x.hour == h.hour);
+        let (ops_rosa, ops_fcfs) = (planned(rosa, &h.hour), planned(fcfs, &h.hour));
+        let style = if ops_rosa == top_rosa || ops_fcfs == top_fcfs {
+            " style=\"font-weight:bold\""
+        } else {
+            ""
+        };
+        html += &format!(
+            "<tr{style}><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{ops_rosa}</td><td>{ops_fcfs}</td></tr>",
+            esc(h.hour.get(..16).unwrap_or(&h.hour)),
+            h.arrivals,
+            s(h.avg_landing_delay_s),
+            s(f.and_then(|f| f.avg_landing_delay_s)),
+            h.departures,
+            s(h.avg_takeoff_delay_s),
+            s(f.and_then(|f| f.avg_takeoff_delay_s)),
+        );
+    }
+    html + "</table>\n"
 }
 
 fn windows_html(report: &AuditReport) -> String {

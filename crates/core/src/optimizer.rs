@@ -127,6 +127,35 @@ fn engine_budget(budget: SearchBudget) -> Budget {
 /// where diversification starts (greedy first).
 /// Where the FCFS schedule is among the seeds.
 const FCFS_SEED: usize = 1;
+/// Where the warm start is among the seeds, when there is one.
+const WARM_SEED: usize = 2;
+
+/// The seeds of a search: [`seed_timetables`], and where the instance anchors previous
+/// advice, the warm start with its new flights placed where the plan costs least
+/// (`RunwayProblem::with_new_flights_placed`).
+fn search_seeds(
+    instance: &Instance,
+    config: &CoreConfig,
+    policy: TimingPolicy,
+    warm: Option<&Schedule>,
+) -> Vec<Timetable> {
+    let mut seeds = seed_timetables(instance, config, policy, warm);
+    if instance.anchors().is_some() && seeds.len() > WARM_SEED {
+        let placer = capped(
+            RunwayProblem::new(
+                instance,
+                Scoring::Makespan,
+                policy,
+                settings(config),
+                &seeds.iter().map(|t| &t.schedule).collect::<Vec<_>>(),
+            ),
+            &seeds,
+            config,
+        );
+        seeds[WARM_SEED] = placer.with_new_flights_placed(&seeds[WARM_SEED]);
+    }
+    seeds
+}
 
 pub(crate) fn seed_timetables(
     instance: &Instance,
@@ -168,7 +197,7 @@ pub fn deterministic(
     use crate::sequence_search::Goal;
     let started = Instant::now();
     let policy = objective.timing();
-    let mut seeds = seed_timetables(instance, config, policy, warm);
+    let mut seeds = search_seeds(instance, config, policy, warm);
     let proof = prove_first(instance, objective, config, &seeds, budget, true);
     if let Some((found, report)) = &proof {
         // The proof knows nothing of the previous advice: with anchors it only seeds the
@@ -550,7 +579,7 @@ pub fn sbo(
 ) -> (Timetable, SearchReport) {
     let started = Instant::now();
     let policy = TimingPolicy::Earliest;
-    let mut seeds = seed_timetables(instance, config, policy, warm);
+    let mut seeds = search_seeds(instance, config, policy, warm);
     // The window's best known deterministic makespan (proven where the branch and bound
     // closes it) is a seed: the search starts from it and it is re-scored with the archive.
     if let Some((found, _)) = prove_first(

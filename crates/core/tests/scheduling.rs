@@ -711,3 +711,71 @@ fn the_flow_bound_stays_at_or_below_the_proven_iad_optima() {
         optima.len()
     );
 }
+
+#[test]
+fn a_new_flight_goes_where_the_held_advice_keeps_every_cap() {
+    use rosa_core::problems::runway::{RunwayProblem, RunwaySettings, Scoring, Throughput};
+    use std::sync::Arc;
+    // Two advised departures on runway 30 with room between them, and a new one whose
+    // target lies between theirs: merged by time behind both, it passes its FCFS cap.
+    let flights = [
+        ("D1", D, "L", 0.0, 0.0),
+        ("D2", D, "L", 200.0, 200.0),
+        ("N", D, "L", 10.0, 10.0),
+    ];
+    let advised = |id: &str, time_s: f64| {
+        let state = AdviceState::Stable;
+        let runway = "30".to_string();
+        (
+            id.to_string(),
+            Anchor {
+                runway,
+                time_s,
+                state,
+            },
+        )
+    };
+    let costs = ChangeCosts {
+        max_move_s: 60.0,
+        unstable_s: 30.0,
+        stable_s: 120.0,
+        super_stable_s: 1800.0,
+    };
+    let anchors = Anchors::new([advised("D1", 0.0), advised("D2", 200.0)], costs);
+    let plain = iad_instance(&["30"], &flights, vec![]);
+    let instance = plain.clone().with_anchors(Some(Arc::new(anchors)));
+    let timed = |inst: &Instance, order: Vec<usize>| {
+        timetable_sequences(inst, &[order], TimingPolicy::Earliest).unwrap()
+    };
+    let warm = timed(&instance, vec![0, 1, 2]);
+    let fcfs = timed(&instance, vec![0, 2, 1]);
+    let settings = RunwaySettings {
+        throughput: Throughput::MeanDelay,
+        move_span: 4,
+        max_position_shift: None,
+        arrival_delay_weight: 1.0,
+        penalty_s: 3600.0,
+    };
+    let problem = |inst| {
+        RunwayProblem::new(
+            inst,
+            Scoring::Makespan,
+            TimingPolicy::Earliest,
+            settings,
+            &[&warm.schedule],
+        )
+        .with_delay_cap_over_fcfs(&fcfs.schedule, |_| 30.0)
+    };
+    let held = problem(&instance);
+    assert_eq!(held.assess(warm.clone()).rejection.over_fcfs, 1);
+    let placed = held.with_new_flights_placed(&warm);
+    let assessed = held.assess(placed.clone());
+    assert_eq!(assessed.rejection.count(), 0, "{:?}", placed.schedule);
+    assert_eq!(
+        assessed.change_cost, 0.0,
+        "the advised flights keep their slots"
+    );
+    assert_eq!(placed.schedule.realised_order(), vec![0, 2, 1]);
+    // Without previous advice there is nothing to hold: the warm start stays as it is.
+    assert_eq!(problem(&plain).with_new_flights_placed(&warm), warm);
+}

@@ -39,6 +39,9 @@ impl DecisionContext {
         // one-window protocol keeps the optimizer as it is).
         config.optimizer.arrival_delay_weight = config.horizon.arrival_delay_weight;
         config.optimizer.max_delay_over_fcfs_s = config.horizon.max_delay_over_fcfs_s;
+        if let Some(weights) = config.horizon.recommend_weights {
+            config.optimizer.recommend_weights = weights;
+        }
         DecisionContext {
             config,
             airport,
@@ -71,6 +74,8 @@ pub fn config_digest(config: &RosaConfig, airport: &Airport) -> String {
         stability: &'a crate::horizon::StabilityConfig,
         arrival_delay_weight: f64,
         max_delay_over_fcfs_s: Option<rosa_core::settings::PerOperation>,
+        #[serde(skip_serializing_if = "Option::is_none")]
+        recommend_weights: Option<[f64; 2]>,
     }
     let shaping = Shaping {
         greedy: &config.greedy,
@@ -80,6 +85,7 @@ pub fn config_digest(config: &RosaConfig, airport: &Airport) -> String {
         stability: &config.horizon.stability,
         arrival_delay_weight: config.horizon.arrival_delay_weight,
         max_delay_over_fcfs_s: config.horizon.max_delay_over_fcfs_s,
+        recommend_weights: config.horizon.recommend_weights,
     };
     digest_of(&shaping, airport)
 }

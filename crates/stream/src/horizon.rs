@@ -147,8 +147,17 @@ pub struct HorizonConfig {
     /// does, and without it the search buys take-off delay with landing delay.
     pub arrival_delay_weight: f64,
     /// No flight planned later than the window's FCFS plan has it plus this (per operation
-    /// type; absent = no cap): a re-sequence may not make one flight pay for the others.
+    /// type): a re-sequence may not make one flight pay for the others. The default is
+    /// this cap; a configuration recorded without it had none.
     pub max_delay_over_fcfs_s: Option<PerOperation>,
+    /// Weights of the normalised (mean delay, unfairness) that choose a window's
+    /// recommended plan from its Pareto set; None = `optimizer.recommend_weights` (how a
+    /// configuration recorded before this key decided). The
+    /// change costs of the stability states are part of the mean delay, and the unfairness
+    /// knows nothing of them, so a heavy unfairness weight picks plans that change the
+    /// advice.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub recommend_weights: Option<[f64; 2]>,
     /// The airport scenario (its traffic, and its runways unless `runway_configuration`
     /// names others).
     pub scenario: u32,
@@ -189,11 +198,12 @@ impl Default for HorizonConfig {
                 departure: 120.0,
             },
             stability: StabilityConfig::default(),
-            arrival_delay_weight: 2.0,
+            arrival_delay_weight: 3.0,
             max_delay_over_fcfs_s: Some(PerOperation {
                 arrival: 60.0,
                 departure: 30.0,
             }),
+            recommend_weights: Some([0.9, 0.1]),
             scenario: 2,
             runway_configuration: None,
             method: "sbo".into(),
@@ -335,6 +345,15 @@ impl HorizonConfig {
                 "arrival_delay_weight",
                 "a finite number > 0",
                 self.arrival_delay_weight,
+            );
+        }
+        if let Some(w) = self.recommend_weights
+            && w.iter().any(|w| !w.is_finite() || *w < 0.0)
+        {
+            return bad(
+                "recommend_weights",
+                "two finite numbers ≥ 0",
+                w[0].min(w[1]),
             );
         }
         if let Some(cap) = &self.max_delay_over_fcfs_s {

@@ -115,6 +115,10 @@ fn parse(
     if value.pointer("/horizon/stability/states").is_none() {
         config.horizon.stability.states = None;
     }
+    // Recorded before windows had recommendation weights of their own: the optimizer's chose.
+    if value.pointer("/horizon/recommend_weights").is_none() {
+        config.horizon.recommend_weights = None;
+    }
     config
         .validate("<recorded config>")
         .map_err(RecordedConfigError::InvalidConfig)?;
@@ -186,5 +190,22 @@ mod tests {
             matches!(e, RecordedConfigError::DigestMismatch { .. }),
             "{e}"
         );
+    }
+
+    #[test]
+    fn a_configuration_recorded_before_the_windows_own_weights_keeps_the_optimizers() {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../config/rosa.toml");
+        let mut config = RosaConfig::load(&path).unwrap();
+        assert_eq!(config.horizon.recommend_weights, Some([0.9, 0.1]));
+        let airport = config.airport("iad", None).unwrap();
+        // Such a configuration: the key absent from its JSON, its digest without it.
+        config.horizon.recommend_weights = None;
+        let records = recording_metadata(&config, &airport, "iad", RunInput::Bus);
+        let json: serde_json::Value =
+            serde_json::from_str(&records[RECORD]["config_json"]).unwrap();
+        assert!(json.pointer("/horizon/recommend_weights").is_none());
+        let rebuilt = load(&records).unwrap().unwrap();
+        assert_eq!(rebuilt.config.horizon.recommend_weights, None);
+        assert_eq!(rebuilt.digest, config_digest(&config, &airport));
     }
 }

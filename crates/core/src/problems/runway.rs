@@ -439,18 +439,8 @@ impl<'a> RunwayProblem<'a> {
         self
     }
 
-    /// Scores a timetable of the instance (from a candidate, or a seed schedule as the
-    /// constructive method timed it): its objectives, why it is rejected if it is, and its
-    /// simulation model if it is not.
-    pub fn assess(&self, timetable: Timetable) -> Prepared {
-        // The OR-Library cost: the cheapest times for these sequences, not the greedy ones.
-        let timetable = match self.scoring {
-            Scoring::EtCost => {
-                crate::retime::retime_et_cost(self.instance, &timetable).unwrap_or(timetable)
-            }
-            _ => timetable,
-        };
-        let objectives = evaluate(self.instance, &timetable.schedule);
+    /// Why `timetable` is rejected before simulation, if it is.
+    fn rejection(&self, timetable: &Timetable) -> Rejection {
         let over_shift = self.settings.max_position_shift.map_or(0, |mps| {
             position_shifts(self.instance, &timetable.schedule)
                 .iter()
@@ -467,11 +457,98 @@ impl<'a> RunwayProblem<'a> {
                 .filter(|s| s.time_s > self.latest_over_fcfs[s.flight] + 1e-6)
                 .count()
         };
-        let rejection = Rejection {
+        Rejection {
             late: timetable.late.len(),
             over_shift,
             over_fcfs,
+        }
+    }
+
+    /// What a re-plan's timetable costs as planned, in f1's units: its rejections first, then
+    /// its changes of the previous advice plus its planned mean delay (landings weighted).
+    fn planned_cost(&self, timetable: &Timetable) -> (usize, f64) {
+        let w = self.settings.arrival_delay_weight;
+        let delays = crate::objectives::delays(self.instance, &timetable.schedule);
+        let weighted: f64 = delays
+            .iter()
+            .zip(self.instance.flights())
+            .map(|(d, f)| match f.operation {
+                crate::model::Operation::Arrival => w * d,
+                crate::model::Operation::Departure => *d,
+            })
+            .sum();
+        let (a, d) = self.operations;
+        let mean = weighted / (a * w + d).max(1.0);
+        (
+            self.rejection(timetable).count(),
+            mean + self.change_cost(&timetable.schedule),
+        )
+    }
+
+    /// A warm start completed for a re-plan: the advised flights (those with an anchor) keep
+    /// their runways and order, and each flight new to the plan, in FCFS order, goes to the
+    /// runway and place where the whole plan costs least as planned (fewest rejections, then
+    /// changes plus planned delay). The warm start as built merges new flights by time, which
+    /// can leave one behind advised flights past its delay cap, and one such flight rejects
+    /// the whole held plan: the search then starts from plans that change the advice.
+    /// Without anchors, `warm` comes back as it is.
+    pub fn with_new_flights_placed(&self, warm: &Timetable) -> Timetable {
+        let n = self.instance.flights().len();
+        let new: Vec<usize> = if self.anchors.is_empty() {
+            Vec::new()
+        } else {
+            self.instance
+                .fcfs_order()
+                .into_iter()
+                .filter(|&f| self.anchors[f].is_none())
+                .collect()
         };
+        if new.is_empty() {
+            return warm.clone();
+        }
+        let runways = self.instance.runways().len();
+        let mut sequences = RunwaySolution::from_schedule(&warm.schedule, n).sequences(runways);
+        let mut best = (warm.clone(), self.planned_cost(warm));
+        for f in new {
+            let Some(at) = sequences.iter().position(|s| s.contains(&f)) else {
+                continue;
+            };
+            let mut without = sequences.clone();
+            without[at].retain(|&x| x != f);
+            for &r in &self.runways_for[f] {
+                let r = r as usize;
+                for place in 0..=without[r].len() {
+                    let mut trial = without.clone();
+                    trial[r].insert(place, f);
+                    let Ok(timetable) =
+                        crate::timetable::timetable_sequences(self.instance, &trial, self.policy)
+                    else {
+                        continue;
+                    };
+                    let cost = self.planned_cost(&timetable);
+                    if cost.0 < best.1.0 || cost.0 == best.1.0 && cost.1 < best.1.1 - 1e-9 {
+                        best = (timetable, cost);
+                        sequences = trial;
+                    }
+                }
+            }
+        }
+        best.0
+    }
+
+    /// Scores a timetable of the instance (from a candidate, or a seed schedule as the
+    /// constructive method timed it): its objectives, why it is rejected if it is, and its
+    /// simulation model if it is not.
+    pub fn assess(&self, timetable: Timetable) -> Prepared {
+        // The OR-Library cost: the cheapest times for these sequences, not the greedy ones.
+        let timetable = match self.scoring {
+            Scoring::EtCost => {
+                crate::retime::retime_et_cost(self.instance, &timetable).unwrap_or(timetable)
+            }
+            _ => timetable,
+        };
+        let objectives = evaluate(self.instance, &timetable.schedule);
+        let rejection = self.rejection(&timetable);
         let model = match &self.scoring {
             Scoring::Simulated { laws, .. } if rejection.count() == 0 => Some(
                 SimModel::with_laws(self.instance, &timetable.schedule, laws.clone())
