@@ -87,6 +87,19 @@ fn info_and_audit_agree_with_the_recording_and_every_decision_is_reproduced() {
     let a = json(&rosa(&["audit", &file, "--verify", "--redecide", "--json"]));
     assert_eq!(a["decisions"], c.decisions.len());
     assert_eq!(a["windows"].as_array().unwrap().len(), c.windows.len());
+    // Each searched window's infeasibility is its recommended plan's, as the decision says.
+    let windows = a["windows"].as_array().unwrap();
+    for d in &c.decisions {
+        let w = windows
+            .iter()
+            .find(|w| w["index"] == d.window_index)
+            .unwrap();
+        match d.pareto.iter().find(|p| p.recommended) {
+            Some(p) => assert_eq!(w["infeasible_fraction"], p.infeasible_fraction),
+            None => assert!(w["infeasible_fraction"].is_null()),
+        }
+    }
+    assert!(windows.iter().any(|w| w["infeasible_fraction"].is_number()));
     assert_eq!(a["separation_violations"], 0);
     assert_eq!(a["missed_deadlines"], 0);
     let r = &a["redecided"];

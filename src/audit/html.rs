@@ -387,10 +387,10 @@ fn hours_html(k: &BTreeMap<String, DayKpis>) -> String {
 
 fn windows_html(report: &AuditReport) -> String {
     let mut html = String::new();
-    html += "<h2>Windows</h2><table><tr><th>window</th><th>start (UTC)</th><th>flights</th><th>late</th><th>frozen</th><th>method</th><th>Pareto</th><th>evaluations</th><th>compute ms</th><th>deadline</th><th>due missed</th></tr>\n";
+    html += "<h2>Windows</h2><table><tr><th>window</th><th>start (UTC)</th><th>flights</th><th>late</th><th>frozen</th><th>method</th><th>Pareto</th><th>evaluations</th><th>compute ms</th><th>deadline</th><th>due missed</th><th>infeasible replications</th></tr>\n";
     for w in &report.windows {
         html += &format!(
-            "<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>\n",
+            "<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>\n",
             w.index,
             w.start_utc,
             w.flights,
@@ -405,7 +405,9 @@ fn windows_html(report: &AuditReport) -> String {
                 Some(false) => "MISSED",
                 None => "—",
             },
-            w.due_missed
+            w.due_missed,
+            w.infeasible_fraction
+                .map_or("—".into(), |f| format!("{:.0} %", 100.0 * f))
         );
     }
     html += "</table>\n</body></html>\n";

@@ -125,6 +125,10 @@ pub struct WindowAudit {
     pub closures: usize,
     /// Frozen flights the window planned again, with their frozen slot and why.
     pub unfrozen: Vec<rosa_bus::messages::UnfrozenFlight>,
+    /// The window's infeasibility: the share of the recommended plan's final replications in
+    /// which some flight broke its due time or holding limit (None without a Pareto set:
+    /// greedy, FCFS, or an older decision that names no recommended member).
+    pub infeasible_fraction: Option<f64>,
 }
 
 /// A checker finding on a recorded decision.
@@ -617,6 +621,10 @@ fn window_audits(c: &Contents, decided: &HashMap<i64, &RecommendedSchedule>) -> 
                 trigger: w.trigger.clone(),
                 closures: w.closures.len(),
                 unfrozen: w.unfrozen.clone(),
+                infeasible_fraction: d.and_then(|d| {
+                    let recommended = d.pareto.iter().find(|p| p.recommended)?;
+                    Some(recommended.infeasible_fraction)
+                }),
                 reproducible: w.budget.evaluations.is_some() && w.budget.wall_ms.is_none(),
                 previous_decision_missing: w.previous_decision_missing,
             }
