@@ -512,6 +512,9 @@ pub struct WindowTemplate {
     /// How long after its start an operation can constrain another (largest separation or
     /// runway occupancy), in ms.
     pub reach_ms: i64,
+    /// Mean runway occupancy per operation and wake class name, in ms: a frozen slot that
+    /// starts before a closure but still holds the runway when it closes cannot be flown.
+    pub occupancy_ms: HashMap<(OperationKind, String), i64>,
 }
 
 /// Why an epoch is held.
@@ -1350,7 +1353,7 @@ impl Horizon {
                 if until_ms > from_ms {
                     self.closures.push(closure);
                 }
-                // Frozen slots that start while the runway is closed cannot be flown.
+                // Frozen slots that hold the runway while it is closed cannot be flown.
                 let why = format!(
                     "runway {runway} closed from {} until {} ({})",
                     utc(*from_ms),
@@ -1362,7 +1365,7 @@ impl Horizon {
                     .iter()
                     .filter(|c| {
                         self.template.physical.get(&c.slot.runway) == Some(&physical)
-                            && (*from_ms..*until_ms).contains(&c.slot.time_ms)
+                            && self.holds_runway_during(&c.slot, *from_ms, *until_ms)
                             && self.flights.contains_key(&c.slot.flight_id)
                     })
                     .map(|c| c.slot.flight_id.clone())
@@ -1455,6 +1458,19 @@ impl Horizon {
             ));
         }
         Ok(state)
+    }
+
+    /// Whether `slot` holds its runway at some time of [from_ms, until_ms): it starts before
+    /// the end and its occupancy runs past the start (a class the template does not know
+    /// holds the runway for its start alone).
+    fn holds_runway_during(&self, slot: &FrozenSlot, from_ms: i64, until_ms: i64) -> bool {
+        let occupancy_ms = self
+            .template
+            .occupancy_ms
+            .get(&(slot.operation, slot.wake_class.clone()))
+            .copied()
+            .unwrap_or(0);
+        slot.time_ms < until_ms && slot.time_ms + occupancy_ms.max(1) > from_ms
     }
 
     /// Releases a frozen flight for re-planning, saying why (the next window lists it).

@@ -95,6 +95,16 @@ pub fn window_template(
         .iter()
         .flat_map(|r| [r.arrival_mean_s, r.departure_mean_s])
         .fold(0.0f64, f64::max);
+    let occupancy_ms = airport
+        .classes()
+        .iter()
+        .flat_map(|class| {
+            rosa_core::model::Operation::ALL.map(|op| {
+                let ms = (airport.rot_mean_s(op, class) * 1000.0).round() as i64;
+                ((op.into(), airport.classes().name(class).to_owned()), ms)
+            })
+        })
+        .collect();
     if crate::decide::method_named(&config.horizon.method).is_none() {
         return Err(TemplateError::UnknownMethod(config.horizon.method.clone()));
     }
@@ -111,6 +121,7 @@ pub fn window_template(
             method: config.horizon.method.clone(),
             max_delay_ms: (config.scheduling.max_delay_s * 1000.0).round() as i64,
             reach_ms: (max_gap.max(rot) * 1000.0).ceil() as i64,
+            occupancy_ms,
         },
         airport.classes().clone(),
     ))

@@ -193,6 +193,33 @@ fn a_closure_replans_the_flights_it_touches_and_only_those() {
 }
 
 #[test]
+fn a_frozen_slot_still_on_the_runway_when_it_closes_is_released() {
+    let (mut h, ctx) = morning();
+    let (runway, slot_ms) = h.frozen_slot("A0").expect("A0 froze");
+    let now = T0 + 9 * MIN + 10_000;
+    // A0 lands before the closure starts but still occupies the runway when it does.
+    let (from, until) = (slot_ms + 20_000, slot_ms + 6 * MIN);
+    let close = DisruptionEvent::RunwayClosure {
+        runway: runway.clone(),
+        from_ms: from,
+        until_ms: until,
+    };
+    h.on_disruption(&disruption("close-2", now, close)).unwrap();
+    let w = h.poll().expect("an epoch for the disruption");
+    assert!(
+        w.unfrozen.iter().any(|u| u.flight_id == "A0"),
+        "{:?}",
+        w.unfrozen
+    );
+    let r = decide(&w, &ctx).unwrap();
+    let a0 = slot(&r, "A0");
+    assert!(
+        a0.runway != runway || a0.time_ms >= until,
+        "A0 re-advised into the closure: {a0:?}"
+    );
+}
+
+#[test]
 fn a_closure_reopened_early_frees_the_runway_again() {
     let (mut h, ctx) = morning();
     let now = T0 + 9 * MIN + 10_000;
