@@ -147,8 +147,8 @@ pub struct HorizonConfig {
     /// does, and without it the search buys take-off delay with landing delay.
     pub arrival_delay_weight: f64,
     /// No flight planned later than the window's FCFS plan has it plus this (per operation
-    /// type): a re-sequence may not make one flight pay for the others. The default is
-    /// this cap; a configuration recorded without it had none.
+    /// type; None = no cap): a re-sequence may not make one flight pay for the others. The
+    /// default is the shipped cap, so a file that leaves the key out keeps it.
     pub max_delay_over_fcfs_s: Option<PerOperation>,
     /// Weights of the normalised (mean delay, unfairness) that choose a window's
     /// recommended plan from its Pareto set; None = `optimizer.recommend_weights` (how a
